@@ -1,0 +1,10 @@
+//! FMI 2.0 model descriptions: the data model ([`model`]), a writer ([`write`]) that follows the
+//! schema's element order, a reader ([`read`]) and the standard's rules as validation
+//! functions ([`validate`]).
+
+pub mod model;
+pub mod read;
+pub mod validate;
+pub mod write;
+
+pub use model::*;
