@@ -1,1 +1,38 @@
-fn main() {}
+//! Generates each FMU's `modelDescription.xml` and `documentation/index.html` from its
+//! variable declarations, and refuses to build when a description breaks a rule of the
+//! FMI 2.0 standard. The packager (`src/main.rs`) embeds the results.
+
+use fmi_export::ModelInfo;
+use std::path::Path;
+
+fn generate(out: &Path, info: &ModelInfo, equations: &str) -> Result<(), String> {
+    let d = fmi_export::describe::model_description(info)?;
+    let problems = model_description::validate::validate(&d);
+    if !problems.is_empty() {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        return Err(format!("{}: the model description breaks FMI 2.0 rules:\n  {}", info.model_identifier, list.join("\n  ")));
+    }
+    let dir = out.join(info.model_identifier);
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("modelDescription.xml"), model_description::write::to_xml(&d)).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("index.html"), fmi_export::doc::index_html(&d, equations)).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn main() {
+    let Some(out) = std::env::var_os("OUT_DIR") else {
+        eprintln!("OUT_DIR is not set");
+        std::process::exit(1);
+    };
+    let out = Path::new(&out);
+    let fmus: [(&ModelInfo, &str); 2] = [
+        (hydraulic_servo::info(), hydraulic_servo::EQUATIONS_HTML),
+        (joint_space_controller::info(), joint_space_controller::EQUATIONS_HTML),
+    ];
+    for (info, equations) in fmus {
+        if let Err(e) = generate(out, info, equations) {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    }
+}

@@ -1,1 +1,219 @@
-//! (being written)
+//! `JointSpaceController.fmu`: the paper's model-based joint-space controller
+//! (`controller.md`; eqs. 9, 10, 14/15, 20/21) as an FMI 2.0 co-simulation unit. The law,
+//! the reference generator and the inverse kinematics live in `servo_physics::control`;
+//! this crate holds the variable table, the lazy output evaluation and the integral state.
+
+pub mod variables;
+
+use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use servo_physics::control::{
+    advance_integral, evaluate_reference, to_joint, FlowVelocity, Gains, JointSpaceLaw, LawOutput, Profile,
+    ReferenceParams, Space, Trajectory,
+};
+use servo_physics::param_table::{params_from, FIELDS};
+use servo_physics::PlantParams;
+use std::sync::OnceLock;
+use variables::{FLOW_VELOCITY, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
+
+/// The controller FMU's static description.
+pub fn info() -> &'static ModelInfo {
+    static INFO: OnceLock<ModelInfo> = OnceLock::new();
+    INFO.get_or_init(|| ModelInfo {
+        model_name: "JointSpaceController",
+        model_identifier: "JointSpaceController",
+        description: "Model-based joint-space controller for electrohydraulic servos: inverse \
+                      kinematics, reference generator and four-quadrant valve inversion from \
+                      position and velocity feedback (Davliakos & Papadopoulos, eqs. 14/15, 20/21)",
+        version: env!("CARGO_PKG_VERSION"),
+        can_interpolate_inputs: false,
+        enumerations: &[FLOW_VELOCITY, REFERENCE, REFERENCE_SPACE],
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: None },
+        variables: variables::all(),
+        log_categories: &[],
+    })
+}
+
+/// The controller's model of the plant, as set in the store.
+fn model_of(store: &Store) -> PlantParams {
+    params_from(|i| store.real(PARAM_BASE + i))
+}
+
+fn profile(store: &Store) -> Option<Profile> {
+    match store.integer(V::REFERENCE) {
+        2 => Some(Profile::Hold),
+        3 => Some(Profile::Step),
+        4 => Some(Profile::Quintic),
+        5 => Some(Profile::Sine),
+        _ => None, // 1 = external
+    }
+}
+
+fn space(store: &Store) -> Space {
+    match store.integer(V::SPACE) {
+        2 => Space::Beam,
+        3 => Space::Tip,
+        _ => Space::Joint,
+    }
+}
+
+fn reference_params(store: &Store) -> ReferenceParams {
+    ReferenceParams {
+        t_start: store.real(V::T_START),
+        duration: store.real(V::DURATION),
+        x_start: store.real(V::X_START),
+        x_end: store.real(V::X_END),
+        amplitude: store.real(V::AMPLITUDE),
+        frequency: store.real(V::FREQUENCY),
+    }
+}
+
+/// The controller instance: its model of the plant and the error integral z.
+#[derive(Clone, Debug)]
+pub struct JointSpaceController {
+    law: JointSpaceLaw,
+    /// z = ∫e dt of the corrected law (controller.md, "Flow velocity").
+    z: f64,
+    /// Inside a saturation episode (its warning has been logged).
+    saturated: bool,
+}
+
+impl JointSpaceController {
+    /// The joint-space reference at time `t` (generator or external inputs).
+    fn reference(&self, store: &Store, t: f64) -> Result<Trajectory, String> {
+        let Some(profile) = profile(store) else {
+            return Ok(Trajectory { x: store.real(V::X_DES), v: store.real(V::V_DES), a: store.real(V::A_DES) });
+        };
+        let task = evaluate_reference(profile, &reference_params(store), t);
+        to_joint(self.law.mechanism(), self.law.model.r_3, space(store), task)
+    }
+
+    /// The law at time `t` with the inputs in `store`.
+    fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput), String> {
+        let reference = self.reference(store, t)?;
+        let gains = Gains::new(store.real(V::OMEGA), store.real(V::ZETA));
+        let flow = if store.integer(V::FLOW) == 1 { FlowVelocity::Measured } else { FlowVelocity::Corrected };
+        let out = self.law.evaluate(
+            gains,
+            flow,
+            store.boolean(V::LEAKAGE),
+            store.real(V::I_MAX),
+            store.real(V::X_P),
+            store.real(V::V_P),
+            reference,
+            self.z,
+        );
+        Ok((reference, out))
+    }
+
+    /// The error integral z.
+    pub fn integral(&self) -> f64 {
+        self.z
+    }
+}
+
+/// Refuses gains and reference parameters outside their range (controller.md), naming them.
+fn check_tunable(vr: usize, value: f64) -> Result<(), String> {
+    let rule = match vr {
+        x if x == V::OMEGA as usize && value <= 0.0 => "omega must be positive",
+        x if x == V::I_MAX as usize && value <= 0.0 => "i_max must be positive",
+        x if x == V::DURATION as usize && value <= 0.0 => "duration must be positive",
+        _ => return Ok(()),
+    };
+    Err(format!("{rule} (got {value})"))
+}
+
+impl Model for JointSpaceController {
+    fn info() -> &'static ModelInfo {
+        info()
+    }
+
+    fn new(store: &Store) -> Self {
+        JointSpaceController { law: JointSpaceLaw::new(model_of(store)), z: 0.0, saturated: false }
+    }
+
+    fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+        check_tunable(vr, value)?;
+        if let Some(field) = vr.checked_sub(PARAM_BASE).and_then(|i| FIELDS.get(i)) {
+            let mut p = model_of(store);
+            (field.set)(&mut p, value);
+            if let Err(e) = p.validate() {
+                if e.name == field.name {
+                    return Err(e.to_string());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds the model from the parameters and checks the reference is reachable.
+    fn initialize(&mut self, store: &mut Store, _ctx: &Context, t0: f64) -> Result<(), String> {
+        let p = model_of(store);
+        p.validate().map_err(|e| format!("controller model: {e}"))?;
+        let rp = reference_params(store);
+        rp.validate().map_err(|(name, why)| format!("{name}: {why}"))?;
+        self.law = JointSpaceLaw::new(p);
+        self.z = 0.0;
+        self.saturated = false;
+        if profile(store).is_some() {
+            for (name, x) in [("x_start", rp.x_start), ("x_end", rp.x_end)] {
+                let at_rest = Trajectory { x, v: 0.0, a: 0.0 };
+                to_joint(self.law.mechanism(), p.r_3, space(store), at_rest)
+                    .map_err(|e| format!("{name} = {x} is not reachable: {e}"))?;
+            }
+        }
+        self.reference(store, t0)?;
+        self.update_outputs(store, t0);
+        Ok(())
+    }
+
+    /// i_v and the other outputs from the inputs just set (direct feedthrough, lazily).
+    /// Should the reference be unreachable, the outputs keep their last values.
+    fn update_outputs(&mut self, store: &mut Store, time: f64) {
+        let Ok((reference, out)) = self.evaluate(store, time) else { return };
+        store.set_real(V::I_V, out.i_v);
+        store.set_real(V::X_REF, reference.x);
+        store.set_real(V::V_REF, reference.v);
+        store.set_real(V::A_REF, reference.a);
+        store.set_real(V::E, out.e);
+        store.set_real(V::F_CMD, out.force);
+        store.set_boolean(V::SATURATED, out.saturated());
+        store.set_real(V::Z, self.z);
+    }
+
+    /// z ← z + e(t)·h (forward Euler on the communication grid); a warning once per
+    /// saturation episode.
+    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+        let inputs = [V::X_P, V::V_P, V::X_DES, V::V_DES, V::A_DES].map(|v| store.real(v));
+        if inputs.iter().any(|x| !x.is_finite()) {
+            return Err(StepFailure { t_reached: t, message: format!("an input is not finite: {inputs:?}") });
+        }
+        let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure { t_reached: t, message })?;
+        if out.saturated() && !self.saturated {
+            let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
+            ctx.warning(&format!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force, out.i_v * 1e3));
+        }
+        self.saturated = out.saturated();
+        self.z = advance_integral(self.z, out.e, h);
+        Ok(())
+    }
+
+    fn write_state(&self, w: &mut ByteWriter) {
+        w.f64(self.z);
+        w.bool(self.saturated);
+    }
+
+    fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
+        let z = r.f64()?;
+        let saturated = r.bool()?;
+        if !z.is_finite() {
+            return Err("the controller state holds a non-finite integral".into());
+        }
+        Ok(JointSpaceController { law: JointSpaceLaw::new(model_of(store)), z, saturated })
+    }
+}
+
+fmi_export::export_fmu!(crate::JointSpaceController);
+
+/// The equations this FMU implements, for `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = include_str!("equations.html");

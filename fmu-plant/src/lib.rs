@@ -1,1 +1,237 @@
-//! (being written)
+//! `HydraulicServo.fmu`: the 8-state electrohydraulic servo of `plant.md` (paper eqs. 1–8,
+//! 16, 17a–h) as an FMI 2.0 co-simulation unit. The physics lives in `servo-physics`, the
+//! integrator in `ode`, the FMI plumbing in `fmi-export`; this crate holds the variable
+//! table, the step and the state.
+
+pub mod variables;
+
+use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use ode::{Rosenbrock, SolverState, System, Tolerances};
+use servo_physics::param_table::{params_from, FIELDS};
+use servo_physics::plant::{self, Plant, PortPressures, State, N_STATES};
+use servo_physics::PlantParams;
+use std::sync::OnceLock;
+use variables::{V, PARAM_BASE};
+
+/// The plant FMU's static description.
+pub fn info() -> &'static ModelInfo {
+    static INFO: OnceLock<ModelInfo> = OnceLock::new();
+    INFO.get_or_init(|| ModelInfo {
+        model_name: "HydraulicServo",
+        model_identifier: "HydraulicServo",
+        description: "Electrohydraulic servo: four-orifice servovalve with leakage, R-I-C supply and \
+                      return hoses, cylinder chambers and the 1-dof beam mechanism with friction \
+                      (Davliakos & Papadopoulos, eqs. 1-8, 16, 17a-h)",
+        version: env!("CARGO_PKG_VERSION"),
+        can_interpolate_inputs: true,
+        enumerations: &[],
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: Some(1e-6) },
+        variables: variables::all(),
+        log_categories: &[],
+    })
+}
+
+/// Scales of the states for the absolute tolerances: `atol_i = rtol·scale_i`
+/// (pressures in Pa, flows in m³/s, v_p in m/s, x_p in m).
+const SCALES: [f64; N_STATES] = [1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-2, 1e-1];
+
+/// The integrator tolerances for relative tolerance `rtol`.
+pub fn tolerances(rtol: f64) -> Tolerances<N_STATES> {
+    Tolerances::new(rtol, State::from_fn(|i, _| rtol * SCALES[i]))
+}
+
+/// The plant parameters held in a store.
+pub fn params_of(store: &Store) -> PlantParams {
+    params_from(|i| store.real(PARAM_BASE + i))
+}
+
+/// The plant during one step: the current follows `i_0 + slope·(t − t_0)`, held constant
+/// without input derivatives (`plant.md` "Accuracy").
+struct Step<'a> {
+    plant: &'a Plant,
+    ports: PortPressures,
+    i_0: f64,
+    slope: f64,
+    t_0: f64,
+}
+
+impl System<N_STATES> for Step<'_> {
+    fn rhs(&mut self, t: f64, x: &State) -> State {
+        let i_v = self.i_0 + self.slope * (t - self.t_0);
+        self.plant.derivatives(x, i_v, &mut self.ports)
+    }
+
+    fn autonomous(&self) -> bool {
+        self.slope == 0.0
+    }
+}
+
+/// The plant instance: its parameters, continuous state and integrator.
+#[derive(Clone, Debug)]
+pub struct HydraulicServo {
+    plant: Plant,
+    x: State,
+    ports: PortPressures,
+    solver: Rosenbrock<N_STATES>,
+    cavitating: bool,
+}
+
+impl HydraulicServo {
+    /// The continuous state (spec order p_1, p_2, p_C11, p_C12, Q_11, Q_12, v_p, x_p).
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// Integrator work so far.
+    pub fn solver_stats(&self) -> ode::Stats {
+        self.solver.stats()
+    }
+}
+
+impl Model for HydraulicServo {
+    fn info() -> &'static ModelInfo {
+        info()
+    }
+
+    fn new(store: &Store) -> Self {
+        HydraulicServo {
+            plant: Plant::new(params_of(store)),
+            x: State::zeros(),
+            ports: PortPressures::default(),
+            solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE))),
+            cavitating: false,
+        }
+    }
+
+    /// A physical parameter is refused when the parameter set with it fails
+    /// [`PlantParams::validate`] for that parameter; x_0 must be inside the stroke.
+    fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+        if let Some(field) = vr.checked_sub(PARAM_BASE).and_then(|i| FIELDS.get(i)) {
+            let mut p = params_of(store);
+            (field.set)(&mut p, value);
+            if let Err(e) = p.validate() {
+                if e.name == field.name {
+                    return Err(e.to_string());
+                }
+            }
+        } else if vr == V::X_0 as usize {
+            params_of(store).validate_x0(value).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// The static equilibrium at x_0 (`plant.md` "Initialisation").
+    fn initialize(&mut self, store: &mut Store, _ctx: &Context, _t0: f64) -> Result<(), String> {
+        let p = params_of(store);
+        p.validate().map_err(|e| e.to_string())?;
+        let x_0 = store.real(V::X_0);
+        p.validate_x0(x_0).map_err(|e| e.to_string())?;
+        let plant = Plant::new(p);
+        let eq = plant.equilibrium(x_0).map_err(|e| format!("no static equilibrium at x_0 = {x_0} m: {e}"))?;
+        self.plant = plant;
+        self.x = eq.state;
+        self.ports = eq.ports;
+        self.solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE)));
+        self.cavitating = false;
+        store.set_real(V::K_1, plant.k_1);
+        store.set_real(V::I_HOLD, eq.i_hold);
+        self.update_outputs(store, 0.0);
+        Ok(())
+    }
+
+    fn update_outputs(&mut self, store: &mut Store, _time: f64) {
+        let x = &self.x;
+        let out = self.plant.outputs(x, store.real(V::I_V), &mut self.ports);
+        let states = [
+            (V::P_1, plant::P_1),
+            (V::P_2, plant::P_2),
+            (V::P_C11, plant::P_C11),
+            (V::P_C12, plant::P_C12),
+            (V::Q_11, plant::Q_11),
+            (V::Q_12, plant::Q_12),
+            (V::V_P, plant::V_P),
+            (V::X_P, plant::X_P),
+        ];
+        for (vr, i) in states {
+            store.set_real(vr, x[i]);
+        }
+        store.set_real(V::P_P, out.p_p);
+        store.set_real(V::P_R, out.p_r);
+        store.set_real(V::F_P, out.f_p);
+        store.set_real(V::PHI, out.phi);
+        store.set_real(V::Y_TIP, out.y_tip);
+        store.set_boolean(V::CAVITATING, out.cavitating);
+    }
+
+    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+        let (i_0, slope) = (store.real(V::I_V), store.slope(V::I_V));
+        if !(i_0.is_finite() && slope.is_finite()) {
+            return Err(StepFailure { t_reached: t, message: format!("input i_v = {i_0} (slope {slope}) is not finite") });
+        }
+        let mut step = Step { plant: &self.plant, ports: self.ports, i_0, slope, t_0: t };
+        let (mut time, mut x) = (t, self.x);
+        let result = self.solver.advance(&mut step, &mut time, &mut x, t + h);
+        let ports = step.ports;
+        if x.iter().all(|v| v.is_finite()) {
+            self.x = x;
+            self.ports = ports;
+        }
+        self.report_cavitation(ctx, time);
+        result.map_err(|e| StepFailure { t_reached: e.time(), message: format!("the integrator stopped: {e}") })
+    }
+
+    fn write_state(&self, w: &mut ByteWriter) {
+        w.f64s(self.x.as_slice());
+        w.f64(self.ports.p_p);
+        w.f64(self.ports.p_r);
+        w.bool(self.cavitating);
+        let s = self.solver.state();
+        w.f64s(&[s.h, s.h_prev, s.err_prev]);
+    }
+
+    fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
+        let x: [f64; N_STATES] = r.f64s()?;
+        let [p_p, p_r]: [f64; 2] = r.f64s()?;
+        let cavitating = r.bool()?;
+        let [h, h_prev, err_prev]: [f64; 3] = r.f64s()?;
+        if !(x.iter().all(|v| v.is_finite()) && p_p.is_finite() && p_r.is_finite()) {
+            return Err("the plant state holds a non-finite value".into());
+        }
+        if !(h.is_finite() && h >= 0.0 && h_prev.is_finite() && err_prev.is_finite()) {
+            return Err("the integrator state is invalid".into());
+        }
+        let mut solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE)));
+        solver.set_state(SolverState { h, h_prev, err_prev });
+        Ok(HydraulicServo {
+            plant: Plant::new(params_of(store)),
+            x: State::from_column_slice(&x),
+            ports: PortPressures { p_p, p_r },
+            solver,
+            cavitating,
+        })
+    }
+}
+
+impl HydraulicServo {
+    /// Logs the start and end of each excursion below 0 Pa (`plant.md` "Validity").
+    fn report_cavitation(&mut self, ctx: &Context, t: f64) {
+        let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
+        let now = p_1 < 0.0 || p_2 < 0.0;
+        if now && !self.cavitating {
+            ctx.warning(&format!(
+                "cavitation at t = {t} s: p_1 = {:.3} bar, p_2 = {:.3} bar (the model has no cavitation; results are not physical)",
+                p_1 * 1e-5,
+                p_2 * 1e-5
+            ));
+        } else if !now && self.cavitating {
+            ctx.event(fmi_export::ffi::fmi2Status::OK, &format!("cavitation ended at t = {t} s"));
+        }
+        self.cavitating = now;
+    }
+}
+
+fmi_export::export_fmu!(crate::HydraulicServo);
+
+/// The equations this FMU implements, for `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = include_str!("equations.html");

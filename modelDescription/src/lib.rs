@@ -1,4 +1,4 @@
-//! FMI 2.0 model descriptions: the data model ([`model`]), a writer ([`write`]) that follows the
+//! FMI 2.0 model descriptions: the data model ([`model`]), a writer ([`write`](mod@write)) that follows the
 //! schema's element order, a reader ([`read`]) and the standard's rules as validation
 //! functions ([`validate`]).
 

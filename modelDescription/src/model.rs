@@ -227,3 +227,176 @@ pub enum DependencyKind {
     Tunable,
     Discrete,
 }
+
+// ---------------------------------------------------------------------------------------------
+// Helpers: the XML spelling of the enumerated attributes and small accessors.
+// ---------------------------------------------------------------------------------------------
+
+impl Causality {
+    /// All causalities, in the column order of the FMI 2.0 §2.2.7 table.
+    pub const ALL: [Causality; 6] = [
+        Causality::Parameter,
+        Causality::CalculatedParameter,
+        Causality::Input,
+        Causality::Output,
+        Causality::Local,
+        Causality::Independent,
+    ];
+
+    /// The attribute value as spelled in the schema.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+            Causality::Local => "local",
+            Causality::Independent => "independent",
+        }
+    }
+
+    /// Parses the schema spelling; `None` for anything else.
+    pub fn from_xml_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.xml_name() == s)
+    }
+}
+
+impl Variability {
+    /// All variabilities, in the row order of the FMI 2.0 §2.2.7 table.
+    pub const ALL: [Variability; 5] = [
+        Variability::Constant,
+        Variability::Fixed,
+        Variability::Tunable,
+        Variability::Discrete,
+        Variability::Continuous,
+    ];
+
+    /// The attribute value as spelled in the schema.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Variability::Constant => "constant",
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+
+    /// Parses the schema spelling; `None` for anything else.
+    pub fn from_xml_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|v| v.xml_name() == s)
+    }
+}
+
+impl Initial {
+    /// All values of `initial`.
+    pub const ALL: [Initial; 3] = [Initial::Exact, Initial::Approx, Initial::Calculated];
+
+    /// The attribute value as spelled in the schema.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            Initial::Exact => "exact",
+            Initial::Approx => "approx",
+            Initial::Calculated => "calculated",
+        }
+    }
+
+    /// Parses the schema spelling; `None` for anything else.
+    pub fn from_xml_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|i| i.xml_name() == s)
+    }
+}
+
+impl DependencyKind {
+    /// All values of a `dependenciesKind` entry.
+    pub const ALL: [DependencyKind; 5] = [
+        DependencyKind::Dependent,
+        DependencyKind::Constant,
+        DependencyKind::Fixed,
+        DependencyKind::Tunable,
+        DependencyKind::Discrete,
+    ];
+
+    /// The list entry as spelled in the schema.
+    pub fn xml_name(self) -> &'static str {
+        match self {
+            DependencyKind::Dependent => "dependent",
+            DependencyKind::Constant => "constant",
+            DependencyKind::Fixed => "fixed",
+            DependencyKind::Tunable => "tunable",
+            DependencyKind::Discrete => "discrete",
+        }
+    }
+
+    /// Parses the schema spelling; `None` for anything else.
+    pub fn from_xml_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.xml_name() == s)
+    }
+}
+
+impl VariableKind {
+    /// The type element's name: "Real", "Integer", "Boolean", "String" or "Enumeration".
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            VariableKind::Real { .. } => "Real",
+            VariableKind::Integer { .. } => "Integer",
+            VariableKind::Boolean { .. } => "Boolean",
+            VariableKind::String { .. } => "String",
+            VariableKind::Enumeration { .. } => "Enumeration",
+        }
+    }
+
+    /// The `declaredType` attribute, if any.
+    pub fn declared_type(&self) -> Option<&str> {
+        match self {
+            VariableKind::Real { declared_type, .. }
+            | VariableKind::Integer { declared_type, .. }
+            | VariableKind::Boolean { declared_type, .. }
+            | VariableKind::String { declared_type, .. } => declared_type.as_deref(),
+            VariableKind::Enumeration { declared_type, .. } => Some(declared_type),
+        }
+    }
+
+    /// Whether a `start` attribute is present.
+    pub fn has_start(&self) -> bool {
+        match self {
+            VariableKind::Real { start, .. } => start.is_some(),
+            VariableKind::Integer { start, .. } => start.is_some(),
+            VariableKind::Boolean { start, .. } => start.is_some(),
+            VariableKind::String { start, .. } => start.is_some(),
+            VariableKind::Enumeration { start, .. } => start.is_some(),
+        }
+    }
+}
+
+impl SimpleTypeKind {
+    /// The type element's name: "Real", "Integer", "Boolean", "String" or "Enumeration".
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            SimpleTypeKind::Real(_) => "Real",
+            SimpleTypeKind::Integer { .. } => "Integer",
+            SimpleTypeKind::Boolean => "Boolean",
+            SimpleTypeKind::String => "String",
+            SimpleTypeKind::Enumeration { .. } => "Enumeration",
+        }
+    }
+}
+
+impl ModelDescription {
+    /// The variable with the 1-based ModelVariables `index` (as used by ModelStructure and
+    /// the `derivative` attribute, FMI 2.0 §2.2.8), if it exists.
+    pub fn variable_by_index(&self, index: u32) -> Option<&ScalarVariable> {
+        let i = usize::try_from(index).ok()?.checked_sub(1)?;
+        self.model_variables.get(i)
+    }
+
+    /// The `<SimpleType>` named `name`, if defined.
+    pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
+        self.type_definitions.iter().find(|t| t.name == name)
+    }
+
+    /// The `<Unit>` named `name`, if defined.
+    pub fn unit(&self, name: &str) -> Option<&Unit> {
+        self.unit_definitions.iter().find(|u| u.name == name)
+    }
+}

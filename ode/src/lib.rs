@@ -1,1 +1,776 @@
-//! (being written)
+//! Allocation-free, error-controlled stiff integrator for small fixed-size ODE systems.
+//!
+//! Built for `fmi2DoStep` of the hydraulic-servo plant FMU: an 8-state model with lightly
+//! damped oil-column modes (100–220 Hz), fast real poles (1e4–1e5 1/s) near valve null and at
+//! the end stops, and non-smooth spots (`max(0, ·)` stops, `tanh` friction).
+//!
+//! # Method
+//!
+//! A linearly implicit Rosenbrock method, **Rodas4P** (Steinebach 1995; the tableau is in the
+//! form of Hairer & Wanner, *Solving ODEs II*, 2nd ed., section IV.7, eq. (7.25)): 6 stages,
+//! order 4 with an embedded order-3 solution, one LU factorisation and 6 RHS evaluations per
+//! step. Why this method:
+//!
+//! * **L-stable and stiffly accurate** (`R(∞) = 0`, the result is the last stage value), so
+//!   the 1e5 1/s poles are damped in one step at any step size instead of ringing, and
+//!   quasi-static components land on their slow manifold.
+//! * **No order reduction on Prothero–Robinson-type problems** `y' = λ(y − g(t)) + g'(t)`,
+//!   `|hλ| ≫ 1` — exactly the plant's fast pressure states tracking a moving valve/load.
+//!   RODAS4 (HW II, section VI.4) drops in order there; Rodas4P was constructed to keep it.
+//! * **Order 4** keeps the 220 Hz modes accurate with few steps; its A-stability
+//!   (`|R(iy)| ≤ 1`) means oscillatory modes are never amplified.
+//! * Linearly implicit: no Newton iteration, so no convergence failures at the non-smooth
+//!   spots; a step costs a fixed, small amount of work.
+//! * The embedded difference is the last stage increment itself (free error estimate).
+//!
+//! The unit tests of the (private) tableau module rebuild the untransformed coefficients and
+//! check all order-4 conditions (HW II Table IV.7.1), the order-3 conditions of the embedded
+//! method, `R(−∞) = 0` and `|R(iy)| ≤ 1`.
+//!
+//! # Work per step
+//!
+//! 6 RHS evaluations + 1 LU + 6 triangular solves; plus, once per accepted step, the
+//! Jacobian (analytic via [`System::jacobian`], else N forward differences reusing the first
+//! stage's `f`) and, for non-autonomous systems, one evaluation for `∂f/∂t`. After a rejected
+//! step the Jacobian, `∂f/∂t` and `f(t, x)` are reused (same point), only the LU is redone.
+//! The Jacobian is *not* carried across accepted steps: Rosenbrock methods need the exact
+//! Jacobian of the current point for their order (HW II section IV.7; only W-methods relax
+//! this). Nothing is cached across [`Rosenbrock::advance`] calls except the step-size
+//! controller state, because the caller may change inputs of the system between calls.
+//!
+//! # Step-size control
+//!
+//! Error norm `‖e‖ = sqrt(1/N Σ (e_i / (atol_i + rtol·max(|x_i|, |x̂_i|)))²)` (HW I eq. II.4.11)
+//! and the predictive controller of Gustafsson (HW II eq. IV.8.21, as in `rodas.f`), with
+//! safety factor and bounds on the step ratio. Steps are rejected and shrunk on `‖e‖ > 1`, on
+//! non-finite values anywhere in the step and on a singular iteration matrix.
+//!
+//! No heap allocation happens anywhere (fixed-size `nalgebra` vectors and an in-crate
+//! fixed-size LU); a test with a counting global allocator checks this.
+
+use core::fmt;
+use nalgebra::{SMatrix, SVector};
+
+mod lu;
+mod tableau;
+
+use lu::Lu;
+use tableau::{Tableau, RODAS4, RODAS4P, RODAS4P2};
+
+/// The ODE system `dx/dt = f(t, x)`.
+pub trait System<const N: usize> {
+    /// `dx/dt` at `(t, x)`. Non-finite output makes the solver reject the step.
+    fn rhs(&mut self, t: f64, x: &SVector<f64, N>) -> SVector<f64, N>;
+
+    /// Optional analytic Jacobian `∂f/∂x` written to `j`; return `false` to have it computed
+    /// by forward differences (N extra RHS evaluations).
+    fn jacobian(&mut self, _t: f64, _x: &SVector<f64, N>, _j: &mut SMatrix<f64, N, N>) -> bool {
+        false
+    }
+
+    /// `true` when `f` does not depend on `t` explicitly (skips the `∂f/∂t` evaluation).
+    fn autonomous(&self) -> bool {
+        false
+    }
+}
+
+/// Error tolerances: component `i` is controlled to `atol[i] + rtol·|x_i|`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances<const N: usize> {
+    /// Relative tolerance (default 1e-6).
+    pub rtol: f64,
+    /// Absolute tolerance per component, in the component's unit.
+    pub atol: SVector<f64, N>,
+}
+
+impl<const N: usize> Tolerances<N> {
+    /// Tolerances with a per-component absolute tolerance vector.
+    pub fn new(rtol: f64, atol: SVector<f64, N>) -> Self {
+        Self { rtol, atol }
+    }
+
+    /// The same absolute tolerance for every component.
+    pub fn uniform(rtol: f64, atol: f64) -> Self {
+        Self { rtol, atol: SVector::repeat(atol) }
+    }
+
+    fn valid(&self) -> bool {
+        let atol_ok = self.atol.iter().all(|a| a.is_finite() && *a >= 0.0);
+        let rtol_ok = self.rtol.is_finite() && self.rtol >= 0.0;
+        // Every component needs a positive scale, whatever its value.
+        let scale_ok = self.rtol > 0.0 || self.atol.iter().all(|a| *a > 0.0);
+        atol_ok && rtol_ok && scale_ok
+    }
+}
+
+impl<const N: usize> Default for Tolerances<N> {
+    /// `rtol = 1e-6`, `atol = 1e-9` for every component (set `atol` per state in real use).
+    fn default() -> Self {
+        Self::uniform(1e-6, 1e-9)
+    }
+}
+
+/// Cumulative work counters (never reset by [`Rosenbrock::reset`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected step attempts (error too large, non-finite values or singular matrix).
+    pub rejected: u64,
+    /// Calls of [`System::rhs`], including those for finite-difference derivatives.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations (analytic or by finite differences).
+    pub jacobians: u64,
+    /// LU factorisations.
+    pub lu: u64,
+}
+
+/// The Rosenbrock tableau (all: 6 stages, order 4(3), L-stable, stiffly accurate).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Rodas4P, Steinebach (1995): no order reduction on Prothero–Robinson problems.
+    #[default]
+    Rodas4P,
+    /// RODAS4, Hairer & Wanner (HW II section VI.4, `rodas.f`).
+    Rodas4,
+    /// Rodas4P2, Steinebach (2020): Rodas4P with an improved embedded method.
+    Rodas4P2,
+}
+
+impl Method {
+    fn tableau(self) -> &'static Tableau {
+        match self {
+            Method::Rodas4P => &RODAS4P,
+            Method::Rodas4 => &RODAS4,
+            Method::Rodas4P2 => &RODAS4P2,
+        }
+    }
+}
+
+/// Knobs of the step-size controller; the defaults follow `rodas.f` (HW II).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Safety factor on the optimal step size (default 0.9).
+    pub safety: f64,
+    /// Smallest step-size ratio `h_new/h` (default 0.2).
+    pub fac_min: f64,
+    /// Largest step-size ratio `h_new/h` (default 6).
+    pub fac_max: f64,
+    /// Largest step size (default `f64::INFINITY`).
+    pub h_max: f64,
+    /// Absolute lower bound on the step size; the effective bound is
+    /// `max(h_min, 16 ε max(|t|, |t_end|))` (default 0).
+    pub h_min: f64,
+    /// Maximal number of step attempts (accepted + rejected) in one `advance` call
+    /// (default 100 000).
+    pub max_steps: u64,
+    /// Gustafsson's predictive controller (default `true`); `false` gives the classic one.
+    pub predictive: bool,
+    /// The tableau (default [`Method::Rodas4P`]).
+    pub method: Method,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            safety: 0.9,
+            fac_min: 0.2,
+            fac_max: 6.0,
+            h_max: f64::INFINITY,
+            h_min: 0.0,
+            max_steps: 100_000,
+            predictive: true,
+            method: Method::Rodas4P,
+        }
+    }
+}
+
+/// The part of the solver that carries over between [`Rosenbrock::advance`] calls and
+/// determines the future trajectory. Save it with the FMU state and restore it with
+/// [`Rosenbrock::set_state`] to continue bit-for-bit identically.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolverState {
+    /// Step size the next step starts with; `0` means unknown (an initial step size is then
+    /// estimated, HW I section II.4).
+    pub h: f64,
+    /// Size of the last accepted step, for the predictive controller (`0` = none).
+    pub h_prev: f64,
+    /// Error norm of the last accepted step, for the predictive controller (`0` = none).
+    pub err_prev: f64,
+}
+
+/// Why [`Rosenbrock::advance`] stopped. In every case the caller's `t` and `x` hold the last
+/// accepted point (finite); `t` is repeated in the variant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepError {
+    /// `f` (or its Jacobian) stayed non-finite even for tiny steps, or was non-finite at the
+    /// current point itself.
+    NonFinite {
+        /// Time reached.
+        t: f64,
+    },
+    /// The step size fell below the minimum without meeting the tolerance.
+    StepTooSmall {
+        /// Time reached.
+        t: f64,
+        /// Step size that was refused.
+        h: f64,
+    },
+    /// [`Settings::max_steps`] attempts did not reach `t_end`.
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+    },
+    /// `t_end < t`, a non-finite time, a non-finite initial state, or invalid tolerances or
+    /// settings; nothing was done.
+    InvalidInput {
+        /// Time of the call (unchanged).
+        t: f64,
+    },
+}
+
+impl StepError {
+    /// The time reached (where the caller's state was left).
+    pub fn time(&self) -> f64 {
+        match *self {
+            StepError::NonFinite { t }
+            | StepError::StepTooSmall { t, .. }
+            | StepError::TooManySteps { t }
+            | StepError::InvalidInput { t } => t,
+        }
+    }
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::NonFinite { t } => write!(f, "non-finite derivative at t = {t}"),
+            StepError::StepTooSmall { t, h } => write!(f, "step size {h:e} too small at t = {t}"),
+            StepError::TooManySteps { t } => write!(f, "too many steps, stopped at t = {t}"),
+            StepError::InvalidInput { t } => {
+                write!(f, "invalid input (interval, state, tolerances or settings) at t = {t}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Why a step attempt failed (internal).
+#[derive(Clone, Copy, PartialEq)]
+enum Failure {
+    NonFinite,
+    Singular,
+}
+
+/// Rodas4P integrator for an `N`-state system; see the crate documentation.
+///
+/// `Clone` copies everything, so a clone continues exactly like the original.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rosenbrock<const N: usize> {
+    tol: Tolerances<N>,
+    settings: Settings,
+    state: SolverState,
+    stats: Stats,
+}
+
+/// Point-dependent data of a step: `f`, `∂f/∂t` and the Jacobian at `(t, x)`.
+struct PointData<const N: usize> {
+    f0: SVector<f64, N>,
+    ft: SVector<f64, N>,
+    jac: SMatrix<f64, N, N>,
+}
+
+const SQRT_EPS: f64 = 1.490_116_119_384_765_6e-8; // sqrt(f64::EPSILON)
+
+impl<const N: usize> Rosenbrock<N> {
+    /// A solver with the given tolerances and default [`Settings`].
+    pub fn new(tol: Tolerances<N>) -> Self {
+        Self::with_settings(tol, Settings::default())
+    }
+
+    /// A solver with the given tolerances and settings.
+    pub fn with_settings(tol: Tolerances<N>, settings: Settings) -> Self {
+        Self { tol, settings, state: SolverState::default(), stats: Stats::default() }
+    }
+
+    /// Work counters since creation (or the last [`Rosenbrock::reset_stats`]).
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Zeroes the work counters.
+    pub fn reset_stats(&mut self) {
+        self.stats = Stats::default();
+    }
+
+    /// Forgets the step-size history (call after a discontinuity or an external state change);
+    /// the next step size is estimated afresh.
+    pub fn reset(&mut self) {
+        self.state = SolverState::default();
+    }
+
+    /// The state that carries over between calls (see [`SolverState`]).
+    pub fn state(&self) -> SolverState {
+        self.state
+    }
+
+    /// Restores a state obtained from [`Rosenbrock::state`].
+    pub fn set_state(&mut self, state: SolverState) {
+        self.state = state;
+    }
+
+    /// Current tolerances.
+    pub fn tolerances(&self) -> Tolerances<N> {
+        self.tol
+    }
+
+    /// Replaces the tolerances (checked at the next `advance`).
+    pub fn set_tolerances(&mut self, tol: Tolerances<N>) {
+        self.tol = tol;
+    }
+
+    /// Current settings.
+    pub fn settings(&self) -> Settings {
+        self.settings
+    }
+
+    /// Replaces the settings (checked at the next `advance`).
+    pub fn set_settings(&mut self, settings: Settings) {
+        self.settings = settings;
+    }
+
+    fn settings_valid(&self) -> bool {
+        let s = &self.settings;
+        s.safety > 0.0
+            && s.safety <= 1.0
+            && s.fac_min > 0.0
+            && s.fac_min < 1.0
+            && s.fac_max > 1.0
+            && s.fac_max.is_finite()
+            && s.h_max > 0.0
+            && s.h_min >= 0.0
+            && s.h_min.is_finite()
+            && s.max_steps > 0
+    }
+
+    /// Integrates from `*t` to `t_end` with error control. On `Ok`, `*t == t_end` exactly and
+    /// `*x` is the solution there. On `Err`, `*t`/`*x` are the last accepted point.
+    ///
+    /// The last step is shortened (or stretched by at most 5 %) to land on `t_end`; the step
+    /// size the controller wanted is kept for the next call.
+    pub fn advance<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut SVector<f64, N>,
+        t_end: f64,
+    ) -> Result<(), StepError> {
+        let t0 = *t;
+        if !(t0.is_finite() && t_end.is_finite() && t_end >= t0)
+            || !x.iter().all(|v| v.is_finite())
+            || !self.tol.valid()
+            || !self.settings_valid()
+        {
+            return Err(StepError::InvalidInput { t: t0 });
+        }
+        if t_end == t0 {
+            return Ok(());
+        }
+        let tab = self.settings.method.tableau();
+        let set = self.settings;
+        let h_min = set.h_min.max(16.0 * f64::EPSILON * t0.abs().max(t_end.abs()));
+
+        let mut point: Option<PointData<N>> = None;
+        // f at the current point when already known (evaluated when accepting a step).
+        let mut f_next: Option<SVector<f64, N>> = None;
+        let mut h = self.state.h;
+        let mut attempts: u64 = 0;
+        let mut last_rejected = false;
+        let first_attempt = self.state.h_prev == 0.0;
+
+        loop {
+            if attempts >= set.max_steps {
+                self.state.h = h;
+                return Err(StepError::TooManySteps { t: *t });
+            }
+            attempts += 1;
+
+            // f, ∂f/∂t and the Jacobian at the current accepted point (kept across rejections).
+            let pd = match point.take() {
+                Some(p) => p,
+                None => match self.point_data(sys, *t, x, f_next.take()) {
+                    Some(p) => p,
+                    None => {
+                        self.state.h = 0.0;
+                        return Err(StepError::NonFinite { t: *t });
+                    }
+                },
+            };
+            if !(h > 0.0 && h.is_finite()) {
+                h = self.initial_step(sys, *t, x, &pd.f0, t_end - *t);
+            }
+            h = h.min(set.h_max);
+
+            // Land exactly on t_end: stretch by ≤ 5 %, or split the rest evenly in two.
+            let h_nominal = h;
+            let remaining = t_end - *t;
+            let last = remaining <= 1.05 * h && remaining <= set.h_max;
+            let h_try = if last {
+                remaining
+            } else if remaining < 2.0 * h {
+                0.5 * remaining
+            } else {
+                h
+            };
+            let t_new = if last { t_end } else { *t + h_try };
+
+            // Iteration matrix I/(hγ) − J.
+            self.stats.lu += 1;
+            let m = SMatrix::<f64, N, N>::identity() / (h_try * tab.gamma) - pd.jac;
+            let mut outcome = match Lu::factor(m) {
+                Some(f) => self.stages(sys, tab, *t, x, &pd, &f, h_try),
+                None => Err(Failure::Singular),
+            };
+
+            // Error test; for an inner step also require a finite f at the new point (it is
+            // the first stage of the next step, so this costs nothing).
+            let mut err = f64::INFINITY;
+            if let Ok((x_new, err_vec)) = &outcome {
+                err = self.error_norm(x, x_new, err_vec);
+                if err <= 1.0 && !last {
+                    self.stats.rhs_evals += 1;
+                    let f1 = sys.rhs(t_new, x_new);
+                    if all_finite(&f1) {
+                        f_next = Some(f1);
+                    } else {
+                        outcome = Err(Failure::NonFinite);
+                    }
+                }
+            }
+
+            match outcome {
+                Ok((x_new, _)) if err <= 1.0 => {
+                    self.stats.steps += 1;
+                    *x = x_new;
+                    *t = t_new;
+                    let mut h_next = self.accept_step_size(h_try, err, last_rejected);
+                    if h_try < h_nominal {
+                        // A step shortened to land on t_end says little about the step size
+                        // wanted: keep the nominal one unless the error estimate forbids it.
+                        let h_est = if err > 0.0 {
+                            h_try * set.safety / root4(err)
+                        } else {
+                            f64::INFINITY
+                        };
+                        h_next = h_next.max(h_nominal.min(h_est));
+                    }
+                    h = h_next.min(set.h_max);
+                    last_rejected = false;
+                    if last {
+                        *t = t_end;
+                        self.state.h = h;
+                        return Ok(());
+                    }
+                }
+                Ok(_) => {
+                    // Error too large: classic shrink, bounded by fac_min (HW I eq. II.4.13).
+                    self.stats.rejected += 1;
+                    let fac = (root4(err) / set.safety).min(1.0 / set.fac_min);
+                    h = h_try / fac;
+                    if first_attempt && attempts == 1 {
+                        // The very first step after a reset failed: the guess was poor.
+                        h = h.min(0.1 * h_try);
+                    }
+                    last_rejected = true;
+                    point = Some(pd);
+                    if h < h_min {
+                        self.state.h = 0.0;
+                        return Err(StepError::StepTooSmall { t: *t, h });
+                    }
+                }
+                Err(failure) => {
+                    self.stats.rejected += 1;
+                    h = 0.25 * h_try;
+                    last_rejected = true;
+                    point = Some(pd);
+                    if h < h_min {
+                        self.state.h = 0.0;
+                        return Err(match failure {
+                            Failure::NonFinite => StepError::NonFinite { t: *t },
+                            Failure::Singular => StepError::StepTooSmall { t: *t, h },
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    /// Integrates from `*t` to `t_end` in `n` equal steps *without* error control (for
+    /// convergence-order studies and verification). Fails if a step produces non-finite
+    /// values or a singular matrix; `*t`/`*x` then hold the last completed step.
+    pub fn integrate_fixed<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut SVector<f64, N>,
+        t_end: f64,
+        n: u32,
+    ) -> Result<(), StepError> {
+        let t0 = *t;
+        if n == 0 || !(t0.is_finite() && t_end.is_finite() && t_end >= t0) {
+            return Err(StepError::InvalidInput { t: t0 });
+        }
+        let tab = self.settings.method.tableau();
+        let h = (t_end - t0) / f64::from(n);
+        for k in 1..=n {
+            let Some(pd) = self.point_data(sys, *t, x, None) else {
+                return Err(StepError::NonFinite { t: *t });
+            };
+            self.stats.lu += 1;
+            let m = SMatrix::<f64, N, N>::identity() / (h * tab.gamma) - pd.jac;
+            let Some(f) = Lu::factor(m) else {
+                return Err(StepError::StepTooSmall { t: *t, h });
+            };
+            match self.stages(sys, tab, *t, x, &pd, &f, h) {
+                Ok((x_new, _)) => {
+                    self.stats.steps += 1;
+                    *x = x_new;
+                    *t = if k == n { t_end } else { t0 + f64::from(k) * h };
+                }
+                Err(_) => return Err(StepError::NonFinite { t: *t }),
+            }
+        }
+        Ok(())
+    }
+
+    /// Step size after an accepted step: classic `h·safety·err^(-1/4)` combined with
+    /// Gustafsson's predictive formula (HW II eq. IV.8.21; `rodas.f`), ratio-bounded.
+    fn accept_step_size(&mut self, h: f64, err: f64, last_rejected: bool) -> f64 {
+        let s = &self.settings;
+        let lo = 1.0 / s.fac_max; // fac = h / h_new
+        let hi = 1.0 / s.fac_min;
+        let mut fac = (root4(err) / s.safety).clamp(lo, hi);
+        if s.predictive && self.state.h_prev > 0.0 && self.state.err_prev > 0.0 {
+            let gus = (self.state.h_prev / h) * root4(err * err / self.state.err_prev)
+                / s.safety;
+            fac = fac.max(gus.clamp(lo, hi));
+        }
+        self.state.h_prev = h;
+        self.state.err_prev = err.max(1e-2);
+        let h_new = h / fac;
+        if last_rejected {
+            h_new.min(h)
+        } else {
+            h_new
+        }
+    }
+
+    /// RMS error norm weighted with `atol + rtol·max(|x|, |x_new|)` (HW I eq. II.4.11).
+    fn error_norm(
+        &self,
+        x: &SVector<f64, N>,
+        x_new: &SVector<f64, N>,
+        e: &SVector<f64, N>,
+    ) -> f64 {
+        let mut s = 0.0;
+        for i in 0..N {
+            let sc = self.tol.atol[i] + self.tol.rtol * x[i].abs().max(x_new[i].abs());
+            let r = e[i] / sc;
+            s += r * r;
+        }
+        (s / N as f64).sqrt()
+    }
+
+    /// `f`, `∂f/∂t` and `∂f/∂x` at `(t, x)`; `None` if any is non-finite.
+    fn point_data<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        known_f0: Option<SVector<f64, N>>,
+    ) -> Option<PointData<N>> {
+        let f0 = match known_f0 {
+            Some(f) => f,
+            None => {
+                self.stats.rhs_evals += 1;
+                sys.rhs(t, x)
+            }
+        };
+        if !all_finite(&f0) {
+            return None;
+        }
+        self.stats.jacobians += 1;
+        let mut jac = SMatrix::<f64, N, N>::zeros();
+        if !(sys.jacobian(t, x, &mut jac) && jac.iter().all(|v| v.is_finite())) {
+            self.fd_jacobian(sys, t, x, &f0, &mut jac)?;
+        }
+        let ft = if sys.autonomous() {
+            SVector::zeros()
+        } else {
+            self.fd_time_derivative(sys, t, x, &f0)?
+        };
+        Some(PointData { f0, ft, jac })
+    }
+
+    /// Forward-difference Jacobian, column `j` with increment `√ε·max(|x_j|, atol_j/rtol)`
+    /// (a per-component scale; HW II section IV.8 "Jacobian"); falls back to a backward
+    /// difference where the forward point gives non-finite values (e.g. beyond a stop).
+    fn fd_jacobian<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        jac: &mut SMatrix<f64, N, N>,
+    ) -> Option<()> {
+        let mut xp = *x;
+        for j in 0..N {
+            let xj = x[j];
+            let floor = if self.tol.rtol > 0.0 { self.tol.atol[j] / self.tol.rtol } else { 0.0 };
+            let mut scale = xj.abs().max(floor);
+            if scale == 0.0 || !scale.is_finite() {
+                scale = 1e-5;
+            }
+            let mut col = None;
+            for sign in [1.0, -1.0] {
+                xp[j] = xj + sign * SQRT_EPS * scale;
+                let d = xp[j] - xj; // exactly representable increment
+                self.stats.rhs_evals += 1;
+                let fp = sys.rhs(t, &xp);
+                if all_finite(&fp) && d != 0.0 {
+                    col = Some((fp - f0) / d);
+                    break;
+                }
+            }
+            xp[j] = xj;
+            jac.set_column(j, &col?);
+        }
+        Some(())
+    }
+
+    /// Forward (else backward) difference for `∂f/∂t`, increment `√(ε·max(1e-5, |t|))` as in
+    /// `rodas.f`.
+    fn fd_time_derivative<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+    ) -> Option<SVector<f64, N>> {
+        let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
+        for sign in [1.0, -1.0] {
+            let tp = t + sign * delta;
+            let d = tp - t;
+            self.stats.rhs_evals += 1;
+            let fp = sys.rhs(tp, x);
+            if all_finite(&fp) && d != 0.0 {
+                return Some((fp - f0) / d);
+            }
+        }
+        None
+    }
+
+    /// Initial step size (HW I section II.4, algorithm with one explicit Euler probe), at most
+    /// the interval and `h_max`.
+    fn initial_step<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        x: &SVector<f64, N>,
+        f0: &SVector<f64, N>,
+        interval: f64,
+    ) -> f64 {
+        let tol = self.tol;
+        let norm = |v: &SVector<f64, N>| -> f64 {
+            let mut s = 0.0;
+            for i in 0..N {
+                let r = v[i] / (tol.atol[i] + tol.rtol * x[i].abs());
+                s += r * r;
+            }
+            (s / N as f64).sqrt()
+        };
+        let d0 = norm(x);
+        let d1 = norm(f0);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = h0.min(interval).min(self.settings.h_max);
+        let x1 = x + f0 * h0;
+        self.stats.rhs_evals += 1;
+        let f1 = sys.rhs(t + h0, &x1);
+        let h = if all_finite(&f1) {
+            let d2 = norm(&(f1 - f0)) / h0;
+            let dm = d1.max(d2);
+            let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
+            h1.min(100.0 * h0)
+        } else {
+            h0
+        };
+        let h = h.min(interval).min(self.settings.h_max);
+        if h > 0.0 && h.is_finite() {
+            h
+        } else {
+            interval.min(1e-6)
+        }
+    }
+
+    /// One Rodas step of size `h` from `(t, x)` (HW II eq. (7.25), transformed form).
+    /// Returns the order-4 solution and the error estimate `u_6` (difference to the embedded
+    /// order-3 solution); `Err` on a non-finite stage.
+    #[allow(clippy::too_many_arguments)]
+    fn stages<S: System<N>>(
+        &mut self,
+        sys: &mut S,
+        tab: &Tableau,
+        t: f64,
+        x: &SVector<f64, N>,
+        pd: &PointData<N>,
+        lu: &Lu<N>,
+        h: f64,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), Failure> {
+        let inv_h = 1.0 / h;
+        let mut u = [SVector::<f64, N>::zeros(); 6];
+        for i in 0..6 {
+            let mut rhs = if i == 0 {
+                pd.f0
+            } else {
+                let mut g = *x;
+                for j in 0..i {
+                    g += u[j] * tab.a[i][j];
+                }
+                self.stats.rhs_evals += 1;
+                let f = sys.rhs(t + tab.c[i] * h, &g);
+                let mut r = f;
+                for j in 0..i {
+                    r += u[j] * (tab.cc[i][j] * inv_h);
+                }
+                r
+            };
+            if tab.d[i] != 0.0 {
+                rhs += pd.ft * (tab.d[i] * h);
+            }
+            lu.solve_in_place(&mut rhs);
+            if !all_finite(&rhs) {
+                return Err(Failure::NonFinite);
+            }
+            u[i] = rhs;
+        }
+        let mut x_new = *x;
+        for j in 0..5 {
+            x_new += u[j] * tab.a[5][j];
+        }
+        x_new += u[5];
+        Ok((x_new, u[5]))
+    }
+}
+
+/// `x^(1/4)` (the error exponent `1/(q+1)` of the order-3 embedded estimate), cheaper than
+/// `powf`.
+#[inline]
+fn root4(x: f64) -> f64 {
+    x.sqrt().sqrt()
+}
+
+#[inline]
+fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
+    v.iter().all(|a| a.is_finite())
+}

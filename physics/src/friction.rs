@@ -1,1 +1,29 @@
-//! (being written)
+//! Piston friction and end stops (`plant.md` "The one-dof mechanism": F_fr and F_stop).
+
+use crate::params::PlantParams;
+
+/// Friction force opposing the piston, N (`plant.md`, F_fr of eq. 16/17g):
+/// `[F_c + (F_s − F_c)·exp(−(v_p/v_s)²)]·tanh(v_p/v_th) + sigma·v_p + b_pin·φ′²·v_p`,
+/// a tanh-smoothed Stribeck curve plus cylinder and pin viscous terms (`dphi` = φ′ maps the
+/// pin torque coefficient to the piston axis). Odd in `v_p`, zero at `v_p = 0`.
+#[inline]
+pub fn friction_force(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
+    let r = v_p / p.v_s;
+    let stribeck = (p.F_s - p.F_c).mul_add((-r * r).exp(), p.F_c);
+    let viscous = p.b_pin.mul_add(dphi * dphi, p.sigma);
+    stribeck.mul_add((v_p / p.v_th).tanh(), viscous * v_p)
+}
+
+/// End-stop force on the piston, N (`plant.md` "End stops"): with penetration `d` (−x_p below
+/// 0, x_p − stroke above the stroke) and its rate `ḋ`, magnitude `max(0, k_stop·d + c_stop·ḋ)`,
+/// directed back into the stroke (positive below 0, negative above); 0 within `[0, stroke]`.
+#[inline]
+pub fn end_stop_force(p: &PlantParams, x_p: f64, v_p: f64) -> f64 {
+    if x_p < 0.0 {
+        p.k_stop.mul_add(-x_p, -p.c_stop * v_p).max(0.0)
+    } else if x_p > p.stroke {
+        -p.k_stop.mul_add(x_p - p.stroke, p.c_stop * v_p).max(0.0)
+    } else {
+        0.0
+    }
+}

@@ -3,6 +3,7 @@
 //! inverts it with its own copy of the parameters).
 
 pub mod params;
+pub mod param_table;
 pub mod valve;
 pub mod mechanism;
 pub mod friction;

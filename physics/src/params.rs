@@ -138,3 +138,150 @@ impl PlantParams {
         self.Q_N / (self.i_N * self.dp_N.sqrt())
     }
 }
+
+/// A refused parameter value (`PlantParams::validate`): which parameter, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParamError {
+    /// The parameter's `plant.md` name.
+    pub name: &'static str,
+    /// What is wrong with its value.
+    pub reason: String,
+}
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "parameter `{}`: {}", self.name, self.reason)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+fn refuse(name: &'static str, reason: String) -> Result<(), ParamError> {
+    Err(ParamError { name, reason })
+}
+
+impl PlantParams {
+    /// Every parameter with its `plant.md` name, in declaration order.
+    pub fn named(&self) -> [(&'static str, f64); 39] {
+        [
+            ("p_s", self.p_s),
+            ("p_T", self.p_T),
+            ("A_1", self.A_1),
+            ("A_2", self.A_2),
+            ("stroke", self.stroke),
+            ("V_01", self.V_01),
+            ("V_02", self.V_02),
+            ("beta", self.beta),
+            ("C_pin", self.C_pin),
+            ("R_11", self.R_11),
+            ("R_12", self.R_12),
+            ("I_11", self.I_11),
+            ("I_12", self.I_12),
+            ("C_11", self.C_11),
+            ("C_12", self.C_12),
+            ("Q_N", self.Q_N),
+            ("dp_N", self.dp_N),
+            ("i_N", self.i_N),
+            ("K_0", self.K_0),
+            ("dp_reg", self.dp_reg),
+            ("r_1", self.r_1),
+            ("r_2", self.r_2),
+            ("r_3", self.r_3),
+            ("L_0", self.L_0),
+            ("J_beam", self.J_beam),
+            ("J_cyl", self.J_cyl),
+            ("m_load", self.m_load),
+            ("m_p", self.m_p),
+            ("beam_moment", self.beam_moment),
+            ("cyl_moment", self.cyl_moment),
+            ("b_pin", self.b_pin),
+            ("F_c", self.F_c),
+            ("F_s", self.F_s),
+            ("v_s", self.v_s),
+            ("sigma", self.sigma),
+            ("v_th", self.v_th),
+            ("k_stop", self.k_stop),
+            ("c_stop", self.c_stop),
+            ("g", self.g),
+        ]
+    }
+
+    /// Parameters that must be strictly positive: areas, stroke, volumes, bulk modulus, hose
+    /// R/I/C, valve rating, regularisation, mechanism lengths r_1 and L_0, piston mass (keeps
+    /// M > 0), and the Stribeck and tanh velocities (divisors).
+    const POSITIVE: [&'static str; 21] = [
+        "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "R_11", "R_12", "I_11", "I_12", "C_11",
+        "C_12", "Q_N", "dp_N", "i_N", "dp_reg", "r_1", "L_0", "m_p", "v_s", "v_th",
+    ];
+
+    /// Parameters that must not be negative: leakages, friction and end-stop coefficients,
+    /// inertias and masses, the load lever r_3, the (absolute) tank pressure.
+    const NON_NEGATIVE: [&'static str; 13] = [
+        "p_T", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam",
+        "J_cyl", "m_load", "r_3",
+    ];
+
+    /// Check the parameters against what the model needs (`plant.md` "Parameters"):
+    /// everything finite; [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `p_s > p_T`; and
+    /// the mechanism assemblable over the whole stroke (`|cos α| < 1` at x_p = 0 and at
+    /// x_p = stroke in the law of cosines of `plant.md`; cos α is monotone in x_p).
+    /// r_2, beam_moment, cyl_moment and g may have either sign.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let named = self.named();
+        for (name, v) in named {
+            if !v.is_finite() {
+                return refuse(name, format!("must be finite, is {v}"));
+            }
+        }
+        let value = |n: &str| named.iter().find(|(m, _)| *m == n).map_or(f64::NAN, |(_, v)| *v);
+        for name in Self::POSITIVE {
+            let v = value(name);
+            if v <= 0.0 {
+                return refuse(name, format!("must be > 0, is {v}"));
+            }
+        }
+        for name in Self::NON_NEGATIVE {
+            let v = value(name);
+            if v < 0.0 {
+                return refuse(name, format!("must be >= 0, is {v}"));
+            }
+        }
+        if self.p_s <= self.p_T {
+            return refuse(
+                "p_s",
+                format!("supply pressure {} Pa must exceed the tank pressure p_T = {} Pa", self.p_s, self.p_T),
+            );
+        }
+        // Law of cosines of plant.md with b = (r_1, −r_2 − (L_0 + stroke/2)), c = (r_1, −r_2).
+        let b_y = -self.r_2 - (self.L_0 + 0.5 * self.stroke);
+        let bb = self.r_1 * self.r_1 + b_y * b_y;
+        let cc = self.r_1 * self.r_1 + self.r_2 * self.r_2;
+        let two_bc = 2.0 * (bb * cc).sqrt();
+        let lim = 1.0 - 1e-9;
+        for (end, l) in [("x_p = 0", self.L_0), ("x_p = stroke", self.L_0 + self.stroke)] {
+            let u = (bb + cc - l * l) / two_bc;
+            if u.abs() >= lim {
+                return refuse(
+                    "L_0",
+                    format!(
+                        "the mechanism cannot be assembled at {end}: pin-to-pin length {l} m \
+                         outside (|b| - |c|, |b| + |c|) = ({}, {}) m (with r_1, r_2, stroke)",
+                        bb.sqrt() - cc.sqrt(),
+                        bb.sqrt() + cc.sqrt()
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Check an initial piston position: finite and within `[0, stroke]` (`plant.md`
+    /// "Initialisation").
+    pub fn validate_x0(&self, x_0: f64) -> Result<(), ParamError> {
+        if x_0.is_finite() && (0.0..=self.stroke).contains(&x_0) {
+            Ok(())
+        } else {
+            refuse("x_0", format!("must lie in [0, stroke] = [0, {}] m, is {x_0}", self.stroke))
+        }
+    }
+}

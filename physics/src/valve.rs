@@ -1,1 +1,284 @@
-//! (being written)
+//! The servovalve as a four-orifice bridge (`plant.md` "Servovalve", paper eqs. 3–5).
+//!
+//! Each orifice passes `Q = k·s(Δp)` with the regularised signed root `s`. The valve ports have
+//! no volume, so the supply port pressure p_P and the return port pressure p_T' are algebraic:
+//! each is the unique root of a strictly monotone scalar equation, solved here by a
+//! safeguarded Newton iteration (a bracket that provably contains the root, Newton steps from
+//! the caller's warm start, bisection whenever a step would leave the bracket).
+
+/// Iteration cap of the port-pressure solvers. Bisection alone halves the bracket 200 times,
+/// far more than the ~60 halvings from the widest admissible bracket to round-off.
+const MAX_ITER: usize = 200;
+
+/// Regularised signed square root `s(Δp) = Δp / (Δp² + dp_reg²)^(1/4)` (`plant.md`
+/// "Servovalve"): `≈ sign(Δp)·√|Δp|` for `|Δp| ≫ dp_reg`, slope `1/√dp_reg` at `Δp = 0`.
+///
+/// Finite for every finite `dp` (no overflow of `Δp²`); `dp_reg` must be `> 0`
+/// (with `dp_reg = 0` it is the plain signed root, `s(0) = 0`).
+#[inline]
+pub fn s(dp: f64, dp_reg: f64) -> f64 {
+    let u = dp.mul_add(dp, dp_reg * dp_reg);
+    if u.is_finite() {
+        if u > 0.0 {
+            dp / u.sqrt().sqrt()
+        } else {
+            0.0
+        }
+    } else {
+        // |Δp| > 1e154: Δp² overflows while dp_reg is negligible.
+        dp.signum() * dp.abs().sqrt()
+    }
+}
+
+/// Derivative of [`s`]: `ds/dΔp = (Δp²/2 + dp_reg²) / (Δp² + dp_reg²)^(5/4)` (> 0).
+///
+/// From `s = Δp·u^(−1/4)`, `u = Δp² + dp_reg²`: `s' = u^(−1/4) − ½Δp²·u^(−5/4)`.
+#[inline]
+pub fn ds(dp: f64, dp_reg: f64) -> f64 {
+    s_ds(dp, dp_reg).1
+}
+
+/// [`s`] and [`ds`] together, sharing the roots.
+#[inline]
+pub fn s_ds(dp: f64, dp_reg: f64) -> (f64, f64) {
+    let r2 = dp_reg * dp_reg;
+    let u = dp.mul_add(dp, r2);
+    if u.is_finite() {
+        if u > 0.0 {
+            let q = u.sqrt().sqrt();
+            (dp / q, (0.5 * dp).mul_add(dp, r2) / (u * q))
+        } else {
+            (0.0, f64::INFINITY)
+        }
+    } else {
+        let root = dp.abs().sqrt();
+        (dp.signum() * root, 0.5 / root)
+    }
+}
+
+/// [`s`], [`ds`] and the second derivative
+/// `s'' = −Δp·(Δp²/4 + 3·dp_reg²/2) / (Δp² + dp_reg²)^(9/4)`.
+#[inline]
+pub fn s_d2(dp: f64, dp_reg: f64) -> (f64, f64, f64) {
+    let [s0, s1, s2, _] = orifice(dp, dp_reg);
+    (s0, s1, s2)
+}
+
+/// `[s, s', s'', (Δp² + dp_reg²)^(1/4)]` at one orifice (the solver's evaluation).
+#[inline]
+fn orifice(dp: f64, r: f64) -> [f64; 4] {
+    let r2 = r * r;
+    let u = dp.mul_add(dp, r2);
+    if u.is_finite() {
+        if u > 0.0 {
+            let q = u.sqrt().sqrt();
+            let uq = u * q;
+            let dp2 = dp * dp;
+            [dp / q, 0.5f64.mul_add(dp2, r2) / uq, -dp * 0.25f64.mul_add(dp2, 1.5 * r2) / (u * uq), q]
+        } else {
+            [0.0, f64::INFINITY, 0.0, 0.0]
+        }
+    } else {
+        let root = dp.abs().sqrt();
+        [dp.signum() * root, 0.5 / root, -0.25 * dp.signum() / (root * dp.abs()), root]
+    }
+}
+
+/// Exact inverse of [`s`]: the `Δp` with `s(Δp) = w`.
+///
+/// `Δp⁴ = w⁴(Δp² + r²)` is a quadratic in `Δp²`: `Δp² = (w⁴ + w²·√(w⁴ + 4r²)) / 2`.
+#[inline]
+pub fn s_inv(w: f64, dp_reg: f64) -> f64 {
+    let w2 = w * w;
+    let dp2 = 0.5 * w2 * (w2 + w2.hypot(2.0 * dp_reg));
+    w.signum() * dp2.sqrt()
+}
+
+/// The four orifice conductances of the bridge for one valve current (`plant.md` table,
+/// paper eq. 5 extended to i < 0 by the symmetry eq. 4), m³/(s·√Pa).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Conductances {
+    /// Orifice 1, P→A.
+    pub k_pa: f64,
+    /// Orifice 2, P→B.
+    pub k_pb: f64,
+    /// Orifice 3, B→T.
+    pub k_bt: f64,
+    /// Orifice 4, A→T.
+    pub k_at: f64,
+}
+
+impl Conductances {
+    /// Conductances at current `i_v` (A) with valve gain `k_1 = K_1`, leakage `k_0 = K_0` and
+    /// rated current `i_n = i_N`; the current is clamped to `±i_N` first.
+    /// A NaN current gives NaN conductances (it is not silently replaced).
+    #[inline]
+    pub fn new(k_1: f64, k_0: f64, i_n: f64, i_v: f64) -> Self {
+        let i_n = i_n.abs();
+        // f64::clamp would panic on a NaN bound; max/min do not.
+        let i = if i_v.is_nan() { f64::NAN } else { i_v.max(-i_n).min(i_n) };
+        if i >= 0.0 {
+            let open = k_1.mul_add(i, k_0);
+            Conductances { k_pa: open, k_pb: k_0, k_bt: open, k_at: k_0 }
+        } else if i < 0.0 {
+            let open = k_1.mul_add(-i, k_0);
+            Conductances { k_pa: k_0, k_pb: open, k_bt: k_0, k_at: open }
+        } else {
+            Conductances { k_pa: i, k_pb: i, k_bt: i, k_at: i }
+        }
+    }
+}
+
+/// Supply port pressure p_P: the root of `Q_11 = k_PA·s(p_P − p_1) + k_PB·s(p_P − p_2)`
+/// (`plant.md` "Servovalve"), warm-started at `guess`.
+///
+/// The right side is strictly increasing in p_P whenever `k_PA + k_PB > 0` (negative
+/// conductances are treated as 0), so the root is unique; it is returned to relative
+/// round-off. If both conductances vanish there is no root for `Q_11 ≠ 0` (and every p_P is
+/// one for `Q_11 = 0`): then `guess` is returned if finite, else `(p_1 + p_2)/2`.
+pub fn supply_port_pressure(
+    q_11: f64,
+    p_1: f64,
+    p_2: f64,
+    k_pa: f64,
+    k_pb: f64,
+    dp_reg: f64,
+    guess: f64,
+) -> f64 {
+    solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess)
+}
+
+/// Return port pressure p_T': the root of `Q_12 = k_AT·s(p_1 − p_T') + k_BT·s(p_2 − p_T')`
+/// (`plant.md` "Servovalve"), warm-started at `guess`.
+///
+/// The right side is strictly decreasing in p_T'; solved as the supply problem in `−p_T'`.
+/// Same degenerate-case rule as [`supply_port_pressure`].
+pub fn return_port_pressure(
+    q_12: f64,
+    p_1: f64,
+    p_2: f64,
+    k_at: f64,
+    k_bt: f64,
+    dp_reg: f64,
+    guess: f64,
+) -> f64 {
+    -solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess)
+}
+
+/// Root x of `F(x) = k_a·s(x − p_a) + k_b·s(x − p_b) − q` (increasing in x).
+///
+/// Bracket, with `K = k_a + k_b`, `w = q/K`, `d = max(dp_reg, √2·w²)`: since
+/// `s(Δ) ≥ √Δ / 2^(1/4)` for `Δ ≥ dp_reg`, `F(max(p_a,p_b) + d) ≥ K·s(d) − q ≥ 0`; and
+/// `F(min(p_a,p_b)) ≤ −q`. So for `q > 0` the root lies in `[min, max + d]`, for `q < 0` in
+/// `[min − d, max]`, for `q = 0` in `[min, max]`.
+///
+/// Each iteration updates the bracket by the sign of F, then takes the Halley step (Newton
+/// if the Halley factor is not within [½, 2]) if it stays strictly inside, else bisects.
+///
+/// Stopping rule (rigorous, so no extra confirming iteration): with `q_j = (Δ_j² + r²)^(1/4)`,
+/// `|s''(Δ)| ≤ 0.65·q⁻³` and `s'(Δ) ≥ ½q⁻¹` for all Δ. If the Newton step n satisfies
+/// `|n| ≤ 0.1·q_j²` then along the step `q_j` changes by < 5%, so
+/// `|F''| ≤ 0.77·Σ k_j q_j⁻³` and `F' ≥ 0.47·F'(x)`; the Newton point's error is then
+/// `≤ ½·max|F''|·n² / min F' ≤ 0.82·Σ(k_j q_j⁻³)·n² / F'(x)`, and it is returned once that is
+/// below the tolerance `4ε·max(|x|, |p_a|, |p_b|, r)` (or `|n|` itself is).
+fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64) -> f64 {
+    let k_a = k_a.max(0.0);
+    let k_b = k_b.max(0.0);
+    let k = k_a + k_b;
+    let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
+    if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
+        return fallback;
+    }
+    let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
+    let w = q / k;
+    let d = (std::f64::consts::SQRT_2 * w * w).max(r).min(1e300);
+    let (mut lo, mut hi) = if q > 0.0 {
+        (p_min, p_max + d)
+    } else if q < 0.0 {
+        (p_min - d, p_max)
+    } else {
+        (p_min, p_max)
+    };
+    let mut x = if guess >= lo && guess <= hi {
+        guess
+    } else {
+        // Exact when p_a = p_b: the pressure behind the dominant orifice plus s⁻¹(q/K).
+        let p_dom = if k_a >= k_b { p_a } else { p_b };
+        (p_dom + s_inv(w, r)).max(lo).min(hi)
+    };
+    let scale = 4.0 * f64::EPSILON * p_min.abs().max(p_max.abs()).max(r);
+    for _ in 0..MAX_ITER {
+        let [s_a, ds_a, dds_a, q_a] = orifice(x - p_a, r);
+        let [s_b, ds_b, dds_b, q_b] = orifice(x - p_b, r);
+        let f = k_a.mul_add(s_a, k_b * s_b) - q;
+        if f == 0.0 {
+            return x;
+        }
+        if f < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let df = k_a.mul_add(ds_a, k_b * ds_b);
+        let newton = f / df;
+        let tol = scale.max(4.0 * f64::EPSILON * x.abs());
+        // Stop when the Newton point is provably within tol of the root (doc above).
+        let (reach, curv) = match (k_a > 0.0, k_b > 0.0) {
+            (true, true) => ((q_a * q_a).min(q_b * q_b), k_a / (q_a * q_a * q_a) + k_b / (q_b * q_b * q_b)),
+            (true, false) => (q_a * q_a, k_a / (q_a * q_a * q_a)),
+            _ => (q_b * q_b, k_b / (q_b * q_b * q_b)),
+        };
+        let n_abs = newton.abs();
+        if n_abs <= tol || (n_abs <= 0.1 * reach && curv * newton * newton <= tol * df) {
+            return (x - newton).max(lo).min(hi);
+        }
+        // Halley's correction of the Newton step (cubic convergence), when moderate.
+        let ddf = k_a.mul_add(dds_a, k_b * dds_b);
+        let h = 1.0 - 0.5 * newton * ddf / df;
+        let step = if (0.5..=2.0).contains(&h) { newton / h } else { newton };
+        let x_n = x - step;
+        if x_n > lo && x_n < hi {
+            x = x_n;
+            continue;
+        }
+        x = 0.5 * (lo + hi);
+        if hi - lo <= tol {
+            return x;
+        }
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn s_matches_its_definition_and_inverse() {
+        for &r in &[1e4, 1.0, 1e-3] {
+            for &dp in &[-3e7, -1e4, -1.0, 0.0, 0.5, 1e4, 2.5e6, 1e160] {
+                let expect = if dp.abs() < 1e150 {
+                    dp / (dp * dp + r * r).powf(0.25)
+                } else {
+                    dp.sqrt()
+                };
+                let got = s(dp, r);
+                assert!((got - expect).abs() <= 1e-14 * expect.abs().max(1e-300), "{dp} {r}");
+                let back = s_inv(got, r);
+                assert!((back - dp).abs() <= 1e-12 * dp.abs().max(r), "{dp} {r} {back}");
+            }
+        }
+    }
+
+    #[test]
+    fn ds_matches_central_difference() {
+        let r = 1e4;
+        for &dp in &[-2e6, -3e4, -1e4, -10.0, 0.0, 7e3, 1e5, 9e6] {
+            let h = 1e-5 * (dp.abs() + r);
+            let fd = (s(dp + h, r) - s(dp - h, r)) / (2.0 * h);
+            let d = ds(dp, r);
+            assert!(d > 0.0);
+            assert!((d - fd).abs() <= 1e-7 * d, "{dp}: {d} vs {fd}");
+        }
+    }
+}

@@ -1,0 +1,266 @@
+//! Variable declarations: the one place each FMU states a variable's name, causality,
+//! variability, initial, start, unit, display unit, bounds and description. Value references,
+//! the XML, the get/set dispatch and the ModelStructure all come from this table.
+
+pub use model_description::{Causality, Initial, Variability};
+
+/// The type-specific part of a declaration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    Real {
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        display_unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+        nominal: Option<f64>,
+    },
+    Integer { start: Option<i32>, min: Option<i32>, max: Option<i32> },
+    Boolean { start: Option<bool> },
+    String { start: Option<&'static str> },
+    /// An FMI Enumeration of the named type (`ModelInfo::enumerations`); stored as an Integer.
+    Enumeration { declared_type: &'static str, start: Option<i32> },
+}
+
+/// The base type a variable is accessed with (`fmi2GetReal`, `fmi2GetInteger`, ...).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// One `ScalarVariable`. Build it with the `const fn`s below, e.g.
+/// `Variable::real("x_p", Output, Continuous).unit("m").display_unit("mm")`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub kind: Kind,
+    /// For outputs: the names of the inputs it depends on directly (`Some(&[])`: none).
+    pub depends_on: Option<&'static [&'static str]>,
+}
+
+impl Variable {
+    const fn new(name: &'static str, causality: Causality, variability: Variability, kind: Kind) -> Self {
+        let initial = match causality {
+            Causality::Parameter => Some(Initial::Exact),
+            Causality::CalculatedParameter | Causality::Output | Causality::Local => {
+                Some(Initial::Calculated)
+            }
+            Causality::Input | Causality::Independent => None,
+        };
+        Variable { name, description: "", causality, variability, initial, kind, depends_on: None }
+    }
+
+    /// A Real variable; its `initial` defaults to the usual choice for the causality
+    /// (parameter: exact; calculated parameter, output, local: calculated; input: none).
+    pub const fn real(name: &'static str, causality: Causality, variability: Variability) -> Self {
+        Self::new(
+            name,
+            causality,
+            variability,
+            Kind::Real { start: None, unit: None, display_unit: None, min: None, max: None, nominal: None },
+        )
+    }
+
+    /// An Integer variable.
+    pub const fn integer(name: &'static str, causality: Causality, variability: Variability) -> Self {
+        Self::new(name, causality, variability, Kind::Integer { start: None, min: None, max: None })
+    }
+
+    /// A Boolean variable.
+    pub const fn boolean(name: &'static str, causality: Causality, variability: Variability) -> Self {
+        Self::new(name, causality, variability, Kind::Boolean { start: None })
+    }
+
+    /// A String variable.
+    pub const fn string(name: &'static str, causality: Causality, variability: Variability) -> Self {
+        Self::new(name, causality, variability, Kind::String { start: None })
+    }
+
+    /// An Enumeration variable of the declared type `declared_type`.
+    pub const fn enumeration(
+        name: &'static str,
+        declared_type: &'static str,
+        causality: Causality,
+        variability: Variability,
+    ) -> Self {
+        Self::new(name, causality, variability, Kind::Enumeration { declared_type, start: None })
+    }
+
+    /// The description attribute.
+    pub const fn describe(mut self, text: &'static str) -> Self {
+        self.description = text;
+        self
+    }
+
+    /// Overrides the `initial` attribute.
+    pub const fn initial(mut self, initial: Option<Initial>) -> Self {
+        self.initial = initial;
+        self
+    }
+
+    /// Start value of a Real.
+    pub const fn start(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut start, .. } = self.kind {
+            *start = Some(value);
+        }
+        self
+    }
+
+    /// Start value of an Integer or Enumeration.
+    pub const fn start_int(mut self, value: i32) -> Self {
+        match self.kind {
+            Kind::Integer { ref mut start, .. } | Kind::Enumeration { ref mut start, .. } => {
+                *start = Some(value)
+            }
+            _ => {}
+        }
+        self
+    }
+
+    /// Start value of a Boolean.
+    pub const fn start_bool(mut self, value: bool) -> Self {
+        if let Kind::Boolean { ref mut start } = self.kind {
+            *start = Some(value);
+        }
+        self
+    }
+
+    /// Unit of a Real (must be in [`crate::units::UNITS`]).
+    pub const fn unit(mut self, name: &'static str) -> Self {
+        if let Kind::Real { ref mut unit, .. } = self.kind {
+            *unit = Some(name);
+        }
+        self
+    }
+
+    /// Display unit of a Real (one of its unit's display units).
+    pub const fn display_unit(mut self, name: &'static str) -> Self {
+        if let Kind::Real { ref mut display_unit, .. } = self.kind {
+            *display_unit = Some(name);
+        }
+        self
+    }
+
+    /// Lower bound of a Real; values below it are refused by `fmi2SetReal`.
+    pub const fn min(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut min, .. } = self.kind {
+            *min = Some(value);
+        }
+        self
+    }
+
+    /// Upper bound of a Real; values above it are refused by `fmi2SetReal`.
+    pub const fn max(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut max, .. } = self.kind {
+            *max = Some(value);
+        }
+        self
+    }
+
+    /// Nominal value of a Real.
+    pub const fn nominal(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut nominal, .. } = self.kind {
+            *nominal = Some(value);
+        }
+        self
+    }
+
+    /// The inputs an output depends on directly (ModelStructure `dependencies`).
+    pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.depends_on = Some(inputs);
+        self
+    }
+
+    /// The base type `fmi2Get*`/`fmi2Set*` use for this variable.
+    pub const fn base_type(&self) -> BaseType {
+        match self.kind {
+            Kind::Real { .. } => BaseType::Real,
+            Kind::Integer { .. } | Kind::Enumeration { .. } => BaseType::Integer,
+            Kind::Boolean { .. } => BaseType::Boolean,
+            Kind::String { .. } => BaseType::String,
+        }
+    }
+}
+
+/// An enumeration type of `TypeDefinitions`; items are numbered 1, 2, ... in order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (item name, item description)
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// `DefaultExperiment`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// Everything static about one FMU: the identity, the capability flags that differ between
+/// the FMUs, the enumeration types, the default experiment and the variable table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub can_interpolate_inputs: bool,
+    pub enumerations: &'static [EnumerationType],
+    pub default_experiment: DefaultExperiment,
+    pub variables: &'static [Variable],
+    /// Model-specific log categories beyond the standard ones of [`crate::logger::CATEGORIES`].
+    pub log_categories: &'static [(&'static str, &'static str)],
+}
+
+/// Declares a variable table and an enum whose discriminants are the value references:
+///
+/// ```ignore
+/// fmi_export::variables! {
+///     pub static VARIABLES: [Variable]; pub enum Var {
+///         X_P = Variable::real("x_p", Output, Continuous).unit("m"),
+///     }
+/// }
+/// ```
+#[macro_export]
+macro_rules! variables {
+    (pub static $table:ident : [Variable]; pub enum $enum:ident { $($id:ident = $decl:expr),* $(,)? }) => {
+        /// Value references of the variables, in the order of the table.
+        #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(usize)]
+        pub enum $enum { $($id),* }
+
+        impl From<$enum> for usize {
+            fn from(v: $enum) -> usize { v as usize }
+        }
+
+        /// The variable table; index = value reference.
+        pub static $table: &[$crate::decl::Variable] = &[$($decl),*];
+    };
+}
+
+/// Real parameters of the given variability from (name, start, unit, display unit,
+/// description) rows, for tables generated from a parameter list.
+pub fn parameters(
+    rows: impl Iterator<Item = (&'static str, f64, &'static str, Option<&'static str>, &'static str)>,
+    variability: Variability,
+) -> impl Iterator<Item = Variable> {
+    rows.map(move |(name, start, unit, display, description)| {
+        let v = Variable::real(name, Causality::Parameter, variability).start(start).unit(unit).describe(description);
+        match display {
+            Some(d) => v.display_unit(d),
+            None => v,
+        }
+    })
+}

@@ -1,0 +1,221 @@
+//! The model description of an FMU, generated from its [`ModelInfo`]: variables, the units
+//! they use, the enumeration types, ModelStructure and the GUID (a hash of all of it).
+
+use crate::bytes::fnv1a64;
+use crate::decl::{Kind, ModelInfo, Variable};
+use crate::logger::CATEGORIES;
+use crate::units;
+use model_description as md;
+use model_description::{Causality, Initial};
+
+/// The full model description, GUID included.
+pub fn model_description(info: &ModelInfo) -> Result<md::ModelDescription, String> {
+    let mut d = interface(info)?;
+    d.guid = guid_of(&d);
+    Ok(d)
+}
+
+/// The GUID of `info`'s interface: it changes whenever anything in the description does.
+pub fn guid(info: &ModelInfo) -> Result<String, String> {
+    interface(info).map(|d| guid_of(&d))
+}
+
+fn guid_of(d: &md::ModelDescription) -> String {
+    let mut d = d.clone();
+    d.guid.clear();
+    d.generation_date_and_time = None;
+    let text = format!("{d:?}");
+    let a = fnv1a64(text.as_bytes(), 0);
+    let b = fnv1a64(text.as_bytes(), 0x9e37_79b9_7f4a_7c15);
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+/// Everything but the GUID.
+fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
+    let variables = info
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(vr, v)| scalar_variable(vr as u32, v))
+        .collect::<Vec<_>>();
+    Ok(md::ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.model_name.into(),
+        guid: String::new(),
+        description: Some(info.description.into()),
+        author: Some("servo-fmus contributors".into()),
+        version: Some(info.version.into()),
+        license: Some("MIT OR Apache-2.0".into()),
+        generation_tool: Some(format!("servo-fmus {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: info.model_identifier.into(),
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: info.can_interpolate_inputs,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..Default::default()
+        }),
+        unit_definitions: unit_definitions(info.variables)?,
+        type_definitions: type_definitions(info),
+        log_categories: CATEGORIES
+            .iter()
+            .chain(info.log_categories)
+            .map(|(n, d)| md::LogCategory { name: (*n).into(), description: Some((*d).into()) })
+            .collect(),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(info.default_experiment.start_time),
+            stop_time: Some(info.default_experiment.stop_time),
+            tolerance: info.default_experiment.tolerance,
+            step_size: Some(info.default_experiment.step_size),
+        }),
+        model_variables: variables,
+        model_structure: model_structure(info.variables)?,
+        ..Default::default()
+    })
+}
+
+fn opt(s: &'static str) -> Option<String> {
+    (!s.is_empty()).then(|| s.to_owned())
+}
+
+fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
+    let kind = match v.kind {
+        Kind::Real { start, unit, display_unit, min, max, nominal } => md::VariableKind::Real {
+            declared_type: None,
+            attributes: md::RealAttributes {
+                unit: unit.map(Into::into),
+                display_unit: display_unit.map(Into::into),
+                min,
+                max,
+                nominal,
+                ..Default::default()
+            },
+            start,
+            derivative: None,
+            reinit: false,
+        },
+        Kind::Integer { start, min, max } => md::VariableKind::Integer { declared_type: None, min, max, start },
+        Kind::Boolean { start } => md::VariableKind::Boolean { declared_type: None, start },
+        Kind::String { start } => md::VariableKind::String { declared_type: None, start: start.map(Into::into) },
+        Kind::Enumeration { declared_type, start } => md::VariableKind::Enumeration {
+            declared_type: declared_type.into(),
+            min: None,
+            max: None,
+            start,
+        },
+    };
+    md::ScalarVariable {
+        name: v.name.into(),
+        value_reference: vr,
+        description: opt(v.description),
+        causality: v.causality,
+        variability: v.variability,
+        initial: v.initial,
+        can_handle_multiple_set_per_time_instant: None,
+        kind,
+    }
+}
+
+/// The units (with their display units) that the variables use, in catalogue order.
+fn unit_definitions(variables: &[Variable]) -> Result<Vec<md::Unit>, String> {
+    let mut used: Vec<&'static str> = Vec::new();
+    for v in variables {
+        if let Kind::Real { unit: Some(unit), display_unit, .. } = v.kind {
+            let decl = units::find(unit).ok_or_else(|| format!("{}: unit {unit} is not in the catalogue", v.name))?;
+            if let Some(du) = display_unit {
+                if !decl.display.iter().any(|d| d.0 == du) {
+                    return Err(format!("{}: display unit {du} is not a display unit of {unit}", v.name));
+                }
+            }
+            if !used.contains(&unit) {
+                used.push(unit);
+            }
+        }
+    }
+    Ok(units::UNITS
+        .iter()
+        .filter(|u| used.contains(&u.name))
+        .map(|u| md::Unit {
+            name: u.name.into(),
+            base_unit: u.exponents.map(|e| md::BaseUnit {
+                kg: e[0],
+                m: e[1],
+                s: e[2],
+                a: e[3],
+                k: e[4],
+                mol: e[5],
+                cd: e[6],
+                rad: e[7],
+                factor: 1.0,
+                offset: 0.0,
+            }),
+            display_units: u
+                .display
+                .iter()
+                .map(|(name, factor, offset)| md::DisplayUnit { name: (*name).into(), factor: *factor, offset: *offset })
+                .collect(),
+        })
+        .collect())
+}
+
+fn type_definitions(info: &ModelInfo) -> Vec<md::SimpleType> {
+    info.enumerations
+        .iter()
+        .map(|e| md::SimpleType {
+            name: e.name.into(),
+            description: opt(e.description),
+            kind: md::SimpleTypeKind::Enumeration {
+                quantity: None,
+                items: e
+                    .items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (name, d))| md::EnumerationItem {
+                        name: (*name).into(),
+                        value: i as i32 + 1,
+                        description: opt(d),
+                    })
+                    .collect(),
+            },
+        })
+        .collect()
+}
+
+/// Outputs with their direct dependencies on inputs; InitialUnknowns: outputs and
+/// calculated parameters whose initial is approx or calculated (FMI 2.0 §2.2.8).
+fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String> {
+    let index_of = |name: &str| variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1);
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    for (i, v) in variables.iter().enumerate() {
+        let index = i as u32 + 1;
+        if v.causality == Causality::Output {
+            let dependencies = match v.depends_on {
+                None => None,
+                Some(names) => Some(
+                    names
+                        .iter()
+                        .map(|n| index_of(n).ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name)))
+                        .collect::<Result<Vec<_>, _>>()?,
+                ),
+            };
+            let kinds = dependencies.as_ref().filter(|d| !d.is_empty()).map(|d| vec![md::DependencyKind::Dependent; d.len()]);
+            outputs.push(md::Unknown { index, dependencies, dependencies_kind: kinds });
+        }
+        let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+        if calculated && matches!(v.causality, Causality::Output | Causality::CalculatedParameter) {
+            initial_unknowns.push(md::Unknown { index, dependencies: None, dependencies_kind: None });
+        }
+    }
+    Ok(md::ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns })
+}

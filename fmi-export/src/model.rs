@@ -1,0 +1,80 @@
+//! What a model author writes: the [`Model`] trait. The export layer does the rest.
+
+use crate::bytes::{ByteReader, ByteWriter};
+use crate::decl::ModelInfo;
+use crate::ffi::fmi2Status;
+use crate::logger::{Category, Logger};
+use crate::store::Store;
+
+/// A co-simulation model: its static description, its initialisation, its step and its
+/// state. All values live in the [`Store`]; the model keeps whatever else it needs
+/// (continuous state, integrator, caches) in `self`.
+pub trait Model: Clone + Send + Sized + 'static {
+    /// The identity, capabilities and variable table.
+    fn info() -> &'static ModelInfo;
+
+    /// The model at `fmi2Instantiate` and `fmi2Reset`, from the start values in `store`.
+    fn new(store: &Store) -> Self;
+
+    /// Range rules for a Real about to be set at value reference `vr` (beyond the declared
+    /// min/max, which the export layer checks). `Err` names the variable and the rule.
+    fn check_real(&self, _store: &Store, _vr: usize, _value: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Range rules for an Integer or Enumeration about to be set.
+    fn check_integer(&self, _store: &Store, _vr: usize, _value: i32) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Computes the initial state, calculated parameters and outputs from the parameters
+    /// in `store` (initialization mode, whenever a value changed, and at its exit).
+    fn initialize(&mut self, store: &mut Store, ctx: &Context, start_time: f64) -> Result<(), String>;
+
+    /// Writes the outputs for the current state and inputs into `store`.
+    fn update_outputs(&mut self, store: &mut Store, time: f64);
+
+    /// Advances from `t` to `t + h` with the inputs in `store`. On failure the model is left
+    /// at the last time it reached, which the error reports.
+    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure>;
+
+    /// Appends the model's own state (beyond the store) to a serialized FMU state.
+    fn write_state(&self, w: &mut ByteWriter);
+
+    /// A copy of `self` with the state read back from [`Model::write_state`]'s bytes.
+    fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String>;
+}
+
+/// A step that could not be completed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepFailure {
+    /// The last time the model reached (its state is valid there).
+    pub t_reached: f64,
+    pub message: String,
+}
+
+/// What a model may do during a call: log through the host's callback.
+pub struct Context<'a> {
+    pub(crate) logger: &'a Logger,
+    pub(crate) categories: &'a [&'static str],
+}
+
+impl Context<'_> {
+    /// Logs a model event (category `logEvents`), e.g. the start of cavitation.
+    pub fn event(&self, status: fmi2Status, message: &str) {
+        let category = Category::Events as usize;
+        self.logger.log(status, category, self.name(category), message);
+    }
+
+    /// Logs a warning under `logStatusWarning`.
+    pub fn warning(&self, message: &str) {
+        let category = Category::Warning as usize;
+        self.logger.log(fmi2Status::Warning, category, self.name(category), message);
+    }
+}
+
+impl Context<'_> {
+    fn name(&self, category: usize) -> &'static str {
+        self.categories.get(category).copied().unwrap_or("logEvents")
+    }
+}

@@ -1,0 +1,240 @@
+//! A loaded FMU: its model description and its shared library (FMI 2.0.x §2.3, §2.2).
+
+use std::ffi::CStr;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use model_description::{CoSimulation, ModelDescription, ScalarVariable};
+
+use crate::error::io_error;
+use crate::ffi::Functions;
+use crate::{unpack, ImportError};
+
+/// The `binaries/<platform>` folder name and library suffix for this build target (§2.3).
+pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+    ("linux64", "so")
+} else if cfg!(target_os = "linux") {
+    ("linux32", "so")
+} else if cfg!(all(target_os = "macos", target_pointer_width = "64")) {
+    ("darwin64", "dylib")
+} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
+    ("win64", "dll")
+} else if cfg!(target_os = "windows") {
+    ("win32", "dll")
+} else {
+    ("unsupported", "so")
+};
+
+/// What an [`Fmu`] and all its instances share. The library is dropped last, after every
+/// instance that uses its functions.
+pub(crate) struct Shared {
+    pub(crate) dir: PathBuf,
+    pub(crate) model_description: ModelDescription,
+    pub(crate) resource_uri: String,
+    pub(crate) library_path: PathBuf,
+    pub(crate) functions: Functions,
+    _library: libloading::Library,
+}
+
+/// An unpacked FMI 2.0 co-simulation FMU with its shared library loaded and all FMI 2.0
+/// co-simulation functions resolved. Cheap to clone; instances keep it alive.
+#[derive(Clone)]
+pub struct Fmu {
+    pub(crate) shared: Arc<Shared>,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu")
+            .field("dir", &self.shared.dir)
+            .field("model_name", &self.shared.model_description.model_name)
+            .field("library_path", &self.shared.library_path)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Fmu {
+    /// [`unpack`](crate::unpack()) `archive` into `dest`, then [`Fmu::from_dir`]`(dest)`.
+    pub fn open(archive: &Path, dest: &Path) -> Result<Fmu, ImportError> {
+        unpack::unpack(archive, dest)?;
+        Fmu::from_dir(dest)
+    }
+
+    /// Loads an unpacked FMU: parses `modelDescription.xml`, requires FMI 2.0 and a
+    /// `<CoSimulation>` element, loads `binaries/<platform>/<modelIdentifier>.<ext>` and
+    /// resolves every FMI 2.0 co-simulation function.
+    pub fn from_dir(dir: &Path) -> Result<Fmu, ImportError> {
+        let dir = dir.canonicalize().map_err(io_error(|| {
+            format!("cannot access FMU directory {}", dir.display())
+        }))?;
+        let md_path = dir.join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&md_path)
+            .map_err(io_error(|| format!("cannot read {}", md_path.display())))?;
+        let model_description =
+            model_description::read::from_xml(&xml).map_err(|e| ImportError::ModelDescription {
+                path: md_path.clone(),
+                message: e.to_string(),
+            })?;
+        if model_description.fmi_version.split('.').next() != Some("2") {
+            return Err(ImportError::UnsupportedFmiVersion {
+                path: md_path,
+                fmi_version: model_description.fmi_version,
+            });
+        }
+        let Some(co_simulation) = &model_description.co_simulation else {
+            return Err(ImportError::NotCoSimulation { path: md_path });
+        };
+        let id = &co_simulation.model_identifier;
+        let plain_name =
+            !id.is_empty() && !id.contains(['/', '\\', '\0']) && id != "." && id != "..";
+        if !plain_name {
+            return Err(ImportError::InvalidModelIdentifier {
+                model_identifier: id.clone(),
+            });
+        }
+        let (platform, extension) = PLATFORM;
+        let library_path = dir
+            .join("binaries")
+            .join(platform)
+            .join(format!("{id}.{extension}"));
+        if !library_path.is_file() {
+            return Err(ImportError::MissingBinary { path: library_path });
+        }
+        // SAFETY: loading a library runs its initialisers; an FMU's binary is trusted code
+        // by the nature of co-simulation.
+        let library = unsafe { libloading::Library::new(&library_path) }.map_err(|source| {
+            ImportError::LoadLibrary {
+                path: library_path.clone(),
+                source,
+            }
+        })?;
+        // SAFETY: the symbols are FMI 2.0 functions with the standard's signatures.
+        let functions = unsafe { Functions::load(&library) }.map_err(|(symbol, source)| {
+            ImportError::MissingSymbol {
+                path: library_path.clone(),
+                symbol,
+                source,
+            }
+        })?;
+        let resource_uri = file_uri(&dir.join("resources"));
+        Ok(Fmu {
+            shared: Arc::new(Shared {
+                dir,
+                model_description,
+                resource_uri,
+                library_path,
+                functions,
+                _library: library,
+            }),
+        })
+    }
+
+    /// The parsed `modelDescription.xml`.
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.shared.model_description
+    }
+
+    /// The `<CoSimulation>` element (present: checked when loading).
+    pub fn co_simulation(&self) -> Option<&CoSimulation> {
+        self.shared.model_description.co_simulation.as_ref()
+    }
+
+    /// The (canonical) directory the FMU was loaded from.
+    pub fn dir(&self) -> &Path {
+        &self.shared.dir
+    }
+
+    /// The loaded shared library.
+    pub fn library_path(&self) -> &Path {
+        &self.shared.library_path
+    }
+
+    /// `file:///…/resources` (no trailing slash), the `fmuResourceLocation` passed to
+    /// `fmi2Instantiate` (§2.1.5: an RFC 3986 URI with the `file` scheme). The folder need
+    /// not exist.
+    pub fn resource_uri(&self) -> String {
+        self.shared.resource_uri.clone()
+    }
+
+    /// The raw FMI 2.0 function pointers, for deliberate misuse in tests.
+    pub fn raw(&self) -> &Functions {
+        &self.shared.functions
+    }
+
+    /// The value reference and declaration of the variable `name`.
+    pub fn value_reference(&self, name: &str) -> Result<(u32, &ScalarVariable), ImportError> {
+        self.shared
+            .model_description
+            .model_variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| (v.value_reference, v))
+            .ok_or_else(|| ImportError::UnknownVariable {
+                name: name.to_owned(),
+            })
+    }
+
+    /// `fmi2GetVersion()` (§2.1.4), e.g. `"2.0"`.
+    pub fn version(&self) -> String {
+        // SAFETY: no arguments; the result is null or a static NUL-terminated string.
+        unsafe { c_text((self.shared.functions.fmi2GetVersion)()) }
+    }
+
+    /// `fmi2GetTypesPlatform()` (§2.1.4), `"default"` for standard FMUs.
+    pub fn types_platform(&self) -> String {
+        // SAFETY: as for `version`.
+        unsafe { c_text((self.shared.functions.fmi2GetTypesPlatform)()) }
+    }
+}
+
+/// Copies a C string; null becomes `""`.
+///
+/// # Safety
+/// `ptr` is null or NUL-terminated.
+pub(crate) unsafe fn c_text(ptr: *const std::ffi::c_char) -> String {
+    if ptr.is_null() {
+        String::new()
+    } else {
+        // SAFETY: by the caller's contract.
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+/// `file://` URI of an absolute path, percent-encoding every byte outside RFC 3986's
+/// unreserved set and `/` (§2.1.5).
+pub fn file_uri(path: &Path) -> String {
+    #[cfg(unix)]
+    let bytes = std::os::unix::ffi::OsStrExt::as_bytes(path.as_os_str()).to_vec();
+    #[cfg(not(unix))]
+    let bytes = path.to_string_lossy().replace('\\', "/").into_bytes();
+    let mut uri = String::from("file://");
+    if bytes.first() != Some(&b'/') {
+        uri.push('/'); // Windows: file:///C:/...
+    }
+    for byte in bytes {
+        match byte {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' | b'/' => {
+                uri.push(char::from(byte))
+            }
+            b':' if cfg!(windows) => uri.push(':'),
+            _ => uri.push_str(&format!("%{byte:02X}")),
+        }
+    }
+    uri
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_uris() {
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/resources")),
+            "file:///tmp/a%20b/resources"
+        );
+        assert_eq!(file_uri(Path::new("/x/ü%")), "file:///x/%C3%BC%25");
+    }
+}

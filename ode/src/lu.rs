@@ -1,0 +1,146 @@
+//! Fixed-size LU factorisation with partial pivoting, on the stack.
+//!
+//! Doolittle elimination with row pivoting (Golub & Van Loan, *Matrix Computations*,
+//! 4th ed., algorithm 3.4.1). Written here rather than using `nalgebra::linalg::LU` because
+//! nalgebra's LU needs the `Const<N>: DimMin<Const<N>>` bound, which only holds for concrete
+//! sizes and would leak into every generic signature of this crate; this one works for any
+//! `const N` and never allocates.
+
+use nalgebra::{SMatrix, SVector};
+
+/// `P·A = L·U` stored in place: unit lower `L` below the diagonal, `U` on and above it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Lu<const N: usize> {
+    /// Column-major factors (`lu[j][i]` = row `i`, column `j`).
+    lu: [[f64; N]; N],
+    /// Reciprocals of the diagonal of `U`: the solves multiply instead of divide (divisions
+    /// are the latency bottleneck of small triangular solves).
+    inv_diag: [f64; N],
+    /// Row `i` of `P·A` is row `perm[i]` of `A`.
+    perm: [usize; N],
+}
+
+impl<const N: usize> Lu<N> {
+    /// Factorises `a`. Returns `None` when a pivot is zero or not finite (singular or
+    /// overflowed matrix), so no solve can ever divide by zero.
+    pub(crate) fn factor(a: SMatrix<f64, N, N>) -> Option<Self> {
+        // Work on plain arrays: indices are compile-time bounded, the loops unroll and no
+        // bounds checks remain.
+        let mut m = [[0.0f64; N]; N];
+        for (j, col) in m.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v = a[(i, j)];
+            }
+        }
+        let mut perm = [0usize; N];
+        for (i, p) in perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        let mut inv_diag = [0.0; N];
+        for k in 0..N {
+            // Pivot: largest magnitude in column k at or below the diagonal.
+            let mut p = k;
+            let mut best = m[k][k].abs();
+            for i in k + 1..N {
+                let v = m[k][i].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                return None;
+            }
+            if p != k {
+                perm.swap(k, p);
+                for col in m.iter_mut() {
+                    col.swap(k, p);
+                }
+            }
+            let inv = 1.0 / m[k][k];
+            inv_diag[k] = inv;
+            for i in k + 1..N {
+                m[k][i] *= inv;
+            }
+            let lcol = m[k];
+            for col in m.iter_mut().skip(k + 1) {
+                let akj = col[k];
+                for i in k + 1..N {
+                    col[i] -= lcol[i] * akj;
+                }
+            }
+        }
+        Some(Self { lu: m, inv_diag, perm })
+    }
+
+    /// Solves `A·x = b` in place.
+    #[inline]
+    pub(crate) fn solve_in_place(&self, b: &mut SVector<f64, N>) {
+        let mut y = [0.0f64; N];
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = b[self.perm[i]];
+        }
+        // Forward substitution with the unit lower factor (column oriented).
+        for j in 0..N {
+            let yj = y[j];
+            for i in j + 1..N {
+                y[i] -= self.lu[j][i] * yj;
+            }
+        }
+        // Back substitution with the upper factor.
+        for j in (0..N).rev() {
+            let yj = y[j] * self.inv_diag[j];
+            y[j] = yj;
+            for i in 0..j {
+                y[i] -= self.lu[j][i] * yj;
+            }
+        }
+        for (bi, yi) in b.iter_mut().zip(y) {
+            *bi = yi;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_system_needing_pivoting() {
+        // Zero leading entry forces a row exchange.
+        let a = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 4.0, -1.0, 3.0);
+        let x = SVector::<f64, 3>::new(1.0, -2.0, 0.5);
+        let mut b = a * x;
+        let Some(lu) = Lu::factor(a) else {
+            unreachable!("matrix is regular")
+        };
+        lu.solve_in_place(&mut b);
+        assert!((b - x).amax() < 1e-14, "{b:?}");
+    }
+
+    #[test]
+    fn random_like_8x8_matches_residual() {
+        let mut a = SMatrix::<f64, 8, 8>::zeros();
+        for i in 0..8 {
+            for j in 0..8 {
+                let s = ((i * 7 + j * 13) % 17) as f64 - 8.0;
+                a[(i, j)] = s * 0.1 + if i == j { 0.05 } else { 0.0 };
+            }
+        }
+        let x = SVector::<f64, 8>::from_fn(|i, _| (i as f64 + 1.0).sin());
+        let mut b = a * x;
+        let Some(lu) = Lu::factor(a) else {
+            unreachable!("matrix is regular")
+        };
+        lu.solve_in_place(&mut b);
+        assert!((b - x).amax() < 1e-11, "{:e}", (b - x).amax());
+    }
+
+    #[test]
+    fn singular_and_nonfinite_are_refused() {
+        let a = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 4.0);
+        assert!(Lu::factor(a).is_none());
+        let b = SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
+        assert!(Lu::factor(b).is_none());
+    }
+}

@@ -1,0 +1,205 @@
+"""A small fmpy co-simulation master for the two FMUs (FMI 2.0 co-simulation, FMU2Slave).
+
+- ``simulate_plant`` drives the plant alone with zero-order-hold current samples.
+- ``cosimulate`` couples plant and controller: plant x_p, v_p -> controller x_p, v_p;
+  controller i_v -> plant i_v, on the grid t_n = n*h.
+
+Parameters are given by name; Real, Integer, Boolean, String and Enumeration variables are
+set with the matching fmi2Set* call (an enumeration may be given by its item name).
+"""
+
+from __future__ import annotations
+
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator, Mapping, Sequence
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+#: The controller outputs recorded by ``cosimulate`` (controller.md).
+CONTROLLER_OUTPUTS = ("i_v", "x_ref", "v_ref", "a_ref", "e", "F_cmd", "saturated")
+
+
+class Slave:
+    """An instantiated FMU2Slave plus its variables by name."""
+
+    def __init__(self, path: str | Path, instance_name: str | None = None):
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FileNotFoundError(f"FMU not found: {self.path}")
+        self.md = read_model_description(str(self.path))
+        if self.md.coSimulation is None:
+            raise ValueError(f"{self.path} has no co-simulation interface")
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = extract(str(self.path))
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=instance_name or self.path.stem)
+        self.fmu.instantiate()
+        self._initialised = False
+
+    # -- variables ---------------------------------------------------------------------------
+    def var(self, name: str):
+        try:
+            return self.vars[name]
+        except KeyError:
+            raise KeyError(f"{self.path.name} has no variable {name!r}") from None
+
+    def names(self, causality: str) -> list[str]:
+        return [v.name for v in self.md.modelVariables if v.causality == causality]
+
+    def set(self, name: str, value) -> None:
+        v = self.var(name)
+        vr = [v.valueReference]
+        if v.type == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif v.type == "Boolean":
+            self.fmu.setBoolean(vr, [bool(value)])
+        elif v.type in ("Integer", "Enumeration"):
+            if isinstance(value, str):
+                items = v.declaredType.items if v.declaredType is not None else []
+                by_name = {it.name: int(it.value) for it in items}
+                if value not in by_name:
+                    raise ValueError(f"{name}: {value!r} is not one of {sorted(by_name)}")
+                value = by_name[value]
+            self.fmu.setInteger(vr, [int(value)])
+        elif v.type == "String":
+            self.fmu.setString(vr, [str(value)])
+        else:
+            raise TypeError(f"{name}: unsupported variable type {v.type}")
+
+    def set_many(self, values: Mapping[str, object]) -> None:
+        for name, value in values.items():
+            self.set(name, value)
+
+    def get(self, name: str):
+        v = self.var(name)
+        vr = [v.valueReference]
+        if v.type == "Real":
+            return self.fmu.getReal(vr)[0]
+        if v.type == "Boolean":
+            return bool(self.fmu.getBoolean(vr)[0])
+        if v.type in ("Integer", "Enumeration"):
+            return self.fmu.getInteger(vr)[0]
+        if v.type == "String":
+            return self.fmu.getString(vr)[0]
+        raise TypeError(f"{name}: unsupported variable type {v.type}")
+
+    def get_reals(self, names: Sequence[str]) -> list[float]:
+        return list(self.fmu.getReal([self.var(n).valueReference for n in names]))
+
+    # -- life cycle ----------------------------------------------------------------------------
+    def initialise(self, start_time: float, stop_time: float, tolerance: float | None = None) -> None:
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=start_time, stopTime=stop_time)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        self._initialised = True
+
+    def do_step(self, t: float, h: float) -> None:
+        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def close(self) -> None:
+        try:
+            if self._initialised:
+                self.fmu.terminate()
+        finally:
+            try:
+                self.fmu.freeInstance()
+            finally:
+                shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+@contextmanager
+def open_slave(path: str | Path, instance_name: str | None = None) -> Iterator[Slave]:
+    s = Slave(path, instance_name)
+    try:
+        yield s
+    finally:
+        s.close()
+
+
+def _record(names: Sequence[str], n: int, slave: Slave) -> dict[str, np.ndarray]:
+    out = {}
+    for name in names:
+        dtype = bool if slave.var(name).type == "Boolean" else float
+        out[name] = np.zeros(n, dtype=dtype)
+    return out
+
+
+def simulate_plant(plant_fmu: str | Path, t_grid: Sequence[float], current: Sequence[float],
+                   params: Mapping[str, object] | None = None,
+                   outputs: Sequence[str] = ("x_p", "v_p", "p_1", "p_2")) -> dict[str, np.ndarray]:
+    """Drive the plant FMU alone: at each t_k set i_v = current[k] and step to t_{k+1}.
+
+    Returns the requested outputs at every grid point (t_0 = after initialisation) and the
+    calculated parameters ``i_hold`` and ``K_1``.
+    """
+    t = np.asarray(t_grid, dtype=float)
+    u = np.asarray(current, dtype=float)
+    if u.size < t.size - 1:
+        raise ValueError("need one current sample per communication step")
+    with open_slave(plant_fmu, "plant") as plant:
+        plant.set_many(params or {})
+        plant.initialise(t[0], t[-1])
+        rec = {name: np.zeros(t.size) for name in outputs}
+        vals = plant.get_reals(outputs)
+        for name, v in zip(outputs, vals):
+            rec[name][0] = v
+        i_hold = plant.get("i_hold")
+        K_1 = plant.get("K_1")
+        for k in range(t.size - 1):
+            plant.set("i_v", u[k])
+            plant.do_step(t[k], t[k + 1] - t[k])
+            for name, v in zip(outputs, plant.get_reals(outputs)):
+                rec[name][k + 1] = v
+    rec["time"] = t
+    rec["i_v"] = u[: t.size]
+    rec["i_hold"] = i_hold
+    rec["K_1"] = K_1
+    return rec
+
+
+def cosimulate(plant_fmu: str | Path, controller_fmu: str | Path, stop_time: float, step: float,
+               plant_params: Mapping[str, object] = {}, controller_params: Mapping[str, object] = {},
+               ) -> dict[str, np.ndarray]:
+    """Closed loop of plant and controller on the grid t_n = n*step, 0 <= t_n <= stop_time.
+
+    Each communication point: controller.x_p, v_p <- plant outputs at t_n; read the controller's
+    outputs (i_v is direct feedthrough: computed from the inputs just set); record; plant.i_v <-
+    controller.i_v; both doStep(t_n, step). Returns a dict of arrays: ``time``, every plant
+    output, the controller outputs (``CONTROLLER_OUTPUTS``), plus the scalars ``i_hold``.
+    """
+    n_steps = int(round(stop_time / step))
+    if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
+        raise ValueError("stop_time must be a positive multiple of step")
+    with open_slave(plant_fmu, "plant") as plant, open_slave(controller_fmu, "controller") as ctrl:
+        plant_out = plant.names("output")
+        clash = set(plant_out) & set(CONTROLLER_OUTPUTS)
+        if clash:
+            raise ValueError(f"plant and controller outputs share names {sorted(clash)}")
+        plant.set_many(plant_params)
+        ctrl.set_many(controller_params)
+        plant.initialise(0.0, stop_time)
+        ctrl.initialise(0.0, stop_time)
+        n = n_steps + 1
+        rec = {"time": np.arange(n) * step}
+        rec.update(_record(plant_out, n, plant))
+        rec.update(_record(CONTROLLER_OUTPUTS, n, ctrl))
+        for k in range(n):
+            t = k * step
+            for name in plant_out:
+                rec[name][k] = plant.get(name)
+            ctrl.set("x_p", rec["x_p"][k])
+            ctrl.set("v_p", rec["v_p"][k])
+            for name in CONTROLLER_OUTPUTS:
+                rec[name][k] = ctrl.get(name)
+            if k == n_steps:
+                break
+            plant.set("i_v", rec["i_v"][k])
+            plant.do_step(t, step)
+            ctrl.do_step(t, step)
+        rec["i_hold"] = plant.get("i_hold")
+    return rec

@@ -1,0 +1,24 @@
+"""Independent numpy/scipy reference implementation of the hydraulic servo plant.
+
+It follows /work/shared/spec/plant.md (the contract) and is written without looking at
+the Rust code, so that the FMU can be checked against it.
+"""
+
+from .plant import (  # noqa: F401
+    DEFAULT_PARAMS,
+    STATE_NAMES,
+    K1,
+    clamp_current,
+    conductances,
+    derivatives,
+    end_stop_force,
+    equilibrium,
+    friction,
+    initial_state,
+    mechanism,
+    orifice,
+    outputs,
+    params_with,
+    port_pressures,
+    simulate,
+)

@@ -1,0 +1,49 @@
+"""Shared fixtures: repository paths and the built FMUs.
+
+The FMUs are looked for in <repo>/dist/ (or in $SERVO_FMU_DIR when set). A missing FMU makes
+the tests that need it FAIL, on purpose: a CI run without the build must not pass quietly.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+PYTHON_DIR = Path(__file__).resolve().parents[1]
+REPO_ROOT = PYTHON_DIR.parent
+if str(PYTHON_DIR) not in sys.path:          # servo_reference, harness (also via pytest.ini)
+    sys.path.insert(0, str(PYTHON_DIR))
+
+DIST_DIR = Path(os.environ.get("SERVO_FMU_DIR", REPO_ROOT / "dist"))
+PLANT_FMU = DIST_DIR / "HydraulicServo.fmu"
+CONTROLLER_FMU = DIST_DIR / "JointSpaceController.fmu"
+
+
+def require_fmu(path: Path) -> Path:
+    """The FMU's path, or a test failure that says how to get it."""
+    if not path.is_file():
+        pytest.fail(
+            f"FMU not found: {path}\n"
+            f"Build the FMUs first (the Rust build packages them into {DIST_DIR}/), "
+            f"then run the tests again.",
+            pytrace=False,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def plant_fmu() -> Path:
+    return require_fmu(PLANT_FMU)
+
+
+@pytest.fixture(scope="session")
+def controller_fmu() -> Path:
+    return require_fmu(CONTROLLER_FMU)
+
+
+@pytest.fixture(params=["plant", "controller"])
+def any_fmu(request) -> Path:
+    return require_fmu(PLANT_FMU if request.param == "plant" else CONTROLLER_FMU)

@@ -1,0 +1,73 @@
+"""The plant FMU, driven through fmpy's FMU2Slave with a zero-order-hold current, against the
+independent reference model (scipy Radau at rtol 1e-10, converged to ~1e-5 Pa / 1e-14 m).
+
+plant.md "Accuracy": at the default tolerance (1e-6) x_p stays within 1 um and p_1, p_2 within
+0.01 bar of a solution computed at 1e-10, at every communication point."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness import simulate_plant
+from servo_reference import equilibrium, params_with, simulate
+from servo_reference.profiles import comparison_profile, zoh_samples
+
+X_TOL = 1e-6      # m
+P_TOL = 1e3       # Pa (0.01 bar)
+
+
+@pytest.fixture(scope="module")
+def reference():
+    p = params_with()
+    eq = equilibrium(p)
+    t, u = zoh_samples(comparison_profile(eq["i_hold"]), stop_time=1.0, step=1e-3)
+    return eq, t, u, simulate(u, t, p, rtol=1e-10)
+
+
+@pytest.fixture(scope="module")
+def fmu_run(plant_fmu, reference):
+    _, t, u, _ = reference
+    return simulate_plant(plant_fmu, t, u)
+
+
+def worst(name, got, want, t):
+    err = np.abs(got - want)
+    k = int(np.argmax(err))
+    return f"{name}: max error {err[k]:.3e} at t = {t[k]:.3f} s (FMU {got[k]!r}, reference {want[k]!r})"
+
+
+def test_hold_current_and_initial_state(reference, fmu_run):
+    eq, _, _, _ = reference
+    assert fmu_run["i_hold"] == pytest.approx(eq["i_hold"], rel=1e-4, abs=1e-10), \
+        f"i_hold: FMU {fmu_run['i_hold']!r} A, reference {eq['i_hold']!r} A"
+    assert fmu_run["x_p"][0] == pytest.approx(eq["x_0"], abs=1e-12)
+    assert fmu_run["v_p"][0] == pytest.approx(0.0, abs=1e-12)
+    assert fmu_run["p_1"][0] == pytest.approx(eq["p_1"], abs=10.0)
+    assert fmu_run["p_2"][0] == pytest.approx(eq["p_2"], abs=10.0)
+
+
+def test_trajectory_matches_the_reference(reference, fmu_run):
+    _, t, _, ref = reference
+    msgs = []
+    for name, tol in (("x_p", X_TOL), ("p_1", P_TOL), ("p_2", P_TOL)):
+        got, want = fmu_run[name], ref[name]
+        assert got.shape == want.shape
+        if not np.all(np.abs(got - want) < tol):
+            msgs.append(worst(name, got, want, t) + f" > {tol:g}")
+    assert not msgs, "\n".join(msgs)
+
+
+def test_velocity_matches_the_reference(reference, fmu_run):
+    # No bound in the spec for v_p; 1 mm/s is far looser than the x_p and p bounds imply.
+    _, t, _, ref = reference
+    got, want = fmu_run["v_p"], ref["v_p"]
+    assert np.all(np.abs(got - want) < 1e-3), worst("v_p", got, want, t)
+
+
+def test_profile_exercised_the_valve(reference):
+    """Guard against a profile that would make the comparison trivial."""
+    _, _, u, ref = reference
+    assert u.max() > 15e-3 and u.min() < -15e-3 and np.any(u == 0.0)
+    assert 0.02 < ref["x_p"].min() and ref["x_p"].max() < 0.28
+    assert not ref["cavitating"].any()
