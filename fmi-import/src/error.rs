@@ -33,6 +33,12 @@ pub enum ImportError {
         limit: u64,
         declared: bool,
     },
+    /// The archive has more entries than allowed.
+    TooManyEntries {
+        archive: PathBuf,
+        count: usize,
+        limit: usize,
+    },
     /// `modelDescription.xml` cannot be parsed.
     ModelDescription { path: PathBuf, message: String },
     /// The model description is not an FMI 2.0 one.
@@ -107,6 +113,11 @@ impl fmt::Display for ImportError {
                 let how = if *declared { "declared" } else { "decompressed" };
                 write!(f, "refusing archive entry {entry:?}: the {how} total size of the archive exceeds the limit of {limit} bytes")
             }
+            TooManyEntries { archive, count, limit } => write!(
+                f,
+                "refusing FMU archive {}: it has {count} entries, the limit is {limit}",
+                archive.display()
+            ),
             ModelDescription { path, message } => {
                 write!(f, "invalid model description {}: {message}", path.display())
             }

@@ -30,6 +30,7 @@ pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_point
 pub(crate) struct Shared {
     pub(crate) dir: PathBuf,
     pub(crate) model_description: ModelDescription,
+    pub(crate) co_simulation: CoSimulation,
     pub(crate) resource_uri: String,
     pub(crate) library_path: PathBuf,
     pub(crate) functions: Functions,
@@ -81,7 +82,7 @@ impl Fmu {
                 fmi_version: model_description.fmi_version,
             });
         }
-        let Some(co_simulation) = &model_description.co_simulation else {
+        let Some(co_simulation) = model_description.co_simulation.clone() else {
             return Err(ImportError::NotCoSimulation { path: md_path });
         };
         let id = &co_simulation.model_identifier;
@@ -121,6 +122,7 @@ impl Fmu {
             shared: Arc::new(Shared {
                 dir,
                 model_description,
+                co_simulation,
                 resource_uri,
                 library_path,
                 functions,
@@ -134,9 +136,9 @@ impl Fmu {
         &self.shared.model_description
     }
 
-    /// The `<CoSimulation>` element (present: checked when loading).
-    pub fn co_simulation(&self) -> Option<&CoSimulation> {
-        self.shared.model_description.co_simulation.as_ref()
+    /// The `<CoSimulation>` element (its presence is checked when loading).
+    pub fn co_simulation(&self) -> &CoSimulation {
+        &self.shared.co_simulation
     }
 
     /// The (canonical) directory the FMU was loaded from.

@@ -19,22 +19,28 @@ pub struct Limits {
     pub max_entry_size: u64,
     /// Most uncompressed bytes of all entries together.
     pub max_total_size: u64,
+    /// Most entries (files and directories) in the archive.
+    pub max_entries: usize,
 }
 
 impl Default for Limits {
-    /// 256 MiB per entry, 1 GiB in total.
+    /// 256 MiB per entry, 1 GiB in total, 100 000 entries.
     fn default() -> Self {
         Limits {
             max_entry_size: 256 << 20,
             max_total_size: 1 << 30,
+            max_entries: 100_000,
         }
     }
 }
 
 /// Extracts the FMU `archive` into `dest` (created if missing) with the default [`Limits`].
 ///
-/// On error, `dest` may hold the entries extracted before the failing one (never anything
-/// outside `dest`).
+/// Files already in `dest` with an entry's name are replaced (by rename, so a library still
+/// loaded from an earlier unpack is not modified in place); an existing symlink or
+/// non-directory in the way is an error. On error, `dest` may hold the entries extracted
+/// before the failing one, never anything outside `dest`. Use a fresh `dest` per FMU: the
+/// dynamic loader returns an already loaded library for the same path.
 pub fn unpack(archive: &Path, dest: &Path) -> Result<(), ImportError> {
     unpack_with_limits(archive, dest, Limits::default())
 }
@@ -49,6 +55,13 @@ pub fn unpack_with_limits(archive: &Path, dest: &Path, limits: Limits) -> Result
         format!("cannot open FMU archive {}", archive.display())
     }))?;
     let mut zip = zip::ZipArchive::new(BufReader::new(file)).map_err(zip_error)?;
+    if zip.len() > limits.max_entries {
+        return Err(ImportError::TooManyEntries {
+            archive: archive.to_path_buf(),
+            count: zip.len(),
+            limit: limits.max_entries,
+        });
+    }
 
     // Pass 1: validate every entry before writing anything.
     let mut plan = Vec::with_capacity(zip.len());
@@ -111,50 +124,63 @@ pub fn unpack_with_limits(archive: &Path, dest: &Path, limits: Limits) -> Result
         }
         let target = dest.join(&relative);
         refuse_symlink(&target, &name)?;
+        // Write next to the target, then rename: a library that is still loaded from a
+        // previous unpack keeps its (old) file instead of being overwritten in place.
+        let file_name = relative
+            .file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default();
+        let partial =
+            target.with_file_name(format!(".{file_name}.fmi-import-{}", std::process::id()));
         let mut out = OpenOptions::new()
             .write(true)
-            .create(true)
-            .truncate(true)
-            .open(&target)
+            .create_new(true)
+            .open(&partial)
             .map_err(io_error(|| {
-                format!("cannot create {} (entry {name:?})", target.display())
+                format!("cannot create {} (entry {name:?})", partial.display())
             }))?;
 
         let budget_total = limits.max_total_size.saturating_sub(written_total);
         let budget = limits.max_entry_size.min(budget_total);
-        let mut entry = zip.by_index(index).map_err(zip_error)?;
-        let copied = copy_at_most(&mut entry, &mut out, budget);
+        let copied = zip
+            .by_index(index)
+            .map_err(zip_error)
+            .and_then(|mut entry| {
+                copy_at_most(&mut entry, &mut out, budget).map_err(|source| ImportError::Io {
+                    context: format!("cannot extract entry {name:?} of {}", archive.display()),
+                    source,
+                })
+            });
         drop(out);
-        let failure = match copied {
-            Err(source) => Some(ImportError::Io {
-                context: format!(
-                    "cannot extract entry {name:?} of {} to {}",
-                    archive.display(),
-                    target.display()
-                ),
-                source,
-            }),
+        let result = match copied {
+            Err(error) => Err(error),
             Ok(n) if n > budget && budget == limits.max_entry_size => {
-                Some(ImportError::EntryTooLarge {
+                Err(ImportError::EntryTooLarge {
                     entry: name.clone(),
                     size: limits.max_entry_size,
                     limit: limits.max_entry_size,
                     declared: false,
                 })
             }
-            Ok(n) if n > budget => Some(ImportError::ArchiveTooLarge {
+            Ok(n) if n > budget => Err(ImportError::ArchiveTooLarge {
                 entry: name.clone(),
                 limit: limits.max_total_size,
                 declared: false,
             }),
             Ok(n) => {
                 written_total += n;
-                None
+                fs::rename(&partial, &target).map_err(io_error(|| {
+                    format!(
+                        "cannot move {} to {} (entry {name:?})",
+                        partial.display(),
+                        target.display()
+                    )
+                }))
             }
         };
-        if let Some(error) = failure {
-            // Do not leave a truncated file behind; the original error matters more.
-            let _ = fs::remove_file(&target);
+        if let Err(error) = result {
+            // Do not leave a partial file behind; the original error matters more.
+            let _ = fs::remove_file(&partial);
             return Err(error);
         }
     }

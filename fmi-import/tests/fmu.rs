@@ -154,7 +154,7 @@ fn a_binary_that_is_not_a_library_or_lacks_a_function_is_refused() {
 fn loads_and_describes_the_fmu() {
     let (tmp, fmu) = test_fmu("fmu-describe");
     assert_eq!(fmu.model_description().guid, GUID);
-    assert_eq!(fmu.co_simulation().unwrap().model_identifier, "TestFmu");
+    assert_eq!(fmu.co_simulation().model_identifier, "TestFmu");
     assert_eq!(fmu.version(), "2.0");
     assert_eq!(fmu.types_platform(), "default");
     let dir = tmp.path().canonicalize().unwrap();

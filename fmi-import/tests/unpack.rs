@@ -203,6 +203,7 @@ fn refuses_archives_whose_declared_total_is_too_large() {
     let limits = Limits {
         max_entry_size: 50_000,
         max_total_size: 100_000,
+        ..Limits::default()
     };
     let error = unpack_with_limits(&archive, &dest, limits).unwrap_err();
     assert!(
@@ -234,10 +235,12 @@ fn stops_reading_at_the_limit_whatever_the_header_says() {
     let limits = Limits {
         max_entry_size: 64 * 1024,
         max_total_size: 1 << 20,
+        ..Limits::default()
     };
     let error = unpack_with_limits(&archive, &dest, limits).unwrap_err();
     let message = error.to_string();
     assert!(message.contains("\"liar.bin\""), "{message}");
+    assert_eq!(files_below(&dest), ["ok.txt"], "no partial file is left");
     // Whoever notices first (the zip reader checks against the header, our byte count against
     // the limit), the partial file is removed; the entry before it was extracted.
     assert!(!dest.join("liar.bin").exists());
@@ -278,4 +281,49 @@ fn reports_unreadable_archives_by_path() {
     let error = unpack(&missing, &tmp.path().join("out")).unwrap_err();
     assert!(matches!(error, ImportError::Io { .. }));
     assert!(error.to_string().contains("missing.fmu"), "{error}");
+}
+
+#[test]
+fn refuses_too_many_entries() {
+    let tmp = TempDir::new("unpack-many");
+    let archive = tmp.path().join("many.fmu");
+    let names: Vec<String> = (0..20).map(|i| format!("f{i}")).collect();
+    let entries: Vec<Entry<'_>> = names.iter().map(|n| Entry::Stored(n, b"")).collect();
+    write_zip(&archive, &entries);
+    let dest = tmp.path().join("out");
+    let limits = Limits {
+        max_entries: 19,
+        ..Limits::default()
+    };
+    let error = unpack_with_limits(&archive, &dest, limits).unwrap_err();
+    assert!(
+        error.to_string().contains("20 entries, the limit is 19"),
+        "{error}"
+    );
+    assert!(!dest.exists());
+}
+
+#[test]
+fn replaces_existing_files_by_rename() {
+    let tmp = TempDir::new("unpack-replace");
+    let archive = tmp.path().join("a.fmu");
+    let dest = tmp.path().join("out");
+    write_zip(
+        &archive,
+        &[Entry::File("binaries/linux64/m.so", b"version 1")],
+    );
+    unpack(&archive, &dest).unwrap();
+    let library = dest.join("binaries/linux64/m.so");
+    // Stands in for a mapping of the loaded library: an open handle keeps the old inode.
+    let mut old = fs::File::open(&library).unwrap();
+    write_zip(
+        &archive,
+        &[Entry::File("binaries/linux64/m.so", b"version 2, longer")],
+    );
+    unpack(&archive, &dest).unwrap();
+    assert_eq!(fs::read(&library).unwrap(), b"version 2, longer");
+    let mut seen = String::new();
+    std::io::Read::read_to_string(&mut old, &mut seen).unwrap();
+    assert_eq!(seen, "version 1", "the old file was not modified in place");
+    assert_eq!(files_below(&dest.join("binaries/linux64")), ["m.so"]);
 }

@@ -1,38 +1,26 @@
-use nalgebra::{SMatrix, SVector};
-use ode::{Rosenbrock, System, Tolerances};
-use std::time::Instant;
+#[path = "../tests/common/mod.rs"]
+mod common;
+use nalgebra::{SMatrix, SVector, Vector3};
+use ode::{Rosenbrock, System, Settings, Tolerances};
 
-struct Linear<const N: usize> { a: SMatrix<f64, N, N>, b: SVector<f64, N>, u: f64, analytic: bool }
-impl<const N: usize> System<N> for Linear<N> {
-    fn rhs(&mut self, _t: f64, x: &SVector<f64, N>) -> SVector<f64, N> { self.a * x + self.b * self.u }
-    fn jacobian(&mut self, _t: f64, _x: &SVector<f64, N>, j: &mut SMatrix<f64, N, N>) -> bool { if self.analytic { *j = self.a; } self.analytic }
+struct An(common::StiffOscillatory, bool);
+impl System<3> for An {
+    fn rhs(&mut self, t: f64, x: &SVector<f64, 3>) -> SVector<f64, 3> { self.0.rhs(t, x) }
+    fn jacobian(&mut self, _t: f64, _x: &SVector<f64, 3>, j: &mut SMatrix<f64, 3, 3>) -> bool { *j = self.0.a; self.1 }
     fn autonomous(&self) -> bool { true }
 }
-fn plant_like_8() -> (SMatrix<f64, 8, 8>, SVector<f64, 8>) {
-    let tau = 2.0 * std::f64::consts::PI;
-    let mut d = SMatrix::<f64, 8, 8>::zeros();
-    d[(0, 0)] = -1e5; d[(1, 1)] = -2e4;
-    let (w1, w2) = (tau * 100.0, tau * 220.0);
-    d[(2, 2)] = -5.0; d[(3, 3)] = -5.0; d[(2, 3)] = w1; d[(3, 2)] = -w1;
-    d[(4, 4)] = -8.0; d[(5, 5)] = -8.0; d[(4, 5)] = w2; d[(5, 4)] = -w2;
-    d[(6, 6)] = -30.0; d[(7, 7)] = -2.0;
-    let v = SVector::<f64, 8>::from_fn(|i, _| (i + 1) as f64);
-    let t = SMatrix::<f64, 8, 8>::identity() - v * v.transpose() * (2.0 / v.dot(&v));
-    let b = SVector::<f64, 8>::from_fn(|i, _| 1e3 * ((i as f64) - 3.5));
-    (t * d * t, b)
-}
 fn main() {
-    let (a, b) = plant_like_8();
-    for analytic in [true, false] {
-    for rep in 0..100 {
-        let mut sys = Linear { a, b, u: 1.0, analytic };
-        let mut s = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-9));
-        let (mut t, mut x) = (0.0, SVector::<f64, 8>::zeros());
-        let st = Instant::now();
-        s.advance(&mut sys, &mut t, &mut x, 1.0).unwrap();
-        let el = st.elapsed().as_secs_f64();
-        let stt = s.stats();
-        if rep < 2 { println!("{:?} {:.1} ns/attempt {:.1} ns/rhs-eval", stt, el * 1e9 / (stt.steps + stt.rejected) as f64, el*1e9/stt.rhs_evals as f64); }
-    }
-    }
+    let exact = common::StiffOscillatory::plant_like();
+    let x0 = Vector3::new(1.0, 0.5, -0.3);
+    for analytic in [false, true] {
+    for predictive in [true, false] {
+    for rtol in [1e-6, 1e-9] {
+        let mut sys = An(common::StiffOscillatory::plant_like(), analytic);
+        let set = Settings { predictive, ..Settings::default() };
+        let mut s = Rosenbrock::with_settings(Tolerances::uniform(rtol, rtol*1e-3), set);
+        let (mut t, mut x) = (0.0, x0);
+        for k in 1..=100 { s.advance(&mut sys, &mut t, &mut x, k as f64 * 1e-3).unwrap(); }
+        let ex = exact.exact(&x0, 0.1);
+        println!("analytic {analytic} pred {predictive} rtol {rtol:e}: err {:.3e} steps {} rej {}", (x - ex).amax(), s.stats().steps, s.stats().rejected);
+    }}}
 }

@@ -158,8 +158,8 @@ pub struct Settings {
     pub fac_max: f64,
     /// Largest step size (default `f64::INFINITY`).
     pub h_max: f64,
-    /// Absolute lower bound on the step size; the effective bound is
-    /// `max(h_min, 16 ε max(|t|, |t_end|))` (default 0).
+    /// Absolute lower bound on the step size; the effective bound is `max(h_min, 16 ε |t|)`
+    /// (default 0).
     pub h_min: f64,
     /// Maximal number of step attempts (accepted + rejected) in one `advance` call
     /// (default 100 000).
@@ -379,7 +379,6 @@ impl<const N: usize> Rosenbrock<N> {
         }
         let tab = self.settings.method.tableau();
         let set = self.settings;
-        let h_min = set.h_min.max(16.0 * f64::EPSILON * t0.abs().max(t_end.abs()));
 
         let mut point: Option<PointData<N>> = None;
         // f at the current point when already known (evaluated when accepting a step).
@@ -484,7 +483,7 @@ impl<const N: usize> Rosenbrock<N> {
                     }
                     last_rejected = true;
                     point = Some(pd);
-                    if h < h_min {
+                    if h < self.h_min(*t) {
                         self.state.h = 0.0;
                         return Err(StepError::StepTooSmall { t: *t, h });
                     }
@@ -494,7 +493,7 @@ impl<const N: usize> Rosenbrock<N> {
                     h = 0.25 * h_try;
                     last_rejected = true;
                     point = Some(pd);
-                    if h < h_min {
+                    if h < self.h_min(*t) {
                         self.state.h = 0.0;
                         return Err(match failure {
                             Failure::NonFinite => StepError::NonFinite { t: *t },
@@ -542,6 +541,12 @@ impl<const N: usize> Rosenbrock<N> {
             }
         }
         Ok(())
+    }
+
+    /// Smallest admissible step at `t`: `max(h_min, 16 ε |t|)` (below that `t + h` loses the
+    /// step; cf. `rodas.f`), and never below the smallest normal number.
+    fn h_min(&self, t: f64) -> f64 {
+        self.settings.h_min.max(16.0 * f64::EPSILON * t.abs()).max(f64::MIN_POSITIVE)
     }
 
     /// Step size after an accepted step: classic `h·safety·err^(-1/4)` combined with

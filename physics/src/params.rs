@@ -224,7 +224,8 @@ impl PlantParams {
     /// Check the parameters against what the model needs (`plant.md` "Parameters"):
     /// everything finite; [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `p_s > p_T`; and
     /// the mechanism assemblable over the whole stroke (`|cos α| < 1` at x_p = 0 and at
-    /// x_p = stroke in the law of cosines of `plant.md`; cos α is monotone in x_p).
+    /// x_p = stroke in the law of cosines of `plant.md`; cos α is monotone in x_p; it always
+    /// assembles at mid-stroke, so a failure is reported against `stroke`).
     /// r_2, beam_moment, cyl_moment and g may have either sign.
     pub fn validate(&self) -> Result<(), ParamError> {
         let named = self.named();
@@ -262,10 +263,11 @@ impl PlantParams {
             let u = (bb + cc - l * l) / two_bc;
             if u.abs() >= lim {
                 return refuse(
-                    "L_0",
+                    "stroke",
                     format!(
                         "the mechanism cannot be assembled at {end}: pin-to-pin length {l} m \
-                         outside (|b| - |c|, |b| + |c|) = ({}, {}) m (with r_1, r_2, stroke)",
+                         outside (|b| - |c|, |b| + |c|) = ({}, {}) m (stroke too long for \
+                         r_1, r_2, L_0)",
                         bb.sqrt() - cc.sqrt(),
                         bb.sqrt() + cc.sqrt()
                     ),

@@ -158,7 +158,8 @@ fn refuses_unholdable_loads_and_a_leak_free_valve() {
     let mut p = PlantParams::default();
     p.m_load = 1e4;
     assert!(Plant::new(p).equilibrium(0.1).is_err());
-    p.m_load = -1e4; // pulls the piston out beyond what the rod side can hold
+    p.m_load = 60.0;
+    p.beam_moment = -1e4; // a counterweight pulling the piston out beyond what the rod side holds
     assert!(Plant::new(p).equilibrium(0.1).is_err());
     let mut p = PlantParams::default();
     p.K_0 = 0.0;

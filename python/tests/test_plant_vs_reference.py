@@ -37,7 +37,7 @@ def worst(name, got, want, t):
     return f"{name}: max error {err[k]:.3e} at t = {t[k]:.3f} s (FMU {got[k]!r}, reference {want[k]!r})"
 
 
-def test_hold_current_and_initial_state(reference, fmu_run):
+def test_hold_current_and_initial_state(fmu_run, reference):
     eq, _, _, _ = reference
     assert fmu_run["i_hold"] == pytest.approx(eq["i_hold"], rel=1e-4, abs=1e-10), \
         f"i_hold: FMU {fmu_run['i_hold']!r} A, reference {eq['i_hold']!r} A"
@@ -47,7 +47,7 @@ def test_hold_current_and_initial_state(reference, fmu_run):
     assert fmu_run["p_2"][0] == pytest.approx(eq["p_2"], abs=10.0)
 
 
-def test_trajectory_matches_the_reference(reference, fmu_run):
+def test_trajectory_matches_the_reference(fmu_run, reference):
     _, t, _, ref = reference
     msgs = []
     for name, tol in (("x_p", X_TOL), ("p_1", P_TOL), ("p_2", P_TOL)):
@@ -58,7 +58,7 @@ def test_trajectory_matches_the_reference(reference, fmu_run):
     assert not msgs, "\n".join(msgs)
 
 
-def test_velocity_matches_the_reference(reference, fmu_run):
+def test_velocity_matches_the_reference(fmu_run, reference):
     # No bound in the spec for v_p; 1 mm/s is far looser than the x_p and p bounds imply.
     _, t, _, ref = reference
     got, want = fmu_run["v_p"], ref["v_p"]

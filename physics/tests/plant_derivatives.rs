@@ -1,0 +1,202 @@
+//! Equations of motion (plant.md "Equations of motion") against a hand computation written
+//! out from the spec, and finiteness over extreme states.
+
+use servo_physics::plant::{Plant, PortPressures, State, N_STATES, P_1, P_2, X_P};
+use servo_physics::PlantParams;
+
+fn s(dp: f64, r: f64) -> f64 {
+    dp / (dp * dp + r * r).powf(0.25)
+}
+
+/// Root of an increasing function by plain bisection on a wide bracket.
+fn bisect(f: impl Fn(f64) -> f64) -> f64 {
+    let (mut a, mut b) = (-1e10, 1e10);
+    for _ in 0..300 {
+        let m = 0.5 * (a + b);
+        if f(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// φ(x_p) by the law of cosines and θ(x_p) = atan2(C − b), from plant.md's geometry.
+fn angles(p: &PlantParams, x: f64) -> (f64, f64) {
+    let (b_x, b_y) = (p.r_1, -p.r_2 - (p.L_0 + p.stroke / 2.0));
+    let (c_x, c_y) = (p.r_1, -p.r_2);
+    let (nb, nc) = ((b_x * b_x + b_y * b_y).sqrt(), (c_x * c_x + c_y * c_y).sqrt());
+    let l = p.L_0 + x;
+    let phi = b_y.atan2(b_x) - c_y.atan2(c_x) + ((nb * nb + nc * nc - l * l) / (2.0 * nb * nc)).acos();
+    let (cx, cy) = (phi.cos() * c_x - phi.sin() * c_y, phi.sin() * c_x + phi.cos() * c_y);
+    (phi, (cy - b_y).atan2(cx - b_x))
+}
+
+/// Five-point first and second differences.
+fn d12(f: impl Fn(f64) -> f64, x: f64) -> (f64, f64) {
+    let h = 1e-3;
+    let (m2, m1, c, p1, p2) = (f(x - 2.0 * h), f(x - h), f(x), f(x + h), f(x + 2.0 * h));
+    ((m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h), (-m2 + 16.0 * m1 - 30.0 * c + 16.0 * p1 - p2) / (12.0 * h * h))
+}
+
+/// The eight right-hand sides, written out from plant.md.
+fn by_hand(p: &PlantParams, x: [f64; 8], i_v: f64) -> [f64; 8] {
+    let [p_1, p_2, p_c11, p_c12, q_11, q_12, v_p, x_p] = x;
+    let k_1 = p.Q_N / (p.i_N * p.dp_N.sqrt());
+    let i = i_v.clamp(-p.i_N, p.i_N);
+    let open = k_1 * i.abs() + p.K_0;
+    let (k_pa, k_pb, k_bt, k_at) = if i >= 0.0 { (open, p.K_0, open, p.K_0) } else { (p.K_0, open, p.K_0, open) };
+    let r = p.dp_reg;
+    let p_pp = bisect(|pp| k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11);
+    let p_tt = -bisect(|m| k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12);
+    let c_1 = (p.V_01 + p.A_1 * x_p).max(p.V_01 / 10.0) / p.beta;
+    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x_p)).max(p.V_02 / 10.0) / p.beta;
+    let leak = p.C_pin * (p_1 - p_2);
+    let (dphi, ddphi) = d12(|x| angles(p, x).0, x_p);
+    let (dtheta, ddtheta) = d12(|x| angles(p, x).1, x_p);
+    let (phi, theta) = angles(p, x_p);
+    let j_a = p.J_beam + p.m_load * p.r_3 * p.r_3;
+    let m = j_a * dphi * dphi + p.J_cyl * dtheta * dtheta + p.m_p;
+    let v = (j_a * dphi * ddphi + p.J_cyl * dtheta * ddtheta) * v_p * v_p;
+    let g = p.g * ((p.beam_moment + p.m_load * p.r_3) * phi.cos() * dphi + p.cyl_moment * theta.cos() * dtheta);
+    let f_fr = (p.F_c + (p.F_s - p.F_c) * (-(v_p / p.v_s).powi(2)).exp()) * (v_p / p.v_th).tanh()
+        + p.sigma * v_p
+        + p.b_pin * dphi * dphi * v_p;
+    let f_stop = if x_p < 0.0 {
+        (p.k_stop * -x_p + p.c_stop * -v_p).max(0.0)
+    } else if x_p > p.stroke {
+        -(p.k_stop * (x_p - p.stroke) + p.c_stop * v_p).max(0.0)
+    } else {
+        0.0
+    };
+    [
+        (k_pa * s(p_pp - p_1, r) - k_at * s(p_1 - p_tt, r) - leak - p.A_1 * v_p) / c_1,
+        (k_pb * s(p_pp - p_2, r) - k_bt * s(p_2 - p_tt, r) + leak + p.A_2 * v_p) / c_2,
+        ((p.p_s - p_c11) / p.R_11 - q_11) / p.C_11,
+        (q_12 - (p_c12 - p.p_T) / p.R_12) / p.C_12,
+        (p_c11 - p_pp) / p.I_11,
+        (p_tt - p_c12) / p.I_12,
+        (p.A_1 * p_1 - p.A_2 * p_2 - v - g - f_fr + f_stop) / m,
+        v_p,
+    ]
+}
+
+fn compare(p: PlantParams, x: [f64; 8], i_v: f64) {
+    let plant = Plant::new(p);
+    let expect = by_hand(&p, x, i_v);
+    let state = State::from(x);
+    let mut ports = PortPressures::default();
+    let got = plant.derivatives(&state, i_v, &mut ports);
+    // Scales: each equation's largest term.
+    let c_1 = (p.V_01 + p.A_1 * x[7]).max(p.V_01 / 10.0) / p.beta;
+    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x[7])).max(p.V_02 / 10.0) / p.beta;
+    let q = x[4].abs().max(x[5].abs()).max(p.A_1 * x[6].abs());
+    let scales = [q / c_1, q / c_2, expect[2].abs(), expect[3].abs(), p.p_s / p.I_11, p.p_s / p.I_12, p.A_1 * x[0].abs() / p.m_p, 1.0];
+    for j in 0..N_STATES {
+        assert!(
+            (got[j] - expect[j]).abs() <= 1e-9 * scales[j],
+            "equation {j}: {} vs {} (scale {})",
+            got[j],
+            expect[j],
+            scales[j]
+        );
+    }
+    // Warm-started again from the returned ports: the same answer.
+    let again = plant.derivatives(&state, i_v, &mut ports);
+    for j in 0..N_STATES {
+        assert!((again[j] - got[j]).abs() <= 1e-12 * scales[j]);
+    }
+}
+
+#[test]
+fn hand_computation_extending_with_positive_current() {
+    let x = [50e5, 30e5, 105e5, 3e5, 2e-4, 1.5e-4, 0.05, 0.12];
+    compare(PlantParams::default(), x, 5e-3);
+}
+
+#[test]
+fn hand_computation_negative_current_at_the_upper_stop() {
+    let x = [20e5, 80e5, 108e5, 2.2e5, -1e-5, 3e-4, 0.02, 0.301];
+    compare(PlantParams::default(), x, -8e-3);
+}
+
+#[test]
+fn hand_computation_lower_stop_slow_and_saturated() {
+    let mut p = PlantParams::default();
+    p.cyl_moment = 4.0;
+    let x = [70e5, 10e5, 100e5, 4e5, 5e-4, 4e-4, -3e-3, -2e-4];
+    compare(p, x, 0.05);
+}
+
+#[test]
+fn hand_computation_near_null_and_stribeck_region() {
+    let x = [43e5, 68e5, 110e5 - 3000.0, 1e5 + 3000.0, 5.4e-6, 5.4e-6, 4e-3, 0.2];
+    compare(PlantParams::default(), x, -1.7e-5);
+}
+
+#[test]
+fn outputs_follow_the_spec() {
+    let p = PlantParams::default();
+    let plant = Plant::new(p);
+    let x = State::from([50e5, 30e5, 105e5, 3e5, 2e-4, 1.5e-4, 0.05, 0.12]);
+    let mut ports = PortPressures::default();
+    let o = plant.outputs(&x, 5e-3, &mut ports);
+    assert_eq!((o.p_p, o.p_r), (ports.p_p, ports.p_r));
+    let mut ports_d = PortPressures::default();
+    plant.derivatives(&x, 5e-3, &mut ports_d);
+    assert!((ports_d.p_p - o.p_p).abs() < 1e-6 && (ports_d.p_r - o.p_r).abs() < 1e-6);
+    assert!((o.f_p - (6.41e-4 * 50e5 - 2.56e-4 * 30e5)).abs() < 1e-9);
+    let (phi, _) = angles(&p, 0.12);
+    assert!((o.phi - phi).abs() < 1e-13);
+    assert!((o.y_tip - 1.64 * phi.sin()).abs() < 1e-13);
+    assert!(!o.cavitating);
+    let mut y = x;
+    y[P_2] = -1.0;
+    assert!(plant.outputs(&y, 0.0, &mut ports).cavitating);
+    y[P_2] = 1e5;
+    y[P_1] = -1e3;
+    assert!(plant.outputs(&y, 0.0, &mut ports).cavitating);
+}
+
+#[test]
+fn finite_over_extreme_states_and_currents() {
+    let p = PlantParams::default();
+    let plant = Plant::new(p);
+    let pressures = [-1e7, 0.0, 1e5, 5e6, 2e7, 1e9];
+    let hose = [-1e6, 1e5, 1.2e7];
+    let flows = [-0.01, -1e-6, 0.0, 1e-4, 0.05];
+    let velocities = [-20.0, -1e-3, 0.0, 1e-5, 20.0];
+    let positions = [-0.05, 0.0, 0.15, 0.3, 0.35, 2.0];
+    let currents = [-1.0, -p.i_N, -1e-7, 0.0, 1e-4, p.i_N, 5.0];
+    let mut ports = PortPressures::default();
+    let mut n = 0usize;
+    for &p_1 in &pressures {
+        for &p_2 in &pressures {
+            for &p_c11 in &hose {
+                for &p_c12 in &hose {
+                    for &q_11 in &flows {
+                        for &q_12 in &flows {
+                            for &v in &velocities {
+                                for &x_p in &positions {
+                                    for &i in &currents {
+                                        let x = State::from([p_1, p_2, p_c11, p_c12, q_11, q_12, v, x_p]);
+                                        if n % 7 == 0 {
+                                            ports = PortPressures::default();
+                                        }
+                                        let d = plant.derivatives(&x, i, &mut ports);
+                                        assert!(d.iter().all(|v| v.is_finite()), "{x:?} i={i}: {d:?}");
+                                        assert!(ports.p_p.is_finite() && ports.p_r.is_finite());
+                                        n += 1;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(n > 1_000_000);
+    let _ = (P_1, X_P);
+}

@@ -1,0 +1,172 @@
+//! Parameter validation: every refused class names the parameter.
+
+use servo_physics::params::ParamError;
+use servo_physics::PlantParams;
+
+/// Set a parameter by its spec name (written out here, independent of `PlantParams::named`).
+fn set(p: &mut PlantParams, name: &str, v: f64) {
+    match name {
+        "p_s" => p.p_s = v,
+        "p_T" => p.p_T = v,
+        "A_1" => p.A_1 = v,
+        "A_2" => p.A_2 = v,
+        "stroke" => p.stroke = v,
+        "V_01" => p.V_01 = v,
+        "V_02" => p.V_02 = v,
+        "beta" => p.beta = v,
+        "C_pin" => p.C_pin = v,
+        "R_11" => p.R_11 = v,
+        "R_12" => p.R_12 = v,
+        "I_11" => p.I_11 = v,
+        "I_12" => p.I_12 = v,
+        "C_11" => p.C_11 = v,
+        "C_12" => p.C_12 = v,
+        "Q_N" => p.Q_N = v,
+        "dp_N" => p.dp_N = v,
+        "i_N" => p.i_N = v,
+        "K_0" => p.K_0 = v,
+        "dp_reg" => p.dp_reg = v,
+        "r_1" => p.r_1 = v,
+        "r_2" => p.r_2 = v,
+        "r_3" => p.r_3 = v,
+        "L_0" => p.L_0 = v,
+        "J_beam" => p.J_beam = v,
+        "J_cyl" => p.J_cyl = v,
+        "m_load" => p.m_load = v,
+        "m_p" => p.m_p = v,
+        "beam_moment" => p.beam_moment = v,
+        "cyl_moment" => p.cyl_moment = v,
+        "b_pin" => p.b_pin = v,
+        "F_c" => p.F_c = v,
+        "F_s" => p.F_s = v,
+        "v_s" => p.v_s = v,
+        "sigma" => p.sigma = v,
+        "v_th" => p.v_th = v,
+        "k_stop" => p.k_stop = v,
+        "c_stop" => p.c_stop = v,
+        "g" => p.g = v,
+        other => panic!("unknown parameter {other}"),
+    }
+}
+
+const ALL: [&str; 39] = [
+    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "C_pin", "R_11", "R_12", "I_11",
+    "I_12", "C_11", "C_12", "Q_N", "dp_N", "i_N", "K_0", "dp_reg", "r_1", "r_2", "r_3", "L_0",
+    "J_beam", "J_cyl", "m_load", "m_p", "beam_moment", "cyl_moment", "b_pin", "F_c", "F_s", "v_s",
+    "sigma", "v_th", "k_stop", "c_stop", "g",
+];
+
+const POSITIVE: [&str; 21] = [
+    "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "R_11", "R_12", "I_11", "I_12", "C_11", "C_12",
+    "Q_N", "dp_N", "i_N", "dp_reg", "r_1", "L_0", "m_p", "v_s", "v_th",
+];
+
+const NON_NEGATIVE: [&str; 13] = [
+    "p_T", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam", "J_cyl",
+    "m_load", "r_3",
+];
+
+fn refused(name: &str, v: f64) -> ParamError {
+    let mut p = PlantParams::default();
+    set(&mut p, name, v);
+    match p.validate() {
+        Err(e) => e,
+        Ok(()) => panic!("{name} = {v} accepted"),
+    }
+}
+
+#[test]
+fn defaults_are_valid() {
+    assert_eq!(PlantParams::default().validate(), Ok(()));
+}
+
+#[test]
+fn named_lists_every_parameter_under_its_name() {
+    let p = PlantParams::default();
+    let named = p.named();
+    assert_eq!(named.len(), ALL.len());
+    for (j, (name, v)) in named.iter().enumerate() {
+        assert_eq!(*name, ALL[j]);
+        let mut q = p;
+        set(&mut q, name, v + 1.0);
+        assert_eq!(q.named()[j].1, v + 1.0, "{name}");
+    }
+}
+
+#[test]
+fn non_finite_values_are_refused_by_name() {
+    for name in ALL {
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let e = refused(name, v);
+            assert_eq!(e.name, name);
+            assert!(e.to_string().contains(name) && e.to_string().contains("finite"), "{e}");
+        }
+    }
+}
+
+#[test]
+fn non_positive_values_are_refused_where_required() {
+    for name in POSITIVE {
+        for v in [0.0, -1.0] {
+            assert_eq!(refused(name, v).name, name, "{name} = {v}");
+        }
+    }
+}
+
+#[test]
+fn negative_values_are_refused_where_required() {
+    for name in NON_NEGATIVE {
+        assert_eq!(refused(name, -1e-20).name, name, "{name}");
+        let mut p = PlantParams::default();
+        set(&mut p, name, 0.0);
+        // p_T = 0 (vacuum tank) and every other zero of this class is admissible.
+        assert_eq!(p.validate(), Ok(()), "{name} = 0");
+    }
+}
+
+#[test]
+fn either_sign_allowed_where_physical() {
+    for name in ["r_2", "beam_moment", "cyl_moment", "g"] {
+        for v in [-0.01, 0.0, 0.02] {
+            let mut p = PlantParams::default();
+            set(&mut p, name, v);
+            assert_eq!(p.validate(), Ok(()), "{name} = {v}");
+        }
+    }
+}
+
+#[test]
+fn supply_must_exceed_tank() {
+    assert_eq!(refused("p_s", 1e5).name, "p_s");
+    assert_eq!(refused("p_T", 200e5).name, "p_s");
+}
+
+#[test]
+fn mechanism_must_assemble_over_the_stroke() {
+    // The beam is horizontal at mid-stroke by construction; the ends must stay within
+    // |b| − |c| < L < |b| + |c|. A 3 m stroke passes |b| + |c| ≈ 3.41 m at its top.
+    let e = refused("stroke", 3.0);
+    assert_eq!(e.name, "stroke");
+    assert!(e.to_string().contains("assembled"), "{e}");
+    // A short lever r_1 = 0.1: |b| − |c| ≈ 0.658 m > L_0 = 0.55 m at the bottom.
+    assert_eq!(refused("r_1", 0.1).name, "stroke");
+    let mut p = PlantParams::default();
+    p.r_1 = 0.2; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
+    assert!(p.validate().is_err());
+    p.r_1 = 0.5; // ≈ 0.40 m: fine
+    assert_eq!(p.validate(), Ok(()));
+    p.L_0 = 2.2; // moves B down with it: still assembles
+    assert_eq!(p.validate(), Ok(()));
+}
+
+#[test]
+fn x_0_within_the_stroke() {
+    let p = PlantParams::default();
+    for x in [0.0, 0.1, 0.3] {
+        assert_eq!(p.validate_x0(x), Ok(()));
+    }
+    for x in [-1e-12, 0.3000001, f64::NAN, f64::INFINITY] {
+        let e = p.validate_x0(x).err().map(|e| e.name);
+        assert_eq!(e, Some("x_0"), "{x}");
+    }
+}
