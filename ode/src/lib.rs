@@ -6,47 +6,84 @@
 //!
 //! # Method
 //!
-//! A linearly implicit Rosenbrock method, **Rodas4P** (Steinebach 1995; the tableau is in the
-//! form of Hairer & Wanner, *Solving ODEs II*, 2nd ed., section IV.7, eq. (7.25)): 6 stages,
-//! order 4 with an embedded order-3 solution, one LU factorisation and 6 RHS evaluations per
-//! step. Why this method:
+//! A linearly implicit Rosenbrock method, **Rodas4P** (G. Steinebach, *Order-reduction of
+//! ROW-methods for DAEs and method of lines applications*, Preprint 1741, TH Darmstadt, 1995),
+//! implemented in the transformed form of Hairer & Wanner, *Solving ODEs II* (HW II), 2nd ed.,
+//! section IV.7 "Implementation of Rosenbrock-type methods": 6 stages, order 4 with an
+//! embedded order-3 solution, one LU factorisation and 6 RHS evaluations per step. Why:
 //!
-//! * **L-stable and stiffly accurate** (`R(∞) = 0`, the result is the last stage value), so
-//!   the 1e5 1/s poles are damped in one step at any step size instead of ringing, and
+//! * **L-stable and stiffly accurate** (`|R(z)| ≤ 1` on `Re z ≤ 0`, `R(−∞) = 0`; the result
+//!   is the last stage value): the 1e4–1e5 1/s poles are damped at any step size, never
+//!   amplified and without the ±1 ringing of A-stable-only schemes (trapezoidal rule), and
 //!   quasi-static components land on their slow manifold.
-//! * **No order reduction on Prothero–Robinson-type problems** `y' = λ(y − g(t)) + g'(t)`,
-//!   `|hλ| ≫ 1` — exactly the plant's fast pressure states tracking a moving valve/load.
-//!   RODAS4 (HW II, section VI.4) drops in order there; Rodas4P was constructed to keep it.
-//! * **Order 4** keeps the 220 Hz modes accurate with few steps; its A-stability
-//!   (`|R(iy)| ≤ 1`) means oscillatory modes are never amplified.
+//! * **No order reduction on Prothero–Robinson-type problems** `y' = λ(y − g(t)) + g'(t)`
+//!   with `|hλ| ≫ 1`, i.e. fast pressure states tracking a moving valve or load. RODAS4
+//!   (HW II section VI.4, code `rodas.f`) has the same structure but loses order there;
+//!   Rodas4P was built to avoid that (the test `prothero_robinson_is_tracked_without_order_`
+//!   `reduction` shows ~1 step per 1 ms call, where RODAS4 needs > 10× more).
+//! * **Order 4** keeps the 100–220 Hz modes accurate with few steps.
 //! * Linearly implicit: no Newton iteration, so no convergence failures at the non-smooth
-//!   spots; a step costs a fixed, small amount of work.
+//!   spots, and a fixed, small amount of work per step.
 //! * The embedded difference is the last stage increment itself (free error estimate).
 //!
-//! The unit tests of the (private) tableau module rebuild the untransformed coefficients and
-//! check all order-4 conditions (HW II Table IV.7.1), the order-3 conditions of the embedded
-//! method, `R(−∞) = 0` and `|R(iy)| ≤ 1`.
+//! RODAS4 and Rodas4P2 (Steinebach 2020, improved embedded method) are selectable through
+//! [`Settings::method`]. The unit tests of the private tableau module rebuild the
+//! untransformed coefficients of all three and check the order-4 conditions (HW II
+//! Table IV.7.1), the order-3 conditions of the embedded method, `R(−∞) = 0` and
+//! `|R(iy)| ≤ 1`, so a mistyped digit cannot go unnoticed.
 //!
 //! # Work per step
 //!
-//! 6 RHS evaluations + 1 LU + 6 triangular solves; plus, once per accepted step, the
-//! Jacobian (analytic via [`System::jacobian`], else N forward differences reusing the first
-//! stage's `f`) and, for non-autonomous systems, one evaluation for `∂f/∂t`. After a rejected
-//! step the Jacobian, `∂f/∂t` and `f(t, x)` are reused (same point), only the LU is redone.
-//! The Jacobian is *not* carried across accepted steps: Rosenbrock methods need the exact
-//! Jacobian of the current point for their order (HW II section IV.7; only W-methods relax
-//! this). Nothing is cached across [`Rosenbrock::advance`] calls except the step-size
-//! controller state, because the caller may change inputs of the system between calls.
+//! 6 RHS evaluations (the first is the `f(x_new)` of the previous step), 1 LU and 6 triangular
+//! solves; plus, once per accepted step, the Jacobian (analytic via [`System::jacobian`], else
+//! N forward differences) and, for non-autonomous systems, one evaluation for `∂f/∂t`. After
+//! a rejected step the Jacobian, `∂f/∂t` and `f(t, x)` are reused (same point) and only the
+//! LU is redone. The Jacobian is *not* carried across accepted steps: a Rosenbrock method
+//! needs the Jacobian of the current point for its order (only W-methods relax this, HW II
+//! section IV.7), and a stale Jacobian near an end stop is exactly where it would hurt.
+//! Nothing but the step-size controller state is carried across [`Rosenbrock::advance`]
+//! calls, because the caller may change inputs of the system between calls.
 //!
 //! # Step-size control
 //!
-//! Error norm `‖e‖ = sqrt(1/N Σ (e_i / (atol_i + rtol·max(|x_i|, |x̂_i|)))²)` (HW I eq. II.4.11)
-//! and the predictive controller of Gustafsson (HW II eq. IV.8.21, as in `rodas.f`), with
-//! safety factor and bounds on the step ratio. Steps are rejected and shrunk on `‖e‖ > 1`, on
-//! non-finite values anywhere in the step and on a singular iteration matrix.
+//! Error norm `‖e‖ = sqrt(1/N Σ (e_i / (atol_i + rtol·max(|x_i|, |x_new,i|)))²)` (HW I
+//! section II.4) and the predictive controller of Gustafsson as used in `rodas.f` (HW II
+//! section IV.8), with a safety factor and bounds on the step ratio. Steps are rejected and
+//! shrunk on `‖e‖ > 1`, on non-finite values anywhere in the step (stages, result, or `f` at
+//! the new point) and on a singular iteration matrix. The last step of a call is shortened
+//! (or stretched by at most 5 %) to land exactly on `t_end`, and the step size the controller
+//! wanted is kept for the next call.
 //!
 //! No heap allocation happens anywhere (fixed-size `nalgebra` vectors and an in-crate
 //! fixed-size LU); a test with a counting global allocator checks this.
+//!
+//! # Example
+//!
+//! ```
+//! use nalgebra::{SVector, Vector2};
+//! use ode::{Rosenbrock, System, Tolerances};
+//!
+//! /// A stiff linear system: a −1e5 1/s pole coupled to a slow one.
+//! struct Stiff;
+//! impl System<2> for Stiff {
+//!     fn rhs(&mut self, _t: f64, x: &SVector<f64, 2>) -> SVector<f64, 2> {
+//!         Vector2::new(-1e5 * (x[0] - x[1]), -x[1])
+//!     }
+//!     fn autonomous(&self) -> bool {
+//!         true
+//!     }
+//! }
+//!
+//! let mut solver = Rosenbrock::new(Tolerances::new(1e-6, Vector2::new(1e-9, 1e-9)));
+//! let (mut t, mut x) = (0.0, Vector2::new(0.0, 1.0));
+//! for k in 1..=1000 {
+//!     solver.advance(&mut Stiff, &mut t, &mut x, 1e-3 * k as f64)?;
+//! }
+//! assert_eq!(t, 1.0);
+//! assert!((x[1] - (-1.0f64).exp()).abs() < 1e-5);
+//! assert!(solver.stats().steps < 3000);
+//! # Ok::<(), ode::StepError>(())
+//! ```
 
 use core::fmt;
 use nalgebra::{SMatrix, SVector};
@@ -91,7 +128,10 @@ impl<const N: usize> Tolerances<N> {
 
     /// The same absolute tolerance for every component.
     pub fn uniform(rtol: f64, atol: f64) -> Self {
-        Self { rtol, atol: SVector::repeat(atol) }
+        Self {
+            rtol,
+            atol: SVector::repeat(atol),
+        }
     }
 
     fn valid(&self) -> bool {
@@ -248,7 +288,10 @@ impl fmt::Display for StepError {
             StepError::StepTooSmall { t, h } => write!(f, "step size {h:e} too small at t = {t}"),
             StepError::TooManySteps { t } => write!(f, "too many steps, stopped at t = {t}"),
             StepError::InvalidInput { t } => {
-                write!(f, "invalid input (interval, state, tolerances or settings) at t = {t}")
+                write!(
+                    f,
+                    "invalid input (interval, state, tolerances or settings) at t = {t}"
+                )
             }
         }
     }
@@ -291,7 +334,12 @@ impl<const N: usize> Rosenbrock<N> {
 
     /// A solver with the given tolerances and settings.
     pub fn with_settings(tol: Tolerances<N>, settings: Settings) -> Self {
-        Self { tol, settings, state: SolverState::default(), stats: Stats::default() }
+        Self {
+            tol,
+            settings,
+            state: SolverState::default(),
+            stats: Stats::default(),
+        }
     }
 
     /// Work counters since creation (or the last [`Rosenbrock::reset_stats`]).
@@ -367,11 +415,9 @@ impl<const N: usize> Rosenbrock<N> {
         t_end: f64,
     ) -> Result<(), StepError> {
         let t0 = *t;
-        if !(t0.is_finite() && t_end.is_finite() && t_end >= t0)
-            || !x.iter().all(|v| v.is_finite())
-            || !self.tol.valid()
-            || !self.settings_valid()
-        {
+        let valid_interval = t0.is_finite() && t_end.is_finite() && t_end >= t0;
+        let valid = valid_interval && all_finite(x) && self.tol.valid() && self.settings_valid();
+        if !valid {
             return Err(StepError::InvalidInput { t: t0 });
         }
         if t_end == t0 {
@@ -398,18 +444,31 @@ impl<const N: usize> Rosenbrock<N> {
             // f, ∂f/∂t and the Jacobian at the current accepted point (kept across rejections).
             let pd = match point.take() {
                 Some(p) => p,
-                None => match self.point_data(sys, *t, x, f_next.take()) {
-                    Some(p) => p,
-                    None => {
+                None => {
+                    let f0 = match f_next.take() {
+                        Some(f) => f,
+                        None => {
+                            self.stats.rhs_evals += 1;
+                            sys.rhs(*t, x)
+                        }
+                    };
+                    if !all_finite(&f0) {
                         self.state.h = 0.0;
                         return Err(StepError::NonFinite { t: *t });
                     }
-                },
+                    if !(h > 0.0 && h.is_finite()) {
+                        h = self.initial_step(sys, *t, x, &f0, t_end - *t);
+                    }
+                    h = h.min(set.h_max);
+                    match self.point_data(sys, *t, x, f0) {
+                        Some(p) => p,
+                        None => {
+                            self.state.h = 0.0;
+                            return Err(StepError::NonFinite { t: *t });
+                        }
+                    }
+                }
             };
-            if !(h > 0.0 && h.is_finite()) {
-                h = self.initial_step(sys, *t, x, &pd.f0, t_end - *t);
-            }
-            h = h.min(set.h_max);
 
             // Land exactly on t_end: stretch by ≤ 5 %, or split the rest evenly in two.
             let h_nominal = h;
@@ -456,13 +515,14 @@ impl<const N: usize> Rosenbrock<N> {
                     let mut h_next = self.accept_step_size(h_try, err, last_rejected);
                     if h_try < h_nominal {
                         // A step shortened to land on t_end says little about the step size
-                        // wanted: keep the nominal one unless the error estimate forbids it.
+                        // wanted: keep the nominal one (growing it by at most fac_max) unless
+                        // the error estimate extrapolated from the short step forbids it.
                         let h_est = if err > 0.0 {
                             h_try * set.safety / root4(err)
                         } else {
                             f64::INFINITY
                         };
-                        h_next = h_next.max(h_nominal.min(h_est));
+                        h_next = h_next.max((h_nominal * set.fac_max).min(h_est));
                     }
                     h = h_next.min(set.h_max);
                     last_rejected = false;
@@ -473,7 +533,7 @@ impl<const N: usize> Rosenbrock<N> {
                     }
                 }
                 Ok(_) => {
-                    // Error too large: classic shrink, bounded by fac_min (HW I eq. II.4.13).
+                    // Error too large: classic shrink, bounded by fac_min (HW I section II.4).
                     self.stats.rejected += 1;
                     let fac = (root4(err) / set.safety).min(1.0 / set.fac_min);
                     h = h_try / fac;
@@ -523,7 +583,13 @@ impl<const N: usize> Rosenbrock<N> {
         let tab = self.settings.method.tableau();
         let h = (t_end - t0) / f64::from(n);
         for k in 1..=n {
-            let Some(pd) = self.point_data(sys, *t, x, None) else {
+            self.stats.rhs_evals += 1;
+            let f0 = sys.rhs(*t, x);
+            let pd = match all_finite(&f0) {
+                true => self.point_data(sys, *t, x, f0),
+                false => None,
+            };
+            let Some(pd) = pd else {
                 return Err(StepError::NonFinite { t: *t });
             };
             self.stats.lu += 1;
@@ -546,19 +612,22 @@ impl<const N: usize> Rosenbrock<N> {
     /// Smallest admissible step at `t`: `max(h_min, 16 ε |t|)` (below that `t + h` loses the
     /// step; cf. `rodas.f`), and never below the smallest normal number.
     fn h_min(&self, t: f64) -> f64 {
-        self.settings.h_min.max(16.0 * f64::EPSILON * t.abs()).max(f64::MIN_POSITIVE)
+        self.settings
+            .h_min
+            .max(16.0 * f64::EPSILON * t.abs())
+            .max(f64::MIN_POSITIVE)
     }
 
-    /// Step size after an accepted step: classic `h·safety·err^(-1/4)` combined with
-    /// Gustafsson's predictive formula (HW II eq. IV.8.21; `rodas.f`), ratio-bounded.
+    /// Step size after an accepted step: classic `h·safety·err^(-1/4)` (HW I section II.4)
+    /// combined with Gustafsson's predictive formula (HW II section IV.8, as in `rodas.f`),
+    /// ratio-bounded by `fac_min`/`fac_max`.
     fn accept_step_size(&mut self, h: f64, err: f64, last_rejected: bool) -> f64 {
         let s = &self.settings;
         let lo = 1.0 / s.fac_max; // fac = h / h_new
         let hi = 1.0 / s.fac_min;
         let mut fac = (root4(err) / s.safety).clamp(lo, hi);
         if s.predictive && self.state.h_prev > 0.0 && self.state.err_prev > 0.0 {
-            let gus = (self.state.h_prev / h) * root4(err * err / self.state.err_prev)
-                / s.safety;
+            let gus = (self.state.h_prev / h) * root4(err * err / self.state.err_prev) / s.safety;
             fac = fac.max(gus.clamp(lo, hi));
         }
         self.state.h_prev = h;
@@ -571,13 +640,8 @@ impl<const N: usize> Rosenbrock<N> {
         }
     }
 
-    /// RMS error norm weighted with `atol + rtol·max(|x|, |x_new|)` (HW I eq. II.4.11).
-    fn error_norm(
-        &self,
-        x: &SVector<f64, N>,
-        x_new: &SVector<f64, N>,
-        e: &SVector<f64, N>,
-    ) -> f64 {
+    /// RMS error norm weighted with `atol + rtol·max(|x|, |x_new|)` (HW I section II.4).
+    fn error_norm(&self, x: &SVector<f64, N>, x_new: &SVector<f64, N>, e: &SVector<f64, N>) -> f64 {
         let mut s = 0.0;
         for i in 0..N {
             let sc = self.tol.atol[i] + self.tol.rtol * x[i].abs().max(x_new[i].abs());
@@ -587,24 +651,15 @@ impl<const N: usize> Rosenbrock<N> {
         (s / N as f64).sqrt()
     }
 
-    /// `f`, `∂f/∂t` and `∂f/∂x` at `(t, x)`; `None` if any is non-finite.
+    /// `∂f/∂t` and `∂f/∂x` at `(t, x)` given `f0 = f(t, x)` (finite); `None` if any is
+    /// non-finite.
     fn point_data<S: System<N>>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &SVector<f64, N>,
-        known_f0: Option<SVector<f64, N>>,
+        f0: SVector<f64, N>,
     ) -> Option<PointData<N>> {
-        let f0 = match known_f0 {
-            Some(f) => f,
-            None => {
-                self.stats.rhs_evals += 1;
-                sys.rhs(t, x)
-            }
-        };
-        if !all_finite(&f0) {
-            return None;
-        }
         self.stats.jacobians += 1;
         let mut jac = SMatrix::<f64, N, N>::zeros();
         if !(sys.jacobian(t, x, &mut jac) && jac.iter().all(|v| v.is_finite())) {
@@ -618,9 +673,14 @@ impl<const N: usize> Rosenbrock<N> {
         Some(PointData { f0, ft, jac })
     }
 
-    /// Forward-difference Jacobian, column `j` with increment `√ε·max(|x_j|, atol_j/rtol)`
-    /// (a per-component scale; HW II section IV.8 "Jacobian"); falls back to a backward
-    /// difference where the forward point gives non-finite values (e.g. beyond a stop).
+    /// Forward-difference Jacobian; column `j` uses the increment `√ε·max(|x_j|, atol_j/rtol)`
+    /// (per-component scale: below `atol_j/rtol` the component is controlled absolutely;
+    /// cf. `√(ε·max(1e-5, |x_j|))` in `rodas.f`). Falls back to a backward difference where
+    /// the forward point gives non-finite values (e.g. beyond an end stop).
+    ///
+    /// Forward differences are accurate to about `√ε` relative; with fast poles and
+    /// `rtol ≲ 1e-8` that error shows up as extra steps (Rosenbrock methods need the exact
+    /// Jacobian, HW II section IV.7), so supply [`System::jacobian`] for tight tolerances.
     fn fd_jacobian<S: System<N>>(
         &mut self,
         sys: &mut S,
@@ -629,17 +689,23 @@ impl<const N: usize> Rosenbrock<N> {
         f0: &SVector<f64, N>,
         jac: &mut SMatrix<f64, N, N>,
     ) -> Option<()> {
+        let tol = self.tol;
         let mut xp = *x;
         for j in 0..N {
             let xj = x[j];
-            let floor = if self.tol.rtol > 0.0 { self.tol.atol[j] / self.tol.rtol } else { 0.0 };
+            let floor = if tol.rtol > 0.0 {
+                tol.atol[j] / tol.rtol
+            } else {
+                0.0
+            };
             let mut scale = xj.abs().max(floor);
-            if scale == 0.0 || !scale.is_finite() {
+            if !(scale > 0.0 && scale.is_finite()) {
                 scale = 1e-5;
             }
+            let delta = SQRT_EPS * scale;
             let mut col = None;
             for sign in [1.0, -1.0] {
-                xp[j] = xj + sign * SQRT_EPS * scale;
+                xp[j] = xj + sign * delta;
                 let d = xp[j] - xj; // exactly representable increment
                 self.stats.rhs_evals += 1;
                 let fp = sys.rhs(t, &xp);
@@ -697,7 +763,11 @@ impl<const N: usize> Rosenbrock<N> {
         };
         let d0 = norm(x);
         let d1 = norm(f0);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         let h0 = h0.min(interval).min(self.settings.h_max);
         let x1 = x + f0 * h0;
         self.stats.rhs_evals += 1;
@@ -705,7 +775,11 @@ impl<const N: usize> Rosenbrock<N> {
         let h = if all_finite(&f1) {
             let d2 = norm(&(f1 - f0)) / h0;
             let dm = d1.max(d2);
-            let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
+            let h1 = if dm <= 1e-15 {
+                (h0 * 1e-3).max(1e-6)
+            } else {
+                (0.01 / dm).powf(0.2)
+            };
             h1.min(100.0 * h0)
         } else {
             h0
@@ -718,7 +792,7 @@ impl<const N: usize> Rosenbrock<N> {
         }
     }
 
-    /// One Rodas step of size `h` from `(t, x)` (HW II eq. (7.25), transformed form).
+    /// One Rodas step of size `h` from `(t, x)` (HW II section IV.7, transformed form).
     /// Returns the order-4 solution and the error estimate `u_6` (difference to the embedded
     /// order-3 solution); `Err` on a non-finite stage.
     #[allow(clippy::too_many_arguments)]
@@ -735,35 +809,40 @@ impl<const N: usize> Rosenbrock<N> {
         let inv_h = 1.0 / h;
         let mut u = [SVector::<f64, N>::zeros(); 6];
         for i in 0..6 {
+            let (done, rest) = u.split_at_mut(i);
             let mut rhs = if i == 0 {
                 pd.f0
             } else {
+                // Stage argument x + Σ_j a_ij u_j, then f + Σ_j (C_ij / h) u_j.
                 let mut g = *x;
-                for j in 0..i {
-                    g += u[j] * tab.a[i][j];
+                for (uj, &a) in done.iter().zip(&tab.a[i]) {
+                    g.axpy(a, uj, 1.0);
                 }
                 self.stats.rhs_evals += 1;
-                let f = sys.rhs(t + tab.c[i] * h, &g);
-                let mut r = f;
-                for j in 0..i {
-                    r += u[j] * (tab.cc[i][j] * inv_h);
+                let mut r = sys.rhs(t + tab.c[i] * h, &g);
+                for (uj, &c) in done.iter().zip(&tab.cc[i]) {
+                    r.axpy(c * inv_h, uj, 1.0);
                 }
                 r
             };
             if tab.d[i] != 0.0 {
-                rhs += pd.ft * (tab.d[i] * h);
+                rhs.axpy(tab.d[i] * h, &pd.ft, 1.0);
             }
             lu.solve_in_place(&mut rhs);
             if !all_finite(&rhs) {
                 return Err(Failure::NonFinite);
             }
-            u[i] = rhs;
+            rest[0] = rhs;
         }
+        // x_new = (stage-6 argument) + u_6; the stage-6 argument is the embedded solution.
         let mut x_new = *x;
-        for j in 0..5 {
-            x_new += u[j] * tab.a[5][j];
+        for (uj, &a) in u.iter().zip(&tab.a[5]) {
+            x_new.axpy(a, uj, 1.0);
         }
         x_new += u[5];
+        if !all_finite(&x_new) {
+            return Err(Failure::NonFinite);
+        }
         Ok((x_new, u[5]))
     }
 }

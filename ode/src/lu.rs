@@ -1,17 +1,17 @@
 //! Fixed-size LU factorisation with partial pivoting, on the stack.
 //!
-//! Doolittle elimination with row pivoting (Golub & Van Loan, *Matrix Computations*,
-//! 4th ed., algorithm 3.4.1). Written here rather than using `nalgebra::linalg::LU` because
+//! Gaussian elimination with partial (row) pivoting (Golub & Van Loan, *Matrix
+//! Computations*, 4th ed., algorithm 3.4.1). Written here rather than using `nalgebra::linalg::LU` because
 //! nalgebra's LU needs the `Const<N>: DimMin<Const<N>>` bound, which only holds for concrete
 //! sizes and would leak into every generic signature of this crate; this one works for any
 //! `const N` and never allocates.
 
 use nalgebra::{SMatrix, SVector};
 
-/// `P·A = L·U` stored in place: unit lower `L` below the diagonal, `U` on and above it.
+/// `P·A = L·U`: unit lower `L` below the diagonal, `U` on and above it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Lu<const N: usize> {
-    /// Column-major factors (`lu[j][i]` = row `i`, column `j`).
+    /// Column-major factors (`lu[j][i]` = row `i`, column `j`): the solves run down columns.
     lu: [[f64; N]; N],
     /// Reciprocals of the diagonal of `U`: the solves multiply instead of divide (divisions
     /// are the latency bottleneck of small triangular solves).
@@ -24,14 +24,16 @@ impl<const N: usize> Lu<N> {
     /// Factorises `a`. Returns `None` when a pivot is zero or not finite (singular or
     /// overflowed matrix), so no solve can ever divide by zero.
     pub(crate) fn factor(a: SMatrix<f64, N, N>) -> Option<Self> {
-        // Work on plain arrays: indices are compile-time bounded, the loops unroll and no
-        // bounds checks remain.
-        let mut m = [[0.0f64; N]; N];
-        for (j, col) in m.iter_mut().enumerate() {
-            for (i, v) in col.iter_mut().enumerate() {
+        // Row-major working copy `u` whose eliminated entries are kept at exactly zero, so
+        // every row update runs over the full, fixed-length row (unrolled and vectorised);
+        // the multipliers go to `l`, whose rows are exchanged together with those of `u`.
+        let mut u = [[0.0f64; N]; N];
+        for (i, row) in u.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
                 *v = a[(i, j)];
             }
         }
+        let mut l = [[0.0f64; N]; N];
         let mut perm = [0usize; N];
         for (i, p) in perm.iter_mut().enumerate() {
             *p = i;
@@ -40,9 +42,9 @@ impl<const N: usize> Lu<N> {
         for k in 0..N {
             // Pivot: largest magnitude in column k at or below the diagonal.
             let mut p = k;
-            let mut best = m[k][k].abs();
-            for i in k + 1..N {
-                let v = m[k][i].abs();
+            let mut best = u[k][k].abs();
+            for (i, row) in u.iter().enumerate().skip(k + 1) {
+                let v = row[k].abs();
                 if v > best {
                     best = v;
                     p = i;
@@ -53,24 +55,28 @@ impl<const N: usize> Lu<N> {
             }
             if p != k {
                 perm.swap(k, p);
-                for col in m.iter_mut() {
-                    col.swap(k, p);
-                }
+                u.swap(k, p);
+                l.swap(k, p);
             }
-            let inv = 1.0 / m[k][k];
+            let inv = 1.0 / u[k][k];
             inv_diag[k] = inv;
-            for i in k + 1..N {
-                m[k][i] *= inv;
-            }
-            let lcol = m[k];
-            for col in m.iter_mut().skip(k + 1) {
-                let akj = col[k];
-                for i in k + 1..N {
-                    col[i] -= lcol[i] * akj;
+            let pivot_row = u[k];
+            for (row, lrow) in u.iter_mut().zip(l.iter_mut()).skip(k + 1) {
+                let m = row[k] * inv;
+                lrow[k] = m;
+                for (v, pv) in row.iter_mut().zip(pivot_row) {
+                    *v -= m * pv;
                 }
+                row[k] = 0.0;
             }
         }
-        Some(Self { lu: m, inv_diag, perm })
+        let mut lu = [[0.0f64; N]; N];
+        for (j, col) in lu.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v = if i > j { l[i][j] } else { u[i][j] };
+            }
+        }
+        Some(Self { lu, inv_diag, perm })
     }
 
     /// Solves `A·x = b` in place.
@@ -81,18 +87,20 @@ impl<const N: usize> Lu<N> {
             *yi = b[self.perm[i]];
         }
         // Forward substitution with the unit lower factor (column oriented).
-        for j in 0..N {
-            let yj = y[j];
-            for i in j + 1..N {
-                y[i] -= self.lu[j][i] * yj;
+        for (j, col) in self.lu.iter().enumerate() {
+            let (head, tail) = y.split_at_mut(j + 1);
+            let yj = head[j];
+            for (yi, lij) in tail.iter_mut().zip(&col[j + 1..]) {
+                *yi -= lij * yj;
             }
         }
         // Back substitution with the upper factor.
-        for j in (0..N).rev() {
-            let yj = y[j] * self.inv_diag[j];
-            y[j] = yj;
-            for i in 0..j {
-                y[i] -= self.lu[j][i] * yj;
+        for (j, col) in self.lu.iter().enumerate().rev() {
+            let (head, tail) = y.split_at_mut(j);
+            let yj = tail[0] * self.inv_diag[j];
+            tail[0] = yj;
+            for (yi, uij) in head.iter_mut().zip(col) {
+                *yi -= uij * yj;
             }
         }
         for (bi, yi) in b.iter_mut().zip(y) {
@@ -142,5 +150,8 @@ mod tests {
         assert!(Lu::factor(a).is_none());
         let b = SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
         assert!(Lu::factor(b).is_none());
+        // A NaN off the pivot path must still be caught (it reaches a pivot eventually).
+        let c = SMatrix::<f64, 3, 3>::new(5.0, 1.0, 0.0, f64::NAN, 1.0, 0.0, 1.0, 0.0, 2.0);
+        assert!(Lu::factor(c).is_none());
     }
 }

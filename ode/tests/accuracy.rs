@@ -53,10 +53,16 @@ fn fixed_step_global_error_falls_as_h_to_the_4_oscillator() {
 fn all_tableaus_converge_with_order_4() {
     for method in [Method::Rodas4, Method::Rodas4P, Method::Rodas4P2] {
         let err = |n: u32| {
-            let set = Settings { method, ..Settings::default() };
+            let set = Settings {
+                method,
+                ..Settings::default()
+            };
             let mut s = Rosenbrock::with_settings(Tolerances::<1>::default(), set);
             let (mut t, mut x) = (0.0, Vector1::new(1.0));
-            assert_eq!(s.integrate_fixed(&mut Forced, &mut t, &mut x, 2.0, n), Ok(()));
+            assert_eq!(
+                s.integrate_fixed(&mut Forced, &mut t, &mut x, 2.0, n),
+                Ok(())
+            );
             (x[0] - forced_exact(2.0)).abs()
         };
         let p = observed_orders(err);
@@ -104,14 +110,20 @@ fn oscillator_adaptive_error_tracks_the_tolerance() {
         // 15 periods in 1 ms calls.
         for k in 1..=100 {
             let t_end = 1e-3 * f64::from(k);
-            assert_eq!(s.advance(&mut Oscillator { omega }, &mut t, &mut x, t_end), Ok(()));
+            assert_eq!(
+                s.advance(&mut Oscillator { omega }, &mut t, &mut x, t_end),
+                Ok(())
+            );
         }
         let ex = Vector2::new((omega * t).cos(), -omega * (omega * t).sin());
         let e = (x[0] - ex[0]).abs().max((x[1] - ex[1]).abs() / omega);
         println!("osc rtol {rtol:e}: error {e:e} {:?}", s.stats());
         errs.push(e);
     }
-    assert!(errs[1] < errs[0] / 20.0 && errs[2] < errs[1] / 20.0, "{errs:?}");
+    assert!(
+        errs[1] < errs[0] / 20.0 && errs[2] < errs[1] / 20.0,
+        "{errs:?}"
+    );
     for (e, rtol) in errs.iter().zip([1e-5, 1e-7, 1e-9]) {
         assert!(*e < 50.0 * rtol, "rtol {rtol:e}: error {e:e}");
     }
@@ -120,7 +132,11 @@ fn oscillator_adaptive_error_tracks_the_tolerance() {
 #[test]
 fn robertson_matches_published_values_with_few_steps() {
     // Reference at t = 40: HW II section IV.1 (also the IVP test set of Mazzia et al.).
-    let reference = [0.715_827_068_719_4, 9.185_534_764_557_8e-6, 0.284_163_745_745_83];
+    let reference = [
+        0.715_827_068_719_4,
+        9.185_534_764_557_8e-6,
+        0.284_163_745_745_83,
+    ];
     let tol = Tolerances::new(1e-7, Vector3::new(1e-10, 1e-14, 1e-10));
     let mut s = Rosenbrock::new(tol);
     let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.0, 0.0));
@@ -128,7 +144,12 @@ fn robertson_matches_published_values_with_few_steps() {
     assert_eq!(t, 40.0);
     for i in 0..3 {
         let rel = (x[i] - reference[i]).abs() / reference[i];
-        assert!(rel < 2e-6, "component {i}: {} vs {} (rel {rel:e})", x[i], reference[i]);
+        assert!(
+            rel < 2e-6,
+            "component {i}: {} vs {} (rel {rel:e})",
+            x[i],
+            reference[i]
+        );
     }
     // Mass is conserved exactly by every linear combination of f values.
     assert!((x.sum() - 1.0).abs() < 1e-13);
@@ -141,14 +162,23 @@ fn robertson_matches_published_values_with_few_steps() {
 #[test]
 fn robertson_to_1e11_matches_the_test_set_reference() {
     // IVP test set (Mazzia & Magherini), problem ROBER, reference at t = 1e11.
-    let reference = [2.083_340_149_701_255e-8, 8.333_360_770_334_713e-14, 0.999_999_979_166_505];
+    let reference = [
+        2.083_340_149_701_255e-8,
+        8.333_360_770_334_713e-14,
+        0.999_999_979_166_505,
+    ];
     let tol = Tolerances::new(1e-8, Vector3::new(1e-14, 1e-20, 1e-14));
     let mut s = Rosenbrock::new(tol);
     let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.0, 0.0));
     assert_eq!(s.advance(&mut Robertson, &mut t, &mut x, 1e11), Ok(()));
     for i in 0..3 {
         let rel = (x[i] - reference[i]).abs() / reference[i];
-        assert!(rel < 1e-5, "component {i}: {:e} vs {:e} (rel {rel:e})", x[i], reference[i]);
+        assert!(
+            rel < 1e-5,
+            "component {i}: {:e} vs {:e} (rel {rel:e})",
+            x[i],
+            reference[i]
+        );
     }
     assert!(s.stats().steps < 2000, "{:?}", s.stats());
 }
@@ -160,7 +190,10 @@ fn van_der_pol_mu_1e6_agrees_with_a_tight_run_in_few_steps() {
     let run = |rtol: f64| {
         let mut s = Rosenbrock::new(Tolerances::uniform(rtol, rtol));
         let (mut t, mut x) = (0.0, Vector2::new(2.0, -0.66));
-        assert_eq!(s.advance(&mut VanDerPol { mu: 1e6 }, &mut t, &mut x, 2.0), Ok(()));
+        assert_eq!(
+            s.advance(&mut VanDerPol { mu: 1e6 }, &mut t, &mut x, 2.0),
+            Ok(())
+        );
         (x, s.stats())
     };
     let (reference, _) = run(1e-12);
@@ -188,7 +221,11 @@ fn stiff_oscillatory_max_error(rtol: f64, call: f64, t_final: f64) -> (f64, ode:
     let scale = (0..=10_000)
         .map(|k| exact.exact(&x0, t_final * f64::from(k) / 1e4).amax())
         .fold(0.0, f64::max);
-    println!("stiff osc rtol {rtol:e} call {call}: rel error {:e} {:?}", e / scale, s.stats());
+    println!(
+        "stiff osc rtol {rtol:e} call {call}: rel error {:e} {:?}",
+        e / scale,
+        s.stats()
+    );
     (e / scale, s.stats())
 }
 
@@ -224,9 +261,15 @@ fn stiff_component_is_damped_in_one_large_step() {
     }
     let mut s = Rosenbrock::new(Tolerances::<1>::default());
     let (mut t, mut x) = (0.0, Vector1::new(0.0));
-    assert_eq!(s.integrate_fixed(&mut Relax, &mut t, &mut x, 1e-2, 1), Ok(()));
+    assert_eq!(
+        s.integrate_fixed(&mut Relax, &mut t, &mut x, 1e-2, 1),
+        Ok(())
+    );
     assert!((x[0] - 1.0).abs() < 0.02, "{x:?}");
-    assert_eq!(s.integrate_fixed(&mut Relax, &mut t, &mut x, 2e-2, 1), Ok(()));
+    assert_eq!(
+        s.integrate_fixed(&mut Relax, &mut t, &mut x, 2e-2, 1),
+        Ok(())
+    );
     assert!((x[0] - 1.0).abs() < 1e-3, "{x:?}");
 }
 
@@ -238,7 +281,15 @@ fn prothero_robinson_is_tracked_without_order_reduction() {
     let mut e: f64 = 0.0;
     for k in 1..=100 {
         let t_end = 1e-3 * f64::from(k);
-        assert_eq!(s.advance(&mut ProtheroRobinson { lambda: -1e5 }, &mut t, &mut x, t_end), Ok(()));
+        assert_eq!(
+            s.advance(
+                &mut ProtheroRobinson { lambda: -1e5 },
+                &mut t,
+                &mut x,
+                t_end
+            ),
+            Ok(())
+        );
         e = e.max((x[0] - pr_g(t_end)).abs());
     }
     assert!(e < 2e-6, "max error {e:e}");
@@ -258,15 +309,20 @@ fn analytic_and_finite_difference_jacobians_agree_and_analytic_is_cheaper() {
             true
         }
     }
-    use ode::System;
     let omega = 50.0;
     let tol = Tolerances::uniform(1e-8, 1e-10);
     let mut sa = Rosenbrock::new(tol);
     let mut sf = Rosenbrock::new(tol);
     let (mut ta, mut xa) = (0.0, Vector2::new(1.0, 0.0));
     let (mut tf, mut xf) = (0.0, Vector2::new(1.0, 0.0));
-    assert_eq!(sa.advance(&mut Oscillator { omega }, &mut ta, &mut xa, 1.0), Ok(()));
-    assert_eq!(sf.advance(&mut FdOsc(Oscillator { omega }), &mut tf, &mut xf, 1.0), Ok(()));
+    assert_eq!(
+        sa.advance(&mut Oscillator { omega }, &mut ta, &mut xa, 1.0),
+        Ok(())
+    );
+    assert_eq!(
+        sf.advance(&mut FdOsc(Oscillator { omega }), &mut tf, &mut xf, 1.0),
+        Ok(())
+    );
     assert!((xa - xf).norm() < 1e-7, "{xa:?} {xf:?}");
     let (a, f) = (sa.stats(), sf.stats());
     // Forward differences cost N = 2 extra evaluations per Jacobian.

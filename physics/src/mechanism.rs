@@ -17,8 +17,9 @@
 //!
 //! cos φ and sin φ come from `cos α = u`, `sin α = √(1 − u²)` and the precomputed angle
 //! `γ_b − γ_c` (no trigonometric call); only φ and θ themselves need `acos`/`atan2`.
-//! Outside the assemblable range (`|u| > 1`, far beyond the end stops) u is clamped and
-//! `sin α` floored at [`SIN_ALPHA_MIN`], so every result stays finite.
+//! Outside the assemblable range (`|u| > 1`, far beyond the end stops) u is clamped,
+//! `sin α` floored at [`SIN_ALPHA_MIN`] and L bounded to `[0, 2(|b| + |c|)]`, so every result
+//! stays finite for any finite x_p (and is meaningless there).
 
 use crate::params::PlantParams;
 
@@ -95,6 +96,8 @@ pub struct Mechanism {
     cc: f64,
     /// L_0, m.
     l_0: f64,
+    /// Bound of the pin-to-pin length used in the kinematics, 2·(|b| + |c|), m.
+    l_max: f64,
     /// J_A = J_beam + m_load·r_3², kg·m².
     j_a: f64,
     /// J_cyl, kg·m².
@@ -146,6 +149,7 @@ impl Mechanism {
             bc: b_norm * c_norm,
             cc: c_norm * c_norm,
             l_0: p.L_0,
+            l_max: 2.0 * (b_norm + c_norm),
             j_a: p.m_load.mul_add(p.r_3 * p.r_3, p.J_beam),
             j_cyl: p.J_cyl,
             m_p: p.m_p,
@@ -173,8 +177,10 @@ impl Mechanism {
 
     #[inline]
     fn core(&self, x_p: f64) -> Core {
-        let l = self.l_0 + x_p;
-        let u = ((self.bb_cc - l * l) / (2.0 * self.bc)).max(-1.0).min(1.0);
+        // Beyond 0 ≤ L ≤ |b| + |c| the triangle cannot close anyway; bounding L keeps φ′ finite
+        // for any finite x_p.
+        let l = (self.l_0 + x_p).clamp(0.0, self.l_max);
+        let u = ((self.bb_cc - l * l) / (2.0 * self.bc)).clamp(-1.0, 1.0);
         let sin_a = (1.0 - u * u).sqrt().max(SIN_ALPHA_MIN);
         // φ = (γ_b − γ_c) + α
         let cos_phi = self.cos_d * u - self.sin_d * sin_a;

@@ -209,14 +209,14 @@ impl PlantParams {
     /// Parameters that must be strictly positive: areas, stroke, volumes, bulk modulus, hose
     /// R/I/C, valve rating, regularisation, mechanism lengths r_1 and L_0, piston mass (keeps
     /// M > 0), and the Stribeck and tanh velocities (divisors).
-    const POSITIVE: [&'static str; 21] = [
+    pub const POSITIVE: [&'static str; 21] = [
         "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "R_11", "R_12", "I_11", "I_12", "C_11",
         "C_12", "Q_N", "dp_N", "i_N", "dp_reg", "r_1", "L_0", "m_p", "v_s", "v_th",
     ];
 
     /// Parameters that must not be negative: leakages, friction and end-stop coefficients,
     /// inertias and masses, the load lever r_3, the (absolute) tank pressure.
-    const NON_NEGATIVE: [&'static str; 13] = [
+    pub const NON_NEGATIVE: [&'static str; 13] = [
         "p_T", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam",
         "J_cyl", "m_load", "r_3",
     ];

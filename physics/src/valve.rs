@@ -3,8 +3,9 @@
 //! Each orifice passes `Q = k·s(Δp)` with the regularised signed root `s`. The valve ports have
 //! no volume, so the supply port pressure p_P and the return port pressure p_T' are algebraic:
 //! each is the unique root of a strictly monotone scalar equation, solved here by a
-//! safeguarded Newton iteration (a bracket that provably contains the root, Newton steps from
-//! the caller's warm start, bisection whenever a step would leave the bracket).
+//! safeguarded Newton–Halley iteration (a bracket that provably contains the root, steps from
+//! the caller's warm start, bisection whenever a step would leave the bracket, and a
+//! rigorous a-posteriori stopping rule). No allocation; typically 1–2 iterations warm.
 
 /// Iteration cap of the port-pressure solvers. Bisection alone halves the bracket 200 times,
 /// far more than the ~60 halvings from the widest admissible bracket to round-off.
@@ -90,8 +91,7 @@ fn orifice(dp: f64, r: f64) -> [f64; 4] {
 #[inline]
 pub fn s_inv(w: f64, dp_reg: f64) -> f64 {
     let w2 = w * w;
-    let dp2 = 0.5 * w2 * (w2 + w2.hypot(2.0 * dp_reg));
-    w.signum() * dp2.sqrt()
+    w * (0.5 * (w2 + w2.hypot(2.0 * dp_reg))).sqrt()
 }
 
 /// The four orifice conductances of the bridge for one valve current (`plant.md` table,
@@ -255,8 +255,8 @@ mod tests {
 
     #[test]
     fn s_matches_its_definition_and_inverse() {
-        for &r in &[1e4, 1.0, 1e-3] {
-            for &dp in &[-3e7, -1e4, -1.0, 0.0, 0.5, 1e4, 2.5e6, 1e160] {
+        for &r in &[1e4_f64, 1.0, 1e-3] {
+            for &dp in &[-3e7_f64, -1e4, -1.0, 0.0, 0.5, 1e4, 2.5e6, 1e160] {
                 let expect = if dp.abs() < 1e150 {
                     dp / (dp * dp + r * r).powf(0.25)
                 } else {
@@ -273,7 +273,7 @@ mod tests {
     #[test]
     fn ds_matches_central_difference() {
         let r = 1e4;
-        for &dp in &[-2e6, -3e4, -1e4, -10.0, 0.0, 7e3, 1e5, 9e6] {
+        for &dp in &[-2e6_f64, -3e4, -1e4, -10.0, 0.0, 7e3, 1e5, 9e6] {
             let h = 1e-5 * (dp.abs() + r);
             let fd = (s(dp + h, r) - s(dp - h, r)) / (2.0 * h);
             let d = ds(dp, r);

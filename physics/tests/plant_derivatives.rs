@@ -123,8 +123,7 @@ fn hand_computation_negative_current_at_the_upper_stop() {
 
 #[test]
 fn hand_computation_lower_stop_slow_and_saturated() {
-    let mut p = PlantParams::default();
-    p.cyl_moment = 4.0;
+    let p = PlantParams { cyl_moment: 4.0, ..Default::default() };
     let x = [70e5, 10e5, 100e5, 4e5, 5e-4, 4e-4, -3e-3, -2e-4];
     compare(p, x, 0.05);
 }
@@ -181,7 +180,7 @@ fn finite_over_extreme_states_and_currents() {
                                 for &x_p in &positions {
                                     for &i in &currents {
                                         let x = State::from([p_1, p_2, p_c11, p_c12, q_11, q_12, v, x_p]);
-                                        if n % 7 == 0 {
+                                        if n.is_multiple_of(7) {
                                             ports = PortPressures::default();
                                         }
                                         let d = plant.derivatives(&x, i, &mut ports);
@@ -198,5 +197,28 @@ fn finite_over_extreme_states_and_currents() {
         }
     }
     assert!(n > 1_000_000);
+}
+
+/// Absurd but finite inputs: the result may overflow to ±inf but is never NaN.
+#[test]
+fn no_nan_for_absurd_finite_inputs() {
+    let plant = Plant::new(PlantParams::default());
+    let big = [-1e300, -1e150, -1.0, 0.0, 1e-300, 1e150, 1e300];
+    let mut ports = PortPressures::default();
+    for &a in &big {
+        for &b in &big {
+            for j in 0..N_STATES {
+                let mut x = State::from([43e5, 68e5, 110e5, 1e5, 1e-5, 1e-5, 0.01, 0.1]);
+                x[j] = a;
+                x[(j + 3) % N_STATES] = b;
+                for i in [-1e300, 0.0, 3e-3, 1e300] {
+                    let d = plant.derivatives(&x, i, &mut ports);
+                    assert!(d.iter().all(|v| !v.is_nan()), "{x:?} i={i}: {d:?}");
+                    let o = plant.outputs(&x, i, &mut ports);
+                    assert!(!o.p_p.is_nan() && !o.p_r.is_nan() && !o.phi.is_nan() && !o.y_tip.is_nan());
+                }
+            }
+        }
+    }
     let _ = (P_1, X_P);
 }

@@ -114,22 +114,14 @@ fn matches_an_independent_solution() {
 
 #[test]
 fn stationary_over_the_stroke_and_parameter_variants() {
-    let mut variants = vec![PlantParams::default()];
-    let mut p = PlantParams::default();
-    p.K_0 = 0.0;
-    variants.push(p);
-    let mut p = PlantParams::default();
-    p.C_pin = 0.0;
-    variants.push(p);
-    let mut p = PlantParams::default();
-    p.R_12 = 2e9;
-    p.C_12 = 3e-12;
-    p.m_load = 150.0;
-    variants.push(p);
-    let mut p = PlantParams::default();
-    p.dp_reg = 1.0;
-    p.K_0 = 1e-8;
-    variants.push(p);
+    let d = PlantParams::default();
+    let variants = [
+        d,
+        PlantParams { K_0: 0.0, ..d },
+        PlantParams { C_pin: 0.0, ..d },
+        PlantParams { R_12: 2e9, C_12: 3e-12, m_load: 150.0, ..d },
+        PlantParams { dp_reg: 1.0, K_0: 1e-8, ..d },
+    ];
     for p in variants {
         let plant = Plant::new(p);
         for x_0 in [0.0, 0.05, 0.1, 0.2, 0.3] {
@@ -155,15 +147,11 @@ fn refuses_x_0_outside_the_stroke() {
 
 #[test]
 fn refuses_unholdable_loads_and_a_leak_free_valve() {
-    let mut p = PlantParams::default();
-    p.m_load = 1e4;
-    assert!(Plant::new(p).equilibrium(0.1).is_err());
-    p.m_load = 60.0;
-    p.beam_moment = -1e4; // a counterweight pulling the piston out beyond what the rod side holds
-    assert!(Plant::new(p).equilibrium(0.1).is_err());
-    let mut p = PlantParams::default();
-    p.K_0 = 0.0;
-    p.C_pin = 0.0;
+    let d = PlantParams::default();
+    assert!(Plant::new(PlantParams { m_load: 1e4, ..d }).equilibrium(0.1).is_err());
+    // A counterweight pulling the piston out beyond what the rod side holds.
+    assert!(Plant::new(PlantParams { beam_moment: -1e4, ..d }).equilibrium(0.1).is_err());
+    let p = PlantParams { K_0: 0.0, C_pin: 0.0, ..d };
     let err = Plant::new(p).equilibrium(0.1).err().unwrap_or_default();
     assert!(err.contains("no equilibrium"), "{err}");
 }

@@ -108,8 +108,7 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
 
 #[test]
 fn g_with_a_cylinder_moment() {
-    let mut p = PlantParams::default();
-    p.cyl_moment = 7.5;
+    let p = PlantParams { cyl_moment: 7.5, ..Default::default() };
     let m = Mechanism::new(&p);
     let h = 1e-5;
     let potential = |x: f64| {
@@ -184,7 +183,7 @@ fn high_precision_reference() {
 #[test]
 fn finite_far_outside_the_assemblable_range() {
     let (_, m) = mech();
-    for x in [-1e6, -10.0, -0.55, -0.3, 1.6, 2.0, 1e3, 1e12] {
+    for x in [-1e300, -1e6, -10.0, -0.55, -0.3, 1.6, 2.0, 1e3, 1e12, f64::MAX] {
         let d = m.dynamics(x);
         let v = [d.kin.phi, d.kin.dphi, d.kin.ddphi, d.kin.theta, d.kin.dtheta, d.kin.ddtheta, d.m, d.v_coeff, d.g];
         assert!(v.iter().all(|a| a.is_finite()), "x = {x}: {d:?}");

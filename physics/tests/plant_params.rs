@@ -3,8 +3,9 @@
 use servo_physics::params::ParamError;
 use servo_physics::PlantParams;
 
-/// Set a parameter by its spec name (written out here, independent of `PlantParams::named`).
-fn set(p: &mut PlantParams, name: &str, v: f64) {
+/// Set a parameter by its spec name (written out here, independent of `PlantParams::named`);
+/// false for an unknown name.
+fn set(p: &mut PlantParams, name: &str, v: f64) -> bool {
     match name {
         "p_s" => p.p_s = v,
         "p_T" => p.p_T = v,
@@ -45,8 +46,9 @@ fn set(p: &mut PlantParams, name: &str, v: f64) {
         "k_stop" => p.k_stop = v,
         "c_stop" => p.c_stop = v,
         "g" => p.g = v,
-        other => panic!("unknown parameter {other}"),
+        _ => return false,
     }
+    true
 }
 
 const ALL: [&str; 39] = [
@@ -66,13 +68,11 @@ const NON_NEGATIVE: [&str; 13] = [
     "m_load", "r_3",
 ];
 
+/// The error for one modified parameter (a default error named "ACCEPTED" if it passed).
 fn refused(name: &str, v: f64) -> ParamError {
     let mut p = PlantParams::default();
-    set(&mut p, name, v);
-    match p.validate() {
-        Err(e) => e,
-        Ok(()) => panic!("{name} = {v} accepted"),
-    }
+    assert!(set(&mut p, name, v), "unknown parameter {name}");
+    p.validate().err().unwrap_or(ParamError { name: "ACCEPTED", reason: format!("{name} = {v}") })
 }
 
 #[test]
@@ -88,7 +88,7 @@ fn named_lists_every_parameter_under_its_name() {
     for (j, (name, v)) in named.iter().enumerate() {
         assert_eq!(*name, ALL[j]);
         let mut q = p;
-        set(&mut q, name, v + 1.0);
+        assert!(set(&mut q, name, v + 1.0));
         assert_eq!(q.named()[j].1, v + 1.0, "{name}");
     }
 }
@@ -118,7 +118,7 @@ fn negative_values_are_refused_where_required() {
     for name in NON_NEGATIVE {
         assert_eq!(refused(name, -1e-20).name, name, "{name}");
         let mut p = PlantParams::default();
-        set(&mut p, name, 0.0);
+        assert!(set(&mut p, name, 0.0));
         // p_T = 0 (vacuum tank) and every other zero of this class is admissible.
         assert_eq!(p.validate(), Ok(()), "{name} = 0");
     }
@@ -129,7 +129,7 @@ fn either_sign_allowed_where_physical() {
     for name in ["r_2", "beam_moment", "cyl_moment", "g"] {
         for v in [-0.01, 0.0, 0.02] {
             let mut p = PlantParams::default();
-            set(&mut p, name, v);
+            assert!(set(&mut p, name, v));
             assert_eq!(p.validate(), Ok(()), "{name} = {v}");
         }
     }
@@ -150,8 +150,7 @@ fn mechanism_must_assemble_over_the_stroke() {
     assert!(e.to_string().contains("assembled"), "{e}");
     // A short lever r_1 = 0.1: |b| − |c| ≈ 0.658 m > L_0 = 0.55 m at the bottom.
     assert_eq!(refused("r_1", 0.1).name, "stroke");
-    let mut p = PlantParams::default();
-    p.r_1 = 0.2; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
+    let mut p = PlantParams { r_1: 0.2, ..Default::default() }; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
     assert!(p.validate().is_err());
     p.r_1 = 0.5; // ≈ 0.40 m: fine
     assert_eq!(p.validate(), Ok(()));

@@ -278,7 +278,7 @@ _EQ_SCALE = np.array([1e5, 1e5, 1e-6, 1e-6, 1e-5])      # bar, bar, ml/s, ml/s, 
 _EQ_RES_SCALE = np.array([1e-9, 1e-9, 1e-9, 1e-9, 1e-3])  # flows (m^3/s), force (N)
 
 
-def _equilibrium_residual(z: np.ndarray, x_0: float, G: float, p: Mapping[str, float]) -> np.ndarray:
+def _equilibrium_residual(z: np.ndarray, G: float, p: Mapping[str, float]) -> np.ndarray:
     p_1, p_2, Q_11, Q_12, i = z * _EQ_SCALE
     p_P = p["p_s"] - p["R_11"] * Q_11
     p_R = p["p_T"] + p["R_12"] * Q_12
@@ -311,10 +311,10 @@ def equilibrium(p: Mapping[str, float] | None = None, x_0: float | None = None) 
     p_mid = 0.5 * (p["p_s"] + p["p_T"])
     p1_guess = (G + p["A_2"] * p_mid) / p["A_1"]
     z0 = np.array([p1_guess, p_mid, 2e-6, 2e-6, 0.0]) / _EQ_SCALE
-    sol = root(_equilibrium_residual, z0, args=(x0, G, p), method="hybr",
+    sol = root(_equilibrium_residual, z0, args=(G, p), method="hybr",
                options={"xtol": 1e-14, "maxfev": 20000})
     z = sol.x
-    res = _equilibrium_residual(z, x0, G, p)
+    res = _equilibrium_residual(z, G, p)
     if not sol.success and np.max(np.abs(res)) > 1e-6:
         raise RuntimeError(f"equilibrium did not converge: {sol.message}; residual {res}")
     p_1, p_2, Q_11, Q_12, i_hold = z * _EQ_SCALE

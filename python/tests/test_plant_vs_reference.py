@@ -2,7 +2,8 @@
 independent reference model (scipy Radau at rtol 1e-10, converged to ~1e-5 Pa / 1e-14 m).
 
 plant.md "Accuracy": at the default tolerance (1e-6) x_p stays within 1 um and p_1, p_2 within
-0.01 bar of a solution computed at 1e-10, at every communication point."""
+0.01 bar of a solution computed at 1e-10, at every communication point. The current profile
+(servo_reference.profiles) is checked for coverage and validity in test_reference_model."""
 
 from __future__ import annotations
 
@@ -64,10 +65,3 @@ def test_velocity_matches_the_reference(fmu_run, reference):
     got, want = fmu_run["v_p"], ref["v_p"]
     assert np.all(np.abs(got - want) < 1e-3), worst("v_p", got, want, t)
 
-
-def test_profile_exercised_the_valve(reference):
-    """Guard against a profile that would make the comparison trivial."""
-    _, _, u, ref = reference
-    assert u.max() > 15e-3 and u.min() < -15e-3 and np.any(u == 0.0)
-    assert 0.02 < ref["x_p"].min() and ref["x_p"].max() < 0.28
-    assert not ref["cavitating"].any()

@@ -297,9 +297,10 @@ def test_constant_current_reaches_the_independent_steady_velocity(eq):
 
 def test_zero_order_hold_semantics():
     t = np.linspace(0, 0.03, 31)
-    u = np.where(t < 0.01, 0.0, 2e-3)
+    step = lambda tk: 0.0 if tk < 0.01 - 1e-12 else 2e-3                   # noqa: E731
+    u = np.array([step(tk) for tk in t])
     base = simulate(u, t, P, rtol=1e-8)
-    same = simulate(lambda tk: 0.0 if tk < 0.01 - 1e-12 else 2e-3, t, P, rtol=1e-8)
+    same = simulate(step, t, P, rtol=1e-8)
     np.testing.assert_array_equal(base["x_p"], same["x_p"])
     # the last sample is never applied; a changed sample k acts only after t_k
     last = u.copy(); last[-1] = -1e-2

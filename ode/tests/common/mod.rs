@@ -84,12 +84,23 @@ impl StiffOscillatory {
     pub fn new(lambda: f64, sigma: f64, omega: f64, b: SVector<f64, 3>) -> Self {
         let t = householder();
         let d = SMatrix::<f64, 3, 3>::new(lambda, 0.0, 0.0, 0.0, sigma, omega, 0.0, -omega, sigma);
-        Self { a: t * d * t, b, lambda, sigma, omega }
+        Self {
+            a: t * d * t,
+            b,
+            lambda,
+            sigma,
+            omega,
+        }
     }
 
     /// The plant-like case: λ = −1e5, σ ± iω = −5 ± 2π·150 i.
     pub fn plant_like() -> Self {
-        Self::new(-1e5, -5.0, 2.0 * std::f64::consts::PI * 150.0, Vector3::new(2e4, -300.0, 1e3))
+        Self::new(
+            -1e5,
+            -5.0,
+            2.0 * std::f64::consts::PI * 150.0,
+            Vector3::new(2e4, -300.0, 1e3),
+        )
     }
 
     /// Exact solution from `x0` at time `t` (from t = 0), by the eigen-decomposition above:
@@ -99,17 +110,29 @@ impl StiffOscillatory {
         let (s, w) = (self.sigma, self.omega);
         let r2 = s * s + w * w;
         let dinv = SMatrix::<f64, 3, 3>::new(
-            1.0 / self.lambda, 0.0, 0.0,
-            0.0, s / r2, -w / r2,
-            0.0, w / r2, s / r2,
+            1.0 / self.lambda,
+            0.0,
+            0.0,
+            0.0,
+            s / r2,
+            -w / r2,
+            0.0,
+            w / r2,
+            s / r2,
         );
         let xss = -(tr * dinv * tr * self.b);
         let (sn, cs) = (w * t).sin_cos();
         let e = (s * t).exp();
         let exp_dt = SMatrix::<f64, 3, 3>::new(
-            (self.lambda * t).exp(), 0.0, 0.0,
-            0.0, e * cs, e * sn,
-            0.0, -e * sn, e * cs,
+            (self.lambda * t).exp(),
+            0.0,
+            0.0,
+            0.0,
+            e * cs,
+            e * sn,
+            0.0,
+            -e * sn,
+            e * cs,
         );
         xss + tr * exp_dt * tr * (x0 - xss)
     }

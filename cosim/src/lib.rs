@@ -1,0 +1,1 @@
+//! cosim: fixed-step co-simulation master (work in progress).

@@ -1,0 +1,273 @@
+//! Behaviour: exact landing, non-finite handling, errors, state save/restore.
+
+mod common;
+
+use common::*;
+use nalgebra::{SVector, Vector1, Vector2, Vector3};
+use ode::{Rosenbrock, Settings, SolverState, StepError, System, Tolerances};
+
+fn plant_solver() -> Rosenbrock<3> {
+    Rosenbrock::new(Tolerances::uniform(1e-6, 1e-9))
+}
+
+#[test]
+fn lands_bit_exactly_for_short_medium_and_long_intervals() {
+    for dt in [1e-6, 1e-3, 1.0] {
+        let mut sys = StiffOscillatory::plant_like();
+        let mut s = plant_solver();
+        // A start time whose sums with dt are not exact in binary.
+        let mut t = 0.1;
+        let mut x = Vector3::new(1.0, 0.5, -0.3);
+        let t_end = 0.1 + dt;
+        assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_end), Ok(()));
+        assert_eq!(t.to_bits(), t_end.to_bits(), "dt = {dt}");
+        let ex = StiffOscillatory::plant_like().exact(&Vector3::new(1.0, 0.5, -0.3), t_end - 0.1);
+        assert!(
+            (x - ex).amax() < 1e-4 * ex.amax().max(1.0),
+            "dt = {dt}: {x:?} vs {ex:?}"
+        );
+    }
+}
+
+#[test]
+fn many_consecutive_microsecond_calls_land_exactly_and_stay_accurate() {
+    let mut sys = StiffOscillatory::plant_like();
+    let exact = StiffOscillatory::plant_like();
+    let x0 = Vector3::new(1.0, 0.5, -0.3);
+    let mut s = plant_solver();
+    let (mut t, mut x) = (0.0, x0);
+    for k in 1..=5000u32 {
+        let t_end = f64::from(k) * 1e-6;
+        assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_end), Ok(()));
+        assert_eq!(t.to_bits(), t_end.to_bits(), "call {k}");
+    }
+    let ex = exact.exact(&x0, t);
+    assert!((x - ex).amax() < 1e-5 * ex.amax(), "{x:?} vs {ex:?}");
+    // About one step per call: a 1 µs interval is a single (shortened) step once the
+    // controller has ramped up from its initial guess.
+    assert!(s.stats().steps <= 5010, "{:?}", s.stats());
+    // The step size wanted by the controller survives the shortened steps.
+    assert!(s.state().h > 1e-5, "{:?}", s.state());
+}
+
+#[test]
+fn zero_length_interval_is_a_no_op() {
+    let mut sys = StiffOscillatory::plant_like();
+    let mut s = plant_solver();
+    let (mut t, mut x) = (0.25, Vector3::new(1.0, 2.0, 3.0));
+    assert_eq!(s.advance(&mut sys, &mut t, &mut x, 0.25), Ok(()));
+    assert_eq!((t, x), (0.25, Vector3::new(1.0, 2.0, 3.0)));
+    assert_eq!(s.stats().rhs_evals, 0);
+}
+
+#[test]
+fn invalid_inputs_are_refused_without_touching_the_state() {
+    let mut sys = StiffOscillatory::plant_like();
+    let mut s = plant_solver();
+    let x0 = Vector3::new(1.0, 2.0, 3.0);
+    let (mut t, mut x) = (1.0, x0);
+    assert_eq!(
+        s.advance(&mut sys, &mut t, &mut x, 0.5),
+        Err(StepError::InvalidInput { t: 1.0 })
+    );
+    assert_eq!(
+        s.advance(&mut sys, &mut t, &mut x, f64::NAN),
+        Err(StepError::InvalidInput { t: 1.0 })
+    );
+    let mut xn = Vector3::new(1.0, f64::NAN, 0.0);
+    assert_eq!(
+        s.advance(&mut sys, &mut t, &mut xn, 2.0),
+        Err(StepError::InvalidInput { t: 1.0 })
+    );
+    s.set_tolerances(Tolerances::new(0.0, Vector3::new(1e-6, 0.0, 1e-6)));
+    assert_eq!(
+        s.advance(&mut sys, &mut t, &mut x, 2.0),
+        Err(StepError::InvalidInput { t: 1.0 })
+    );
+    s.set_tolerances(Tolerances::uniform(1e-6, 1e-9));
+    s.set_settings(Settings {
+        fac_max: 0.5,
+        ..Settings::default()
+    });
+    assert_eq!(
+        s.advance(&mut sys, &mut t, &mut x, 2.0),
+        Err(StepError::InvalidInput { t: 1.0 })
+    );
+    assert_eq!((t, x), (1.0, x0));
+    assert_eq!(s.stats().rhs_evals, 0);
+}
+
+/// `y' = −y` for `t ≤ 1`, NaN beyond: the solver cannot pass t = 1.
+struct NanAfterOne;
+
+impl System<1> for NanAfterOne {
+    fn rhs(&mut self, t: f64, x: &SVector<f64, 1>) -> SVector<f64, 1> {
+        Vector1::new(if t <= 1.0 { -x[0] } else { f64::NAN })
+    }
+}
+
+#[test]
+fn nan_region_in_time_gives_an_error_with_the_last_finite_point() {
+    let mut s = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-9));
+    let (mut t, mut x) = (0.0, Vector1::new(1.0));
+    let r = s.advance(&mut NanAfterOne, &mut t, &mut x, 2.0);
+    let Err(e) = r else {
+        unreachable!("passing t = 1 must fail, got {r:?}")
+    };
+    assert!(matches!(e, StepError::NonFinite { .. }), "{e:?}");
+    // The error reports where the caller's state was left: just before t = 1.
+    assert_eq!(e.time(), t);
+    assert!(t <= 1.0 && t > 0.999, "t = {t}");
+    assert!(x[0].is_finite());
+    assert!(
+        (x[0] - (-t).exp()).abs() < 1e-5,
+        "{} vs {}",
+        x[0],
+        (-t).exp()
+    );
+    assert!(s.stats().rejected > 0);
+    assert!(!e.to_string().is_empty());
+    // The same solver still works afterwards on a good interval.
+    let (mut t2, mut x2) = (0.0, Vector1::new(1.0));
+    assert_eq!(s.advance(&mut NanAfterOne, &mut t2, &mut x2, 0.5), Ok(()));
+    assert!((x2[0] - (-0.5f64).exp()).abs() < 1e-5);
+}
+
+/// `y' = −k(y − 0.6)` with `f` NaN for `y < 0.5`: the solution (0.6 + 0.4 e^{−kt}) never enters
+/// the NaN region, but the stages of a too-large step overshoot into it.
+struct NanBelowHalf;
+
+impl System<1> for NanBelowHalf {
+    fn rhs(&mut self, _t: f64, x: &SVector<f64, 1>) -> SVector<f64, 1> {
+        Vector1::new(if x[0] < 0.5 {
+            f64::NAN
+        } else {
+            -50.0 * (x[0] - 0.6)
+        })
+    }
+    fn autonomous(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn nan_probed_only_by_trial_stages_is_rejected_and_the_step_shrunk() {
+    let mut s = Rosenbrock::new(Tolerances::uniform(1e-8, 1e-10));
+    // Force a huge first step whose stage arguments overshoot below 0.5.
+    s.set_state(SolverState {
+        h: 1.0,
+        h_prev: 1.0,
+        err_prev: 1.0,
+    });
+    let (mut t, mut x) = (0.0, Vector1::new(1.0));
+    assert_eq!(s.advance(&mut NanBelowHalf, &mut t, &mut x, 0.2), Ok(()));
+    assert!(s.stats().rejected >= 1, "{:?}", s.stats());
+    let ex = 0.6 + 0.4 * (-50.0f64 * 0.2).exp();
+    assert!((x[0] - ex).abs() < 1e-7, "{} vs {ex}", x[0]);
+}
+
+#[test]
+fn nan_at_the_initial_point_leaves_the_state_untouched() {
+    let mut s = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-9));
+    let (mut t, mut x) = (0.0, Vector1::new(0.4));
+    let r = s.advance(&mut NanBelowHalf, &mut t, &mut x, 1.0);
+    assert_eq!(r, Err(StepError::NonFinite { t: 0.0 }));
+    assert_eq!((t, x[0]), (0.0, 0.4));
+}
+
+#[test]
+fn too_many_steps_reports_the_time_reached() {
+    let set = Settings {
+        max_steps: 20,
+        ..Settings::default()
+    };
+    let mut s = Rosenbrock::with_settings(Tolerances::uniform(1e-10, 1e-12), set);
+    let omega = 2.0 * std::f64::consts::PI * 150.0;
+    let (mut t, mut x) = (0.0, Vector2::new(1.0, 0.0));
+    let r = s.advance(&mut Oscillator { omega }, &mut t, &mut x, 1.0);
+    assert_eq!(r, Err(StepError::TooManySteps { t }));
+    assert!(t > 0.0 && t < 1.0);
+    let ex = (omega * t).cos();
+    assert!((x[0] - ex).abs() < 1e-7, "{} vs {ex}", x[0]);
+    // It can simply be continued.
+    s.set_settings(Settings::default());
+    assert_eq!(
+        s.advance(&mut Oscillator { omega }, &mut t, &mut x, 1.0),
+        Ok(())
+    );
+    assert_eq!(t, 1.0);
+}
+
+fn run_calls(s: &mut Rosenbrock<3>, t: &mut f64, x: &mut SVector<f64, 3>, from: u32, to: u32) {
+    let mut sys = StiffOscillatory::plant_like();
+    for k in from..to {
+        let t_end = 1e-3 * f64::from(k + 1);
+        assert_eq!(s.advance(&mut sys, t, x, t_end), Ok(()));
+    }
+}
+
+#[test]
+fn clone_and_restored_state_continue_bit_identically() {
+    let mut a = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-8));
+    let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
+    run_calls(&mut a, &mut t, &mut x, 0, 300);
+    // Snapshot: the solver (Clone), its serialisable state, and the FMU's own t, x.
+    let snap_solver = a.clone();
+    let snap_state = a.state();
+    let (snap_t, snap_x) = (t, x);
+
+    run_calls(&mut a, &mut t, &mut x, 300, 600);
+
+    let mut b = snap_solver;
+    let (mut tb, mut xb) = (snap_t, snap_x);
+    run_calls(&mut b, &mut tb, &mut xb, 300, 600);
+    assert_eq!(tb.to_bits(), t.to_bits());
+    assert_eq!(xb.map(f64::to_bits), x.map(f64::to_bits));
+    assert_eq!(
+        b, a,
+        "clone must end in the same solver state (incl. stats)"
+    );
+
+    // A fresh solver given only the three numbers of SolverState does the same.
+    let mut c = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-8));
+    c.set_state(snap_state);
+    let (mut tc, mut xc) = (snap_t, snap_x);
+    run_calls(&mut c, &mut tc, &mut xc, 300, 600);
+    assert_eq!(xc.map(f64::to_bits), x.map(f64::to_bits));
+    assert_eq!(c.state(), a.state());
+
+    // Without the state (reset) the trajectory differs in the last bits: the test can fail.
+    let mut d = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-8));
+    let (mut td, mut xd) = (snap_t, snap_x);
+    run_calls(&mut d, &mut td, &mut xd, 300, 600);
+    assert_ne!(xd.map(f64::to_bits), x.map(f64::to_bits));
+    assert!((xd - x).amax() < 1e-3, "{xd:?} vs {x:?}");
+}
+
+#[test]
+fn reset_forgets_the_step_size() {
+    let mut s = plant_solver();
+    let mut sys = StiffOscillatory::plant_like();
+    let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
+    assert_eq!(s.advance(&mut sys, &mut t, &mut x, 1e-3), Ok(()));
+    assert!(s.state().h > 0.0);
+    s.reset();
+    assert_eq!(s.state(), SolverState::default());
+    assert!(s.stats().steps > 0, "stats survive reset");
+    s.reset_stats();
+    assert_eq!(s.stats(), ode::Stats::default());
+}
+
+#[test]
+fn step_size_carries_over_between_calls() {
+    // Second call starts with the step size left by the first: no fresh ramp-up.
+    let mut s = plant_solver();
+    let mut sys = StiffOscillatory::plant_like();
+    let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
+    assert_eq!(s.advance(&mut sys, &mut t, &mut x, 0.05), Ok(()));
+    let h = s.state().h;
+    let before = s.stats();
+    assert_eq!(s.advance(&mut sys, &mut t, &mut x, 0.05 + 10.0 * h), Ok(()));
+    let steps = s.stats().steps - before.steps;
+    assert!(steps <= 12, "{steps} steps for 10 h");
+}

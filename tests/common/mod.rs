@@ -1,0 +1,267 @@
+//! Helpers shared by the whole-FMU tests: the packaged FMUs in `dist/`, a fresh unpack folder
+//! per use, the standard call sequence, value access and log assertions.
+#![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+pub use fmi_import::{ffi, Fmu, FmuState, Instance, LogRecord, Status, StatusKind};
+use model_description::{Causality, VariableKind};
+
+/// One of the two FMUs of this project.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Which {
+    Plant,
+    Controller,
+}
+
+impl Which {
+    pub const BOTH: [Which; 2] = [Which::Plant, Which::Controller];
+
+    /// The model identifier (= archive and library name).
+    pub fn identifier(self) -> &'static str {
+        match self {
+            Which::Plant => "HydraulicServo",
+            Which::Controller => "JointSpaceController",
+        }
+    }
+
+    /// The other FMU.
+    pub fn other(self) -> Which {
+        match self {
+            Which::Plant => Which::Controller,
+            Which::Controller => Which::Plant,
+        }
+    }
+
+    /// A Real input that is settable in every state that allows fmi2SetReal.
+    pub fn input(self) -> &'static str {
+        match self {
+            Which::Plant => "i_v",
+            Which::Controller => "x_p",
+        }
+    }
+
+    /// A Real output.
+    pub fn output(self) -> &'static str {
+        match self {
+            Which::Plant => "x_p",
+            Which::Controller => "i_v",
+        }
+    }
+
+    /// `dist/<identifier>.fmu`; panics with the build instruction when it is missing.
+    pub fn archive(self) -> PathBuf {
+        let path = dist_dir().join(format!("{}.fmu", self.identifier()));
+        assert!(
+            path.is_file(),
+            "{} is missing: build the FMUs first with `scripts/build-fmus.sh`",
+            path.display()
+        );
+        path
+    }
+}
+
+/// The `dist/` folder of the workspace.
+pub fn dist_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("dist")
+}
+
+/// A fresh, uniquely named directory under the system temp dir, removed on drop.
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    pub fn new(label: &str) -> TempDir {
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.subsec_nanos())
+            .unwrap_or(0);
+        let path = std::env::temp_dir().join(format!(
+            "servo-fmus-{label}-{}-{n}-{nanos}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        TempDir(path)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// An FMU unpacked into its own folder (so its library is a separate copy in this process).
+/// `fmu` is declared first, so it is dropped before the folder is removed.
+pub struct Loaded {
+    pub fmu: Fmu,
+    pub which: Which,
+    pub dir: TempDir,
+}
+
+impl std::ops::Deref for Loaded {
+    type Target = Fmu;
+    fn deref(&self) -> &Fmu {
+        &self.fmu
+    }
+}
+
+/// Unpacks and loads `which` from `dist/` into a fresh folder.
+pub fn open(which: Which, label: &str) -> Loaded {
+    let archive = which.archive();
+    let dir = TempDir::new(&format!("{}-{label}", which.identifier()));
+    let fmu = Fmu::open(&archive, dir.path())
+        .unwrap_or_else(|e| panic!("cannot open {}: {e}", archive.display()));
+    Loaded { fmu, which, dir }
+}
+
+/// The value reference of `name` (panics with the name if there is none).
+pub fn vr(fmu: &Fmu, name: &str) -> u32 {
+    fmu.value_reference(name)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
+
+/// Value references of every Real output, in model description order.
+pub fn real_outputs(fmu: &Fmu) -> Vec<u32> {
+    fmu.model_description()
+        .model_variables
+        .iter()
+        .filter(|v| v.causality == Causality::Output && matches!(v.kind, VariableKind::Real { .. }))
+        .map(|v| v.value_reference)
+        .collect()
+}
+
+/// `fmi2SetupExperiment(no tolerance, start 0, no stop)`, enter and exit initialization mode.
+pub fn start(inst: &Instance) {
+    start_with(inst, None);
+}
+
+/// As [`start`], with a stop time.
+pub fn start_with(inst: &Instance, stop: Option<f64>) {
+    assert_eq!(inst.setup_experiment(None, 0.0, stop), Status::Ok, "{:?}", inst.log());
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok, "{:?}", inst.log());
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok, "{:?}", inst.log());
+}
+
+/// A new instance (logging on) in state stepComplete at t = 0.
+pub fn initialized(fmu: &Fmu, name: &str) -> Instance {
+    let inst = fmu
+        .instantiate(name, false, true)
+        .unwrap_or_else(|e| panic!("{e}"));
+    start(&inst);
+    inst
+}
+
+/// One Real.
+pub fn get(inst: &Instance, vr: u32) -> f64 {
+    let mut v = [f64::NAN];
+    let s = inst.get_real(&[vr], &mut v).unwrap();
+    assert_eq!(s, Status::Ok, "fmi2GetReal({vr}): {:?}", inst.log());
+    v[0]
+}
+
+/// Several Reals.
+pub fn get_all(inst: &Instance, vrs: &[u32]) -> Vec<f64> {
+    let mut v = vec![f64::NAN; vrs.len()];
+    let s = inst.get_real(vrs, &mut v).unwrap();
+    assert_eq!(s, Status::Ok, "fmi2GetReal: {:?}", inst.log());
+    v
+}
+
+/// Sets one Real and returns the status.
+pub fn set(inst: &Instance, vr: u32, value: f64) -> Status {
+    inst.set_real(&[vr], &[value]).unwrap()
+}
+
+/// Sets one Real that must be accepted.
+pub fn set_ok(inst: &Instance, vr: u32, value: f64) {
+    assert_eq!(set(inst, vr, value), Status::Ok, "fmi2SetReal({vr}, {value}): {:?}", inst.log());
+}
+
+/// `n` steps of `h` from `t`, each returning OK; returns the final time.
+pub fn steps(inst: &Instance, t: f64, h: f64, n: usize) -> f64 {
+    let mut t = t;
+    for _ in 0..n {
+        let s = inst.do_step(t, h, true);
+        assert_eq!(s, Status::Ok, "fmi2DoStep({t}, {h}): {:?}", inst.log());
+        t += h;
+    }
+    t
+}
+
+/// The bit patterns of `values` (for bit-for-bit comparisons that also see -0.0 and NaNs).
+pub fn bits(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Asserts `status` is `fmi2Error` and that the log (which is emptied) holds an error record
+/// naming `function` whose message contains every one of `needles`.
+pub fn expect_error(inst: &Instance, status: Status, function: &str, needles: &[&str]) {
+    let log = inst.take_log();
+    assert_eq!(status, Status::Error, "{function} must return fmi2Error; log: {log:#?}");
+    expect_logged(&log, Status::Error, function, needles);
+}
+
+/// Asserts `log` holds a record of `status` whose message names `function` and contains
+/// every one of `needles`.
+pub fn expect_logged(log: &[LogRecord], status: Status, function: &str, needles: &[&str]) {
+    let found = log.iter().any(|r| {
+        r.status == status && r.message.contains(function) && needles.iter().all(|n| r.message.contains(n))
+    });
+    assert!(
+        found,
+        "expected a {status:?} record naming {function} and containing {needles:?}; log: {log:#?}"
+    );
+}
+
+/// Asserts the instance is in the error state: fmi2DoStep, fmi2SetReal, fmi2Terminate and
+/// fmi2EnterInitializationMode are illegal, fmi2GetReal and fmi2GetFMUstate still work
+/// (FMI 2.0 §4.2.4). Leaves the instance in the error state with an empty log.
+pub fn assert_error_state(inst: &Instance, input: u32, output: u32) {
+    let illegal = |status: Status, function: &str| {
+        expect_error(inst, status, function, &["illegal call sequence", "error"]);
+    };
+    illegal(inst.do_step(0.0, 1e-3, true), "fmi2DoStep");
+    illegal(set(inst, input, 0.0), "fmi2SetReal");
+    illegal(inst.terminate(), "fmi2Terminate");
+    illegal(inst.enter_initialization_mode(), "fmi2EnterInitializationMode");
+    let mut v = [f64::NAN];
+    assert_eq!(inst.get_real(&[output], &mut v).unwrap(), Status::Ok, "{:?}", inst.log());
+    let state = inst.get_fmu_state().unwrap_or_else(|e| panic!("fmi2GetFMUstate in error: {e}"));
+    drop(state);
+    assert!(inst.take_log().iter().all(|r| r.status != Status::Error));
+}
+
+/// fmi2Reset (must be OK) and the standard sequence up to stepComplete at t = 0.
+pub fn reset_and_start(inst: &Instance) {
+    assert_eq!(inst.reset(), Status::Ok, "{:?}", inst.log());
+    start(inst);
+    inst.take_log();
+}
+
+/// FNV-1a 64 (offset basis 0xcbf29ce484222325, prime 0x100000001b3): the checksum the
+/// serialized states end with, written here from its definition.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Replaces the trailing 8-byte little-endian checksum of a serialized state by the right one
+/// for its (modified) body.
+pub fn reseal(bytes: &mut [u8]) {
+    let n = bytes.len() - 8;
+    let sum = fnv1a64(&bytes[..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+}
