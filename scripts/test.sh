@@ -8,6 +8,7 @@ export CARGO_TERM_COLOR="${CARGO_TERM_COLOR:-never}"
 
 echo "== build and package the FMUs"
 scripts/build-fmus.sh
+cargo build --quiet --release -p cosim
 
 echo "== Rust tests"
 cargo test --release --workspace

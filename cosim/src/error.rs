@@ -15,7 +15,7 @@ pub enum Error {
     Import {
         fmu: String,
         context: String,
-        source: ImportError,
+        source: Box<ImportError>,
     },
     /// A file-system operation failed.
     Io { context: String, source: io::Error },
@@ -137,7 +137,7 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            Error::Import { source, .. } => Some(source),
+            Error::Import { source, .. } => Some(source.as_ref()),
             Error::Io { source, .. } => Some(source),
             Error::ScenarioLine { source, .. } => Some(source.as_ref()),
             _ => None,

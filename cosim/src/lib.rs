@@ -1,1 +1,50 @@
-//! cosim: fixed-step co-simulation master (work in progress).
+//! `cosim`: a fixed-step co-simulation master for FMI 2.0 co-simulation FMUs, built on
+//! `fmi-import`, for the closed loop of `HydraulicServo.fmu` and `JointSpaceController.fmu`.
+//!
+//! * [`Slave`]: an FMU unpacked into a temporary folder it owns (removed on drop), loaded
+//!   and instantiated, with variables looked up by name and parameters set from a [`Value`]
+//!   (enumerations by item name).
+//! * [`CoSimulation`]: slaves plus [`Connection`]s (applied in order at every
+//!   communication point; [`default_coupling`] is the servo loop) and a record list; its
+//!   [`run`](CoSimulation::run) is the fixed-step master loop documented in [`master`].
+//! * [`Scenario`]: the scenario file format (`scenarios/README.md`).
+//! * [`Table`]: recorded columns and their CSV form; [`check`]: regression comparison
+//!   against a reference CSV; [`analysis`]: peak, settling time, dominant frequency.
+//!
+//! Column names: `time`, then for every recorded variable its plain name (`x_p`) when no
+//! other recorded variable has the same name, else the qualified name (`plant.x_p`)
+//! ([`NameStyle::PlainWhenUnambiguous`], the default); [`NameStyle::Qualified`] always
+//! qualifies. Values are SI.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), cosim::Error> {
+//! use cosim::{CoSimulation, Experiment, RunOptions, Slave, Value, VarRef};
+//! let plant = Slave::open("plant", "dist/HydraulicServo.fmu".as_ref())?;
+//! let controller = Slave::open("controller", "dist/JointSpaceController.fmu".as_ref())?;
+//! controller.set("reference", &Value::Enum("quintic".into()))?;
+//! let record = [VarRef::new("plant", "x_p"), VarRef::new("controller", "e")];
+//! let sim = CoSimulation::new(vec![plant, controller], &cosim::default_coupling(), &record)?;
+//! let result = sim.run(&Experiment { start: 0.0, step: 1e-3, stop: 1.0 }, &RunOptions::default())?;
+//! let e = result.recording.require("e")?;
+//! println!("peak |e| = {} m", cosim::analysis::peak_abs(e));
+//! # Ok(()) }
+//! ```
+
+pub mod analysis;
+pub mod check;
+pub mod error;
+pub mod master;
+pub mod scenario;
+pub mod slave;
+pub mod table;
+mod value;
+
+pub use error::{Error, Result};
+pub use master::{
+    default_coupling, CoSimulation, Connection, Experiment, LogEntry, NameStyle, Progress,
+    Recording, RunOptions, RunResult, RunStats, SlaveTiming, VarRef, CONTROLLER, PLANT,
+};
+pub use scenario::Scenario;
+pub use slave::{Slave, TempDir, VarType, Variable};
+pub use table::Table;
+pub use value::Value;

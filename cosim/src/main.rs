@@ -1,1 +1,215 @@
-fn main() {}
+//! The `cosim` command line: run a scenario to CSV, or check it against a reference CSV.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use cosim::check::{compare, validate_model_descriptions, Tolerances};
+use cosim::{NameStyle, Progress, RunOptions, RunResult, Scenario, Table};
+
+const HELP: &str = "\
+cosim — fixed-step co-simulation of HydraulicServo.fmu and JointSpaceController.fmu
+
+USAGE:
+    cosim run SCENARIO [--out FILE.csv] [--progress] [--qualified-names]
+    cosim check SCENARIO --reference REF.csv [--rtol R] [--atol A] [--atol-COLUMN A]...
+                [--out FILE.csv] [--progress] [--qualified-names]
+    cosim --help
+
+COMMANDS:
+    run     Run the closed loop of the scenario file (format: scenarios/README.md) and
+            write every recorded variable at every communication point as CSV to FILE
+            (parent folders are created) or, without --out, to stdout.
+    check   The CI co-simulation check: validate both FMUs' model descriptions, run the
+            scenario and compare every column with the reference CSV. A value passes when
+            |actual - reference| <= atol + rtol*|reference|; prints the worst mismatch per
+            column. Exit code 1 on any mismatch or problem.
+
+OPTIONS:
+    --out FILE.csv       Where to write the result (check: optional copy of the result)
+    --progress           Progress lines on stderr every 10 % (default: only when the run
+                         takes more than about 1 s)
+    --qualified-names    Always name columns plant.x_p, controller.e, ... (default: the
+                         plain variable name when no other recorded variable has it)
+    --reference REF.csv  The stored reference result (check)
+    --rtol R             Relative tolerance (default 1e-6)
+    --atol A             Absolute tolerance of every column (default: rtol times the
+                         column's largest |reference| value)
+    --atol-COLUMN A      Absolute tolerance of one column, e.g. --atol-x_p 1e-9
+
+CSV: header `time,<columns>`, SI values in Rust's shortest round-trip form ({:e}).
+Exit codes: 0 success, 1 failed run or check, 2 usage error.
+";
+
+struct Args {
+    command: String,
+    scenario: PathBuf,
+    out: Option<PathBuf>,
+    reference: Option<PathBuf>,
+    progress: bool,
+    names: NameStyle,
+    tolerances: Tolerances,
+}
+
+fn parse_number(flag: &str, text: &str) -> Result<f64, String> {
+    text.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite() && *x >= 0.0)
+        .ok_or_else(|| format!("{flag} needs a number ≥ 0, got {text:?}"))
+}
+
+fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
+    if raw.is_empty() {
+        return Err("missing command (run or check)".into());
+    }
+    if raw.iter().any(|a| a == "--help" || a == "-h") || raw[0] == "help" {
+        return Ok(None);
+    }
+    let command = raw[0].clone();
+    if command != "run" && command != "check" {
+        return Err(format!("unknown command {command:?} (run or check)"));
+    }
+    let mut scenario = None;
+    let mut args = Args {
+        command,
+        scenario: PathBuf::new(),
+        out: None,
+        reference: None,
+        progress: false,
+        names: NameStyle::PlainWhenUnambiguous,
+        tolerances: Tolerances::default(),
+    };
+    let mut rest = raw.into_iter().skip(1);
+    while let Some(arg) = rest.next() {
+        let (flag, inline) = match arg.split_once('=') {
+            Some((f, v)) if f.starts_with("--") => (f.to_owned(), Some(v.to_owned())),
+            _ => (arg.clone(), None),
+        };
+        let mut value = |flag: &str| {
+            inline
+                .clone()
+                .or_else(|| rest.next())
+                .ok_or_else(|| format!("{flag} needs a value"))
+        };
+        match flag.as_str() {
+            "--out" => args.out = Some(PathBuf::from(value("--out")?)),
+            "--progress" => args.progress = true,
+            "--qualified-names" => args.names = NameStyle::Qualified,
+            "--reference" if args.command == "check" => {
+                args.reference = Some(PathBuf::from(value("--reference")?))
+            }
+            "--rtol" if args.command == "check" => {
+                args.tolerances.rtol = parse_number("--rtol", &value("--rtol")?)?
+            }
+            "--atol" if args.command == "check" => {
+                args.tolerances.atol = Some(parse_number("--atol", &value("--atol")?)?)
+            }
+            f if args.command == "check" && f.starts_with("--atol-") && f.len() > 7 => {
+                let column = f["--atol-".len()..].to_owned();
+                let a = parse_number(f, &value(f)?)?;
+                args.tolerances.column_atol.push((column, a));
+            }
+            f if f.starts_with('-') => {
+                return Err(format!("unknown option {f:?} for `cosim {}`", args.command))
+            }
+            _ if scenario.is_none() => scenario = Some(PathBuf::from(arg)),
+            _ => return Err(format!("unexpected argument {arg:?}")),
+        }
+    }
+    args.scenario = scenario.ok_or("missing the SCENARIO file")?;
+    if args.command == "check" && args.reference.is_none() {
+        return Err("check needs --reference REF.csv".into());
+    }
+    Ok(Some(args))
+}
+
+fn summarize(result: &RunResult) {
+    let mut err = std::io::stderr();
+    const SHOWN: usize = 20;
+    for entry in result.log.iter().take(SHOWN) {
+        let _ = writeln!(err, "cosim: FMU log: {entry}");
+    }
+    if result.log.len() > SHOWN {
+        let _ = writeln!(err, "cosim: ... and {} more FMU messages", result.log.len() - SHOWN);
+    }
+    let s = &result.stats;
+    let time = result.recording.time();
+    let span = match (time.first(), time.last()) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    };
+    let wall = s.simulation.as_secs_f64();
+    let _ = writeln!(
+        err,
+        "cosim: {} communication points, {span} s simulated in {wall:.3} s wall ({:.3} s wall per simulated s)",
+        time.len(),
+        if span > 0.0 { wall / span } else { 0.0 }
+    );
+}
+
+fn run(args: &Args) -> Result<bool, String> {
+    let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
+    let options = RunOptions {
+        progress: if args.progress { Progress::Always } else { Progress::Auto },
+        names: args.names,
+    };
+    let sim = scenario.instantiate().map_err(|e| e.to_string())?;
+    let problems = if args.command == "check" {
+        validate_model_descriptions(&sim)
+    } else {
+        Vec::new()
+    };
+    let result = sim.run(&scenario.experiment, &options).map_err(|e| e.to_string())?;
+    summarize(&result);
+    let table = &result.recording.table;
+    match &args.out {
+        Some(path) => {
+            table.save_csv(path).map_err(|e| e.to_string())?;
+            eprintln!("cosim: wrote {}", path.display());
+        }
+        None if args.command == "run" => {
+            let stdout = std::io::stdout();
+            let mut lock = std::io::BufWriter::new(stdout.lock());
+            table
+                .write_csv(&mut lock)
+                .map_err(|e| format!("cannot write to stdout: {e}"))?;
+        }
+        None => {}
+    }
+    let Some(reference_path) = &args.reference else {
+        return Ok(true);
+    };
+    let reference = Table::load_csv(reference_path).map_err(|e| e.to_string())?;
+    let mut report = compare(table, &reference, &args.tolerances);
+    report.problems.splice(0..0, problems);
+    println!(
+        "cosim check {} against {} (rtol {})",
+        args.scenario.display(),
+        reference_path.display(),
+        args.tolerances.rtol
+    );
+    println!("{report}");
+    Ok(report.passed())
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args(std::env::args().skip(1).collect()) {
+        Ok(Some(args)) => args,
+        Ok(None) => {
+            print!("{HELP}");
+            return ExitCode::SUCCESS;
+        }
+        Err(message) => {
+            eprintln!("cosim: {message}\nusage: cosim run SCENARIO [--out FILE.csv] | cosim check SCENARIO --reference REF.csv (see cosim --help)");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&args) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(message) => {
+            eprintln!("cosim: error: {message}");
+            ExitCode::from(1)
+        }
+    }
+}

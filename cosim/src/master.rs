@@ -627,7 +627,7 @@ impl CoSimulation {
             let import = |s: &Slave, what: &str| {
                 let fmu = s.label().to_owned();
                 let context = format!("{what} for {} at t = {t} s", b.names);
-                move |source| Error::Import { fmu, context, source }
+                move |source| Error::Import { fmu, context, source: Box::new(source) }
             };
             let (set_call, set) = match b.access {
                 Access::Real => {
@@ -689,7 +689,7 @@ impl CoSimulation {
             let import = |what: &'static str| {
                 let fmu = s.label().to_owned();
                 let context = format!("{what} of the recorded variables at t = {t} s");
-                move |source| Error::Import { fmu, context, source }
+                move |source| Error::Import { fmu, context, source: Box::new(source) }
             };
             let (call, status) = match p.access {
                 Access::Real => {

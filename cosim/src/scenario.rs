@@ -34,6 +34,9 @@ use crate::{Slave, Value};
 /// The format version this crate reads.
 pub const FORMAT_VERSION: i64 = 1;
 
+/// The tables a scenario may have.
+const TABLES: [&str; 3] = [PLANT, CONTROLLER, "record"];
+
 /// A value with the (1-based) line it was written on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Located<T> {
@@ -202,6 +205,12 @@ impl Parser<'_> {
                     self.skip_blanks();
                     if self.bump() != Some(']') {
                         return Err(self.error(line, "a table header is [name]"));
+                    }
+                    if !TABLES.contains(&name.as_str()) {
+                        return Err(self.error(
+                            line,
+                            format!("unknown table [{name}] (tables: [plant], [controller], [record])"),
+                        ));
                     }
                     if tables_seen.contains(&name) {
                         return Err(self.error(line, format!("table [{name}] appears twice")));

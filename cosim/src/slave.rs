@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use fmi_import::{Fmu, Instance, LogRecord, Status, StatusKind};
 use model_description::{Causality, ModelDescription, ScalarVariable, SimpleTypeKind, VariableKind};
 
-use crate::error::{io_error, Error, Result};
+use crate::error::{Error, Result};
 use crate::Value;
 
 /// A fresh directory below the system's temporary folder, removed (with its contents) on drop.
@@ -166,23 +166,19 @@ impl Slave {
             .unwrap_or_else(|| archive.display().to_string());
         let label = format!("{name} ({file_name})");
         if !archive.is_file() {
-            return Err(Error::Import {
-                fmu: label,
-                context: format!("cannot open {}", archive.display()),
-                source: fmi_import::ImportError::Io {
-                    context: "the archive".into(),
-                    source: std::io::Error::new(
-                        std::io::ErrorKind::NotFound,
-                        "no such file (build the FMUs with scripts/build-fmus.sh)",
-                    ),
-                },
+            return Err(Error::Io {
+                context: format!("FMU {label}: cannot open {}", archive.display()),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "no such file (the project's FMUs are built by scripts/build-fmus.sh)",
+                ),
             });
         }
         let dir = TempDir::new(name)?;
         let import = |context: &str| {
             let label = label.clone();
             let context = context.to_owned();
-            move |source| Error::Import { fmu: label, context, source }
+            move |source| Error::Import { fmu: label, context, source: Box::new(source) }
         };
         let fmu = Fmu::open(archive, dir.path()).map_err(import(&format!(
             "cannot unpack and load {}",
@@ -233,6 +229,11 @@ impl Slave {
     /// `name (archive file name)`, as used in messages.
     pub fn label(&self) -> &str {
         &self.label
+    }
+
+    /// The temporary folder the archive was unpacked into (removed when the slave drops).
+    pub fn unpacked_dir(&self) -> &Path {
+        self._dir.path()
     }
 
     /// The archive it was opened from.
@@ -321,7 +322,7 @@ impl Slave {
         let VarType::Enumeration(type_name) = &v.ty else {
             return Err(self.variable_error(
                 variable,
-                format!("is a {}, not an Enumeration", v.ty.describe()),
+                format!("is of type {}, not an Enumeration", v.ty.describe()),
             ));
         };
         let items = self.enumeration_items(type_name)?;
@@ -396,7 +397,7 @@ impl Slave {
         let status = result.map_err(|source| Error::Import {
             fmu: self.label.clone(),
             context: format!("{call} of {name}"),
-            source,
+            source: Box::new(source),
         })?;
         self.check(status, || format!("{call}({name} = {value})"), None, false)
     }
@@ -405,7 +406,7 @@ impl Slave {
     pub fn get_real(&self, name: &str) -> Result<f64> {
         let v = self.variable(name)?;
         if v.ty != VarType::Real {
-            return Err(self.variable_error(name, format!("is a {}, not a Real", v.ty.describe())));
+            return Err(self.variable_error(name, format!("is of type {}, not Real", v.ty.describe())));
         }
         let mut out = [0.0];
         let status = self
@@ -414,7 +415,7 @@ impl Slave {
             .map_err(|source| Error::Import {
                 fmu: self.label.clone(),
                 context: format!("fmi2GetReal of {name}"),
-                source,
+                source: Box::new(source),
             })?;
         self.check(status, || format!("fmi2GetReal({name})"), None, false)?;
         Ok(out[0])
@@ -426,7 +427,7 @@ impl Slave {
         if !matches!(v.ty, VarType::Integer | VarType::Enumeration(_)) {
             return Err(self.variable_error(
                 name,
-                format!("is a {}, not an Integer or Enumeration", v.ty.describe()),
+                format!("is of type {}, not Integer or Enumeration", v.ty.describe()),
             ));
         }
         let mut out = [0];
@@ -436,7 +437,7 @@ impl Slave {
             .map_err(|source| Error::Import {
                 fmu: self.label.clone(),
                 context: format!("fmi2GetInteger of {name}"),
-                source,
+                source: Box::new(source),
             })?;
         self.check(status, || format!("fmi2GetInteger({name})"), None, false)?;
         Ok(out[0])
@@ -447,7 +448,7 @@ impl Slave {
         let v = self.variable(name)?;
         if v.ty != VarType::Boolean {
             return Err(
-                self.variable_error(name, format!("is a {}, not a Boolean", v.ty.describe()))
+                self.variable_error(name, format!("is of type {}, not Boolean", v.ty.describe()))
             );
         }
         let mut out = [false];
@@ -457,7 +458,7 @@ impl Slave {
             .map_err(|source| Error::Import {
                 fmu: self.label.clone(),
                 context: format!("fmi2GetBoolean of {name}"),
-                source,
+                source: Box::new(source),
             })?;
         self.check(status, || format!("fmi2GetBoolean({name})"), None, false)?;
         Ok(out[0])

@@ -63,8 +63,11 @@ impl Logger {
         Logger { callback, environment, instance_name, logging_on, enabled: u64::MAX }
     }
 
-    /// `fmi2SetDebugLogging`: with no categories, switch all on or off; otherwise set the
-    /// listed ones. Returns the first unknown category name, if any (nothing changed then).
+    /// `fmi2SetDebugLogging`: with no categories, switch all on or off; on with categories:
+    /// only the listed ones are output from now on (FMI 2.0 §2.1.5: "If loggingOn = fmi2True
+    /// and nCategories > 0, then only debug messages according to the categories argument
+    /// shall be output"); off with categories: switch the listed ones off. Returns the first
+    /// unknown category name, if any (nothing changed then).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String], known: &[&str]) -> Result<(), String> {
         if categories.is_empty() {
             self.logging_on = on;
@@ -80,7 +83,7 @@ impl Logger {
         }
         if on {
             self.logging_on = true;
-            self.enabled |= mask;
+            self.enabled = mask;
         } else {
             self.enabled &= !mask;
         }

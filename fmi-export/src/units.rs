@@ -68,7 +68,7 @@ mod tests {
     #[test]
     fn display_factors_convert_known_values() {
         let bar = find("Pa").and_then(|u| u.display.iter().find(|d| d.0 == "bar")).map(|d| d.1);
-        assert_eq!(bar.map(|f| f * 110e5), Some(110.0));
+        assert!(bar.is_some_and(|f| (f * 110e5 - 110.0).abs() < 1e-12));
         let lpm = find("m3/s").and_then(|u| u.display.first()).map(|d| d.1);
         // 38 l/min is 6.3333e-4 m³/s
         assert!((lpm.unwrap_or(0.0) * 38.0 / 60_000.0 - 38.0).abs() < 1e-12);

@@ -11,7 +11,7 @@ use servo_physics::control::{
     advance_integral, evaluate_reference, to_joint, FlowVelocity, Gains, JointSpaceLaw, LawOutput, Profile,
     ReferenceParams, Space, Trajectory,
 };
-use servo_physics::param_table::{params_from, FIELDS};
+use servo_physics::param_table::{check_field, params_from};
 use servo_physics::PlantParams;
 use std::sync::OnceLock;
 use variables::{FLOW_VELOCITY, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
@@ -134,16 +134,10 @@ impl Model for JointSpaceController {
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
         check_tunable(vr, value)?;
-        if let Some(field) = vr.checked_sub(PARAM_BASE).and_then(|i| FIELDS.get(i)) {
-            let mut p = model_of(store);
-            (field.set)(&mut p, value);
-            if let Err(e) = p.validate() {
-                if e.name == field.name {
-                    return Err(e.to_string());
-                }
-            }
+        match vr.checked_sub(PARAM_BASE) {
+            Some(index) => check_field(&model_of(store), index, value),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Builds the model from the parameters and checks the reference is reachable.

@@ -8,7 +8,7 @@ pub mod variables;
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
 use ode::{Rosenbrock, SolverState, System, Tolerances};
-use servo_physics::param_table::{params_from, FIELDS};
+use servo_physics::param_table::{check_field, params_from};
 use servo_physics::plant::{self, Plant, PortPressures, State, N_STATES};
 use servo_physics::PlantParams;
 use std::sync::OnceLock;
@@ -107,14 +107,8 @@ impl Model for HydraulicServo {
     /// A physical parameter is refused when the parameter set with it fails
     /// [`PlantParams::validate`] for that parameter; x_0 must be inside the stroke.
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
-        if let Some(field) = vr.checked_sub(PARAM_BASE).and_then(|i| FIELDS.get(i)) {
-            let mut p = params_of(store);
-            (field.set)(&mut p, value);
-            if let Err(e) = p.validate() {
-                if e.name == field.name {
-                    return Err(e.to_string());
-                }
-            }
+        if let Some(index) = vr.checked_sub(PARAM_BASE) {
+            check_field(&params_of(store), index, value)?;
         } else if vr == V::X_0 as usize {
             params_of(store).validate_x0(value).map_err(|e| e.to_string())?;
         }

@@ -90,6 +90,19 @@ pub fn params_from(value: impl Fn(usize) -> f64) -> PlantParams {
     p
 }
 
+/// Checks `value` for the parameter `FIELDS[index]` against `current`: refused (with the
+/// parameter's name and the rule) when the set with it fails [`PlantParams::validate`] for
+/// that very parameter. `Ok` for an index that is not a parameter.
+pub fn check_field(current: &PlantParams, index: usize, value: f64) -> Result<(), String> {
+    let Some(field) = FIELDS.get(index) else { return Ok(()) };
+    let mut p = *current;
+    (field.set)(&mut p, value);
+    match p.validate() {
+        Err(e) if e.name == field.name => Err(e.to_string()),
+        _ => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +122,15 @@ mod tests {
         }
         // The struct has exactly as many fields as the table.
         assert_eq!(debug.matches(": ").count(), FIELDS.len());
+    }
+
+    #[test]
+    fn check_field_names_the_refused_parameter() {
+        let p = PlantParams::default();
+        let a_1 = FIELDS.iter().position(|f| f.name == "A_1").unwrap();
+        let err = check_field(&p, a_1, -1.0).unwrap_err();
+        assert!(err.contains("A_1"), "{err}");
+        assert!(check_field(&p, a_1, 7e-4).is_ok());
+        assert!(check_field(&p, FIELDS.len(), -1.0).is_ok());
     }
 }

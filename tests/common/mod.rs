@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
-pub use fmi_import::{ffi, Fmu, FmuState, Instance, LogRecord, Status, StatusKind};
+pub use fmi_import::{ffi, Fmu, Instance, LogRecord, Status, StatusKind};
 use model_description::{Causality, VariableKind};
 
 /// One of the two FMUs of this project.
@@ -146,9 +146,24 @@ pub fn start(inst: &Instance) {
 
 /// As [`start`], with a stop time.
 pub fn start_with(inst: &Instance, stop: Option<f64>) {
-    assert_eq!(inst.setup_experiment(None, 0.0, stop), Status::Ok, "{:?}", inst.log());
-    assert_eq!(inst.enter_initialization_mode(), Status::Ok, "{:?}", inst.log());
-    assert_eq!(inst.exit_initialization_mode(), Status::Ok, "{:?}", inst.log());
+    assert_eq!(
+        inst.setup_experiment(None, 0.0, stop),
+        Status::Ok,
+        "{:?}",
+        inst.log()
+    );
+    assert_eq!(
+        inst.enter_initialization_mode(),
+        Status::Ok,
+        "{:?}",
+        inst.log()
+    );
+    assert_eq!(
+        inst.exit_initialization_mode(),
+        Status::Ok,
+        "{:?}",
+        inst.log()
+    );
 }
 
 /// A new instance (logging on) in state stepComplete at t = 0.
@@ -183,7 +198,12 @@ pub fn set(inst: &Instance, vr: u32, value: f64) -> Status {
 
 /// Sets one Real that must be accepted.
 pub fn set_ok(inst: &Instance, vr: u32, value: f64) {
-    assert_eq!(set(inst, vr, value), Status::Ok, "fmi2SetReal({vr}, {value}): {:?}", inst.log());
+    assert_eq!(
+        set(inst, vr, value),
+        Status::Ok,
+        "fmi2SetReal({vr}, {value}): {:?}",
+        inst.log()
+    );
 }
 
 /// `n` steps of `h` from `t`, each returning OK; returns the final time.
@@ -206,7 +226,11 @@ pub fn bits(values: &[f64]) -> Vec<u64> {
 /// naming `function` whose message contains every one of `needles`.
 pub fn expect_error(inst: &Instance, status: Status, function: &str, needles: &[&str]) {
     let log = inst.take_log();
-    assert_eq!(status, Status::Error, "{function} must return fmi2Error; log: {log:#?}");
+    assert_eq!(
+        status,
+        Status::Error,
+        "{function} must return fmi2Error; log: {log:#?}"
+    );
     expect_logged(&log, Status::Error, function, needles);
 }
 
@@ -214,7 +238,9 @@ pub fn expect_error(inst: &Instance, status: Status, function: &str, needles: &[
 /// every one of `needles`.
 pub fn expect_logged(log: &[LogRecord], status: Status, function: &str, needles: &[&str]) {
     let found = log.iter().any(|r| {
-        r.status == status && r.message.contains(function) && needles.iter().all(|n| r.message.contains(n))
+        r.status == status
+            && r.message.contains(function)
+            && needles.iter().all(|n| r.message.contains(n))
     });
     assert!(
         found,
@@ -232,10 +258,20 @@ pub fn assert_error_state(inst: &Instance, input: u32, output: u32) {
     illegal(inst.do_step(0.0, 1e-3, true), "fmi2DoStep");
     illegal(set(inst, input, 0.0), "fmi2SetReal");
     illegal(inst.terminate(), "fmi2Terminate");
-    illegal(inst.enter_initialization_mode(), "fmi2EnterInitializationMode");
+    illegal(
+        inst.enter_initialization_mode(),
+        "fmi2EnterInitializationMode",
+    );
     let mut v = [f64::NAN];
-    assert_eq!(inst.get_real(&[output], &mut v).unwrap(), Status::Ok, "{:?}", inst.log());
-    let state = inst.get_fmu_state().unwrap_or_else(|e| panic!("fmi2GetFMUstate in error: {e}"));
+    assert_eq!(
+        inst.get_real(&[output], &mut v).unwrap(),
+        Status::Ok,
+        "{:?}",
+        inst.log()
+    );
+    let state = inst
+        .get_fmu_state()
+        .unwrap_or_else(|e| panic!("fmi2GetFMUstate in error: {e}"));
     drop(state);
     assert!(inst.take_log().iter().all(|r| r.status != Status::Error));
 }

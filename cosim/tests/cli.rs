@@ -1,0 +1,125 @@
+//! The `cosim` command line: `run` writes the columns the plot script reads, `check`
+//! passes on the stored reference and fails on a perturbed copy.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::{repo, require_fmus, scenario_path, Scratch};
+use cosim::Table;
+
+fn cosim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(args)
+        .current_dir(repo())
+        .output()
+        .unwrap()
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn help_and_usage_errors() {
+    let out = cosim(&["--help"]);
+    assert!(out.status.success());
+    let help = text(&out.stdout);
+    assert!(help.contains("cosim run SCENARIO [--out FILE.csv] [--progress]"), "{help}");
+    assert!(help.contains("cosim check SCENARIO --reference REF.csv"), "{help}");
+    for args in [&["frobnicate"][..], &["run"], &["check", "scenarios/fig8.toml"], &["run", "x.toml", "--rtol", "1"]] {
+        let out = cosim(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+        assert!(text(&out.stderr).starts_with("cosim: "), "{args:?}");
+    }
+    // A scenario error is a failed run (exit 1) with the file and line.
+    let dir = Scratch::new("cli-bad");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "format = 1\nstep = fast\n").unwrap();
+    let out = cosim(&["run", s(&bad)]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("bad.toml:2: bad value \"fast\""), "{}", text(&out.stderr));
+}
+
+/// The main job's command writes exactly the columns python/plot_fig8.py reads.
+#[test]
+fn run_fig8_writes_the_plot_columns() {
+    require_fmus();
+    let dir = Scratch::new("cli-run");
+    let csv = dir.path().join("results").join("fig8.csv");
+    let out = cosim(&["run", "scenarios/fig8.toml", "--out", s(&csv), "--progress"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("cosim:  50% (t = 0.500000 s of 1 s"), "{stderr}");
+    let table = Table::load_csv(&csv).unwrap();
+    for column in ["time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2"] {
+        assert!(table.column(column).is_some(), "missing column {column} in {:?}", table.headers);
+    }
+    assert_eq!(
+        table.headers,
+        ["time", "x_p", "v_p", "p_1", "p_2", "x_ref", "v_ref", "e", "i_v", "F_cmd", "saturated"]
+    );
+    let time = table.column("time").unwrap();
+    assert_eq!(time.len(), 1001);
+    assert_eq!((time[0], time[1000]), (0.0, 1.0));
+    assert!((time[437] - 0.437).abs() < 1e-15);
+    // Without --out the CSV goes to stdout, here qualified.
+    let out = cosim(&["run", "scenarios/fig8.toml", "--qualified-names"]);
+    assert!(out.status.success());
+    let stdout = text(&out.stdout);
+    assert!(stdout.starts_with("time,plant.x_p,plant.v_p,plant.p_1,plant.p_2,controller.x_ref,"), "{}", &stdout[..200.min(stdout.len())]);
+    assert_eq!(stdout.lines().count(), 1002);
+}
+
+#[test]
+fn check_passes_on_the_reference_and_fails_on_a_perturbed_copy() {
+    require_fmus();
+    let reference = repo().join("scenarios/reference/fig8.csv");
+    let scenario = scenario_path("fig8.toml");
+    let out = cosim(&["check", s(&scenario), "--reference", s(&reference)]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
+    assert!(stdout.contains("PASSED: 11 columns compared, 0 failed, 0 problems"), "{stdout}");
+    assert!(stdout.contains("PASS x_p"), "{stdout}");
+
+    // Perturb x_p at t = 0.5 s by 1 µm (about 3 times its tolerance there).
+    let dir = Scratch::new("cli-check");
+    let mut table = Table::load_csv(&reference).unwrap();
+    let k = table.headers.iter().position(|h| h == "x_p").unwrap();
+    table.columns[k][500] += 1e-6;
+    let perturbed = dir.path().join("perturbed.csv");
+    table.save_csv(&perturbed).unwrap();
+    let out = cosim(&["check", s(&scenario), "--reference", s(&perturbed)]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let line = stdout.lines().find(|l| l.starts_with("FAIL x_p")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(line.contains("at t = 0.5 s") && line.contains("1 rows out of tolerance"), "{line}");
+    assert!(stdout.contains("PASS v_p") && stdout.contains("FAILED: 11 columns compared, 1 failed"), "{stdout}");
+    // A per-column tolerance admits it; a tolerance for an unknown column is a problem.
+    let out = cosim(&["check", s(&scenario), "--reference", s(&perturbed), "--atol-x_p", "2e-6"]);
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    let out = cosim(&["check", s(&scenario), "--reference", s(&reference), "--atol-xp", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stdout).contains("PROBLEM a tolerance is given for column \"xp\""));
+
+    // A reference without a column, or with fewer rows, fails.
+    let mut short = Table::load_csv(&reference).unwrap();
+    short.headers.pop();
+    short.columns.pop();
+    for c in &mut short.columns {
+        c.truncate(900);
+    }
+    let short_path = dir.path().join("short.csv");
+    short.save_csv(&short_path).unwrap();
+    let out = cosim(&["check", s(&scenario), "--reference", s(&short_path)]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stdout.contains("PROBLEM column \"saturated\" of the result is not in the reference"), "{stdout}");
+    assert!(stdout.contains("PROBLEM the result has 1001 rows, the reference 900"), "{stdout}");
+}

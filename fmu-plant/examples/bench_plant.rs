@@ -1,0 +1,293 @@
+//! Speed of the plant FMU (figures, not a test).
+//!
+//! `cargo run --release -p hydraulic-servo --example bench_plant [-- --reps 20 --no-scipy]`
+//!
+//! 1 s of the plant test profile (`python/servo_reference/profiles.py`: hold, ±4 mA, ±20 mA
+//! peaks, null, a ±1 mA sweep), zero-order hold on a 1 ms communication grid, open loop:
+//! * wall time per simulated second through `Instance<HydraulicServo>` (set i_v, doStep,
+//!   get outputs — what an FMI master does, minus the C boundary), min and median of N runs;
+//! * integrator work per simulated second (steps, rejected steps, RHS evaluations,
+//!   Jacobians, LU factorisations), from a mirror of the FMU's step (same `Plant`, same
+//!   `Rosenbrock`, same tolerances) whose trajectory is checked bit-for-bit against the FMU;
+//! * the cost of one RHS evaluation and the share of the RHS in the step;
+//! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile and
+//!   the ratio scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
+
+use fmi_export::ffi::fmi2Status;
+use fmi_export::instance::Instance;
+use fmi_export::logger::Logger;
+use hydraulic_servo::variables::V;
+use hydraulic_servo::{tolerances, HydraulicServo};
+use ode::{Rosenbrock, Stats, System};
+use servo_physics::plant::{Plant, PortPressures, State, X_P};
+use servo_physics::PlantParams;
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+const H: f64 = 1e-3;
+const N: usize = 1000;
+const HOLD: f64 = f64::NAN;
+/// `TEST_PROFILE_KNOTS_MA` of `python/servo_reference/profiles.py` (s, mA; NaN = i_hold).
+const PROFILE_MA: &[(f64, f64)] = &[
+    (0.000, HOLD),
+    (0.080, HOLD),
+    (0.120, 4.0),
+    (0.130, 4.0),
+    (0.145, 20.0),
+    (0.147, 20.0),
+    (0.152, 15.0),
+    (0.280, 4.0),
+    (0.290, 4.0),
+    (0.390, 0.0),
+    (0.420, 0.0),
+    (0.460, -4.0),
+    (0.480, -4.0),
+    (0.495, -20.0),
+    (0.497, -20.0),
+    (0.502, -15.0),
+    (0.630, -4.0),
+    (0.650, -4.0),
+    (0.750, 0.0),
+    (0.780, 0.0),
+    (0.810, 1.0),
+    (0.870, -1.0),
+    (0.900, HOLD),
+    (1.000, HOLD),
+];
+
+fn interp(i_hold: f64, t: f64) -> f64 {
+    let val = |v: f64| if v.is_nan() { i_hold } else { v * 1e-3 };
+    for w in PROFILE_MA.windows(2) {
+        let ((ta, va), (tb, vb)) = (w[0], w[1]);
+        if t <= tb {
+            let (a, b) = (val(va), val(vb));
+            return if t <= ta { a } else { a + (b - a) * (t - ta) / (tb - ta) };
+        }
+    }
+    val(PROFILE_MA[PROFILE_MA.len() - 1].1)
+}
+
+fn initialised(tol: f64) -> Instance<HydraulicServo> {
+    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
+    assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
+    assert_eq!(inst.setup_experiment(None, 0.0, Some(1.0)), fmi2Status::OK);
+    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
+    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
+    inst
+}
+
+/// One open-loop second through the FMU instance; returns x_p at every communication point.
+fn run_instance(inst: &mut Instance<HydraulicServo>, u: &[f64]) -> Vec<f64> {
+    let out = [V::X_P as u32, V::V_P as u32, V::P_1 as u32, V::P_2 as u32];
+    let mut y = [0.0; 4];
+    let mut x_p = Vec::with_capacity(N + 1);
+    assert_eq!(inst.get_real(&out, &mut y), fmi2Status::OK);
+    x_p.push(y[0]);
+    for (k, &i) in u.iter().enumerate() {
+        let t = k as f64 * H;
+        assert_eq!(inst.set_real(&[V::I_V as u32], &[i]), fmi2Status::OK);
+        assert_eq!(inst.do_step(t, H), fmi2Status::OK, "doStep at {t}");
+        assert_eq!(inst.get_real(&out, &mut y), fmi2Status::OK);
+        x_p.push(y[0]);
+    }
+    x_p
+}
+
+/// The FMU's step without the FMI layer (mirrors `Step` in fmu-plant/src/lib.rs), counting
+/// RHS time.
+struct Mirror<'a> {
+    plant: &'a Plant,
+    ports: PortPressures,
+    i_v: f64,
+}
+
+impl System<8> for Mirror<'_> {
+    fn rhs(&mut self, _t: f64, x: &State) -> State {
+        self.plant.derivatives(x, self.i_v, &mut self.ports)
+    }
+    fn autonomous(&self) -> bool {
+        true
+    }
+}
+
+fn run_mirror(tol: f64, u: &[f64]) -> (Vec<f64>, Stats) {
+    let plant = Plant::new(PlantParams::default());
+    let eq = plant.equilibrium(0.10).expect("equilibrium");
+    let mut solver = Rosenbrock::new(tolerances(tol));
+    let (mut x, mut ports) = (eq.state, eq.ports);
+    // The FMU's initialisation computes its outputs at the start value i_v = 0.
+    plant.outputs(&x, 0.0, &mut ports);
+    let mut x_p = vec![x[X_P]];
+    for (k, &i) in u.iter().enumerate() {
+        let mut t = k as f64 * H;
+        let mut sys = Mirror { plant: &plant, ports, i_v: i };
+        solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+        ports = sys.ports;
+        // The FMU's fmi2GetReal re-solves the port pressures (its warm start) at the new state.
+        plant.outputs(&x, i, &mut ports);
+        x_p.push(x[X_P]);
+    }
+    (x_p, solver.stats())
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+/// `"key": number` from a JSON line (no JSON crate in the workspace).
+fn json_number(s: &str, key: &str) -> Option<f64> {
+    let pat = format!("\"{key}\":");
+    let rest = s[s.find(&pat)? + pat.len()..].trim_start();
+    let end = rest.find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c))).unwrap_or(rest.len());
+    rest[..end].parse().ok()
+}
+
+fn scipy(root: &Path, rtol: f64) -> Result<(f64, f64, f64), String> {
+    let python = root.join(".venv/bin/python");
+    let script = root.join("python/bench_scipy.py");
+    if !python.exists() {
+        return Err(format!("{} is missing (run scripts/venv.sh)", python.display()));
+    }
+    let out = Command::new(&python)
+        .arg(&script)
+        .args(["--rtol", &format!("{rtol:e}"), "--json"])
+        .current_dir(root)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
+    if !out.status.success() {
+        return Err(format!("bench_scipy.py failed: {}", String::from_utf8_lossy(&out.stderr)));
+    }
+    let line = String::from_utf8_lossy(&out.stdout);
+    let wall = json_number(&line, "wall_per_simulated_s").ok_or("no wall_per_simulated_s in the output")?;
+    let nfev = json_number(&line, "nfev").unwrap_or(f64::NAN);
+    let x_end = json_number(&line, "x_p_end").unwrap_or(f64::NAN);
+    Ok((wall, nfev, x_end))
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let reps: usize = args
+        .iter()
+        .position(|a| a == "--reps")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let with_scipy = !args.iter().any(|a| a == "--no-scipy");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+
+    let tol = 1e-6;
+    let mut probe = initialised(tol);
+    let mut ih = [0.0];
+    assert_eq!(probe.get_real(&[V::I_HOLD as u32], &mut ih), fmi2Status::OK);
+    let u: Vec<f64> = (0..N).map(|k| interp(ih[0], k as f64 * H)).collect();
+
+    println!("plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}");
+
+    // Wall time through the instance (initialisation excluded and timed apart).
+    let mut walls = Vec::with_capacity(reps);
+    let mut inits = Vec::with_capacity(reps);
+    let mut x_fmu = Vec::new();
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let mut inst = initialised(tol);
+        inits.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        x_fmu = run_instance(&mut inst, &u);
+        walls.push(t0.elapsed().as_secs_f64());
+    }
+    let wall_min = walls.iter().copied().fold(f64::INFINITY, f64::min);
+    let wall_med = median(&mut walls);
+    println!(
+        "  wall per simulated second: min {:.3} ms, median {:.3} ms ({reps} runs); instantiate+initialise {:.3} ms (median)",
+        wall_min * 1e3,
+        wall_med * 1e3,
+        median(&mut inits) * 1e3
+    );
+
+    // Work counters from the mirror; it must reproduce the FMU bit for bit.
+    let (x_mirror, stats) = run_mirror(tol, &u);
+    let same = x_mirror.len() == x_fmu.len() && x_mirror.iter().zip(&x_fmu).all(|(a, b)| a.to_bits() == b.to_bits());
+    println!(
+        "  integrator work per simulated second: {} steps, {} rejected, {} RHS evaluations, {} Jacobians, {} LU \
+         ({:.1} RHS per step){}",
+        stats.steps,
+        stats.rejected,
+        stats.rhs_evals,
+        stats.jacobians,
+        stats.lu,
+        stats.rhs_evals as f64 / (stats.steps + stats.rejected).max(1) as f64,
+        if same { "" } else { "  [WARNING: the mirror's trajectory differs from the FMU's; counts are approximate]" }
+    );
+    println!("  x_p(1 s) = {:.9} m", x_fmu[N]);
+
+    // Cost of one RHS evaluation (at states of the run, with a warm-started port solve).
+    let plant = Plant::new(PlantParams::default());
+    let eq = plant.equilibrium(0.10).expect("equilibrium");
+    let mut ports = eq.ports;
+    let mut x = eq.state;
+    let n_rhs = 2_000_000;
+    let t0 = Instant::now();
+    let mut acc = 0.0;
+    for k in 0..n_rhs {
+        x[X_P] = 0.10 + 1e-9 * (k % 7) as f64;
+        let f = plant.derivatives(std::hint::black_box(&x), std::hint::black_box(2e-3), &mut ports);
+        acc += f[0];
+    }
+    let rhs_ns = t0.elapsed().as_secs_f64() / n_rhs as f64 * 1e9;
+    std::hint::black_box(acc);
+    let rhs_share = rhs_ns * 1e-9 * stats.rhs_evals as f64 / wall_min;
+    println!(
+        "  one RHS evaluation: {rhs_ns:.1} ns; RHS share of the run ≈ {:.0} % ({:.3} ms of {:.3} ms)",
+        rhs_share * 100.0,
+        rhs_ns * 1e-6 * stats.rhs_evals as f64,
+        wall_min * 1e3
+    );
+
+    // Tighter tolerance, for scale.
+    let (_, s10) = run_mirror(1e-10, &u);
+    let t0 = Instant::now();
+    let mut inst = initialised(1e-10);
+    run_instance(&mut inst, &u);
+    let wall10 = t0.elapsed().as_secs_f64();
+    println!(
+        "  at tolerance 1e-10: {:.3} ms per simulated second, {} steps, {} rejected, {} RHS, {} Jacobians, {} LU",
+        wall10 * 1e3,
+        s10.steps,
+        s10.rejected,
+        s10.rhs_evals,
+        s10.jacobians,
+        s10.lu
+    );
+
+    let fast_enough = wall_med < 5e-3;
+    println!(
+        "aim < 5 ms per simulated second: {} (median {:.3} ms)",
+        if fast_enough { "MET" } else { "NOT MET" },
+        wall_med * 1e3
+    );
+
+    if !with_scipy {
+        println!("scipy reference: skipped (--no-scipy)");
+        return;
+    }
+    match scipy(&root, tol) {
+        Ok((wall, nfev, x_end)) => {
+            let ratio = wall / wall_med;
+            println!(
+                "scipy reference (Radau, rtol {tol:e}): {:.3} s per simulated second, nfev {nfev}, x_p(1 s) = {x_end:.9} m \
+                 (Rust − scipy: {:.2e} m)",
+                wall,
+                x_fmu[N] - x_end
+            );
+            println!(
+                "ratio scipy/Rust: {ratio:.0}× (vs the Rust median; {:.0}× vs the min); aim ≥ 1000×: {}",
+                wall / wall_min,
+                if ratio >= 1000.0 { "MET" } else { "NOT MET" }
+            );
+        }
+        Err(e) => println!("scipy reference: skipped ({e})"),
+    }
+}
