@@ -500,6 +500,8 @@ impl CoSimulation {
             ..RunStats::default()
         };
 
+        // The last communication point, t_N, may differ from `stop` by rounding.
+        let stop = stop.max(experiment.time(n_steps));
         let began = Instant::now();
         for s in &self.slaves {
             let status = s.instance().setup_experiment(None, start, Some(stop));
@@ -522,7 +524,8 @@ impl CoSimulation {
         stats.initialization = began.elapsed();
 
         let width = self.record.len();
-        let rows = usize::try_from(n_steps + 1).unwrap_or(usize::MAX);
+        // Preallocate (bounded: the vectors grow as needed beyond).
+        let rows = usize::try_from(n_steps + 1).unwrap_or(usize::MAX).min(1 << 20);
         let mut time = Vec::with_capacity(rows);
         let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
         let mut scratch = Scratch::default();
@@ -545,7 +548,6 @@ impl CoSimulation {
                     timing.do_step += before.elapsed();
                 }
                 if !status.is_ok_or_warning() {
-                    self.drain_others(i, t, &mut log);
                     return Err(s.failure(
                         format!("fmi2DoStep(t = {t}, h = {step})"),
                         status,
@@ -593,19 +595,6 @@ impl CoSimulation {
         }
     }
 
-    /// Drains every slave's log but `except`'s (whose messages go into its error).
-    fn drain_others(&self, except: usize, t: f64, log: &mut Vec<LogEntry>) {
-        for (i, s) in self.slaves.iter().enumerate() {
-            if i != except {
-                log.extend(s.take_log().into_iter().map(|record| LogEntry {
-                    time: t,
-                    slave: s.name().to_owned(),
-                    record,
-                }));
-            }
-        }
-    }
-
     fn timed<T>(
         stats: &mut RunStats,
         slave: usize,
@@ -636,7 +625,7 @@ impl CoSimulation {
                         from.instance().get_real(&b.from_vrs, &mut scratch.reals)
                     })
                     .map_err(import(from, "fmi2GetReal"))?;
-                    from.check(g, || format!("fmi2GetReal ({})", b.names), Some(t), false)?;
+                    from.check(g, || format!("fmi2GetReal ({})", b.names), Some(t), true)?;
                     let s = Self::timed(stats, b.to, || {
                         to.instance().set_real(&b.to_vrs, &scratch.reals)
                     })
@@ -649,7 +638,7 @@ impl CoSimulation {
                         from.instance().get_integer(&b.from_vrs, &mut scratch.integers)
                     })
                     .map_err(import(from, "fmi2GetInteger"))?;
-                    from.check(g, || format!("fmi2GetInteger ({})", b.names), Some(t), false)?;
+                    from.check(g, || format!("fmi2GetInteger ({})", b.names), Some(t), true)?;
                     let s = Self::timed(stats, b.to, || {
                         to.instance().set_integer(&b.to_vrs, &scratch.integers)
                     })
@@ -662,7 +651,7 @@ impl CoSimulation {
                         from.instance().get_boolean(&b.from_vrs, &mut scratch.booleans)
                     })
                     .map_err(import(from, "fmi2GetBoolean"))?;
-                    from.check(g, || format!("fmi2GetBoolean ({})", b.names), Some(t), false)?;
+                    from.check(g, || format!("fmi2GetBoolean ({})", b.names), Some(t), true)?;
                     let s = Self::timed(stats, b.to, || {
                         to.instance().set_boolean(&b.to_vrs, &scratch.booleans)
                     })
@@ -670,7 +659,7 @@ impl CoSimulation {
                     ("fmi2SetBoolean", s)
                 }
             };
-            to.check(set, || format!("{set_call} ({})", b.names), Some(t), false)?;
+            to.check(set, || format!("{set_call} ({})", b.names), Some(t), true)?;
         }
         Ok(())
     }
@@ -717,7 +706,7 @@ impl CoSimulation {
                     ("fmi2GetBoolean", status)
                 }
             };
-            s.check(status, || format!("{call} (recorded variables)"), Some(t), false)?;
+            s.check(status, || format!("{call} (recorded variables)"), Some(t), true)?;
             for (k, &c) in p.columns.iter().enumerate() {
                 let x = match p.access {
                     Access::Real => scratch.reals.get(k).copied(),

@@ -578,7 +578,7 @@ impl Scenario {
         let experiment = Experiment { start, step, stop };
         if let Err(Error::Experiment { message }) = experiment.steps() {
             let line = if step <= 0.0 { step_line } else { stop_line };
-            return Err(err(line, message));
+            return Err(err(line, format!("invalid experiment: {message}")));
         }
         let connections = connections.unwrap_or_else(|| {
             default_coupling()

@@ -19,7 +19,7 @@ use nalgebra::SMatrix;
 use ode::{Rosenbrock, Stats, System, Tolerances};
 use servo_physics::friction::friction_force;
 use servo_physics::plant::{Plant, PortPressures, State, N_STATES, P_1, P_2, X_P};
-use servo_physics::valve::s_ds;
+use servo_physics::valve::{s_ds, supply_port_pressure};
 use servo_physics::PlantParams;
 use std::time::Instant;
 
@@ -102,6 +102,10 @@ impl System<N_STATES> for Mirror<'_> {
 fn hybrid_jacobian(plant: &Plant, x: &State, i_v: f64, ports: &mut PortPressures, j: &mut SMatrix<f64, 8, 8>) {
     let p = &plant.params;
     let r = p.dp_reg;
+    // Both evaluations start from the same warm start: the port pressures do not depend on
+    // x_p, so the two port solves take identical paths and their round-off cancels in the
+    // x_p difference quotient below.
+    let start = *ports;
     let f = plant.derivatives(x, i_v, ports);
     let k = plant.conductances(i_v);
     let (p_1, p_2, v_p, x_p) = (x[P_1], x[P_2], x[6], x[X_P]);
@@ -179,12 +183,12 @@ fn hybrid_jacobian(plant: &Plant, x: &State, i_v: f64, ports: &mut PortPressures
     j[(1, 6)] = p.A_2 / c_2;
     j[(6, 6)] = (-2.0 * mt.v_coeff * v_p - dfr + dstop) / m;
     j[(7, 6)] = 1.0;
-    // Column x_p: one forward difference (the port pressures do not depend on x_p).
+    // Column x_p: one forward difference, √ε·max(|x_p|, 0.1 m).
     let dx = 1.490_116_119_384_765_6e-8 * x_p.abs().max(0.1);
     let mut xp = *x;
     xp[X_P] = x_p + dx;
     let d = xp[X_P] - x_p;
-    let mut pw = *ports;
+    let mut pw = start;
     let fp = plant.derivatives(&xp, i_v, &mut pw);
     j.set_column(7, &((fp - f) / d));
     let _ = friction_force; // (the friction law differentiated above)
@@ -264,7 +268,9 @@ fn main() {
                     for rr in 0..8 {
                         let scale = col.abs().max().max(ja.column(c).abs().max()).max(1e-300);
                         let rel = (ja[(rr, c)] - col[rr]).abs() / scale;
-                        if rel > 1e-3 && k == 25 { eprintln!("  k {k} row {rr} col {c}: analytic {:e} fd {:e}", ja[(rr, c)], col[rr]); }
+                        if rel > 1e-4 {
+                            println!("  t = {:.3} s, row {rr}, column {c}: analytic {:e}, central difference {:e}", t, ja[(rr, c)], col[rr]);
+                        }
                         worst = worst.max(rel);
                     }
                 }
@@ -272,6 +278,50 @@ fn main() {
         }
     }
     println!("hybrid Jacobian vs central differences (20 points of the run): max relative deviation {worst:.2e} (per column)");
+
+    // 2. Cost of one port-pressure solve by warm-start quality (mid-stroke, +4 mA, moving).
+    {
+        let k = plant.conductances(4e-3);
+        let (p_1, p_2, q) = (60e5, 30e5, 2.5e-4);
+        let r = plant.params.dp_reg;
+        let root = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, r, f64::NAN);
+        let n = 1_000_000;
+        let mut line = String::from("port solve (p_P) by warm start:");
+        for (name, off) in [("exact", 0.0), ("+1 Pa", 1.0), ("+1 kPa", 1e3), ("+1 bar", 1e5), ("cold", f64::NAN)] {
+            let t0 = Instant::now();
+            let mut acc = 0.0;
+            for j in 0..n {
+                let g = root + off + 1e-9 * (j % 3) as f64;
+                acc += supply_port_pressure(std::hint::black_box(q), p_1, p_2, k.k_pa, k.k_pb, r, std::hint::black_box(g));
+            }
+            std::hint::black_box(acc);
+            line += &format!("  {name} {:.1} ns", t0.elapsed().as_secs_f64() / n as f64 * 1e9);
+        }
+        println!("{line}");
+        let mut ports = eq.ports;
+        let mut x = eq.state;
+        let t0 = Instant::now();
+        for j in 0..n {
+            x[X_P] = 0.1 + 1e-12 * (j % 3) as f64;
+            std::hint::black_box(plant.mech.mass_terms(std::hint::black_box(x[X_P])));
+        }
+        let mech = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
+        let t0 = Instant::now();
+        for j in 0..n {
+            x[X_P] = 0.1 + 1e-12 * (j % 3) as f64;
+            std::hint::black_box(plant.derivatives(std::hint::black_box(&x), 2e-3, &mut ports));
+        }
+        let rhs = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
+        let mut j = SMatrix::<f64, 8, 8>::zeros();
+        let t0 = Instant::now();
+        for jj in 0..n {
+            x[X_P] = 0.1 + 1e-12 * (jj % 3) as f64;
+            hybrid_jacobian(&plant, std::hint::black_box(&x), 2e-3, &mut ports, &mut j);
+            std::hint::black_box(&j);
+        }
+        let jac = t0.elapsed().as_secs_f64() / n as f64 * 1e9;
+        println!("mechanism mass_terms {mech:.1} ns; RHS (warm ports) {rhs:.1} ns; hybrid Jacobian {jac:.1} ns");
+    }
 
     let defaults = [1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-2, 1e-1];
     let reference = run(scaled(1e-10, defaults), Jac::Fd, &u, 1);
@@ -290,7 +340,7 @@ fn main() {
         );
     };
     println!("variant (1 s of the profile, 1 ms ZOH)       wall (min of 10)  work  max deviation from rtol 1e-10");
-    for (name, tol, jac) in [
+    let variants = [
         ("FMU today: rtol 1e-6, FD Jacobian", scaled(1e-6, defaults), Jac::Fd),
         ("rtol 1e-6, hybrid analytic Jacobian", scaled(1e-6, defaults), Jac::Hybrid),
         ("rtol 1e-6, FD, pressure scale 1e6 Pa", scaled(1e-6, [1e6, 1e6, 1e6, 1e6, 1e-4, 1e-4, 1e-2, 1e-1]), Jac::Fd),
@@ -303,8 +353,21 @@ fn main() {
         ("rtol 1e-6, hybrid, pressures 1e6, flows 1e-3", scaled(1e-6, [1e6, 1e6, 1e6, 1e6, 1e-3, 1e-3, 1e-2, 1e-1]), Jac::Hybrid),
         ("rtol 1e-8, FD", scaled(1e-8, defaults), Jac::Fd),
         ("rtol 1e-8, hybrid", scaled(1e-8, defaults), Jac::Hybrid),
-    ] {
-        let r = run(tol, jac, &u, 10);
-        report(name, &r);
+    ];
+    // Interleaved rounds, min per variant (the machine is shared).
+    let mut results: Vec<Option<Result>> = variants.iter().map(|_| None).collect();
+    for _ in 0..10 {
+        for (slot, (_, tol, jac)) in results.iter_mut().zip(&variants) {
+            let r = run(*tol, *jac, &u, 1);
+            match slot {
+                Some(best) if best.wall <= r.wall => {}
+                _ => *slot = Some(r),
+            }
+        }
+    }
+    for ((name, _, _), r) in variants.iter().zip(&results) {
+        if let Some(r) = r {
+            report(name, r);
+        }
     }
 }
