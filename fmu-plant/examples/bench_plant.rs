@@ -13,6 +13,9 @@
 //! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile and
 //!   the ratio scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
 
+// A measurement program: any failure should stop it loudly.
+#![allow(clippy::expect_used, clippy::unwrap_used)]
+
 use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
@@ -116,16 +119,12 @@ fn run_mirror(tol: f64, u: &[f64]) -> (Vec<f64>, Stats) {
     let eq = plant.equilibrium(0.10).expect("equilibrium");
     let mut solver = Rosenbrock::new(tolerances(tol));
     let (mut x, mut ports) = (eq.state, eq.ports);
-    // The FMU's initialisation computes its outputs at the start value i_v = 0.
-    plant.outputs(&x, 0.0, &mut ports);
     let mut x_p = vec![x[X_P]];
     for (k, &i) in u.iter().enumerate() {
         let mut t = k as f64 * H;
         let mut sys = Mirror { plant: &plant, ports, i_v: i };
         solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
         ports = sys.ports;
-        // The FMU's fmi2GetReal re-solves the port pressures (its warm start) at the new state.
-        plant.outputs(&x, i, &mut ports);
         x_p.push(x[X_P]);
     }
     (x_p, solver.stats())

@@ -14,6 +14,9 @@
 //! Each variant prints wall time, work, and the max deviation of x_p, p_1, p_2 at the
 //! communication points from a reference run at rtol 1e-10 (spec bounds: 1 µm, 1000 Pa).
 
+// A measurement program: any failure should stop it loudly.
+#![allow(clippy::expect_used, clippy::unwrap_used)]
+
 use hydraulic_servo::tolerances;
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, Stats, System, Tolerances};
@@ -211,14 +214,12 @@ fn run(tol: Tolerances<N_STATES>, jac: Jac, u: &[f64], reps: usize) -> Result {
         let t0 = Instant::now();
         let mut solver = Rosenbrock::new(tol);
         let (mut x, mut ports) = (eq.state, eq.ports);
-        plant.outputs(&x, 0.0, &mut ports);
         let (mut x_p, mut p_1, mut p_2) = (vec![x[X_P]], vec![x[P_1]], vec![x[P_2]]);
         for (k, &i) in u.iter().enumerate() {
             let mut t = k as f64 * H;
             let mut sys = Mirror { plant: &plant, ports, i_v: i, jac };
             solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
             ports = sys.ports;
-            plant.outputs(&x, i, &mut ports);
             x_p.push(x[X_P]);
             p_1.push(x[P_1]);
             p_2.push(x[P_2]);

@@ -136,7 +136,10 @@ impl Model for HydraulicServo {
 
     fn update_outputs(&mut self, store: &mut Store, _time: f64) {
         let x = &self.x;
-        let out = self.plant.outputs(x, store.real(V::I_V), &mut self.ports);
+        // On a copy of the warm start: reading the outputs must not change the trajectory
+        // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).
+        let mut ports = self.ports;
+        let out = self.plant.outputs(x, store.real(V::I_V), &mut ports);
         let states = [
             (V::P_1, plant::P_1),
             (V::P_2, plant::P_2),

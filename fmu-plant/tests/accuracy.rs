@@ -185,7 +185,7 @@ fn profile_visits_both_signs_null_and_saturation_inside_the_stroke() {
     let f = profile(ih);
     let u: Vec<f64> = (0..=1000).map(|k| f(k as f64 * 1e-3)).collect();
     assert!(u.iter().any(|&i| i >= 15e-3) && u.iter().any(|&i| i <= -15e-3), "saturation both ways");
-    assert!(u.iter().any(|&i| i == 0.0), "valve null");
+    assert!(u.contains(&0.0), "valve null");
     let run = simulate(&mut inst, 1e-3, 1000, &f, None);
     let lo = run.x_p.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = run.x_p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -433,4 +433,29 @@ fn valve_null_for_a_second_completes() {
     let d = one.max_diff(&run);
     eprintln!("valve null, one 1 s step vs 1 ms steps: {}", fmt3(d));
     assert!(d.0 < X_TOL && d.1 < P_TOL && d.2 < P_TOL, "{d:?}");
+}
+
+#[test]
+fn reading_the_outputs_does_not_change_the_trajectory() {
+    // fmi2GetReal re-solves the port pressures, which also warm-start the next step's
+    // solves: a master that reads every step and one that reads every 10th step must see
+    // the same trajectory, bit for bit (the getter must not touch the model's state).
+    let h = 1e-3;
+    let mut every = plant(None, &[]);
+    let f = profile(i_hold(&mut every));
+    let all = simulate(&mut every, h, 1000, &f, None);
+    let mut sparse = plant(None, &[]);
+    let mut worst = (0.0f64, 0.0f64);
+    for k in 0..1000 {
+        let t = k as f64 * h;
+        assert_eq!(sparse.set_real(&[V::I_V as u32], &[f(t)]), fmi2Status::OK);
+        assert_eq!(sparse.do_step(t, h), fmi2Status::OK);
+        if (k + 1) % 10 == 0 {
+            let (x, p) = (get(&mut sparse, V::X_P), get(&mut sparse, V::P_2));
+            worst.0 = worst.0.max((x - all.x_p[k + 1]).abs());
+            worst.1 = worst.1.max((p - all.p_2[k + 1]).abs());
+        }
+    }
+    eprintln!("outputs read every step vs every 10th: max |Δx_p| {:.2e} m, |Δp_2| {:.2e} Pa", worst.0, worst.1);
+    assert!(worst.0 == 0.0 && worst.1 == 0.0, "{worst:?}");
 }

@@ -115,7 +115,7 @@ fn a_master_cycle_does_not_allocate() {
         let t = k as f64 * h;
         ok &= inst.set_real(&vr, &[current(t)]) == fmi2Status::OK;
         // Every other step with an input derivative.
-        if k % 2 == 0 {
+        if k & 1 == 0 {
             let slope = (current(t + h) - current(t)) / h;
             ok &= inst.set_real_input_derivatives(&vr, &[1], &[slope]) == fmi2Status::OK;
         }

@@ -1,6 +1,6 @@
 """The closed loop coupled by fmpy (python/harness) against the Rust master (cosim) on the
-same scenario: the two masters make the same FMI calls in the same order, so the
-trajectories must agree to round-off."""
+same scenario. Both masters set the same inputs before each step; reading outputs has no side
+effect on an FMU's trajectory, so the two must agree bit for bit."""
 
 from __future__ import annotations
 
@@ -41,8 +41,9 @@ def test_fmpy_master_reproduces_the_rust_master(tmp_path, plant_fmu, controller_
     assert len(rust["time"]) == len(py["time"]) == 1001
     np.testing.assert_array_equal(rust["time"], py["time"])
     for name in COLUMNS:
-        scale = max(np.max(np.abs(py[name])), 1e-300)
-        worst = np.max(np.abs(rust[name] - py[name])) / scale
-        assert worst <= 1e-12, f"{name}: relative difference {worst:.3e} between the masters"
+        differ = np.nonzero(rust[name] != py[name])[0]
+        assert differ.size == 0, (
+            f"{name} differs between the masters at {differ.size} points, first at "
+            f"t = {py['time'][differ[0]]} s: {rust[name][differ[0]]!r} vs {py[name][differ[0]]!r}")
     # The loop really moved: the piston follows the quintic to 0.20 m.
     assert abs(py["x_p"][-1] - 0.20) < 1e-4

@@ -1,0 +1,117 @@
+//! No heap allocation in the controller's cycle (set x_p, v_p; get i_v; fmi2DoStep) once
+//! the instance is running: a counting global allocator, counting only on the thread under
+//! test, around 100 consecutive cycles after a warm-up.
+
+use fmi_export::ffi::fmi2Status;
+use fmi_export::instance::Instance;
+use fmi_export::logger::Logger;
+use joint_space_controller::variables::V;
+use joint_space_controller::JointSpaceController;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+// Per thread: the test harness runs the tests in parallel threads.
+thread_local! {
+    static ACTIVE: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn note() {
+    if ACTIVE.with(Cell::get) {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+    }
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATIONS.with(Cell::get);
+    ACTIVE.with(|a| a.set(true));
+    f();
+    ACTIVE.with(|a| a.set(false));
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+/// The counter itself works (a test of the test).
+#[test]
+fn the_counter_counts() {
+    let n = allocations_in(|| {
+        let v: Vec<u64> = Vec::with_capacity(16);
+        std::hint::black_box(v);
+    });
+    assert_eq!(n, 1);
+}
+
+fn controller(reference: i32) -> Instance<JointSpaceController> {
+    let mut c = Instance::<JointSpaceController>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
+    assert_eq!(c.set_integer(&[V::REFERENCE as u32], &[reference]), fmi2Status::OK);
+    assert_eq!(c.setup_experiment(None, 0.0, None), fmi2Status::OK);
+    assert_eq!(c.enter_initialization_mode(), fmi2Status::OK);
+    assert_eq!(c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]), fmi2Status::OK);
+    assert_eq!(c.exit_initialization_mode(), fmi2Status::OK);
+    c
+}
+
+/// 100 cycles from t = 0.1 s (inside the quintic move, or the sine) with feedback that
+/// follows the reference output closely (no saturation episode, whose warning is formatted).
+fn check(reference: i32) {
+    let mut c = controller(reference);
+    let h = 1e-3;
+    let (inputs, outputs) = ([V::X_P as u32, V::V_P as u32], [V::I_V as u32, V::X_REF as u32, V::V_REF as u32]);
+    let mut y = [0.0; 3];
+    let mut sat = [false];
+    let mut ok = true;
+    let mut fb = [0.10, 0.0];
+    let mut cycle = |c: &mut Instance<JointSpaceController>, k: usize, y: &mut [f64; 3]| {
+        ok &= c.set_real(&inputs, &fb) == fmi2Status::OK;
+        ok &= c.get_real(&outputs, y) == fmi2Status::OK;
+        ok &= c.get_boolean(&[V::SATURATED as u32], &mut sat) == fmi2Status::OK;
+        ok &= !sat[0];
+        ok &= c.do_step(k as f64 * h, h) == fmi2Status::OK;
+        fb = [y[1] - 1e-5, y[2]];
+    };
+    for k in 0..100 {
+        cycle(&mut c, k, &mut y);
+    }
+    let n = allocations_in(|| {
+        for k in 100..200 {
+            cycle(&mut c, k, &mut y);
+        }
+    });
+    assert!(ok, "a call failed or the law saturated");
+    assert!(y[0].is_finite());
+    assert_eq!(n, 0, "{n} allocations in 100 controller cycles (reference {reference})");
+}
+
+#[test]
+fn the_quintic_cycle_does_not_allocate() {
+    check(4);
+}
+
+#[test]
+fn the_sine_cycle_does_not_allocate() {
+    check(5);
+}
