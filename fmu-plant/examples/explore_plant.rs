@@ -324,6 +324,88 @@ fn main() {
         println!("mechanism mass_terms {mech:.1} ns; RHS (warm ports) {rhs:.1} ns; hybrid Jacobian {jac:.1} ns");
     }
 
+    // 3. Work per 1 ms call: how many calls have a rejected step, and where the steps go.
+    {
+        let mut solver = Rosenbrock::new(tolerances(1e-6));
+        let (mut x, mut ports) = (eq.state, eq.ports);
+        let (mut with_reject, mut steady_calls, mut steady_steps, mut ramp_calls, mut ramp_steps) = (0, 0, 0, 0, 0);
+        let mut hist = [0usize; 12];
+        for (k, &i) in u.iter().enumerate() {
+            let before = solver.stats();
+            let mut t = k as f64 * H;
+            let mut sys = Mirror { plant: &plant, ports, i_v: i, jac: Jac::Fd };
+            solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+            ports = sys.ports;
+            let after = solver.stats();
+            let (steps, rej) = ((after.steps - before.steps) as usize, after.rejected - before.rejected);
+            hist[steps.min(11)] += 1;
+            if rej > 0 {
+                with_reject += 1;
+            }
+            let changed = k > 0 && u[k] != u[k - 1];
+            if changed {
+                ramp_calls += 1;
+                ramp_steps += steps;
+            } else {
+                steady_calls += 1;
+                steady_steps += steps;
+            }
+        }
+        println!(
+            "per 1 ms call: {with_reject} of {N} calls reject a step; input changed at the call: {ramp_calls} calls, {:.2} steps each; \
+             input unchanged: {steady_calls} calls, {:.2} steps each",
+            ramp_steps as f64 / ramp_calls.max(1) as f64,
+            steady_steps as f64 / steady_calls.max(1) as f64
+        );
+        println!("  accepted steps per call (histogram 0..=10, 11+): {hist:?}");
+    }
+
+    // 4. The same profile as a ramp through fmi2SetRealInputDerivatives (no jumps at the
+    //    communication points): what the ZOH jumps cost.
+    {
+        struct Ramp<'a> {
+            plant: &'a Plant,
+            ports: PortPressures,
+            i_0: f64,
+            slope: f64,
+            t_0: f64,
+        }
+        impl System<N_STATES> for Ramp<'_> {
+            fn rhs(&mut self, t: f64, x: &State) -> State {
+                self.plant.derivatives(x, self.i_0 + self.slope * (t - self.t_0), &mut self.ports)
+            }
+            fn autonomous(&self) -> bool {
+                self.slope == 0.0
+            }
+        }
+        let mut best = f64::INFINITY;
+        let mut stats = Stats::default();
+        for _ in 0..10 {
+            let t0 = Instant::now();
+            let mut solver = Rosenbrock::new(tolerances(1e-6));
+            let (mut x, mut ports) = (eq.state, eq.ports);
+            for k in 0..N {
+                let t_k = k as f64 * H;
+                let (i_0, i_1) = (interp(eq.i_hold, t_k), interp(eq.i_hold, t_k + H));
+                let mut sys = Ramp { plant: &plant, ports, i_0, slope: (i_1 - i_0) / H, t_0: t_k };
+                let mut t = t_k;
+                solver.advance(&mut sys, &mut t, &mut x, t_k + H).expect("advance");
+                ports = sys.ports;
+            }
+            best = best.min(t0.elapsed().as_secs_f64());
+            stats = solver.stats();
+        }
+        println!(
+            "same profile with input derivatives (no jumps): {:.3} ms, steps {} rej {} rhs {} jac {} lu {}",
+            best * 1e3,
+            stats.steps,
+            stats.rejected,
+            stats.rhs_evals,
+            stats.jacobians,
+            stats.lu
+        );
+    }
+
     let defaults = [1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-2, 1e-1];
     let reference = run(scaled(1e-10, defaults), Jac::Fd, &u, 1);
     let report = |name: &str, r: &Result| {
