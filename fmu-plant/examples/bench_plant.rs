@@ -30,46 +30,8 @@ use std::time::Instant;
 
 const H: f64 = 1e-3;
 const N: usize = 1000;
-const HOLD: f64 = f64::NAN;
-/// `TEST_PROFILE_KNOTS_MA` of `python/servo_reference/profiles.py` (s, mA; NaN = i_hold).
-const PROFILE_MA: &[(f64, f64)] = &[
-    (0.000, HOLD),
-    (0.080, HOLD),
-    (0.120, 4.0),
-    (0.130, 4.0),
-    (0.145, 20.0),
-    (0.147, 20.0),
-    (0.152, 15.0),
-    (0.280, 4.0),
-    (0.290, 4.0),
-    (0.390, 0.0),
-    (0.420, 0.0),
-    (0.460, -4.0),
-    (0.480, -4.0),
-    (0.495, -20.0),
-    (0.497, -20.0),
-    (0.502, -15.0),
-    (0.630, -4.0),
-    (0.650, -4.0),
-    (0.750, 0.0),
-    (0.780, 0.0),
-    (0.810, 1.0),
-    (0.870, -1.0),
-    (0.900, HOLD),
-    (1.000, HOLD),
-];
-
-fn interp(i_hold: f64, t: f64) -> f64 {
-    let val = |v: f64| if v.is_nan() { i_hold } else { v * 1e-3 };
-    for w in PROFILE_MA.windows(2) {
-        let ((ta, va), (tb, vb)) = (w[0], w[1]);
-        if t <= tb {
-            let (a, b) = (val(va), val(vb));
-            return if t <= ta { a } else { a + (b - a) * (t - ta) / (tb - ta) };
-        }
-    }
-    val(PROFILE_MA[PROFILE_MA.len() - 1].1)
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
 
 fn initialised(tol: f64) -> Instance<HydraulicServo> {
     let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
@@ -181,7 +143,7 @@ fn main() {
     let mut probe = initialised(tol);
     let mut ih = [0.0];
     assert_eq!(probe.get_real(&[V::I_HOLD as u32], &mut ih), fmi2Status::OK);
-    let u: Vec<f64> = (0..N).map(|k| interp(ih[0], k as f64 * H)).collect();
+    let u: Vec<f64> = (0..N).map(|k| support::profile_current(ih[0], k as f64 * H)).collect();
 
     println!("plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}");
 
