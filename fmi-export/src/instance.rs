@@ -301,49 +301,41 @@ impl<M: Model> Instance<M> {
         self.refresh(function)
     }
 
-    /// `fmi2GetReal`.
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetReal";
-        if let Err(s) = self.before_get(F) {
+    /// The getters' common part: guard, lazy refresh, then each value reference checked for
+    /// its base type and read with `read`.
+    fn get<T>(
+        &mut self,
+        function: &str,
+        want: crate::decl::BaseType,
+        vrs: &[u32],
+        values: &mut [T],
+        read: impl Fn(&Store, usize) -> T,
+    ) -> Status {
+        if let Err(s) = self.before_get(function) {
             return s;
         }
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Err(s) = self.variable(F, *vr, crate::decl::BaseType::Real) {
+            if let Err(s) = self.variable(function, *vr, want) {
                 return s;
             }
-            *out = self.store.real(*vr as usize);
+            *out = read(&self.store, *vr as usize);
         }
         fmi2Status::OK
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        self.get("fmi2GetReal", crate::decl::BaseType::Real, vrs, values, Store::real)
     }
 
     /// `fmi2GetInteger` (Integers and Enumerations).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
-        const F: &str = "fmi2GetInteger";
-        if let Err(s) = self.before_get(F) {
-            return s;
-        }
-        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Err(s) = self.variable(F, *vr, crate::decl::BaseType::Integer) {
-                return s;
-            }
-            *out = self.store.integer(*vr as usize);
-        }
-        fmi2Status::OK
+        self.get("fmi2GetInteger", crate::decl::BaseType::Integer, vrs, values, Store::integer)
     }
 
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
-        const F: &str = "fmi2GetBoolean";
-        if let Err(s) = self.before_get(F) {
-            return s;
-        }
-        for (vr, out) in vrs.iter().zip(values.iter_mut()) {
-            if let Err(s) = self.variable(F, *vr, crate::decl::BaseType::Boolean) {
-                return s;
-            }
-            *out = self.store.boolean(*vr as usize);
-        }
-        fmi2Status::OK
+        self.get("fmi2GetBoolean", crate::decl::BaseType::Boolean, vrs, values, Store::boolean)
     }
 
     /// `fmi2GetString`: the strings stay valid until the next call on this instance.

@@ -121,6 +121,14 @@ impl Logger {
         }
     }
 
+    /// Like [`Logger::log`], but formats `message` only when it reaches the host, so a
+    /// model can log from its step without allocating when nobody listens.
+    pub fn log_fmt(&self, status: fmi2Status, category: usize, category_name: &str, message: std::fmt::Arguments<'_>) {
+        if self.callback.is_some() && self.enabled(status, category) {
+            self.log(status, category, category_name, &message.to_string());
+        }
+    }
+
     /// The instance name given to `fmi2Instantiate`.
     pub fn instance_name(&self) -> &str {
         self.instance_name.to_str().unwrap_or("")

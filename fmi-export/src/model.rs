@@ -60,16 +60,17 @@ pub struct Context<'a> {
 }
 
 impl Context<'_> {
-    /// Logs a model event (category `logEvents`), e.g. the start of cavitation.
-    pub fn event(&self, status: fmi2Status, message: &str) {
+    /// Logs a model event (category `logEvents`), e.g. the end of cavitation; the message
+    /// is formatted only when the category is enabled (`format_args!`).
+    pub fn event(&self, status: fmi2Status, message: std::fmt::Arguments<'_>) {
         let category = Category::Events as usize;
-        self.logger.log(status, category, self.name(category), message);
+        self.logger.log_fmt(status, category, self.name(category), message);
     }
 
-    /// Logs a warning under `logStatusWarning`.
-    pub fn warning(&self, message: &str) {
+    /// Logs a warning under `logStatusWarning`, formatted only when it reaches the host.
+    pub fn warning(&self, message: std::fmt::Arguments<'_>) {
         let category = Category::Warning as usize;
-        self.logger.log(fmi2Status::Warning, category, self.name(category), message);
+        self.logger.log_fmt(fmi2Status::Warning, category, self.name(category), message);
     }
 }
 

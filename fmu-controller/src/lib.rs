@@ -185,7 +185,7 @@ impl Model for JointSpaceController {
         let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure { t_reached: t, message })?;
         if out.saturated() && !self.saturated {
             let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
-            ctx.warning(&format!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force, out.i_v * 1e3));
+            ctx.warning(format_args!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force, out.i_v * 1e3));
         }
         self.saturated = out.saturated();
         self.z = advance_integral(self.z, out.e, h);

@@ -216,13 +216,13 @@ impl HydraulicServo {
         let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
         let now = p_1 < 0.0 || p_2 < 0.0;
         if now && !self.cavitating {
-            ctx.warning(&format!(
+            ctx.warning(format_args!(
                 "cavitation at t = {t} s: p_1 = {:.3} bar, p_2 = {:.3} bar (the model has no cavitation; results are not physical)",
                 p_1 * 1e-5,
                 p_2 * 1e-5
             ));
         } else if !now && self.cavitating {
-            ctx.event(fmi_export::ffi::fmi2Status::OK, &format!("cavitation ended at t = {t} s"));
+            ctx.event(fmi_export::ffi::fmi2Status::OK, format_args!("cavitation ended at t = {t} s"));
         }
         self.cavitating = now;
     }
