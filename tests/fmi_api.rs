@@ -1654,6 +1654,11 @@ fn plant_starts_in_static_equilibrium_with_its_calculated_parameters() {
     );
     assert!((g("y_tip") - g("r_3") * phi.sin()).abs() < 1e-12);
     assert!((g("Q_11") - g("Q_12")).abs() < 1e-12);
+    // At rest the hoses carry the leakage flow through their resistances, and F_fr(0) = 0.
+    assert!((g("Q_s") - (g("p_s") - g("p_C11")) / g("R_11")).abs() < 1e-15);
+    assert!((g("Q_T") - (g("p_C12") - g("p_T")) / g("R_12")).abs() < 1e-15);
+    assert!((g("Q_s") - g("Q_11")).abs() < 1e-12 * g("Q_11").abs().max(1e-6), "Q_s = {}, Q_11 = {}", g("Q_s"), g("Q_11"));
+    assert_eq!(g("F_fr"), 0.0);
 
     set_ok(&inst, vr(&fmu, "i_v"), i_hold);
     let x_0 = g("x_p");
@@ -2108,6 +2113,9 @@ fn model_descriptions_validate_and_match_the_interface_of_the_spec() {
     check_variable(&mp, "v_p", Output, "m/s", Some(("mm/s", mm)));
     check_variable(&mp, "Q_11", Output, "m3/s", Some(("l/min", lmin)));
     check_variable(&mp, "Q_12", Output, "m3/s", Some(("l/min", lmin)));
+    check_variable(&mp, "Q_s", Output, "m3/s", Some(("l/min", lmin)));
+    check_variable(&mp, "Q_T", Output, "m3/s", Some(("l/min", lmin)));
+    check_variable(&mp, "F_fr", Output, "N", None);
     check_variable(&mp, "F_p", Output, "N", None);
     check_variable(&mp, "phi", Output, "rad", Some(("deg", deg)));
     check_variable(&mp, "i_hold", Calc, "A", Some(("mA", ma)));

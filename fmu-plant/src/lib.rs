@@ -156,6 +156,9 @@ impl Model for HydraulicServo {
         store.set_real(V::P_P, out.p_p);
         store.set_real(V::P_R, out.p_r);
         store.set_real(V::F_P, out.f_p);
+        store.set_real(V::Q_S, out.q_s);
+        store.set_real(V::Q_T, out.q_t);
+        store.set_real(V::F_FR, out.f_fr);
         store.set_real(V::PHI, out.phi);
         store.set_real(V::Y_TIP, out.y_tip);
         store.set_boolean(V::CAVITATING, out.cavitating);

@@ -31,10 +31,14 @@ fmi_export::variables! {
         P_C12 = state_output("p_C12", "Pa", "bar", "Pressure at the middle of the return hose"),
         Q_11 = state_output("Q_11", "m3/s", "l/min", "Flow in the supply hose, towards the valve"),
         Q_12 = state_output("Q_12", "m3/s", "l/min", "Flow in the return hose, towards the tank"),
+        Q_S = state_output("Q_s", "m3/s", "l/min", "Flow from the pump into the supply hose, (p_s − p_C11)/R_11"),
+        Q_T = state_output("Q_T", "m3/s", "l/min", "Flow from the return hose into the tank, (p_C12 − p_T)/R_12"),
         P_P = port_output("p_P", "Pressure at the valve's supply port P"),
         P_R = port_output("p_R", "Pressure at the valve's return port (p_T')"),
         F_P = Variable::real("F_p", Output, Continuous).unit("N").depends_on(&[])
             .describe("Piston force A_1·p_1 − A_2·p_2 (eq. 2b)"),
+        F_FR = Variable::real("F_fr", Output, Continuous).unit("N").depends_on(&[])
+            .describe("Friction force F_fr(v_p) opposing the piston (eq. 16)"),
         PHI = state_output("phi", "rad", "deg", "Beam angle from the horizontal"),
         Y_TIP = state_output("y_tip", "m", "mm", "Load height r_3·sin(phi)"),
         CAVITATING = Variable::boolean("cavitating", Output, Discrete).depends_on(&[])

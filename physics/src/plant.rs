@@ -55,6 +55,12 @@ pub struct Outputs {
     pub y_tip: f64,
     /// `p_1 < 0 || p_2 < 0` (`plant.md` "Validity").
     pub cavitating: bool,
+    /// Flow from the pump into the supply hose, `(p_s − p_C11)/R_11`, m³/s.
+    pub q_s: f64,
+    /// Flow from the return hose into the tank, `(p_C12 − p_T)/R_12`, m³/s.
+    pub q_t: f64,
+    /// Friction force F_fr(v_p) opposing the piston (eq. 16), N.
+    pub f_fr: f64,
 }
 
 /// The static equilibrium of `plant.md` "Initialisation".
@@ -163,6 +169,7 @@ impl Plant {
         let k = self.conductances(i_v);
         self.solve_ports(x, &k, ports);
         let (phi, sin_phi) = self.mech.phi_sin_phi(x[X_P]);
+        let dphi = self.mech.mass_terms(x[X_P]).dphi;
         Outputs {
             p_p: ports.p_p,
             p_r: ports.p_r,
@@ -170,6 +177,9 @@ impl Plant {
             phi,
             y_tip: p.r_3 * sin_phi,
             cavitating: x[P_1] < 0.0 || x[P_2] < 0.0,
+            q_s: (p.p_s - x[P_C11]) / p.R_11,
+            q_t: (x[P_C12] - p.p_T) / p.R_12,
+            f_fr: friction_force(p, x[V_P], dphi),
         }
     }
 
