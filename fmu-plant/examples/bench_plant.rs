@@ -1,14 +1,15 @@
 //! Speed of the plant FMU (figures, not a test).
 //!
-//! `cargo run --release -p hydraulic-servo --example bench_plant [-- --reps 20 --no-scipy]`
+//! `cargo run --release -p hydraulic-servo --example bench_plant [-- --reps 20 --no-scipy | --once]`
 //!
 //! 1 s of the plant test profile (`python/servo_reference/profiles.py`: hold, ±4 mA, ±20 mA
 //! peaks, null, a ±1 mA sweep), zero-order hold on a 1 ms communication grid, open loop:
 //! * wall time per simulated second through `Instance<HydraulicServo>` (set i_v, doStep,
 //!   get outputs — what an FMI master does, minus the C boundary), min and median of N runs;
 //! * integrator work per simulated second (steps, rejected steps, RHS evaluations,
-//!   Jacobians, LU factorisations), from a mirror of the FMU's step (same `Plant`, same
-//!   `Rosenbrock`, same tolerances) whose trajectory is checked bit-for-bit against the FMU;
+//!   Jacobians, LU factorisations), from the FMU's own `Step` driven without the FMI layer
+//!   (same `Rosenbrock`, same tolerances), its trajectory checked bit for bit against the FMU;
+//! * the baseline of the analytic Jacobian: the same step with forward differences;
 //! * the cost of one RHS evaluation and the share of the RHS in the step;
 //! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile and
 //!   the ratio scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
@@ -20,9 +21,9 @@ use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
-use hydraulic_servo::{tolerances, HydraulicServo};
+use hydraulic_servo::{tolerances, HydraulicServo, Step};
 use ode::{Rosenbrock, Stats, System};
-use servo_physics::plant::{Plant, PortPressures, State, X_P};
+use servo_physics::plant::{Plant, State, X_P};
 use servo_physics::PlantParams;
 use std::path::Path;
 use std::process::Command;
@@ -59,37 +60,44 @@ fn run_instance(inst: &mut Instance<HydraulicServo>, u: &[f64]) -> Vec<f64> {
     x_p
 }
 
-/// The FMU's step without the FMI layer (mirrors `Step` in fmu-plant/src/lib.rs), counting
-/// RHS time.
-struct Mirror<'a> {
-    plant: &'a Plant,
-    ports: PortPressures,
-    i_v: f64,
-}
+/// The FMU's step with the Jacobian by forward differences instead (the baseline of the
+/// analytic Jacobian).
+struct FdJacobian<'a>(Step<'a>);
 
-impl System<8> for Mirror<'_> {
-    fn rhs(&mut self, _t: f64, x: &State) -> State {
-        self.plant.derivatives(x, self.i_v, &mut self.ports)
+impl System<8> for FdJacobian<'_> {
+    fn rhs(&mut self, t: f64, x: &State) -> State {
+        self.0.rhs(t, x)
     }
     fn autonomous(&self) -> bool {
-        true
+        self.0.autonomous()
     }
 }
 
-fn run_mirror(tol: f64, u: &[f64]) -> (Vec<f64>, Stats) {
+/// The FMU's step (`hydraulic_servo::Step`) without the FMI layer, over the profile `u`;
+/// with `fd`, the Jacobian by differences. Returns x_p at the communication points, the
+/// integrator's work and the wall time.
+fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
     let plant = Plant::new(PlantParams::default());
     let eq = plant.equilibrium(0.10).expect("equilibrium");
-    let mut solver = Rosenbrock::new(tolerances(tol));
+    let start = Instant::now();
+    let mut solver = Rosenbrock::new(tolerances(tol, &plant.params));
     let (mut x, mut ports) = (eq.state, eq.ports);
     let mut x_p = vec![x[X_P]];
     for (k, &i) in u.iter().enumerate() {
         let mut t = k as f64 * H;
-        let mut sys = Mirror { plant: &plant, ports, i_v: i };
-        solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
-        ports = sys.ports;
+        let step = Step { plant: &plant, ports, i_0: i, slope: 0.0, t_0: t };
+        ports = if fd {
+            let mut sys = FdJacobian(step);
+            solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+            sys.0.ports
+        } else {
+            let mut sys = step;
+            solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+            sys.ports
+        };
         x_p.push(x[X_P]);
     }
-    (x_p, solver.stats())
+    (x_p, solver.stats(), start.elapsed().as_secs_f64())
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -137,6 +145,9 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(20);
     let with_scipy = !args.iter().any(|a| a == "--no-scipy");
+    // One pass through the FMU and nothing else, for instruction counts:
+    // `valgrind --tool=callgrind target/release/examples/bench_plant --once`.
+    let once = args.iter().any(|a| a == "--once");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
 
     let tol = 1e-6;
@@ -145,6 +156,12 @@ fn main() {
     assert_eq!(probe.get_real(&[V::I_HOLD as u32], &mut ih), fmi2Status::OK);
     let u: Vec<f64> = (0..N).map(|k| support::profile_current(ih[0], k as f64 * H)).collect();
 
+    if once {
+        let mut inst = initialised(tol);
+        let x = run_instance(&mut inst, &u);
+        println!("x_p(1 s) = {:.9} m", x[N]);
+        return;
+    }
     println!("plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}");
 
     // Wall time through the instance (initialisation excluded and timed apart).
@@ -169,7 +186,7 @@ fn main() {
     );
 
     // Work counters from the mirror; it must reproduce the FMU bit for bit.
-    let (x_mirror, stats) = run_mirror(tol, &u);
+    let (x_mirror, stats, _) = run_mirror(tol, &u, false);
     let same = x_mirror.len() == x_fmu.len() && x_mirror.iter().zip(&x_fmu).all(|(a, b)| a.to_bits() == b.to_bits());
     println!(
         "  integrator work per simulated second: {} steps, {} rejected, {} RHS evaluations, {} Jacobians, {} LU \
@@ -208,7 +225,31 @@ fn main() {
     );
 
     // Tighter tolerance, for scale.
-    let (_, s10) = run_mirror(1e-10, &u);
+    // Baseline in the same run: the same step with a forward-difference Jacobian.
+    let mut fd_walls = Vec::with_capacity(reps);
+    let mut an_walls = Vec::with_capacity(reps);
+    let mut fd_stats = Stats::default();
+    let mut fd_x = Vec::new();
+    for _ in 0..reps {
+        let (x, s, w) = run_mirror(tol, &u, true);
+        fd_walls.push(w);
+        (fd_x, fd_stats) = (x, s);
+        an_walls.push(run_mirror(tol, &u, false).2);
+    }
+    let (fd_med, an_med) = (median(&mut fd_walls), median(&mut an_walls));
+    let dev = fd_x.iter().zip(&x_fmu).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!(
+        "  Jacobian by forward differences instead (baseline): median {:.3} ms, {} steps, {} rejected, {} RHS; \
+         analytic/differences wall ratio {:.2} (median of {reps} runs each, interleaved); max |Δx_p| {dev:.1e} m",
+        fd_med * 1e3,
+        fd_stats.steps,
+        fd_stats.rejected,
+        fd_stats.rhs_evals,
+        an_med / fd_med
+    );
+
+    // Tighter tolerance, for scale.
+    let (_, s10, _) = run_mirror(1e-10, &u, false);
     let t0 = Instant::now();
     let mut inst = initialised(1e-10);
     run_instance(&mut inst, &u);

@@ -7,6 +7,7 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::param_table::{check_field, params_from};
 use servo_physics::plant::{self, Plant, PortPressures, State, N_STATES};
@@ -32,13 +33,19 @@ pub fn info() -> &'static ModelInfo {
     })
 }
 
-/// Scales of the states for the absolute tolerances: `atol_i = rtol·scale_i`
-/// (pressures in Pa, flows in m³/s, v_p in m/s, x_p in m).
-const SCALES: [f64; N_STATES] = [1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-2, 1e-1];
+/// Full scale of each state, from the parameters: p_s for the pressures, the rated flow Q_N
+/// for the flows, the rated-flow speed Q_N/A_1 for v_p and the stroke for x_p.
+pub fn full_scales(p: &PlantParams) -> State {
+    let (p_s, q_n) = (p.p_s.abs(), p.Q_N.abs());
+    State::from([p_s, p_s, p_s, p_s, q_n, q_n, q_n / p.A_1.abs(), p.stroke.abs()])
+}
 
-/// The integrator tolerances for relative tolerance `rtol`.
-pub fn tolerances(rtol: f64) -> Tolerances<N_STATES> {
-    Tolerances::new(rtol, State::from_fn(|i, _| rtol * SCALES[i]))
+/// The integrator tolerances for relative tolerance `rtol`: `atol_i = rtol·full scale_i`
+/// ([`full_scales`]), so a state is held to `rtol` of its own size or of its full scale,
+/// whichever is larger. At the default 1e-6 that is 11 Pa, 6e-10 m³/s, 1 µm/s, 0.3 µm.
+pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
+    let scales = full_scales(p);
+    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i]))
 }
 
 /// The plant parameters held in a store.
@@ -46,20 +53,38 @@ pub fn params_of(store: &Store) -> PlantParams {
     params_from(|i| store.real(PARAM_BASE + i))
 }
 
-/// The plant during one step: the current follows `i_0 + slope·(t − t_0)`, held constant
-/// without input derivatives (`plant.md` "Accuracy").
-struct Step<'a> {
-    plant: &'a Plant,
-    ports: PortPressures,
-    i_0: f64,
-    slope: f64,
-    t_0: f64,
+/// The plant during one step, as the integrator sees it: the current follows
+/// `i_0 + slope·(t − t_0)`, held constant without input derivatives (`plant.md` "Accuracy").
+/// Public so that benchmarks and tests can drive exactly the FMU's step.
+pub struct Step<'a> {
+    /// The model.
+    pub plant: &'a Plant,
+    /// Port pressures: warm start in, last solution out.
+    pub ports: PortPressures,
+    /// Current at `t_0`, A.
+    pub i_0: f64,
+    /// Current slope, A/s (0: held).
+    pub slope: f64,
+    /// Start of the step, s.
+    pub t_0: f64,
+}
+
+impl Step<'_> {
+    /// i_v(t) = i_0 + slope·(t − t_0).
+    fn current(&self, t: f64) -> f64 {
+        self.i_0 + self.slope * (t - self.t_0)
+    }
 }
 
 impl System<N_STATES> for Step<'_> {
     fn rhs(&mut self, t: f64, x: &State) -> State {
-        let i_v = self.i_0 + self.slope * (t - self.t_0);
-        self.plant.derivatives(x, i_v, &mut self.ports)
+        self.plant.derivatives(x, self.current(t), &mut self.ports)
+    }
+
+    /// Analytic ([`Plant::jacobian`]).
+    fn jacobian(&mut self, t: f64, x: &State, j: &mut SMatrix<f64, N_STATES, N_STATES>) -> bool {
+        self.plant.jacobian(x, self.current(t), &mut self.ports, j);
+        true
     }
 
     fn autonomous(&self) -> bool {
@@ -99,7 +124,7 @@ impl Model for HydraulicServo {
             plant: Plant::new(params_of(store)),
             x: State::zeros(),
             ports: PortPressures::default(),
-            solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE))),
+            solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store))),
             cavitating: false,
         }
     }
@@ -126,7 +151,7 @@ impl Model for HydraulicServo {
         self.plant = plant;
         self.x = eq.state;
         self.ports = eq.ports;
-        self.solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE)));
+        self.solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &p));
         self.cavitating = false;
         store.set_real(V::K_1, plant.k_1);
         store.set_real(V::I_HOLD, eq.i_hold);
@@ -183,8 +208,7 @@ impl Model for HydraulicServo {
 
     fn write_state(&self, w: &mut ByteWriter) {
         w.f64s(self.x.as_slice());
-        w.f64(self.ports.p_p);
-        w.f64(self.ports.p_r);
+        w.f64s(&self.ports.to_words());
         w.bool(self.cavitating);
         let s = self.solver.state();
         w.f64s(&[s.h, s.h_prev, s.err_prev]);
@@ -192,21 +216,21 @@ impl Model for HydraulicServo {
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let x: [f64; N_STATES] = r.f64s()?;
-        let [p_p, p_r]: [f64; 2] = r.f64s()?;
+        let ports: [f64; PortPressures::WORDS] = r.f64s()?;
         let cavitating = r.bool()?;
         let [h, h_prev, err_prev]: [f64; 3] = r.f64s()?;
-        if !(x.iter().all(|v| v.is_finite()) && p_p.is_finite() && p_r.is_finite()) {
+        if !(x.iter().all(|v| v.is_finite()) && ports[..2].iter().all(|v| v.is_finite())) {
             return Err("the plant state holds a non-finite value".into());
         }
         if !(h.is_finite() && h >= 0.0 && h_prev.is_finite() && err_prev.is_finite()) {
             return Err("the integrator state is invalid".into());
         }
-        let mut solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE)));
+        let mut solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store)));
         solver.set_state(SolverState { h, h_prev, err_prev });
         Ok(HydraulicServo {
             plant: Plant::new(params_of(store)),
             x: State::from_column_slice(&x),
-            ports: PortPressures { p_p, p_r },
+            ports: PortPressures::from_words(ports),
             solver,
             cavitating,
         })

@@ -9,9 +9,21 @@ use crate::params::PlantParams;
 #[inline]
 pub fn friction_force(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
     let r = v_p / p.v_s;
-    let stribeck = (p.F_s - p.F_c).mul_add((-r * r).exp(), p.F_c);
-    let viscous = p.b_pin.mul_add(dphi * dphi, p.sigma);
-    stribeck.mul_add((v_p / p.v_th).tanh(), viscous * v_p)
+    let stribeck = (p.F_s - p.F_c) * (-r * r).exp() + p.F_c;
+    let viscous = p.b_pin * (dphi * dphi) + p.sigma;
+    stribeck * (v_p / p.v_th).tanh() + viscous * v_p
+}
+
+/// `∂F_fr/∂v_p` of [`friction_force`]: with `r = v_p/v_s`, `e = exp(−r²)`, `τ = tanh(v_p/v_th)`,
+/// `−2r/v_s·(F_s − F_c)·e·τ + [F_c + (F_s − F_c)·e]·(1 − τ²)/v_th + sigma + b_pin·φ′²`.
+#[inline]
+pub fn friction_slope(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
+    let r = v_p / p.v_s;
+    let e = (-r * r).exp();
+    let tau = (v_p / p.v_th).tanh();
+    let stribeck = (p.F_s - p.F_c) * e + p.F_c;
+    let d_stribeck = -2.0 * r / p.v_s * (p.F_s - p.F_c) * e;
+    d_stribeck * tau + stribeck * (1.0 - tau * tau) / p.v_th + (p.b_pin * (dphi * dphi) + p.sigma)
 }
 
 /// End-stop force on the piston, N (`plant.md` "End stops"): with penetration `d` (−x_p below
@@ -20,10 +32,21 @@ pub fn friction_force(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
 #[inline]
 pub fn end_stop_force(p: &PlantParams, x_p: f64, v_p: f64) -> f64 {
     if x_p < 0.0 {
-        p.k_stop.mul_add(-x_p, -p.c_stop * v_p).max(0.0)
+        (-p.k_stop * x_p - p.c_stop * v_p).max(0.0)
     } else if x_p > p.stroke {
-        -p.k_stop.mul_add(x_p - p.stroke, p.c_stop * v_p).max(0.0)
+        -(p.k_stop * (x_p - p.stroke) + p.c_stop * v_p).max(0.0)
     } else {
         0.0
+    }
+}
+
+/// `(∂F_stop/∂x_p, ∂F_stop/∂v_p)` of [`end_stop_force`]: `(−k_stop, −c_stop)` while a stop
+/// pushes, else `(0, 0)` (one-sided at the kinks).
+#[inline]
+pub fn end_stop_slopes(p: &PlantParams, x_p: f64, v_p: f64) -> (f64, f64) {
+    if end_stop_force(p, x_p, v_p) != 0.0 {
+        (-p.k_stop, -p.c_stop)
+    } else {
+        (0.0, 0.0)
     }
 }

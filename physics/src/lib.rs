@@ -8,6 +8,7 @@ pub mod valve;
 pub mod mechanism;
 pub mod friction;
 pub mod plant;
+pub mod jacobian;
 pub mod control;
 
 pub use params::PlantParams;

@@ -150,10 +150,10 @@ impl Mechanism {
             cc: c_norm * c_norm,
             l_0: p.L_0,
             l_max: 2.0 * (b_norm + c_norm),
-            j_a: p.m_load.mul_add(p.r_3 * p.r_3, p.J_beam),
+            j_a: (p.m_load * (p.r_3 * p.r_3) + p.J_beam),
             j_cyl: p.J_cyl,
             m_p: p.m_p,
-            g_beam: p.g * p.m_load.mul_add(p.r_3, p.beam_moment),
+            g_beam: p.g * (p.m_load * p.r_3 + p.beam_moment),
             g_cyl: p.g * p.cyl_moment,
         }
     }
@@ -191,7 +191,7 @@ impl Mechanism {
         let cap_y = sin_phi * c_x + cos_phi * c_y;
         let d_x = cap_x - b_x;
         let d_y = cap_y - b_y;
-        let d2 = d_x.mul_add(d_x, d_y * d_y).max(f64::MIN_POSITIVE);
+        let d2 = (d_x * d_x + d_y * d_y).max(f64::MIN_POSITIVE);
         let z = self.bc * sin_a;
         let dphi = l / z;
         let ddphi = 1.0 / z - dphi * dphi * u / sin_a;
@@ -231,10 +231,10 @@ impl Mechanism {
 
     #[inline]
     fn terms(&self, k: &Core) -> MassTerms {
-        let m = self.j_a.mul_add(k.dphi * k.dphi, self.j_cyl.mul_add(k.dtheta * k.dtheta, self.m_p));
-        let v_coeff = self.j_a.mul_add(k.dphi * k.ddphi, self.j_cyl * k.dtheta * k.ddtheta);
+        let m = self.j_a * (k.dphi * k.dphi) + (self.j_cyl * (k.dtheta * k.dtheta) + self.m_p);
+        let v_coeff = self.j_a * (k.dphi * k.ddphi) + self.j_cyl * k.dtheta * k.ddtheta;
         let cos_theta = k.d_x / k.d2.sqrt();
-        let g = self.g_beam.mul_add(k.cos_phi * k.dphi, self.g_cyl * cos_theta * k.dtheta);
+        let g = self.g_beam * (k.cos_phi * k.dphi) + self.g_cyl * cos_theta * k.dtheta;
         MassTerms { m, v_coeff, g, dphi: k.dphi }
     }
 }

@@ -6,12 +6,17 @@ use nalgebra::{Matrix4, Vector4};
 use crate::friction::{end_stop_force, friction_force};
 use crate::mechanism::Mechanism;
 use crate::params::{ParamError, PlantParams};
-use crate::valve::{return_port_pressure, s, s_ds, supply_port_pressure, Conductances};
+use crate::valve::{return_port_solve, s, s_ds, supply_port_solve, Conductances, PortSolve};
 
 /// Number of states (eq. 17).
 pub const N_STATES: usize = 8;
 /// The state vector in `plant.md` order.
 pub type State = nalgebra::SVector<f64, N_STATES>;
+
+/// Relative tolerance of the port pressures inside the equations of motion: 1e-12 puts
+/// their error (≈ 1e-5 Pa) some 10⁴ below the integrator's absolute tolerance on the chamber
+/// pressures at its tightest setting; the valve's own functions solve to round-off.
+pub const PORT_RTOL: f64 = 1e-12;
 
 /// Index of p_1, piston-side chamber pressure (Pa).
 pub const P_1: usize = 0;
@@ -30,14 +35,46 @@ pub const V_P: usize = 6;
 /// Index of x_p, piston displacement (m).
 pub const X_P: usize = 7;
 
-/// The valve's algebraic port pressures p_P and p_T' (Pa). Also the Newton warm start of the
-/// next evaluation: pass the same value back in.
+/// The valve's algebraic port pressures p_P and p_T' (Pa), and the warm start of the next
+/// evaluation: pass the same value back in. The next solve starts from the linear
+/// prediction of each root (its sensitivities to Q, p_1, p_2 at the last solution), which
+/// mostly leaves one iteration to do.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PortPressures {
     /// Supply port pressure p_P.
     pub p_p: f64,
     /// Return port pressure p_T' (output `p_R`).
     pub p_r: f64,
+    /// ∂p_P/∂(Q_11, p_1, p_2) at the last solution.
+    grad_p: [f64; 3],
+    /// ∂p_T'/∂(Q_12, p_1, p_2) at the last solution.
+    grad_r: [f64; 3],
+    /// (Q_11, Q_12, p_1, p_2) of the last solution.
+    at: [f64; 4],
+}
+
+impl PortPressures {
+    /// Number of words of [`PortPressures::to_words`].
+    pub const WORDS: usize = 12;
+
+    /// Port pressures without a predictor (the next solve starts from `p_p`, `p_r`).
+    pub fn new(p_p: f64, p_r: f64) -> Self {
+        PortPressures { p_p, p_r, ..Self::default() }
+    }
+
+    /// Everything, for an FMU state: a restored warm start continues bit for bit.
+    pub fn to_words(&self) -> [f64; Self::WORDS] {
+        let [a, b, c] = self.grad_p;
+        let [d, e, f] = self.grad_r;
+        let [g, h, i, j] = self.at;
+        [self.p_p, self.p_r, a, b, c, d, e, f, g, h, i, j]
+    }
+
+    /// The inverse of [`PortPressures::to_words`].
+    pub fn from_words(w: [f64; Self::WORDS]) -> Self {
+        let [p_p, p_r, a, b, c, d, e, f, g, h, i, j] = w;
+        PortPressures { p_p, p_r, grad_p: [a, b, c], grad_r: [d, e, f], at: [g, h, i, j] }
+    }
 }
 
 /// The plant outputs that are not states (`plant.md` "Interface").
@@ -109,10 +146,15 @@ impl Plant {
 
     /// Solve both port pressures at state `x` (warm start and result in `ports`).
     #[inline]
-    fn solve_ports(&self, x: &State, k: &Conductances, ports: &mut PortPressures) {
+    pub(crate) fn solve_ports(&self, x: &State, k: &Conductances, ports: &mut PortPressures) {
         let r = self.params.dp_reg;
-        ports.p_p = supply_port_pressure(x[Q_11], x[P_1], x[P_2], k.k_pa, k.k_pb, r, ports.p_p);
-        ports.p_r = return_port_pressure(x[Q_12], x[P_1], x[P_2], k.k_at, k.k_bt, r, ports.p_r);
+        let (q_11, q_12, p_1, p_2) = (x[Q_11], x[Q_12], x[P_1], x[P_2]);
+        let [q_11_0, q_12_0, p_1_0, p_2_0] = ports.at;
+        let guess_p = PortSolve { p: ports.p_p, grad: ports.grad_p }.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
+        let guess_r = PortSolve { p: ports.p_r, grad: ports.grad_r }.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
+        let supply = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
+        let ret = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
+        *ports = PortPressures { p_p: supply.p, p_r: ret.p, grad_p: supply.grad, grad_r: ret.grad, at: [q_11, q_12, p_1, p_2] };
     }
 
     /// Chamber capacitances `C_1 = max(V_01 + A_1·x_p, V_01/10)/beta`,
@@ -120,8 +162,8 @@ impl Plant {
     #[inline]
     pub fn chamber_capacitances(&self, x_p: f64) -> (f64, f64) {
         let p = &self.params;
-        let c_1 = p.A_1.mul_add(x_p, p.V_01).max(0.1 * p.V_01) / p.beta;
-        let c_2 = p.A_2.mul_add(p.stroke - x_p, p.V_02).max(0.1 * p.V_02) / p.beta;
+        let c_1 = (p.A_1 * x_p + p.V_01).max(0.1 * p.V_01) / p.beta;
+        let c_2 = (p.A_2 * (p.stroke - x_p) + p.V_02).max(0.1 * p.V_02) / p.beta;
         (c_1, c_2)
     }
 
@@ -144,7 +186,7 @@ impl Plant {
         let (c_1, c_2) = self.chamber_capacitances(x_p);
 
         let mt = self.mech.mass_terms(x_p);
-        let force = p.A_1.mul_add(p_1, -p.A_2 * p_2)
+        let force = p.A_1 * p_1 - p.A_2 * p_2
             - mt.v_coeff * v_p * v_p
             - mt.g
             - friction_force(p, v_p, mt.dphi)
@@ -173,7 +215,7 @@ impl Plant {
         Outputs {
             p_p: ports.p_p,
             p_r: ports.p_r,
-            f_p: p.A_1.mul_add(x[P_1], -p.A_2 * x[P_2]),
+            f_p: p.A_1 * x[P_1] - p.A_2 * x[P_2],
             phi,
             y_tip: p.r_3 * sin_phi,
             cavitating: x[P_1] < 0.0 || x[P_2] < 0.0,
@@ -204,7 +246,7 @@ impl Plant {
         let i_n = p.i_N;
         let mut residual = |i: f64| -> Result<f64, String> {
             self.locked_network_at(i, &mut nodes)
-                .map(|n| p.A_1.mul_add(n[1], -p.A_2 * n[2]) - g)
+                .map(|n| (p.A_1 * n[1] - p.A_2 * n[2]) - g)
         };
         let r_lo = residual(-i_n)?;
         let r_hi = residual(i_n)?;
@@ -218,7 +260,7 @@ impl Plant {
         }
         let i_hold = brent(&mut residual, -i_n, i_n, r_lo, r_hi, 1e-15 * i_n)?;
         let n = self.locked_network_at(i_hold, &mut nodes)?;
-        let f_err = p.A_1.mul_add(n[1], -p.A_2 * n[2]) - g;
+        let f_err = (p.A_1 * n[1] - p.A_2 * n[2]) - g;
         let f_scale = p.A_1 * p.p_s + p.A_2 * p.p_s + g.abs();
         if f_err.abs() > 1e-9 * f_scale {
             return Err(format!(
@@ -236,7 +278,7 @@ impl Plant {
         state[Q_12] = (p_tt - p.p_T) / p.R_12;
         state[V_P] = 0.0;
         state[X_P] = x_0;
-        let mut ports = PortPressures { p_p: p_pp, p_r: p_tt };
+        let mut ports = PortPressures::new(p_pp, p_tt);
         let k = self.conductances(i_hold);
         self.solve_ports(&state, &k, &mut ports);
         Ok(Equilibrium { state, i_hold, ports })

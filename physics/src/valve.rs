@@ -11,6 +11,9 @@
 /// far more than the ~60 halvings from the widest admissible bracket to round-off.
 const MAX_ITER: usize = 200;
 
+/// Relative tolerance of the public solvers: round-off, `4ε`.
+pub const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
+
 /// Regularised signed square root `s(Δp) = Δp / (Δp² + dp_reg²)^(1/4)` (`plant.md`
 /// "Servovalve"): `≈ sign(Δp)·√|Δp|` for `|Δp| ≫ dp_reg`, slope `1/√dp_reg` at `Δp = 0`.
 ///
@@ -18,7 +21,7 @@ const MAX_ITER: usize = 200;
 /// (with `dp_reg = 0` it is the plain signed root, `s(0) = 0`).
 #[inline]
 pub fn s(dp: f64, dp_reg: f64) -> f64 {
-    let u = dp.mul_add(dp, dp_reg * dp_reg);
+    let u = dp * dp + dp_reg * dp_reg;
     if u.is_finite() {
         if u > 0.0 {
             dp / u.sqrt().sqrt()
@@ -43,11 +46,11 @@ pub fn ds(dp: f64, dp_reg: f64) -> f64 {
 #[inline]
 pub fn s_ds(dp: f64, dp_reg: f64) -> (f64, f64) {
     let r2 = dp_reg * dp_reg;
-    let u = dp.mul_add(dp, r2);
+    let u = dp * dp + r2;
     if u.is_finite() {
         if u > 0.0 {
             let q = u.sqrt().sqrt();
-            (dp / q, (0.5 * dp).mul_add(dp, r2) / (u * q))
+            (dp / q, ((0.5 * dp) * dp + r2) / (u * q))
         } else {
             (0.0, f64::INFINITY)
         }
@@ -69,13 +72,13 @@ pub fn s_d2(dp: f64, dp_reg: f64) -> (f64, f64, f64) {
 #[inline]
 fn orifice(dp: f64, r: f64) -> [f64; 4] {
     let r2 = r * r;
-    let u = dp.mul_add(dp, r2);
+    let u = dp * dp + r2;
     if u.is_finite() {
         if u > 0.0 {
             let q = u.sqrt().sqrt();
             let uq = u * q;
             let dp2 = dp * dp;
-            [dp / q, 0.5f64.mul_add(dp2, r2) / uq, -dp * 0.25f64.mul_add(dp2, 1.5 * r2) / (u * uq), q]
+            [dp / q, (0.5f64 * dp2 + r2) / uq, -dp * (0.25f64 * dp2 + 1.5 * r2) / (u * uq), q]
         } else {
             [0.0, f64::INFINITY, 0.0, 0.0]
         }
@@ -118,10 +121,10 @@ impl Conductances {
         // f64::clamp would panic on a NaN bound; max/min do not.
         let i = if i_v.is_nan() { f64::NAN } else { i_v.max(-i_n).min(i_n) };
         if i >= 0.0 {
-            let open = k_1.mul_add(i, k_0);
+            let open = k_1 * i + k_0;
             Conductances { k_pa: open, k_pb: k_0, k_bt: open, k_at: k_0 }
         } else if i < 0.0 {
-            let open = k_1.mul_add(-i, k_0);
+            let open = k_1 * (-i) + k_0;
             Conductances { k_pa: k_0, k_pb: open, k_bt: k_0, k_at: open }
         } else {
             Conductances { k_pa: i, k_pb: i, k_bt: i, k_at: i }
@@ -145,7 +148,35 @@ pub fn supply_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess)
+    supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF).p
+}
+
+/// A port pressure solved with its sensitivities, the linear model a later solve can
+/// start from ([`PortSolve::predict`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PortSolve {
+    /// The root, Pa.
+    pub p: f64,
+    /// `∂p/∂Q`, `∂p/∂p_1`, `∂p/∂p_2` at the root (implicit derivatives of the port equation;
+    /// zeros where the equation has no unique root).
+    pub grad: [f64; 3],
+}
+
+impl PortSolve {
+    /// First-order prediction of the root at `(q, p_1, p_2)` from the root at `at`.
+    #[inline]
+    pub fn predict(&self, at: [f64; 3], q: f64, p_1: f64, p_2: f64) -> f64 {
+        let [g_q, g_1, g_2] = self.grad;
+        self.p + g_q * (q - at[0]) + g_1 * (p_1 - at[1]) + g_2 * (p_2 - at[2])
+    }
+}
+
+/// [`supply_port_pressure`] to the relative tolerance `rel_tol` (at least [`ROUND_OFF`]:
+/// the result is within `rel_tol·max(|p_P|, |p_1|, |p_2|, dp_reg)` of the root), with the
+/// root's sensitivities.
+#[allow(clippy::too_many_arguments)]
+pub fn supply_port_solve(q_11: f64, p_1: f64, p_2: f64, k_pa: f64, k_pb: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
+    solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, rel_tol)
 }
 
 /// Return port pressure p_T': the root of `Q_12 = k_AT·s(p_1 − p_T') + k_BT·s(p_2 − p_T')`
@@ -162,7 +193,15 @@ pub fn return_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    -solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess)
+    return_port_solve(q_12, p_1, p_2, k_at, k_bt, dp_reg, guess, ROUND_OFF).p
+}
+
+/// [`return_port_pressure`] as [`supply_port_solve`]; solved as the supply problem in −p_T'.
+#[allow(clippy::too_many_arguments)]
+pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
+    let m = solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess, rel_tol);
+    // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a.
+    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]] }
 }
 
 /// Root x of `F(x) = k_a·s(x − p_a) + k_b·s(x − p_b) − q` (increasing in x).
@@ -180,14 +219,15 @@ pub fn return_port_pressure(
 /// `|n| ≤ 0.1·q_j²` then along the step `q_j` changes by < 5%, so
 /// `|F''| ≤ 0.77·Σ k_j q_j⁻³` and `F' ≥ 0.47·F'(x)`; the Newton point's error is then
 /// `≤ ½·max|F''|·n² / min F' ≤ 0.82·Σ(k_j q_j⁻³)·n² / F'(x)`, and it is returned once that is
-/// below the tolerance `4ε·max(|x|, |p_a|, |p_b|, r)` (or `|n|` itself is).
-fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64) -> f64 {
+/// below the tolerance `rel_tol·max(|x|, |p_a|, |p_b|, r)` (or `|n|` itself is).
+#[allow(clippy::too_many_arguments)]
+fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> PortSolve {
     let k_a = k_a.max(0.0);
     let k_b = k_b.max(0.0);
     let k = k_a + k_b;
     let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
     if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
-        return fallback;
+        return PortSolve { p: fallback, grad: [0.0; 3] };
     }
     let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
     let w = q / k;
@@ -206,22 +246,26 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         let p_dom = if k_a >= k_b { p_a } else { p_b };
         (p_dom + s_inv(w, r)).max(lo).min(hi)
     };
-    let scale = 4.0 * f64::EPSILON * p_min.abs().max(p_max.abs()).max(r);
+    let rel_tol = rel_tol.max(ROUND_OFF);
+    let scale = rel_tol * p_min.abs().max(p_max.abs()).max(r);
+    // ∂x/∂(q, p_a, p_b) = (1, k_a·s'_a, k_b·s'_b)/F' at the latest evaluation.
+    let mut grad = [0.0; 3];
     for _ in 0..MAX_ITER {
         let [s_a, ds_a, dds_a, q_a] = orifice(x - p_a, r);
         let [s_b, ds_b, dds_b, q_b] = orifice(x - p_b, r);
-        let f = k_a.mul_add(s_a, k_b * s_b) - q;
+        let f = (k_a * s_a + k_b * s_b) - q;
+        let df = k_a * ds_a + k_b * ds_b;
+        grad = [1.0 / df, k_a * ds_a / df, k_b * ds_b / df];
         if f == 0.0 {
-            return x;
+            return PortSolve { p: x, grad };
         }
         if f < 0.0 {
             lo = x;
         } else {
             hi = x;
         }
-        let df = k_a.mul_add(ds_a, k_b * ds_b);
         let newton = f / df;
-        let tol = scale.max(4.0 * f64::EPSILON * x.abs());
+        let tol = scale.max(rel_tol * x.abs());
         // Stop when the Newton point is provably within tol of the root (doc above).
         let (reach, curv) = match (k_a > 0.0, k_b > 0.0) {
             (true, true) => ((q_a * q_a).min(q_b * q_b), k_a / (q_a * q_a * q_a) + k_b / (q_b * q_b * q_b)),
@@ -230,10 +274,10 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         };
         let n_abs = newton.abs();
         if n_abs <= tol || (n_abs <= 0.1 * reach && curv * newton * newton <= tol * df) {
-            return (x - newton).max(lo).min(hi);
+            return PortSolve { p: (x - newton).max(lo).min(hi), grad };
         }
         // Halley's correction of the Newton step (cubic convergence), when moderate.
-        let ddf = k_a.mul_add(dds_a, k_b * dds_b);
+        let ddf = k_a * dds_a + k_b * dds_b;
         let h = 1.0 - 0.5 * newton * ddf / df;
         let step = if (0.5..=2.0).contains(&h) { newton / h } else { newton };
         let x_n = x - step;
@@ -243,10 +287,10 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         }
         x = 0.5 * (lo + hi);
         if hi - lo <= tol {
-            return x;
+            return PortSolve { p: x, grad };
         }
     }
-    x
+    PortSolve { p: x, grad }
 }
 
 #[cfg(test)]

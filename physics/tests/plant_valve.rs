@@ -1,7 +1,7 @@
 //! Servovalve (plant.md "Servovalve"): conductance table, port-pressure solvers.
 
 use servo_physics::valve::{
-    ds, return_port_pressure, s, supply_port_pressure, Conductances,
+    ds, return_port_pressure, return_port_solve, s, supply_port_pressure, supply_port_solve, Conductances,
 };
 use servo_physics::PlantParams;
 
@@ -259,4 +259,45 @@ fn rated_point_of_the_data_sheet() {
     let k = Conductances::new(p.k_1(), 0.0, p.i_N, p.i_N);
     let p_p = supply_port_pressure(p.Q_N, 40e5, 60e5, k.k_pa, k.k_pb, 1e-3, 0.0);
     assert!((p_p - 40e5 - p.dp_N).abs() < 1e-6 * p.dp_N);
+}
+
+/// The sensitivities returned with a root are the implicit derivatives (checked by central
+/// differences of the round-off solver), and a loose tolerance stays within its bound.
+#[test]
+fn port_solve_sensitivities_and_tolerance() {
+    let p = params();
+    let k_1 = p.Q_N / (p.i_N * p.dp_N.sqrt());
+    let cases = [(4e-3, 2.5e-4, 60e5, 30e5), (-4e-3, -1e-4, 30e5, 70e5), (0.0, 1e-7, 50e5, 50.001e5), (15e-3, 6e-4, 20e5, 80e5)];
+    for (i, q, p_1, p_2) in cases {
+        let k = Conductances::new(k_1, p.K_0, p.i_N, i);
+        let sup = |q: f64, p_1: f64, p_2: f64| supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN);
+        let ret = |q: f64, p_1: f64, p_2: f64| return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN);
+        let a = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
+        let b = return_port_solve(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN, 4.0 * f64::EPSILON);
+        assert_eq!(a.p, sup(q, p_1, p_2));
+        assert_eq!(b.p, ret(q, p_1, p_2));
+        let (hq, hp) = (1e-6 * q.abs().max(1e-8), 1.0);
+        for (solve, grad, name) in [(&sup as &dyn Fn(f64, f64, f64) -> f64, a.grad, "p_P"), (&ret, b.grad, "p_T'")] {
+            let fd = [
+                (solve(q + hq, p_1, p_2) - solve(q - hq, p_1, p_2)) / (2.0 * hq),
+                (solve(q, p_1 + hp, p_2) - solve(q, p_1 - hp, p_2)) / (2.0 * hp),
+                (solve(q, p_1, p_2 + hp) - solve(q, p_1, p_2 - hp)) / (2.0 * hp),
+            ];
+            for c in 0..3 {
+                // ∂p/∂p_j is dimensionless and lies in [0, 1]: judge it against 1e-6 at least.
+                let floor = if c == 0 { 0.0 } else { 1e-6 };
+                let scale = fd[c].abs().max(grad[c].abs()).max(floor);
+                assert!((grad[c] - fd[c]).abs() <= 1e-5 * scale, "{name} at i = {i}: ∂/∂[{c}] {:e} vs {:e}", grad[c], fd[c]);
+            }
+        }
+        // Warm-started from a linear prediction 100 Pa off, a loose tolerance keeps its bound.
+        for rel in [1e-12, 1e-9] {
+            let loose = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, a.p + 100.0, rel);
+            let bound = rel * a.p.abs().max(p_1.abs()).max(p_2.abs()).max(R);
+            assert!((loose.p - a.p).abs() <= bound, "rel {rel}: {} vs {}", loose.p, a.p);
+            let predicted = a.predict([q, p_1, p_2], q * (1.0 + 1e-4), p_1 + 300.0, p_2 - 200.0);
+            let exact = sup(q * (1.0 + 1e-4), p_1 + 300.0, p_2 - 200.0);
+            assert!((predicted - exact).abs() < 1e-2 * (300.0 + (predicted - a.p).abs()), "prediction {predicted} vs {exact}");
+        }
+    }
 }
