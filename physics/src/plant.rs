@@ -6,7 +6,7 @@ use nalgebra::{Matrix4, Vector4};
 use crate::friction::{end_stop_force, friction_force};
 use crate::mechanism::Mechanism;
 use crate::params::{ParamError, PlantParams};
-use crate::valve::{return_port_solve, s, s_ds, supply_port_solve, Conductances, PortSolve};
+use crate::valve::{return_port_solve, s_ds, supply_port_solve, Conductances, PortSolve};
 
 /// Number of states (eq. 17).
 pub const N_STATES: usize = 8;
@@ -146,15 +146,18 @@ impl Plant {
 
     /// Solve both port pressures at state `x` (warm start and result in `ports`).
     #[inline]
-    pub(crate) fn solve_ports(&self, x: &State, k: &Conductances, ports: &mut PortPressures) {
+    /// Returns the four orifice flows `[q_PA, q_PB, q_AT, q_BT]` at the solution.
+    pub(crate) fn solve_ports(&self, x: &State, k: &Conductances, ports: &mut PortPressures) -> [f64; 4] {
         let r = self.params.dp_reg;
         let (q_11, q_12, p_1, p_2) = (x[Q_11], x[Q_12], x[P_1], x[P_2]);
         let [q_11_0, q_12_0, p_1_0, p_2_0] = ports.at;
-        let guess_p = PortSolve { p: ports.p_p, grad: ports.grad_p }.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
-        let guess_r = PortSolve { p: ports.p_r, grad: ports.grad_r }.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
+        let guess_p = PortSolve { p: ports.p_p, grad: ports.grad_p, ..PortSolve::default() }.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
+        let guess_r = PortSolve { p: ports.p_r, grad: ports.grad_r, ..PortSolve::default() }.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
         let supply = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
         let ret = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
         *ports = PortPressures { p_p: supply.p, p_r: ret.p, grad_p: supply.grad, grad_r: ret.grad, at: [q_11, q_12, p_1, p_2] };
+        let ([q_pa, q_pb], [q_at, q_bt]) = (supply.flows, ret.flows);
+        [q_pa, q_pb, q_at, q_bt]
     }
 
     /// Chamber capacitances `C_1 = max(V_01 + A_1·x_p, V_01/10)/beta`,
@@ -172,16 +175,10 @@ impl Plant {
     /// overwritten with their solution at `x`.
     pub fn derivatives(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> State {
         let p = &self.params;
-        let r = p.dp_reg;
         let k = self.conductances(i_v);
-        self.solve_ports(x, &k, ports);
+        let [q_pa, q_pb, q_at, q_bt] = self.solve_ports(x, &k, ports);
         let (p_1, p_2, x_p, v_p) = (x[P_1], x[P_2], x[X_P], x[V_P]);
         let (p_pp, p_tt) = (ports.p_p, ports.p_r);
-
-        let q_pa = k.k_pa * s(p_pp - p_1, r);
-        let q_pb = k.k_pb * s(p_pp - p_2, r);
-        let q_at = k.k_at * s(p_1 - p_tt, r);
-        let q_bt = k.k_bt * s(p_2 - p_tt, r);
         let leak = p.C_pin * (p_1 - p_2);
         let (c_1, c_2) = self.chamber_capacitances(x_p);
 

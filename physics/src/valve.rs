@@ -64,27 +64,30 @@ pub fn s_ds(dp: f64, dp_reg: f64) -> (f64, f64) {
 /// `s'' = −Δp·(Δp²/4 + 3·dp_reg²/2) / (Δp² + dp_reg²)^(9/4)`.
 #[inline]
 pub fn s_d2(dp: f64, dp_reg: f64) -> (f64, f64, f64) {
-    let [s0, s1, s2, _] = orifice(dp, dp_reg);
+    let [s0, s1, s2, _, _] = orifice(dp, dp_reg);
     (s0, s1, s2)
 }
 
-/// `[s, s', s'', (Δp² + dp_reg²)^(1/4)]` at one orifice (the solver's evaluation).
+/// One orifice as the solver needs it: `[s, s', s'', q², 1/q]` with `q = (Δp² + dp_reg²)^(1/4)`.
+/// One division (`1/q`; then `1/u = (1/q)⁴`).
 #[inline]
-fn orifice(dp: f64, r: f64) -> [f64; 4] {
+fn orifice(dp: f64, r: f64) -> [f64; 5] {
     let r2 = r * r;
     let u = dp * dp + r2;
     if u.is_finite() {
         if u > 0.0 {
-            let q = u.sqrt().sqrt();
-            let uq = u * q;
+            let q2 = u.sqrt();
+            let iq = 1.0 / q2.sqrt();
+            let iq2 = iq * iq;
+            let iu = iq2 * iq2;
             let dp2 = dp * dp;
-            [dp / q, (0.5f64 * dp2 + r2) / uq, -dp * (0.25f64 * dp2 + 1.5 * r2) / (u * uq), q]
+            [dp * iq, (0.5 * dp2 + r2) * iu * iq, -dp * (0.25 * dp2 + 1.5 * r2) * iu * iu * iq, q2, iq]
         } else {
-            [0.0, f64::INFINITY, 0.0, 0.0]
+            [0.0, f64::INFINITY, 0.0, 0.0, f64::INFINITY]
         }
     } else {
         let root = dp.abs().sqrt();
-        [dp.signum() * root, 0.5 / root, -0.25 * dp.signum() / (root * dp.abs()), root]
+        [dp.signum() * root, 0.5 / root, -0.25 * dp.signum() / (root * dp.abs()), dp.abs(), 1.0 / root]
     }
 }
 
@@ -160,6 +163,10 @@ pub struct PortSolve {
     /// `∂p/∂Q`, `∂p/∂p_1`, `∂p/∂p_2` at the root (implicit derivatives of the port equation;
     /// zeros where the equation has no unique root).
     pub grad: [f64; 3],
+    /// The two orifice flows at the root (P→A, P→B for the supply port; A→T, B→T for the
+    /// return port), m³/s. They sum to Q exactly when the root was reached by a Newton step
+    /// (each is linearised about the last iterate, an error within the tolerance).
+    pub flows: [f64; 2],
 }
 
 impl PortSolve {
@@ -201,7 +208,7 @@ pub fn return_port_pressure(
 pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
     let m = solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess, rel_tol);
     // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a.
-    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]] }
+    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]], flows: m.flows }
 }
 
 /// Root x of `F(x) = k_a·s(x − p_a) + k_b·s(x − p_b) − q` (increasing in x).
@@ -227,7 +234,8 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
     let k = k_a + k_b;
     let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
     if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
-        return PortSolve { p: fallback, grad: [0.0; 3] };
+        let flows = [k_a * s(fallback - p_a, r), k_b * s(fallback - p_b, r)];
+        return PortSolve { p: fallback, grad: [0.0; 3], flows };
     }
     let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
     let w = q / k;
@@ -251,34 +259,41 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
     // ∂x/∂(q, p_a, p_b) = (1, k_a·s'_a, k_b·s'_b)/F' at the latest evaluation.
     let mut grad = [0.0; 3];
     for _ in 0..MAX_ITER {
-        let [s_a, ds_a, dds_a, q_a] = orifice(x - p_a, r);
-        let [s_b, ds_b, dds_b, q_b] = orifice(x - p_b, r);
+        let [s_a, ds_a, dds_a, q2_a, iq_a] = orifice(x - p_a, r);
+        let [s_b, ds_b, dds_b, q2_b, iq_b] = orifice(x - p_b, r);
         let f = (k_a * s_a + k_b * s_b) - q;
         let df = k_a * ds_a + k_b * ds_b;
-        grad = [1.0 / df, k_a * ds_a / df, k_b * ds_b / df];
+        let inv_df = 1.0 / df;
+        grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
         if f == 0.0 {
-            return PortSolve { p: x, grad };
+            return PortSolve { p: x, grad, flows: [k_a * s_a, k_b * s_b] };
         }
         if f < 0.0 {
             lo = x;
         } else {
             hi = x;
         }
-        let newton = f / df;
+        let newton = f * inv_df;
         let tol = scale.max(rel_tol * x.abs());
         // Stop when the Newton point is provably within tol of the root (doc above).
         let (reach, curv) = match (k_a > 0.0, k_b > 0.0) {
-            (true, true) => ((q_a * q_a).min(q_b * q_b), k_a / (q_a * q_a * q_a) + k_b / (q_b * q_b * q_b)),
-            (true, false) => (q_a * q_a, k_a / (q_a * q_a * q_a)),
-            _ => (q_b * q_b, k_b / (q_b * q_b * q_b)),
+            (true, true) => (q2_a.min(q2_b), k_a * iq_a * iq_a * iq_a + k_b * iq_b * iq_b * iq_b),
+            (true, false) => (q2_a, k_a * iq_a * iq_a * iq_a),
+            _ => (q2_b, k_b * iq_b * iq_b * iq_b),
         };
         let n_abs = newton.abs();
         if n_abs <= tol || (n_abs <= 0.1 * reach && curv * newton * newton <= tol * df) {
-            return PortSolve { p: (x - newton).max(lo).min(hi), grad };
+            let p = (x - newton).max(lo).min(hi);
+            let flows = if p == x - newton {
+                [k_a * (s_a - ds_a * newton), k_b * (s_b - ds_b * newton)]
+            } else {
+                [k_a * s(p - p_a, r), k_b * s(p - p_b, r)]
+            };
+            return PortSolve { p, grad, flows };
         }
         // Halley's correction of the Newton step (cubic convergence), when moderate.
         let ddf = k_a * dds_a + k_b * dds_b;
-        let h = 1.0 - 0.5 * newton * ddf / df;
+        let h = 1.0 - 0.5 * newton * ddf * inv_df;
         let step = if (0.5..=2.0).contains(&h) { newton / h } else { newton };
         let x_n = x - step;
         if x_n > lo && x_n < hi {
@@ -287,10 +302,10 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         }
         x = 0.5 * (lo + hi);
         if hi - lo <= tol {
-            return PortSolve { p: x, grad };
+            break;
         }
     }
-    PortSolve { p: x, grad }
+    PortSolve { p: x, grad, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
 }
 
 #[cfg(test)]
