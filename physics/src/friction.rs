@@ -2,6 +2,27 @@
 
 use crate::params::PlantParams;
 
+/// `exp(−r²)`, short-cut to its exact value 0 where it underflows (`r² > 746`).
+#[inline]
+fn gauss(r: f64) -> f64 {
+    let r2 = r * r;
+    if r2 > 746.0 {
+        0.0
+    } else {
+        (-r2).exp()
+    }
+}
+
+/// `tanh(y)`, short-cut to its exact value ±1 for `|y| ≥ 22` (where f64 tanh is ±1).
+#[inline]
+fn tanh(y: f64) -> f64 {
+    if y.abs() >= 22.0 {
+        y.signum()
+    } else {
+        y.tanh()
+    }
+}
+
 /// Friction force opposing the piston, N (`plant.md`, F_fr of eq. 16/17g):
 /// `[F_c + (F_s − F_c)·exp(−(v_p/v_s)²)]·tanh(v_p/v_th) + sigma·v_p + b_pin·φ′²·v_p`,
 /// a tanh-smoothed Stribeck curve plus cylinder and pin viscous terms (`dphi` = φ′ maps the
@@ -9,9 +30,9 @@ use crate::params::PlantParams;
 #[inline]
 pub fn friction_force(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
     let r = v_p / p.v_s;
-    let stribeck = (p.F_s - p.F_c) * (-r * r).exp() + p.F_c;
+    let stribeck = (p.F_s - p.F_c) * gauss(r) + p.F_c;
     let viscous = p.b_pin * (dphi * dphi) + p.sigma;
-    stribeck * (v_p / p.v_th).tanh() + viscous * v_p
+    stribeck * tanh(v_p / p.v_th) + viscous * v_p
 }
 
 /// `∂F_fr/∂v_p` of [`friction_force`]: with `r = v_p/v_s`, `e = exp(−r²)`, `τ = tanh(v_p/v_th)`,
@@ -19,8 +40,8 @@ pub fn friction_force(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
 #[inline]
 pub fn friction_slope(p: &PlantParams, v_p: f64, dphi: f64) -> f64 {
     let r = v_p / p.v_s;
-    let e = (-r * r).exp();
-    let tau = (v_p / p.v_th).tanh();
+    let e = gauss(r);
+    let tau = tanh(v_p / p.v_th);
     let stribeck = (p.F_s - p.F_c) * e + p.F_c;
     let d_stribeck = -2.0 * r / p.v_s * (p.F_s - p.F_c) * e;
     d_stribeck * tau + stribeck * (1.0 - tau * tau) / p.v_th + (p.b_pin * (dphi * dphi) + p.sigma)

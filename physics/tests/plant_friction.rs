@@ -93,3 +93,20 @@ fn end_stops() {
     assert!((f + (1e8 * 0.002 + 1e5 * 0.1)).abs() < 1e-5);
     assert_eq!(end_stop_force(&p, 0.302, -3.0), 0.0);
 }
+
+/// The short cuts of exp and tanh in the friction law are exact: the force equals the
+/// formula evaluated with the library functions, bit for bit, across the whole range.
+#[test]
+fn friction_short_cuts_are_exact() {
+    let p = servo_physics::PlantParams::default();
+    let mut v = -5.0f64;
+    while v <= 5.0 {
+        for dphi in [0.0, 0.96] {
+            let r = v / p.v_s;
+            let direct = ((p.F_s - p.F_c) * (-r * r).exp() + p.F_c) * (v / p.v_th).tanh()
+                + (p.b_pin * (dphi * dphi) + p.sigma) * v;
+            assert_eq!(servo_physics::friction::friction_force(&p, v, dphi).to_bits(), direct.to_bits(), "v_p = {v}");
+        }
+        v += 1.3e-4;
+    }
+}
