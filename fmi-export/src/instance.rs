@@ -52,6 +52,9 @@ pub struct Instance<M: Model> {
     pub(crate) states: HashSet<usize>,
     /// Strings returned by `fmi2GetString`, valid until the next call.
     pub(crate) string_buffer: Vec<CString>,
+    /// The model and values before the computation under way, to roll back to when it gives a
+    /// non-finite Real (allocated once, then overwritten in place).
+    spare: Option<(M, Store)>,
 }
 
 /// The result of a call: the status to return (already logged when not OK).
@@ -76,6 +79,7 @@ impl<M: Model> Instance<M> {
             model,
             states: HashSet::new(),
             string_buffer: Vec::new(),
+            spare: None,
         }
     }
 
@@ -114,6 +118,39 @@ impl<M: Model> Instance<M> {
         let c = Category::Error as usize;
         self.logger.log(fmi2Status::Error, c, self.categories[c], &format!("{function}: {message}"));
         fmi2Status::Error
+    }
+
+    /// Copies the model and the values into the spare (in place after the first time).
+    fn save_spare(&mut self) {
+        match &mut self.spare {
+            Some((model, store)) => {
+                model.clone_from(&self.model);
+                store.clone_from(&self.store);
+            }
+            None => self.spare = Some((self.model.clone(), self.store.clone())),
+        }
+    }
+
+    /// Back to the model and values of the last [`Instance::save_spare`].
+    fn restore_spare(&mut self) {
+        if let Some((model, store)) = &mut self.spare {
+            std::mem::swap(&mut self.model, model);
+            std::mem::swap(&mut self.store, store);
+        }
+    }
+
+    /// Computes the outputs in place; when a Real is then not finite, rolls back to the
+    /// values before (saved here) and returns its name and value.
+    fn update_outputs_or_roll_back(&mut self, time: f64, saved: bool) -> Option<(&'static str, f64)> {
+        if !saved {
+            self.save_spare();
+        }
+        self.model.update_outputs(&mut self.store, time);
+        let bad = non_finite::<M>(&self.store);
+        if bad.is_some() {
+            self.restore_spare();
+        }
+        bad
     }
 
     /// Logs `message` under `logStatusDiscard` and returns `fmi2Discard` (the phase is the
@@ -239,6 +276,10 @@ impl<M: Model> Instance<M> {
                 let ctx = Context { logger: &self.logger, categories: &self.categories };
                 model.initialize(&mut store, &ctx, self.experiment.start_time)
             };
+            if let (Ok(()), Some((name, x))) = (&result, non_finite::<M>(&store)) {
+                let why = format!("the parameters give {name} = {x} at initialization: they are outside the range the model can compute");
+                return Err(self.error(function, &why));
+            }
             match result {
                 Ok(()) => {
                     self.model = model;
@@ -246,8 +287,9 @@ impl<M: Model> Instance<M> {
                 }
                 Err(message) => return Err(self.error(function, &message)),
             }
-        } else {
-            self.model.update_outputs(&mut self.store, self.time);
+        } else if let Some((name, x)) = self.update_outputs_or_roll_back(self.time, false) {
+            let why = format!("the inputs and parameters give {name} = {x}: they are outside the range the model can compute");
+            return Err(self.error(function, &why));
         }
         self.dirty = false;
         Ok(())
@@ -370,6 +412,36 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Stores checked values with `set`. In stepComplete the outputs follow at once, and values
+    /// that would make a Real non-finite are refused by name (the instance is left as before).
+    fn store_values<T: std::fmt::Display>(
+        &mut self,
+        function: &str,
+        vrs: &[u32],
+        values: &[T],
+        set: impl Fn(&mut Store),
+    ) -> Status {
+        if self.phase != Phase::StepComplete {
+            set(&mut self.store);
+            self.dirty = true;
+            return fmi2Status::OK;
+        }
+        self.save_spare();
+        set(&mut self.store);
+        if let Some((name, x)) = self.update_outputs_or_roll_back(self.time, true) {
+            let variables = Self::variables();
+            let what: Vec<String> = vrs
+                .iter()
+                .zip(values)
+                .map(|(vr, v)| format!("{} = {v}", variables.get(*vr as usize).map_or("?", |v| v.name)))
+                .collect();
+            let why = format!("{} gives {name} = {x}: outside the range the model can compute", what.join(", "));
+            return self.error(function, &why);
+        }
+        self.dirty = false;
+        fmi2Status::OK
+    }
+
     /// `fmi2SetReal`: finite values within the declared bounds and the model's rules.
     /// Setting an input clears the slope given by `fmi2SetRealInputDerivatives`.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
@@ -380,12 +452,12 @@ impl<M: Model> Instance<M> {
         if let Err(s) = checked {
             return s;
         }
-        for (vr, value) in vrs.iter().zip(values) {
-            self.store.set_real(*vr as usize, *value);
-            self.store.set_slope(*vr as usize, 0.0);
-        }
-        self.dirty = true;
-        fmi2Status::OK
+        self.store_values("fmi2SetReal", vrs, values, |store| {
+            for (vr, value) in vrs.iter().zip(values) {
+                store.set_real(*vr as usize, *value);
+                store.set_slope(*vr as usize, 0.0);
+            }
+        })
     }
 
     /// `fmi2SetInteger` (Integers and Enumerations: an Enumeration takes one of its items).
@@ -398,11 +470,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = checked {
             return s;
         }
-        for (vr, value) in vrs.iter().zip(values) {
-            self.store.set_integer(*vr as usize, *value);
-        }
-        self.dirty = true;
-        fmi2Status::OK
+        self.store_values("fmi2SetInteger", vrs, values, |store| {
+            for (vr, value) in vrs.iter().zip(values) {
+                store.set_integer(*vr as usize, *value);
+            }
+        })
     }
 
     /// `fmi2SetBoolean`.
@@ -503,6 +575,7 @@ impl<M: Model> Instance<M> {
                 return self.error(F, &format!("a step to {} goes past stopTime = {stop}", t + h));
             }
         }
+        self.save_spare();
         let result = {
             let ctx = Context { logger: &self.logger, categories: &self.categories };
             self.model.do_step(&mut self.store, &ctx, t, h)
@@ -511,6 +584,14 @@ impl<M: Model> Instance<M> {
         match result {
             Ok(()) => {
                 self.advance_inputs(h);
+                // A step that leaves a Real non-finite failed: rolled back to t.
+                if let Some((name, x)) = self.update_outputs_or_roll_back(t + h, true) {
+                    self.phase = Phase::StepFailed;
+                    self.last_successful_time = t;
+                    let why = format!("the step to {} gives {name} = {x}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
+                    return self.discard(F, &why);
+                }
+                self.dirty = false;
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 fmi2Status::OK
@@ -664,6 +745,12 @@ impl<M: Model> Instance<M> {
             return Err("the serialized state holds a non-finite time".into());
         }
         let store = self.store.read(&mut r)?;
+        if let Some((name, x)) = non_finite::<M>(&store) {
+            return Err(format!("the serialized state holds {name} = {x}, which is not finite"));
+        }
+        if let Some(v) = Self::variables().iter().enumerate().find(|(vr, _)| !store.slope(*vr).is_finite()) {
+            return Err(format!("the serialized state holds a non-finite derivative of {}", v.1.name));
+        }
         let len = usize::try_from(r.u64()?).map_err(|_| "model state length overflows".to_owned())?;
         if len != r.remaining() {
             return Err(format!("model state length {len} does not match the {} bytes left", r.remaining()));
@@ -675,6 +762,17 @@ impl<M: Model> Instance<M> {
         let experiment = Experiment { tolerance, start_time, stop_time };
         Ok(Snapshot { phase, time, experiment, last_successful_time, dirty, store, model })
     }
+}
+
+/// The first Real of `store` that is not finite: its name and value.
+fn non_finite<M: Model>(store: &Store) -> Option<(&'static str, f64)> {
+    M::info()
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| matches!(v.kind, Kind::Real { .. }))
+        .map(|(vr, v)| (v.name, store.real(vr)))
+        .find(|(_, x)| !x.is_finite())
 }
 
 /// Finite and within the declared min/max.

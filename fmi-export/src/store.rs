@@ -6,7 +6,7 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::decl::{Kind, Variable};
 
 /// The values of one instance.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Store {
     reals: Vec<f64>,
     integers: Vec<i32>,
@@ -14,6 +14,28 @@ pub struct Store {
     strings: Vec<String>,
     /// d/dt of Real inputs over the next step (0 unless set after the value).
     slopes: Vec<f64>,
+}
+
+impl Clone for Store {
+    fn clone(&self) -> Self {
+        Store {
+            reals: self.reals.clone(),
+            integers: self.integers.clone(),
+            booleans: self.booleans.clone(),
+            strings: self.strings.clone(),
+            slopes: self.slopes.clone(),
+        }
+    }
+
+    /// Field by field, reusing the allocations (no heap allocation between stores of one
+    /// model, whose strings fit): the rollback copy taken before every step.
+    fn clone_from(&mut self, source: &Self) {
+        self.reals.clone_from(&source.reals);
+        self.integers.clone_from(&source.integers);
+        self.booleans.clone_from(&source.booleans);
+        self.strings.clone_from(&source.strings);
+        self.slopes.clone_from(&source.slopes);
+    }
 }
 
 impl Store {

@@ -93,6 +93,16 @@ impl Fmu {
                 model_identifier: id.clone(),
             });
         }
+        // Well-formed is not enough: a description breaking the standard's rules (duplicate
+        // names or value references, ...) would make every later lookup unreliable.
+        let problems = model_description::validate::validate(&model_description);
+        if !problems.is_empty() {
+            let list: Vec<String> = problems.iter().map(ToString::to_string).collect();
+            return Err(ImportError::ModelDescription {
+                path: md_path,
+                message: format!("it violates the FMI 2.0 rules: {}", list.join("; ")),
+            });
+        }
         let (platform, extension) = PLATFORM;
         let library_path = dir
             .join("binaries")

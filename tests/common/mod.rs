@@ -1,6 +1,6 @@
 //! Helpers shared by the whole-FMU tests: the packaged FMUs in `dist/`, a fresh unpack folder
 //! per use, the standard call sequence, value access and log assertions.
-#![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(dead_code, unused_imports, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -300,4 +300,51 @@ pub fn reseal(bytes: &mut [u8]) {
     let n = bytes.len() - 8;
     let sum = fnv1a64(&bytes[..n]);
     bytes[n..].copy_from_slice(&sum.to_le_bytes());
+}
+
+/// Smooth input signals within the declared ranges, as (input name, value at time t).
+pub fn signals(which: Which) -> Vec<(&'static str, fn(f64) -> f64)> {
+    match which {
+        Which::Plant => vec![("i_v", |t| 1e-3 * (0.6 + (12.0 * t).sin()))],
+        Which::Controller => vec![
+            ("x_p", |t| 0.1 + 0.02 * t),
+            ("v_p", |t| 0.02 + 1e-3 * (30.0 * t).sin()),
+        ],
+    }
+}
+
+/// `n` times: sets the [`signals`] for time `t`, steps over `h` and appends the bits of every
+/// Real output. Returns the final time and the bits.
+pub fn run_signals(which: Which, fmu: &Fmu, inst: &Instance, t: f64, h: f64, n: usize) -> (f64, Vec<u64>) {
+    let inputs: Vec<(u32, fn(f64) -> f64)> =
+        signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
+    let outputs = real_outputs(fmu);
+    let mut t = t;
+    let mut out = Vec::with_capacity(n * outputs.len());
+    for _ in 0..n {
+        let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(vr, f)| (*vr, f(t))).unzip();
+        assert_eq!(inst.set_real(&vrs, &values).unwrap(), Status::Ok, "{:?}", inst.log());
+        t = steps(inst, t, h, 1);
+        out.extend(bits(&get_all(inst, &outputs)));
+    }
+    (t, out)
+}
+
+/// Runs test `test` of this test binary in a child process with `env` set and returns its
+/// stdout; panics with its output unless it succeeds.
+pub fn run_child(test: &str, env: &[(&str, String)]) -> String {
+    let exe = std::env::current_exe().unwrap();
+    let out = std::process::Command::new(exe)
+        .args([test, "--exact", "--nocapture", "--test-threads=1"])
+        .envs(env.iter().map(|(k, v)| (*k, v.as_str())))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "child {test} {env:?} failed: {}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
 }
