@@ -250,6 +250,15 @@ macro_rules! variables {
     };
 }
 
+/// A whole variable table as an array: `head` (a `variables!` table), then `tail`. Kept in a
+/// `static OnceLock<[Variable; N]>`, the table lives in the library's static memory, not on
+/// the heap, so unloading the library frees it. If `head` and `tail` together are not `N`
+/// long, the missing entries are nameless (and the description fails validation).
+pub fn table<const N: usize>(head: &[Variable], tail: impl Iterator<Item = Variable>) -> [Variable; N] {
+    let mut all = head.iter().copied().chain(tail);
+    std::array::from_fn(|_| all.next().unwrap_or(Variable::real("", Causality::Local, Variability::Continuous)))
+}
+
 /// Real parameters of the given variability from (name, start, unit, display unit,
 /// description) rows, for tables generated from a parameter list.
 pub fn parameters(

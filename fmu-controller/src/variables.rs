@@ -101,14 +101,17 @@ fmi_export::variables! {
 /// Value reference of the first model parameter (`FIELDS[0]`).
 pub const PARAM_BASE: usize = VARIABLES.len();
 
+/// Length of the whole table ([`all`]).
+pub const N_VARIABLES: usize = PARAM_BASE + servo_physics::param_table::FIELDS.len();
+
 /// The whole table: the variables above, then the controller's copy of every plant
 /// parameter (fixed).
 pub fn all() -> &'static [Variable] {
-    static ALL: OnceLock<Vec<Variable>> = OnceLock::new();
+    static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
         let rows = servo_physics::param_table::FIELDS
             .iter()
             .map(|f| (f.name, f.default_value(), f.unit, f.display_unit, f.description));
-        VARIABLES.iter().copied().chain(fmi_export::decl::parameters(rows, Fixed)).collect()
+        fmi_export::decl::table(VARIABLES, fmi_export::decl::parameters(rows, Fixed))
     })
 }

@@ -58,13 +58,16 @@ fmi_export::variables! {
 /// Value reference of the first physical parameter (`FIELDS[0]`).
 pub const PARAM_BASE: usize = VARIABLES.len();
 
+/// Length of the whole table ([`all`]).
+pub const N_VARIABLES: usize = PARAM_BASE + servo_physics::param_table::FIELDS.len();
+
 /// The whole table: the variables above, then every plant parameter (fixed).
 pub fn all() -> &'static [Variable] {
-    static ALL: OnceLock<Vec<Variable>> = OnceLock::new();
+    static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
         let params = fmi_export::decl::parameters(servo_physics::param_table::FIELDS.iter().map(|f| {
             (f.name, f.default_value(), f.unit, f.display_unit, f.description)
         }), Fixed);
-        VARIABLES.iter().copied().chain(params).collect()
+        fmi_export::decl::table(VARIABLES, params)
     })
 }
