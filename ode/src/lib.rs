@@ -470,14 +470,15 @@ impl<const N: usize> Rosenbrock<N> {
                 }
             };
 
-            // Land exactly on t_end: stretch by ≤ 5 %, or split the rest evenly in two.
+            // Land exactly on t_end: stretch by ≤ 5 %, or split the rest into equal steps no
+            // longer than 1.05·h (when it is less than 8 steps).
             let h_nominal = h;
             let remaining = t_end - *t;
             let last = remaining <= 1.05 * h && remaining <= set.h_max;
             let h_try = if last {
                 remaining
-            } else if remaining < 2.0 * h {
-                0.5 * remaining
+            } else if remaining < 8.0 * h {
+                remaining / (remaining / (1.05 * h).min(set.h_max)).ceil()
             } else {
                 h
             };
