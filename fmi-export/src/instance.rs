@@ -766,13 +766,8 @@ impl<M: Model> Instance<M> {
 
 /// The first Real of `store` that is not finite: its name and value.
 fn non_finite<M: Model>(store: &Store) -> Option<(&'static str, f64)> {
-    M::info()
-        .variables
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| matches!(v.kind, Kind::Real { .. }))
-        .map(|(vr, v)| (v.name, store.real(vr)))
-        .find(|(_, x)| !x.is_finite())
+    let vr = store.first_non_finite_real()?;
+    Some((M::info().variables.get(vr).map_or("?", |v| v.name), store.real(vr)))
 }
 
 /// Finite and within the declared min/max.
@@ -798,10 +793,8 @@ fn check_real_bounds(v: &Variable, x: f64) -> Result<(), String> {
 /// Within the declared bounds; an Enumeration takes one of its items.
 fn check_integer_bounds<M: Model>(v: &Variable, x: i32) -> Result<(), String> {
     match v.kind {
-        Kind::Integer { min, max, .. } => {
-            if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) {
-                return Err(format!("{} = {x} is out of its range", v.name));
-            }
+        Kind::Integer { min, max, .. } if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) => {
+            return Err(format!("{} = {x} is out of its range", v.name));
         }
         Kind::Enumeration { declared_type, .. } => {
             let items = M::info().enumerations.iter().find(|e| e.name == declared_type).map(|e| e.items.len());

@@ -6,7 +6,7 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::decl::{Kind, Variable};
 
 /// The values of one instance.
-#[derive(Debug, PartialEq)]
+#[derive(Debug)]
 pub struct Store {
     reals: Vec<f64>,
     integers: Vec<i32>,
@@ -14,6 +14,20 @@ pub struct Store {
     strings: Vec<String>,
     /// d/dt of Real inputs over the next step (0 unless set after the value).
     slopes: Vec<f64>,
+    /// Counts changes of `strings`, so that a copy skips them when they are the same (the
+    /// rollback copy taken before every step and every set in stepComplete).
+    strings_generation: u64,
+}
+
+impl PartialEq for Store {
+    /// The values (not the bookkeeping).
+    fn eq(&self, other: &Self) -> bool {
+        self.reals == other.reals
+            && self.integers == other.integers
+            && self.booleans == other.booleans
+            && self.strings == other.strings
+            && self.slopes == other.slopes
+    }
 }
 
 impl Clone for Store {
@@ -24,6 +38,7 @@ impl Clone for Store {
             booleans: self.booleans.clone(),
             strings: self.strings.clone(),
             slopes: self.slopes.clone(),
+            strings_generation: self.strings_generation,
         }
     }
 
@@ -33,7 +48,10 @@ impl Clone for Store {
         self.reals.clone_from(&source.reals);
         self.integers.clone_from(&source.integers);
         self.booleans.clone_from(&source.booleans);
-        self.strings.clone_from(&source.strings);
+        if self.strings_generation != source.strings_generation || self.strings.len() != source.strings.len() {
+            self.strings.clone_from(&source.strings);
+            self.strings_generation = source.strings_generation;
+        }
         self.slopes.clone_from(&source.slopes);
     }
 }
@@ -48,6 +66,7 @@ impl Store {
             booleans: vec![false; n],
             strings: vec![String::new(); n],
             slopes: vec![0.0; n],
+            strings_generation: 0,
         };
         for (vr, v) in variables.iter().enumerate() {
             match v.kind {
@@ -97,6 +116,15 @@ impl Store {
         }
     }
 
+    /// The first value reference whose Real is not finite (slots of other types hold 0).
+    pub fn first_non_finite_real(&self) -> Option<usize> {
+        if self.reals.iter().all(|x| x.is_finite()) {
+            None
+        } else {
+            self.reals.iter().position(|x| !x.is_finite())
+        }
+    }
+
     /// The String at `vr`.
     pub fn string(&self, vr: impl Into<usize>) -> &str {
         self.strings.get(vr.into()).map(String::as_str).unwrap_or("")
@@ -106,6 +134,7 @@ impl Store {
     pub fn set_string(&mut self, vr: impl Into<usize>, value: &str) {
         if let Some(slot) = self.strings.get_mut(vr.into()) {
             value.clone_into(slot);
+            self.strings_generation += 1;
         }
     }
 
@@ -140,6 +169,7 @@ impl Store {
             return Err(format!("the state holds {n} variables, this FMU has {}", self.reals.len()));
         }
         let mut out = self.clone();
+        out.strings_generation += 1;
         for i in 0..n {
             out.reals[i] = r.f64()?;
             out.integers[i] = r.i32()?;
