@@ -78,10 +78,13 @@ fn logged_failure(inst: &Instance, status: Status, function: &str, context: &str
     expect_logged(&inst.take_log(), status, function, &[]);
 }
 
+/// A C API call to make later, with its function name.
+type NamedCall<'a> = (&'static str, Box<dyn Fn() -> Status + 'a>);
+
 /// After an accepted value: through initialization (if not done) and five steps, reading every
 /// Real after each call. Returns whether something failed (logged) on the way.
 fn carry_on(which: Which, fmu: &Fmu, inst: &Instance, stage: Stage, reals: &[u32], context: &str) -> bool {
-    let mut calls: Vec<(&str, Box<dyn Fn() -> Status>)> = vec![];
+    let mut calls: Vec<NamedCall> = vec![];
     if stage == Stage::Instantiated {
         calls.push(("fmi2SetupExperiment", Box::new(|| inst.setup_experiment(None, 0.0, None))));
         calls.push(("fmi2EnterInitializationMode", Box::new(|| inst.enter_initialization_mode())));
@@ -100,7 +103,7 @@ fn carry_on(which: Which, fmu: &Fmu, inst: &Instance, stage: Stage, reals: &[u32
         }
     }
     let mut t = inst.get_real_status(StatusKind::LastSuccessfulTime).1;
-    let inputs: Vec<(u32, fn(f64) -> f64)> = signals(which).into_iter().map(|(n, f)| (vr(fmu, n), f)).collect();
+    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(n, f)| (vr(fmu, n), f)).collect();
     for _ in 0..5 {
         let s = inst.do_step(t, 1e-3, true);
         if s != Status::Ok {

@@ -15,7 +15,7 @@ mod common;
 mod fuzzer;
 
 use common::*;
-use fuzzer::{Fuzzer, Recipe, SplitMix64, Stats, Target, Value};
+use fuzzer::{recipes, Fuzzer, SplitMix64, Stats, Target};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -24,35 +24,13 @@ fn env(name: &str, default: u64) -> u64 {
         .unwrap_or(default)
 }
 
-/// Settings under which a step fails (as in tests/fmi_api.rs): a plant with an absurd
-/// mechanism and full valve current, a controller asked for an unreachable tip sine.
-fn recipes(which: Which) -> Vec<Recipe> {
-    match which {
-        Which::Plant => vec![&[
-            ("m_p", Value::Real(1e-300)),
-            ("J_beam", Value::Real(0.0)),
-            ("J_cyl", Value::Real(0.0)),
-            ("m_load", Value::Real(0.0)),
-            ("i_v", Value::Real(0.015)),
-        ]],
-        Which::Controller => vec![&[
-            ("reference", Value::Integer(5)),
-            ("reference_space", Value::Integer(3)),
-            ("x_start", Value::Real(0.0)),
-            ("x_end", Value::Real(0.0)),
-            ("t_start", Value::Real(0.0)),
-            ("amplitude", Value::Real(10.0)),
-        ]],
-    }
-}
-
 fn fuzz(which: Which, default_sequences: u64) -> Stats {
     let seed = env("FUZZ_SEED", 0x5eed);
     let first = env("FUZZ_FIRST", 0);
     let sequences = env("FUZZ_SEQUENCES", default_sequences);
     let max_calls = env("FUZZ_CALLS", 60) as usize;
     let fmu = open(which, "fuzz");
-    let target = Target::new(&fmu, &signals(which), &recipes(which));
+    let target = Target::new(&fmu, &signals(which), &recipes(which.identifier()));
     // FUZZ_KEEP_GOING=1: report every failing sequence (with a fresh fuzzer after each) and
     // fail at the end, instead of stopping at the first.
     let keep_going = std::env::var_os("FUZZ_KEEP_GOING").is_some();

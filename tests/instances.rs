@@ -64,10 +64,10 @@ fn fifty_instances_side_by_side_are_independent() {
         // Each against a lone run in this library (after the others were freed), and three
         // against a lone run in a fresh copy of the library.
         drop(instances);
-        for k in 0..N {
+        for (k, run) in runs.iter().enumerate() {
             let inst = instance(which, &fmu, k, "lone");
             let lone = run_signals(which, &fmu, &inst, 0.0, H, STEPS).1;
-            assert!(runs[k] == lone, "{which:?}: instance {k} differs from a lone run");
+            assert!(*run == lone, "{which:?}: instance {k} differs from a lone run");
         }
         for k in [0, N / 2, N - 1] {
             assert!(runs[k] == alone(which, k), "{which:?}: instance {k} differs from a lone run in another copy");

@@ -16,7 +16,13 @@ use common::{repo, require_fmus, Scratch};
 use zip::write::SimpleFileOptions;
 
 /// The entries of the real plant archive.
-fn plant_entries() -> Vec<(String, Vec<u8>)> {
+/// The entries of an archive: (path inside it, contents).
+type Entries = Vec<(String, Vec<u8>)>;
+
+/// A hostile case: (label, archive entries, what the error must mention).
+type Case = (&'static str, Entries, Vec<String>);
+
+fn plant_entries() -> Entries {
     let (plant, _) = require_fmus();
     let mut zip = zip::ZipArchive::new(std::fs::File::open(plant).unwrap()).unwrap();
     (0..zip.len())
@@ -71,7 +77,7 @@ fn md(entries: &[(String, Vec<u8>)]) -> String {
     String::from_utf8(bytes.clone()).unwrap()
 }
 
-fn with_md(entries: &[(String, Vec<u8>)], xml: String) -> Vec<(String, Vec<u8>)> {
+fn with_md(entries: &[(String, Vec<u8>)], xml: String) -> Entries {
     entries
         .iter()
         .map(|(n, b)| if n == "modelDescription.xml" { (n.clone(), xml.clone().into_bytes()) } else { (n.clone(), b.clone()) })
@@ -107,7 +113,7 @@ fn cosim_run_refuses_hostile_plant_archives_with_clear_errors() {
     let entries = plant_entries();
     let xml = md(&entries);
     let escapee = format!("hostile-escape-{}.txt", std::process::id());
-    let mut cases: Vec<(&str, Vec<(String, Vec<u8>)>, Vec<String>)> = vec![];
+    let mut cases: Vec<Case> = vec![];
 
     let mut escaping = entries.clone();
     escaping.push((format!("resources/../../{escapee}"), b"escaped".to_vec()));

@@ -1,7 +1,29 @@
 //! The C boundary: every `fmi2*` function as a generic `unsafe fn` over the model type.
 //! Each one catches panics, checks the instance pointer against the live instances, checks
 //! null pointers, and hands slices to [`Instance`]. The [`crate::export_fmu`] macro emits
-//! the `#[no_mangle] extern "C"` stubs that call these.
+//! the `#[no_mangle] extern "C"` stubs that call these; they are `pub` only because that
+//! macro expands in the FMU crates.
+//!
+//! # Safety
+//!
+//! Every `pub unsafe fn` here relies on the FMI 2.0 caller contract, which a pointer check
+//! cannot verify. The caller guarantees:
+//!
+//! * **Component** `c`: anything may be passed; null, freed or foreign pointers are refused
+//!   with `fmi2Error` (a pointer is looked up among the live instances before it is used).
+//!   No two calls on one instance run at the same time (different instances may be used
+//!   from different threads).
+//! * **Arrays** (`vr`, `value`, `order`, `categories`, serialized bytes): null, or valid
+//!   for `n` (or `size`) elements, readable for inputs and writable for outputs, and not
+//!   aliasing each other. With a length of 0 they are not read.
+//! * **Strings** (`instanceName`, `GUID`, category names, string values): null, or
+//!   NUL-terminated and readable up to the NUL.
+//! * **Single out-pointers** (`value` of the status getters, `size`, `FMUstate*`): null, or
+//!   valid for reading and writing one element. An `fmi2FMUstate` itself is checked against
+//!   the states this instance handed out.
+//! * **Callbacks** (`fmi2Instantiate`): `functions` is null or points to an
+//!   `fmi2CallbackFunctions` whose `logger` is null or a function with the FMI signature,
+//!   callable for the life of the instance.
 
 use crate::ffi::*;
 use crate::instance::{Instance, Snapshot};
@@ -22,8 +44,15 @@ fn live_insert(p: usize) {
     }
 }
 
+/// Removes `p`; the set's memory is freed with its last instance, so a library unloaded
+/// without live instances leaves nothing allocated.
 fn live_remove(p: usize) -> bool {
-    LIVE.lock().map(|mut g| g.get_or_insert_with(HashSet::new).remove(&p)).unwrap_or(false)
+    let Ok(mut g) = LIVE.lock() else { return false };
+    let removed = g.as_mut().is_some_and(|set| set.remove(&p));
+    if g.as_ref().is_some_and(HashSet::is_empty) {
+        *g = None;
+    }
+    removed
 }
 
 fn is_live(p: usize) -> bool {
@@ -101,6 +130,11 @@ pub fn get_version() -> *const c_char {
 
 /// `fmi2Instantiate`: checks the type, the GUID and the callbacks; NULL on refusal (logged
 /// through the callback when there is one).
+///
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
+/// `instance_name` and `guid` are strings and `functions` the callbacks.
 pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
@@ -153,6 +187,11 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 /// `fmi2FreeInstance`: frees the instance and every FMU state it handed out.
+///
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety). A second
+/// free of `c` is refused like any pointer that is not live.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     if c.is_null() || !live_remove(c as usize) {
         return;
@@ -168,6 +207,10 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     });
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
+/// `categories` is an array of `n` strings.
 pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetDebugLogging";
@@ -183,6 +226,9 @@ pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: 
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
@@ -201,24 +247,40 @@ pub unsafe fn setup_experiment<M: Model>(
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.enter_initialization_mode())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.exit_initialization_mode())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.terminate())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.reset())
 }
 
 macro_rules! getter {
     ($name:ident, $method:ident, $fname:literal, $cty:ty, $rty:ty, $to_c:expr) => {
+        /// # Safety
+        ///
+        /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
+        /// `vr` and `value` are arrays of `n`.
         pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut $cty) -> fmi2Status {
             with::<M>(c, |inst| {
                 let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, $fname, "vr") };
@@ -241,6 +303,11 @@ getter!(get_boolean, get_boolean, "fmi2GetBoolean", fmi2Boolean, bool, |v: bool|
 
 /// `fmi2GetReal` writes straight into the host's array (no temporary), as it is called
 /// every step.
+///
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`.
 pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut f64) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2GetReal";
@@ -250,6 +317,10 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`.
 pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2GetString";
@@ -267,6 +338,10 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`.
 pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const f64) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetReal";
@@ -279,6 +354,10 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`.
 pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetInteger";
@@ -288,6 +367,10 @@ pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`.
 pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetBoolean";
@@ -298,6 +381,10 @@ pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
+/// `value` are arrays of `n`, and each `value` a string.
 pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetString";
@@ -314,6 +401,10 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr`,
+/// `order` and `value` are arrays of `n`.
 pub unsafe fn set_real_input_derivatives<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -330,14 +421,23 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.get_real_output_derivatives())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.get_directional_derivative())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
     with::<M>(c, |inst| {
         if inst.tracing() {
@@ -347,10 +447,17 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_set_prior:
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     with::<M>(c, |inst| inst.cancel_step())
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
+/// is an out-pointer.
 pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
@@ -360,6 +467,10 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
+/// is an out-pointer.
 pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut f64) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
@@ -375,6 +486,10 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
+/// is an out-pointer.
 pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
@@ -384,6 +499,10 @@ pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
+/// is an out-pointer.
 pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
@@ -399,6 +518,10 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
+/// is an out-pointer.
 pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
@@ -438,6 +561,10 @@ fn own_state<'a, M: Model>(inst: &mut Instance<M>, function: &str, state: fmi2FM
     Ok(unsafe { &*(state as *const Snapshot<M>) })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `state`
+/// is an out-pointer.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2GetFMUstate";
@@ -452,6 +579,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetFMUstate";
@@ -469,6 +599,10 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `state`
+/// is an out-pointer.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2FreeFMUstate";
@@ -492,6 +626,10 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `size`
+/// is an out-pointer.
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SerializedFMUstateSize";
@@ -512,6 +650,10 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `bytes`
+/// is an array of `size`.
 pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SerializeFMUstate";
@@ -531,6 +673,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
     })
 }
 
+/// # Safety
+///
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `bytes`
+/// is an array of `size` and `state` an out-pointer.
 pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2DeSerializeFMUstate";

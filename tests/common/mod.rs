@@ -302,8 +302,14 @@ pub fn reseal(bytes: &mut [u8]) {
     bytes[n..].copy_from_slice(&sum.to_le_bytes());
 }
 
-/// Smooth input signals within the declared ranges, as (input name, value at time t).
-pub fn signals(which: Which) -> Vec<(&'static str, fn(f64) -> f64)> {
+/// A smooth input signal: (input name, value at time t).
+pub type Signal = (&'static str, fn(f64) -> f64);
+
+/// A [`Signal`] with its input resolved to a value reference.
+pub type VrSignal = (u32, fn(f64) -> f64);
+
+/// Smooth input signals within the declared ranges.
+pub fn signals(which: Which) -> Vec<Signal> {
     match which {
         Which::Plant => vec![("i_v", |t| 1e-3 * (0.6 + (12.0 * t).sin()))],
         Which::Controller => vec![
@@ -316,8 +322,7 @@ pub fn signals(which: Which) -> Vec<(&'static str, fn(f64) -> f64)> {
 /// `n` times: sets the [`signals`] for time `t`, steps over `h` and appends the bits of every
 /// Real output. Returns the final time and the bits.
 pub fn run_signals(which: Which, fmu: &Fmu, inst: &Instance, t: f64, h: f64, n: usize) -> (f64, Vec<u64>) {
-    let inputs: Vec<(u32, fn(f64) -> f64)> =
-        signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
+    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
     let outputs = real_outputs(fmu);
     let mut t = t;
     let mut out = Vec::with_capacity(n * outputs.len());

@@ -22,7 +22,7 @@ use std::ffi::{c_char, CString};
 use std::ptr::{null, null_mut};
 
 use fmi_import::{ffi, Callbacks, Fmu, LogRecord};
-use model_description::{Causality, VariableKind};
+use model_description::{Causality, ModelDescription, VariableKind};
 
 // ---- where the choices come from ------------------------------------------------------------
 
@@ -104,6 +104,9 @@ struct RealVar {
 /// A smooth input signal for the legal run: (variable name, value at time t).
 pub type Signal = (&'static str, fn(f64) -> f64);
 
+/// A [`Signal`] with its input resolved to a value reference.
+type VrSignal = (u32, fn(f64) -> f64);
+
 /// What the fuzzer knows of one FMU: its functions, GUID and variables.
 pub struct Target {
     f: ffi::Functions,
@@ -119,7 +122,7 @@ pub struct Target {
     bool_outputs: Vec<u32>,
     categories: Vec<CString>,
     can_interpolate: bool,
-    inputs: Vec<(u32, fn(f64) -> f64)>,
+    inputs: Vec<VrSignal>,
     recipes: Vec<Vec<(u32, Value)>>,
 }
 
@@ -133,14 +136,47 @@ pub enum Value {
 /// Settings (made in state instantiated) under which a later step fails with fmi2Discard.
 pub type Recipe = &'static [(&'static str, Value)];
 
+/// The recipes of this project's FMUs, by model identifier (as in tests/fmi_api.rs): a plant
+/// with an absurd mechanism and full valve current, a controller asked for an unreachable tip
+/// sine.
+pub fn recipes(model_identifier: &str) -> Vec<Recipe> {
+    match model_identifier {
+        "HydraulicServo" => vec![&[
+            ("m_p", Value::Real(1e-300)),
+            ("J_beam", Value::Real(0.0)),
+            ("J_cyl", Value::Real(0.0)),
+            ("m_load", Value::Real(0.0)),
+            ("i_v", Value::Real(0.015)),
+        ]],
+        "JointSpaceController" => vec![&[
+            ("reference", Value::Integer(5)),
+            ("reference_space", Value::Integer(3)),
+            ("x_start", Value::Real(0.0)),
+            ("x_end", Value::Real(0.0)),
+            ("t_start", Value::Real(0.0)),
+            ("amplitude", Value::Real(10.0)),
+        ]],
+        _ => vec![],
+    }
+}
+
 impl Target {
-    /// Reads the model description of `fmu`; `inputs` drive the legal run.
+    /// Reads the model description of a loaded `fmu`; `inputs` drive the legal run.
     pub fn new(fmu: &Fmu, inputs: &[Signal], recipes: &[Recipe]) -> Target {
-        let md = fmu.model_description();
+        Target::from_parts(fmu.model_description(), *fmu.raw(), &fmu.resource_uri(), inputs, recipes)
+    }
+
+    /// As [`Target::new`], from a model description and the functions that implement it (the
+    /// libFuzzer targets link the FMU's code into the fuzzer instead of loading a library).
+    pub fn from_parts(md: &ModelDescription, f: ffi::Functions, resource_uri: &str, inputs: &[Signal], recipes: &[Recipe]) -> Target {
+        let vr = |name: &str| match md.model_variables.iter().find(|v| v.name == name) {
+            Some(v) => v.value_reference,
+            None => panic!("{}: no variable {name}", md.model_name),
+        };
         let mut t = Target {
-            f: *fmu.raw(),
+            f,
             guid: CString::new(md.guid.clone()).unwrap(),
-            uri: CString::new(fmu.resource_uri()).unwrap(),
+            uri: CString::new(resource_uri).unwrap(),
             reals: vec![],
             ints: vec![],
             bools: vec![],
@@ -153,11 +189,11 @@ impl Target {
                 .iter()
                 .map(|c| CString::new(c.name.clone()).unwrap())
                 .collect(),
-            can_interpolate: fmu.co_simulation().can_interpolate_inputs,
+            can_interpolate: md.co_simulation.as_ref().is_some_and(|c| c.can_interpolate_inputs),
             inputs: vec![],
             recipes: recipes
                 .iter()
-                .map(|r| r.iter().map(|(name, v)| (fmu.value_reference(name).unwrap().0, *v)).collect())
+                .map(|r| r.iter().map(|(name, v)| (vr(name), *v)).collect())
                 .collect(),
         };
         for v in &md.model_variables {
@@ -190,10 +226,7 @@ impl Target {
         }
         let n = t.all.iter().max().map_or(0, |m| m + 1);
         t.unknown = vec![n, n + 1, n + 1000, 1 << 31, u32::MAX];
-        t.inputs = inputs
-            .iter()
-            .map(|(name, f)| (fmu.value_reference(name).unwrap().0, *f))
-            .collect();
+        t.inputs = inputs.iter().map(|(name, f)| (vr(name), *f)).collect();
         t
     }
 }
@@ -491,6 +524,15 @@ impl<'t> Fuzzer<'t> {
         self.dead_states.truncate(256);
     }
 
+    /// Forgets what earlier sequences left behind (pointers of freed instances and states,
+    /// serialized states), so that the next sequence depends on its input alone, as libFuzzer
+    /// needs to replay one input.
+    pub fn forget_earlier_sequences(&mut self) {
+        self.dead_instances.clear();
+        self.dead_states.clear();
+        self.blobs.clear();
+    }
+
     fn fail(&self, message: String) -> ! {
         let trail = self.trail.iter().rev().take(12).rev().cloned().collect::<Vec<_>>().join("\n  ");
         panic!("{}: {message}\nlast calls:\n  {trail}", self.label)
@@ -562,7 +604,7 @@ impl<'t> Fuzzer<'t> {
         let dead = rng.below(self.dead_instances.len().max(1));
         let live: Vec<usize> = self.slots.iter().map(|s| s.c as usize).collect();
         match self.dead_instances.get(dead) {
-            Some(&p) if k % 2 == 0 && !live.contains(&p) => To { slot: None, c: p as ffi::fmi2Component },
+            Some(&p) if k.is_multiple_of(2) && !live.contains(&p) => To { slot: None, c: p as ffi::fmi2Component },
             _ => To { slot: None, c: null_mut() },
         }
     }
