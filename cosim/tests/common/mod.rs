@@ -1,6 +1,6 @@
 //! Helpers shared by the integration tests: where the repository and the FMUs are, and
 //! running a scenario file.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use std::path::{Path, PathBuf};
 
@@ -44,28 +44,5 @@ pub fn run_scenario(name: &str) -> RunResult {
     scenario.run(&options).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// A fresh folder for a test's files (under cargo's target tmp dir), removed on drop.
-pub struct Scratch(PathBuf);
-
-impl Scratch {
-    pub fn new(label: &str) -> Scratch {
-        use std::sync::atomic::{AtomicU32, Ordering};
-        static N: AtomicU32 = AtomicU32::new(0);
-        let n = N.fetch_add(1, Ordering::Relaxed);
-        let path = Path::new(env!("CARGO_TARGET_TMPDIR"))
-            .join(format!("cosim-{label}-{}-{n}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        Scratch(path)
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+/// A fresh folder for a test's files, removed on drop.
+pub use test_support::TempDir as Scratch;
