@@ -36,7 +36,7 @@ pub const V_P: usize = 6;
 pub const X_P: usize = 7;
 
 /// The valve's algebraic port pressures p_P and p_T' (Pa), and the warm start of the next
-/// evaluation: pass the same value back in. The next solve starts from the linear
+/// evaluation: pass the same value back in. The next solve starts from the second-order
 /// prediction of each root (its sensitivities to Q, p_1, p_2 at the last solution), which
 /// mostly leaves one iteration to do.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,13 +49,15 @@ pub struct PortPressures {
     grad_p: [f64; 3],
     /// ∂p_T'/∂(Q_12, p_1, p_2) at the last solution.
     grad_r: [f64; 3],
+    /// Second-order terms of p_P and p_T' ([`PortSolve::curv`]).
+    curv: [f64; 4],
     /// (Q_11, Q_12, p_1, p_2) of the last solution.
     at: [f64; 4],
 }
 
 impl PortPressures {
     /// Number of words of [`PortPressures::to_words`].
-    pub const WORDS: usize = 12;
+    pub const WORDS: usize = 16;
 
     /// Port pressures without a predictor (the next solve starts from `p_p`, `p_r`).
     pub fn new(p_p: f64, p_r: f64) -> Self {
@@ -67,13 +69,14 @@ impl PortPressures {
         let [a, b, c] = self.grad_p;
         let [d, e, f] = self.grad_r;
         let [g, h, i, j] = self.at;
-        [self.p_p, self.p_r, a, b, c, d, e, f, g, h, i, j]
+        let [k, l, m, n] = self.curv;
+        [self.p_p, self.p_r, a, b, c, d, e, f, g, h, i, j, k, l, m, n]
     }
 
     /// The inverse of [`PortPressures::to_words`].
     pub fn from_words(w: [f64; Self::WORDS]) -> Self {
-        let [p_p, p_r, a, b, c, d, e, f, g, h, i, j] = w;
-        PortPressures { p_p, p_r, grad_p: [a, b, c], grad_r: [d, e, f], at: [g, h, i, j] }
+        let [p_p, p_r, a, b, c, d, e, f, g, h, i, j, k, l, m, n] = w;
+        PortPressures { p_p, p_r, grad_p: [a, b, c], grad_r: [d, e, f], at: [g, h, i, j], curv: [k, l, m, n] }
     }
 }
 
@@ -151,11 +154,22 @@ impl Plant {
         let r = self.params.dp_reg;
         let (q_11, q_12, p_1, p_2) = (x[Q_11], x[Q_12], x[P_1], x[P_2]);
         let [q_11_0, q_12_0, p_1_0, p_2_0] = ports.at;
-        let guess_p = PortSolve { p: ports.p_p, grad: ports.grad_p, ..PortSolve::default() }.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
-        let guess_r = PortSolve { p: ports.p_r, grad: ports.grad_r, ..PortSolve::default() }.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
+        let [c_pa, c_pb, c_ra, c_rb] = ports.curv;
+        let model_p = PortSolve { p: ports.p_p, grad: ports.grad_p, curv: [c_pa, c_pb], flows: [0.0; 2] };
+        let model_r = PortSolve { p: ports.p_r, grad: ports.grad_r, curv: [c_ra, c_rb], flows: [0.0; 2] };
+        let guess_p = model_p.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
+        let guess_r = model_r.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
         let supply = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
         let ret = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
-        *ports = PortPressures { p_p: supply.p, p_r: ret.p, grad_p: supply.grad, grad_r: ret.grad, at: [q_11, q_12, p_1, p_2] };
+        let ([c_pa, c_pb], [c_ra, c_rb]) = (supply.curv, ret.curv);
+        *ports = PortPressures {
+            p_p: supply.p,
+            p_r: ret.p,
+            grad_p: supply.grad,
+            grad_r: ret.grad,
+            curv: [c_pa, c_pb, c_ra, c_rb],
+            at: [q_11, q_12, p_1, p_2],
+        };
         let ([q_pa, q_pb], [q_at, q_bt]) = (supply.flows, ret.flows);
         [q_pa, q_pb, q_at, q_bt]
     }

@@ -154,8 +154,8 @@ pub fn supply_port_pressure(
     supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF).p
 }
 
-/// A port pressure solved with its sensitivities, the linear model a later solve can
-/// start from ([`PortSolve::predict`]).
+/// A port pressure solved with its sensitivities: the quadratic model a later solve starts
+/// from ([`PortSolve::predict`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PortSolve {
     /// The root, Pa.
@@ -163,6 +163,11 @@ pub struct PortSolve {
     /// `∂p/∂Q`, `∂p/∂p_1`, `∂p/∂p_2` at the root (implicit derivatives of the port equation;
     /// zeros where the equation has no unique root).
     pub grad: [f64; 3],
+    /// `c_a = k_a·s''_a/(2F')`, `c_b = k_b·s''_b/(2F')`: the second-order terms of the root,
+    /// which along a change `d` of (Q, p_a, p_b) with first-order change `δ = grad·d` are
+    /// `−c_a·(δ − Δp_a)² − c_b·(δ − Δp_b)²` (implicit differentiation of
+    /// `F = k_a·s(p − p_a) + k_b·s(p − p_b) − Q` twice).
+    pub curv: [f64; 2],
     /// The two orifice flows at the root (P→A, P→B for the supply port; A→T, B→T for the
     /// return port), m³/s. They sum to Q exactly when the root was reached by a Newton step
     /// (each is linearised about the last iterate, an error within the tolerance).
@@ -170,11 +175,15 @@ pub struct PortSolve {
 }
 
 impl PortSolve {
-    /// First-order prediction of the root at `(q, p_1, p_2)` from the root at `at`.
+    /// Second-order prediction of the root at `(q, p_1, p_2)` from the root at `at`.
     #[inline]
     pub fn predict(&self, at: [f64; 3], q: f64, p_1: f64, p_2: f64) -> f64 {
         let [g_q, g_1, g_2] = self.grad;
-        self.p + g_q * (q - at[0]) + g_1 * (p_1 - at[1]) + g_2 * (p_2 - at[2])
+        let [c_a, c_b] = self.curv;
+        let (d_1, d_2) = (p_1 - at[1], p_2 - at[2]);
+        let delta = g_q * (q - at[0]) + g_1 * d_1 + g_2 * d_2;
+        let (e_1, e_2) = (delta - d_1, delta - d_2);
+        self.p + delta - c_a * e_1 * e_1 - c_b * e_2 * e_2
     }
 }
 
@@ -208,7 +217,7 @@ pub fn return_port_pressure(
 pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
     let m = solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess, rel_tol);
     // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a.
-    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]], flows: m.flows }
+    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]], curv: [-m.curv[0], -m.curv[1]], flows: m.flows }
 }
 
 /// Root x of `F(x) = k_a·s(x − p_a) + k_b·s(x − p_b) − q` (increasing in x).
@@ -235,7 +244,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
     let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
     if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
         let flows = [k_a * s(fallback - p_a, r), k_b * s(fallback - p_b, r)];
-        return PortSolve { p: fallback, grad: [0.0; 3], flows };
+        return PortSolve { p: fallback, grad: [0.0; 3], curv: [0.0; 2], flows };
     }
     let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
     let w = q / k;
@@ -257,7 +266,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
     let rel_tol = rel_tol.max(ROUND_OFF);
     let scale = rel_tol * p_min.abs().max(p_max.abs()).max(r);
     // ∂x/∂(q, p_a, p_b) = (1, k_a·s'_a, k_b·s'_b)/F' at the latest evaluation.
-    let mut grad = [0.0; 3];
+    let (mut grad, mut second) = ([0.0; 3], [0.0; 2]);
     for _ in 0..MAX_ITER {
         let [s_a, ds_a, dds_a, q2_a, iq_a] = orifice(x - p_a, r);
         let [s_b, ds_b, dds_b, q2_b, iq_b] = orifice(x - p_b, r);
@@ -265,8 +274,9 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         let df = k_a * ds_a + k_b * ds_b;
         let inv_df = 1.0 / df;
         grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
+        second = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
         if f == 0.0 {
-            return PortSolve { p: x, grad, flows: [k_a * s_a, k_b * s_b] };
+            return PortSolve { p: x, grad, curv: second, flows: [k_a * s_a, k_b * s_b] };
         }
         if f < 0.0 {
             lo = x;
@@ -289,7 +299,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
             } else {
                 [k_a * s(p - p_a, r), k_b * s(p - p_b, r)]
             };
-            return PortSolve { p, grad, flows };
+            return PortSolve { p, grad, curv: second, flows };
         }
         // Halley's correction of the Newton step (cubic convergence), when moderate.
         let ddf = k_a * dds_a + k_b * dds_b;
@@ -305,7 +315,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
             break;
         }
     }
-    PortSolve { p: x, grad, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
+    PortSolve { p: x, grad, curv: second, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
 }
 
 #[cfg(test)]

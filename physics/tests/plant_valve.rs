@@ -295,9 +295,16 @@ fn port_solve_sensitivities_and_tolerance() {
             let loose = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, a.p + 100.0, rel);
             let bound = rel * a.p.abs().max(p_1.abs()).max(p_2.abs()).max(R);
             assert!((loose.p - a.p).abs() <= bound, "rel {rel}: {} vs {}", loose.p, a.p);
-            let predicted = a.predict([q, p_1, p_2], q * (1.0 + 1e-4), p_1 + 300.0, p_2 - 200.0);
-            let exact = sup(q * (1.0 + 1e-4), p_1 + 300.0, p_2 - 200.0);
-            assert!((predicted - exact).abs() < 1e-2 * (300.0 + (predicted - a.p).abs()), "prediction {predicted} vs {exact}");
+            // The quadratic model: a move of 1 % in Q and of 1 % of the pressure drop in p_1,
+            // p_2 is predicted far better than by its linear part alone.
+            let dp = 0.01 * (a.p - p_1).abs().max((a.p - p_2).abs()).max(R);
+            let (q2, p_12, p_22) = (q * 1.01, p_1 + dp, p_2 - dp);
+            let exact = sup(q2, p_12, p_22);
+            let predicted = a.predict([q, p_1, p_2], q2, p_12, p_22);
+            let linear = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
+            let linear = servo_physics::valve::PortSolve { curv: [0.0; 2], ..linear }.predict([q, p_1, p_2], q2, p_12, p_22);
+            let (e2, e1) = ((predicted - exact).abs(), (linear - exact).abs());
+            assert!(e2 <= 0.1 * e1 || e2 < 1e-3, "i = {i}: second order off by {e2} Pa, first order by {e1} Pa");
         }
     }
 }
