@@ -251,7 +251,7 @@ def _evaluate(y: Sequence[float], i_v: float, p: Mapping[str, float]):
         (F_p - mech["V_over_v2"] * v_p * v_p - mech["G"] - F_fr + F_stop) / mech["M"],
         v_p,
     ])
-    extra = {"p_P": p_P, "p_R": p_R, "F_p": F_p, "phi": mech["phi"], "mech": mech}
+    extra = {"p_P": p_P, "p_R": p_R, "F_p": F_p, "F_fr": F_fr, "phi": mech["phi"], "mech": mech}
     return dy, extra
 
 
@@ -264,8 +264,9 @@ def outputs(y: Sequence[float], i_v: float, p: Mapping[str, float]) -> dict[str,
     """The plant's outputs (names of the FMU interface) for state y and current i_v."""
     _, extra = _evaluate(y, i_v, p)
     out = {name: float(v) for name, v in zip(STATE_NAMES, y)}
-    out.update(p_P=extra["p_P"], p_R=extra["p_R"], F_p=extra["F_p"], phi=extra["phi"],
-               y_tip=p["r_3"] * math.sin(extra["phi"]),
+    out.update(p_P=extra["p_P"], p_R=extra["p_R"], F_p=extra["F_p"], F_fr=extra["F_fr"],
+               Q_s=(p["p_s"] - out["p_C11"]) / p["R_11"], Q_T=(out["p_C12"] - p["p_T"]) / p["R_12"],
+               phi=extra["phi"], y_tip=p["r_3"] * math.sin(extra["phi"]),
                cavitating=bool(out["p_1"] < 0.0 or out["p_2"] < 0.0))
     return out
 
@@ -399,7 +400,7 @@ def simulate(current: Callable[[float], float] | Sequence[float], t_grid: Sequen
     for j, name in enumerate(STATE_NAMES):
         result[name] = Y[:, j].copy()
     result["i_v"] = u
-    alg = {name: np.empty(t.size) for name in ("p_P", "p_R", "F_p", "phi", "y_tip")}
+    alg = {name: np.empty(t.size) for name in ("p_P", "p_R", "F_p", "F_fr", "Q_s", "Q_T", "phi", "y_tip")}
     for k in range(t.size):
         o = outputs(Y[k], u[max(k - 1, 0)], p)
         for name in alg:

@@ -29,7 +29,7 @@ def reference():
 @pytest.fixture(scope="module")
 def fmu_run(plant_fmu, reference):
     _, t, u, _ = reference
-    return simulate_plant(plant_fmu, t, u)
+    return simulate_plant(plant_fmu, t, u, outputs=("x_p", "v_p", "p_1", "p_2", "F_fr", "Q_s", "Q_T"))
 
 
 def worst(name, got, want, t):
@@ -65,3 +65,16 @@ def test_velocity_matches_the_reference(fmu_run, reference):
     got, want = fmu_run["v_p"], ref["v_p"]
     assert np.all(np.abs(got - want) < 1e-3), worst("v_p", got, want, t)
 
+
+
+def test_hose_end_flows_and_friction_match_the_reference(fmu_run, reference):
+    # Q_s, Q_T and F_fr (the measurements identification uses) from the reference's own
+    # states and friction law. Bounds: the pressure bound through R (1000 Pa / R_11 is
+    # 1.5e-6 m3/s; 1e-8 is far tighter) and, for F_fr, 1 N.
+    _, t, _, ref = reference
+    msgs = []
+    for name, tol in (("Q_s", 1e-8), ("Q_T", 1e-8), ("F_fr", 1.0)):
+        got, want = fmu_run[name], ref[name]
+        if not np.all(np.abs(got - want) < tol):
+            msgs.append(worst(name, got, want, t) + f" > {tol:g}")
+    assert not msgs, "\n".join(msgs)
