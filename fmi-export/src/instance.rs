@@ -273,7 +273,7 @@ impl<M: Model> Instance<M> {
             let mut model = self.model.clone();
             let mut store = self.store.clone();
             let result = {
-                let ctx = Context { logger: &self.logger, categories: &self.categories };
+                let ctx = Context { logger: &self.logger, categories: &self.categories, tolerance: self.experiment.tolerance };
                 model.initialize(&mut store, &ctx, self.experiment.start_time)
             };
             if let (Ok(()), Some((name, x))) = (&result, non_finite::<M>(&store)) {
@@ -577,7 +577,7 @@ impl<M: Model> Instance<M> {
         }
         self.save_spare();
         let result = {
-            let ctx = Context { logger: &self.logger, categories: &self.categories };
+            let ctx = Context { logger: &self.logger, categories: &self.categories, tolerance: self.experiment.tolerance };
             self.model.do_step(&mut self.store, &ctx, t, h)
         };
         self.dirty = true;

@@ -57,9 +57,16 @@ pub struct StepFailure {
 pub struct Context<'a> {
     pub(crate) logger: &'a Logger,
     pub(crate) categories: &'a [&'static str],
+    pub(crate) tolerance: Option<f64>,
 }
 
 impl Context<'_> {
+    /// The relative tolerance the master gave in fmi2SetupExperiment, if it defined one
+    /// (positive and finite: the instance refuses others).
+    pub fn experiment_tolerance(&self) -> Option<f64> {
+        self.tolerance
+    }
+
     /// Logs a model event (category `logEvents`), e.g. the end of cavitation; the message
     /// is formatted only when the category is enabled (`format_args!`).
     pub fn event(&self, status: fmi2Status, message: std::fmt::Arguments<'_>) {

@@ -48,6 +48,17 @@ pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
     Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i]))
 }
 
+/// The integrator's relative tolerance: the parameter `tolerance`, tightened to the master's
+/// fmi2SetupExperiment tolerance when that is given and smaller (never below the parameter's
+/// declared minimum, 1e-12). A master's looser tolerance does not loosen the plant: the
+/// parameter is its accuracy contract (`plant.md` "Accuracy").
+pub fn tolerance_in_use(parameter: f64, experiment: Option<f64>) -> f64 {
+    match experiment {
+        Some(t) if t < parameter => t.max(1e-12),
+        _ => parameter,
+    }
+}
+
 /// The plant parameters held in a store.
 pub fn params_of(store: &Store) -> PlantParams {
     params_from(|i| store.real(PARAM_BASE + i))
@@ -140,8 +151,10 @@ impl Model for HydraulicServo {
         Ok(())
     }
 
-    /// The static equilibrium at x_0 (`plant.md` "Initialisation").
-    fn initialize(&mut self, store: &mut Store, _ctx: &Context, _t0: f64) -> Result<(), String> {
+    /// The static equilibrium at x_0 (`plant.md` "Initialisation"); the integrator's relative
+    /// tolerance is the parameter `tolerance`, or the master's fmi2SetupExperiment tolerance
+    /// when that is smaller ([`tolerance_in_use`]).
+    fn initialize(&mut self, store: &mut Store, ctx: &Context, _t0: f64) -> Result<(), String> {
         let p = params_of(store);
         p.validate().map_err(|e| e.to_string())?;
         let x_0 = store.real(V::X_0);
@@ -151,7 +164,9 @@ impl Model for HydraulicServo {
         self.plant = plant;
         self.x = eq.state;
         self.ports = eq.ports;
-        self.solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &p));
+        let rtol = tolerance_in_use(store.real(V::TOLERANCE), ctx.experiment_tolerance());
+        store.set_real(V::TOLERANCE_IN_USE, rtol);
+        self.solver = Rosenbrock::new(tolerances(rtol, &p));
         self.cavitating = false;
         store.set_real(V::K_1, plant.k_1);
         store.set_real(V::I_HOLD, eq.i_hold);
@@ -225,7 +240,10 @@ impl Model for HydraulicServo {
         if !(h.is_finite() && h >= 0.0 && h_prev.is_finite() && err_prev.is_finite()) {
             return Err("the integrator state is invalid".into());
         }
-        let mut solver = Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store)));
+        // A state taken before initialization has no tolerance in use yet.
+        let in_use = store.real(V::TOLERANCE_IN_USE);
+        let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
+        let mut solver = Rosenbrock::new(tolerances(rtol, &params_of(store)));
         solver.set_state(SolverState { h, h_prev, err_prev });
         Ok(HydraulicServo {
             plant: Plant::new(params_of(store)),

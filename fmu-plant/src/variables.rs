@@ -49,6 +49,9 @@ fmi_export::variables! {
         I_HOLD = Variable::real("i_hold", CalculatedParameter, Fixed).unit("A").display_unit("mA")
             .describe("Current that holds the piston in static equilibrium at x_0"),
 
+        TOLERANCE_IN_USE = Variable::real("tolerance_in_use", CalculatedParameter, Fixed)
+            .describe("Relative tolerance of the integrator: tolerance, or fmi2SetupExperiment's tolerance when the master gives a smaller one"),
+
         X_0 = length_param("x_0", 0.10, "Initial piston position (static equilibrium)"),
         TOLERANCE = Variable::real("tolerance", Parameter, Fixed).start(1e-6).min(1e-12).max(1e-2)
             .describe("Relative tolerance of the integrator inside fmi2DoStep"),

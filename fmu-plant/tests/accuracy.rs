@@ -31,6 +31,11 @@ fn silent() -> Logger {
 /// An initialised plant at tolerance `tol` (None: the default) with the given real
 /// parameters set before initialisation.
 fn plant(tol: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
+    plant_with_experiment(tol, None, params)
+}
+
+/// [`plant`], with `experiment` given to fmi2SetupExperiment as its tolerance.
+fn plant_with_experiment(tol: Option<f64>, experiment: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
     let mut inst = Instance::<HydraulicServo>::new(silent());
     if let Some(tol) = tol {
         assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
@@ -38,7 +43,7 @@ fn plant(tol: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
     for &(vr, v) in params {
         assert_eq!(inst.set_real(&[vr], &[v]), fmi2Status::OK, "set vr {vr} = {v}");
     }
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
+    assert_eq!(inst.setup_experiment(experiment, 0.0, None), fmi2Status::OK);
     assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
     assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
     inst
@@ -185,6 +190,28 @@ fn converges_with_tolerance_and_meets_the_spec_at_the_default() {
 fn default_tolerance_is_1e_6() {
     let mut inst = plant(None, &[]);
     assert_eq!(get(&mut inst, V::TOLERANCE), 1e-6);
+    assert_eq!(get(&mut inst, V::TOLERANCE_IN_USE), 1e-6);
+}
+
+/// fmi2SetupExperiment's tolerance tightens the integrator (as fmpy's `relative_tolerance`
+/// expects) but never loosens it below the parameter: the run equals the one with the
+/// parameter set to the tighter value, bit for bit.
+#[test]
+fn a_tighter_experiment_tolerance_is_used_a_looser_one_is_not() {
+    let run = |tol: Option<f64>, experiment: Option<f64>| {
+        let mut inst = plant_with_experiment(tol, experiment, &[]);
+        let in_use = get(&mut inst, V::TOLERANCE_IN_USE);
+        let ih = i_hold(&mut inst);
+        (in_use, simulate(&mut inst, 1e-3, 200, &profile(ih), None).x_p)
+    };
+    let (in_use, tight) = run(None, Some(1e-9));
+    assert_eq!(in_use, 1e-9);
+    assert_eq!(tight, run(Some(1e-9), None).1);
+    let (in_use, loose) = run(None, Some(1e-3));
+    assert_eq!(in_use, 1e-6);
+    let default = run(None, None).1;
+    assert_eq!(loose, default);
+    assert_ne!(tight, default, "the tighter tolerance must change the trajectory");
 }
 
 /// Piecewise constant on a 0.1 s grid (mA): both signs, null, hold. Abrupt steps excite the
