@@ -139,18 +139,20 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Computes the outputs in place; when a Real is then not finite, rolls back to the
-    /// values before (saved here) and returns its name and value.
-    fn update_outputs_or_roll_back(&mut self, time: f64, saved: bool) -> Option<(&'static str, f64)> {
+    /// Computes the outputs in place; when the model cannot, or a Real is then not finite,
+    /// rolls back to the values before (saved here) and returns why (`name = value`).
+    fn update_outputs_or_roll_back(&mut self, time: f64, saved: bool) -> Result<(), String> {
         if !saved {
             self.save_spare();
         }
-        self.model.update_outputs(&mut self.store, time);
-        let bad = non_finite::<M>(&self.store);
-        if bad.is_some() {
+        let result = self.model.update_outputs(&mut self.store, time).and_then(|()| match non_finite::<M>(&self.store) {
+            Some((name, x)) => Err(format!("{name} = {x}")),
+            None => Ok(()),
+        });
+        if result.is_err() {
             self.restore_spare();
         }
-        bad
+        result
     }
 
     /// Logs `message` under `logStatusDiscard` and returns `fmi2Discard` (the phase is the
@@ -287,8 +289,8 @@ impl<M: Model> Instance<M> {
                 }
                 Err(message) => return Err(self.error(function, &message)),
             }
-        } else if let Some((name, x)) = self.update_outputs_or_roll_back(self.time, false) {
-            let why = format!("the inputs and parameters give {name} = {x}: they are outside the range the model can compute");
+        } else if let Err(problem) = self.update_outputs_or_roll_back(self.time, false) {
+            let why = format!("the inputs and parameters give {problem}: they are outside the range the model can compute");
             return Err(self.error(function, &why));
         }
         self.dirty = false;
@@ -428,14 +430,14 @@ impl<M: Model> Instance<M> {
         }
         self.save_spare();
         set(&mut self.store);
-        if let Some((name, x)) = self.update_outputs_or_roll_back(self.time, true) {
+        if let Err(problem) = self.update_outputs_or_roll_back(self.time, true) {
             let variables = Self::variables();
             let what: Vec<String> = vrs
                 .iter()
                 .zip(values)
                 .map(|(vr, v)| format!("{} = {v}", variables.get(*vr as usize).map_or("?", |v| v.name)))
                 .collect();
-            let why = format!("{} gives {name} = {x}: outside the range the model can compute", what.join(", "));
+            let why = format!("{} gives {problem}: outside the range the model can compute", what.join(", "));
             return self.error(function, &why);
         }
         self.dirty = false;
@@ -585,10 +587,10 @@ impl<M: Model> Instance<M> {
             Ok(()) => {
                 self.advance_inputs(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
-                if let Some((name, x)) = self.update_outputs_or_roll_back(t + h, true) {
+                if let Err(problem) = self.update_outputs_or_roll_back(t + h, true) {
                     self.phase = Phase::StepFailed;
                     self.last_successful_time = t;
-                    let why = format!("the step to {} gives {name} = {x}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
+                    let why = format!("the step to {} gives {problem}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
                     return self.discard(F, &why);
                 }
                 self.dirty = false;

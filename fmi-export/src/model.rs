@@ -31,8 +31,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// in `store` (initialization mode, whenever a value changed, and at its exit).
     fn initialize(&mut self, store: &mut Store, ctx: &Context, start_time: f64) -> Result<(), String>;
 
-    /// Writes the outputs for the current state and inputs into `store`.
-    fn update_outputs(&mut self, store: &mut Store, time: f64);
+    /// Writes the outputs for the current state and inputs into `store`; `Err` (with the
+    /// reason) when they cannot be computed, e.g. an unreachable reference: the instance then
+    /// refuses the call that needed them and keeps its values.
+    fn update_outputs(&mut self, store: &mut Store, time: f64) -> Result<(), String>;
 
     /// Advances from `t` to `t + h` with the inputs in `store`. On failure the model is left
     /// at the last time it reached, which the error reports.

@@ -149,6 +149,8 @@ impl Model for JointSpaceController {
         self.law = JointSpaceLaw::new(p);
         self.z = 0.0;
         self.saturated = false;
+        // The end points must be reachable; a sine that leaves reach later is discarded at the
+        // step where it does (the run may well end before).
         if profile(store).is_some() {
             for (name, x) in [("x_start", rp.x_start), ("x_end", rp.x_end)] {
                 let at_rest = Trajectory { x, v: 0.0, a: 0.0 };
@@ -156,15 +158,13 @@ impl Model for JointSpaceController {
                     .map_err(|e| format!("{name} = {x} is not reachable: {e}"))?;
             }
         }
-        self.reference(store, t0)?;
-        self.update_outputs(store, t0);
-        Ok(())
+        self.update_outputs(store, t0)
     }
 
-    /// i_v and the other outputs from the inputs just set (direct feedthrough, lazily).
-    /// Should the reference be unreachable, the outputs keep their last values.
-    fn update_outputs(&mut self, store: &mut Store, time: f64) {
-        let Ok((reference, out)) = self.evaluate(store, time) else { return };
+    /// i_v and the other outputs from the inputs just set (direct feedthrough, lazily);
+    /// `Err` when the reference is not reachable at `time`.
+    fn update_outputs(&mut self, store: &mut Store, time: f64) -> Result<(), String> {
+        let (reference, out) = self.evaluate(store, time)?;
         store.set_real(V::I_V, out.i_v);
         store.set_real(V::X_REF, reference.x);
         store.set_real(V::V_REF, reference.v);
@@ -173,6 +173,7 @@ impl Model for JointSpaceController {
         store.set_real(V::F_CMD, out.force);
         store.set_boolean(V::SATURATED, out.saturated());
         store.set_real(V::Z, self.z);
+        Ok(())
     }
 
     /// z ← z + e(t)·h (forward Euler on the communication grid); a warning once per

@@ -170,11 +170,10 @@ impl Model for HydraulicServo {
         self.cavitating = false;
         store.set_real(V::K_1, plant.k_1);
         store.set_real(V::I_HOLD, eq.i_hold);
-        self.update_outputs(store, 0.0);
-        Ok(())
+        self.update_outputs(store, 0.0)
     }
 
-    fn update_outputs(&mut self, store: &mut Store, _time: f64) {
+    fn update_outputs(&mut self, store: &mut Store, _time: f64) -> Result<(), String> {
         let x = &self.x;
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).
@@ -202,6 +201,7 @@ impl Model for HydraulicServo {
         store.set_real(V::PHI, out.phi);
         store.set_real(V::Y_TIP, out.y_tip);
         store.set_boolean(V::CAVITATING, out.cavitating);
+        Ok(())
     }
 
     fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
