@@ -1416,7 +1416,9 @@ fn failed_steps_return_discard_with_last_successful_time_and_terminated() {
     inst.take_log();
     check_failed_step(Which::Plant, &fmu, &inst, 0.0, 1.0);
 
-    // Controller: a sine in tip space whose amplitude leaves the reachable range (|y| > r_3).
+    // Controller: a sine in tip space whose amplitude leaves the reachable range (|y| > r_3):
+    // y = 10·sin(2π·t) is 1.25 m at t = 0.02 s and 1.82 m at 0.03 s, so the third 10 ms step
+    // is discarded (its end point has no outputs).
     let fmu = open(Which::Controller, "discard");
     let inst = fmu.instantiate("discard", false, true).unwrap();
     assert_eq!(
@@ -1436,9 +1438,9 @@ fn failed_steps_return_discard_with_last_successful_time_and_terminated() {
         set_ok(&inst, vr(&fmu, name), value);
     }
     start(&inst);
-    let t = steps(&inst, 0.0, 0.1, 1);
+    let t = steps(&inst, 0.0, 0.01, 2);
     inst.take_log();
-    check_failed_step(Which::Controller, &fmu, &inst, t, 0.1);
+    check_failed_step(Which::Controller, &fmu, &inst, t, 0.01);
 }
 
 #[test]
