@@ -231,10 +231,12 @@ impl Model for HydraulicServo {
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let x: [f64; N_STATES] = r.f64s()?;
-        let ports: [f64; PortPressures::WORDS] = r.f64s()?;
+        let ports = PortPressures::from_words(r.f64s()?);
         let cavitating = r.bool()?;
         let [h, h_prev, err_prev]: [f64; 3] = r.f64s()?;
-        if !(x.iter().all(|v| v.is_finite()) && ports[..2].iter().all(|v| v.is_finite())) {
+        // The port models' slopes may be anything: a non-finite prediction falls back to the
+        // solver's own start.
+        if !(x.iter().all(|v| v.is_finite()) && ports.p_p().is_finite() && ports.p_r().is_finite()) {
             return Err("the plant state holds a non-finite value".into());
         }
         if !(h.is_finite() && h >= 0.0 && h_prev.is_finite() && err_prev.is_finite()) {
@@ -248,7 +250,7 @@ impl Model for HydraulicServo {
         Ok(HydraulicServo {
             plant: Plant::new(params_of(store)),
             x: State::from_column_slice(&x),
-            ports: PortPressures::from_words(ports),
+            ports,
             solver,
             cavitating,
         })

@@ -29,7 +29,7 @@ impl Plant {
         let k = self.conductances(i_v);
         self.solve_ports(x, &k, ports);
         let (p_1, p_2, v_p, x_p) = (x[P_1], x[P_2], x[V_P], x[X_P]);
-        let (p_pp, p_tt) = (ports.p_p, ports.p_r);
+        let (p_pp, p_tt) = (ports.p_p(), ports.p_r());
 
         // Orifice flows and their slopes with respect to their own pressure drop.
         let (s_pa, ds_pa) = s_ds(p_pp - p_1, r);

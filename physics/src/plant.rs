@@ -6,7 +6,7 @@ use nalgebra::{Matrix4, Vector4};
 use crate::friction::{end_stop_force, friction_force};
 use crate::mechanism::Mechanism;
 use crate::params::{ParamError, PlantParams};
-use crate::valve::{return_port_solve, s_ds, supply_port_solve, Conductances, PortSolve};
+use crate::valve::{return_port_solve, s_ds, supply_port_solve, Conductances, PortModel};
 
 /// Number of states (eq. 17).
 pub const N_STATES: usize = 8;
@@ -35,48 +35,51 @@ pub const V_P: usize = 6;
 /// Index of x_p, piston displacement (m).
 pub const X_P: usize = 7;
 
-/// The valve's algebraic port pressures p_P and p_T' (Pa), and the warm start of the next
-/// evaluation: pass the same value back in. The next solve starts from the second-order
-/// prediction of each root (its sensitivities to Q, p_1, p_2 at the last solution), which
-/// mostly leaves one iteration to do.
+/// The valve's algebraic port pressures p_P and p_T' (Pa), each with its quadratic model
+/// ([`PortModel`]): the warm start of the next evaluation, which mostly leaves one iteration
+/// to do. Pass the same value back in.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PortPressures {
-    /// Supply port pressure p_P.
-    pub p_p: f64,
-    /// Return port pressure p_T' (output `p_R`).
-    pub p_r: f64,
-    /// ∂p_P/∂(Q_11, p_1, p_2) at the last solution.
-    grad_p: [f64; 3],
-    /// ∂p_T'/∂(Q_12, p_1, p_2) at the last solution.
-    grad_r: [f64; 3],
-    /// Second-order terms of p_P and p_T' ([`PortSolve::curv`]).
-    curv: [f64; 4],
-    /// (Q_11, Q_12, p_1, p_2) of the last solution.
-    at: [f64; 4],
+    /// Supply port pressure p_P and its model in (Q_11, p_1, p_2).
+    pub supply: PortModel,
+    /// Return port pressure p_T' (output `p_R`) and its model in (Q_12, p_1, p_2).
+    pub ret: PortModel,
 }
 
 impl PortPressures {
     /// Number of words of [`PortPressures::to_words`].
-    pub const WORDS: usize = 16;
+    pub const WORDS: usize = 2 * PortModel::WORDS;
 
-    /// Port pressures without a predictor (the next solve starts from `p_p`, `p_r`).
+    /// Port pressures without a model (the next solve starts from `p_p`, `p_r`).
     pub fn new(p_p: f64, p_r: f64) -> Self {
-        PortPressures { p_p, p_r, ..Self::default() }
+        PortPressures { supply: PortModel::at_rest(p_p), ret: PortModel::at_rest(p_r) }
+    }
+
+    /// Supply port pressure p_P, Pa.
+    pub fn p_p(&self) -> f64 {
+        self.supply.p
+    }
+
+    /// Return port pressure p_T', Pa.
+    pub fn p_r(&self) -> f64 {
+        self.ret.p
     }
 
     /// Everything, for an FMU state: a restored warm start continues bit for bit.
     pub fn to_words(&self) -> [f64; Self::WORDS] {
-        let [a, b, c] = self.grad_p;
-        let [d, e, f] = self.grad_r;
-        let [g, h, i, j] = self.at;
-        let [k, l, m, n] = self.curv;
-        [self.p_p, self.p_r, a, b, c, d, e, f, g, h, i, j, k, l, m, n]
+        let mut w = [0.0; Self::WORDS];
+        w[..PortModel::WORDS].copy_from_slice(&self.supply.to_words());
+        w[PortModel::WORDS..].copy_from_slice(&self.ret.to_words());
+        w
     }
 
     /// The inverse of [`PortPressures::to_words`].
     pub fn from_words(w: [f64; Self::WORDS]) -> Self {
-        let [p_p, p_r, a, b, c, d, e, f, g, h, i, j, k, l, m, n] = w;
-        PortPressures { p_p, p_r, grad_p: [a, b, c], grad_r: [d, e, f], at: [g, h, i, j], curv: [k, l, m, n] }
+        let mut supply = [0.0; PortModel::WORDS];
+        let mut ret = [0.0; PortModel::WORDS];
+        supply.copy_from_slice(&w[..PortModel::WORDS]);
+        ret.copy_from_slice(&w[PortModel::WORDS..]);
+        PortPressures { supply: PortModel::from_words(supply), ret: PortModel::from_words(ret) }
     }
 }
 
@@ -153,24 +156,11 @@ impl Plant {
     pub(crate) fn solve_ports(&self, x: &State, k: &Conductances, ports: &mut PortPressures) -> [f64; 4] {
         let r = self.params.dp_reg;
         let (q_11, q_12, p_1, p_2) = (x[Q_11], x[Q_12], x[P_1], x[P_2]);
-        let [q_11_0, q_12_0, p_1_0, p_2_0] = ports.at;
-        let [c_pa, c_pb, c_ra, c_rb] = ports.curv;
-        let model_p = PortSolve { p: ports.p_p, grad: ports.grad_p, curv: [c_pa, c_pb], flows: [0.0; 2] };
-        let model_r = PortSolve { p: ports.p_r, grad: ports.grad_r, curv: [c_ra, c_rb], flows: [0.0; 2] };
-        let guess_p = model_p.predict([q_11_0, p_1_0, p_2_0], q_11, p_1, p_2);
-        let guess_r = model_r.predict([q_12_0, p_1_0, p_2_0], q_12, p_1, p_2);
-        let supply = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
-        let ret = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
-        let ([c_pa, c_pb], [c_ra, c_rb]) = (supply.curv, ret.curv);
-        *ports = PortPressures {
-            p_p: supply.p,
-            p_r: ret.p,
-            grad_p: supply.grad,
-            grad_r: ret.grad,
-            curv: [c_pa, c_pb, c_ra, c_rb],
-            at: [q_11, q_12, p_1, p_2],
-        };
-        let ([q_pa, q_pb], [q_at, q_bt]) = (supply.flows, ret.flows);
+        let guess_p = ports.supply.predict(q_11, p_1, p_2);
+        let guess_r = ports.ret.predict(q_12, p_1, p_2);
+        let (supply, [q_pa, q_pb]) = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
+        let (ret, [q_at, q_bt]) = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
+        *ports = PortPressures { supply, ret };
         [q_pa, q_pb, q_at, q_bt]
     }
 
@@ -192,7 +182,7 @@ impl Plant {
         let k = self.conductances(i_v);
         let [q_pa, q_pb, q_at, q_bt] = self.solve_ports(x, &k, ports);
         let (p_1, p_2, x_p, v_p) = (x[P_1], x[P_2], x[X_P], x[V_P]);
-        let (p_pp, p_tt) = (ports.p_p, ports.p_r);
+        let (p_pp, p_tt) = (ports.p_p(), ports.p_r());
         let leak = p.C_pin * (p_1 - p_2);
         let (c_1, c_2) = self.chamber_capacitances(x_p);
 
@@ -224,8 +214,8 @@ impl Plant {
         let (phi, sin_phi) = self.mech.phi_sin_phi(x[X_P]);
         let dphi = self.mech.mass_terms(x[X_P]).dphi;
         Outputs {
-            p_p: ports.p_p,
-            p_r: ports.p_r,
+            p_p: ports.p_p(),
+            p_r: ports.p_r(),
             f_p: p.A_1 * x[P_1] - p.A_2 * x[P_2],
             phi,
             y_tip: p.r_3 * sin_phi,

@@ -151,15 +151,17 @@ pub fn supply_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF).p
+    supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF).0.p
 }
 
-/// A port pressure solved with its sensitivities: the quadratic model a later solve starts
-/// from ([`PortSolve::predict`]).
+/// A port pressure with its quadratic model about the point it was solved at: the warm start
+/// of the next solve ([`PortModel::predict`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PortSolve {
+pub struct PortModel {
     /// The root, Pa.
     pub p: f64,
+    /// `(Q, p_1, p_2)` where it was solved.
+    pub at: [f64; 3],
     /// `∂p/∂Q`, `∂p/∂p_1`, `∂p/∂p_2` at the root (implicit derivatives of the port equation;
     /// zeros where the equation has no unique root).
     pub grad: [f64; 3],
@@ -168,31 +170,50 @@ pub struct PortSolve {
     /// `−c_a·(δ − Δp_a)² − c_b·(δ − Δp_b)²` (implicit differentiation of
     /// `F = k_a·s(p − p_a) + k_b·s(p − p_b) − Q` twice).
     pub curv: [f64; 2],
-    /// The two orifice flows at the root (P→A, P→B for the supply port; A→T, B→T for the
-    /// return port), m³/s. They sum to Q exactly when the root was reached by a Newton step
-    /// (each is linearised about the last iterate, an error within the tolerance).
-    pub flows: [f64; 2],
 }
 
-impl PortSolve {
-    /// Second-order prediction of the root at `(q, p_1, p_2)` from the root at `at`.
+impl PortModel {
+    /// Number of words of [`PortModel::to_words`].
+    pub const WORDS: usize = 9;
+
+    /// A root without a model: it predicts itself.
+    pub fn at_rest(p: f64) -> Self {
+        PortModel { p, ..Self::default() }
+    }
+
+    /// Second-order prediction of the root at `(q, p_1, p_2)`.
     #[inline]
-    pub fn predict(&self, at: [f64; 3], q: f64, p_1: f64, p_2: f64) -> f64 {
+    pub fn predict(&self, q: f64, p_1: f64, p_2: f64) -> f64 {
         let [g_q, g_1, g_2] = self.grad;
         let [c_a, c_b] = self.curv;
-        let (d_1, d_2) = (p_1 - at[1], p_2 - at[2]);
-        let delta = g_q * (q - at[0]) + g_1 * d_1 + g_2 * d_2;
+        let (d_1, d_2) = (p_1 - self.at[1], p_2 - self.at[2]);
+        let delta = g_q * (q - self.at[0]) + g_1 * d_1 + g_2 * d_2;
         let (e_1, e_2) = (delta - d_1, delta - d_2);
         self.p + delta - c_a * e_1 * e_1 - c_b * e_2 * e_2
+    }
+
+    /// Every field, for an FMU state.
+    pub fn to_words(&self) -> [f64; Self::WORDS] {
+        let ([q, p_1, p_2], [g_q, g_1, g_2], [c_a, c_b]) = (self.at, self.grad, self.curv);
+        [self.p, q, p_1, p_2, g_q, g_1, g_2, c_a, c_b]
+    }
+
+    /// The inverse of [`PortModel::to_words`].
+    pub fn from_words(w: [f64; Self::WORDS]) -> Self {
+        let [p, q, p_1, p_2, g_q, g_1, g_2, c_a, c_b] = w;
+        PortModel { p, at: [q, p_1, p_2], grad: [g_q, g_1, g_2], curv: [c_a, c_b] }
     }
 }
 
 /// [`supply_port_pressure`] to the relative tolerance `rel_tol` (at least [`ROUND_OFF`]:
 /// the result is within `rel_tol·max(|p_P|, |p_1|, |p_2|, dp_reg)` of the root), with the
-/// root's sensitivities.
+/// root's model and the flows P→A, P→B at the root. The flows sum to Q exactly when the root
+/// was reached by a Newton step (each is linearised about the last iterate, an error within
+/// the tolerance).
 #[allow(clippy::too_many_arguments)]
-pub fn supply_port_solve(q_11: f64, p_1: f64, p_2: f64, k_pa: f64, k_pb: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
-    solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, rel_tol)
+pub fn supply_port_solve(q_11: f64, p_1: f64, p_2: f64, k_pa: f64, k_pb: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> (PortModel, [f64; 2]) {
+    let r = solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, rel_tol);
+    (PortModel { p: r.x, at: [q_11, p_1, p_2], grad: r.grad, curv: r.curv }, r.flows)
 }
 
 /// Return port pressure p_T': the root of `Q_12 = k_AT·s(p_1 − p_T') + k_BT·s(p_2 − p_T')`
@@ -209,15 +230,26 @@ pub fn return_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    return_port_solve(q_12, p_1, p_2, k_at, k_bt, dp_reg, guess, ROUND_OFF).p
+    return_port_solve(q_12, p_1, p_2, k_at, k_bt, dp_reg, guess, ROUND_OFF).0.p
 }
 
-/// [`return_port_pressure`] as [`supply_port_solve`]; solved as the supply problem in −p_T'.
+/// [`return_port_pressure`] as [`supply_port_solve`] (flows A→T, B→T); solved as the supply
+/// problem in −p_T'.
 #[allow(clippy::too_many_arguments)]
-pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> PortSolve {
+pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> (PortModel, [f64; 2]) {
     let m = solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess, rel_tol);
-    // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a.
-    PortSolve { p: -m.p, grad: [-m.grad[0], m.grad[1], m.grad[2]], curv: [-m.curv[0], -m.curv[1]], flows: m.flows }
+    // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a, curvature negated.
+    let model = PortModel { p: -m.x, at: [q_12, p_1, p_2], grad: [-m.grad[0], m.grad[1], m.grad[2]], curv: [-m.curv[0], -m.curv[1]] };
+    (model, m.flows)
+}
+
+/// What [`solve_increasing`] finds: the root, its model in the solver's coordinates and the
+/// two flows there.
+struct Root {
+    x: f64,
+    grad: [f64; 3],
+    curv: [f64; 2],
+    flows: [f64; 2],
 }
 
 /// Root x of `F(x) = k_a·s(x − p_a) + k_b·s(x − p_b) − q` (increasing in x).
@@ -237,14 +269,14 @@ pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp
 /// `≤ ½·max|F''|·n² / min F' ≤ 0.82·Σ(k_j q_j⁻³)·n² / F'(x)`, and it is returned once that is
 /// below the tolerance `rel_tol·max(|x|, |p_a|, |p_b|, r)` (or `|n|` itself is).
 #[allow(clippy::too_many_arguments)]
-fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> PortSolve {
+fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> Root {
     let k_a = k_a.max(0.0);
     let k_b = k_b.max(0.0);
     let k = k_a + k_b;
     let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
     if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
         let flows = [k_a * s(fallback - p_a, r), k_b * s(fallback - p_b, r)];
-        return PortSolve { p: fallback, grad: [0.0; 3], curv: [0.0; 2], flows };
+        return Root { x: fallback, grad: [0.0; 3], curv: [0.0; 2], flows };
     }
     let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
     let w = q / k;
@@ -276,7 +308,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
         grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
         second = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
         if f == 0.0 {
-            return PortSolve { p: x, grad, curv: second, flows: [k_a * s_a, k_b * s_b] };
+            return Root { x, grad, curv: second, flows: [k_a * s_a, k_b * s_b] };
         }
         if f < 0.0 {
             lo = x;
@@ -299,7 +331,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
             } else {
                 [k_a * s(p - p_a, r), k_b * s(p - p_b, r)]
             };
-            return PortSolve { p, grad, curv: second, flows };
+            return Root { x: p, grad, curv: second, flows };
         }
         // Halley's correction of the Newton step (cubic convergence), when moderate.
         let ddf = k_a * dds_a + k_b * dds_b;
@@ -315,7 +347,7 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
             break;
         }
     }
-    PortSolve { p: x, grad, curv: second, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
+    Root { x, grad, curv: second, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
 }
 
 #[cfg(test)]

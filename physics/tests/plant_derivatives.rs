@@ -141,10 +141,10 @@ fn outputs_follow_the_spec() {
     let x = State::from([50e5, 30e5, 105e5, 3e5, 2e-4, 1.5e-4, 0.05, 0.12]);
     let mut ports = PortPressures::default();
     let o = plant.outputs(&x, 5e-3, &mut ports);
-    assert_eq!((o.p_p, o.p_r), (ports.p_p, ports.p_r));
+    assert_eq!((o.p_p, o.p_r), (ports.p_p(), ports.p_r()));
     let mut ports_d = PortPressures::default();
     plant.derivatives(&x, 5e-3, &mut ports_d);
-    assert!((ports_d.p_p - o.p_p).abs() < 1e-6 && (ports_d.p_r - o.p_r).abs() < 1e-6);
+    assert!((ports_d.p_p() - o.p_p).abs() < 1e-6 && (ports_d.p_r() - o.p_r).abs() < 1e-6);
     assert!((o.f_p - (6.41e-4 * 50e5 - 2.56e-4 * 30e5)).abs() < 1e-9);
     let (phi, _) = angles(&p, 0.12);
     assert!((o.phi - phi).abs() < 1e-13);
@@ -185,7 +185,7 @@ fn finite_over_extreme_states_and_currents() {
                                         }
                                         let d = plant.derivatives(&x, i, &mut ports);
                                         assert!(d.iter().all(|v| v.is_finite()), "{x:?} i={i}: {d:?}");
-                                        assert!(ports.p_p.is_finite() && ports.p_r.is_finite());
+                                        assert!(ports.p_p().is_finite() && ports.p_r().is_finite());
                                         n += 1;
                                     }
                                 }

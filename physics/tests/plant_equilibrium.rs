@@ -107,8 +107,8 @@ fn matches_an_independent_solution() {
         assert!((e.state[P_C12] - (p.p_T + p.R_12 * q)).abs() < 1e-6);
         // The port solver's p_P at the state's Q_11 equals p_C11 up to the conditioning of the
         // near-closed valve (K_0·s' ≈ 2e-13 m³/(s·Pa) turns 1e-13 of Q into 2e-6 Pa).
-        assert!((e.ports.p_p - e.state[P_C11]).abs() < 1e-12 * p.p_s, "p_P {} vs {}", e.ports.p_p, e.state[P_C11]);
-        assert!((e.ports.p_r - e.state[P_C12]).abs() < 1e-12 * p.p_s, "p_R {} vs {}", e.ports.p_r, e.state[P_C12]);
+        assert!((e.ports.p_p() - e.state[P_C11]).abs() < 1e-12 * p.p_s, "p_P {} vs {}", e.ports.p_p(), e.state[P_C11]);
+        assert!((e.ports.p_r() - e.state[P_C12]).abs() < 1e-12 * p.p_s, "p_R {} vs {}", e.ports.p_r(), e.state[P_C12]);
     }
 }
 

@@ -72,8 +72,8 @@ fn analytic_jacobian_matches_central_differences() {
         // The Jacobian leaves the port pressures solved at x, as derivatives() does.
         let mut again = PortPressures::default();
         plant.derivatives(&x, i_v, &mut again);
-        assert!((ports.p_p - again.p_p).abs() <= 1e-9 * again.p_p.abs(), "{name}: p_P");
-        assert!((ports.p_r - again.p_r).abs() <= 1e-9 * again.p_r.abs().max(1e5), "{name}: p_T'");
+        assert!((ports.p_p() - again.p_p()).abs() <= 1e-9 * again.p_p().abs(), "{name}: p_P");
+        assert!((ports.p_r() - again.p_r()).abs() <= 1e-9 * again.p_r().abs().max(1e5), "{name}: p_T'");
     }
 }
 

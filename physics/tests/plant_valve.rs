@@ -272,8 +272,8 @@ fn port_solve_sensitivities_and_tolerance() {
         let k = Conductances::new(k_1, p.K_0, p.i_N, i);
         let sup = |q: f64, p_1: f64, p_2: f64| supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN);
         let ret = |q: f64, p_1: f64, p_2: f64| return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN);
-        let a = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
-        let b = return_port_solve(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN, 4.0 * f64::EPSILON);
+        let (a, _) = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
+        let (b, _) = return_port_solve(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN, 4.0 * f64::EPSILON);
         assert_eq!(a.p, sup(q, p_1, p_2));
         assert_eq!(b.p, ret(q, p_1, p_2));
         let (hq, hp) = (1e-6 * q.abs().max(1e-8), 1.0);
@@ -290,21 +290,20 @@ fn port_solve_sensitivities_and_tolerance() {
                 assert!((grad[c] - fd[c]).abs() <= 1e-5 * scale, "{name} at i = {i}: ∂/∂[{c}] {:e} vs {:e}", grad[c], fd[c]);
             }
         }
-        // Warm-started from a linear prediction 100 Pa off, a loose tolerance keeps its bound.
+        // Warm-started 100 Pa off, a loose tolerance keeps its bound.
         for rel in [1e-12, 1e-9] {
-            let loose = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, a.p + 100.0, rel);
+            let (loose, _) = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, a.p + 100.0, rel);
             let bound = rel * a.p.abs().max(p_1.abs()).max(p_2.abs()).max(R);
             assert!((loose.p - a.p).abs() <= bound, "rel {rel}: {} vs {}", loose.p, a.p);
-            // The quadratic model: a move of 1 % in Q and of 1 % of the pressure drop in p_1,
-            // p_2 is predicted far better than by its linear part alone.
-            let dp = 0.01 * (a.p - p_1).abs().max((a.p - p_2).abs()).max(R);
-            let (q2, p_12, p_22) = (q * 1.01, p_1 + dp, p_2 - dp);
-            let exact = sup(q2, p_12, p_22);
-            let predicted = a.predict([q, p_1, p_2], q2, p_12, p_22);
-            let linear = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
-            let linear = servo_physics::valve::PortSolve { curv: [0.0; 2], ..linear }.predict([q, p_1, p_2], q2, p_12, p_22);
-            let (e2, e1) = ((predicted - exact).abs(), (linear - exact).abs());
-            assert!(e2 <= 0.1 * e1 || e2 < 1e-3, "i = {i}: second order off by {e2} Pa, first order by {e1} Pa");
         }
+        // The quadratic model: a move of 1 % in Q and of 1 % of the pressure drop in p_1, p_2
+        // is predicted far better than by its linear part alone.
+        let dp = 0.01 * (a.p - p_1).abs().max((a.p - p_2).abs()).max(R);
+        let (q2, p_12, p_22) = (q * 1.01, p_1 + dp, p_2 - dp);
+        let exact = sup(q2, p_12, p_22);
+        let predicted = a.predict(q2, p_12, p_22);
+        let linear = servo_physics::valve::PortModel { curv: [0.0; 2], ..a }.predict(q2, p_12, p_22);
+        let (e2, e1) = ((predicted - exact).abs(), (linear - exact).abs());
+        assert!(e2 <= 0.1 * e1 || e2 < 1e-3, "i = {i}: second order off by {e2} Pa, first order by {e1} Pa");
     }
 }
