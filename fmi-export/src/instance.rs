@@ -486,11 +486,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = checked {
             return s;
         }
-        for (vr, value) in vrs.iter().zip(values) {
-            self.store.set_boolean(*vr as usize, *value);
-        }
-        self.dirty = true;
-        fmi2Status::OK
+        self.store_values("fmi2SetBoolean", vrs, values, |store| {
+            for (vr, value) in vrs.iter().zip(values) {
+                store.set_boolean(*vr as usize, *value);
+            }
+        })
     }
 
     /// `fmi2SetString`.
@@ -500,11 +500,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = checked {
             return s;
         }
-        for (vr, value) in vrs.iter().zip(values) {
-            self.store.set_string(*vr as usize, value);
-        }
-        self.dirty = true;
-        fmi2Status::OK
+        self.store_values("fmi2SetString", vrs, values, |store| {
+            for (vr, value) in vrs.iter().zip(values) {
+                store.set_string(*vr as usize, value);
+            }
+        })
     }
 
     /// `fmi2SetRealInputDerivatives`: first-order slopes of Real inputs for the next steps
