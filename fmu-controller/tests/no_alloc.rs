@@ -8,19 +8,8 @@ use fmi_export::logger::Logger;
 use joint_space_controller::variables::V;
 use joint_space_controller::JointSpaceController;
 
-#[global_allocator]
-static GLOBAL: test_support::CountingAllocator = test_support::CountingAllocator;
+test_support::install_counting_allocator!();
 use test_support::allocations_in;
-
-/// The counter itself works (a test of the test).
-#[test]
-fn the_counter_counts() {
-    let n = allocations_in(|| {
-        let v: Vec<u64> = Vec::with_capacity(16);
-        std::hint::black_box(v);
-    });
-    assert_eq!(n, 1);
-}
 
 fn controller(reference: i32) -> Instance<JointSpaceController> {
     let mut c = Instance::<JointSpaceController>::new(Logger::new(None, std::ptr::null_mut(), "test", false));

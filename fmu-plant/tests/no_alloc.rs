@@ -12,19 +12,8 @@ use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
 use std::ffi::CString;
 
-#[global_allocator]
-static GLOBAL: test_support::CountingAllocator = test_support::CountingAllocator;
+test_support::install_counting_allocator!();
 use test_support::allocations_in;
-
-/// The counter itself works (a test of the test).
-#[test]
-fn the_counter_counts() {
-    let n = allocations_in(|| {
-        let v: Vec<u64> = Vec::with_capacity(16);
-        std::hint::black_box(v);
-    });
-    assert_eq!(n, 1);
-}
 
 /// A current that moves through both signs and null, so the step sizes change; gentle
 /// enough not to cavitate (the cavitation warning formats a message, by design).

@@ -8,19 +8,8 @@ use common::*;
 use nalgebra::{Vector1, Vector2, Vector3};
 use ode::{Rosenbrock, StepError, Tolerances};
 
-#[global_allocator]
-static GLOBAL: test_support::CountingAllocator = test_support::CountingAllocator;
+test_support::install_counting_allocator!();
 use test_support::allocations_in as allocations;
-
-#[test]
-fn the_counter_works() {
-    // Guard against a vacuous test: an obvious allocation is seen.
-    let n = allocations(|| {
-        let v = std::hint::black_box(vec![1u8; 64]);
-        drop(v);
-    });
-    assert!(n >= 1);
-}
 
 #[test]
 fn advance_never_allocates() {

@@ -91,3 +91,22 @@ pub fn allocations_in(f: impl FnOnce()) -> u64 {
     ARMED.with(|a| a.set(false));
     COUNT.with(std::cell::Cell::get) - before
 }
+
+/// Installs [`CountingAllocator`] as the test binary's global allocator, with a test that it
+/// counts (so a test of "no allocation" cannot pass because nothing is counted).
+#[macro_export]
+macro_rules! install_counting_allocator {
+    () => {
+        #[global_allocator]
+        static GLOBAL: $crate::CountingAllocator = $crate::CountingAllocator;
+
+        /// The counter itself works (a test of the test).
+        #[test]
+        fn the_counter_counts() {
+            let n = $crate::allocations_in(|| {
+                std::hint::black_box(Vec::<u64>::with_capacity(16));
+            });
+            assert_eq!(n, 1);
+        }
+    };
+}
