@@ -3,6 +3,22 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
+/// The repository root (the workspace folder; this crate sits directly in it).
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from(".."), Path::to_path_buf)
+}
+
+/// `dist/<name>` of the repository, panicking with the build instruction when the FMU has not
+/// been built.
+#[allow(clippy::panic)]
+pub fn dist_fmu(name: &str) -> PathBuf {
+    let path = repo().join("dist").join(name);
+    if !path.is_file() {
+        panic!("{} is missing: build the FMUs first with `cd {} && scripts/build-fmus.sh`", path.display(), repo().display());
+    }
+    path
+}
+
 /// A fresh, uniquely named folder under the system's temp dir, removed on drop.
 pub struct TempDir(PathBuf);
 

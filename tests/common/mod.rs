@@ -51,19 +51,13 @@ impl Which {
 
     /// `dist/<identifier>.fmu`; panics with the build instruction when it is missing.
     pub fn archive(self) -> PathBuf {
-        let path = dist_dir().join(format!("{}.fmu", self.identifier()));
-        assert!(
-            path.is_file(),
-            "{} is missing: build the FMUs first with `scripts/build-fmus.sh`",
-            path.display()
-        );
-        path
+        test_support::dist_fmu(&format!("{}.fmu", self.identifier()))
     }
 }
 
 /// The `dist/` folder of the workspace.
 pub fn dist_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("dist")
+    test_support::repo().join("dist")
 }
 
 pub use test_support::TempDir;

@@ -6,25 +6,7 @@ use std::path::{Path, PathBuf};
 
 use cosim::{Progress, RunOptions, RunResult, Scenario};
 
-/// The repository root (the workspace folder).
-pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from(".."))
-}
-
-/// `dist/<name>`, panicking with a clear message when the FMU has not been built.
-pub fn fmu(name: &str) -> PathBuf {
-    let path = repo().join("dist").join(name);
-    assert!(
-        path.is_file(),
-        "{} is missing: build the FMUs first with `cd {} && scripts/build-fmus.sh`",
-        path.display(),
-        repo().display()
-    );
-    path
-}
+pub use test_support::{dist_fmu as fmu, repo};
 
 /// Both FMUs, checked.
 pub fn require_fmus() -> (PathBuf, PathBuf) {

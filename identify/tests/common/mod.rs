@@ -1,21 +1,16 @@
 //! Shared by the integration tests: the plant FMU run through `fmi-import`, a rich current
 //! profile, a deterministic Gaussian noise source, CSV writing and running the binary.
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use std::path::{Path, PathBuf};
 
 use fmi_import::{Fmu, Status};
 
-/// The repository root (the workspace folder).
-pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(".."))
-}
+pub use test_support::repo;
 
 /// `dist/HydraulicServo.fmu`, with a clear message when it has not been built.
 pub fn plant_fmu() -> PathBuf {
-    let path = repo().join("dist").join("HydraulicServo.fmu");
-    assert!(path.is_file(), "{} is missing: build the FMUs first with `scripts/build-fmus.sh`", path.display());
-    path
+    test_support::dist_fmu("HydraulicServo.fmu")
 }
 
 /// A fresh folder for a test's files, removed on drop.
