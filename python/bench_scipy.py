@@ -3,6 +3,7 @@
     python python/bench_scipy.py                 # human-readable, rtol 1e-10 and 1e-6
     python python/bench_scipy.py --json          # one JSON line: {"results": [...]}
     python python/bench_scipy.py --rtol 1e-6 --json
+    python python/bench_scipy.py --rtol 1e-6 --atol 11,11,11,11,6e-9,6e-9,9.4e-7,3e-7 --json
 
 ``bench(rtol)`` returns a dict; a Rust bench can run this script with ``--json`` through a
 subprocess and parse its single line of standard output.
@@ -25,17 +26,22 @@ STOP_TIME = 1.0
 STEP = 1e-3
 
 
-def bench(rtol: float, stop_time: float = STOP_TIME, step: float = STEP) -> dict:
-    """Simulate the comparison profile with the reference model; wall time and solver counts."""
+def bench(rtol: float, atol: list[float] | None = None, stop_time: float = STOP_TIME,
+          step: float = STEP) -> dict:
+    """Simulate the comparison profile with the reference model; wall time and solver counts.
+
+    ``atol``: absolute tolerance per state (plant.md order); default ``rtol * STATE_NOMINAL``.
+    """
     p = params_with()
     i_hold = equilibrium(p)["i_hold"]
     t, u = zoh_samples(comparison_profile(i_hold), stop_time=stop_time, step=step)
     t0 = time.perf_counter()
-    r = simulate(u, t, p, rtol=rtol)
+    r = simulate(u, t, p, rtol=rtol, atol=atol)
     wall = time.perf_counter() - t0
     return {
         "solver": "scipy.integrate.solve_ivp Radau",
         "rtol": rtol,
+        "atol": list(atol) if atol is not None else None,
         "stop_time": stop_time,
         "step": step,
         "communication_steps": int(t.size - 1),
@@ -48,13 +54,24 @@ def bench(rtol: float, stop_time: float = STOP_TIME, step: float = STEP) -> dict
     }
 
 
+def _atol_vector(text: str) -> list[float]:
+    """Eight comma-separated positive finite numbers."""
+    values = [float(v) for v in text.split(",")]
+    if len(values) != 8 or not all(v > 0.0 and v < float("inf") for v in values):
+        raise argparse.ArgumentTypeError(f"need 8 positive finite numbers, got {text!r}")
+    return values
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rtol", type=float, action="append",
                     help="relative tolerance (repeatable; default: 1e-10 and 1e-6)")
+    ap.add_argument("--atol", type=_atol_vector, default=None,
+                    help="absolute tolerance per state, 8 comma-separated numbers in plant.md order "
+                         "(default: rtol times the reference's nominal magnitudes)")
     ap.add_argument("--json", action="store_true", help="print one JSON line and nothing else")
     args = ap.parse_args(argv)
-    results = [bench(rtol) for rtol in (args.rtol or [1e-10, 1e-6])]
+    results = [bench(rtol, args.atol) for rtol in (args.rtol or [1e-10, 1e-6])]
     if args.json:
         print(json.dumps({"results": results}))
     else:

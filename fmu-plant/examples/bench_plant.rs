@@ -11,7 +11,8 @@
 //!   (same `Rosenbrock`, same tolerances), its trajectory checked bit for bit against the FMU;
 //! * the baseline of the analytic Jacobian: the same step with forward differences;
 //! * the cost of one RHS evaluation and the share of the RHS in the step;
-//! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile and
+//! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile at the
+//!   FMU's own tolerances (rtol and the per-state atol of `hydraulic_servo::tolerances`), and
 //!   the ratio scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
 
 // A measurement program: any failure should stop it loudly.
@@ -114,7 +115,8 @@ fn json_number(s: &str, key: &str) -> Option<f64> {
     rest[..end].parse().ok()
 }
 
-fn scipy(root: &Path, rtol: f64) -> Result<(f64, f64, f64), String> {
+/// The scipy reference at the FMU's own tolerances (`rtol` and the per-state `atol`).
+fn scipy(root: &Path, rtol: f64, atol: &State) -> Result<(f64, f64, f64), String> {
     let python = root.join(".venv/bin/python");
     let script = root.join("python/bench_scipy.py");
     if !python.exists() {
@@ -122,7 +124,7 @@ fn scipy(root: &Path, rtol: f64) -> Result<(f64, f64, f64), String> {
     }
     let out = Command::new(&python)
         .arg(&script)
-        .args(["--rtol", &format!("{rtol:e}"), "--json"])
+        .args(["--rtol", &format!("{rtol:e}"), "--atol", &atol.iter().map(|a| format!("{a:e}")).collect::<Vec<_>>().join(","), "--json"])
         .current_dir(root)
         .output()
         .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
@@ -275,11 +277,12 @@ fn main() {
         println!("scipy reference: skipped (--no-scipy)");
         return;
     }
-    match scipy(&root, tol) {
+    let atol = tolerances(tol, &PlantParams::default()).atol;
+    match scipy(&root, tol, &atol) {
         Ok((wall, nfev, x_end)) => {
             let ratio = wall / wall_med;
             println!(
-                "scipy reference (Radau, rtol {tol:e}): {:.3} s per simulated second, nfev {nfev}, x_p(1 s) = {x_end:.9} m \
+                "scipy reference (Radau, rtol {tol:e} and the FMU's atol): {:.3} s per simulated second, nfev {nfev}, x_p(1 s) = {x_end:.9} m \
                  (Rust − scipy: {:.2e} m)",
                 wall,
                 x_fmu[N] - x_end

@@ -158,6 +158,7 @@ fn nan_probed_only_by_trial_stages_is_rejected_and_the_step_shrunk() {
         h: 1.0,
         h_prev: 1.0,
         err_prev: 1.0,
+        h_first: 0.0,
     });
     let (mut t, mut x) = (0.0, Vector1::new(1.0));
     assert_eq!(s.advance(&mut NanBelowHalf, &mut t, &mut x, 0.2), Ok(()));
@@ -228,7 +229,7 @@ fn clone_and_restored_state_continue_bit_identically() {
         "clone must end in the same solver state (incl. stats)"
     );
 
-    // A fresh solver given only the three numbers of SolverState does the same.
+    // A fresh solver given only the numbers of SolverState does the same.
     let mut c = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-8));
     c.set_state(snap_state);
     let (mut tc, mut xc) = (snap_t, snap_x);
@@ -270,4 +271,51 @@ fn step_size_carries_over_between_calls() {
     assert_eq!(s.advance(&mut sys, &mut t, &mut x, 0.05 + 10.0 * h), Ok(()));
     let steps = s.stats().steps - before.steps;
     assert!(steps <= 12, "{steps} steps for 10 h");
+}
+
+/// A fast pole (−2·10⁴ 1/s) following a zero-order-hold input `u`, driving a lightly damped
+/// 150 Hz mode: the shape of the servo plant behind its valve current.
+struct HeldInput {
+    u: f64,
+}
+
+impl System<3> for HeldInput {
+    fn rhs(&mut self, _t: f64, x: &SVector<f64, 3>) -> SVector<f64, 3> {
+        let omega = 2.0 * std::f64::consts::PI * 150.0;
+        Vector3::new(-2e4 * (x[0] - self.u), x[2], omega * omega * (x[0] - x[1]) - 0.1 * omega * x[2])
+    }
+    fn autonomous(&self) -> bool {
+        true
+    }
+}
+
+/// 1000 calls of 1 ms, the input changed before each; with `forget_first`, the first-step
+/// proposal is erased before every call. Returns the end state and the work.
+fn held_input_run(tol: f64, forget_first: bool) -> (SVector<f64, 3>, ode::Stats) {
+    let mut s = Rosenbrock::new(Tolerances::uniform(tol, tol));
+    let (mut t, mut x) = (0.0, Vector3::zeros());
+    for k in 0..1000 {
+        let t_k = 1e-3 * f64::from(k);
+        let mut sys = HeldInput { u: (2.0 * std::f64::consts::PI * 7.0 * t_k).sin() };
+        if forget_first {
+            s.set_state(SolverState { h_first: 0.0, ..s.state() });
+        }
+        assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_k + 1e-3), Ok(()));
+    }
+    (x, s.stats())
+}
+
+#[test]
+fn first_step_proposal_avoids_rejections_after_input_changes() {
+    let (x_ref, _) = held_input_run(1e-11, false);
+    let (x_with, with) = held_input_run(1e-6, false);
+    let (x_without, without) = held_input_run(1e-6, true);
+    eprintln!("with the first-step proposal: {with:?}, error {:.2e}", (x_with - x_ref).amax());
+    eprintln!("without: {without:?}, error {:.2e}", (x_without - x_ref).amax());
+    assert!(without.rejected > 300, "the input changes must cause rejections: {without:?}");
+    assert!(with.rejected * 5 < without.rejected, "{with:?} vs {without:?}");
+    assert!(with.steps + with.rejected < without.steps + without.rejected, "{with:?} vs {without:?}");
+    // Both stay within 10× the tolerance of a 1e-11 run.
+    let (e_with, e_without) = ((x_with - x_ref).amax(), (x_without - x_ref).amax());
+    assert!(e_with < 1e-5 && e_without < 1e-5, "{e_with:e} {e_without:e}");
 }
