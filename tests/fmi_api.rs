@@ -1164,8 +1164,11 @@ fn corrupted_serialized_states_are_refused_and_the_instance_recovers() {
         };
         let mut flipped = bytes.clone();
         flipped[bytes.len() / 2] ^= 0x10;
+        // The next format version, which this build cannot read.
+        let next = u32::from_le_bytes(bytes[4..8].try_into().unwrap()) + 1;
+        let next_format = format!("format {next}");
         let mut version = bytes.clone();
-        version[4..8].copy_from_slice(&2u32.to_le_bytes());
+        version[4..8].copy_from_slice(&next.to_le_bytes());
         reseal(&mut version);
         let mut magic = bytes.clone();
         magic[0] = b'X';
@@ -1173,7 +1176,7 @@ fn corrupted_serialized_states_are_refused_and_the_instance_recovers() {
             ("truncated", &bytes[..bytes.len() - 1], &["checksum"]),
             ("short", &bytes[..12], &["not a serialized state"]),
             ("flipped", &flipped, &["checksum"]),
-            ("version", &version, &["format 2", "not supported"]),
+            ("version", &version, &[next_format.as_str(), "not supported"]),
             ("magic", &magic, &["magic"]),
             (
                 "other FMU",

@@ -52,9 +52,22 @@ pub struct Instance<M: Model> {
     pub(crate) states: HashSet<usize>,
     /// Strings returned by `fmi2GetString`, valid until the next call.
     pub(crate) string_buffer: Vec<CString>,
-    /// The model and values before the computation under way, to roll back to when it gives a
-    /// non-finite Real (allocated once, then overwritten in place).
-    spare: Option<(M, Store)>,
+    /// The model before the step under way, to roll back to when it gives a non-finite Real
+    /// (allocated once, then overwritten in place).
+    spare_model: Option<M>,
+    /// The values before the computation under way (likewise).
+    spare_store: Option<Store>,
+}
+
+/// What the rollback copy holds when the outputs are computed.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Saved {
+    /// Nothing yet: the values are saved first.
+    Nothing,
+    /// The values (a set: the model is unchanged, [`Model::update_outputs`] takes `&self`).
+    Values,
+    /// The model and the values (a step).
+    ModelAndValues,
 }
 
 /// The result of a call: the status to return (already logged when not OK).
@@ -79,7 +92,8 @@ impl<M: Model> Instance<M> {
             model,
             states: HashSet::new(),
             string_buffer: Vec::new(),
-            spare: None,
+            spare_model: None,
+            spare_store: None,
         }
     }
 
@@ -120,37 +134,46 @@ impl<M: Model> Instance<M> {
         fmi2Status::Error
     }
 
-    /// Copies the model and the values into the spare (in place after the first time).
-    fn save_spare(&mut self) {
-        match &mut self.spare {
-            Some((model, store)) => {
-                model.clone_from(&self.model);
-                store.clone_from(&self.store);
+    /// Copies the values, and with `model` the model, into the spare (in place after the
+    /// first time).
+    fn save_spare(&mut self, model: bool) {
+        if model {
+            match &mut self.spare_model {
+                Some(m) => m.clone_from(&self.model),
+                None => self.spare_model = Some(self.model.clone()),
             }
-            None => self.spare = Some((self.model.clone(), self.store.clone())),
+        }
+        match &mut self.spare_store {
+            Some(s) => s.clone_from(&self.store),
+            None => self.spare_store = Some(self.store.clone()),
         }
     }
 
-    /// Back to the model and values of the last [`Instance::save_spare`].
-    fn restore_spare(&mut self) {
-        if let Some((model, store)) = &mut self.spare {
-            std::mem::swap(&mut self.model, model);
-            std::mem::swap(&mut self.store, store);
+    /// Back to the values, and with `model` the model, of the last [`Instance::save_spare`].
+    fn restore_spare(&mut self, model: bool) {
+        if model {
+            if let Some(m) = &mut self.spare_model {
+                std::mem::swap(&mut self.model, m);
+            }
+        }
+        if let Some(s) = &mut self.spare_store {
+            std::mem::swap(&mut self.store, s);
         }
     }
 
     /// Computes the outputs in place; when the model cannot, or a Real is then not finite,
-    /// rolls back to the values before (saved here) and returns why (`name = value`).
-    fn update_outputs_or_roll_back(&mut self, time: f64, saved: bool) -> Result<(), String> {
-        if !saved {
-            self.save_spare();
+    /// rolls back to what was saved before (here, when `saved` is [`Saved::Nothing`]) and
+    /// returns why (`name = value`).
+    fn update_outputs_or_roll_back(&mut self, time: f64, saved: Saved) -> Result<(), String> {
+        if saved == Saved::Nothing {
+            self.save_spare(false);
         }
         let result = self.model.update_outputs(&mut self.store, time).and_then(|()| match non_finite::<M>(&self.store) {
             Some((name, x)) => Err(format!("{name} = {x}")),
             None => Ok(()),
         });
         if result.is_err() {
-            self.restore_spare();
+            self.restore_spare(saved == Saved::ModelAndValues);
         }
         result
     }
@@ -289,7 +312,7 @@ impl<M: Model> Instance<M> {
                 }
                 Err(message) => return Err(self.error(function, &message)),
             }
-        } else if let Err(problem) = self.update_outputs_or_roll_back(self.time, false) {
+        } else if let Err(problem) = self.update_outputs_or_roll_back(self.time, Saved::Nothing) {
             let why = format!("the inputs and parameters give {problem}: they are outside the range the model can compute");
             return Err(self.error(function, &why));
         }
@@ -428,9 +451,9 @@ impl<M: Model> Instance<M> {
             self.dirty = true;
             return fmi2Status::OK;
         }
-        self.save_spare();
+        self.save_spare(false);
         set(&mut self.store);
-        if let Err(problem) = self.update_outputs_or_roll_back(self.time, true) {
+        if let Err(problem) = self.update_outputs_or_roll_back(self.time, Saved::Values) {
             let variables = Self::variables();
             let what: Vec<String> = vrs
                 .iter()
@@ -577,7 +600,7 @@ impl<M: Model> Instance<M> {
                 return self.error(F, &format!("a step to {} goes past stopTime = {stop}", t + h));
             }
         }
-        self.save_spare();
+        self.save_spare(true);
         let result = {
             let ctx = Context { logger: &self.logger, categories: &self.categories, tolerance: self.experiment.tolerance };
             self.model.do_step(&mut self.store, &ctx, t, h)
@@ -587,7 +610,7 @@ impl<M: Model> Instance<M> {
             Ok(()) => {
                 self.advance_inputs(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
-                if let Err(problem) = self.update_outputs_or_roll_back(t + h, true) {
+                if let Err(problem) = self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues) {
                     self.phase = Phase::StepFailed;
                     self.last_successful_time = t;
                     let why = format!("the step to {} gives {problem}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
@@ -608,17 +631,10 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// After a step, inputs with a slope hold their extrapolated value.
+    /// After a step, inputs with a slope hold their extrapolated value (only Real inputs have
+    /// a slope: fmi2SetRealInputDerivatives refuses the others).
     fn advance_inputs(&mut self, h: f64) {
-        for (vr, v) in Self::variables().iter().enumerate() {
-            if v.causality == Causality::Input && matches!(v.kind, Kind::Real { .. }) {
-                let slope = self.store.slope(vr);
-                if slope != 0.0 {
-                    let u = self.store.real(vr) + slope * h;
-                    self.store.set_real(vr, u);
-                }
-            }
-        }
+        self.store.advance_slopes(h);
     }
 
     /// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.

@@ -33,8 +33,10 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// Writes the outputs for the current state and inputs into `store`; `Err` (with the
     /// reason) when they cannot be computed, e.g. an unreachable reference: the instance then
-    /// refuses the call that needed them and keeps its values.
-    fn update_outputs(&mut self, store: &mut Store, time: f64) -> Result<(), String>;
+    /// refuses the call that needed them and keeps its values. The outputs are a function of
+    /// the model and the values: computing them changes neither the model nor any value but
+    /// the outputs.
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String>;
 
     /// Advances from `t` to `t + h` with the inputs in `store`. On failure the model is left
     /// at the last time it reached, which the error reports.

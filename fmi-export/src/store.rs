@@ -118,7 +118,9 @@ impl Store {
 
     /// The first value reference whose Real is not finite (slots of other types hold 0).
     pub fn first_non_finite_real(&self) -> Option<usize> {
-        if self.reals.iter().all(|x| x.is_finite()) {
+        // A fold without early exit, which the compiler vectorises: this runs after every
+        // step and every set.
+        if !self.reals.iter().fold(false, |bad, x| bad | !x.is_finite()) {
             None
         } else {
             self.reals.iter().position(|x| !x.is_finite())
@@ -141,6 +143,15 @@ impl Store {
     /// The slope of the Real input at `vr` for the coming step.
     pub fn slope(&self, vr: impl Into<usize>) -> f64 {
         self.slopes.get(vr.into()).copied().unwrap_or(0.0)
+    }
+
+    /// Moves every Real with a slope along it by `h`: `x ← x + slope·h`.
+    pub fn advance_slopes(&mut self, h: f64) {
+        for (x, slope) in self.reals.iter_mut().zip(&self.slopes) {
+            if *slope != 0.0 {
+                *x += slope * h;
+            }
+        }
     }
 
     /// Sets the slope of the Real input at `vr`.

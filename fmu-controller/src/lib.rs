@@ -163,7 +163,7 @@ impl Model for JointSpaceController {
 
     /// i_v and the other outputs from the inputs just set (direct feedthrough, lazily);
     /// `Err` when the reference is not reachable at `time`.
-    fn update_outputs(&mut self, store: &mut Store, time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
         let (reference, out) = self.evaluate(store, time)?;
         store.set_real(V::I_V, out.i_v);
         store.set_real(V::X_REF, reference.x);

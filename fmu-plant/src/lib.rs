@@ -181,7 +181,7 @@ impl Model for HydraulicServo {
         self.update_outputs(store, 0.0)
     }
 
-    fn update_outputs(&mut self, store: &mut Store, _time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), String> {
         let x = &self.x;
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).

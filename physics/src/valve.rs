@@ -11,6 +11,9 @@
 /// far more than the ~60 halvings from the widest admissible bracket to round-off.
 const MAX_ITER: usize = 200;
 
+/// Newton steps the port solvers take from the warm start before they build a bracket.
+const FREE_NEWTON: usize = 3;
+
 /// Relative tolerance of the public solvers: round-off, `4ε`.
 pub const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
 
@@ -269,45 +272,57 @@ struct Root {
 /// `≤ ½·max|F''|·n² / min F' ≤ 0.82·Σ(k_j q_j⁻³)·n² / F'(x)`, and it is returned once that is
 /// below the tolerance `rel_tol·max(|x|, |p_a|, |p_b|, r)` (or `|n|` itself is).
 ///
-/// The common case (both conductances positive, a finite guess the stopping rule accepts
-/// at once) takes [`one_newton_step`] and never builds the bracket.
+/// The common case (both conductances positive, a finite guess close enough for the
+/// stopping rule to accept one of the first [`FREE_NEWTON`] Newton points) takes
+/// [`free_newton`] and never builds the bracket.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> Root {
-    one_newton_step(q, p_a, p_b, k_a, k_b, r, guess, rel_tol)
-        .unwrap_or_else(|| solve_bracketed(q, p_a, p_b, k_a, k_b, r, guess, rel_tol))
+    let mut x = guess;
+    free_newton(q, p_a, p_b, k_a, k_b, r, &mut x, rel_tol).unwrap_or_else(|| {
+        let start = if x.is_finite() { x } else { guess };
+        solve_bracketed(q, p_a, p_b, k_a, k_b, r, start, rel_tol)
+    })
 }
 
-/// The Newton point from `x` when the stopping rule of [`solve_increasing`] proves it within
-/// the tolerance of the root; `None` (the bracketed solve then starts afresh) when it does
-/// not, or when an argument is not finite or a conductance not positive. It is the first
-/// iteration of [`solve_bracketed`] without the bracket, which the accepted Newton point
-/// does not need.
+/// Plain Newton steps from `x`, at most [`FREE_NEWTON`]: the first Newton point the stopping
+/// rule of [`solve_increasing`] proves within the tolerance of the root. `None` (the
+/// bracketed solve then takes over from the last iterate) when none does, or when an
+/// argument is not finite or a conductance not positive. These are the iterations of
+/// [`solve_bracketed`] without the bracket, which an accepted Newton point does not need.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn one_newton_step(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: f64, rel_tol: f64) -> Option<Root> {
+fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f64, rel_tol: f64) -> Option<Root> {
     // NaN fails every comparison below, so non-finite input falls through to the bracket.
     if !(k_a > 0.0 && k_b > 0.0 && k_a + k_b < f64::INFINITY && x.abs() < f64::INFINITY) {
         return None;
     }
-    let [s_a, ds_a, dds_a, q2_a, iq_a] = orifice(x - p_a, r);
-    let [s_b, ds_b, dds_b, q2_b, iq_b] = orifice(x - p_b, r);
-    let f = (k_a * s_a + k_b * s_b) - q;
-    let df = k_a * ds_a + k_b * ds_b;
-    let inv_df = 1.0 / df;
-    let newton = f * inv_df;
     let rel_tol = rel_tol.max(ROUND_OFF);
-    let tol = rel_tol * x.abs().max(p_a.abs()).max(p_b.abs()).max(r);
-    let reach = q2_a.min(q2_b);
-    let curv = k_a * iq_a * iq_a * iq_a + k_b * iq_b * iq_b * iq_b;
-    let n_abs = newton.abs();
-    if !(n_abs <= tol || (n_abs <= 0.1 * reach && curv * newton * newton <= tol * df)) {
-        return None;
+    let p_ab = p_a.abs().max(p_b.abs()).max(r);
+    for _ in 0..FREE_NEWTON {
+        let [s_a, ds_a, dds_a, q2_a, iq_a] = orifice(*x - p_a, r);
+        let [s_b, ds_b, dds_b, q2_b, iq_b] = orifice(*x - p_b, r);
+        let f = (k_a * s_a + k_b * s_b) - q;
+        let df = k_a * ds_a + k_b * ds_b;
+        let inv_df = 1.0 / df;
+        let newton = f * inv_df;
+        let tol = rel_tol * x.abs().max(p_ab);
+        let reach = q2_a.min(q2_b);
+        let curv = k_a * iq_a * iq_a * iq_a + k_b * iq_b * iq_b * iq_b;
+        let n_abs = newton.abs();
+        if n_abs <= tol || (n_abs <= 0.1 * reach && curv * newton * newton <= tol * df) {
+            let grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
+            let curv = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
+            let flows = [k_a * (s_a - ds_a * newton), k_b * (s_b - ds_b * newton)];
+            return Some(Root { x: *x - newton, grad, curv, flows });
+        }
+        let next = *x - newton;
+        if !(next.abs() < f64::INFINITY) {
+            return None;
+        }
+        *x = next;
     }
-    let grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
-    let curv = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
-    let flows = [k_a * (s_a - ds_a * newton), k_b * (s_b - ds_b * newton)];
-    Some(Root { x: x - newton, grad, curv, flows })
+    None
 }
 
 /// [`solve_increasing`] from the bracket (doc there).

@@ -307,3 +307,23 @@ fn port_solve_sensitivities_and_tolerance() {
         assert!(e2 <= 0.1 * e1 || e2 < 1e-3, "i = {i}: second order off by {e2} Pa, first order by {e1} Pa");
     }
 }
+
+/// Any warm start gives the root: near ones through the free Newton steps, far or wrong-side
+/// ones (where plain Newton overshoots) through the bracket that takes over.
+#[test]
+fn every_warm_start_reaches_the_root() {
+    let p = params();
+    let k_1 = p.Q_N / (p.i_N * p.dp_N.sqrt());
+    for (i, q, p_1, p_2) in [(4e-3, 2.5e-4, 60e5, 30e5), (-4e-3, -1e-4, 30e5, 70e5), (0.0, 1e-7, 50e5, 50.001e5), (15e-3, -6e-4, 20e5, 80e5)] {
+        let k = Conductances::new(k_1, p.K_0, p.i_N, i);
+        let exact = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN);
+        let exact_r = return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN);
+        for offset in [0.0, 1e-3, -1.0, 1e2, -1e4, 1e6, -3e7, 1e9, f64::INFINITY] {
+            let got = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, exact + offset);
+            let got_r = return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, exact_r + offset);
+            let bound = 16.0 * f64::EPSILON * exact.abs().max(p_1.abs()).max(p_2.abs());
+            assert!((got - exact).abs() <= bound, "p_P, i = {i}, guess {offset:e} off: {got} vs {exact}");
+            assert!((got_r - exact_r).abs() <= bound, "p_T', i = {i}, guess {offset:e} off: {got_r} vs {exact_r}");
+        }
+    }
+}

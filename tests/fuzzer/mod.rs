@@ -1597,7 +1597,7 @@ fn check_log(log: &[LogRecord], s: &Slot, function: &str, status: i32) -> Option
 }
 
 /// The phase code in a serialized state ("SFMU", version, identifier, GUID, code: the
-/// layout of `fmi-export`'s format 1), as a phase of [`Phase`].
+/// header of `fmi-export`'s serialized states, unchanged since format 1), as a phase of [`Phase`].
 fn blob_phase(b: &[u8]) -> Option<Phase> {
     let u64_at = |k: usize| Some(u64::from_le_bytes(b.get(k..k + 8)?.try_into().ok()?) as usize);
     let id: usize = 8;
