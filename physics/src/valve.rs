@@ -317,7 +317,7 @@ fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f
             return Some(Root { x: *x - newton, grad, curv, flows });
         }
         let next = *x - newton;
-        if !(next.abs() < f64::INFINITY) {
+        if !next.is_finite() {
             return None;
         }
         *x = next;
