@@ -501,7 +501,7 @@ impl<const N: usize> Rosenbrock<N> {
 
             // Iteration matrix I/(hγ) − J.
             self.stats.lu += 1;
-            let m = SMatrix::<f64, N, N>::identity() / (h_try * tab.gamma) - pd.jac;
+            let m = iteration_matrix(&pd.jac, h_try * tab.gamma);
             let mut outcome = match Lu::factor(m) {
                 Some(f) => self.stages(sys, tab, *t, x, &pd, &f, h_try),
                 None => Err(Failure::Singular),
@@ -613,7 +613,7 @@ impl<const N: usize> Rosenbrock<N> {
                 return Err(StepError::NonFinite { t: *t });
             };
             self.stats.lu += 1;
-            let m = SMatrix::<f64, N, N>::identity() / (h * tab.gamma) - pd.jac;
+            let m = iteration_matrix(&pd.jac, h * tab.gamma);
             let Some(f) = Lu::factor(m) else {
                 return Err(StepError::StepTooSmall { t: *t, h });
             };
@@ -682,7 +682,7 @@ impl<const N: usize> Rosenbrock<N> {
     ) -> Option<PointData<N>> {
         self.stats.jacobians += 1;
         let mut jac = SMatrix::<f64, N, N>::zeros();
-        if !(sys.jacobian(t, x, &mut jac) && jac.iter().all(|v| v.is_finite())) {
+        if !(sys.jacobian(t, x, &mut jac) && all_finite_slice(jac.as_slice())) {
             self.fd_jacobian(sys, t, x, &f0, &mut jac)?;
         }
         let ft = if sys.autonomous() {
@@ -867,6 +867,21 @@ impl<const N: usize> Rosenbrock<N> {
     }
 }
 
+/// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J`, with one division
+/// instead of N².
+#[inline]
+fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    for (mi, ji) in m.as_mut_slice().iter_mut().zip(jac.as_slice()) {
+        *mi = -ji;
+    }
+    let d = 1.0 / h_gamma;
+    for i in 0..N {
+        m[(i, i)] += d;
+    }
+    m
+}
+
 /// The classic step-size proposal `h·safety/err^(1/4)` after an accepted step, at most
 /// `fac_max·h` (HW I section II.4), kept as [`SolverState::h_first`].
 fn first_step_proposal(h: f64, err: f64, set: &Settings) -> f64 {
@@ -887,5 +902,12 @@ fn root4(x: f64) -> f64 {
 
 #[inline]
 fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
-    v.iter().all(|a| a.is_finite())
+    all_finite_slice(v.as_slice())
+}
+
+/// Over a slice, without early exit (the compiler vectorises it; nalgebra's element
+/// iterator was 5 % of the plant's step).
+#[inline]
+fn all_finite_slice(v: &[f64]) -> bool {
+    v.iter().fold(true, |ok, a| ok & a.is_finite())
 }

@@ -103,9 +103,7 @@ impl<const N: usize> Lu<N> {
                 *yi -= uij * yj;
             }
         }
-        for (bi, yi) in b.iter_mut().zip(y) {
-            *bi = yi;
-        }
+        b.as_mut_slice().copy_from_slice(&y);
     }
 }
 

@@ -46,7 +46,7 @@ impl Plant {
 
         let (c_1, c_2) = self.chamber_capacitances(x_p);
         let mt = self.mech.mass_terms(x_p);
-        j.fill(0.0);
+        *j = Jacobian::zeros();
 
         // Chamber balances: n_1 = q_PA − q_AT − leak − A_1·v_p, n_2 = q_PB − q_BT + leak + A_2·v_p.
         let dn1_dp1 = a_1 * (pp_1 - 1.0) - b_1 * (1.0 - pt_1) - p.C_pin;
