@@ -10,7 +10,7 @@ use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Stor
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::param_table::{check_field, params_from};
-use servo_physics::plant::{self, Plant, PortPressures, State, N_STATES};
+use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::PlantParams;
 use std::sync::OnceLock;
 use variables::{V, PARAM_BASE};
@@ -116,6 +116,9 @@ impl System<N_STATES> for Step<'_> {
 pub struct HydraulicServo {
     plant: Plant,
     x: State,
+    /// The outputs that depend on `x` alone, computed whenever `x` changes (a set of the
+    /// current in stepComplete then recomputes only the port pressures).
+    at_x: StateOutputs,
     ports: PortPressures,
     solver: Rosenbrock<N_STATES>,
     cavitating: bool,
@@ -142,6 +145,7 @@ impl Model for HydraulicServo {
         HydraulicServo {
             plant: Plant::new(params_of(store)),
             x: State::zeros(),
+            at_x: StateOutputs::default(),
             ports: PortPressures::default(),
             solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store))),
             cavitating: false,
@@ -171,6 +175,7 @@ impl Model for HydraulicServo {
         let eq = plant.equilibrium(x_0).map_err(|e| format!("no static equilibrium at x_0 = {x_0} m: {e}"))?;
         self.plant = plant;
         self.x = eq.state;
+        self.at_x = plant.state_outputs(&self.x);
         self.ports = eq.ports;
         let rtol = tolerance_in_use(store.real(V::TOLERANCE), ctx.experiment_tolerance());
         store.set_real(V::TOLERANCE_IN_USE, rtol);
@@ -186,7 +191,8 @@ impl Model for HydraulicServo {
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).
         let mut ports = self.ports;
-        let out = self.plant.outputs(x, store.real(V::I_V), &mut ports);
+        let (p_p, p_r) = self.plant.port_outputs(x, store.real(V::I_V), &mut ports);
+        let out = &self.at_x;
         let states = [
             (V::P_1, plant::P_1),
             (V::P_2, plant::P_2),
@@ -200,8 +206,8 @@ impl Model for HydraulicServo {
         for (vr, i) in states {
             store.set_real(vr, x[i]);
         }
-        store.set_real(V::P_P, out.p_p);
-        store.set_real(V::P_R, out.p_r);
+        store.set_real(V::P_P, p_p);
+        store.set_real(V::P_R, p_r);
         store.set_real(V::F_P, out.f_p);
         store.set_real(V::Q_S, out.q_s);
         store.set_real(V::Q_T, out.q_t);
@@ -223,6 +229,7 @@ impl Model for HydraulicServo {
         let ports = step.ports;
         if x.iter().all(|v| v.is_finite()) {
             self.x = x;
+            self.at_x = self.plant.state_outputs(&x);
             self.ports = ports;
         }
         self.report_cavitation(ctx, time);
@@ -255,13 +262,9 @@ impl Model for HydraulicServo {
         let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
         let mut solver = Rosenbrock::new(tolerances(rtol, &params_of(store)));
         solver.set_state(SolverState { h, h_prev, err_prev, h_first });
-        Ok(HydraulicServo {
-            plant: Plant::new(params_of(store)),
-            x: State::from_column_slice(&x),
-            ports,
-            solver,
-            cavitating,
-        })
+        let plant = Plant::new(params_of(store));
+        let x = State::from_column_slice(&x);
+        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, cavitating })
     }
 }
 

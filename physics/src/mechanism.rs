@@ -225,8 +225,14 @@ impl Mechanism {
 
     /// Beam angle φ(x_p) and its sine (for `y_tip = r_3·sin φ`).
     pub fn phi_sin_phi(&self, x_p: f64) -> (f64, f64) {
+        let (phi, sin_phi, _) = self.pose(x_p);
+        (phi, sin_phi)
+    }
+
+    /// φ(x_p), sin φ and φ′ from one evaluation (the plant's outputs need all three).
+    pub fn pose(&self, x_p: f64) -> (f64, f64, f64) {
         let k = self.core(x_p);
-        (self.gamma_b - self.gamma_c + k.u.acos(), k.sin_phi)
+        (self.gamma_b - self.gamma_c + k.u.acos(), k.sin_phi, k.dphi)
     }
 
     #[inline]

@@ -106,6 +106,25 @@ pub struct Outputs {
     pub f_fr: f64,
 }
 
+/// The outputs of [`Outputs`] that depend on the state alone (not on the current).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StateOutputs {
+    /// Piston force `F_p = A_1·p_1 − A_2·p_2` (eq. 2b), N.
+    pub f_p: f64,
+    /// Beam angle φ, rad.
+    pub phi: f64,
+    /// Load height `y_tip = r_3·sin φ`, m.
+    pub y_tip: f64,
+    /// `p_1 < 0 || p_2 < 0` (`plant.md` "Validity").
+    pub cavitating: bool,
+    /// Flow from the pump into the supply hose, m³/s.
+    pub q_s: f64,
+    /// Flow from the return hose into the tank, m³/s.
+    pub q_t: f64,
+    /// Friction force F_fr(v_p), N.
+    pub f_fr: f64,
+}
+
 /// The static equilibrium of `plant.md` "Initialisation".
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Equilibrium {
@@ -206,16 +225,25 @@ impl Plant {
     }
 
     /// The non-state outputs at `x` (`plant.md` "Interface"); `ports` as in
-    /// [`Plant::derivatives`].
+    /// [`Plant::derivatives`]. [`Plant::state_outputs`] with the port pressures.
     pub fn outputs(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> Outputs {
+        let StateOutputs { f_p, phi, y_tip, cavitating, q_s, q_t, f_fr } = self.state_outputs(x);
+        let (p_p, p_r) = self.port_outputs(x, i_v, ports);
+        Outputs { p_p, p_r, f_p, phi, y_tip, cavitating, q_s, q_t, f_fr }
+    }
+
+    /// The port pressures p_P, p_T' at `x` and `i_v` (the outputs that depend on the current);
+    /// `ports` as in [`Plant::derivatives`].
+    pub fn port_outputs(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> (f64, f64) {
+        self.solve_ports(x, &self.conductances(i_v), ports);
+        (ports.p_p(), ports.p_r())
+    }
+
+    /// The outputs that depend on the state alone.
+    pub fn state_outputs(&self, x: &State) -> StateOutputs {
         let p = &self.params;
-        let k = self.conductances(i_v);
-        self.solve_ports(x, &k, ports);
-        let (phi, sin_phi) = self.mech.phi_sin_phi(x[X_P]);
-        let dphi = self.mech.mass_terms(x[X_P]).dphi;
-        Outputs {
-            p_p: ports.p_p(),
-            p_r: ports.p_r(),
+        let (phi, sin_phi, dphi) = self.mech.pose(x[X_P]);
+        StateOutputs {
             f_p: p.A_1 * x[P_1] - p.A_2 * x[P_2],
             phi,
             y_tip: p.r_3 * sin_phi,
