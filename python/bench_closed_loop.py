@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from harness import open_slave  # noqa: E402
 from servo_reference import equilibrium, params_with  # noqa: E402
-from servo_reference.plant import STATE_NOMINAL, derivatives  # noqa: E402
+from servo_reference.plant import derivatives  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CONTROLLER = {
@@ -36,11 +36,21 @@ CONTROLLER = {
 STOP, STEP = 1.0, 1e-3
 
 
+def fmu_atol(p: dict, rtol: float) -> np.ndarray:
+    """The plant FMU's absolute tolerances (`hydraulic_servo::full_scales` times rtol): p_s
+    for the pressures, 10 Q_N for the hose flows, Q_N/A_1 for v_p, the stroke for x_p. scipy
+    is timed at the FMU's own tolerances (checked against the Rust bench in
+    tests/test_bench_scipy.py)."""
+    q_n = abs(p["Q_N"])
+    scales = [abs(p["p_s"])] * 4 + [10.0 * q_n] * 2 + [q_n / abs(p["A_1"]), abs(p["stroke"])]
+    return rtol * np.array(scales)
+
+
 def scipy_closed_loop(rtol: float) -> tuple[float, float]:
     """Wall time of 1 s of the closed loop with the scipy plant; final x_p."""
     p = params_with(m_load=60.0)
     y = np.array(equilibrium(p, x_0=0.10)["state"], dtype=float)
-    atol = rtol * STATE_NOMINAL
+    atol = fmu_atol(p, rtol)
     with open_slave(REPO / "dist" / "JointSpaceController.fmu", "controller") as ctrl:
         ctrl.set_many(CONTROLLER)
         ctrl.initialise(0.0, STOP)
@@ -73,7 +83,7 @@ def main() -> int:
     rust = min(rust_closed_loop() for _ in range(a.repeat))
     scipy, x_end = scipy_closed_loop(a.rtol)
     print(f"Rust master, both FMUs (whole process): {rust * 1e3:8.2f} ms per simulated second")
-    print(f"scipy plant (Radau, rtol {a.rtol:g}) + controller FMU: {scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)")
+    print(f"scipy plant (Radau, rtol {a.rtol:g}, the FMU's atol) + controller FMU: {scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)")
     print(f"ratio scipy / Rust: {scipy / rust:.0f}x (aim: >= 1000x)")
     return 0
 

@@ -1,6 +1,6 @@
 //! Speed of the plant FMU (figures, not a test).
 //!
-//! `cargo run --release -p hydraulic-servo --example bench_plant [-- --reps 20 --no-scipy | --once]`
+//! `cargo run --release -p hydraulic-servo --example bench_plant [-- --reps 20 --no-scipy | --once | --print-atol]`
 //!
 //! 1 s of the plant test profile (`python/servo_reference/profiles.py`: hold, ±4 mA, ±20 mA
 //! peaks, null, a ±1 mA sweep), zero-order hold on a 1 ms communication grid, open loop:
@@ -151,6 +151,13 @@ fn main() {
     // `valgrind --tool=callgrind target/release/examples/bench_plant --once`.
     let once = args.iter().any(|a| a == "--once");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    // The FMU's absolute tolerances at the default tolerance and parameters, for the Python
+    // benches that time scipy at the same tolerances (python/tests/test_bench_scipy.py).
+    if args.iter().any(|a| a == "--print-atol") {
+        let atol = tolerances(1e-6, &PlantParams::default()).atol;
+        println!("{}", atol.iter().map(|a| format!("{a:e}")).collect::<Vec<_>>().join(","));
+        return;
+    }
 
     let tol = 1e-6;
     let mut probe = initialised(tol);

@@ -5,10 +5,15 @@ contract."""
 from __future__ import annotations
 
 import argparse
+import subprocess
 
+import numpy as np
 import pytest
 
+import bench_closed_loop
 import bench_scipy
+from conftest import REPO_ROOT
+from servo_reference import params_with
 
 
 def test_atol_vector_is_used_and_changes_the_work():
@@ -24,3 +29,15 @@ def test_atol_vector_is_used_and_changes_the_work():
 def test_bad_atol_is_refused(text):
     with pytest.raises(argparse.ArgumentTypeError):
         bench_scipy._atol_vector(text)
+
+
+def test_closed_loop_bench_uses_the_fmu_tolerances():
+    """bench_closed_loop's copy of the FMU's atol rule equals what the Rust bench prints."""
+    exe = REPO_ROOT / "target" / "release" / "examples" / "bench_plant"
+    if not exe.is_file():
+        subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "hydraulic-servo", "--example", "bench_plant"],
+                       cwd=REPO_ROOT, check=True)
+    out = subprocess.run([str(exe), "--print-atol"], check=True, capture_output=True, text=True).stdout
+    rust = np.array([float(v) for v in out.strip().split(",")])
+    assert rust.shape == (8,)
+    np.testing.assert_allclose(bench_closed_loop.fmu_atol(params_with(), 1e-6), rust, rtol=1e-15)
