@@ -90,6 +90,13 @@ pub struct Outputs {
     pub p_p: f64,
     /// Return port pressure p_T', Pa.
     pub p_r: f64,
+    /// The outputs that depend on the state alone.
+    pub state: StateOutputs,
+}
+
+/// The outputs that depend on the state alone (not on the current).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StateOutputs {
     /// Piston force `F_p = A_1·p_1 − A_2·p_2` (eq. 2b), N.
     pub f_p: f64,
     /// Beam angle φ, rad.
@@ -103,25 +110,6 @@ pub struct Outputs {
     /// Flow from the return hose into the tank, `(p_C12 − p_T)/R_12`, m³/s.
     pub q_t: f64,
     /// Friction force F_fr(v_p) opposing the piston (eq. 16), N.
-    pub f_fr: f64,
-}
-
-/// The outputs of [`Outputs`] that depend on the state alone (not on the current).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StateOutputs {
-    /// Piston force `F_p = A_1·p_1 − A_2·p_2` (eq. 2b), N.
-    pub f_p: f64,
-    /// Beam angle φ, rad.
-    pub phi: f64,
-    /// Load height `y_tip = r_3·sin φ`, m.
-    pub y_tip: f64,
-    /// `p_1 < 0 || p_2 < 0` (`plant.md` "Validity").
-    pub cavitating: bool,
-    /// Flow from the pump into the supply hose, m³/s.
-    pub q_s: f64,
-    /// Flow from the return hose into the tank, m³/s.
-    pub q_t: f64,
-    /// Friction force F_fr(v_p), N.
     pub f_fr: f64,
 }
 
@@ -227,9 +215,8 @@ impl Plant {
     /// The non-state outputs at `x` (`plant.md` "Interface"); `ports` as in
     /// [`Plant::derivatives`]. [`Plant::state_outputs`] with the port pressures.
     pub fn outputs(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> Outputs {
-        let StateOutputs { f_p, phi, y_tip, cavitating, q_s, q_t, f_fr } = self.state_outputs(x);
         let (p_p, p_r) = self.port_outputs(x, i_v, ports);
-        Outputs { p_p, p_r, f_p, phi, y_tip, cavitating, q_s, q_t, f_fr }
+        Outputs { p_p, p_r, state: self.state_outputs(x) }
     }
 
     /// The port pressures p_P, p_T' at `x` and `i_v` (the outputs that depend on the current);

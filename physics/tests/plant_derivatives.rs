@@ -145,17 +145,17 @@ fn outputs_follow_the_spec() {
     let mut ports_d = PortPressures::default();
     plant.derivatives(&x, 5e-3, &mut ports_d);
     assert!((ports_d.p_p() - o.p_p).abs() < 1e-6 && (ports_d.p_r() - o.p_r).abs() < 1e-6);
-    assert!((o.f_p - (6.41e-4 * 50e5 - 2.56e-4 * 30e5)).abs() < 1e-9);
+    assert!((o.state.f_p - (6.41e-4 * 50e5 - 2.56e-4 * 30e5)).abs() < 1e-9);
     let (phi, _) = angles(&p, 0.12);
-    assert!((o.phi - phi).abs() < 1e-13);
-    assert!((o.y_tip - 1.64 * phi.sin()).abs() < 1e-13);
-    assert!(!o.cavitating);
+    assert!((o.state.phi - phi).abs() < 1e-13);
+    assert!((o.state.y_tip - 1.64 * phi.sin()).abs() < 1e-13);
+    assert!(!o.state.cavitating);
     let mut y = x;
     y[P_2] = -1.0;
-    assert!(plant.outputs(&y, 0.0, &mut ports).cavitating);
+    assert!(plant.outputs(&y, 0.0, &mut ports).state.cavitating);
     y[P_2] = 1e5;
     y[P_1] = -1e3;
-    assert!(plant.outputs(&y, 0.0, &mut ports).cavitating);
+    assert!(plant.outputs(&y, 0.0, &mut ports).state.cavitating);
 }
 
 #[test]
@@ -215,7 +215,7 @@ fn no_nan_for_absurd_finite_inputs() {
                     let d = plant.derivatives(&x, i, &mut ports);
                     assert!(d.iter().all(|v| !v.is_nan()), "{x:?} i={i}: {d:?}");
                     let o = plant.outputs(&x, i, &mut ports);
-                    assert!(!o.p_p.is_nan() && !o.p_r.is_nan() && !o.phi.is_nan() && !o.y_tip.is_nan());
+                    assert!(!o.p_p.is_nan() && !o.p_r.is_nan() && !o.state.phi.is_nan() && !o.state.y_tip.is_nan());
                 }
             }
         }
