@@ -4,23 +4,13 @@
 use servo_physics::plant::{Plant, PortPressures, State, N_STATES, P_1, P_2, X_P};
 use servo_physics::PlantParams;
 
+mod common;
+use common::bisect;
+
 fn s(dp: f64, r: f64) -> f64 {
     dp / (dp * dp + r * r).powf(0.25)
 }
 
-/// Root of an increasing function by plain bisection on a wide bracket.
-fn bisect(f: impl Fn(f64) -> f64) -> f64 {
-    let (mut a, mut b) = (-1e10, 1e10);
-    for _ in 0..300 {
-        let m = 0.5 * (a + b);
-        if f(m) < 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
-}
 
 /// φ(x_p) by the law of cosines and θ(x_p) = atan2(C − b), from plant.md's geometry.
 fn angles(p: &PlantParams, x: f64) -> (f64, f64) {
@@ -48,8 +38,8 @@ fn by_hand(p: &PlantParams, x: [f64; 8], i_v: f64) -> [f64; 8] {
     let open = k_1 * i.abs() + p.K_0;
     let (k_pa, k_pb, k_bt, k_at) = if i >= 0.0 { (open, p.K_0, open, p.K_0) } else { (p.K_0, open, p.K_0, open) };
     let r = p.dp_reg;
-    let p_pp = bisect(|pp| k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11);
-    let p_tt = -bisect(|m| k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12);
+    let p_pp = bisect(-1e10, 1e10, |pp| k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11);
+    let p_tt = -bisect(-1e10, 1e10, |m| k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12);
     let c_1 = (p.V_01 + p.A_1 * x_p).max(p.V_01 / 10.0) / p.beta;
     let c_2 = (p.V_02 + p.A_2 * (p.stroke - x_p)).max(p.V_02 / 10.0) / p.beta;
     let leak = p.C_pin * (p_1 - p_2);

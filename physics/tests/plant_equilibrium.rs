@@ -3,22 +3,13 @@
 use servo_physics::plant::{Plant, State, P_1, P_2, P_C11, P_C12, Q_11, Q_12, V_P, X_P};
 use servo_physics::PlantParams;
 
+mod common;
+use common::bisect;
+
 fn s(dp: f64, r: f64) -> f64 {
     dp / (dp * dp + r * r).powf(0.25)
 }
 
-/// Bisection for an increasing function on [a, b].
-fn bisect(mut a: f64, mut b: f64, f: impl Fn(f64) -> f64) -> f64 {
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if f(m) < 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
-}
 
 /// The derivatives at the equilibrium, each relative to a scale of its equation.
 fn assert_stationary(plant: &Plant, x: &State, i: f64, ports: servo_physics::plant::PortPressures) {
