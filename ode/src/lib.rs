@@ -528,7 +528,14 @@ impl<const N: usize> Rosenbrock<N> {
                     self.stats.steps += 1;
                     if first_accepted {
                         first_accepted = false;
-                        self.state.h_first = first_step_proposal(h_try, err, &set);
+                        // A call shorter than the step wanted may raise the proposal, never
+                        // lower it: its shortened step says little about a longer call's.
+                        let proposal = first_step_proposal(h_try, err, &set);
+                        self.state.h_first = if last && h_try < h_nominal {
+                            proposal.max(self.state.h_first)
+                        } else {
+                            proposal
+                        };
                     }
                     *x = x_new;
                     *t = t_new;

@@ -319,3 +319,25 @@ fn first_step_proposal_avoids_rejections_after_input_changes() {
     let (e_with, e_without) = ((x_with - x_ref).amax(), (x_without - x_ref).amax());
     assert!(e_with < 1e-5 && e_without < 1e-5, "{e_with:e} {e_without:e}");
 }
+
+/// Calls of 1 µs and 1 ms in turn, the input changed before each, with and without the
+/// first-step proposal: the short calls' shortened steps must not drag the long calls'
+/// first steps down (they may only raise the proposal).
+#[test]
+fn short_calls_between_long_ones_do_not_shrink_the_first_step() {
+    let attempts = |forget_first: bool| {
+        let mut s = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-6));
+        let (mut t, mut x) = (0.0, Vector3::zeros());
+        for k in 0..1000 {
+            let mut sys = HeldInput { u: (2.0 * std::f64::consts::PI * 7.0 * t).sin() };
+            if forget_first {
+                s.set_state(SolverState { h_first: 0.0, ..s.state() });
+            }
+            let t_end = t + if k % 2 == 0 { 1e-6 } else { 1e-3 };
+            assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_end), Ok(()));
+        }
+        s.stats().steps + s.stats().rejected
+    };
+    let (with, without) = (attempts(false), attempts(true));
+    assert!(with as f64 <= 1.01 * without as f64, "{with} attempts with the proposal, {without} without");
+}
