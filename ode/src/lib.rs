@@ -59,8 +59,9 @@
 //! history knows nothing about, and is rejected far more often (in the servo plant, 720 of
 //! 722 rejected steps were first steps of a call). So the first accepted step of each call
 //! leaves its own classic proposal ([`SolverState::h_first`]), and the next call starts with
-//! no larger step than that. In the plant this cut rejected steps from 722 to 45 per
-//! simulated second and step attempts by 14 %.
+//! no larger step than that. A call shorter than the step wanted (one step, shortened to
+//! land) may raise the proposal but not lower it. In the plant this cut rejected steps from
+//! 722 to 45 per simulated second and step attempts by 14 %.
 //!
 //! No heap allocation happens anywhere (fixed-size `nalgebra` vectors and an in-crate
 //! fixed-size LU); a test with a counting global allocator checks this.
