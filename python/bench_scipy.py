@@ -3,7 +3,7 @@
     python python/bench_scipy.py                 # human-readable, rtol 1e-10 and 1e-6
     python python/bench_scipy.py --json          # one JSON line: {"results": [...]}
     python python/bench_scipy.py --rtol 1e-6 --json
-    python python/bench_scipy.py --rtol 1e-6 --atol 11,11,11,11,6e-9,6e-9,9.4e-7,3e-7 --json
+    python python/bench_scipy.py --rtol 1e-6 --atol 11,11,11,11,6.3e-9,6.3e-9,9.9e-7,3e-7 --json
 
 ``bench(rtol)`` returns a dict; a Rust bench can run this script with ``--json`` through a
 subprocess and parse its single line of standard output.
@@ -67,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rtol", type=float, action="append",
                     help="relative tolerance (repeatable; default: 1e-10 and 1e-6)")
     ap.add_argument("--atol", type=_atol_vector, default=None,
-                    help="absolute tolerance per state, 8 comma-separated numbers in plant.md order "
-                         "(default: rtol times the reference's nominal magnitudes)")
+                    help="absolute tolerance per state, 8 comma-separated numbers in plant.md order, "
+                         "for every --rtol given (default: rtol times the reference's nominal magnitudes)")
     ap.add_argument("--json", action="store_true", help="print one JSON line and nothing else")
     args = ap.parse_args(argv)
     results = [bench(rtol, args.atol) for rtol in (args.rtol or [1e-10, 1e-6])]

@@ -769,6 +769,12 @@ impl<M: Model> Instance<M> {
         if let Some(v) = Self::variables().iter().enumerate().find(|(vr, _)| !store.slope(*vr).is_finite()) {
             return Err(format!("the serialized state holds a non-finite derivative of {}", v.1.name));
         }
+        // Only Real inputs have a slope (fmi2SetRealInputDerivatives refuses the others, and
+        // every step moves the values that have one).
+        let is_real_input = |v: &Variable| v.causality == Causality::Input && matches!(v.kind, Kind::Real { .. });
+        if let Some((_, v)) = Self::variables().iter().enumerate().find(|(vr, v)| store.slope(*vr) != 0.0 && !is_real_input(v)) {
+            return Err(format!("the serialized state holds a derivative of {}, which is not a Real input", v.name));
+        }
         let len = usize::try_from(r.u64()?).map_err(|_| "model state length overflows".to_owned())?;
         if len != r.remaining() {
             return Err(format!("model state length {len} does not match the {} bytes left", r.remaining()));

@@ -145,7 +145,7 @@ impl Model for HydraulicServo {
         HydraulicServo {
             plant: Plant::new(params_of(store)),
             x: State::zeros(),
-            at_x: StateOutputs::default(),
+            at_x: Plant::new(params_of(store)).state_outputs(&State::zeros()),
             ports: PortPressures::default(),
             solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store))),
             cavitating: false,

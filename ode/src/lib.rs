@@ -441,8 +441,11 @@ impl<const N: usize> Rosenbrock<N> {
         let mut point: Option<PointData<N>> = None;
         // f at the current point when already known (evaluated when accepting a step).
         let mut f_next: Option<SVector<f64, N>> = None;
-        let mut h = self.state.h;
-        if self.state.h_first > 0.0 {
+        // A step size below the smallest admissible one (a restored state may hold anything
+        // finite) counts as unknown and is estimated afresh; so is such a first-step proposal.
+        let h_min = self.h_min(t0);
+        let mut h = if self.state.h >= h_min { self.state.h } else { 0.0 };
+        if self.state.h_first >= h_min {
             h = h.min(self.state.h_first);
         }
         let mut first_accepted = true;
@@ -875,8 +878,8 @@ impl<const N: usize> Rosenbrock<N> {
     }
 }
 
-/// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J`, with one division
-/// instead of N².
+/// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J` (up to the sign of
+/// zero entries, −0 for +0), with one division instead of N².
 #[inline]
 fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
     let mut m = SMatrix::<f64, N, N>::zeros();

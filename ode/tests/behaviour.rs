@@ -315,9 +315,11 @@ fn first_step_proposal_avoids_rejections_after_input_changes() {
     assert!(without.rejected > 300, "the input changes must cause rejections: {without:?}");
     assert!(with.rejected * 5 < without.rejected, "{with:?} vs {without:?}");
     assert!(with.steps + with.rejected < without.steps + without.rejected, "{with:?} vs {without:?}");
-    // Both stay within 10× the tolerance of a 1e-11 run.
+    // Both stay within a few tolerances of a 1e-11 run. (The run without is some 10× more
+    // accurate than asked: a first step retried after a rejection lands far below its
+    // tolerance, while with the proposal the first steps are accepted near it.)
     let (e_with, e_without) = ((x_with - x_ref).amax(), (x_without - x_ref).amax());
-    assert!(e_with < 1e-5 && e_without < 1e-5, "{e_with:e} {e_without:e}");
+    assert!(e_with < 5e-6 && e_without < 5e-6, "{e_with:e} {e_without:e}");
 }
 
 /// Calls of 1 µs and 1 ms in turn, the input changed before each, with and without the
@@ -340,4 +342,24 @@ fn short_calls_between_long_ones_do_not_shrink_the_first_step() {
     };
     let (with, without) = (attempts(false), attempts(true));
     assert!(with as f64 <= 1.01 * without as f64, "{with} attempts with the proposal, {without} without");
+}
+
+/// A restored state may hold any finite step size: one below the smallest admissible step
+/// (here subnormal or 1e-300) counts as unknown and is estimated afresh, so the call neither
+/// fails nor crawls.
+#[test]
+fn tiny_restored_step_sizes_are_estimated_afresh() {
+    for tiny in [5e-324, 1e-300] {
+        for state in [
+            SolverState { h: tiny, h_prev: 1e-4, err_prev: 0.5, h_first: 0.0 },
+            SolverState { h: 1e-4, h_prev: 1e-4, err_prev: 0.5, h_first: tiny },
+        ] {
+            let mut s = plant_solver();
+            s.set_state(state);
+            let mut sys = StiffOscillatory::plant_like();
+            let (mut t, mut x) = (1.0, Vector3::new(1.0, 0.5, -0.3));
+            assert_eq!(s.advance(&mut sys, &mut t, &mut x, 1.001), Ok(()), "{state:?}");
+            assert!(s.stats().steps + s.stats().rejected < 60, "{state:?}: {:?}", s.stats());
+        }
+    }
 }

@@ -294,7 +294,8 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
 #[inline]
 fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f64, rel_tol: f64) -> Option<Root> {
     // NaN fails every comparison below, so non-finite input falls through to the bracket.
-    if !(k_a > 0.0 && k_b > 0.0 && k_a + k_b < f64::INFINITY && x.abs() < f64::INFINITY) {
+    let finite = [q, p_a, p_b, *x].iter().all(|v| v.abs() < f64::INFINITY);
+    if !(finite && k_a > 0.0 && k_b > 0.0 && k_a + k_b < f64::INFINITY) {
         return None;
     }
     let rel_tol = rel_tol.max(ROUND_OFF);

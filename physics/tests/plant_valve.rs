@@ -327,3 +327,14 @@ fn every_warm_start_reaches_the_root() {
         }
     }
 }
+
+/// A non-finite chamber pressure or flow gives no root: the solvers return the (finite) warm
+/// start, as documented for degenerate equations, never a non-finite pressure.
+#[test]
+fn non_finite_arguments_return_the_warm_start() {
+    let (k, guess) = (1e-9, 50e5);
+    for (q, p_1, p_2) in [(1e-4, f64::INFINITY, 1e6), (1e-4, 1e6, f64::NEG_INFINITY), (f64::INFINITY, 1e6, 2e6), (f64::NAN, 1e6, 2e6)] {
+        assert_eq!(supply_port_pressure(q, p_1, p_2, k, k, R, guess), guess, "p_P at {q} {p_1} {p_2}");
+        assert_eq!(return_port_pressure(q, p_1, p_2, k, k, R, guess), guess, "p_T' at {q} {p_1} {p_2}");
+    }
+}

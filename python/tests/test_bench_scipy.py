@@ -33,11 +33,10 @@ def test_bad_atol_is_refused(text):
 
 def test_closed_loop_bench_uses_the_fmu_tolerances():
     """bench_closed_loop's copy of the FMU's atol rule equals what the Rust bench prints."""
-    exe = REPO_ROOT / "target" / "release" / "examples" / "bench_plant"
-    if not exe.is_file():
-        subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "hydraulic-servo", "--example", "bench_plant"],
-                       cwd=REPO_ROOT, check=True)
-    out = subprocess.run([str(exe), "--print-atol"], check=True, capture_output=True, text=True).stdout
+    # cargo run: rebuilt when stale, wherever CARGO_TARGET_DIR puts it (built already by the
+    # Rust tests, so this is quick).
+    out = subprocess.run(["cargo", "run", "--quiet", "--release", "-p", "hydraulic-servo", "--example", "bench_plant",
+                          "--", "--print-atol"], cwd=REPO_ROOT, check=True, capture_output=True, text=True).stdout
     rust = np.array([float(v) for v in out.strip().split(",")])
     assert rust.shape == (8,)
     np.testing.assert_allclose(bench_closed_loop.fmu_atol(params_with(), 1e-6), rust, rtol=1e-15)
