@@ -2,6 +2,9 @@
 //! fmi2SetRealInputDerivatives allows: a state resealed with a slope on a parameter or an
 //! output is refused (every step would otherwise move that value along it).
 
+// Helpers outside #[test] functions parse a blob this test wrote: failing loudly is right.
+#![allow(clippy::unwrap_used)]
+
 use fmi_export::bytes::{fnv1a64, ByteReader};
 use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
