@@ -8,7 +8,7 @@
 //!   get outputs — what an FMI master does, minus the C boundary), min and median of N runs;
 //! * integrator work per simulated second (steps, rejected steps, RHS evaluations,
 //!   Jacobians, LU factorisations), from the FMU's own `Step` driven without the FMI layer
-//!   (same `Rosenbrock`, same tolerances), its trajectory checked bit for bit against the FMU;
+//!   (same `hydraulic_servo::Solver`, same tolerances), its trajectory checked bit for bit against the FMU;
 //! * the baseline of the analytic Jacobian: the same step with forward differences;
 //! * the cost of one RHS evaluation and the share of the RHS in the step;
 //! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile at the
@@ -23,7 +23,7 @@ use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::{tolerances, HydraulicServo, Step};
-use ode::{Rosenbrock, Stats, System};
+use ode::{Stats, System};
 use servo_physics::plant::{Plant, State, X_P};
 use servo_physics::PlantParams;
 use std::path::Path;
@@ -81,7 +81,7 @@ fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
     let plant = Plant::new(PlantParams::default());
     let eq = plant.equilibrium(0.10).expect("equilibrium");
     let start = Instant::now();
-    let mut solver = Rosenbrock::new(tolerances(tol, &plant.params));
+    let mut solver = hydraulic_servo::solver(tolerances(tol, &plant.params));
     let (mut x, mut ports) = (eq.state, eq.ports);
     let mut x_p = vec![x[X_P]];
     for (k, &i) in u.iter().enumerate() {

@@ -3,6 +3,7 @@
 //! integrator in `ode`, the FMI plumbing in `fmi-export`; this crate holds the variable
 //! table, the step and the state.
 
+pub mod condensed;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
@@ -54,6 +55,14 @@ pub fn full_scales(p: &PlantParams) -> State {
 pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
     let scales = full_scales(p);
     Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i]))
+}
+
+/// The plant's integrator: Rodas4P with the condensed linear algebra of [`condensed`].
+pub type Solver = Rosenbrock<N_STATES, condensed::PlantLu>;
+
+/// A fresh [`Solver`] with tolerances `tol` and default settings.
+pub fn solver(tol: Tolerances<N_STATES>) -> Solver {
+    Solver::with_solver(tol, ode::Settings::default())
 }
 
 /// The integrator's relative tolerance: the parameter `tolerance`, tightened to the master's
@@ -120,7 +129,7 @@ pub struct HydraulicServo {
     /// current in stepComplete then recomputes only the port pressures).
     at_x: StateOutputs,
     ports: PortPressures,
-    solver: Rosenbrock<N_STATES>,
+    solver: Solver,
     cavitating: bool,
 }
 
@@ -147,7 +156,7 @@ impl Model for HydraulicServo {
             x: State::zeros(),
             at_x: Plant::new(params_of(store)).state_outputs(&State::zeros()),
             ports: PortPressures::default(),
-            solver: Rosenbrock::new(tolerances(store.real(V::TOLERANCE), &params_of(store))),
+            solver: solver(tolerances(store.real(V::TOLERANCE), &params_of(store))),
             cavitating: false,
         }
     }
@@ -179,7 +188,7 @@ impl Model for HydraulicServo {
         self.ports = eq.ports;
         let rtol = tolerance_in_use(store.real(V::TOLERANCE), ctx.experiment_tolerance());
         store.set_real(V::TOLERANCE_IN_USE, rtol);
-        self.solver = Rosenbrock::new(tolerances(rtol, &p));
+        self.solver = solver(tolerances(rtol, &p));
         self.cavitating = false;
         store.set_real(V::K_1, plant.k_1);
         store.set_real(V::I_HOLD, eq.i_hold);
@@ -260,7 +269,7 @@ impl Model for HydraulicServo {
         // A state taken before initialization has no tolerance in use yet.
         let in_use = store.real(V::TOLERANCE_IN_USE);
         let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
-        let mut solver = Rosenbrock::new(tolerances(rtol, &params_of(store)));
+        let mut solver = solver(tolerances(rtol, &params_of(store)));
         solver.set_state(SolverState { h, h_prev, err_prev, h_first });
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);

@@ -95,12 +95,13 @@
 //! ```
 
 use core::fmt;
+use core::marker::PhantomData;
 use nalgebra::{SMatrix, SVector};
 
 mod lu;
 mod tableau;
 
-use lu::Lu;
+pub use lu::DenseLu;
 use tableau::{Tableau, RODAS4, RODAS4P, RODAS4P2};
 
 /// The ODE system `dx/dt = f(t, x)`.
@@ -318,15 +319,27 @@ enum Failure {
     Singular,
 }
 
-/// Rodas4P integrator for an `N`-state system; see the crate documentation.
+/// Factorises the iteration matrix `I/(hγ) − J` of a step and solves with it. [`DenseLu`]
+/// (partial pivoting) serves any system; a system whose Jacobian has a known structure can
+/// bring its own ([`Rosenbrock::with_solver`]).
+pub trait LinearSolver<const N: usize>: Sized {
+    /// `None` when the matrix is singular or not finite (the step is then rejected).
+    fn factor(m: SMatrix<f64, N, N>) -> Option<Self>;
+    /// Solves `M·x = b` in place.
+    fn solve_in_place(&self, b: &mut SVector<f64, N>);
+}
+
+/// Rodas4P integrator for an `N`-state system, its linear algebra by `L`; see the crate
+/// documentation.
 ///
 /// `Clone` copies everything, so a clone continues exactly like the original.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Rosenbrock<const N: usize> {
+pub struct Rosenbrock<const N: usize, L = DenseLu<N>> {
     tol: Tolerances<N>,
     settings: Settings,
     state: SolverState,
     stats: Stats,
+    solver: PhantomData<fn() -> L>,
 }
 
 /// Point-dependent data of a step: `f`, `∂f/∂t` and the Jacobian at `(t, x)`.
@@ -339,18 +352,26 @@ struct PointData<const N: usize> {
 const SQRT_EPS: f64 = 1.490_116_119_384_765_6e-8; // sqrt(f64::EPSILON)
 
 impl<const N: usize> Rosenbrock<N> {
-    /// A solver with the given tolerances and default [`Settings`].
+    /// A solver with the given tolerances and default [`Settings`] (dense LU).
     pub fn new(tol: Tolerances<N>) -> Self {
         Self::with_settings(tol, Settings::default())
     }
 
-    /// A solver with the given tolerances and settings.
+    /// A solver with the given tolerances and settings (dense LU).
     pub fn with_settings(tol: Tolerances<N>, settings: Settings) -> Self {
+        Self::with_solver(tol, settings)
+    }
+}
+
+impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
+    /// A solver with the given tolerances and settings whose linear algebra is `L`.
+    pub fn with_solver(tol: Tolerances<N>, settings: Settings) -> Self {
         Self {
             tol,
             settings,
             state: SolverState::default(),
             stats: Stats::default(),
+            solver: PhantomData,
         }
     }
 
@@ -506,7 +527,7 @@ impl<const N: usize> Rosenbrock<N> {
             // Iteration matrix I/(hγ) − J.
             self.stats.lu += 1;
             let m = iteration_matrix(&pd.jac, h_try * tab.gamma);
-            let mut outcome = match Lu::factor(m) {
+            let mut outcome = match L::factor(m) {
                 Some(f) => self.stages(sys, tab, *t, x, &pd, &f, h_try),
                 None => Err(Failure::Singular),
             };
@@ -625,7 +646,7 @@ impl<const N: usize> Rosenbrock<N> {
             };
             self.stats.lu += 1;
             let m = iteration_matrix(&pd.jac, h * tab.gamma);
-            let Some(f) = Lu::factor(m) else {
+            let Some(f) = L::factor(m) else {
                 return Err(StepError::StepTooSmall { t: *t, h });
             };
             match self.stages(sys, tab, *t, x, &pd, &f, h) {
@@ -834,7 +855,7 @@ impl<const N: usize> Rosenbrock<N> {
         t: f64,
         x: &SVector<f64, N>,
         pd: &PointData<N>,
-        lu: &Lu<N>,
+        lu: &L,
         h: f64,
     ) -> Result<(SVector<f64, N>, SVector<f64, N>), Failure> {
         let inv_h = 1.0 / h;

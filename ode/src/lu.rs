@@ -10,7 +10,7 @@ use nalgebra::{SMatrix, SVector};
 
 /// `P·A = L·U`: unit lower `L` below the diagonal, `U` on and above it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Lu<const N: usize> {
+pub struct DenseLu<const N: usize> {
     /// Column-major factors (`lu[j][i]` = row `i`, column `j`): the solves run down columns.
     lu: [[f64; N]; N],
     /// Reciprocals of the diagonal of `U`: the solves multiply instead of divide (divisions
@@ -20,10 +20,10 @@ pub(crate) struct Lu<const N: usize> {
     perm: [usize; N],
 }
 
-impl<const N: usize> Lu<N> {
+impl<const N: usize> DenseLu<N> {
     /// Factorises `a`. Returns `None` when a pivot is zero or not finite (singular or
     /// overflowed matrix), so no solve can ever divide by zero.
-    pub(crate) fn factor(a: SMatrix<f64, N, N>) -> Option<Self> {
+    pub fn factor(a: SMatrix<f64, N, N>) -> Option<Self> {
         // Row-major working copy `u` whose eliminated entries are kept at exactly zero, so
         // every row update runs over the full, fixed-length row (unrolled and vectorised);
         // the multipliers go to `l`, whose rows are exchanged together with those of `u`.
@@ -81,7 +81,7 @@ impl<const N: usize> Lu<N> {
 
     /// Solves `A·x = b` in place.
     #[inline]
-    pub(crate) fn solve_in_place(&self, b: &mut SVector<f64, N>) {
+    pub fn solve_in_place(&self, b: &mut SVector<f64, N>) {
         let mut y = [0.0f64; N];
         for (i, yi) in y.iter_mut().enumerate() {
             *yi = b[self.perm[i]];
@@ -107,6 +107,17 @@ impl<const N: usize> Lu<N> {
     }
 }
 
+impl<const N: usize> crate::LinearSolver<N> for DenseLu<N> {
+    #[inline]
+    fn factor(m: SMatrix<f64, N, N>) -> Option<Self> {
+        DenseLu::factor(m)
+    }
+    #[inline]
+    fn solve_in_place(&self, b: &mut SVector<f64, N>) {
+        DenseLu::solve_in_place(self, b)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,7 +128,7 @@ mod tests {
         let a = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 4.0, -1.0, 3.0);
         let x = SVector::<f64, 3>::new(1.0, -2.0, 0.5);
         let mut b = a * x;
-        let Some(lu) = Lu::factor(a) else {
+        let Some(lu) = DenseLu::factor(a) else {
             unreachable!("matrix is regular")
         };
         lu.solve_in_place(&mut b);
@@ -135,7 +146,7 @@ mod tests {
         }
         let x = SVector::<f64, 8>::from_fn(|i, _| (i as f64 + 1.0).sin());
         let mut b = a * x;
-        let Some(lu) = Lu::factor(a) else {
+        let Some(lu) = DenseLu::factor(a) else {
             unreachable!("matrix is regular")
         };
         lu.solve_in_place(&mut b);
@@ -145,11 +156,11 @@ mod tests {
     #[test]
     fn singular_and_nonfinite_are_refused() {
         let a = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 4.0);
-        assert!(Lu::factor(a).is_none());
+        assert!(DenseLu::factor(a).is_none());
         let b = SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
-        assert!(Lu::factor(b).is_none());
+        assert!(DenseLu::factor(b).is_none());
         // A NaN off the pivot path must still be caught (it reaches a pivot eventually).
         let c = SMatrix::<f64, 3, 3>::new(5.0, 1.0, 0.0, f64::NAN, 1.0, 0.0, 1.0, 0.0, 2.0);
-        assert!(Lu::factor(c).is_none());
+        assert!(DenseLu::factor(c).is_none());
     }
 }
