@@ -12,8 +12,9 @@
 //! * the baseline of the analytic Jacobian: the same step with forward differences;
 //! * the cost of one RHS evaluation and the share of the RHS in the step;
 //! * the scipy reference (`python/bench_scipy.py --json`, Radau) on the same profile at the
-//!   FMU's own tolerances (rtol and the per-state atol of `hydraulic_servo::tolerances`), and
-//!   the ratio scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
+//!   FMU's own tolerances (rtol and the per-state atol of `hydraulic_servo::tolerances`), in
+//!   three rounds, each followed by Rust runs, and the median of the rounds' ratios
+//!   scipy/Rust. Aims: ≥ 1000× faster than scipy, < 5 ms per simulated second.
 
 // A measurement program: any failure should stop it loudly.
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -32,6 +33,8 @@ use std::time::Instant;
 
 const H: f64 = 1e-3;
 const N: usize = 1000;
+/// scipy runs, each paired with Rust runs timed right after it.
+const SCIPY_ROUNDS: usize = 3;
 #[path = "../tests/support/mod.rs"]
 mod support;
 
@@ -99,6 +102,21 @@ fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
         x_p.push(x[X_P]);
     }
     (x_p, solver.stats(), start.elapsed().as_secs_f64())
+}
+
+/// Wall time of `reps` runs through fresh instances (initialisation excluded and timed
+/// apart): the walls, the initialisations and the last run's x_p.
+fn timed_runs(tol: f64, u: &[f64], reps: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (mut walls, mut inits, mut x_fmu) = (Vec::with_capacity(reps), Vec::with_capacity(reps), Vec::new());
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let mut inst = initialised(tol);
+        inits.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        x_fmu = run_instance(&mut inst, u);
+        walls.push(t0.elapsed().as_secs_f64());
+    }
+    (walls, inits, x_fmu)
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -173,18 +191,7 @@ fn main() {
     }
     println!("plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}");
 
-    // Wall time through the instance (initialisation excluded and timed apart).
-    let mut walls = Vec::with_capacity(reps);
-    let mut inits = Vec::with_capacity(reps);
-    let mut x_fmu = Vec::new();
-    for _ in 0..reps {
-        let t0 = Instant::now();
-        let mut inst = initialised(tol);
-        inits.push(t0.elapsed().as_secs_f64());
-        let t0 = Instant::now();
-        x_fmu = run_instance(&mut inst, &u);
-        walls.push(t0.elapsed().as_secs_f64());
-    }
+    let (mut walls, mut inits, x_fmu) = timed_runs(tol, &u, reps);
     let wall_min = walls.iter().copied().fold(f64::INFINITY, f64::min);
     let wall_med = median(&mut walls);
     println!(
@@ -284,22 +291,34 @@ fn main() {
         println!("scipy reference: skipped (--no-scipy)");
         return;
     }
+    // Paired rounds: each scipy run next to Rust runs timed right after it, so that both
+    // sides of a ratio see the same state of the machine (its speed drifts by tens of
+    // per cent over minutes).
     let atol = tolerances(tol, &PlantParams::default()).atol;
-    match scipy(&root, tol, &atol) {
-        Ok((wall, nfev, x_end)) => {
-            let ratio = wall / wall_med;
-            println!(
-                "scipy reference (Radau, rtol {tol:e} and the FMU's atol): {:.3} s per simulated second, nfev {nfev}, x_p(1 s) = {x_end:.9} m \
-                 (Rust − scipy: {:.2e} m)",
-                wall,
-                x_fmu[N] - x_end
-            );
-            println!(
-                "ratio scipy/Rust: {ratio:.0}× (vs the Rust median; {:.0}× vs the min); aim ≥ 1000×: {}",
-                wall / wall_min,
-                if ratio >= 1000.0 { "MET" } else { "NOT MET" }
-            );
+    let mut ratios = Vec::with_capacity(SCIPY_ROUNDS);
+    for round in 1..=SCIPY_ROUNDS {
+        match scipy(&root, tol, &atol) {
+            Ok((wall, nfev, x_end)) => {
+                let (mut rust, _, _) = timed_runs(tol, &u, reps);
+                let rust_med = median(&mut rust);
+                ratios.push(wall / rust_med);
+                println!(
+                    "scipy round {round} (Radau, rtol {tol:e} and the FMU's atol): {wall:.3} s per simulated second, nfev {nfev}, \
+                     x_p(1 s) = {x_end:.9} m (Rust − scipy: {:.2e} m); Rust right after: median {:.3} ms; ratio {:.0}×",
+                    x_fmu[N] - x_end,
+                    rust_med * 1e3,
+                    wall / rust_med
+                );
+            }
+            Err(e) => {
+                println!("scipy reference: skipped ({e})");
+                return;
+            }
         }
-        Err(e) => println!("scipy reference: skipped ({e})"),
     }
+    let ratio = median(&mut ratios);
+    println!(
+        "ratio scipy/Rust: {ratio:.0}× (median of {SCIPY_ROUNDS} paired rounds); aim ≥ 1000×: {}",
+        if ratio >= 1000.0 { "MET" } else { "NOT MET" }
+    );
 }
