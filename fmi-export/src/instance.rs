@@ -608,7 +608,9 @@ impl<M: Model> Instance<M> {
         self.dirty = true;
         match result {
             Ok(()) => {
-                self.advance_inputs(h);
+                // Inputs with a slope hold their extrapolated value (only Real inputs have one:
+                // fmi2SetRealInputDerivatives and deserialization refuse the others).
+                self.store.advance_slopes(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
                 if let Err(problem) = self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues) {
                     self.phase = Phase::StepFailed;
@@ -629,12 +631,6 @@ impl<M: Model> Instance<M> {
                 self.discard(F, &message)
             }
         }
-    }
-
-    /// After a step, inputs with a slope hold their extrapolated value (only Real inputs have
-    /// a slope: fmi2SetRealInputDerivatives refuses the others).
-    fn advance_inputs(&mut self, h: f64) {
-        self.store.advance_slopes(h);
     }
 
     /// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.

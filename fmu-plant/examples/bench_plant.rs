@@ -21,7 +21,6 @@
 
 use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::{tolerances, HydraulicServo, Step};
 use ode::{Stats, System};
@@ -39,12 +38,7 @@ const SCIPY_ROUNDS: usize = 3;
 mod support;
 
 fn initialised(tol: f64) -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
-    assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
-    assert_eq!(inst.setup_experiment(None, 0.0, Some(1.0)), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    inst
+    support::initialised(Some(tol), None, &[])
 }
 
 /// One open-loop second through the FMU instance; returns x_p at every communication point.

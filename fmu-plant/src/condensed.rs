@@ -46,12 +46,10 @@ pub struct Condensed {
 
 impl LinearSolver<N_STATES> for PlantLu {
     fn factor(m: SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
-        if has_plant_structure(&m) {
-            if let Some(condensed) = Condensed::factor(&m) {
-                return condensed.map(PlantLu::Condensed);
-            }
+        match Condensed::factor(&m) {
+            Some(c) => Some(PlantLu::Condensed(c)),
+            None => DenseLu::factor(m).map(PlantLu::Dense),
         }
-        DenseLu::factor(m).map(PlantLu::Dense)
     }
 
     #[inline]
@@ -70,14 +68,19 @@ fn has_plant_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
 
 impl Condensed {
     /// `z_e = (b_e − M_ec·z_c)/M_ee` put into the kept rows: their matrix gains
-    /// `−(M_ke/M_ee)·M_ec` in column c, their right side `−(M_ke/M_ee)·b_e`.
-    fn factor(m: &SMatrix<f64, N_STATES, N_STATES>) -> Option<Option<Self>> {
+    /// `−(M_ke/M_ee)·M_ec` in column c, their right side `−(M_ke/M_ee)·b_e`. `None` when the
+    /// matrix lacks the structure, a pivot is zero or not finite, an entry would grow beyond
+    /// [`GROWTH`], or the 5×5 LU fails: the dense LU then decides (with its own pivoting).
+    fn factor(m: &SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
+        if !has_plant_structure(m) {
+            return None;
+        }
         let mut inv_pivot = [0.0; 3];
         let mut coupling = [0.0; 3];
         for (i, &(e, c, _)) in CHAINS.iter().enumerate() {
             let pivot = m[(e, e)];
             if !(pivot != 0.0 && pivot.is_finite()) {
-                return Some(None);
+                return None;
             }
             inv_pivot[i] = 1.0 / pivot;
             coupling[i] = m[(e, c)];
@@ -99,7 +102,7 @@ impl Condensed {
                 r[(a, c_at)] -= update;
             }
         }
-        Some(DenseLu::factor(r).map(|lu| Condensed { lu, inv_pivot, coupling, w }))
+        DenseLu::factor(r).map(|lu| Condensed { lu, inv_pivot, coupling, w })
     }
 
     #[inline]

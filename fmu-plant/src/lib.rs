@@ -151,12 +151,14 @@ impl Model for HydraulicServo {
     }
 
     fn new(store: &Store) -> Self {
+        let params = params_of(store);
+        let (plant, x) = (Plant::new(params), State::zeros());
         HydraulicServo {
-            plant: Plant::new(params_of(store)),
-            x: State::zeros(),
-            at_x: Plant::new(params_of(store)).state_outputs(&State::zeros()),
+            plant,
+            x,
+            at_x: plant.state_outputs(&x),
             ports: PortPressures::default(),
-            solver: solver(tolerances(store.real(V::TOLERANCE), &params_of(store))),
+            solver: solver(tolerances(store.real(V::TOLERANCE), &params)),
             cavitating: false,
         }
     }

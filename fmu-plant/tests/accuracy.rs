@@ -11,7 +11,6 @@
 
 use fmi_export::ffi::{fmi2Status, FMI2_LAST_SUCCESSFUL_TIME};
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
 
@@ -24,10 +23,6 @@ const OUT: [u32; 4] = [V::X_P as u32, V::P_1 as u32, V::P_2 as u32, V::V_P as u3
 mod support;
 use support::{interp, HOLD, PROFILE_MA};
 
-fn silent() -> Logger {
-    Logger::new(None, std::ptr::null_mut(), "test", false)
-}
-
 /// An initialised plant at tolerance `tol` (None: the default) with the given real
 /// parameters set before initialisation.
 fn plant(tol: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
@@ -36,17 +31,7 @@ fn plant(tol: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
 
 /// [`plant`], with `experiment` given to fmi2SetupExperiment as its tolerance.
 fn plant_with_experiment(tol: Option<f64>, experiment: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::new(silent());
-    if let Some(tol) = tol {
-        assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
-    }
-    for &(vr, v) in params {
-        assert_eq!(inst.set_real(&[vr], &[v]), fmi2Status::OK, "set vr {vr} = {v}");
-    }
-    assert_eq!(inst.setup_experiment(experiment, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    inst
+    support::initialised(tol, experiment, params)
 }
 
 fn get(inst: &mut Instance<HydraulicServo>, vr: V) -> f64 {

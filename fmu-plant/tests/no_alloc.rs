@@ -7,13 +7,14 @@
 use fmi_export::entry;
 use fmi_export::ffi::{fmi2CallbackFunctions, fmi2Status, FMI2_CO_SIMULATION, FMI2_FALSE};
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
 use std::ffi::CString;
 
 test_support::install_counting_allocator!();
 use test_support::allocations_in;
+
+mod support;
 
 /// A current that moves through both signs and null, so the step sizes change; gentle
 /// enough not to cavitate (the cavitation warning formats a message, by design).
@@ -22,11 +23,7 @@ fn current(t: f64) -> f64 {
 }
 
 fn running_instance() -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    inst
+    support::initialised(None, None, &[])
 }
 
 #[test]

@@ -6,18 +6,14 @@
 #![allow(clippy::unwrap_used)]
 
 use fmi_export::bytes::{fnv1a64, ByteReader};
-use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use hydraulic_servo::variables::{V, PARAM_BASE};
 use hydraulic_servo::HydraulicServo;
 
+mod support;
+
 fn initialised() -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    inst
+    support::initialised(None, None, &[])
 }
 
 /// Byte offset of each variable's slope in a serialized state (the layout of

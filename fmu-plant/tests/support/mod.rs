@@ -1,5 +1,29 @@
-//! The plant test profile shared by the accuracy tests and the benchmarks
-//! (`#[path]`-included by the examples).
+//! What the plant's tests and benchmarks share (`#[path]`-included by the examples): the
+//! test profile and an initialised instance. Each includer uses a part of it.
+#![allow(dead_code)]
+
+use fmi_export::ffi::fmi2Status;
+use fmi_export::instance::Instance;
+use fmi_export::logger::Logger;
+use hydraulic_servo::variables::V;
+use hydraulic_servo::HydraulicServo;
+
+/// A plant instance out of initialization mode, without logging: the parameter `tolerance`
+/// set to `tol` (None: the default), `experiment` given to fmi2SetupExperiment as its
+/// tolerance, and the real parameters `params` set before initialization.
+pub fn initialised(tol: Option<f64>, experiment: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
+    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
+    if let Some(tol) = tol {
+        assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
+    }
+    for &(vr, v) in params {
+        assert_eq!(inst.set_real(&[vr], &[v]), fmi2Status::OK, "set vr {vr} = {v}");
+    }
+    assert_eq!(inst.setup_experiment(experiment, 0.0, None), fmi2Status::OK);
+    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
+    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
+    inst
+}
 
 /// Knots (s, mA) of the test profile, linear in between; NaN = the hold current. The same
 /// knots as `python/servo_reference/profiles.py` (TEST_PROFILE_KNOTS_MA): hold, +4 mA,
