@@ -46,10 +46,12 @@ pub struct Condensed {
 
 impl LinearSolver<N_STATES> for PlantLu {
     fn factor(m: SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
-        match Condensed::factor(&m) {
-            Some(c) => Some(PlantLu::Condensed(c)),
-            None => DenseLu::factor(m).map(PlantLu::Dense),
+        if has_plant_structure(&m) {
+            if let Some(c) = Condensed::factor(&m) {
+                return Some(PlantLu::Condensed(c));
+            }
         }
+        DenseLu::factor(m).map(PlantLu::Dense)
     }
 
     #[inline]
@@ -67,14 +69,12 @@ fn has_plant_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
 }
 
 impl Condensed {
-    /// `z_e = (b_e − M_ec·z_c)/M_ee` put into the kept rows: their matrix gains
-    /// `−(M_ke/M_ee)·M_ec` in column c, their right side `−(M_ke/M_ee)·b_e`. `None` when the
-    /// matrix lacks the structure, a pivot is zero or not finite, an entry would grow beyond
-    /// [`GROWTH`], or the 5×5 LU fails: the dense LU then decides (with its own pivoting).
+    /// `z_e = (b_e − M_ec·z_c)/M_ee` put into the kept rows (of a matrix with the plant's
+    /// structure): their matrix gains `−(M_ke/M_ee)·M_ec` in column c, their right side
+    /// `−(M_ke/M_ee)·b_e`. `None` when a pivot is zero or not finite, an entry would grow
+    /// beyond [`GROWTH`], or the 5×5 LU fails: the dense LU then decides (with its own
+    /// pivoting).
     fn factor(m: &SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
-        if !has_plant_structure(m) {
-            return None;
-        }
         let mut inv_pivot = [0.0; 3];
         let mut coupling = [0.0; 3];
         for (i, &(e, c, _)) in CHAINS.iter().enumerate() {
