@@ -1942,7 +1942,7 @@ fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
 }
 
 /// The plant.md parameter table: name and default.
-const PLANT_PARAMETERS: [(&str, f64); 39] = [
+const PLANT_PARAMETERS: [(&str, f64); 41] = [
     ("p_s", 110e5),
     ("p_T", 1e5),
     ("A_1", 6.41e-4),
@@ -1951,6 +1951,8 @@ const PLANT_PARAMETERS: [(&str, f64); 39] = [
     ("V_01", 2e-5),
     ("V_02", 2e-5),
     ("beta", 1.4e9),
+    ("air_fraction", 1e-4),
+    ("p_cavitation", 0.3e5),
     ("C_pin", 1e-13),
     ("R_11", 6.57e8),
     ("R_12", 6.57e8),
@@ -2229,4 +2231,45 @@ fn model_descriptions_validate_and_match_the_interface_of_the_spec() {
     );
     assert_eq!(items("ReferenceSpace"), ["1=joint", "2=beam", "3=tip"]);
     assert_eq!(items("FlowVelocity"), ["1=measured", "2=corrected"]);
+}
+
+/// The inputs that `name`'s InitialUnknown depends on (its dependencies that are inputs).
+fn initial_input_dependencies(md: &ModelDescription, name: &str) -> Vec<String> {
+    let index = md.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
+    let unknown = md.model_structure.initial_unknowns.iter().find(|u| u.index == index);
+    let deps = unknown.unwrap_or_else(|| panic!("{name} is no InitialUnknown")).dependencies.as_ref();
+    let deps = deps.unwrap_or_else(|| panic!("{name}: dependencies unlisted (every Known)"));
+    deps.iter()
+        .map(|&d| &md.model_variables[d as usize - 1])
+        .filter(|v| v.causality == Causality::Input)
+        .map(|v| v.name.clone())
+        .collect()
+}
+
+/// plant.md "Initialisation": the initial state is the equilibrium at x_0, computed from the
+/// parameters alone, so the closed loop (plant x_p, v_p → controller, controller i_v → plant)
+/// has no algebraic loop at initialisation; ModelStructure/InitialUnknowns must say so.
+#[test]
+fn initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_initial_loop() {
+    let (plant, controller) = (open(Which::Plant, "init-deps"), open(Which::Controller, "init-deps"));
+    let (mp, mc) = (read_md(&plant), read_md(&controller));
+    for md in [&mp, &mc] {
+        assert!(md.model_structure.initial_unknowns.iter().all(|u| u.dependencies.is_some()), "{}", md.model_name);
+    }
+    for state in ["x_p", "v_p", "p_1", "p_2", "Q_11", "phi", "y_tip", "cavitating"] {
+        assert!(initial_input_dependencies(&mp, state).is_empty(), "plant {state}");
+    }
+    // The port pressures do read the current at initialisation (direct feedthrough).
+    assert_eq!(initial_input_dependencies(&mp, "p_P"), ["i_v"]);
+    let i_v = initial_input_dependencies(&mc, "i_v");
+    assert!(i_v.contains(&"x_p".to_owned()) && i_v.contains(&"v_p".to_owned()), "{i_v:?}");
+    // The parameters are Knowns: x_0 is among the dependencies of the initial x_p.
+    let x_p = mp.model_variables.iter().position(|v| v.name == "x_p").unwrap() as u32 + 1;
+    let x_0 = mp.model_variables.iter().position(|v| v.name == "x_0").unwrap() as u32 + 1;
+    let u = mp.model_structure.initial_unknowns.iter().find(|u| u.index == x_p).unwrap();
+    assert!(u.dependencies.as_ref().unwrap().contains(&x_0));
+    // The loop: controller.i_v needs plant.x_p and plant.v_p, which need no input.
+    for feedback in ["x_p", "v_p"] {
+        assert!(!initial_input_dependencies(&mp, feedback).contains(&"i_v".to_owned()));
+    }
 }

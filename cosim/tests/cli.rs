@@ -123,3 +123,21 @@ fn check_passes_on_the_reference_and_fails_on_a_perturbed_copy() {
     assert!(stdout.contains("PROBLEM column \"saturated\" of the result is not in the reference"), "{stdout}");
     assert!(stdout.contains("PROBLEM the result has 1001 rows, the reference 900"), "{stdout}");
 }
+
+/// Without entrained air (`air_fraction = 0` in plant and controller) Fig. 8 is the result
+/// from before the air law existed, to the bit: the stored CSV came from that code.
+#[test]
+fn fig8_without_air_is_the_constant_beta_result_to_the_bit() {
+    require_fmus();
+    let dir = Scratch::new("cli-air-free");
+    let csv = dir.path().join("fig8_air_free.csv");
+    let out = cosim(&["run", "scenarios/fig8_air_free.toml", "--out", s(&csv)]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let got = std::fs::read(&csv).unwrap();
+    let want = std::fs::read(repo().join("scenarios/reference/fig8_air_free.csv")).unwrap();
+    assert!(got == want, "the air-free Fig. 8 run differs from scenarios/reference/fig8_air_free.csv");
+    // And the default air fraction does change it (the comparison can fail).
+    let with_air = dir.path().join("fig8.csv");
+    assert!(cosim(&["run", "scenarios/fig8.toml", "--out", s(&with_air)]).status.success());
+    assert!(std::fs::read(&with_air).unwrap() != want);
+}

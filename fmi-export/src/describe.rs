@@ -193,28 +193,54 @@ fn type_definitions(info: &ModelInfo) -> Vec<md::SimpleType> {
 
 /// Outputs with their direct dependencies on inputs; InitialUnknowns: outputs and
 /// calculated parameters whose initial is approx or calculated (FMI 2.0 §2.2.8).
+///
+/// An initial unknown with declared input dependencies (`depends_on`) depends at
+/// initialisation on exactly those inputs and on the parameters, which are its Knowns there
+/// (initial exact); a calculated parameter depends on the parameters alone. So an importer
+/// sees no algebraic loop through an input that initialisation does not read. Without a
+/// declaration the dependencies stay unlisted (on every Known).
 fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String> {
     let index_of = |name: &str| variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1);
+    let inputs_of = |v: &Variable| -> Result<Option<Vec<u32>>, String> {
+        v.depends_on
+            .map(|names| {
+                names
+                    .iter()
+                    .map(|n| index_of(n).ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name)))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .transpose()
+    };
+    let parameters: Vec<u32> = variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Parameter)
+        .map(|(i, _)| i as u32 + 1)
+        .collect();
+    let dependent = |d: &Vec<u32>| (!d.is_empty()).then(|| vec![md::DependencyKind::Dependent; d.len()]);
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in variables.iter().enumerate() {
         let index = i as u32 + 1;
+        let inputs = inputs_of(v)?;
         if v.causality == Causality::Output {
-            let dependencies = match v.depends_on {
-                None => None,
-                Some(names) => Some(
-                    names
-                        .iter()
-                        .map(|n| index_of(n).ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name)))
-                        .collect::<Result<Vec<_>, _>>()?,
-                ),
-            };
-            let kinds = dependencies.as_ref().filter(|d| !d.is_empty()).map(|d| vec![md::DependencyKind::Dependent; d.len()]);
-            outputs.push(md::Unknown { index, dependencies, dependencies_kind: kinds });
+            let dependencies_kind = inputs.as_ref().and_then(dependent);
+            outputs.push(md::Unknown { index, dependencies: inputs.clone(), dependencies_kind });
         }
         let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
-        if calculated && matches!(v.causality, Causality::Output | Causality::CalculatedParameter) {
-            initial_unknowns.push(md::Unknown { index, dependencies: None, dependencies_kind: None });
+        let at_init = match v.causality {
+            Causality::Output => inputs.map(|mut d| {
+                d.extend(&parameters);
+                d.sort_unstable();
+                d.dedup();
+                d
+            }),
+            Causality::CalculatedParameter => Some(parameters.clone()),
+            _ => continue,
+        };
+        if calculated {
+            let dependencies_kind = at_init.as_ref().and_then(dependent);
+            initial_unknowns.push(md::Unknown { index, dependencies: at_init, dependencies_kind });
         }
     }
     Ok(md::ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns })

@@ -14,7 +14,7 @@ use std::ffi::CString;
 
 /// The serialized-state format: magic and version (bump on any layout change).
 const STATE_MAGIC: &[u8; 4] = b"SFMU";
-const STATE_VERSION: u32 = 2;
+const STATE_VERSION: u32 = 3;
 
 /// Everything an FMU state restores.
 #[derive(Clone, Debug)]

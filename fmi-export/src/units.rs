@@ -20,6 +20,8 @@ const fn u(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32, displa
 
 /// Every unit a variable of this project may name.
 pub static UNITS: &[UnitDecl] = &[
+    // Dimensionless (fractions): a BaseUnit with every exponent 0.
+    u("1", 0, 0, 0, 0, 0, &[("%", 100.0, 0.0)]),
     u("s", 0, 0, 1, 0, 0, &[("ms", 1e3, 0.0)]),
     u("m", 0, 1, 0, 0, 0, &[("mm", 1e3, 0.0)]),
     u("m/s", 0, 1, -1, 0, 0, &[("mm/s", 1e3, 0.0)]),

@@ -211,6 +211,22 @@ fn main() {
     );
     println!("  x_p(1 s) = {:.9} m", x_fmu[N]);
 
+    // The edges (plant.md "Entrained air and cavitation"): a saturated retract into the end
+    // stop and a 50 Hz bang-bang current, which drain a chamber to the air's few mbar.
+    let retract = vec![-20e-3; N];
+    let bang: Vec<f64> = (0..N).map(|k| if (k / 10) % 2 == 0 { 15e-3 } else { -15e-3 }).collect();
+    for (name, profile) in [("saturated retract (−20 mA from 0.10 m)", &retract), ("50 Hz bang-bang ±15 mA", &bang)] {
+        let (_, s, _) = run_mirror(tol, profile, false);
+        let mut walls: Vec<f64> = (0..reps.min(5)).map(|_| run_mirror(tol, profile, false).2).collect();
+        println!(
+            "  {name}: {} steps, {} rejected, {} RHS evaluations per simulated second; median {:.3} ms",
+            s.steps,
+            s.rejected,
+            s.rhs_evals,
+            median(&mut walls) * 1e3
+        );
+    }
+
     // Cost of one RHS evaluation (at states of the run, with a warm-started port solve).
     let plant = Plant::new(PlantParams::default());
     let eq = plant.equilibrium(0.10).expect("equilibrium");

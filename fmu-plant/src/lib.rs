@@ -52,9 +52,27 @@ pub fn full_scales(p: &PlantParams) -> State {
 /// The integrator tolerances for relative tolerance `rtol`: `atol_i = rtol·full scale_i`
 /// ([`full_scales`]), so a state is held to `rtol` of its own size or of its full scale,
 /// whichever is larger. At the default 1e-6 that is 11 Pa, 6e-9 m³/s, 1 µm/s, 0.3 µm.
+///
+/// With entrained air, the chamber pressures below [`air_knee`] are held relative to their
+/// own size instead (`atol·p/knee + rtol·p`, about 1e-5 of p at the defaults): there the
+/// air's modulus makes the chambers' dynamics depend on p in proportion (≈ p²/(α·p_atm) near
+/// vacuum), and a fixed 11 Pa would be a large part of a pressure of a few hundred Pa.
+/// Measured against the scipy model at 1e-10 on a valve closing at speed that drains both
+/// chambers to 4–7 mbar (`python/tests/test_plant_vs_reference.py`): x_p 3.2 µm and
+/// p 0.26 bar off without the knee, 0.08 µm and 0.006 bar with it; the test profile, whose
+/// lowest pressure is 1.6 bar, takes 2 % more steps, and Fig. 8 (above 15 bar) none.
 pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
     let scales = full_scales(p);
-    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i]))
+    let mut knee = State::zeros();
+    (knee[plant::P_1], knee[plant::P_2]) = (air_knee(p), air_knee(p));
+    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i])).with_knees(knee)
+}
+
+/// The chamber pressure below which the entrained air lowers the bulk modulus by more than
+/// 1 % (`beta_eff/beta ≈ 1/(1 + α·p_atm·beta/p²)`): `10·√(α·p_atm·beta)`, 11.9 bar at the
+/// defaults, 0 without air.
+pub fn air_knee(p: &PlantParams) -> f64 {
+    10.0 * (p.air_fraction * servo_physics::chamber::P_ATM * p.beta).sqrt()
 }
 
 /// The plant's integrator: Rodas4P with the condensed linear algebra of [`condensed`].
@@ -130,7 +148,10 @@ pub struct HydraulicServo {
     at_x: StateOutputs,
     ports: PortPressures,
     solver: Solver,
+    /// A chamber is below `p_cavitation` (the last step's end).
     cavitating: bool,
+    /// A chamber is below 0 Pa without entrained air (the last step's end).
+    negative: bool,
 }
 
 impl HydraulicServo {
@@ -160,6 +181,7 @@ impl Model for HydraulicServo {
             ports: PortPressures::default(),
             solver: solver(tolerances(store.real(V::TOLERANCE), &params)),
             cavitating: false,
+            negative: false,
         }
     }
 
@@ -192,6 +214,7 @@ impl Model for HydraulicServo {
         store.set_real(V::TOLERANCE_IN_USE, rtol);
         self.solver = solver(tolerances(rtol, &p));
         self.cavitating = false;
+        self.negative = false;
         store.set_real(V::K_1, plant.k_1);
         store.set_real(V::I_HOLD, eq.i_hold);
         self.update_outputs(store, 0.0)
@@ -251,6 +274,7 @@ impl Model for HydraulicServo {
         w.f64s(self.x.as_slice());
         w.f64s(&self.ports.to_words());
         w.bool(self.cavitating);
+        w.bool(self.negative);
         let s = self.solver.state();
         w.f64s(&[s.h, s.h_prev, s.err_prev, s.h_first]);
     }
@@ -259,6 +283,7 @@ impl Model for HydraulicServo {
         let x: [f64; N_STATES] = r.f64s()?;
         let ports = PortPressures::from_words(r.f64s()?);
         let cavitating = r.bool()?;
+        let negative = r.bool()?;
         let [h, h_prev, err_prev, h_first]: [f64; 4] = r.f64s()?;
         // The port models' slopes may be anything: a non-finite prediction falls back to the
         // solver's own start.
@@ -275,25 +300,41 @@ impl Model for HydraulicServo {
         solver.set_state(SolverState { h, h_prev, err_prev, h_first });
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);
-        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, cavitating })
+        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, cavitating, negative })
     }
 }
 
 impl HydraulicServo {
-    /// Logs the start and end of each excursion below 0 Pa (`plant.md` "Validity").
+    /// Logs the start and end of each excursion below `p_cavitation` (`plant.md` "Validity")
+    /// and, without entrained air, of each excursion below 0 Pa absolute (unphysical).
     fn report_cavitation(&mut self, ctx: &Context, t: f64) {
+        let p = &self.plant.params;
         let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
-        let now = p_1 < 0.0 || p_2 < 0.0;
+        let now = self.at_x.cavitating;
         if now && !self.cavitating {
             ctx.warning(format_args!(
-                "cavitation at t = {t} s: p_1 = {:.3} bar, p_2 = {:.3} bar (the model has no cavitation; results are not physical)",
+                "cavitation at t = {t} s: p_1 = {:.4} bar, p_2 = {:.4} bar, below p_cavitation = {:.4} bar absolute \
+                 (air comes out of solution; the lumped chamber model is at the edge of its validity)",
                 p_1 * 1e-5,
-                p_2 * 1e-5
+                p_2 * 1e-5,
+                p.p_cavitation * 1e-5
             ));
         } else if !now && self.cavitating {
             ctx.event(fmi_export::ffi::fmi2Status::OK, format_args!("cavitation ended at t = {t} s"));
         }
         self.cavitating = now;
+        let negative = p.air_fraction == 0.0 && (p_1 < 0.0 || p_2 < 0.0);
+        if negative && !self.negative {
+            ctx.warning(format_args!(
+                "unphysical pressure at t = {t} s: p_1 = {:.3} bar, p_2 = {:.3} bar absolute; with air_fraction = 0 the \
+                 chambers pull a tension no oil can carry (set air_fraction > 0)",
+                p_1 * 1e-5,
+                p_2 * 1e-5
+            ));
+        } else if !negative && self.negative {
+            ctx.event(fmi_export::ffi::fmi2Status::OK, format_args!("chamber pressures positive again at t = {t} s"));
+        }
+        self.negative = negative;
     }
 }
 

@@ -42,7 +42,7 @@ fmi_export::variables! {
         PHI = state_output("phi", "rad", "deg", "Beam angle from the horizontal"),
         Y_TIP = state_output("y_tip", "m", "mm", "Load height r_3·sin(phi)"),
         CAVITATING = Variable::boolean("cavitating", Output, Discrete).depends_on(&[])
-            .describe("True while p_1 or p_2 is below 0 Pa (the model has no cavitation)"),
+            .describe("True while p_1 or p_2 is below p_cavitation (air comes out of solution)"),
 
         K_1 = Variable::real("K_1", CalculatedParameter, Fixed).unit("m3/(s.A.Pa0.5)")
             .describe("Valve gain Q_N/(i_N·sqrt(dp_N)) (eq. 5)"),

@@ -265,12 +265,14 @@ fn communication_steps_from_1_us_to_1_s_agree() {
     assert!(worst.1 < P_TOL && worst.2 < P_TOL, "p differs by {} / {} Pa", worst.1, worst.2);
 }
 
-/// A ramp with knots on the 1 ms grid (s, mA): hold, up to +5 mA, down to −5 mA, back.
-const RAMP_MA: &[(f64, f64)] = &[(0.0, HOLD), (0.020, HOLD), (0.070, 5.0), (0.170, -5.0), (0.220, HOLD), (0.250, HOLD)];
+/// A ramp with knots on the 1 ms grid (s, mA): hold, up to +5 mA, down to −5 mA, back. Slow
+/// enough through null that the inlet chamber stays above 4.9 bar (a faster reversal pulls
+/// p_1 towards zero, where the entrained air's compliance dominates).
+const RAMP_MA: &[(f64, f64)] = &[(0.0, HOLD), (0.020, HOLD), (0.070, 5.0), (0.220, -5.0), (0.270, HOLD), (0.300, HOLD)];
 
 #[test]
 fn input_derivatives_follow_the_ramp() {
-    const T_END: f64 = 0.25;
+    const T_END: f64 = 0.30;
     let tol = Some(1e-8);
     let mut inst = plant(tol, &[]);
     let ih = i_hold(&mut inst);
@@ -278,7 +280,8 @@ fn input_derivatives_follow_the_ramp() {
     let h = 1e-3;
     // Slope over [t, t + h]: exact, the ramp is linear between 1 ms knots.
     let slope = move |t: f64| (ramp(t + h) - ramp(t)) / h;
-    let ramped = simulate(&mut inst, h, 250, &ramp, Some(&slope));
+    let n = (T_END / h).round() as usize;
+    let ramped = simulate(&mut inst, h, n, &ramp, Some(&slope));
 
     // The same ramp as a fine zero-order hold: 1 µs steps holding the ramp's value at the
     // middle of each step (second-order accurate in the hold width).
@@ -288,7 +291,7 @@ fn input_derivatives_follow_the_ramp() {
 
     // The unramped run: hold the knot values over each 1 ms step.
     let mut held_inst = plant(tol, &[]);
-    let held = simulate(&mut held_inst, h, 250, &ramp, None);
+    let held = simulate(&mut held_inst, h, n, &ramp, None);
 
     let d_fine = ramped.max_diff(&fine);
     let d_held = held.max_diff(&fine);

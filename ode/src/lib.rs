@@ -119,33 +119,57 @@ pub trait System<const N: usize> {
     fn autonomous(&self) -> bool {
         false
     }
+
+    /// Called with each accepted step's end point (an observer for tests and tools; the
+    /// default does nothing).
+    #[inline]
+    fn accepted(&mut self, _t: f64, _x: &SVector<f64, N>) {}
 }
 
-/// Error tolerances: component `i` is controlled to `atol[i] + rtol·|x_i|`.
+/// Error tolerances: component `i` is controlled to `atol[i] + rtol·|x_i|`, or, below a
+/// positive knee `knee[i]`, to `atol[i]·|x_i|/knee[i] + rtol·|x_i|` (relative control of a
+/// quantity whose dynamics depend on its own size near zero).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances<const N: usize> {
     /// Relative tolerance (default 1e-6).
     pub rtol: f64,
     /// Absolute tolerance per component, in the component's unit.
     pub atol: SVector<f64, N>,
+    /// Per component, the size below which the absolute tolerance shrinks in proportion to
+    /// the component (0: never).
+    pub knee: SVector<f64, N>,
 }
+
+/// Smallest fraction of `atol` a knee leaves (keeps the scale positive at exactly 0).
+const KNEE_FLOOR: f64 = 1e-9;
 
 impl<const N: usize> Tolerances<N> {
     /// Tolerances with a per-component absolute tolerance vector.
     pub fn new(rtol: f64, atol: SVector<f64, N>) -> Self {
-        Self { rtol, atol }
+        Self { rtol, atol, knee: SVector::zeros() }
     }
 
     /// The same absolute tolerance for every component.
     pub fn uniform(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol,
-            atol: SVector::repeat(atol),
-        }
+        Self::new(rtol, SVector::repeat(atol))
+    }
+
+    /// These tolerances with the knees `knee`.
+    pub fn with_knees(self, knee: SVector<f64, N>) -> Self {
+        Self { knee, ..self }
+    }
+
+    /// The error scale of component `i` at size `m` (≥ 0).
+    #[inline]
+    fn scale(&self, i: usize, m: f64) -> f64 {
+        let knee = self.knee[i];
+        let absolute = if knee > 0.0 && m < knee { self.atol[i] * (m / knee).max(KNEE_FLOOR) } else { self.atol[i] };
+        absolute + self.rtol * m
     }
 
     fn valid(&self) -> bool {
-        let atol_ok = self.atol.iter().all(|a| a.is_finite() && *a >= 0.0);
+        let knee_ok = self.knee.iter().all(|k| k.is_finite() && *k >= 0.0);
+        let atol_ok = knee_ok && self.atol.iter().all(|a| a.is_finite() && *a >= 0.0);
         let rtol_ok = self.rtol.is_finite() && self.rtol >= 0.0;
         // Every component needs a positive scale, whatever its value.
         let scale_ok = self.rtol > 0.0 || self.atol.iter().all(|a| *a > 0.0);
@@ -564,6 +588,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                     }
                     *x = x_new;
                     *t = t_new;
+                    sys.accepted(*t, x);
                     let mut h_next = self.accept_step_size(h_try, err, last_rejected);
                     if h_try < h_nominal {
                         // A step shortened to land on t_end says little about the step size
@@ -654,6 +679,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                     self.stats.steps += 1;
                     *x = x_new;
                     *t = if k == n { t_end } else { t0 + f64::from(k) * h };
+                    sys.accepted(*t, x);
                 }
                 Err(_) => return Err(StepError::NonFinite { t: *t }),
             }
@@ -696,7 +722,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     fn error_norm(&self, x: &SVector<f64, N>, x_new: &SVector<f64, N>, e: &SVector<f64, N>) -> f64 {
         let mut s = 0.0;
         for i in 0..N {
-            let sc = self.tol.atol[i] + self.tol.rtol * x[i].abs().max(x_new[i].abs());
+            let sc = self.tol.scale(i, x[i].abs().max(x_new[i].abs()));
             let r = e[i] / sc;
             s += r * r;
         }
@@ -808,7 +834,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         let norm = |v: &SVector<f64, N>| -> f64 {
             let mut s = 0.0;
             for i in 0..N {
-                let r = v[i] / (tol.atol[i] + tol.rtol * x[i].abs());
+                let r = v[i] / tol.scale(i, x[i].abs());
                 s += r * r;
             }
             (s / N as f64).sqrt()

@@ -363,3 +363,38 @@ fn tiny_restored_step_sizes_are_estimated_afresh() {
         }
     }
 }
+
+/// Records every accepted point ([`System::accepted`]) of the wrapped system.
+struct Recorder<S> {
+    sys: S,
+    points: Vec<(f64, SVector<f64, 3>)>,
+}
+
+impl<S: System<3>> System<3> for Recorder<S> {
+    fn rhs(&mut self, t: f64, x: &SVector<f64, 3>) -> SVector<f64, 3> {
+        self.sys.rhs(t, x)
+    }
+    fn accepted(&mut self, t: f64, x: &SVector<f64, 3>) {
+        self.points.push((t, *x));
+    }
+}
+
+#[test]
+fn every_accepted_step_is_reported_once_with_its_end_point() {
+    let mut rec = Recorder { sys: StiffOscillatory::plant_like(), points: Vec::new() };
+    let mut s = plant_solver();
+    let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
+    for k in 1..=20u32 {
+        assert_eq!(s.advance(&mut rec, &mut t, &mut x, f64::from(k) * 1e-2), Ok(()));
+        // The call's last report is the point it returns.
+        assert_eq!(rec.points.last().copied(), Some((t, x)));
+    }
+    assert_eq!(rec.points.len() as u64, s.stats().steps);
+    assert!(rec.points.windows(2).all(|w| w[1].0 > w[0].0), "times increase");
+    // Fixed steps report each step too.
+    let mut fixed = Recorder { sys: StiffOscillatory::plant_like(), points: Vec::new() };
+    let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
+    assert_eq!(plant_solver().integrate_fixed(&mut fixed, &mut t, &mut x, 0.1, 7), Ok(()));
+    assert_eq!(fixed.points.len(), 7);
+    assert_eq!(fixed.points[6], (t, x));
+}

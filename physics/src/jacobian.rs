@@ -44,7 +44,9 @@ impl Plant {
         let (pp_1, pp_2, pp_q) = (a_1 / d_p, a_2 / d_p, 1.0 / d_p);
         let (pt_1, pt_2, pt_q) = (b_1 / d_t, b_2 / d_t, -1.0 / d_t);
 
-        let (c_1, c_2) = self.chamber_capacitances(x_p);
+        let vol = self.volumes(x_p);
+        let ((beta_1, dbeta_1), (beta_2, dbeta_2)) = (self.air.beta_eff_slope(p_1), self.air.beta_eff_slope(p_2));
+        let (c_1, c_2) = (vol.v_1 / beta_1, vol.v_2 / beta_2);
         let mt = self.mech.mass_terms(x_p);
         *j = Jacobian::zeros();
 
@@ -63,14 +65,21 @@ impl Plant {
         j[(P_2, Q_11)] = a_2 * pp_q / c_2;
         j[(P_2, Q_12)] = b_2 * pt_q / c_2;
         j[(P_2, V_P)] = p.A_2 / c_2;
-        // C_1, C_2 depend on x_p where they are not clamped at V_0/10.
+        // ṗ_j = n_j·beta_eff(p_j)/V_j(x_p): the air law adds n_j·beta_eff′(p_j)/V_j on the
+        // diagonal, and V_j moves with x_p where it is not floored at V_0j/10.
         let n_1 = k.k_pa * s_pa - k.k_at * s_at - p.C_pin * (p_1 - p_2) - p.A_1 * v_p;
         let n_2 = k.k_pb * s_pb - k.k_bt * s_bt + p.C_pin * (p_1 - p_2) + p.A_2 * v_p;
-        if (p.A_1 * x_p + p.V_01) > 0.1 * p.V_01 {
-            j[(P_1, X_P)] = -n_1 * (p.A_1 / p.beta) / (c_1 * c_1);
+        if dbeta_1 != 0.0 {
+            j[(P_1, P_1)] += n_1 * dbeta_1 / vol.v_1;
         }
-        if (p.A_2 * (p.stroke - x_p) + p.V_02) > 0.1 * p.V_02 {
-            j[(P_2, X_P)] = n_2 * (p.A_2 / p.beta) / (c_2 * c_2);
+        if dbeta_2 != 0.0 {
+            j[(P_2, P_2)] += n_2 * dbeta_2 / vol.v_2;
+        }
+        if vol.v_1_moves {
+            j[(P_1, X_P)] = -n_1 * (p.A_1 / beta_1) / (c_1 * c_1);
+        }
+        if vol.v_2_moves {
+            j[(P_2, X_P)] = n_2 * (p.A_2 / beta_2) / (c_2 * c_2);
         }
 
         // Hoses.

@@ -5,6 +5,7 @@
 pub mod params;
 pub mod param_table;
 pub mod valve;
+pub mod chamber;
 pub mod mechanism;
 pub mod friction;
 pub mod plant;

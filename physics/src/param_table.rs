@@ -48,6 +48,8 @@ fields! {
     V_01: "m3", Some("l"), "Dead volume of chamber 1 at x_p = 0";
     V_02: "m3", Some("l"), "Dead volume of chamber 2 at x_p = stroke";
     beta: "Pa", Some("bar"), "Oil bulk modulus";
+    air_fraction: "1", Some("%"), "Volume fraction of entrained air at atmospheric pressure (0: constant beta)";
+    p_cavitation: "Pa", Some("bar"), "Absolute chamber pressure below which cavitating is raised";
     C_pin: "m3/(s.Pa)", None, "Internal leakage coefficient of the piston";
     R_11: "N.s/m5", None, "Supply hose resistance";
     R_12: "N.s/m5", None, "Return hose resistance";
@@ -115,7 +117,7 @@ mod tests {
         for (i, f) in FIELDS.iter().enumerate() {
             assert_eq!((f.get)(&p), 1000.0 + i as f64, "{}", f.name);
         }
-        assert_eq!(FIELDS.len(), 39);
+        assert_eq!(FIELDS.len(), 41);
         let debug = format!("{:?}", PlantParams::default());
         for f in FIELDS {
             assert!(debug.contains(&format!("{}: ", f.name)), "{} is not a field", f.name);

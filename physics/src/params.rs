@@ -22,6 +22,11 @@ pub struct PlantParams {
     pub V_02: f64,
     /// Oil bulk modulus, Pa.
     pub beta: f64,
+    /// Volume fraction of entrained air at atmospheric pressure, 1 (0: the paper's constant
+    /// beta; `plant.md` "Entrained air and cavitation").
+    pub air_fraction: f64,
+    /// Absolute chamber pressure below which `cavitating` is raised, Pa.
+    pub p_cavitation: f64,
     /// Internal (cross-piston) leakage coefficient, m³/(s·Pa).
     pub C_pin: f64,
     /// Supply hose resistance, N·s/m⁵.
@@ -97,6 +102,8 @@ impl Default for PlantParams {
             V_01: 2e-5,
             V_02: 2e-5,
             beta: 1.4e9,
+            air_fraction: 1e-4,
+            p_cavitation: 0.3e5,
             C_pin: 1e-13,
             R_11: 6.57e8,
             R_12: 6.57e8,
@@ -162,7 +169,7 @@ fn refuse(name: &'static str, reason: String) -> Result<(), ParamError> {
 
 impl PlantParams {
     /// Every parameter with its `plant.md` name, in declaration order.
-    pub fn named(&self) -> [(&'static str, f64); 39] {
+    pub fn named(&self) -> [(&'static str, f64); 41] {
         [
             ("p_s", self.p_s),
             ("p_T", self.p_T),
@@ -172,6 +179,8 @@ impl PlantParams {
             ("V_01", self.V_01),
             ("V_02", self.V_02),
             ("beta", self.beta),
+            ("air_fraction", self.air_fraction),
+            ("p_cavitation", self.p_cavitation),
             ("C_pin", self.C_pin),
             ("R_11", self.R_11),
             ("R_12", self.R_12),
@@ -215,14 +224,16 @@ impl PlantParams {
     ];
 
     /// Parameters that must not be negative: leakages, friction and end-stop coefficients,
-    /// inertias and masses, the load lever r_3, the (absolute) tank pressure.
-    pub const NON_NEGATIVE: [&'static str; 13] = [
-        "p_T", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam",
+    /// inertias and masses, the load lever r_3, the (absolute) tank pressure, the air
+    /// fraction and the cavitation threshold (absolute pressures).
+    pub const NON_NEGATIVE: [&'static str; 15] = [
+        "p_T", "air_fraction", "p_cavitation", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam",
         "J_cyl", "m_load", "r_3",
     ];
 
     /// Check the parameters against what the model needs (`plant.md` "Parameters"):
-    /// everything finite; [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `p_s > p_T`; and
+    /// everything finite; [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `air_fraction < 1`;
+    /// `p_s > p_T`; and
     /// the mechanism assemblable over the whole stroke (`|cos α| < 1` at x_p = 0 and at
     /// x_p = stroke in the law of cosines of `plant.md`; cos α is monotone in x_p; it always
     /// assembles at mid-stroke, so a failure is reported against `stroke`).
@@ -246,6 +257,12 @@ impl PlantParams {
             if v < 0.0 {
                 return refuse(name, format!("must be >= 0, is {v}"));
             }
+        }
+        if self.air_fraction >= 1.0 {
+            return refuse(
+                "air_fraction",
+                format!("is a volume fraction of the oil at p_atm and must be < 1, is {}", self.air_fraction),
+            );
         }
         if self.p_s <= self.p_T {
             return refuse(

@@ -3,6 +3,7 @@
 
 use nalgebra::{Matrix4, Vector4};
 
+use crate::chamber::{AirLaw, Volumes};
 use crate::friction::{end_stop_force, friction_force};
 use crate::mechanism::Mechanism;
 use crate::params::{ParamError, PlantParams};
@@ -103,7 +104,7 @@ pub struct StateOutputs {
     pub phi: f64,
     /// Load height `y_tip = r_3·sin φ`, m.
     pub y_tip: f64,
-    /// `p_1 < 0 || p_2 < 0` (`plant.md` "Validity").
+    /// `p_1 < p_cavitation || p_2 < p_cavitation` (`plant.md` "Validity").
     pub cavitating: bool,
     /// Flow from the pump into the supply hose, `(p_s − p_C11)/R_11`, m³/s.
     pub q_s: f64,
@@ -133,6 +134,8 @@ pub struct Plant {
     pub mech: Mechanism,
     /// Valve gain K_1 = Q_N/(i_N·√dp_N).
     pub k_1: f64,
+    /// The chambers' effective bulk modulus (`beta`, `air_fraction`).
+    pub air: AirLaw,
 }
 
 /// Hydraulic node pressures of the locked-piston network: p_P, p_1, p_2, p_T' (Pa).
@@ -142,7 +145,7 @@ impl Plant {
     /// Build the plant. Does not validate: call [`PlantParams::validate`] first (or use
     /// [`Plant::try_new`]); with invalid parameters the results may be non-finite.
     pub fn new(params: PlantParams) -> Self {
-        Plant { params, mech: Mechanism::new(&params), k_1: params.k_1() }
+        Plant { params, mech: Mechanism::new(&params), k_1: params.k_1(), air: AirLaw::new(params.beta, params.air_fraction) }
     }
 
     /// [`Plant::new`] after [`PlantParams::validate`].
@@ -171,14 +174,19 @@ impl Plant {
         [q_pa, q_pb, q_at, q_bt]
     }
 
-    /// Chamber capacitances `C_1 = max(V_01 + A_1·x_p, V_01/10)/beta`,
-    /// `C_2 = max(V_02 + A_2·(stroke − x_p), V_02/10)/beta` (m³/Pa).
+    /// The chambers' oil volumes at `x_p` ([`Volumes::at`]).
     #[inline]
-    pub fn chamber_capacitances(&self, x_p: f64) -> (f64, f64) {
+    pub fn volumes(&self, x_p: f64) -> Volumes {
         let p = &self.params;
-        let c_1 = (p.A_1 * x_p + p.V_01).max(0.1 * p.V_01) / p.beta;
-        let c_2 = (p.A_2 * (p.stroke - x_p) + p.V_02).max(0.1 * p.V_02) / p.beta;
-        (c_1, c_2)
+        Volumes::at(p.A_1, p.A_2, p.V_01, p.V_02, p.stroke, x_p)
+    }
+
+    /// Chamber capacitances `C_1 = max(V_01 + A_1·x_p, V_01/10)/beta_eff(p_1)`,
+    /// `C_2 = max(V_02 + A_2·(stroke − x_p), V_02/10)/beta_eff(p_2)` (m³/Pa).
+    #[inline]
+    pub fn chamber_capacitances(&self, x_p: f64, p_1: f64, p_2: f64) -> (f64, f64) {
+        let v = self.volumes(x_p);
+        (v.v_1 / self.air.beta_eff(p_1), v.v_2 / self.air.beta_eff(p_2))
     }
 
     /// The eight equations of motion (`plant.md` "Equations of motion") at state `x` and valve
@@ -191,7 +199,7 @@ impl Plant {
         let (p_1, p_2, x_p, v_p) = (x[P_1], x[P_2], x[X_P], x[V_P]);
         let (p_pp, p_tt) = (ports.p_p(), ports.p_r());
         let leak = p.C_pin * (p_1 - p_2);
-        let (c_1, c_2) = self.chamber_capacitances(x_p);
+        let (c_1, c_2) = self.chamber_capacitances(x_p, p_1, p_2);
 
         let mt = self.mech.mass_terms(x_p);
         let force = p.A_1 * p_1 - p.A_2 * p_2
@@ -234,7 +242,7 @@ impl Plant {
             f_p: p.A_1 * x[P_1] - p.A_2 * x[P_2],
             phi,
             y_tip: p.r_3 * sin_phi,
-            cavitating: x[P_1] < 0.0 || x[P_2] < 0.0,
+            cavitating: x[P_1] < p.p_cavitation || x[P_2] < p.p_cavitation,
             q_s: (p.p_s - x[P_C11]) / p.R_11,
             q_t: (x[P_C12] - p.p_T) / p.R_12,
             f_fr: friction_force(p, x[V_P], dphi),

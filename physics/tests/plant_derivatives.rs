@@ -23,6 +23,13 @@ fn angles(p: &PlantParams, x: f64) -> (f64, f64) {
     (phi, (cy - b_y).atan2(cx - b_x))
 }
 
+/// `beta_eff(p)` of plant.md "Entrained air and cavitation", written out.
+fn beta_eff(p: &PlantParams, pressure: f64) -> f64 {
+    let pt = pressure.max(1.0);
+    let a = p.air_fraction * 1.01325e5;
+    p.beta * (1.0 + a / pt) / (1.0 + a * p.beta / (pt * pt))
+}
+
 /// Five-point first and second differences.
 fn d12(f: impl Fn(f64) -> f64, x: f64) -> (f64, f64) {
     let h = 1e-3;
@@ -40,8 +47,8 @@ fn by_hand(p: &PlantParams, x: [f64; 8], i_v: f64) -> [f64; 8] {
     let r = p.dp_reg;
     let p_pp = bisect(-1e10, 1e10, |pp| k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11);
     let p_tt = -bisect(-1e10, 1e10, |m| k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12);
-    let c_1 = (p.V_01 + p.A_1 * x_p).max(p.V_01 / 10.0) / p.beta;
-    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x_p)).max(p.V_02 / 10.0) / p.beta;
+    let c_1 = (p.V_01 + p.A_1 * x_p).max(p.V_01 / 10.0) / beta_eff(p, p_1);
+    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x_p)).max(p.V_02 / 10.0) / beta_eff(p, p_2);
     let leak = p.C_pin * (p_1 - p_2);
     let (dphi, ddphi) = d12(|x| angles(p, x).0, x_p);
     let (dtheta, ddtheta) = d12(|x| angles(p, x).1, x_p);
@@ -79,10 +86,10 @@ fn compare(p: PlantParams, x: [f64; 8], i_v: f64) {
     let mut ports = PortPressures::default();
     let got = plant.derivatives(&state, i_v, &mut ports);
     // Scales: each equation's largest term.
-    let c_1 = (p.V_01 + p.A_1 * x[7]).max(p.V_01 / 10.0) / p.beta;
-    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x[7])).max(p.V_02 / 10.0) / p.beta;
+    let c_1 = (p.V_01 + p.A_1 * x[7]).max(p.V_01 / 10.0) / beta_eff(&p, x[0]);
+    let c_2 = (p.V_02 + p.A_2 * (p.stroke - x[7])).max(p.V_02 / 10.0) / beta_eff(&p, x[1]);
     let q = x[4].abs().max(x[5].abs()).max(p.A_1 * x[6].abs());
-    let scales = [q / c_1, q / c_2, expect[2].abs(), expect[3].abs(), p.p_s / p.I_11, p.p_s / p.I_12, p.A_1 * x[0].abs() / p.m_p, 1.0];
+    let scales = [q / c_1, q / c_2, expect[2].abs(), expect[3].abs(), p.p_s / p.I_11, p.p_s / p.I_12, (p.A_1 * x[0].abs() + p.A_2 * x[1].abs()) / p.m_p, 1.0];
     for j in 0..N_STATES {
         assert!(
             (got[j] - expect[j]).abs() <= 1e-9 * scales[j],
@@ -125,6 +132,19 @@ fn hand_computation_near_null_and_stribeck_region() {
 }
 
 #[test]
+fn hand_computation_with_a_chamber_near_zero_pressure() {
+    // p_1 at 0.02 bar and 30 Pa: the air law's modulus is far below beta there.
+    for p_1 in [2e3, 30.0] {
+        let x = [p_1, 90e5, 108e5, 1.5e5, 2e-4, 3e-4, -0.2, 0.1];
+        compare(PlantParams::default(), x, -12e-3);
+        compare(PlantParams { air_fraction: 1e-2, ..Default::default() }, x, -12e-3);
+    }
+    // Without air, the paper's constant beta.
+    let x = [0.5e5, 70e5, 108e5, 1.5e5, 2e-4, 3e-4, -0.2, 0.1];
+    compare(PlantParams { air_fraction: 0.0, ..Default::default() }, x, -12e-3);
+}
+
+#[test]
 fn outputs_follow_the_spec() {
     let p = PlantParams::default();
     let plant = Plant::new(p);
@@ -140,12 +160,20 @@ fn outputs_follow_the_spec() {
     assert!((o.state.phi - phi).abs() < 1e-13);
     assert!((o.state.y_tip - 1.64 * phi.sin()).abs() < 1e-13);
     assert!(!o.state.cavitating);
+    // cavitating: either chamber below p_cavitation (0.3 bar by default).
     let mut y = x;
-    y[P_2] = -1.0;
+    y[P_2] = 0.29e5;
     assert!(plant.outputs(&y, 0.0, &mut ports).state.cavitating);
-    y[P_2] = 1e5;
+    y[P_2] = 0.31e5;
+    assert!(!plant.outputs(&y, 0.0, &mut ports).state.cavitating);
     y[P_1] = -1e3;
     assert!(plant.outputs(&y, 0.0, &mut ports).state.cavitating);
+    let no_threshold = Plant::new(PlantParams { p_cavitation: 0.0, ..p });
+    assert!(!no_threshold.outputs(&x, 0.0, &mut ports).state.cavitating);
+    y[P_1] = 1e3;
+    assert!(!no_threshold.outputs(&y, 0.0, &mut ports).state.cavitating);
+    y[P_1] = -1e3;
+    assert!(no_threshold.outputs(&y, 0.0, &mut ports).state.cavitating);
 }
 
 #[test]

@@ -61,6 +61,11 @@ fn analytic_jacobian_matches_central_differences() {
         ("in the lower end stop", state(10e5, 90e5, 1e-5, 1e-5, -0.02, -1e-3), -2e-3),
         ("in the upper end stop", state(90e5, 10e5, 1e-5, 1e-5, 0.02, 0.3 + 1e-3), 2e-3),
         ("chamber 1 clamped at V_01/10", state(5e5, 100e5, 1e-5, 1e-5, -0.01, -0.04), -1e-3),
+        // Entrained air: chambers below 1 bar, where beta_eff(p) falls towards p.
+        ("p_1 at 0.5 bar, retracting", state(0.5e5, 95e5, 1e-4, 3e-4, -0.2, 0.1), -15e-3),
+        ("p_1 at 0.01 bar, saturated", state(1e3, 100e5, 1e-4, 4e-4, -0.3, 0.12), -20e-3),
+        ("p_2 at 200 Pa, extending", state(100e5, 200.0, 4e-4, 1e-4, 0.4, 0.2), 20e-3),
+        ("both chambers near 0.3 bar", state(0.3e5, 0.32e5, 1e-6, 1e-6, 0.0, 0.15), 0.0),
     ];
     for (name, x, i_v) in cases {
         let mut ports = PortPressures::default();
@@ -74,6 +79,22 @@ fn analytic_jacobian_matches_central_differences() {
         plant.derivatives(&x, i_v, &mut again);
         assert!((ports.p_p() - again.p_p()).abs() <= 1e-9 * again.p_p().abs(), "{name}: p_P");
         assert!((ports.p_r() - again.p_r()).abs() <= 1e-9 * again.p_r().abs().max(1e5), "{name}: p_T'");
+    }
+}
+
+#[test]
+fn without_air_the_jacobian_is_the_constant_beta_one() {
+    // α = 0: the P_1 and P_2 rows scale exactly by beta/V (no ∂beta_eff/∂p term).
+    let plant = Plant::new(PlantParams { air_fraction: 0.0, ..PlantParams::default() });
+    let stiff = Plant::new(PlantParams { air_fraction: 0.0, beta: 2.0 * 1.4e9, ..PlantParams::default() });
+    let x = state(0.5e5, 95e5, 1e-4, 3e-4, -0.2, 0.1);
+    let (mut j, mut j2) = (Jacobian::zeros(), Jacobian::zeros());
+    plant.jacobian(&x, -15e-3, &mut PortPressures::default(), &mut j);
+    stiff.jacobian(&x, -15e-3, &mut PortPressures::default(), &mut j2);
+    for r in [0, 1] {
+        for c in 0..N_STATES {
+            assert!((j2[(r, c)] - 2.0 * j[(r, c)]).abs() <= 1e-12 * j[(r, c)].abs(), "({r}, {c})");
+        }
     }
 }
 

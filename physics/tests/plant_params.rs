@@ -15,6 +15,8 @@ fn set(p: &mut PlantParams, name: &str, v: f64) -> bool {
         "V_01" => p.V_01 = v,
         "V_02" => p.V_02 = v,
         "beta" => p.beta = v,
+        "air_fraction" => p.air_fraction = v,
+        "p_cavitation" => p.p_cavitation = v,
         "C_pin" => p.C_pin = v,
         "R_11" => p.R_11 = v,
         "R_12" => p.R_12 = v,
@@ -51,8 +53,8 @@ fn set(p: &mut PlantParams, name: &str, v: f64) -> bool {
     true
 }
 
-const ALL: [&str; 39] = [
-    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "C_pin", "R_11", "R_12", "I_11",
+const ALL: [&str; 41] = [
+    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "air_fraction", "p_cavitation", "C_pin", "R_11", "R_12", "I_11",
     "I_12", "C_11", "C_12", "Q_N", "dp_N", "i_N", "K_0", "dp_reg", "r_1", "r_2", "r_3", "L_0",
     "J_beam", "J_cyl", "m_load", "m_p", "beam_moment", "cyl_moment", "b_pin", "F_c", "F_s", "v_s",
     "sigma", "v_th", "k_stop", "c_stop", "g",
@@ -63,8 +65,8 @@ const POSITIVE: [&str; 21] = [
     "Q_N", "dp_N", "i_N", "dp_reg", "r_1", "L_0", "m_p", "v_s", "v_th",
 ];
 
-const NON_NEGATIVE: [&str; 13] = [
-    "p_T", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam", "J_cyl",
+const NON_NEGATIVE: [&str; 15] = [
+    "p_T", "air_fraction", "p_cavitation", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam", "J_cyl",
     "m_load", "r_3",
 ];
 
@@ -133,6 +135,18 @@ fn either_sign_allowed_where_physical() {
             assert_eq!(p.validate(), Ok(()), "{name} = {v}");
         }
     }
+}
+
+#[test]
+fn the_air_fraction_is_a_fraction() {
+    for v in [1.0, 2.5] {
+        let e = refused("air_fraction", v);
+        assert_eq!(e.name, "air_fraction");
+        assert!(e.to_string().contains("< 1"), "{e}");
+    }
+    let mut p = PlantParams::default();
+    assert!(set(&mut p, "air_fraction", 0.05));
+    assert_eq!(p.validate(), Ok(()));
 }
 
 #[test]

@@ -8,6 +8,7 @@ from .plant import (  # noqa: F401
     DEFAULT_PARAMS,
     STATE_NAMES,
     K1,
+    beta_eff,
     clamp_current,
     conductances,
     derivatives,

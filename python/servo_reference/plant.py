@@ -29,6 +29,8 @@ DEFAULT_PARAMS: dict[str, float] = {
     "V_01": 2e-5,
     "V_02": 2e-5,
     "beta": 1.4e9,
+    "air_fraction": 1e-4,
+    "p_cavitation": 0.3e5,
     "C_pin": 1e-13,
     "R_11": 6.57e8,
     "R_12": 6.57e8,
@@ -220,9 +222,23 @@ def end_stop_force(x_p: float, v_p: float, p: Mapping[str, float]) -> float:
 # Equations of motion
 # --------------------------------------------------------------------------------------------
 
-def _chamber_caps(x_p: float, p: Mapping[str, float]) -> tuple[float, float]:
-    C_1 = max(p["V_01"] + p["A_1"] * x_p, p["V_01"] / 10.0) / p["beta"]
-    C_2 = max(p["V_02"] + p["A_2"] * (p["stroke"] - x_p), p["V_02"] / 10.0) / p["beta"]
+P_ATM = 1.01325e5     # Pa, where air_fraction is measured
+P_FLOOR = 1.0         # Pa, guard of the air law
+
+
+def beta_eff(pressure: float, p: Mapping[str, float]) -> float:
+    """Effective bulk modulus of oil with entrained air (plant.md "Entrained air and cavitation").
+
+    beta_eff = beta (1 + a/q) / (1 + a beta / q^2), a = air_fraction p_atm, q = max(p, p_floor).
+    """
+    a = p["air_fraction"] * P_ATM
+    q = max(pressure, P_FLOOR)
+    return p["beta"] * (1.0 + a / q) / (1.0 + a * p["beta"] / (q * q))
+
+
+def _chamber_caps(x_p: float, p_1: float, p_2: float, p: Mapping[str, float]) -> tuple[float, float]:
+    C_1 = max(p["V_01"] + p["A_1"] * x_p, p["V_01"] / 10.0) / beta_eff(p_1, p)
+    C_2 = max(p["V_02"] + p["A_2"] * (p["stroke"] - x_p), p["V_02"] / 10.0) / beta_eff(p_2, p)
     return C_1, C_2
 
 
@@ -236,7 +252,7 @@ def _evaluate(y: Sequence[float], i_v: float, p: Mapping[str, float]):
     q_BT = k_BT * orifice(p_2 - p_R, r)
     q_AT = k_AT * orifice(p_1 - p_R, r)
     leak = p["C_pin"] * (p_1 - p_2)
-    C_1, C_2 = _chamber_caps(x_p, p)
+    C_1, C_2 = _chamber_caps(x_p, p_1, p_2, p)
     mech = mechanism(x_p, p)
     F_p = p["A_1"] * p_1 - p["A_2"] * p_2
     F_fr = friction(v_p, mech["dphi"], p)
@@ -267,7 +283,7 @@ def outputs(y: Sequence[float], i_v: float, p: Mapping[str, float]) -> dict[str,
     out.update(p_P=extra["p_P"], p_R=extra["p_R"], F_p=extra["F_p"], F_fr=extra["F_fr"],
                Q_s=(p["p_s"] - out["p_C11"]) / p["R_11"], Q_T=(out["p_C12"] - p["p_T"]) / p["R_12"],
                phi=extra["phi"], y_tip=p["r_3"] * math.sin(extra["phi"]),
-               cavitating=bool(out["p_1"] < 0.0 or out["p_2"] < 0.0))
+               cavitating=bool(min(out["p_1"], out["p_2"]) < p["p_cavitation"]))
     return out
 
 
@@ -406,7 +422,7 @@ def simulate(current: Callable[[float], float] | Sequence[float], t_grid: Sequen
         for name in alg:
             alg[name][k] = o[name]
     result.update(alg)
-    result["cavitating"] = (Y[:, 0] < 0.0) | (Y[:, 1] < 0.0)
+    result["cavitating"] = np.minimum(Y[:, 0], Y[:, 1]) < p["p_cavitation"]
     result["i_hold"] = eq["i_hold"]
     result["nfev"] = nfev
     result["njev"] = njev

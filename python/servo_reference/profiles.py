@@ -63,3 +63,28 @@ def zoh_samples(current, stop_time: float = 1.0, step: float = 1e-3) -> tuple[np
     n = int(round(stop_time / step))
     t = np.arange(n + 1) * step
     return t, np.array([current(tn) for tn in t])
+
+
+#: Knots (time s, current mA; "hold" = i_hold) of the low-pressure profile: +6 mA for 100 ms,
+#: then the valve snaps back to the hold current while the piston moves at speed, later the
+#: same retracting. The moving load drains the inlet chamber (and, rebounding, the other) to
+#: a few mbar absolute, where the entrained air carries the chambers (plant.md "Entrained air
+#: and cavitation"); x_p stays within 0.10-0.17 m.
+LOW_PRESSURE_KNOTS_MA: tuple[tuple[float, float | str], ...] = (
+    (0.000, "hold"),
+    (0.020, "hold"),
+    (0.030, 6.0),
+    (0.130, 6.0),
+    (0.131, "hold"),
+    (0.300, "hold"),
+    (0.310, -6.0),
+    (0.360, -6.0),
+    (0.361, "hold"),
+    (0.400, "hold"),
+)
+
+
+def low_pressure_profile(i_hold: float):
+    """The low-pressure profile as a function of time, with "hold" replaced by i_hold."""
+    return piecewise_linear([(t, i_hold if v == "hold" else v * 1e-3)
+                             for t, v in LOW_PRESSURE_KNOTS_MA])

@@ -12,7 +12,7 @@ import pytest
 
 from harness import simulate_plant
 from servo_reference import equilibrium, params_with, simulate
-from servo_reference.profiles import comparison_profile, zoh_samples
+from servo_reference.profiles import comparison_profile, low_pressure_profile, zoh_samples
 
 X_TOL = 1e-6      # m
 P_TOL = 1e3       # Pa (0.01 bar)
@@ -77,4 +77,37 @@ def test_hose_end_flows_and_friction_match_the_reference(fmu_run, reference):
         got, want = fmu_run[name], ref[name]
         if not np.all(np.abs(got - want) < tol):
             msgs.append(worst(name, got, want, t) + f" > {tol:g}")
+    assert not msgs, "\n".join(msgs)
+
+
+# ------------------------------------------------------------------------------------------
+# At the edge: chambers drained to a few mbar, carried by the entrained air
+# ------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def low_pressure(plant_fmu):
+    p = params_with()
+    eq = equilibrium(p)
+    t, u = zoh_samples(low_pressure_profile(eq["i_hold"]), stop_time=0.4, step=1e-3)
+    ref = simulate(u, t, p, rtol=1e-10)
+    fmu = simulate_plant(plant_fmu, t, u, outputs=("x_p", "v_p", "p_1", "p_2"))
+    return t, ref, fmu
+
+
+def test_the_low_pressure_profile_drains_the_chambers_to_the_air(low_pressure):
+    _, ref, _ = low_pressure
+    low = np.minimum(ref["p_1"], ref["p_2"])
+    assert low.min() < 0.01e5, low.min()          # a few mbar absolute
+    assert np.sum(low < 1e5) > 100                # below 1 bar for over 100 points
+    assert low.min() > 0.0                        # and never below zero (the air law)
+    assert 0.09 < ref["x_p"].min() and ref["x_p"].max() < 0.2
+
+
+def test_low_pressure_trajectory_matches_the_reference(low_pressure):
+    """plant.md "Accuracy" bounds (x_p 1 um, p 0.01 bar) where the air law dominates."""
+    t, ref, fmu = low_pressure
+    msgs = []
+    for name, tol in (("x_p", X_TOL), ("p_1", P_TOL), ("p_2", P_TOL)):
+        if not np.all(np.abs(fmu[name] - ref[name]) < tol):
+            msgs.append(worst(name, fmu[name], ref[name], t) + f" > {tol:g}")
     assert not msgs, "\n".join(msgs)

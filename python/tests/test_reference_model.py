@@ -324,3 +324,18 @@ def test_the_fmu_comparison_profile_stays_valid(eq):
     assert r["v_p"].max() > 0.5 and r["v_p"].min() < -0.5
     assert not r["cavitating"].any()
     assert r["p_1"].max() < 200e5 and r["p_2"].max() < 200e5
+
+
+def test_beta_eff_follows_plant_md():
+    from servo_reference import beta_eff
+    # alpha = 0: the paper's constant beta, at any pressure.
+    dry = params_with(air_fraction=0.0)
+    for pr in (-100e5, 0.0, 1e5, 300e5):
+        assert beta_eff(pr, dry) == dry["beta"]
+    # With air: about beta at supply pressure, about p itself far below alpha*p_atm.
+    wet = params_with(air_fraction=1e-2)
+    assert beta_eff(110e5, wet) == pytest.approx(wet["beta"] / (1 + 1e-2 * 1.01325e5 * wet["beta"] / 110e5**2), rel=1e-3)
+    for pr in (1.0, 3.0, 10.0):
+        assert beta_eff(pr, wet) == pytest.approx(pr, rel=2 * pr / (1e-2 * 1.01325e5))
+    # Guarded below p_floor = 1 Pa.
+    assert beta_eff(-5.0, wet) == beta_eff(1.0, wet)

@@ -25,8 +25,8 @@ pub const DURATION: f64 = 1.0;
 /// levels held 25 ms each, with raised-cosine transitions of 5 ms, whose signs alternate (the
 /// piston returns near where it started); 0.5–1 s a linear chirp of ±1 mA from 1 Hz to 200 Hz.
 /// Both signs of the current, slow and fast flows. The reversals of the 60 kg load through
-/// the closing valve pull a chamber briefly below 0 Pa (the model has no cavitation and only
-/// warns); the hose equations do not depend on the chambers. The master passes the slope to the FMU
+/// the closing valve drain a chamber briefly below p_cavitation (the entrained air keeps it
+/// above zero; the plant only warns); the hose equations do not depend on the chambers. The master passes the slope to the FMU
 /// (fmi2SetRealInputDerivatives), so the current is continuous, as a real amplifier's.
 pub fn current(t: f64, i_hold: f64) -> f64 {
     const LEVELS: [f64; 20] = [1.0, -1.0, 2.0, -2.0, 0.5, -0.5, -1.5, 1.5, 1.0, -1.0, 2.0, -2.0, -0.5, 0.5, 1.5, -1.5, -2.0, 2.0, 0.5, 0.0];
