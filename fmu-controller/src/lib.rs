@@ -7,12 +7,13 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use nalgebra::SVector;
 use servo_physics::control::{
-    advance_integral, evaluate_reference, to_joint, FlowVelocity, Gains, JointSpaceLaw, LawOutput, Profile,
-    ReferenceParams, Space, Trajectory,
+    advance_integral, evaluate_reference, to_joint, FlowVelocity, Gains, JointSpaceLaw, JointTrajectory, LawOutput,
+    LawSettings, Profile, ReferenceParams, Space, Trajectory,
 };
-use servo_physics::param_table::{check_field, params_from};
-use servo_physics::PlantParams;
+use servo_physics::mechanism::beam::Beam;
+use servo_physics::{ParamSet, PlantParams};
 use std::sync::OnceLock;
 use variables::{FLOW_VELOCITY, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
 
@@ -36,7 +37,16 @@ pub fn info() -> &'static ModelInfo {
 
 /// The controller's model of the plant, as set in the store.
 fn model_of(store: &Store) -> PlantParams {
-    params_from(|i| store.real(PARAM_BASE + i))
+    PlantParams::from_values(|i| store.real(PARAM_BASE + i))
+}
+
+/// The law of the 1-dof servo: one actuator on the beam (the N = 1 case of the joint-space
+/// law).
+type Law = JointSpaceLaw<1, Beam>;
+
+/// The law for the controller's model `p`.
+fn law_of(p: &PlantParams) -> Law {
+    Law::new(p.actuator, Beam::new(&p.beam, p.actuator.stroke))
 }
 
 fn profile(store: &Store) -> Option<Profile> {
@@ -71,7 +81,9 @@ fn reference_params(store: &Store) -> ReferenceParams {
 /// The controller instance: its model of the plant and the error integral z.
 #[derive(Clone, Debug)]
 pub struct JointSpaceController {
-    law: JointSpaceLaw,
+    law: Law,
+    /// The model's load lever r_3 (tip-space references).
+    r_3: f64,
     /// z = ∫e dt of the corrected law (controller.md, "Flow velocity").
     z: f64,
     /// Inside a saturation episode (its warning has been logged).
@@ -85,24 +97,22 @@ impl JointSpaceController {
             return Ok(Trajectory { x: store.real(V::X_DES), v: store.real(V::V_DES), a: store.real(V::A_DES) });
         };
         let task = evaluate_reference(profile, &reference_params(store), t);
-        to_joint(self.law.mechanism(), self.law.model.r_3, space(store), task)
+        to_joint(&self.law.mechanism, self.r_3, space(store), task)
     }
 
     /// The law at time `t` with the inputs in `store`.
-    fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput), String> {
+    fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput<1>), String> {
         let reference = self.reference(store, t)?;
-        let gains = Gains::new(store.real(V::OMEGA), store.real(V::ZETA));
-        let flow = if store.integer(V::FLOW) == 1 { FlowVelocity::Measured } else { FlowVelocity::Corrected };
-        let out = self.law.evaluate(
-            gains,
-            flow,
-            store.boolean(V::LEAKAGE),
-            store.real(V::I_MAX),
-            store.real(V::X_P),
-            store.real(V::V_P),
-            reference,
-            self.z,
-        );
+        let settings = LawSettings {
+            gains: Gains::new(store.real(V::OMEGA), store.real(V::ZETA)),
+            flow: if store.integer(V::FLOW) == 1 { FlowVelocity::Measured } else { FlowVelocity::Corrected },
+            leakage_compensation: store.boolean(V::LEAKAGE),
+            i_max: store.real(V::I_MAX),
+        };
+        let one = |v: f64| SVector::<f64, 1>::new(v);
+        let joint = JointTrajectory { x: one(reference.x), v: one(reference.v), a: one(reference.a) };
+        let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
+        let out = self.law.evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
         Ok((reference, out))
     }
 
@@ -129,13 +139,14 @@ impl Model for JointSpaceController {
     }
 
     fn new(store: &Store) -> Self {
-        JointSpaceController { law: JointSpaceLaw::new(model_of(store)), z: 0.0, saturated: false }
+        let p = model_of(store);
+        JointSpaceController { law: law_of(&p), r_3: p.beam.r_3, z: 0.0, saturated: false }
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
         check_tunable(vr, value)?;
         match vr.checked_sub(PARAM_BASE) {
-            Some(index) => check_field(&model_of(store), index, value),
+            Some(index) => model_of(store).check(index, value),
             None => Ok(()),
         }
     }
@@ -146,7 +157,8 @@ impl Model for JointSpaceController {
         p.validate().map_err(|e| format!("controller model: {e}"))?;
         let rp = reference_params(store);
         rp.validate().map_err(|(name, why)| format!("{name}: {why}"))?;
-        self.law = JointSpaceLaw::new(p);
+        self.law = law_of(&p);
+        self.r_3 = p.beam.r_3;
         self.z = 0.0;
         self.saturated = false;
         // The end points must be reachable; a sine that leaves reach later is discarded at the
@@ -154,7 +166,7 @@ impl Model for JointSpaceController {
         if profile(store).is_some() {
             for (name, x) in [("x_start", rp.x_start), ("x_end", rp.x_end)] {
                 let at_rest = Trajectory { x, v: 0.0, a: 0.0 };
-                to_joint(self.law.mechanism(), p.r_3, space(store), at_rest)
+                to_joint(&self.law.mechanism, p.beam.r_3, space(store), at_rest)
                     .map_err(|e| format!("{name} = {x} is not reachable: {e}"))?;
             }
         }
@@ -165,12 +177,12 @@ impl Model for JointSpaceController {
     /// `Err` when the reference is not reachable at `time`.
     fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
         let (reference, out) = self.evaluate(store, time)?;
-        store.set_real(V::I_V, out.i_v);
+        store.set_real(V::I_V, out.i_v[0]);
         store.set_real(V::X_REF, reference.x);
         store.set_real(V::V_REF, reference.v);
         store.set_real(V::A_REF, reference.a);
-        store.set_real(V::E, out.e);
-        store.set_real(V::F_CMD, out.force);
+        store.set_real(V::E, out.e[0]);
+        store.set_real(V::F_CMD, out.force[0]);
         store.set_boolean(V::SATURATED, out.saturated());
         store.set_real(V::Z, self.z);
         Ok(())
@@ -186,10 +198,10 @@ impl Model for JointSpaceController {
         let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure { t_reached: t, message })?;
         if out.saturated() && !self.saturated {
             let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
-            ctx.warning(format_args!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force, out.i_v * 1e3));
+            ctx.warning(format_args!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force[0], out.i_v[0] * 1e3));
         }
         self.saturated = out.saturated();
-        self.z = advance_integral(self.z, out.e, h);
+        self.z = advance_integral(&SVector::<f64, 1>::new(self.z), &out.e, h)[0];
         Ok(())
     }
 
@@ -204,7 +216,8 @@ impl Model for JointSpaceController {
         if !z.is_finite() {
             return Err("the controller state holds a non-finite integral".into());
         }
-        Ok(JointSpaceController { law: JointSpaceLaw::new(model_of(store)), z, saturated })
+        let p = model_of(store);
+        Ok(JointSpaceController { law: law_of(&p), r_3: p.beam.r_3, z, saturated })
     }
 }
 

@@ -1,9 +1,10 @@
 //! The controller's interface (`controller.md`, "Parameters and interface"): one
 //! declaration per variable; index = value reference. The controller's model of the plant
-//! follows, declared from [`servo_physics::param_table::FIELDS`] (same names and defaults as
+//! follows, declared from [`servo_physics::PlantParams`]'s table (same names and defaults as
 //! the plant's, fixed).
 
 use fmi_export::{Causality::*, EnumerationType, Variability::*, Variable};
+use servo_physics::{ParamSet, PlantParams};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -98,20 +99,21 @@ fmi_export::variables! {
     }
 }
 
-/// Value reference of the first model parameter (`FIELDS[0]`).
+/// Value reference of the first model parameter.
 pub const PARAM_BASE: usize = VARIABLES.len();
 
 /// Length of the whole table ([`all`]).
-pub const N_VARIABLES: usize = PARAM_BASE + servo_physics::param_table::FIELDS.len();
+pub const N_VARIABLES: usize = PARAM_BASE + <PlantParams as ParamSet>::LEN;
 
 /// The whole table: the variables above, then the controller's copy of every plant
 /// parameter (fixed).
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let rows = servo_physics::param_table::FIELDS
-            .iter()
-            .map(|f| (f.name, f.default_value(), f.unit, f.display_unit, f.description));
+        let rows = (0..PlantParams::LEN).map(|i| {
+            let f = PlantParams::meta(i);
+            (f.name, PlantParams::default_value(i), f.unit, f.display_unit, f.description)
+        });
         fmi_export::decl::table(VARIABLES, fmi_export::decl::parameters(rows, Fixed))
     })
 }

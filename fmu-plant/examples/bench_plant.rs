@@ -78,7 +78,7 @@ fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
     let plant = Plant::new(PlantParams::default());
     let eq = plant.equilibrium(0.10).expect("equilibrium");
     let start = Instant::now();
-    let mut solver = hydraulic_servo::solver(tolerances(tol, &plant.params));
+    let mut solver = hydraulic_servo::solver(tolerances(tol, &plant.params.actuator));
     let (mut x, mut ports) = (eq.state, eq.ports);
     let mut x_p = vec![x[X_P]];
     for (k, &i) in u.iter().enumerate() {
@@ -166,7 +166,7 @@ fn main() {
     // The FMU's absolute tolerances at the default tolerance and parameters, for the Python
     // benches that time scipy at the same tolerances (python/tests/test_bench_scipy.py).
     if args.iter().any(|a| a == "--print-atol") {
-        let atol = tolerances(1e-6, &PlantParams::default()).atol;
+        let atol = tolerances(1e-6, &PlantParams::default().actuator).atol;
         println!("{}", atol.iter().map(|a| format!("{a:e}")).collect::<Vec<_>>().join(","));
         return;
     }
@@ -304,7 +304,7 @@ fn main() {
     // Paired rounds: each scipy run next to Rust runs timed right after it, so that both
     // sides of a ratio see the same state of the machine (its speed drifts by tens of
     // per cent over minutes).
-    let atol = tolerances(tol, &PlantParams::default()).atol;
+    let atol = tolerances(tol, &PlantParams::default().actuator).atol;
     let mut ratios = Vec::with_capacity(SCIPY_ROUNDS);
     for round in 1..=SCIPY_ROUNDS {
         match scipy(&root, tol, &atol) {

@@ -10,9 +10,8 @@ use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
-use servo_physics::param_table::{check_field, params_from};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
-use servo_physics::PlantParams;
+use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 use std::sync::OnceLock;
 use variables::{V, PARAM_BASE};
 
@@ -43,7 +42,7 @@ pub fn info() -> &'static ModelInfo {
 /// Measured at the default tolerance over the test profile against a 1e-10 run: with Q_N the
 /// flows' largest error is 1.95e-9 m³/s, with 10·Q_N 2.14e-9 m³/s, p_1 and p_2 move by under
 /// 9 Pa (limit 1000 Pa), and the step attempts drop by a quarter.
-pub fn full_scales(p: &PlantParams) -> State {
+pub fn full_scales(p: &ActuatorParams) -> State {
     let (p_s, q_n) = (p.p_s.abs(), p.Q_N.abs());
     let q = 10.0 * q_n;
     State::from([p_s, p_s, p_s, p_s, q, q, q_n / p.A_1.abs(), p.stroke.abs()])
@@ -61,7 +60,7 @@ pub fn full_scales(p: &PlantParams) -> State {
 /// chambers to 4–7 mbar (`python/tests/test_plant_vs_reference.py`): x_p 3.2 µm and
 /// p 0.26 bar off without the knee, 0.08 µm and 0.006 bar with it; the test profile, whose
 /// lowest pressure is 1.6 bar, takes 2 % more steps, and Fig. 8 (above 15 bar) none.
-pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
+pub fn tolerances(rtol: f64, p: &ActuatorParams) -> Tolerances<N_STATES> {
     let scales = full_scales(p);
     let mut knee = State::zeros();
     (knee[plant::P_1], knee[plant::P_2]) = (air_knee(p), air_knee(p));
@@ -71,8 +70,8 @@ pub fn tolerances(rtol: f64, p: &PlantParams) -> Tolerances<N_STATES> {
 /// The chamber pressure below which the entrained air lowers the bulk modulus by more than
 /// 1 % (`beta_eff/beta ≈ 1/(1 + α·p_atm·beta/p²)`): `10·√(α·p_atm·beta)`, 11.9 bar at the
 /// defaults, 0 without air.
-pub fn air_knee(p: &PlantParams) -> f64 {
-    10.0 * (p.air_fraction * servo_physics::chamber::P_ATM * p.beta).sqrt()
+pub fn air_knee(p: &ActuatorParams) -> f64 {
+    10.0 * (p.air_fraction * servo_physics::actuator::chamber::P_ATM * p.beta).sqrt()
 }
 
 /// The plant's integrator: Rodas4P with the condensed linear algebra of [`condensed`].
@@ -96,7 +95,7 @@ pub fn tolerance_in_use(parameter: f64, experiment: Option<f64>) -> f64 {
 
 /// The plant parameters held in a store.
 pub fn params_of(store: &Store) -> PlantParams {
-    params_from(|i| store.real(PARAM_BASE + i))
+    PlantParams::from_values(|i| store.real(PARAM_BASE + i))
 }
 
 /// The plant during one step, as the integrator sees it: the current follows
@@ -179,7 +178,7 @@ impl Model for HydraulicServo {
             x,
             at_x: plant.state_outputs(&x),
             ports: PortPressures::default(),
-            solver: solver(tolerances(store.real(V::TOLERANCE), &params)),
+            solver: solver(tolerances(store.real(V::TOLERANCE), &params.actuator)),
             cavitating: false,
             negative: false,
         }
@@ -189,7 +188,7 @@ impl Model for HydraulicServo {
     /// [`PlantParams::validate`] for that parameter; x_0 must be inside the stroke.
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
         if let Some(index) = vr.checked_sub(PARAM_BASE) {
-            check_field(&params_of(store), index, value)?;
+            params_of(store).check(index, value)?;
         } else if vr == V::X_0 as usize {
             params_of(store).validate_x0(value).map_err(|e| e.to_string())?;
         }
@@ -212,10 +211,10 @@ impl Model for HydraulicServo {
         self.ports = eq.ports;
         let rtol = tolerance_in_use(store.real(V::TOLERANCE), ctx.experiment_tolerance());
         store.set_real(V::TOLERANCE_IN_USE, rtol);
-        self.solver = solver(tolerances(rtol, &p));
+        self.solver = solver(tolerances(rtol, &p.actuator));
         self.cavitating = false;
         self.negative = false;
-        store.set_real(V::K_1, plant.k_1);
+        store.set_real(V::K_1, plant.k_1());
         store.set_real(V::I_HOLD, eq.i_hold);
         self.update_outputs(store, 0.0)
     }
@@ -296,7 +295,7 @@ impl Model for HydraulicServo {
         // A state taken before initialization has no tolerance in use yet.
         let in_use = store.real(V::TOLERANCE_IN_USE);
         let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
-        let mut solver = solver(tolerances(rtol, &params_of(store)));
+        let mut solver = solver(tolerances(rtol, &params_of(store).actuator));
         solver.set_state(SolverState { h, h_prev, err_prev, h_first });
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);
@@ -308,7 +307,7 @@ impl HydraulicServo {
     /// Logs the start and end of each excursion below `p_cavitation` (`plant.md` "Validity")
     /// and, without entrained air, of each excursion below 0 Pa absolute (unphysical).
     fn report_cavitation(&mut self, ctx: &Context, t: f64) {
-        let p = &self.plant.params;
+        let p = &self.plant.params.actuator;
         let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
         let now = self.at_x.cavitating;
         if now && !self.cavitating {

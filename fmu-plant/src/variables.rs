@@ -1,8 +1,10 @@
 //! The plant's interface (`plant.md`, "Interface" and "Parameters"): one declaration per
 //! variable. Index in the table = value reference. The physical parameters follow the
-//! explicit variables, declared from [`servo_physics::param_table::FIELDS`].
+//! explicit variables, declared from [`servo_physics::PlantParams`]'s table (the actuator's
+//! parameters, then the beam's).
 
 use fmi_export::{Causality::*, Variability::*, Variable};
+use servo_physics::{ParamSet, PlantParams};
 use std::sync::OnceLock;
 
 const fn length_param(name: &'static str, start: f64, description: &'static str) -> Variable {
@@ -58,19 +60,21 @@ fmi_export::variables! {
     }
 }
 
-/// Value reference of the first physical parameter (`FIELDS[0]`).
+/// Value reference of the first physical parameter.
 pub const PARAM_BASE: usize = VARIABLES.len();
 
 /// Length of the whole table ([`all`]).
-pub const N_VARIABLES: usize = PARAM_BASE + servo_physics::param_table::FIELDS.len();
+pub const N_VARIABLES: usize = PARAM_BASE + <PlantParams as ParamSet>::LEN;
 
 /// The whole table: the variables above, then every plant parameter (fixed).
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let params = fmi_export::decl::parameters(servo_physics::param_table::FIELDS.iter().map(|f| {
-            (f.name, f.default_value(), f.unit, f.display_unit, f.description)
-        }), Fixed);
+        let rows = (0..PlantParams::LEN).map(|i| {
+            let f = PlantParams::meta(i);
+            (f.name, PlantParams::default_value(i), f.unit, f.display_unit, f.description)
+        });
+        let params = fmi_export::decl::parameters(rows, Fixed);
         fmi_export::decl::table(VARIABLES, params)
     })
 }

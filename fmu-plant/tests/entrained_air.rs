@@ -12,9 +12,8 @@ use hydraulic_servo::variables::{V, PARAM_BASE};
 use hydraulic_servo::{solver, tolerances, HydraulicServo, Step};
 use nalgebra::SMatrix;
 use ode::System;
-use servo_physics::param_table::FIELDS;
 use servo_physics::plant::{Plant, State, N_STATES, P_1, P_2};
-use servo_physics::PlantParams;
+use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 
 mod support;
 
@@ -23,7 +22,7 @@ const N: usize = 1000;
 
 /// Value reference of the plant parameter `name`.
 fn param_vr(name: &str) -> u32 {
-    (PARAM_BASE + FIELDS.iter().position(|f| f.name == name).unwrap()) as u32
+    (PARAM_BASE + PlantParams::index_of(name).unwrap()) as u32
 }
 
 /// −20 mA from the equilibrium at 0.10 m (the valve clamps it at −i_N).
@@ -87,9 +86,9 @@ impl System<N_STATES> for Watched<'_> {
 /// The lowest chamber pressure over every accepted integrator step of 1 s, the number of
 /// accepted steps, and x_p at the communication points.
 fn through_integrator(alpha: f64, current: fn(f64) -> f64) -> (f64, usize, Vec<f64>) {
-    let plant = Plant::new(PlantParams { air_fraction: alpha, ..PlantParams::default() });
+    let plant = Plant::new(PlantParams { actuator: ActuatorParams { air_fraction: alpha, ..Default::default() }, ..PlantParams::default() });
     let eq = plant.equilibrium(0.10).unwrap();
-    let mut solver = solver(tolerances(1e-6, &plant.params));
+    let mut solver = solver(tolerances(1e-6, &plant.params.actuator));
     let (mut x, mut ports) = (eq.state, eq.ports);
     let (mut lowest, mut accepted, mut x_p) = (f64::INFINITY, 0, vec![x[7]]);
     for k in 0..N {
@@ -110,7 +109,7 @@ fn lowest(p: &[[f64; 2]]) -> f64 {
 #[test]
 fn the_default_air_fraction_keeps_both_chambers_above_zero_pressure() {
     for (name, current) in [("saturated retract", saturated_retract as fn(f64) -> f64), ("50 Hz bang-bang", bang_bang)] {
-        let alpha = PlantParams::default().air_fraction;
+        let alpha = PlantParams::default().actuator.air_fraction;
         let (p, x_fmu) = through_instance(alpha, current);
         let at_points = lowest(&p);
         let (in_steps, accepted, x_mirror) = through_integrator(alpha, current);

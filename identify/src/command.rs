@@ -363,7 +363,8 @@ fn run_friction(table: &Table, given: &[(String, String)], source: &str) -> Resu
     let (lo, hi) = data.v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     let grid: Vec<f64> = (0..=400).map(|k| lo + (hi - lo) * k as f64 / 400.0).collect();
     let params = fit.params();
-    let dphi = servo_physics::mechanism::Mechanism::new(&servo_physics::PlantParams::default()).kinematics(friction::DEFAULT_X_P).dphi;
+    let plant = servo_physics::PlantParams::default();
+    let dphi = servo_physics::mechanism::beam::Beam::new(&plant.beam, plant.actuator.stroke).kinematics(friction::DEFAULT_X_P).dphi;
     let panel = Panel {
         title: "Fig. 5 friction force vs piston velocity".into(),
         x_label: "v_p [mm/s]".into(),

@@ -42,7 +42,7 @@ impl Default for FrictionOptions {
     /// The plant's defaults.
     fn default() -> Self {
         let p = servo_physics::PlantParams::default();
-        FrictionOptions { v_th: p.v_th, b_pin: p.b_pin }
+        FrictionOptions { v_th: p.actuator.v_th, b_pin: p.beam.b_pin }
     }
 }
 
@@ -184,7 +184,7 @@ pub const DEFAULT_X_P: f64 = 0.10;
 /// at [`DEFAULT_X_P`] without positions.
 fn pin_term(data: &FrictionData, opts: &FrictionOptions) -> Vec<f64> {
     let p = servo_physics::PlantParams::default();
-    let mech = servo_physics::mechanism::Mechanism::new(&p);
+    let mech = servo_physics::mechanism::beam::Beam::new(&p.beam, p.actuator.stroke);
     let dphi = |k: usize| {
         let x = data.x_p.as_ref().and_then(|x| x.get(k).copied()).unwrap_or(DEFAULT_X_P);
         mech.kinematics(x).dphi
@@ -225,12 +225,12 @@ mod tests {
 
     #[test]
     fn model_is_the_plants_friction_law() {
-        let p = servo_physics::PlantParams { b_pin: 2.0, ..Default::default() };
-        let opts = FrictionOptions { v_th: p.v_th, b_pin: p.b_pin };
+        let p = servo_physics::ActuatorParams::default();
+        let opts = FrictionOptions { v_th: p.v_th, b_pin: 2.0 };
         let fp = FrictionParams { f_c: p.F_c, f_s: p.F_s, v_s: p.v_s, sigma: p.sigma };
         for v in [-0.3, -0.01, -1e-4, 0.0, 2e-3, 0.05, 0.5] {
             let ours = model(&fp, &opts, v, 0.9);
-            let theirs = servo_physics::friction::friction_force(&p, v, 0.9);
+            let theirs = servo_physics::actuator::friction::friction_force(&p, v, 2.0 * 0.9 * 0.9);
             assert!((ours - theirs).abs() <= 1e-12 * theirs.abs().max(1.0), "{v}: {ours} {theirs}");
         }
     }

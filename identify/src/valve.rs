@@ -6,7 +6,7 @@
 //! main-path rows `[|i|·s(Δp), s(Δp)]`, leakage rows `[0, s(Δp)]`, right side `Q`.
 
 use nalgebra::{DMatrix, DVector};
-use servo_physics::valve::s;
+use servo_physics::actuator::valve::s;
 
 use crate::error::{Error, Result};
 use crate::hose::Estimate;
@@ -46,9 +46,9 @@ pub struct ValveOptions {
 }
 
 impl Default for ValveOptions {
-    /// The plant's defaults (`servo_physics::PlantParams::default()`).
+    /// The plant's defaults (`servo_physics::ActuatorParams::default()`).
     fn default() -> Self {
-        let p = servo_physics::PlantParams::default();
+        let p = servo_physics::ActuatorParams::default();
         ValveOptions { dp_reg: p.dp_reg, i_n: p.i_N, dp_n: p.dp_N }
     }
 }

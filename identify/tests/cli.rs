@@ -176,12 +176,12 @@ fn valve_command_writes_q_n_k_0_and_the_fig4_curve() {
     for ii in -10..=10 {
         for pp in 1..=5 {
             let (i, dp) = (ii as f64 * 1.5e-3, pp as f64 * 20e5);
-            lines.push(format!("{},{},{},main", i * 1e3, (k_1 * i.abs() + k_0) * servo_physics::valve::s(dp, 1e4) * 6e4, dp / 1e5));
+            lines.push(format!("{},{},{},main", i * 1e3, (k_1 * i.abs() + k_0) * servo_physics::actuator::valve::s(dp, 1e4) * 6e4, dp / 1e5));
         }
     }
     for pp in 1..=10 {
         let dp = pp as f64 * 10e5;
-        lines.push(format!("0,{},{},leakage", k_0 * servo_physics::valve::s(dp, 1e4) * 6e4, dp / 1e5));
+        lines.push(format!("0,{},{},leakage", k_0 * servo_physics::actuator::valve::s(dp, 1e4) * 6e4, dp / 1e5));
     }
     let file = write(s.path(), "v.csv", &lines);
     let out = s.path().join("out");

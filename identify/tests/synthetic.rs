@@ -6,7 +6,7 @@ mod common;
 use common::{rel, Noise};
 use identify::friction::{self, FrictionData, FrictionOptions, FrictionParams};
 use identify::valve::{self, Path, ValveData, ValveOptions};
-use servo_physics::valve::s;
+use servo_physics::actuator::valve::s;
 
 const K_1: f64 = 2.25687e-5;
 const K_0: f64 = 5e-9;
@@ -82,7 +82,7 @@ fn valve_standard_errors_shrink_with_more_data() {
 fn friction_data(truth: &FrictionParams, opts: &FrictionOptions, n: usize, seed: u64, v_max: f64) -> FrictionData {
     let mut noise = Noise::new(seed);
     let mut d = FrictionData::default();
-    let dphi = servo_physics::mechanism::Mechanism::new(&servo_physics::PlantParams::default()).kinematics(friction::DEFAULT_X_P).dphi;
+    let dphi = servo_physics::mechanism::beam::Beam::new(&servo_physics::BeamParams::default(), servo_physics::ActuatorParams::default().stroke).kinematics(friction::DEFAULT_X_P).dphi;
     for k in 0..n {
         let u = -1.0 + 2.0 * (k as f64 + 0.5) / n as f64;
         let v = v_max * u * u.abs();

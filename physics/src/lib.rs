@@ -1,15 +1,22 @@
-//! Physics of the electrohydraulic servo (`plant.md`, `controller.md`), in plain Rust with no
-//! FMI types: shared by the plant FMU (which integrates it) and the controller FMU (which
-//! inverts it with its own copy of the parameters).
+//! Physics of the electrohydraulic servo systems (`plant.md`, `controller.md`, `stewart.md`),
+//! in plain Rust with no FMI types: shared by the plant FMUs (which integrate it) and the
+//! controller FMUs (which invert it with their own copy of the parameters).
+//!
+//! - [`actuator`]: the hydraulic actuator (servovalve bridge, hoses, chambers with entrained
+//!   air, friction, end stops), one unit for every plant;
+//! - [`mechanism`]: what the actuators drive, with its joint-space model: the 1-dof beam;
+//! - [`plant`]: the 1-dof servo, one actuator on the beam;
+//! - [`control`]: the joint-space law (generic over the number of actuators), the reference
+//!   generator and the beam's task-space maps.
 
-pub mod params;
-pub mod param_table;
-pub mod valve;
-pub mod chamber;
-pub mod mechanism;
-pub mod friction;
-pub mod plant;
-pub mod jacobian;
+pub mod actuator;
 pub mod control;
+pub mod mechanism;
+pub mod param_table;
+pub mod params;
+pub mod plant;
 
+pub use actuator::params::ActuatorParams;
+pub use mechanism::beam::BeamParams;
+pub use param_table::ParamSet;
 pub use params::PlantParams;

@@ -1,33 +1,52 @@
-//! The plant parameters as a table: name, unit, display unit and description of every field
-//! of [`PlantParams`], with its accessors. Both FMUs declare their parameters from this one
-//! table (the controller carries its own copy of the plant model), so names, units and
-//! defaults cannot drift apart.
+//! Parameters as tables: name, unit, display unit, description and accessors of every field
+//! of a parameter struct, declared once beside the struct. An FMU declares its parameters
+//! from a [`ParamSet`], the actuator's table followed by its mechanism's, so names, units and
+//! defaults cannot drift apart between the plants and the controllers' models of them.
 
-use crate::params::PlantParams;
+use crate::params::ParamError;
 
-/// One parameter of `plant.md`.
-#[derive(Clone, Copy, Debug)]
-pub struct ParamField {
+/// One parameter of a parameter struct `P`.
+#[derive(Debug)]
+pub struct ParamField<P> {
     pub name: &'static str,
     pub unit: &'static str,
     pub display_unit: Option<&'static str>,
     pub description: &'static str,
-    pub get: fn(&PlantParams) -> f64,
-    pub set: fn(&mut PlantParams, f64),
+    pub get: fn(&P) -> f64,
+    pub set: fn(&mut P, f64),
 }
 
-impl ParamField {
-    /// The default value (`PlantParams::default()`).
-    pub fn default_value(&self) -> f64 {
-        (self.get)(&PlantParams::default())
+impl<P> Clone for ParamField<P> {
+    fn clone(&self) -> Self {
+        *self
     }
 }
 
-macro_rules! fields {
-    ($($field:ident : $unit:literal, $display:expr, $description:literal;)*) => {
-        /// Every plant parameter, in `plant.md`'s order.
-        pub static FIELDS: &[ParamField] = &[$(
-            ParamField {
+impl<P> Copy for ParamField<P> {}
+
+/// A parameter's declaration without its accessors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ParamMeta {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+    pub description: &'static str,
+}
+
+impl<P> ParamField<P> {
+    /// The declaration.
+    pub fn meta(&self) -> ParamMeta {
+        ParamMeta { name: self.name, unit: self.unit, display_unit: self.display_unit, description: self.description }
+    }
+}
+
+/// `pub const NAME: &[ParamField<Struct>]` with one entry per `field: unit, display, description;`.
+#[macro_export]
+macro_rules! param_fields {
+    ($(#[$doc:meta])* $vis:vis static $table:ident: $ty:ty { $($field:ident : $unit:literal, $display:expr, $description:literal;)* }) => {
+        $(#[$doc])*
+        $vis const $table: &[$crate::param_table::ParamField<$ty>] = &[$(
+            $crate::param_table::ParamField {
                 name: stringify!($field),
                 unit: $unit,
                 display_unit: $display,
@@ -39,100 +58,120 @@ macro_rules! fields {
     };
 }
 
-fields! {
-    p_s: "Pa", Some("bar"), "Supply pressure";
-    p_T: "Pa", Some("bar"), "Tank pressure";
-    A_1: "m2", Some("mm2"), "Piston (cap) side area";
-    A_2: "m2", Some("mm2"), "Rod (annulus) side area";
-    stroke: "m", Some("mm"), "Cylinder stroke";
-    V_01: "m3", Some("l"), "Dead volume of chamber 1 at x_p = 0";
-    V_02: "m3", Some("l"), "Dead volume of chamber 2 at x_p = stroke";
-    beta: "Pa", Some("bar"), "Oil bulk modulus";
-    air_fraction: "1", Some("%"), "Volume fraction of entrained air at atmospheric pressure (0: constant beta)";
-    p_cavitation: "Pa", Some("bar"), "Absolute chamber pressure below which cavitating is raised";
-    C_pin: "m3/(s.Pa)", None, "Internal leakage coefficient of the piston";
-    R_11: "N.s/m5", None, "Supply hose resistance";
-    R_12: "N.s/m5", None, "Return hose resistance";
-    I_11: "kg/m4", None, "Supply hose inertance";
-    I_12: "kg/m4", None, "Return hose inertance";
-    C_11: "m5/N", None, "Supply hose capacitance";
-    C_12: "m5/N", None, "Return hose capacitance";
-    Q_N: "m3/s", Some("l/min"), "Valve rated flow";
-    dp_N: "Pa", Some("bar"), "Valve rated pressure drop per land";
-    i_N: "A", Some("mA"), "Valve rated current";
-    K_0: "m3/(s.Pa0.5)", None, "Leakage conductance of a closed orifice";
-    dp_reg: "Pa", Some("bar"), "Regularisation pressure of the orifice root";
-    r_1: "m", Some("mm"), "Hinge A to rod eye C, along the beam";
-    r_2: "m", Some("mm"), "Rod eye C below the beam axis";
-    r_3: "m", Some("mm"), "Hinge A to the load";
-    L_0: "m", Some("mm"), "Cylinder pin-to-pin length at x_p = 0";
-    J_beam: "kg.m2", None, "Beam inertia about A";
-    J_cyl: "kg.m2", None, "Cylinder inertia about B";
-    m_load: "kg", None, "Load mass at r_3";
-    m_p: "kg", None, "Piston mass";
-    beam_moment: "kg.m", None, "First mass moment of the beam about A";
-    cyl_moment: "kg.m", None, "First mass moment of the cylinder about B";
-    b_pin: "N.m.s", None, "Viscous friction of the pin joints";
-    F_c: "N", None, "Coulomb friction force";
-    F_s: "N", None, "Static (breakaway) friction force";
-    v_s: "m/s", Some("mm/s"), "Stribeck velocity";
-    sigma: "N.s/m", None, "Viscous friction coefficient";
-    v_th: "m/s", Some("mm/s"), "Velocity of the tanh smoothing of the friction sign";
-    k_stop: "N/m", None, "End-stop stiffness";
-    c_stop: "N.s/m", None, "End-stop damping";
-    g: "m/s2", None, "Gravity";
+/// The parameters an FMU declares: the actuator's, then its mechanism's, in table order.
+pub trait ParamSet: Copy + Default + 'static {
+    /// Number of parameters.
+    const LEN: usize;
+    /// The declaration of parameter `i`.
+    fn meta(i: usize) -> ParamMeta;
+    /// The value of parameter `i`.
+    fn get(&self, i: usize) -> f64;
+    /// Sets parameter `i`.
+    fn set(&mut self, i: usize, value: f64);
+    /// Every rule of the model; the error names the parameter.
+    fn validate(&self) -> Result<(), ParamError>;
+
+    /// The index of the parameter `name`.
+    fn index_of(name: &str) -> Option<usize> {
+        (0..Self::LEN).find(|&i| Self::meta(i).name == name)
+    }
+
+    /// The default of parameter `i`.
+    fn default_value(i: usize) -> f64 {
+        Self::default().get(i)
+    }
+
+    /// The parameters read from `value(i)`, the value of parameter `i`.
+    fn from_values(value: impl Fn(usize) -> f64) -> Self {
+        let mut p = Self::default();
+        for i in 0..Self::LEN {
+            p.set(i, value(i));
+        }
+        p
+    }
+
+    /// Checks `value` for parameter `index` against `self`: refused (with the parameter's name
+    /// and the rule) when the set with it fails [`ParamSet::validate`] for that very
+    /// parameter. `Ok` for an index that is not a parameter.
+    fn check(&self, index: usize, value: f64) -> Result<(), String> {
+        if index >= Self::LEN {
+            return Ok(());
+        }
+        let mut p = *self;
+        p.set(index, value);
+        match p.validate() {
+            Err(e) if e.name == Self::meta(index).name => Err(e.to_string()),
+            _ => Ok(()),
+        }
+    }
 }
 
-/// The parameters read from `value(i)`, the value of `FIELDS[i]`.
-pub fn params_from(value: impl Fn(usize) -> f64) -> PlantParams {
-    let mut p = PlantParams::default();
-    for (i, f) in FIELDS.iter().enumerate() {
-        (f.set)(&mut p, value(i));
-    }
-    p
-}
-
-/// Checks `value` for the parameter `FIELDS[index]` against `current`: refused (with the
-/// parameter's name and the rule) when the set with it fails [`PlantParams::validate`] for
-/// that very parameter. `Ok` for an index that is not a parameter.
-pub fn check_field(current: &PlantParams, index: usize, value: f64) -> Result<(), String> {
-    let Some(field) = FIELDS.get(index) else { return Ok(()) };
-    let mut p = *current;
-    (field.set)(&mut p, value);
-    match p.validate() {
-        Err(e) if e.name == field.name => Err(e.to_string()),
-        _ => Ok(()),
-    }
+/// Implements [`ParamSet`] for a struct of two parameter parts with their tables:
+/// `two_part_params!(Plant { actuator: ACTUATOR_FIELDS, beam: BEAM_FIELDS })`.
+#[macro_export]
+macro_rules! two_part_params {
+    ($ty:ty { $first:ident : $first_table:expr, $second:ident : $second_table:expr }) => {
+        impl $crate::param_table::ParamSet for $ty {
+            const LEN: usize = $first_table.len() + $second_table.len();
+            fn meta(i: usize) -> $crate::param_table::ParamMeta {
+                match $first_table.get(i) {
+                    Some(f) => f.meta(),
+                    None => $second_table[i - $first_table.len()].meta(),
+                }
+            }
+            fn get(&self, i: usize) -> f64 {
+                match $first_table.get(i) {
+                    Some(f) => (f.get)(&self.$first),
+                    None => $second_table.get(i - $first_table.len()).map_or(f64::NAN, |f| (f.get)(&self.$second)),
+                }
+            }
+            fn set(&mut self, i: usize, value: f64) {
+                match $first_table.get(i) {
+                    Some(f) => (f.set)(&mut self.$first, value),
+                    None => {
+                        if let Some(f) = $second_table.get(i - $first_table.len()) {
+                            (f.set)(&mut self.$second, value)
+                        }
+                    }
+                }
+            }
+            fn validate(&self) -> Result<(), $crate::params::ParamError> {
+                <$ty>::validate(self)
+            }
+        }
+    };
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::PlantParams;
 
     #[test]
     fn every_field_is_listed_once_and_accessors_match_names() {
         // Setting each field to a distinct value and reading all back shows that no two
         // entries share an accessor.
-        let p = params_from(|i| 1000.0 + i as f64);
-        for (i, f) in FIELDS.iter().enumerate() {
-            assert_eq!((f.get)(&p), 1000.0 + i as f64, "{}", f.name);
+        let p = PlantParams::from_values(|i| 1000.0 + i as f64);
+        for i in 0..PlantParams::LEN {
+            assert_eq!(p.get(i), 1000.0 + i as f64, "{}", PlantParams::meta(i).name);
         }
-        assert_eq!(FIELDS.len(), 41);
+        assert_eq!(PlantParams::LEN, 41);
         let debug = format!("{:?}", PlantParams::default());
-        for f in FIELDS {
-            assert!(debug.contains(&format!("{}: ", f.name)), "{} is not a field", f.name);
+        for i in 0..PlantParams::LEN {
+            let name = PlantParams::meta(i).name;
+            assert!(debug.contains(&format!(" {name}: ")), "{name} is not a field");
         }
-        // The struct has exactly as many fields as the table.
-        assert_eq!(debug.matches(": ").count(), FIELDS.len());
+        // The structs have exactly as many number fields as the tables.
+        assert_eq!(debug.matches(": ").count() - 2, PlantParams::LEN, "{debug}");
     }
 
     #[test]
-    fn check_field_names_the_refused_parameter() {
+    fn check_names_the_refused_parameter() {
         let p = PlantParams::default();
-        let a_1 = FIELDS.iter().position(|f| f.name == "A_1").unwrap();
-        let err = check_field(&p, a_1, -1.0).unwrap_err();
+        let a_1 = PlantParams::index_of("A_1").unwrap();
+        let err = p.check(a_1, -1.0).unwrap_err();
         assert!(err.contains("A_1"), "{err}");
-        assert!(check_field(&p, a_1, 7e-4).is_ok());
-        assert!(check_field(&p, FIELDS.len(), -1.0).is_ok());
+        assert!(p.check(a_1, 7e-4).is_ok());
+        assert!(p.check(PlantParams::LEN, -1.0).is_ok());
     }
 }

@@ -6,12 +6,12 @@ use servo_physics::control::kinematics::{
     beam_angle_map, joint_from_beam_angle, joint_map, to_joint, Space,
 };
 use servo_physics::control::reference::Trajectory;
-use servo_physics::mechanism::Mechanism;
+use servo_physics::mechanism::beam::Beam;
 use servo_physics::PlantParams;
 
-fn setup() -> (PlantParams, Mechanism) {
+fn setup() -> (PlantParams, Beam) {
     let p = PlantParams::default();
-    let m = Mechanism::new(&p);
+    let m = Beam::new(&p.beam, p.actuator.stroke);
     (p, m)
 }
 
@@ -20,7 +20,7 @@ fn rest(x: f64) -> Trajectory {
 }
 
 fn stroke_points(p: &PlantParams) -> impl Iterator<Item = f64> + '_ {
-    (0..=30).map(move |k| p.stroke * k as f64 / 30.0)
+    (0..=30).map(move |k| p.actuator.stroke * k as f64 / 30.0)
 }
 
 #[test]
@@ -28,10 +28,10 @@ fn eyes_are_those_of_plant_md() {
     let (p, m) = setup();
     let b = m.base_eye();
     let c = m.rod_eye();
-    assert!((b[0] - p.r_1).abs() < 1e-15 && (b[1] + p.r_2 + p.L_0 + 0.5 * p.stroke).abs() < 1e-15);
-    assert!((c[0] - p.r_1).abs() < 1e-15 && (c[1] + p.r_2).abs() < 1e-15);
+    assert!((b[0] - p.beam.r_1).abs() < 1e-15 && (b[1] + p.beam.r_2 + p.beam.L_0 + 0.5 * p.actuator.stroke).abs() < 1e-15);
+    assert!((c[0] - p.beam.r_1).abs() < 1e-15 && (c[1] + p.beam.r_2).abs() < 1e-15);
     // Horizontal beam at mid-stroke (plant.md).
-    assert!((joint_from_beam_angle(&m, 0.0) - 0.5 * p.stroke).abs() < 1e-14);
+    assert!((joint_from_beam_angle(&m, 0.0) - 0.5 * p.actuator.stroke).abs() < 1e-14);
 }
 
 #[test]
@@ -39,10 +39,10 @@ fn round_trip_through_the_forward_kinematics() {
     let (p, m) = setup();
     for x_p in stroke_points(&p) {
         let phi = m.kinematics(x_p).phi;
-        let y = p.r_3 * phi.sin();
+        let y = p.beam.r_3 * phi.sin();
         assert!((joint_from_beam_angle(&m, phi) - x_p).abs() < 1e-12, "x_p = {x_p}");
-        let beam = to_joint(&m, p.r_3, Space::Beam, rest(phi));
-        let tip = to_joint(&m, p.r_3, Space::Tip, rest(y));
+        let beam = to_joint(&m, p.beam.r_3, Space::Beam, rest(phi));
+        let tip = to_joint(&m, p.beam.r_3, Space::Tip, rest(y));
         for (name, r) in [("beam", beam), ("tip", tip)] {
             match r {
                 Ok(j) => {
@@ -55,7 +55,7 @@ fn round_trip_through_the_forward_kinematics() {
     }
     // Joint space passes through unchanged.
     let t = Trajectory { x: 0.12, v: -0.3, a: 2.0 };
-    assert_eq!(to_joint(&m, p.r_3, Space::Joint, t), Ok(t));
+    assert_eq!(to_joint(&m, p.beam.r_3, Space::Joint, t), Ok(t));
 }
 
 #[test]
@@ -71,7 +71,7 @@ fn slopes_match_the_reference_table_of_plant_md() {
     for (x_p, phi_deg, dphi) in table {
         let phi = phi_deg.to_radians();
         // A unit beam rate maps to v_p = dx_p/dφ = 1/φ'.
-        let j = match to_joint(&m, p.r_3, Space::Beam, Trajectory { x: phi, v: 1.0, a: 0.0 }) {
+        let j = match to_joint(&m, p.beam.r_3, Space::Beam, Trajectory { x: phi, v: 1.0, a: 0.0 }) {
             Ok(j) => j,
             Err(e) => panic!("{e}"),
         };
@@ -83,7 +83,7 @@ fn slopes_match_the_reference_table_of_plant_md() {
 #[test]
 fn map_derivatives_match_finite_differences() {
     let (p, m) = setup();
-    let (b, c, l_0) = (m.base_eye(), m.rod_eye(), p.L_0);
+    let (b, c, l_0) = (m.base_eye(), m.rod_eye(), p.beam.L_0);
     let h = 1e-5;
     for x_p in stroke_points(&p) {
         let phi = m.kinematics(x_p).phi;
@@ -101,9 +101,9 @@ fn map_derivatives_match_finite_differences() {
         assert!((jet.df * k.dphi - 1.0).abs() < 1e-10, "at {x_p}");
         assert!((jet.ddf + k.ddphi / k.dphi.powi(3)).abs() < 1e-8 * (1.0 + jet.ddf.abs()), "at {x_p}");
 
-        let y = p.r_3 * phi.sin();
-        let g = |u: f64| beam_angle_map(p.r_3, u).map_or(f64::NAN, |j| j.f);
-        let jy = match beam_angle_map(p.r_3, y) {
+        let y = p.beam.r_3 * phi.sin();
+        let g = |u: f64| beam_angle_map(p.beam.r_3, u).map_or(f64::NAN, |j| j.f);
+        let jy = match beam_angle_map(p.beam.r_3, y) {
             Some(j) => j,
             None => panic!("no jet at {y}"),
         };
@@ -119,7 +119,7 @@ fn map_derivatives_match_finite_differences() {
 fn check_chain_rule(space: Space, u: impl Fn(f64) -> Trajectory) {
     let (p, m) = setup();
     let joint = |t: f64| {
-        let j = to_joint(&m, p.r_3, space, u(t));
+        let j = to_joint(&m, p.beam.r_3, space, u(t));
         assert!(j.is_ok(), "{space:?} at t = {t}: {j:?}");
         j.unwrap_or_default()
     };
@@ -170,27 +170,27 @@ fn chain_rule_in_tip_space() {
 #[test]
 fn out_of_reach_is_an_error_never_nan() {
     let (p, m) = setup();
-    for y in [p.r_3, -p.r_3, 1.5 * p.r_3, f64::NAN, f64::INFINITY] {
-        assert!(to_joint(&m, p.r_3, Space::Tip, rest(y)).is_err(), "y = {y}");
+    for y in [p.beam.r_3, -p.beam.r_3, 1.5 * p.beam.r_3, f64::NAN, f64::INFINITY] {
+        assert!(to_joint(&m, p.beam.r_3, Space::Tip, rest(y)).is_err(), "y = {y}");
     }
     // φ = π puts C on the far side of the hinge: off the forward kinematics' branch.
-    assert!(to_joint(&m, p.r_3, Space::Beam, rest(std::f64::consts::PI)).is_err());
-    assert!(to_joint(&m, p.r_3, Space::Beam, Trajectory { x: 0.0, v: f64::NAN, a: 0.0 }).is_err());
+    assert!(to_joint(&m, p.beam.r_3, Space::Beam, rest(std::f64::consts::PI)).is_err());
+    assert!(to_joint(&m, p.beam.r_3, Space::Beam, Trajectory { x: 0.0, v: f64::NAN, a: 0.0 }).is_err());
     assert!(to_joint(&m, 0.0, Space::Tip, rest(0.0)).is_err());
     // A sweep over every angle and many tip heights: Ok values are finite, on the branch,
     // and round-trip through the forward kinematics where they are inside the stroke.
     for k in 0..=720 {
         let phi = -std::f64::consts::PI + k as f64 * std::f64::consts::PI / 360.0;
         let task = Trajectory { x: phi, v: 0.3, a: -1.0 };
-        if let Ok(j) = to_joint(&m, p.r_3, Space::Beam, task) {
+        if let Ok(j) = to_joint(&m, p.beam.r_3, Space::Beam, task) {
             assert!(j.x.is_finite() && j.v.is_finite() && j.a.is_finite(), "{phi}: {j:?}");
             assert!(j.v > 0.0, "{phi}: {j:?}");
-            if (0.0..=p.stroke).contains(&j.x) {
+            if (0.0..=p.actuator.stroke).contains(&j.x) {
                 assert!((m.kinematics(j.x).phi - phi).abs() < 1e-9, "{phi}: {j:?}");
             }
         }
-        let y = 0.999_999 * p.r_3 * phi.sin();
-        if let Ok(j) = to_joint(&m, p.r_3, Space::Tip, Trajectory { x: y, v: 1.0, a: 1.0 }) {
+        let y = 0.999_999 * p.beam.r_3 * phi.sin();
+        if let Ok(j) = to_joint(&m, p.beam.r_3, Space::Tip, Trajectory { x: y, v: 1.0, a: 1.0 }) {
             assert!(j.x.is_finite() && j.v.is_finite() && j.a.is_finite(), "{y}: {j:?}");
         }
     }

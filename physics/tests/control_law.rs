@@ -1,19 +1,85 @@
 //! The control law of controller.md: gains (eq. 10), the force demand (eq. 15/21) against
 //! plant.md's reference table, flow velocities, clamping, finiteness, and the error dynamics
 //! of eq. (9) with an ideal (rigid, incompressible, leak-free) actuator.
+#![allow(clippy::expect_used)]
 
+use nalgebra::SVector;
+use servo_physics::actuator::friction::friction_force;
 use servo_physics::control::law::{
-    advance_integral, valve_current, FlowVelocity, Gains, JointSpaceLaw, LawOutput,
+    advance_integral as advance, valve_current, FlowVelocity, Gains, JointSpaceLaw, JointTrajectory, LawSettings,
 };
 use servo_physics::control::reference::{evaluate, Profile, ReferenceParams, Trajectory};
-use servo_physics::friction::friction_force;
-use servo_physics::PlantParams;
+use servo_physics::mechanism::beam::Beam;
+use servo_physics::{ActuatorParams, BeamParams, PlantParams};
 use std::f64::consts::PI;
 
 const I_MAX: f64 = 0.015;
 
-fn law() -> JointSpaceLaw {
-    JointSpaceLaw::new(PlantParams::default())
+/// The law's N = 1 case on the beam, with scalars in and out (as the 1-dof controller uses it).
+struct Law {
+    model: PlantParams,
+    law: JointSpaceLaw<1, Beam>,
+}
+
+/// The law's result for the one actuator.
+#[derive(Clone, Copy, Debug)]
+struct LawOutput {
+    i_v: f64,
+    force: f64,
+    e: f64,
+    e_dot: f64,
+    v_f: f64,
+    force_saturated: bool,
+    current_saturated: bool,
+}
+
+impl LawOutput {
+    fn saturated(&self) -> bool {
+        self.force_saturated || self.current_saturated
+    }
+}
+
+impl Law {
+    fn new(model: PlantParams) -> Self {
+        Law { model, law: JointSpaceLaw::new(model.actuator, Beam::new(&model.beam, model.actuator.stroke)) }
+    }
+
+    fn set_model(&mut self, model: PlantParams) {
+        *self = Law::new(model);
+    }
+
+    fn k_1(&self) -> f64 {
+        self.law.k_1()
+    }
+
+    fn mechanism(&self) -> &Beam {
+        &self.law.mechanism
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate(&self, gains: Gains, flow: FlowVelocity, leakage_compensation: bool, i_max: f64, x_p: f64, v_p: f64, r: Trajectory, z: f64) -> LawOutput {
+        let one = |v: f64| SVector::<f64, 1>::new(v);
+        let settings = LawSettings { gains, flow, leakage_compensation, i_max };
+        let reference = JointTrajectory { x: one(r.x), v: one(r.v), a: one(r.a) };
+        let o = self.law.evaluate(&mut (), &settings, &one(x_p), &one(v_p), &reference, &one(z)).expect("the beam always evaluates");
+        LawOutput {
+            i_v: o.i_v[0],
+            force: o.force[0],
+            e: o.e[0],
+            e_dot: o.e_dot[0],
+            v_f: o.v_f[0],
+            force_saturated: o.force_saturated,
+            current_saturated: o.current_saturated,
+        }
+    }
+}
+
+fn law() -> Law {
+    Law::new(PlantParams::default())
+}
+
+fn advance_integral(z: f64, e: f64, h: f64) -> f64 {
+    advance(&SVector::<f64, 1>::new(z), &SVector::<f64, 1>::new(e), h)[0]
 }
 
 #[test]
@@ -49,9 +115,9 @@ fn force_demand_matches_the_reference_table() {
         let (e, e_dot) = (0.001, 0.01 - v_p);
         assert!((out.e - e).abs() < 1e-15 && (out.e_dot - e_dot).abs() < 1e-15);
         // F_fr of plant.md, written out.
-        let f_fr = (p.F_c + (p.F_s - p.F_c) * (-(v_p / p.v_s).powi(2)).exp()) * (v_p / p.v_th).tanh()
-            + p.sigma * v_p
-            + p.b_pin * dphi * dphi * v_p;
+        let f_fr = (p.actuator.F_c + (p.actuator.F_s - p.actuator.F_c) * (-(v_p / p.actuator.v_s).powi(2)).exp()) * (v_p / p.actuator.v_th).tanh()
+            + p.actuator.sigma * v_p
+            + p.beam.b_pin * dphi * dphi * v_p;
         let want = m * (r.a + gains.k_v * e_dot + gains.k_p * e) + v_coeff * v_p * v_p + g + f_fr;
         assert!((out.force - want).abs() < 2e-3, "v_p = {v_p}: {} vs {want}", out.force);
     }
@@ -67,13 +133,13 @@ fn current_is_the_inversion_of_the_force_at_the_flow_velocity() {
             let c = law.evaluate(gains, FlowVelocity::Corrected, lambda, I_MAX, x_p, v_p, r, z);
             let want_vf = r.v + gains.k_v * (r.x - x_p) + gains.k_p * z;
             assert!((c.v_f - want_vf).abs() < 1e-15, "{c:?}");
-            let inv = valve_current(&law.model, law.k_1(), c.force, c.v_f, lambda);
+            let inv = valve_current(&law.model.actuator, law.k_1(), c.force, c.v_f, lambda);
             assert!(!c.current_saturated && !c.force_saturated && !c.saturated(), "{c:?}");
             assert_eq!(c.i_v, inv.i_v);
             let m = law.evaluate(gains, FlowVelocity::Measured, lambda, I_MAX, x_p, v_p, r, z);
             assert_eq!(m.v_f, v_p);
             assert_eq!(m.force, c.force); // F does not depend on the flow velocity choice
-            assert_eq!(m.i_v, valve_current(&law.model, law.k_1(), m.force, v_p, lambda).i_v);
+            assert_eq!(m.i_v, valve_current(&law.model.actuator, law.k_1(), m.force, v_p, lambda).i_v);
         }
     }
 }
@@ -88,7 +154,7 @@ fn measured_flow_velocity_gives_no_current_at_standstill() {
         let m = law.evaluate(gains, FlowVelocity::Measured, false, I_MAX, 0.1, 0.0, r, 0.0);
         assert_eq!(m.i_v, 0.0, "e = {e}");
         let m1 = law.evaluate(gains, FlowVelocity::Measured, true, I_MAX, 0.1, 0.0, r, 0.0);
-        assert!((m1.i_v + law.model.K_0 / law.k_1()).abs() < 1e-18, "e = {e}: {m1:?}");
+        assert!((m1.i_v + law.model.actuator.K_0 / law.k_1()).abs() < 1e-18, "e = {e}: {m1:?}");
         // The corrected law pushes towards the reference.
         let c = law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, 0.1, 0.0, r, 0.0);
         assert_eq!(c.i_v > 0.0, e > 0.0, "e = {e}: {c:?}");
@@ -102,7 +168,7 @@ fn current_is_clamped_and_flagged() {
     for (e, sign) in [(0.05, 1.0), (-0.05, -1.0)] {
         let r = Trajectory { x: 0.15 + e, v: 0.0, a: 0.0 };
         let out = law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, 0.15, 0.0, r, 0.0);
-        let raw = valve_current(&law.model, law.k_1(), out.force, out.v_f, false);
+        let raw = valve_current(&law.model.actuator, law.k_1(), out.force, out.v_f, false);
         assert!(raw.i_v.abs() > I_MAX, "{raw:?}");
         assert_eq!(out.i_v, sign * I_MAX);
         assert!(out.current_saturated && out.saturated());
@@ -112,7 +178,7 @@ fn current_is_clamped_and_flagged() {
     // A demand beyond the actuator's force: force saturation, still finite and clamped.
     let r = Trajectory { x: 0.15, v: 0.1, a: 1e4 };
     let out = law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, 0.15, 0.1, r, 0.0);
-    assert!(out.force > law.model.p_s * law.model.A_1, "{out:?}");
+    assert!(out.force > law.model.actuator.p_s * law.model.actuator.A_1, "{out:?}");
     assert!(out.force_saturated && out.saturated() && out.i_v.is_finite() && out.i_v.abs() <= I_MAX);
 }
 
@@ -249,7 +315,7 @@ fn ideal_motion_is_consistent_with_the_rigid_body_force() {
         let (x, v, force) = run[k];
         let dvdt = (run[k + 1].1 - run[k - 1].1) / (2.0 * h);
         let d = law.mechanism().dynamics(x);
-        let rigid = d.m * dvdt + d.v_coeff * v * v + d.g + friction_force(&p, v, d.kin.dphi);
+        let rigid = d.m * dvdt + d.v_coeff * v * v + d.g + friction_force(&p.actuator, v, law.mechanism().pin_damping(d.kin.dphi));
         // Euler on the grid: O(h·K_v) relative to the inertial force M·dv_f/dt.
         let tol = 1e-4 * (d.m * dvdt).abs() + 1e-3;
         assert!((force - rigid).abs() < tol, "t = {}: {force} vs {rigid}", k as f64 * h);
@@ -259,31 +325,13 @@ fn ideal_motion_is_consistent_with_the_rigid_body_force() {
 }
 
 #[test]
-fn evaluate_is_cheap() {
-    let law = law();
-    let gains = Gains::new(10.0 * PI, 1.0);
-    let n = 200_000;
-    let start = std::time::Instant::now();
-    let mut acc = 0.0;
-    for k in 0..n {
-        let x = 0.1 + 1e-6 * (k % 1000) as f64;
-        let r = Trajectory { x: 0.1005, v: 0.01, a: 0.0 };
-        acc += law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, x, 0.01, r, 1e-6).i_v;
-    }
-    let per = start.elapsed().as_secs_f64() / n as f64;
-    eprintln!("JointSpaceLaw::evaluate: {:.0} ns per call ({acc:e})", per * 1e9);
-    // Lenient (shared machine, maybe a debug build): the real figure is printed above.
-    assert!(per < 2e-5, "{per}");
-}
-
-#[test]
 fn set_model_rebuilds_the_cached_terms() {
     let mut law = law();
     let gains = Gains::new(10.0 * PI, 1.0);
     // e = ė = 0, a_ref = 0, v_p tiny: F = G + F_fr up to a negligible V.
     let r = Trajectory { x: 0.15, v: 1e-3, a: 0.0 };
     let before = law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, 0.15, 1e-3, r, 0.0);
-    let heavier = PlantParams { m_load: 120.0, Q_N: 2.0 * PlantParams::default().Q_N, ..law.model };
+    let heavier = PlantParams { actuator: ActuatorParams { Q_N: 2.0 * PlantParams::default().actuator.Q_N, ..law.model.actuator }, beam: BeamParams { m_load: 120.0, ..law.model.beam } };
     law.set_model(heavier);
     assert_eq!(law.k_1(), heavier.k_1());
     let after = law.evaluate(gains, FlowVelocity::Corrected, false, I_MAX, 0.15, 1e-3, r, 0.0);

@@ -4,7 +4,7 @@
 //! at the pressures that pass the flows A_1·v_f and A_2·v_f.
 
 use servo_physics::control::law::{valve_current, D_MIN_FRACTION};
-use servo_physics::PlantParams;
+use servo_physics::ActuatorParams;
 
 /// plant.md: s(Δp) = Δp / (Δp² + dp_reg²)^(1/4).
 fn s(dp: f64, reg: f64) -> f64 {
@@ -45,7 +45,7 @@ fn decreasing_root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 
 /// Steady-state chamber pressures for current i and piston velocity v:
 /// `k_PA·s(p_s − p_1) − k_AT·s(p_1 − p_T) = A_1·v`, `k_PB·s(p_s − p_2) − k_BT·s(p_2 − p_T) = −A_2·v`.
-fn chamber_pressures(p: &PlantParams, k_1: f64, i: f64, v: f64) -> (f64, f64) {
+fn chamber_pressures(p: &ActuatorParams, k_1: f64, i: f64, v: f64) -> (f64, f64) {
     let (k_pa, k_pb, k_bt, k_at) = conductances(k_1, p.K_0, i);
     let r = p.dp_reg;
     let p_1 = decreasing_root(
@@ -62,22 +62,22 @@ fn chamber_pressures(p: &PlantParams, k_1: f64, i: f64, v: f64) -> (f64, f64) {
 }
 
 /// The piston force the valve makes at current i and velocity v.
-fn piston_force(p: &PlantParams, k_1: f64, i: f64, v: f64) -> f64 {
+fn piston_force(p: &ActuatorParams, k_1: f64, i: f64, v: f64) -> f64 {
     let (p_1, p_2) = chamber_pressures(p, k_1, i, v);
     p.A_1 * p_1 - p.A_2 * p_2
 }
 
 /// The velocity at which the valve at current i makes force f (the force falls with v).
-fn velocity_at_force(p: &PlantParams, k_1: f64, i: f64, f: f64) -> f64 {
+fn velocity_at_force(p: &ActuatorParams, k_1: f64, i: f64, f: f64) -> f64 {
     decreasing_root(|v| piston_force(p, k_1, i, v) - f, -1.0, 1.0)
 }
 
 /// Leak-free valve with a negligible regularisation: the inversion must be exact.
-fn ideal() -> PlantParams {
-    PlantParams {
+fn ideal() -> ActuatorParams {
+    ActuatorParams {
         K_0: 0.0,
         dp_reg: 1e-6,
-        ..PlantParams::default()
+        ..ActuatorParams::default()
     }
 }
 
@@ -131,11 +131,8 @@ fn inversion_is_exact_for_the_leak_free_valve() {
 fn inversion_of_the_plant_valve_module() {
     // The same check through the plant's own orifice law and conductance table, at the
     // plant's default dp_reg (1e4 Pa, whose regularisation error is (dp_reg/Δp)²/4 ≲ 1e-4).
-    use servo_physics::valve::{s as plant_s, Conductances};
-    let p = PlantParams {
-        K_0: 0.0,
-        ..PlantParams::default()
-    };
+    use servo_physics::actuator::valve::{s as plant_s, Conductances};
+    let p = ActuatorParams { K_0: 0.0, ..Default::default() };
     let k_1 = p.k_1();
     for (f, v_f) in demands() {
         let i = valve_current(&p, k_1, f, v_f, false).i_v;
@@ -166,7 +163,7 @@ fn leakage_on_tolerance() {
     // i.e. relative to the force range p_s·A_1 of order K_0/k ≈ (K_0/K_1)/|i| with
     // K_0/K_1 = 0.044 mA: up to ≈ 2 % at 5 mA. It is checked for |i| ≥ 10·K_0/K_1; below, the
     // leakage dominates the valve and the inversion only promises a finite current.
-    let p = PlantParams::default();
+    let p = ActuatorParams::default();
     let k_1 = p.k_1();
     let s_3 = p.A_1.powi(3) + p.A_2.powi(3);
     let mut worst = [0.0f64; 2];
@@ -210,7 +207,7 @@ fn leakage_on_tolerance() {
 
 #[test]
 fn lambda_one_is_the_papers_eq_14_literally() {
-    let p = PlantParams::default();
+    let p = ActuatorParams::default();
     let k_1 = p.k_1();
     for (f, v_f) in demands().into_iter().filter(|d| d.1 >= 0.0) {
         // eq. (14)/(20): i = ẋ_p·K_1⁻¹ / √((p_s A_1 − p_T A_2 − F)(A_1³ + A_2³)⁻¹) − K_0 K_1⁻¹
@@ -228,7 +225,7 @@ fn lambda_one_is_the_papers_eq_14_literally() {
 
 #[test]
 fn lambda_one_jumps_by_two_k0_over_k1_at_flow_reversal() {
-    let p = PlantParams::default();
+    let p = ActuatorParams::default();
     let k_1 = p.k_1();
     let eps = 1e-9;
     for f in [-1000.0, 0.0, 1031.0, 4000.0] {
@@ -246,7 +243,7 @@ fn lambda_one_jumps_by_two_k0_over_k1_at_flow_reversal() {
 
 #[test]
 fn force_beyond_the_actuator_saturates_and_stays_finite() {
-    let p = PlantParams::default();
+    let p = ActuatorParams::default();
     let k_1 = p.k_1();
     let s_3 = p.A_1.powi(3) + p.A_2.powi(3);
     let d_min = D_MIN_FRACTION * p.p_s * p.A_1;

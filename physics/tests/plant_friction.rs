@@ -1,10 +1,17 @@
 //! Friction and end stops (plant.md "The one-dof mechanism").
 
-use servo_physics::friction::{end_stop_force, friction_force};
+use servo_physics::actuator::friction::end_stop_force;
+use servo_physics::mechanism::beam::Beam;
 use servo_physics::PlantParams;
 
 fn p() -> PlantParams {
     PlantParams::default()
+}
+
+/// The piston friction with the beam's pin term at φ′ = `dphi` (what the plant evaluates).
+fn friction_force(p: &PlantParams, v: f64, dphi: f64) -> f64 {
+    let beam = Beam::new(&p.beam, p.actuator.stroke);
+    servo_physics::actuator::friction::friction_force(&p.actuator, v, beam.pin_damping(dphi))
 }
 
 #[test]
@@ -63,7 +70,7 @@ fn odd_in_velocity() {
 #[test]
 fn pin_friction_scales_with_the_lever() {
     let mut p = p();
-    p.b_pin = 10.0;
+    p.beam.b_pin = 10.0;
     let v = 0.2;
     let d = friction_force(&p, v, 2.0) - friction_force(&p, v, 1.0);
     assert!((d - 10.0 * 3.0 * v).abs() < 1e-9);
@@ -74,24 +81,24 @@ fn end_stops() {
     let p = p();
     for x in [0.0, 1e-9, 0.1, 0.3 - 1e-9, 0.3] {
         for v in [-1.0, 0.0, 1.0] {
-            assert_eq!(end_stop_force(&p, x, v), 0.0, "inside at x={x}");
+            assert_eq!(end_stop_force(&p.actuator, x, v), 0.0, "inside at x={x}");
         }
     }
     // Below 0: k·d + c·ḋ with d = −x, ḋ = −v, pushing towards +x.
-    let f = end_stop_force(&p, -1e-3, 0.0);
+    let f = end_stop_force(&p.actuator, -1e-3, 0.0);
     assert!((f - 1e8 * 1e-3).abs() < 1e-6);
-    let f = end_stop_force(&p, -1e-3, -0.1);
+    let f = end_stop_force(&p.actuator, -1e-3, -0.1);
     assert!((f - (1e8 * 1e-3 + 1e5 * 0.1)).abs() < 1e-6);
     // Rebounding fast: the stop does not pull.
-    assert_eq!(end_stop_force(&p, -1e-3, 2.0), 0.0);
-    let f = end_stop_force(&p, -1e-3, 0.5);
+    assert_eq!(end_stop_force(&p.actuator, -1e-3, 2.0), 0.0);
+    let f = end_stop_force(&p.actuator, -1e-3, 0.5);
     assert!((f - (1e5 - 0.5e5)).abs() < 1e-6);
     // Above the stroke: negative.
-    let f = end_stop_force(&p, 0.302, 0.0);
+    let f = end_stop_force(&p.actuator, 0.302, 0.0);
     assert!((f + 1e8 * 0.002).abs() < 1e-5);
-    let f = end_stop_force(&p, 0.302, 0.1);
+    let f = end_stop_force(&p.actuator, 0.302, 0.1);
     assert!((f + (1e8 * 0.002 + 1e5 * 0.1)).abs() < 1e-5);
-    assert_eq!(end_stop_force(&p, 0.302, -3.0), 0.0);
+    assert_eq!(end_stop_force(&p.actuator, 0.302, -3.0), 0.0);
 }
 
 /// The short cuts of exp and tanh in the friction law are exact: the force equals the
@@ -102,10 +109,10 @@ fn friction_short_cuts_are_exact() {
     let mut v = -5.0f64;
     while v <= 5.0 {
         for dphi in [0.0, 0.96] {
-            let r = v / p.v_s;
-            let direct = ((p.F_s - p.F_c) * (-r * r).exp() + p.F_c) * (v / p.v_th).tanh()
-                + (p.b_pin * (dphi * dphi) + p.sigma) * v;
-            assert_eq!(servo_physics::friction::friction_force(&p, v, dphi).to_bits(), direct.to_bits(), "v_p = {v}");
+            let r = v / p.actuator.v_s;
+            let direct = ((p.actuator.F_s - p.actuator.F_c) * (-r * r).exp() + p.actuator.F_c) * (v / p.actuator.v_th).tanh()
+                + (p.beam.b_pin * (dphi * dphi) + p.actuator.sigma) * v;
+            assert_eq!(friction_force(&p, v, dphi).to_bits(), direct.to_bits(), "v_p = {v}");
         }
         v += 1.3e-4;
     }

@@ -2,9 +2,9 @@
 //! `Plant::derivatives`, over states that visit both current signs, valve null, saturation,
 //! moving and resting pistons, both end stops and near-equal pressures.
 
-use servo_physics::jacobian::Jacobian;
+use servo_physics::plant::jacobian::Jacobian;
 use servo_physics::plant::{Plant, PortPressures, State, N_STATES, X_P};
-use servo_physics::PlantParams;
+use servo_physics::{ActuatorParams, PlantParams};
 
 /// Scales of the states, for the difference increments (Pa, m³/s, m/s, m).
 const SCALES: [f64; N_STATES] = [1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-2, 1e-1];
@@ -85,8 +85,8 @@ fn analytic_jacobian_matches_central_differences() {
 #[test]
 fn without_air_the_jacobian_is_the_constant_beta_one() {
     // α = 0: the P_1 and P_2 rows scale exactly by beta/V (no ∂beta_eff/∂p term).
-    let plant = Plant::new(PlantParams { air_fraction: 0.0, ..PlantParams::default() });
-    let stiff = Plant::new(PlantParams { air_fraction: 0.0, beta: 2.0 * 1.4e9, ..PlantParams::default() });
+    let plant = Plant::new(PlantParams { actuator: ActuatorParams { air_fraction: 0.0, ..Default::default() }, ..PlantParams::default() });
+    let stiff = Plant::new(PlantParams { actuator: ActuatorParams { air_fraction: 0.0, beta: 2.0 * 1.4e9, ..Default::default() }, ..PlantParams::default() });
     let x = state(0.5e5, 95e5, 1e-4, 3e-4, -0.2, 0.1);
     let (mut j, mut j2) = (Jacobian::zeros(), Jacobian::zeros());
     plant.jacobian(&x, -15e-3, &mut PortPressures::default(), &mut j);

@@ -1,14 +1,14 @@
 //! Mechanism (plant.md "The one-dof mechanism"): analytic derivatives against finite
 //! differences, the reference table, closure of the linkage, G from the potential energy.
 
-use servo_physics::mechanism::Mechanism;
-use servo_physics::PlantParams;
+use servo_physics::mechanism::beam::Beam;
+use servo_physics::{BeamParams, PlantParams};
 
 const XS: [f64; 9] = [-0.02, 0.0, 0.03, 0.1, 0.15, 0.2, 0.27, 0.3, 0.32];
 
-fn mech() -> (PlantParams, Mechanism) {
+fn mech() -> (PlantParams, Beam) {
     let p = PlantParams::default();
-    (p, Mechanism::new(&p))
+    (p, Beam::new(&p.beam, p.actuator.stroke))
 }
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -42,7 +42,7 @@ fn linkage_closes_and_theta_is_the_cylinder_axis() {
         let (sn, cs) = k.phi.sin_cos();
         let (cx, cy) = (cs * 1.04 - sn * (-0.08), sn * 1.04 + cs * (-0.08));
         let len = (cx - b_x).hypot(cy - b_y);
-        assert!(close(len, p.L_0 + x, 1e-13), "x={x}: |C-B| = {len}");
+        assert!(close(len, p.beam.L_0 + x, 1e-13), "x={x}: |C-B| = {len}");
         let theta = (cy - b_y).atan2(cx - b_x);
         assert!(close(k.theta, theta, 1e-13), "x={x}");
     }
@@ -86,7 +86,7 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
     let h = 1e-5;
     let potential = |x: f64| {
         let k = m.kinematics(x);
-        p.g * ((p.beam_moment + p.m_load * p.r_3) * k.phi.sin() + p.cyl_moment * k.theta.sin())
+        p.beam.g * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin() + p.beam.cyl_moment * k.theta.sin())
     };
     for x in XS {
         let d = m.dynamics(x);
@@ -95,8 +95,8 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
         let fd_u = (potential(x + h) - potential(x - h)) / (2.0 * h);
         assert!(close(d.g, fd_u, 1e-6 * d.g.abs()), "G at {x}: {} vs {fd_u}", d.g);
         let k = d.kin;
-        let j_a = p.J_beam + p.m_load * p.r_3 * p.r_3;
-        let m_expect = j_a * k.dphi * k.dphi + p.J_cyl * k.dtheta * k.dtheta + p.m_p;
+        let j_a = p.beam.J_beam + p.beam.m_load * p.beam.r_3 * p.beam.r_3;
+        let m_expect = j_a * k.dphi * k.dphi + p.beam.J_cyl * k.dtheta * k.dtheta + p.beam.m_p;
         assert!(close(d.m, m_expect, 1e-12 * m_expect));
         let lean = m.mass_terms(x);
         assert!(close(lean.m, d.m, 1e-12 * d.m));
@@ -108,12 +108,12 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
 
 #[test]
 fn g_with_a_cylinder_moment() {
-    let p = PlantParams { cyl_moment: 7.5, ..Default::default() };
-    let m = Mechanism::new(&p);
+    let p = PlantParams { beam: BeamParams { cyl_moment: 7.5, ..Default::default() }, ..Default::default() };
+    let m = Beam::new(&p.beam, p.actuator.stroke);
     let h = 1e-5;
     let potential = |x: f64| {
         let k = m.kinematics(x);
-        p.g * ((p.beam_moment + p.m_load * p.r_3) * k.phi.sin() + p.cyl_moment * k.theta.sin())
+        p.beam.g * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin() + p.beam.cyl_moment * k.theta.sin())
     };
     for x in [0.0, 0.1, 0.3] {
         let fd_u = (potential(x + h) - potential(x - h)) / (2.0 * h);

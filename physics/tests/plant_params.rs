@@ -1,63 +1,64 @@
 //! Parameter validation: every refused class names the parameter.
 
 use servo_physics::params::ParamError;
-use servo_physics::PlantParams;
+use servo_physics::{BeamParams, ParamSet, PlantParams};
 
 /// Set a parameter by its spec name (written out here, independent of `PlantParams::named`);
 /// false for an unknown name.
 fn set(p: &mut PlantParams, name: &str, v: f64) -> bool {
     match name {
-        "p_s" => p.p_s = v,
-        "p_T" => p.p_T = v,
-        "A_1" => p.A_1 = v,
-        "A_2" => p.A_2 = v,
-        "stroke" => p.stroke = v,
-        "V_01" => p.V_01 = v,
-        "V_02" => p.V_02 = v,
-        "beta" => p.beta = v,
-        "air_fraction" => p.air_fraction = v,
-        "p_cavitation" => p.p_cavitation = v,
-        "C_pin" => p.C_pin = v,
-        "R_11" => p.R_11 = v,
-        "R_12" => p.R_12 = v,
-        "I_11" => p.I_11 = v,
-        "I_12" => p.I_12 = v,
-        "C_11" => p.C_11 = v,
-        "C_12" => p.C_12 = v,
-        "Q_N" => p.Q_N = v,
-        "dp_N" => p.dp_N = v,
-        "i_N" => p.i_N = v,
-        "K_0" => p.K_0 = v,
-        "dp_reg" => p.dp_reg = v,
-        "r_1" => p.r_1 = v,
-        "r_2" => p.r_2 = v,
-        "r_3" => p.r_3 = v,
-        "L_0" => p.L_0 = v,
-        "J_beam" => p.J_beam = v,
-        "J_cyl" => p.J_cyl = v,
-        "m_load" => p.m_load = v,
-        "m_p" => p.m_p = v,
-        "beam_moment" => p.beam_moment = v,
-        "cyl_moment" => p.cyl_moment = v,
-        "b_pin" => p.b_pin = v,
-        "F_c" => p.F_c = v,
-        "F_s" => p.F_s = v,
-        "v_s" => p.v_s = v,
-        "sigma" => p.sigma = v,
-        "v_th" => p.v_th = v,
-        "k_stop" => p.k_stop = v,
-        "c_stop" => p.c_stop = v,
-        "g" => p.g = v,
+        "p_s" => p.actuator.p_s = v,
+        "p_T" => p.actuator.p_T = v,
+        "A_1" => p.actuator.A_1 = v,
+        "A_2" => p.actuator.A_2 = v,
+        "stroke" => p.actuator.stroke = v,
+        "V_01" => p.actuator.V_01 = v,
+        "V_02" => p.actuator.V_02 = v,
+        "beta" => p.actuator.beta = v,
+        "air_fraction" => p.actuator.air_fraction = v,
+        "p_cavitation" => p.actuator.p_cavitation = v,
+        "C_pin" => p.actuator.C_pin = v,
+        "R_11" => p.actuator.R_11 = v,
+        "R_12" => p.actuator.R_12 = v,
+        "I_11" => p.actuator.I_11 = v,
+        "I_12" => p.actuator.I_12 = v,
+        "C_11" => p.actuator.C_11 = v,
+        "C_12" => p.actuator.C_12 = v,
+        "Q_N" => p.actuator.Q_N = v,
+        "dp_N" => p.actuator.dp_N = v,
+        "i_N" => p.actuator.i_N = v,
+        "K_0" => p.actuator.K_0 = v,
+        "dp_reg" => p.actuator.dp_reg = v,
+        "r_1" => p.beam.r_1 = v,
+        "r_2" => p.beam.r_2 = v,
+        "r_3" => p.beam.r_3 = v,
+        "L_0" => p.beam.L_0 = v,
+        "J_beam" => p.beam.J_beam = v,
+        "J_cyl" => p.beam.J_cyl = v,
+        "m_load" => p.beam.m_load = v,
+        "m_p" => p.beam.m_p = v,
+        "beam_moment" => p.beam.beam_moment = v,
+        "cyl_moment" => p.beam.cyl_moment = v,
+        "b_pin" => p.beam.b_pin = v,
+        "F_c" => p.actuator.F_c = v,
+        "F_s" => p.actuator.F_s = v,
+        "v_s" => p.actuator.v_s = v,
+        "sigma" => p.actuator.sigma = v,
+        "v_th" => p.actuator.v_th = v,
+        "k_stop" => p.actuator.k_stop = v,
+        "c_stop" => p.actuator.c_stop = v,
+        "g" => p.beam.g = v,
         _ => return false,
     }
     true
 }
 
+/// The 1-dof FMU's parameters in declaration order: the actuator's, then the beam's.
 const ALL: [&str; 41] = [
-    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "air_fraction", "p_cavitation", "C_pin", "R_11", "R_12", "I_11",
-    "I_12", "C_11", "C_12", "Q_N", "dp_N", "i_N", "K_0", "dp_reg", "r_1", "r_2", "r_3", "L_0",
-    "J_beam", "J_cyl", "m_load", "m_p", "beam_moment", "cyl_moment", "b_pin", "F_c", "F_s", "v_s",
-    "sigma", "v_th", "k_stop", "c_stop", "g",
+    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "air_fraction", "p_cavitation", "C_pin",
+    "R_11", "R_12", "I_11", "I_12", "C_11", "C_12", "Q_N", "dp_N", "i_N", "K_0", "dp_reg", "F_c", "F_s", "v_s",
+    "sigma", "v_th", "k_stop", "c_stop", "r_1", "r_2", "r_3", "L_0", "J_beam", "J_cyl", "m_load", "m_p",
+    "beam_moment", "cyl_moment", "b_pin", "g",
 ];
 
 const POSITIVE: [&str; 21] = [
@@ -83,15 +84,20 @@ fn defaults_are_valid() {
 }
 
 #[test]
-fn named_lists_every_parameter_under_its_name() {
+fn the_table_lists_every_parameter_under_its_name() {
     let p = PlantParams::default();
-    let named = p.named();
-    assert_eq!(named.len(), ALL.len());
-    for (j, (name, v)) in named.iter().enumerate() {
-        assert_eq!(*name, ALL[j]);
+    assert_eq!(PlantParams::LEN, ALL.len());
+    for (j, name) in ALL.iter().enumerate() {
+        assert_eq!(PlantParams::meta(j).name, *name);
+        let v = p.get(j);
         let mut q = p;
         assert!(set(&mut q, name, v + 1.0));
-        assert_eq!(q.named()[j].1, v + 1.0, "{name}");
+        assert_eq!(q.get(j), v + 1.0, "{name}");
+        let mut r = p;
+        r.set(j, v + 2.0);
+        let mut s = p;
+        assert!(set(&mut s, name, v + 2.0));
+        assert_eq!(r, s, "{name}");
     }
 }
 
@@ -164,11 +170,11 @@ fn mechanism_must_assemble_over_the_stroke() {
     assert!(e.to_string().contains("assembled"), "{e}");
     // A short lever r_1 = 0.1: |b| − |c| ≈ 0.658 m > L_0 = 0.55 m at the bottom.
     assert_eq!(refused("r_1", 0.1).name, "stroke");
-    let mut p = PlantParams { r_1: 0.2, ..Default::default() }; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
+    let mut p = PlantParams { beam: BeamParams { r_1: 0.2, ..Default::default() }, ..Default::default() }; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
     assert!(p.validate().is_err());
-    p.r_1 = 0.5; // ≈ 0.40 m: fine
+    p.beam.r_1 = 0.5; // ≈ 0.40 m: fine
     assert_eq!(p.validate(), Ok(()));
-    p.L_0 = 2.2; // moves B down with it: still assembles
+    p.beam.L_0 = 2.2; // moves B down with it: still assembles
     assert_eq!(p.validate(), Ok(()));
 }
 

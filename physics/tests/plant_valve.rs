@@ -1,6 +1,6 @@
 //! Servovalve (plant.md "Servovalve"): conductance table, port-pressure solvers.
 
-use servo_physics::valve::{
+use servo_physics::actuator::valve::{
     ds, return_port_pressure, return_port_solve, s, supply_port_pressure, supply_port_solve, Conductances,
 };
 use servo_physics::PlantParams;
@@ -76,14 +76,14 @@ fn s_is_the_spec_root_with_a_positive_slope() {
 #[test]
 fn flow_conservation_to_round_off() {
     let p = params();
-    let q_n = p.Q_N;
+    let q_n = p.actuator.Q_N;
     let flows = [-10.0 * q_n, -q_n, -1e-3 * q_n, -1e-9, 0.0, 1e-12, 1e-6, 0.3 * q_n, q_n, 10.0 * q_n];
-    let currents = [-0.02, -p.i_N, -1e-3, -1e-7, 0.0, 1e-7, 2e-3, p.i_N];
+    let currents = [-0.02, -p.actuator.i_N, -1e-3, -1e-7, 0.0, 1e-7, 2e-3, p.actuator.i_N];
     let pressures = [(43e5, 68e5), (68e5, 43e5), (50e5, 50e5), (50e5, 50e5 + 1.0), (1e5, 110e5), (-2e5, 3e5)];
     let mut n = 0;
     for &q in &flows {
         for &i in &currents {
-            let k = Conductances::new(p.k_1(), p.K_0, p.i_N, i);
+            let k = Conductances::new(p.k_1(), p.actuator.K_0, p.actuator.i_N, i);
             for &(p_1, p_2) in &pressures {
                 let mut prev = f64::NAN;
                 for guess in [0.0, f64::NAN, 0.5 * (p_1 + p_2), 1e12, -1e12, f64::INFINITY] {
@@ -108,14 +108,14 @@ fn flow_conservation_to_round_off() {
 #[test]
 fn solution_is_monotone_in_the_flow() {
     let p = params();
-    for i in [-p.i_N, -1e-5, 0.0, 1e-5, 4e-3] {
-        let k = Conductances::new(p.k_1(), p.K_0, p.i_N, i);
+    for i in [-p.actuator.i_N, -1e-5, 0.0, 1e-5, 4e-3] {
+        let k = Conductances::new(p.k_1(), p.actuator.K_0, p.actuator.i_N, i);
         let (p_1, p_2) = (43e5, 68e5);
         let mut last_p = f64::NEG_INFINITY;
         let mut last_t = f64::INFINITY;
         let mut guess = (0.0, 0.0);
         for j in -200..=200 {
-            let q = 10.0 * p.Q_N * f64::from(j) / 200.0;
+            let q = 10.0 * p.actuator.Q_N * f64::from(j) / 200.0;
             let p_p = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, guess.0);
             let p_t = return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, guess.1);
             assert!(p_p > last_p, "p_P not increasing at i={i} q={q}");
@@ -135,11 +135,11 @@ fn no_leak_limit_is_the_paper_series_orifice() {
     let p = params();
     let k_1 = p.k_1();
     let r_tiny = 1e-6;
-    for i in [1e-4, 3e-3, p.i_N] {
-        let k = Conductances::new(k_1, 0.0, p.i_N, i);
+    for i in [1e-4, 3e-3, p.actuator.i_N] {
+        let k = Conductances::new(k_1, 0.0, p.actuator.i_N, i);
         assert_eq!((k.k_pb, k.k_at), (0.0, 0.0));
         let c_r = (k_1 * i).powi(-2);
-        for q in [-p.Q_N, -1e-5, 2e-6, 1e-4, p.Q_N, 10.0 * p.Q_N] {
+        for q in [-p.actuator.Q_N, -1e-5, 2e-6, 1e-4, p.actuator.Q_N, 10.0 * p.actuator.Q_N] {
             let (p_1, p_2) = (47e5, 62e5);
             let p_p = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, r_tiny, 0.0);
             let expect = p_1 + c_r * q * q.abs();
@@ -167,8 +167,8 @@ fn no_leak_limit_is_the_paper_series_orifice() {
 fn no_leak_negative_current() {
     let p = params();
     let k_1 = p.k_1();
-    for i in [-p.i_N, -2e-3] {
-        let k = Conductances::new(k_1, 0.0, p.i_N, i);
+    for i in [-p.actuator.i_N, -2e-3] {
+        let k = Conductances::new(k_1, 0.0, p.actuator.i_N, i);
         let c_r = (k_1 * i.abs()).powi(-2);
         for q in [-3e-4, 1e-4, 6e-3] {
             let (p_1, p_2) = (70e5, 30e5);
@@ -233,9 +233,9 @@ fn near_zero_pressure_drop() {
 #[test]
 fn extreme_currents_and_flows() {
     let p = params();
-    for i in [-p.i_N, p.i_N, 10.0, -10.0] {
-        let k = Conductances::new(p.k_1(), p.K_0, p.i_N, i);
-        for q in [-10.0 * p.Q_N, 10.0 * p.Q_N] {
+    for i in [-p.actuator.i_N, p.actuator.i_N, 10.0, -10.0] {
+        let k = Conductances::new(p.k_1(), p.actuator.K_0, p.actuator.i_N, i);
+        for q in [-10.0 * p.actuator.Q_N, 10.0 * p.actuator.Q_N] {
             for (p_1, p_2) in [(1e5, 110e5), (110e5, 1e5)] {
                 let p_p = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, 0.0);
                 let p_t = return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, 0.0);
@@ -246,7 +246,7 @@ fn extreme_currents_and_flows() {
                 assert!(res.abs() <= tol);
                 // 10× rated flow through the open land (rated at dp_N per land): about 100·dp_N.
                 let dp_open = if i > 0.0 { p_p - p_1 } else { p_p - p_2 };
-                assert!(dp_open.abs() > 50.0 * p.dp_N && dp_open.abs() < 101.0 * p.dp_N, "{dp_open}");
+                assert!(dp_open.abs() > 50.0 * p.actuator.dp_N && dp_open.abs() < 101.0 * p.actuator.dp_N, "{dp_open}");
             }
         }
     }
@@ -256,9 +256,9 @@ fn extreme_currents_and_flows() {
 fn rated_point_of_the_data_sheet() {
     // At i = i_N without leakage the rated flow passes one land at dp_N.
     let p = params();
-    let k = Conductances::new(p.k_1(), 0.0, p.i_N, p.i_N);
-    let p_p = supply_port_pressure(p.Q_N, 40e5, 60e5, k.k_pa, k.k_pb, 1e-3, 0.0);
-    assert!((p_p - 40e5 - p.dp_N).abs() < 1e-6 * p.dp_N);
+    let k = Conductances::new(p.k_1(), 0.0, p.actuator.i_N, p.actuator.i_N);
+    let p_p = supply_port_pressure(p.actuator.Q_N, 40e5, 60e5, k.k_pa, k.k_pb, 1e-3, 0.0);
+    assert!((p_p - 40e5 - p.actuator.dp_N).abs() < 1e-6 * p.actuator.dp_N);
 }
 
 /// The sensitivities returned with a root are the implicit derivatives (checked by central
@@ -266,10 +266,10 @@ fn rated_point_of_the_data_sheet() {
 #[test]
 fn port_solve_sensitivities_and_tolerance() {
     let p = params();
-    let k_1 = p.Q_N / (p.i_N * p.dp_N.sqrt());
+    let k_1 = p.actuator.Q_N / (p.actuator.i_N * p.actuator.dp_N.sqrt());
     let cases = [(4e-3, 2.5e-4, 60e5, 30e5), (-4e-3, -1e-4, 30e5, 70e5), (0.0, 1e-7, 50e5, 50.001e5), (15e-3, 6e-4, 20e5, 80e5)];
     for (i, q, p_1, p_2) in cases {
-        let k = Conductances::new(k_1, p.K_0, p.i_N, i);
+        let k = Conductances::new(k_1, p.actuator.K_0, p.actuator.i_N, i);
         let sup = |q: f64, p_1: f64, p_2: f64| supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN);
         let ret = |q: f64, p_1: f64, p_2: f64| return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN);
         let (a, _) = supply_port_solve(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN, 4.0 * f64::EPSILON);
@@ -302,7 +302,7 @@ fn port_solve_sensitivities_and_tolerance() {
         let (q2, p_12, p_22) = (q * 1.01, p_1 + dp, p_2 - dp);
         let exact = sup(q2, p_12, p_22);
         let predicted = a.predict(q2, p_12, p_22);
-        let linear = servo_physics::valve::PortModel { curv: [0.0; 2], ..a }.predict(q2, p_12, p_22);
+        let linear = servo_physics::actuator::valve::PortModel { curv: [0.0; 2], ..a }.predict(q2, p_12, p_22);
         let (e2, e1) = ((predicted - exact).abs(), (linear - exact).abs());
         assert!(e2 <= 0.1 * e1 || e2 < 1e-3, "i = {i}: second order off by {e2} Pa, first order by {e1} Pa");
     }
@@ -313,9 +313,9 @@ fn port_solve_sensitivities_and_tolerance() {
 #[test]
 fn every_warm_start_reaches_the_root() {
     let p = params();
-    let k_1 = p.Q_N / (p.i_N * p.dp_N.sqrt());
+    let k_1 = p.actuator.Q_N / (p.actuator.i_N * p.actuator.dp_N.sqrt());
     for (i, q, p_1, p_2) in [(4e-3, 2.5e-4, 60e5, 30e5), (-4e-3, -1e-4, 30e5, 70e5), (0.0, 1e-7, 50e5, 50.001e5), (15e-3, -6e-4, 20e5, 80e5)] {
-        let k = Conductances::new(k_1, p.K_0, p.i_N, i);
+        let k = Conductances::new(k_1, p.actuator.K_0, p.actuator.i_N, i);
         let exact = supply_port_pressure(q, p_1, p_2, k.k_pa, k.k_pb, R, f64::NAN);
         let exact_r = return_port_pressure(q, p_1, p_2, k.k_at, k.k_bt, R, f64::NAN);
         for offset in [0.0, 1e-3, -1.0, 1e2, -1e4, 1e6, -3e7, 1e9, f64::INFINITY] {

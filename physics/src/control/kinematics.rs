@@ -20,7 +20,7 @@
 //! `dx_p/dφ ≤ 0` is outside the mechanism's working range and is rejected.
 
 use super::reference::Trajectory;
-use crate::mechanism::Mechanism;
+use crate::mechanism::beam::Beam;
 
 /// The coordinates a reference is given in (`reference_space`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,7 +95,7 @@ pub fn beam_angle_map(r_3: f64, y: f64) -> Option<MapJet> {
 
 /// The pin-to-pin length at x_p = 0 from the mechanism's own law of cosines,
 /// `L_0² = |b|² + |c|² − 2|b||c|·cos α(0)`, so that the inverse is exactly its inverse.
-fn pin_length_at_zero(mech: &Mechanism) -> f64 {
+fn pin_length_at_zero(mech: &Beam) -> f64 {
     let (b, c) = (mech.base_eye(), mech.rod_eye());
     let (b_norm, c_norm) = (b[0].hypot(b[1]), c[0].hypot(c[1]));
     (b_norm * b_norm + c_norm * c_norm - 2.0 * b_norm * c_norm * mech.cos_alpha(0.0))
@@ -105,7 +105,7 @@ fn pin_length_at_zero(mech: &Mechanism) -> f64 {
 
 /// The piston displacement for beam angle φ, `x_p = |R(φ)·c − b| − L_0` (NaN only for a
 /// degenerate geometry or a non-finite φ).
-pub fn joint_from_beam_angle(mech: &Mechanism, phi: f64) -> f64 {
+pub fn joint_from_beam_angle(mech: &Beam, phi: f64) -> f64 {
     joint_map(mech.base_eye(), mech.rod_eye(), pin_length_at_zero(mech), phi)
         .map_or(f64::NAN, |jet| jet.f)
 }
@@ -116,7 +116,7 @@ pub fn joint_from_beam_angle(mech: &Mechanism, phi: f64) -> f64 {
 /// branch of the mechanism (`dx_p/dφ ≤ 0`, where the forward kinematics is singular or does
 /// not reach). Never returns NaN.
 pub fn to_joint(
-    mech: &Mechanism,
+    mech: &Beam,
     r_3: f64,
     space: Space,
     task: Trajectory,

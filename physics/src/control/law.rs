@@ -1,8 +1,10 @@
-//! The joint-space control law (`controller.md`, "Control law"; paper section III,
-//! eqs. (9)–(15), and section IV.D, eqs. (20)–(21)).
+//! The joint-space control law (`controller.md`, "Control law"; `stewart.md`, "Law"; paper
+//! section III, eqs. (9)–(15), and section IV.D, eqs. (20)–(21)), written once for any number
+//! N of actuators: the 1-dof servo is its N = 1 case, the Stewart platform its N = 6 case.
 //!
-//! Force demand (eq. 15/21), from the controller's own model of the plant:
-//! `F = M(x_p)·(a_ref + K_v·ė + K_p·e) + V(x_p, v_p) + G(x_p) + F_fr(v_p)`.
+//! Force demand (eq. 15/21, vectors over the actuators), from the controller's own model of
+//! the plant: `F = M(q)·(a_ref + K_v·ė + K_p·e) + V(q, q̇) + G(q) + F_fr(q̇)`, and each
+//! actuator's current by the four-quadrant inversion of its valve.
 //!
 //! Four-quadrant inversion of the valve's steady-state flow model (eqs. 11–14, 20). For
 //! `v_f ≥ 0` (extending, P→A and B→T open, conductance K_1·i) the orifice law gives
@@ -16,10 +18,10 @@
 //! i_v = [ v_f·√(S_3/D) − sign(v_f)·K_0·λ ] / K_1          (sign(0) = +1, λ = leakage_compensation)
 //! ```
 
-use super::reference::Trajectory;
-use crate::friction::friction_force;
+use crate::actuator::friction::friction_force;
+use crate::actuator::params::ActuatorParams;
 use crate::mechanism::Mechanism;
-use crate::PlantParams;
+use nalgebra::SVector;
 
 /// `D_min = D_MIN_FRACTION·p_s·A_1`: the smallest force margin the inversion uses.
 pub const D_MIN_FRACTION: f64 = 1e-3;
@@ -67,7 +69,7 @@ pub struct Inversion {
 /// (m/s). `k_1` is the valve gain K_1; `leakage_compensation` is λ = 1 (the paper's −K_0/K_1
 /// offset) or λ = 0.
 pub fn valve_current(
-    p: &PlantParams,
+    p: &ActuatorParams,
     k_1: f64,
     force: f64,
     v_f: f64,
@@ -91,65 +93,74 @@ pub fn valve_current(
 
 /// One step of the integral state of the corrected flow velocity, `z ← z + e·h` (forward
 /// Euler on the communication grid, controller.md "Flow velocity").
-pub fn advance_integral(z: f64, e: f64, h: f64) -> f64 {
-    z + e * h
+pub fn advance_integral<const N: usize>(z: &SVector<f64, N>, e: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
+    SVector::from_fn(|k, _| z[k] + e[k] * h)
 }
 
-/// What the law computes at one instant.
+/// A desired joint trajectory at one instant: displacements, velocities, accelerations of
+/// the N actuators (m, m/s, m/s²).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LawOutput {
-    /// Valve current, clamped to ±i_max, A.
-    pub i_v: f64,
+pub struct JointTrajectory<const N: usize> {
+    pub x: SVector<f64, N>,
+    pub v: SVector<f64, N>,
+    pub a: SVector<f64, N>,
+}
+
+/// The law's settings (`omega`, `zeta`, `flow_velocity`, `leakage_compensation`, `i_max`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawSettings {
+    /// K_p, K_v of eq. (10).
+    pub gains: Gains,
+    /// The velocity of the valve inversion.
+    pub flow: FlowVelocity,
+    /// λ = 1: the paper's −K_0/K_1 offset.
+    pub leakage_compensation: bool,
+    /// Current limit, A.
+    pub i_max: f64,
+}
+
+/// What the law computes at one instant, per actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawOutput<const N: usize> {
+    /// Valve currents, clamped to ±i_max, A.
+    pub i_v: SVector<f64, N>,
     /// The force demand F of eq. (15)/(21), N (output `F_cmd`).
-    pub force: f64,
-    /// Position error `e = x_ref − x_p`, m.
-    pub e: f64,
-    /// Velocity error `ė = v_ref − v_p`, m/s.
-    pub e_dot: f64,
-    /// The flow velocity the inversion used, m/s.
-    pub v_f: f64,
-    /// The force demand was beyond the actuator (D ≤ D_min).
+    pub force: SVector<f64, N>,
+    /// Position errors `e = x_ref − q`, m.
+    pub e: SVector<f64, N>,
+    /// Velocity errors `ė = v_ref − q̇`, m/s.
+    pub e_dot: SVector<f64, N>,
+    /// The flow velocities the inversion used, m/s.
+    pub v_f: SVector<f64, N>,
+    /// An actuator's force demand was beyond what it can make (D ≤ D_min).
     pub force_saturated: bool,
-    /// The current was clamped to ±i_max.
+    /// An actuator's current was clamped to ±i_max.
     pub current_saturated: bool,
 }
 
-impl LawOutput {
-    /// The `saturated` output: force or current saturation.
+impl<const N: usize> LawOutput<N> {
+    /// The `saturated` output: force or current saturation of any actuator.
     pub fn saturated(&self) -> bool {
         self.force_saturated || self.current_saturated
     }
 }
 
-/// The model-based joint-space law, built from the controller's own copy of the plant
-/// parameters (which may differ from the plant's true values).
+/// The model-based joint-space law for a mechanism of N identical actuators, built from the
+/// controller's own copy of the parameters (which may differ from the plant's true values).
 #[derive(Clone, Debug)]
-pub struct JointSpaceLaw {
-    /// The controller's model of the plant. The mechanism and K_1 are cached from it: after
-    /// changing it, rebuild with [`JointSpaceLaw::new`] or [`JointSpaceLaw::set_model`].
-    pub model: PlantParams,
-    mech: Mechanism,
+pub struct JointSpaceLaw<const N: usize, M> {
+    /// The controller's model of each actuator. K_1 is cached from it: after changing it,
+    /// rebuild with [`JointSpaceLaw::new`].
+    pub actuator: ActuatorParams,
+    /// The controller's model of the mechanism.
+    pub mechanism: M,
     k_1: f64,
 }
 
-impl JointSpaceLaw {
-    /// The law for the plant model `model`.
-    pub fn new(model: PlantParams) -> Self {
-        JointSpaceLaw {
-            mech: Mechanism::new(&model),
-            k_1: model.k_1(),
-            model,
-        }
-    }
-
-    /// Replaces the model and rebuilds the cached mechanism and K_1.
-    pub fn set_model(&mut self, model: PlantParams) {
-        *self = JointSpaceLaw::new(model);
-    }
-
-    /// The controller's mechanism model (for the inverse kinematics of the reference).
-    pub fn mechanism(&self) -> &Mechanism {
-        &self.mech
+impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
+    /// The law for the actuator model `actuator` driving `mechanism`.
+    pub fn new(actuator: ActuatorParams, mechanism: M) -> Self {
+        JointSpaceLaw { k_1: actuator.k_1(), actuator, mechanism }
     }
 
     /// The valve gain K_1 of the model.
@@ -157,54 +168,59 @@ impl JointSpaceLaw {
         self.k_1
     }
 
-    /// Evaluates the law at one instant: force demand (eq. 15/21), flow velocity, valve
-    /// inversion (eq. 14/20, four quadrants), clamp to ±i_max.
-    ///
-    /// The model's M, V, G, φ' are evaluated at x_p clamped to [0, stroke] (the mechanism is
-    /// defined only there; beyond it the end stops act). No allocation. For finite inputs and
-    /// a sane model the result is finite; should it not be, the current is 0 and `saturated`.
-    #[allow(clippy::too_many_arguments)]
+    /// Evaluates the law at one instant from the measured actuator displacements `q` and
+    /// velocities `qd`, the joint reference and the error integrals `z`: force demand
+    /// (eq. 15/21) from the mechanism's joint-space model, flow velocities, valve inversion
+    /// (eq. 14/20, four quadrants), clamp to ±i_max. No allocation. `Err` where the
+    /// mechanism cannot be evaluated (the platform's forward kinematics). For finite inputs
+    /// and a sane model the result is finite; should a current not be, it is 0 and
+    /// `saturated`.
     pub fn evaluate(
         &self,
-        gains: Gains,
-        flow: FlowVelocity,
-        leakage_compensation: bool,
-        i_max: f64,
-        x_p: f64,
-        v_p: f64,
-        reference: Trajectory,
-        z: f64,
-    ) -> LawOutput {
-        let p = &self.model;
-        let e = reference.x - x_p;
-        let e_dot = reference.v - v_p;
-        let x_model = x_p.max(0.0).min(p.stroke);
-        let dynamics = self.mech.dynamics(x_model);
-        let force = dynamics.m * (reference.a + gains.k_v * e_dot + gains.k_p * e)
-            + dynamics.v_coeff * v_p * v_p
-            + dynamics.g
-            + friction_force(p, v_p, dynamics.kin.dphi);
-        let v_f = match flow {
-            FlowVelocity::Measured => v_p,
-            FlowVelocity::Corrected => reference.v + gains.k_v * e + gains.k_p * z,
-        };
-        let inversion = valve_current(p, self.k_1, force, v_f, leakage_compensation);
-        let i_max = i_max.abs();
-        let (i_v, current_saturated) = if !inversion.i_v.is_finite() {
-            (0.0, true)
-        } else if inversion.i_v.abs() > i_max {
-            (i_max.copysign(inversion.i_v), true)
-        } else {
-            (inversion.i_v, false)
-        };
-        LawOutput {
-            i_v,
-            force,
+        data: &mut M::Data,
+        settings: &LawSettings,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        reference: &JointTrajectory<N>,
+        z: &SVector<f64, N>,
+    ) -> Result<LawOutput<N>, String> {
+        let Gains { k_p, k_v } = settings.gains;
+        let e = reference.x - q;
+        let e_dot = reference.v - qd;
+        let js = self.mechanism.joint_space(data, q, qd)?;
+        let accel = SVector::<f64, N>::from_fn(|k, _| reference.a[k] + k_v * e_dot[k] + k_p * e[k]);
+        let i_max = settings.i_max.abs();
+        let mut out = LawOutput {
+            i_v: SVector::zeros(),
+            force: SVector::zeros(),
             e,
             e_dot,
-            v_f,
-            force_saturated: inversion.force_saturated,
-            current_saturated,
+            v_f: SVector::zeros(),
+            force_saturated: false,
+            current_saturated: false,
+        };
+        for k in 0..N {
+            // M·accel, row k, summed from its first term (no 0 + …: bit for bit the scalar law).
+            let inertial = (1..N).fold(js.m[(k, 0)] * accel[0], |s, j| s + js.m[(k, j)] * accel[j]);
+            let force = inertial + js.v[k] + js.g[k] + friction_force(&self.actuator, qd[k], js.damping[k]);
+            let v_f = match settings.flow {
+                FlowVelocity::Measured => qd[k],
+                FlowVelocity::Corrected => reference.v[k] + k_v * e[k] + k_p * z[k],
+            };
+            let inversion = valve_current(&self.actuator, self.k_1, force, v_f, settings.leakage_compensation);
+            let (i_v, clamped) = if !inversion.i_v.is_finite() {
+                (0.0, true)
+            } else if inversion.i_v.abs() > i_max {
+                (i_max.copysign(inversion.i_v), true)
+            } else {
+                (inversion.i_v, false)
+            };
+            out.i_v[k] = i_v;
+            out.force[k] = force;
+            out.v_f[k] = v_f;
+            out.force_saturated |= inversion.force_saturated;
+            out.current_saturated |= clamped;
         }
+        Ok(out)
     }
 }

@@ -1,5 +1,6 @@
-//! The one-dof mechanism of Fig. 3 as reconstructed in `plant.md` ("The one-dof mechanism",
-//! paper eq. 16): kinematics φ(x_p), θ(x_p) with analytic derivatives, and M, V, G.
+//! The one-dof beam mechanism of Fig. 3 as reconstructed in `plant.md` ("The one-dof
+//! mechanism", paper eq. 16): its parameters, kinematics φ(x_p), θ(x_p) with analytic
+//! derivatives, and the joint-space terms M, V, G.
 //!
 //! # Derivation (′ = d/dx_p, L = L_0 + x_p)
 //!
@@ -21,7 +22,135 @@
 //! `sin α` floored at [`SIN_ALPHA_MIN`] and L bounded to `[0, 2(|b| + |c|)]`, so every result
 //! stays finite for any finite x_p (and is meaningless there).
 
-use crate::params::PlantParams;
+use super::{JointSpace, Mechanism};
+use crate::params::{refuse, ParamError};
+use nalgebra::{SMatrix, SVector};
+
+/// The beam mechanism's parameters (`plant.md` "Parameters"), SI units.
+#[allow(non_snake_case)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamParams {
+    /// Hinge A to rod eye C, along the beam, m.
+    pub r_1: f64,
+    /// Rod eye C below the beam axis, m.
+    pub r_2: f64,
+    /// Hinge A to the load, m.
+    pub r_3: f64,
+    /// Cylinder pin-to-pin length at x_p = 0, m.
+    pub L_0: f64,
+    /// Beam inertia about A (I_b + m_b·a_b²), kg·m².
+    pub J_beam: f64,
+    /// Cylinder inertia about B, kg·m².
+    pub J_cyl: f64,
+    /// Load mass at r_3, kg.
+    pub m_load: f64,
+    /// Piston mass, kg.
+    pub m_p: f64,
+    /// Beam first mass moment about A (m_b·a_b), kg·m.
+    pub beam_moment: f64,
+    /// Cylinder first mass moment about B, kg·m.
+    pub cyl_moment: f64,
+    /// Viscous friction of the pin joints, N·m·s.
+    pub b_pin: f64,
+    /// Gravity, m/s².
+    pub g: f64,
+}
+
+impl Default for BeamParams {
+    fn default() -> Self {
+        BeamParams {
+            r_1: 1.04,
+            r_2: 0.08,
+            r_3: 1.64,
+            L_0: 0.55,
+            J_beam: 11.93,
+            J_cyl: 61.15,
+            m_load: 60.0,
+            m_p: 5.0,
+            beam_moment: 10.91,
+            cyl_moment: 0.0,
+            b_pin: 1.44e-7,
+            g: 9.81,
+        }
+    }
+}
+
+crate::param_fields! {
+    /// Every beam parameter, in `plant.md`'s order.
+    pub static BEAM_FIELDS: BeamParams {
+        r_1: "m", Some("mm"), "Hinge A to rod eye C, along the beam";
+        r_2: "m", Some("mm"), "Rod eye C below the beam axis";
+        r_3: "m", Some("mm"), "Hinge A to the load";
+        L_0: "m", Some("mm"), "Cylinder pin-to-pin length at x_p = 0";
+        J_beam: "kg.m2", None, "Beam inertia about A";
+        J_cyl: "kg.m2", None, "Cylinder inertia about B";
+        m_load: "kg", None, "Load mass at r_3";
+        m_p: "kg", None, "Piston mass";
+        beam_moment: "kg.m", None, "First mass moment of the beam about A";
+        cyl_moment: "kg.m", None, "First mass moment of the cylinder about B";
+        b_pin: "N.m.s", None, "Viscous friction of the pin joints";
+        g: "m/s2", None, "Gravity";
+    }
+}
+
+impl BeamParams {
+    /// Parameters that must be strictly positive: the lengths r_1 and L_0 and the piston mass
+    /// (keeps M > 0).
+    pub const POSITIVE: [&'static str; 3] = ["r_1", "L_0", "m_p"];
+
+    /// Parameters that must not be negative: inertias and masses, the load lever r_3, the pin
+    /// friction.
+    pub const NON_NEGATIVE: [&'static str; 5] = ["b_pin", "J_beam", "J_cyl", "m_load", "r_3"];
+
+    /// Checks the parameters for a cylinder of stroke `stroke`: everything finite;
+    /// [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; and the mechanism assemblable over
+    /// the whole stroke (`|cos α| < 1` at x_p = 0 and at x_p = stroke in the law of cosines of
+    /// `plant.md`; cos α is monotone in x_p; it always assembles at mid-stroke, so a failure is
+    /// reported against `stroke`). r_2, beam_moment, cyl_moment and g may have either sign.
+    pub fn validate(&self, stroke: f64) -> Result<(), ParamError> {
+        let value = |name: &str| BEAM_FIELDS.iter().find(|f| f.name == name).map_or(f64::NAN, |f| (f.get)(self));
+        for f in BEAM_FIELDS {
+            let v = (f.get)(self);
+            if !v.is_finite() {
+                return refuse(f.name, format!("must be finite, is {v}"));
+            }
+        }
+        for name in Self::POSITIVE {
+            let v = value(name);
+            if v <= 0.0 {
+                return refuse(name, format!("must be > 0, is {v}"));
+            }
+        }
+        for name in Self::NON_NEGATIVE {
+            let v = value(name);
+            if v < 0.0 {
+                return refuse(name, format!("must be >= 0, is {v}"));
+            }
+        }
+        // Law of cosines of plant.md with b = (r_1, −r_2 − (L_0 + stroke/2)), c = (r_1, −r_2).
+        let b_y = -self.r_2 - (self.L_0 + 0.5 * stroke);
+        let bb = self.r_1 * self.r_1 + b_y * b_y;
+        let cc = self.r_1 * self.r_1 + self.r_2 * self.r_2;
+        let two_bc = 2.0 * (bb * cc).sqrt();
+        let lim = 1.0 - 1e-9;
+        for (end, l) in [("x_p = 0", self.L_0), ("x_p = stroke", self.L_0 + stroke)] {
+            let u = (bb + cc - l * l) / two_bc;
+            if u.abs() >= lim {
+                return refuse(
+                    "stroke",
+                    format!(
+                        "the mechanism cannot be assembled at {end}: pin-to-pin length {l} m \
+                         outside (|b| - |c|, |b| + |c|) = ({}, {}) m (stroke too long for \
+                         r_1, r_2, L_0)",
+                        bb.sqrt() - cc.sqrt(),
+                        bb.sqrt() + cc.sqrt()
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+}
 
 /// Floor of `sin α` (the mechanism is singular where the triangle A-B-C is flat).
 pub const SIN_ALPHA_MIN: f64 = 1e-9;
@@ -71,7 +200,7 @@ pub struct MassTerms {
 
 /// Precomputed geometry and inertia of the mechanism (`plant.md` "The one-dof mechanism").
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Mechanism {
+pub struct Beam {
     /// Base eye B in ground coordinates, `(r_1, −r_2 − (L_0 + stroke/2))`, m.
     b: [f64; 2],
     /// Rod eye C in beam coordinates, `(r_1, −r_2)`, m.
@@ -108,6 +237,10 @@ pub struct Mechanism {
     g_beam: f64,
     /// g·cyl_moment, N·m.
     g_cyl: f64,
+    /// b_pin, N·m·s.
+    b_pin: f64,
+    /// The cylinder's stroke, m.
+    stroke: f64,
 }
 
 /// Intermediate geometry at one x_p shared by the public evaluators.
@@ -126,17 +259,17 @@ struct Core {
     ddtheta: f64,
 }
 
-impl Mechanism {
-    /// Precompute the geometry from the parameters.
-    pub fn new(p: &PlantParams) -> Self {
-        let b = [p.r_1, -p.r_2 - (p.L_0 + 0.5 * p.stroke)];
+impl Beam {
+    /// Precompute the geometry from the parameters, for a cylinder of stroke `stroke`.
+    pub fn new(p: &BeamParams, stroke: f64) -> Self {
+        let b = [p.r_1, -p.r_2 - (p.L_0 + 0.5 * stroke)];
         let c = [p.r_1, -p.r_2];
         let b_norm = b[0].hypot(b[1]);
         let c_norm = c[0].hypot(c[1]);
         let gamma_b = b[1].atan2(b[0]);
         let gamma_c = c[1].atan2(c[0]);
         let (sin_d, cos_d) = (gamma_b - gamma_c).sin_cos();
-        Mechanism {
+        Beam {
             b,
             c,
             b_norm,
@@ -155,7 +288,16 @@ impl Mechanism {
             m_p: p.m_p,
             g_beam: p.g * (p.m_load * p.r_3 + p.beam_moment),
             g_cyl: p.g * p.cyl_moment,
+            b_pin: p.b_pin,
+            stroke,
         }
+    }
+
+    /// The pin joints' viscous friction reflected to the piston, `b_pin·φ′²` (N·s/m), at
+    /// slope `dphi` = φ′.
+    #[inline]
+    pub fn pin_damping(&self, dphi: f64) -> f64 {
+        self.b_pin * (dphi * dphi)
     }
 
     /// Base eye B, ground coordinates (origin at the beam hinge A), m.
@@ -246,7 +388,7 @@ impl Mechanism {
 }
 
 #[inline]
-fn kin_of(m: &Mechanism, k: &Core) -> Kinematics {
+fn kin_of(m: &Beam, k: &Core) -> Kinematics {
     Kinematics {
         phi: m.gamma_b - m.gamma_c + k.u.acos(),
         dphi: k.dphi,
@@ -254,5 +396,23 @@ fn kin_of(m: &Mechanism, k: &Core) -> Kinematics {
         theta: k.d_y.atan2(k.d_x),
         dtheta: k.dtheta,
         ddtheta: k.ddtheta,
+    }
+}
+
+/// The beam as the one-actuator mechanism of the joint-space law: q = x_p, evaluated at x_p
+/// clamped to `[0, stroke]` (the mechanism is defined only there; beyond it the end stops
+/// act).
+impl Mechanism<1> for Beam {
+    type Data = ();
+
+    fn joint_space(&self, _data: &mut (), q: &SVector<f64, 1>, qd: &SVector<f64, 1>) -> Result<JointSpace<1>, String> {
+        let d = self.dynamics(q[0].max(0.0).min(self.stroke));
+        let v_p = qd[0];
+        Ok(JointSpace {
+            m: SMatrix::<f64, 1, 1>::new(d.m),
+            v: SVector::<f64, 1>::new(d.v_coeff * v_p * v_p),
+            g: SVector::<f64, 1>::new(d.g),
+            damping: SVector::<f64, 1>::new(self.pin_damping(d.kin.dphi)),
+        })
     }
 }
