@@ -25,9 +25,10 @@ fn main() {
         std::process::exit(1);
     };
     let out = Path::new(&out);
-    let fmus: [(&ModelInfo, &str); 2] = [
+    let fmus: [(&ModelInfo, &str); 3] = [
         (hydraulic_servo::info(), hydraulic_servo::EQUATIONS_HTML),
         (joint_space_controller::info(), joint_space_controller::EQUATIONS_HTML),
+        (stewart_platform::info(), stewart_platform::EQUATIONS_HTML),
     ];
     for (info, equations) in fmus {
         if let Err(e) = generate(out, info, equations) {

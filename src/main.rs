@@ -1,4 +1,5 @@
-//! `package-fmus`: writes `dist/HydraulicServo.fmu` and `dist/JointSpaceController.fmu` from
+//! `package-fmus`: writes `dist/HydraulicServo.fmu`, `dist/JointSpaceController.fmu`,
+//! `dist/StewartPlatform.fmu` and `dist/StewartController.fmu` from
 //! the release libraries beside this binary and the model descriptions that `build.rs`
 //! generated from the variable declarations. The same inputs give byte-identical archives
 //! (fixed timestamps and permissions, fixed entry order).
@@ -16,31 +17,35 @@ struct Fmu {
     documentation: &'static str,
 }
 
-const FMUS: [Fmu; 2] = [
-    Fmu {
-        identifier: "HydraulicServo",
-        library: "libhydraulic_servo.so",
-        model_description: include_str!(concat!(env!("OUT_DIR"), "/HydraulicServo/modelDescription.xml")),
-        documentation: include_str!(concat!(env!("OUT_DIR"), "/HydraulicServo/index.html")),
-    },
-    Fmu {
-        identifier: "JointSpaceController",
-        library: "libjoint_space_controller.so",
-        model_description: include_str!(concat!(env!("OUT_DIR"), "/JointSpaceController/modelDescription.xml")),
-        documentation: include_str!(concat!(env!("OUT_DIR"), "/JointSpaceController/index.html")),
-    },
+/// One entry of [`FMUS`]: identifier, library file, generated files.
+macro_rules! fmu {
+    ($id:literal, $lib:literal) => {
+        Fmu {
+            identifier: $id,
+            library: $lib,
+            model_description: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/modelDescription.xml")),
+            documentation: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/index.html")),
+        }
+    };
+}
+
+const FMUS: [Fmu; 3] = [
+    fmu!("HydraulicServo", "libhydraulic_servo.so"),
+    fmu!("JointSpaceController", "libjoint_space_controller.so"),
+    fmu!("StewartPlatform", "libstewart_platform.so"),
 ];
 
 const USAGE: &str = "usage: package-fmus [--out DIR] [--lib-dir DIR]
 
-Writes DIR/HydraulicServo.fmu and DIR/JointSpaceController.fmu (default DIR: dist).
+Writes DIR/HydraulicServo.fmu, DIR/JointSpaceController.fmu and DIR/StewartPlatform.fmu
+(default DIR: dist).
 The shared libraries are taken from --lib-dir (default: the folder of this binary,
 i.e. target/release after `cargo build --release`).";
 
 fn package(fmu: &Fmu, lib_dir: &Path, out: &Path) -> Result<PathBuf, String> {
     let lib_path = lib_dir.join(fmu.library);
     let binary = std::fs::read(&lib_path)
-        .map_err(|e| format!("{}: {e} (build it first: cargo build --release -p hydraulic-servo -p joint-space-controller)", lib_path.display()))?;
+        .map_err(|e| format!("{}: {e} (build it first: scripts/build-fmus.sh)", lib_path.display()))?;
     let path = out.join(format!("{}.fmu", fmu.identifier));
     let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = ZipWriter::new(file);

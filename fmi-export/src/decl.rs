@@ -221,6 +221,9 @@ pub struct ModelInfo {
     pub variables: &'static [Variable],
     /// Model-specific log categories beyond the standard ones of [`crate::logger::CATEGORIES`].
     pub log_categories: &'static [(&'static str, &'static str)],
+    /// FMI 2.0 `variableNamingConvention="structured"` (array elements as `name[k]`);
+    /// `false` is "flat".
+    pub structured_names: bool,
 }
 
 /// Declares a variable table and an enum whose discriminants are the value references:
@@ -257,6 +260,27 @@ macro_rules! variables {
 pub fn table<const N: usize>(head: &[Variable], tail: impl Iterator<Item = Variable>) -> [Variable; N] {
     let mut all = head.iter().copied().chain(tail);
     std::array::from_fn(|_| all.next().unwrap_or(Variable::real("", Causality::Local, Variability::Continuous)))
+}
+
+/// `["name[1]", …, "name[6]"]`: the element names of a six-element array under the
+/// structured naming convention (FMI 2.0 §2.2.9).
+#[macro_export]
+macro_rules! names6 {
+    ($name:literal) => {
+        [
+            concat!($name, "[1]"),
+            concat!($name, "[2]"),
+            concat!($name, "[3]"),
+            concat!($name, "[4]"),
+            concat!($name, "[5]"),
+            concat!($name, "[6]"),
+        ]
+    };
+}
+
+/// The elements of an array variable: copies of `template`, one per name (in order).
+pub fn elements(template: Variable, names: &'static [&'static str]) -> impl Iterator<Item = Variable> {
+    names.iter().map(move |&name| Variable { name, ..template })
 }
 
 /// Real parameters of the given variability from (name, start, unit, display unit,

@@ -54,7 +54,7 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
         version: Some(info.version.into()),
         license: Some("MIT OR Apache-2.0".into()),
         generation_tool: Some(format!("servo-fmus {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some("flat".into()),
+        variable_naming_convention: Some(if info.structured_names { "structured" } else { "flat" }.into()),
         number_of_event_indicators: Some(0),
         co_simulation: Some(md::CoSimulation {
             model_identifier: info.model_identifier.into(),

@@ -71,6 +71,17 @@ impl Context<'_> {
         self.tolerance
     }
 
+    /// The relative tolerance of a model's own integrator: its parameter `parameter`,
+    /// tightened to the master's fmi2SetupExperiment tolerance when that is given and smaller
+    /// (never below 1e-12). A master's looser tolerance does not loosen the model: the
+    /// parameter is its accuracy contract.
+    pub fn tolerance_in_use(&self, parameter: f64) -> f64 {
+        match self.tolerance {
+            Some(t) if t < parameter => t.max(1e-12),
+            _ => parameter,
+        }
+    }
+
     /// Logs a model event (category `logEvents`), e.g. the end of cavitation; the message
     /// is formatted only when the category is enabled (`format_args!`).
     pub fn event(&self, status: fmi2Status, message: std::fmt::Arguments<'_>) {

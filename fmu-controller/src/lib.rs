@@ -32,6 +32,7 @@ pub fn info() -> &'static ModelInfo {
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: None },
         variables: variables::all(),
         log_categories: &[],
+        structured_names: false,
     })
 }
 

@@ -11,6 +11,8 @@ use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Stor
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
+use servo_physics::actuator::validity::{Severity, Validity};
+use servo_physics::actuator::Actuator;
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 use std::sync::OnceLock;
 use variables::{V, PARAM_BASE};
@@ -30,48 +32,34 @@ pub fn info() -> &'static ModelInfo {
         default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: Some(1e-6) },
         variables: variables::all(),
         log_categories: &[],
+        structured_names: false,
     })
 }
 
-/// Full scale of each state, from the parameters: p_s for the pressures, ten times the rated
-/// flow Q_N for the hose flows, the rated-flow speed Q_N/A_1 for v_p and the stroke for x_p.
-///
-/// Why 10·Q_N: the hose flows end at the valve, whose port pressures tie them to the chamber
-/// pressures through fast poles (10⁴–10⁵ 1/s near null). After each change of the current
-/// their local error estimates are large while little of it reaches the communication points.
-/// Measured at the default tolerance over the test profile against a 1e-10 run: with Q_N the
-/// flows' largest error is 1.95e-9 m³/s, with 10·Q_N 2.14e-9 m³/s, p_1 and p_2 move by under
-/// 9 Pa (limit 1000 Pa), and the step attempts drop by a quarter.
+/// Full scale of each state, from the parameters: the actuator's for its hydraulic states
+/// ([`Actuator::full_scales`]), the rated-flow speed Q_N/A_1 for v_p and the stroke for x_p.
 pub fn full_scales(p: &ActuatorParams) -> State {
-    let (p_s, q_n) = (p.p_s.abs(), p.Q_N.abs());
-    let q = 10.0 * q_n;
-    State::from([p_s, p_s, p_s, p_s, q, q, q_n / p.A_1.abs(), p.stroke.abs()])
+    let h = Actuator::new(*p).full_scales();
+    State::from([h[0], h[1], h[2], h[3], h[4], h[5], p.Q_N.abs() / p.A_1.abs(), p.stroke.abs()])
 }
 
 /// The integrator tolerances for relative tolerance `rtol`: `atol_i = rtol·full scale_i`
 /// ([`full_scales`]), so a state is held to `rtol` of its own size or of its full scale,
 /// whichever is larger. At the default 1e-6 that is 11 Pa, 6e-9 m³/s, 1 µm/s, 0.3 µm.
 ///
-/// With entrained air, the chamber pressures below [`air_knee`] are held relative to their
-/// own size instead (`atol·p/knee + rtol·p`, about 1e-5 of p at the defaults): there the
-/// air's modulus makes the chambers' dynamics depend on p in proportion (≈ p²/(α·p_atm) near
-/// vacuum), and a fixed 11 Pa would be a large part of a pressure of a few hundred Pa.
-/// Measured against the scipy model at 1e-10 on a valve closing at speed that drains both
-/// chambers to 4–7 mbar (`python/tests/test_plant_vs_reference.py`): x_p 3.2 µm and
-/// p 0.26 bar off without the knee, 0.08 µm and 0.006 bar with it; the test profile, whose
-/// lowest pressure is 1.6 bar, takes 2 % more steps, and Fig. 8 (above 15 bar) none.
+/// With entrained air, the chamber pressures below [`Actuator::air_knee`] are held relative
+/// to their own size instead (`atol·p/knee + rtol·p`, about 1e-5 of p at the defaults): a
+/// fixed 11 Pa would be a large part of a pressure of a few hundred Pa. Measured against the
+/// scipy model at 1e-10 on a valve closing at speed that drains both chambers to 4–7 mbar
+/// (`python/tests/test_plant_vs_reference.py`): x_p 3.2 µm and p 0.26 bar off without the
+/// knee, 0.08 µm and 0.006 bar with it; the test profile, whose lowest pressure is 1.6 bar,
+/// takes 2 % more steps, and Fig. 8 (above 15 bar) none.
 pub fn tolerances(rtol: f64, p: &ActuatorParams) -> Tolerances<N_STATES> {
     let scales = full_scales(p);
-    let mut knee = State::zeros();
-    (knee[plant::P_1], knee[plant::P_2]) = (air_knee(p), air_knee(p));
-    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i])).with_knees(knee)
-}
-
-/// The chamber pressure below which the entrained air lowers the bulk modulus by more than
-/// 1 % (`beta_eff/beta ≈ 1/(1 + α·p_atm·beta/p²)`): `10·√(α·p_atm·beta)`, 11.9 bar at the
-/// defaults, 0 without air.
-pub fn air_knee(p: &ActuatorParams) -> f64 {
-    10.0 * (p.air_fraction * servo_physics::actuator::chamber::P_ATM * p.beta).sqrt()
+    let knee = Actuator::new(*p).air_knee();
+    let mut knees = State::zeros();
+    (knees[plant::P_1], knees[plant::P_2]) = (knee, knee);
+    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i])).with_knees(knees)
 }
 
 /// The plant's integrator: Rodas4P with the condensed linear algebra of [`condensed`].
@@ -80,17 +68,6 @@ pub type Solver = Rosenbrock<N_STATES, condensed::PlantLu>;
 /// A fresh [`Solver`] with tolerances `tol` and default settings.
 pub fn solver(tol: Tolerances<N_STATES>) -> Solver {
     Solver::with_solver(tol, ode::Settings::default())
-}
-
-/// The integrator's relative tolerance: the parameter `tolerance`, tightened to the master's
-/// fmi2SetupExperiment tolerance when that is given and smaller (never below the parameter's
-/// declared minimum, 1e-12). A master's looser tolerance does not loosen the plant: the
-/// parameter is its accuracy contract (`plant.md` "Accuracy").
-pub fn tolerance_in_use(parameter: f64, experiment: Option<f64>) -> f64 {
-    match experiment {
-        Some(t) if t < parameter => t.max(1e-12),
-        _ => parameter,
-    }
 }
 
 /// The plant parameters held in a store.
@@ -147,10 +124,8 @@ pub struct HydraulicServo {
     at_x: StateOutputs,
     ports: PortPressures,
     solver: Solver,
-    /// A chamber is below `p_cavitation` (the last step's end).
-    cavitating: bool,
-    /// A chamber is below 0 Pa without entrained air (the last step's end).
-    negative: bool,
+    /// The chambers' excursions beyond the model's validity at the last step's end.
+    validity: Validity,
 }
 
 impl HydraulicServo {
@@ -179,8 +154,7 @@ impl Model for HydraulicServo {
             at_x: plant.state_outputs(&x),
             ports: PortPressures::default(),
             solver: solver(tolerances(store.real(V::TOLERANCE), &params.actuator)),
-            cavitating: false,
-            negative: false,
+            validity: Validity::default(),
         }
     }
 
@@ -197,7 +171,7 @@ impl Model for HydraulicServo {
 
     /// The static equilibrium at x_0 (`plant.md` "Initialisation"); the integrator's relative
     /// tolerance is the parameter `tolerance`, or the master's fmi2SetupExperiment tolerance
-    /// when that is smaller ([`tolerance_in_use`]).
+    /// when that is smaller ([`Context::tolerance_in_use`]).
     fn initialize(&mut self, store: &mut Store, ctx: &Context, _t0: f64) -> Result<(), String> {
         let p = params_of(store);
         p.validate().map_err(|e| e.to_string())?;
@@ -209,11 +183,10 @@ impl Model for HydraulicServo {
         self.x = eq.state;
         self.at_x = plant.state_outputs(&self.x);
         self.ports = eq.ports;
-        let rtol = tolerance_in_use(store.real(V::TOLERANCE), ctx.experiment_tolerance());
+        let rtol = ctx.tolerance_in_use(store.real(V::TOLERANCE));
         store.set_real(V::TOLERANCE_IN_USE, rtol);
         self.solver = solver(tolerances(rtol, &p.actuator));
-        self.cavitating = false;
-        self.negative = false;
+        self.validity = Validity::default();
         store.set_real(V::K_1, plant.k_1());
         store.set_real(V::I_HOLD, eq.i_hold);
         self.update_outputs(store, 0.0)
@@ -272,8 +245,8 @@ impl Model for HydraulicServo {
     fn write_state(&self, w: &mut ByteWriter) {
         w.f64s(self.x.as_slice());
         w.f64s(&self.ports.to_words());
-        w.bool(self.cavitating);
-        w.bool(self.negative);
+        w.bool(self.validity.cavitating);
+        w.bool(self.validity.negative);
         let s = self.solver.state();
         w.f64s(&[s.h, s.h_prev, s.err_prev, s.h_first]);
     }
@@ -281,8 +254,7 @@ impl Model for HydraulicServo {
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let x: [f64; N_STATES] = r.f64s()?;
         let ports = PortPressures::from_words(r.f64s()?);
-        let cavitating = r.bool()?;
-        let negative = r.bool()?;
+        let validity = Validity { cavitating: r.bool()?, negative: r.bool()? };
         let [h, h_prev, err_prev, h_first]: [f64; 4] = r.f64s()?;
         // The port models' slopes may be anything: a non-finite prediction falls back to the
         // solver's own start.
@@ -299,7 +271,7 @@ impl Model for HydraulicServo {
         solver.set_state(SolverState { h, h_prev, err_prev, h_first });
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);
-        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, cavitating, negative })
+        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, validity })
     }
 }
 
@@ -307,33 +279,16 @@ impl HydraulicServo {
     /// Logs the start and end of each excursion below `p_cavitation` (`plant.md` "Validity")
     /// and, without entrained air, of each excursion below 0 Pa absolute (unphysical).
     fn report_cavitation(&mut self, ctx: &Context, t: f64) {
-        let p = &self.plant.params.actuator;
         let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
-        let now = self.at_x.cavitating;
-        if now && !self.cavitating {
-            ctx.warning(format_args!(
-                "cavitation at t = {t} s: p_1 = {:.4} bar, p_2 = {:.4} bar, below p_cavitation = {:.4} bar absolute \
-                 (air comes out of solution; the lumped chamber model is at the edge of its validity)",
-                p_1 * 1e-5,
-                p_2 * 1e-5,
-                p.p_cavitation * 1e-5
-            ));
-        } else if !now && self.cavitating {
-            ctx.event(fmi_export::ffi::fmi2Status::OK, format_args!("cavitation ended at t = {t} s"));
-        }
-        self.cavitating = now;
-        let negative = p.air_fraction == 0.0 && (p_1 < 0.0 || p_2 < 0.0);
-        if negative && !self.negative {
-            ctx.warning(format_args!(
-                "unphysical pressure at t = {t} s: p_1 = {:.3} bar, p_2 = {:.3} bar absolute; with air_fraction = 0 the \
-                 chambers pull a tension no oil can carry (set air_fraction > 0)",
-                p_1 * 1e-5,
-                p_2 * 1e-5
-            ));
-        } else if !negative && self.negative {
-            ctx.event(fmi_export::ffi::fmi2Status::OK, format_args!("chamber pressures positive again at t = {t} s"));
-        }
-        self.negative = negative;
+        self.validity.update(&self.plant.params.actuator, "", t, p_1, p_2, |severity, message| log(ctx, severity, message));
+    }
+}
+
+/// Logs a validity change through the host's callback.
+fn log(ctx: &Context, severity: Severity, message: std::fmt::Arguments<'_>) {
+    match severity {
+        Severity::Warning => ctx.warning(message),
+        Severity::Event => ctx.event(fmi_export::ffi::fmi2Status::OK, message),
     }
 }
 

@@ -40,10 +40,11 @@ fn variables(md: &ModelDescription) -> impl Iterator<Item = (usize, &ScalarVaria
 
 /// Runs every rule of this module and returns all problems found (empty: valid).
 pub fn validate(md: &ModelDescription) -> Vec<Problem> {
-    let checks: [fn(&ModelDescription) -> Vec<Problem>; 20] = [
+    let checks: [fn(&ModelDescription) -> Vec<Problem>; 21] = [
         check_fmi_version,
         check_guid,
         check_naming_convention,
+        check_structured_names,
         check_co_simulation,
         check_unique_names,
         check_unique_value_references,
@@ -95,6 +96,67 @@ pub fn check_naming_convention(md: &ModelDescription) -> Vec<Problem> {
             "2.2.1",
             format!("variableNamingConvention is \"{other}\", must be \"flat\" or \"structured\""),
         )],
+    }
+}
+
+/// §2.2.9: under `variableNamingConvention="structured"` every name follows the grammar
+/// `name = identifier | "der(" identifier ["," unsignedInteger] ")"`, `identifier = B-name
+/// ["[" unsignedInteger {"," unsignedInteger} "]"] ["." identifier]`, with B-name a letter or
+/// `_` followed by letters, digits and `_`, or a quoted name `'…'` (array indices start at 1).
+pub fn check_structured_names(md: &ModelDescription) -> Vec<Problem> {
+    if md.variable_naming_convention.as_deref() != Some("structured") {
+        return Vec::new();
+    }
+    variables(md)
+        .filter(|(_, v)| !is_structured_name(&v.name))
+        .map(|(i, v)| problem("2.2.9", format!("{}: the name is not a structured name (variableNamingConvention=\"structured\")", label(i, v))))
+        .collect()
+}
+
+/// Whether `s` is a name of the structured naming convention ([`check_structured_names`]).
+pub fn is_structured_name(s: &str) -> bool {
+    match s.strip_prefix("der(").and_then(|r| r.strip_suffix(')')) {
+        Some(inner) => {
+            let (id, order) = match inner.rsplit_once(',') {
+                Some((id, n)) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => (id, Some(n)),
+                _ => (inner, None),
+            };
+            order.is_none_or(|n| !n.starts_with('0')) && is_structured_identifier(id)
+        }
+        None => is_structured_identifier(s),
+    }
+}
+
+fn is_structured_identifier(s: &str) -> bool {
+    let mut rest = s;
+    loop {
+        // B-name or Q-name.
+        let name_len = if let Some(q) = rest.strip_prefix('\'') {
+            match q.find('\'') {
+                Some(end) if end > 0 => end + 2,
+                _ => return false,
+            }
+        } else {
+            let mut chars = rest.char_indices();
+            match chars.next() {
+                Some((_, c)) if c.is_ascii_alphabetic() || c == '_' => {}
+                _ => return false,
+            }
+            chars.find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_')).map_or(rest.len(), |(i, _)| i)
+        };
+        rest = &rest[name_len..];
+        if let Some(r) = rest.strip_prefix('[') {
+            let Some(end) = r.find(']') else { return false };
+            let indices_ok = r[..end].split(',').all(|n| !n.is_empty() && !n.starts_with('0') && n.bytes().all(|b| b.is_ascii_digit()));
+            if !indices_ok {
+                return false;
+            }
+            rest = &r[end + 1..];
+        }
+        match rest.strip_prefix('.') {
+            Some(r) => rest = r,
+            None => return rest.is_empty(),
+        }
     }
 }
 

@@ -71,6 +71,23 @@ fn naming_convention_is_flat_or_structured() {
 }
 
 #[test]
+fn structured_names_follow_the_grammar() {
+    for good in ["x", "i_v[1]", "a.b[2,10].c", "der(x)", "der(p.x[3],2)", "'quoted name'[1]", "_k"] {
+        assert!(is_structured_name(good), "{good}");
+    }
+    for bad in ["1x", "i_v[0]", "i_v[01]", "i_v[]", "i_v[1", "a..b", "a.", "der(x,0)", "p-1", "x[1]y", "''", "der()"] {
+        assert!(!is_structured_name(bad), "{bad}");
+    }
+    let mut md = sample();
+    md.variable_naming_convention = Some("structured".into());
+    var(&mut md, "x").name = "x[0]".into();
+    assert_rule(check_structured_names, &md, &["x[0]", "structured"]);
+    // A flat description may name its variables anything.
+    md.variable_naming_convention = Some("flat".into());
+    assert!(check_structured_names(&md).is_empty());
+}
+
+#[test]
 fn co_simulation_required_with_c_identifier() {
     let mut md = sample();
     md.co_simulation = None;

@@ -4,8 +4,10 @@
 //!
 //! - [`actuator`]: the hydraulic actuator (servovalve bridge, hoses, chambers with entrained
 //!   air, friction, end stops), one unit for every plant;
-//! - [`mechanism`]: what the actuators drive, with its joint-space model: the 1-dof beam;
+//! - [`mechanism`]: what the actuators drive, with its joint-space model: the 1-dof beam and
+//!   the 6-dof Stewart–Gough platform;
 //! - [`plant`]: the 1-dof servo, one actuator on the beam;
+//! - [`platform`]: the Stewart platform, six actuators on the rigid platform;
 //! - [`control`]: the joint-space law (generic over the number of actuators), the reference
 //!   generator and the beam's task-space maps.
 
@@ -15,8 +17,10 @@ pub mod mechanism;
 pub mod param_table;
 pub mod params;
 pub mod plant;
+pub mod platform;
 
 pub use actuator::params::ActuatorParams;
 pub use mechanism::beam::BeamParams;
 pub use param_table::ParamSet;
-pub use params::PlantParams;
+pub use mechanism::stewart::PlatformParams;
+pub use params::{PlantParams, StewartParams};

@@ -43,7 +43,7 @@ impl<P> ParamField<P> {
 /// `pub const NAME: &[ParamField<Struct>]` with one entry per `field: unit, display, description;`.
 #[macro_export]
 macro_rules! param_fields {
-    ($(#[$doc:meta])* $vis:vis static $table:ident: $ty:ty { $($field:ident : $unit:literal, $display:expr, $description:literal;)* }) => {
+    ($(#[$doc:meta])* $vis:vis const $table:ident: $ty:ty { $($field:ident : $unit:literal, $display:expr, $description:literal;)* }) => {
         $(#[$doc])*
         $vis const $table: &[$crate::param_table::ParamField<$ty>] = &[$(
             $crate::param_table::ParamField {

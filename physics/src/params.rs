@@ -5,6 +5,7 @@
 
 use crate::actuator::params::{ActuatorParams, ACTUATOR_FIELDS};
 use crate::mechanism::beam::{BeamParams, BEAM_FIELDS};
+use crate::mechanism::stewart::{PlatformParams, PLATFORM_FIELDS};
 
 /// Every physical parameter of `plant.md`: the cylinder's hydraulic actuator and the beam.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -16,6 +17,26 @@ pub struct PlantParams {
 }
 
 crate::two_part_params!(PlantParams { actuator: ACTUATOR_FIELDS, beam: BEAM_FIELDS });
+
+/// Every physical parameter of the Stewart platform (`stewart.md` "Plant"): the legs'
+/// actuator (one set for all six) and the platform.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StewartParams {
+    /// Each leg's valve, hoses, chambers, friction, end stops.
+    pub actuator: ActuatorParams,
+    /// Geometry, mass, inertia and gravity.
+    pub platform: PlatformParams,
+}
+
+crate::two_part_params!(StewartParams { actuator: ACTUATOR_FIELDS, platform: PLATFORM_FIELDS });
+
+impl StewartParams {
+    /// The actuator's rules, then the platform's (which needs the stroke).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.actuator.validate()?;
+        self.platform.validate(self.actuator.stroke)
+    }
+}
 
 /// A refused parameter value: which parameter, and why.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -11,6 +11,7 @@ pub mod equilibrium;
 pub mod friction;
 pub mod jacobian;
 pub mod params;
+pub mod validity;
 pub mod valve;
 
 use chamber::{AirLaw, Volumes};
@@ -188,6 +189,30 @@ impl Actuator {
     #[inline]
     pub fn tank_flow(&self, h: &Hydraulics) -> f64 {
         (h[P_C12] - self.params.p_T) / self.params.R_12
+    }
+
+    /// Full scale of each hydraulic state, for an integrator's absolute tolerances: p_s for
+    /// the pressures, ten times the rated flow Q_N for the hose flows.
+    ///
+    /// Why 10·Q_N: the hose flows end at the valve, whose port pressures tie them to the
+    /// chamber pressures through fast poles (10⁴–10⁵ 1/s near null). After each change of the
+    /// current their local error estimates are large while little of it reaches the
+    /// communication points. Measured on the 1-dof servo at the default tolerance over its test
+    /// profile against a 1e-10 run: with Q_N the flows' largest error is 1.95e-9 m³/s, with
+    /// 10·Q_N 2.14e-9 m³/s, p_1 and p_2 move by under 9 Pa (limit 1000 Pa), and the step
+    /// attempts drop by a quarter.
+    pub fn full_scales(&self) -> Hydraulics {
+        let (p_s, q) = (self.params.p_s.abs(), 10.0 * self.params.Q_N.abs());
+        Hydraulics::from([p_s, p_s, p_s, p_s, q, q])
+    }
+
+    /// The chamber pressure below which the entrained air lowers the bulk modulus by more
+    /// than 1 % (`beta_eff/beta ≈ 1/(1 + α·p_atm·beta/p²)`): `10·√(α·p_atm·beta)`, 11.9 bar
+    /// at the defaults, 0 without air. Below it an integrator should hold the chamber
+    /// pressures relative to their own size: there the air's modulus makes the chambers'
+    /// dynamics depend on p in proportion (≈ p²/(α·p_atm) near vacuum).
+    pub fn air_knee(&self) -> f64 {
+        10.0 * (self.params.air_fraction * chamber::P_ATM * self.params.beta).sqrt()
     }
 
     /// Either chamber below `p_cavitation` (`plant.md` "Validity").

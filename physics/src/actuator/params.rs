@@ -108,7 +108,7 @@ impl Default for ActuatorParams {
 
 crate::param_fields! {
     /// Every actuator parameter, in `plant.md`'s order.
-    pub static ACTUATOR_FIELDS: ActuatorParams {
+    pub const ACTUATOR_FIELDS: ActuatorParams {
         p_s: "Pa", Some("bar"), "Supply pressure";
         p_T: "Pa", Some("bar"), "Tank pressure";
         A_1: "m2", Some("mm2"), "Piston (cap) side area";

@@ -77,7 +77,7 @@ impl Default for BeamParams {
 
 crate::param_fields! {
     /// Every beam parameter, in `plant.md`'s order.
-    pub static BEAM_FIELDS: BeamParams {
+    pub const BEAM_FIELDS: BeamParams {
         r_1: "m", Some("mm"), "Hinge A to rod eye C, along the beam";
         r_2: "m", Some("mm"), "Rod eye C below the beam axis";
         r_3: "m", Some("mm"), "Hinge A to the load";

@@ -4,6 +4,7 @@
 //! and the 6-dof Stewart–Gough platform of its application.
 
 pub mod beam;
+pub mod stewart;
 
 use nalgebra::{SMatrix, SVector};
 

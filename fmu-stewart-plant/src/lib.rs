@@ -1,0 +1,322 @@
+//! `StewartPlatform.fmu`: the 6-dof electrohydraulic Stewart–Gough platform of `stewart.md`
+//! (six hydraulic actuators of `plant.md`, one per leg, on a rigid platform) as an FMI 2.0
+//! co-simulation unit. The physics lives in `servo-physics` (`platform`), the integrator in
+//! `ode`, the FMI plumbing in `fmi-export`; this crate holds the variable table, the step,
+//! the state and the platform's structured linear algebra.
+
+pub mod block_lu;
+pub mod variables;
+
+use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use nalgebra::{SMatrix, Vector6};
+use ode::{Rosenbrock, SolverState, System, Tolerances};
+use servo_physics::actuator::validity::{Severity, Validity};
+use servo_physics::actuator::{PortPressures, N_HYDRAULIC, P_1, P_2};
+use servo_physics::mechanism::stewart::LEGS;
+use servo_physics::platform::{leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES};
+use servo_physics::{ParamSet, StewartParams};
+use std::sync::OnceLock;
+use variables::{vr, Array, V, PARAM_BASE};
+
+/// The platform FMU's static description.
+pub fn info() -> &'static ModelInfo {
+    static INFO: OnceLock<ModelInfo> = OnceLock::new();
+    INFO.get_or_init(|| ModelInfo {
+        model_name: "StewartPlatform",
+        model_identifier: "StewartPlatform",
+        description: "Electrohydraulic 6-dof Stewart-Gough platform: six servovalve-controlled cylinders (valve \
+                      bridge with leakage, R-I-C hoses, chambers with entrained air, friction, end stops) \
+                      on a rigid platform (Davliakos & Papadopoulos, section III applied to the 6-6 platform)",
+        version: env!("CARGO_PKG_VERSION"),
+        can_interpolate_inputs: true,
+        enumerations: &[],
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: Some(1e-6) },
+        variables: variables::all(),
+        log_categories: &[],
+        structured_names: true,
+    })
+}
+
+/// The plant parameters held in a store.
+pub fn params_of(store: &Store) -> StewartParams {
+    StewartParams::from_values(|i| store.real(PARAM_BASE + i))
+}
+
+/// The initial pose parameters `x_0 … yaw_0`.
+fn initial_pose(store: &Store) -> [f64; 6] {
+    [V::X_0, V::Y_0, V::Z_0, V::ROLL_0, V::PITCH_0, V::YAW_0].map(|v| store.real(v))
+}
+
+/// Full scale of each state: each leg's hydraulic states as the actuator's
+/// ([`servo_physics::actuator::Actuator::full_scales`]); the position by the stroke, the
+/// quaternion by 1/10 (0.1 rad of attitude), the velocity by the rated-flow speed Q_N/A_1,
+/// the angular velocity by that speed over the platform joint radius.
+pub fn full_scales(plant: &PlatformPlant) -> State {
+    let a = &plant.params.actuator;
+    let h = plant.actuator.full_scales();
+    let speed = a.Q_N.abs() / a.A_1.abs();
+    let turn = speed / plant.params.platform.r_b.abs();
+    State::from_fn(|i, _| match i {
+        i if i < BODY => h[i % N_HYDRAULIC],
+        i if i < BODY + 3 => a.stroke.abs(),
+        i if i < BODY + 7 => 0.1,
+        i if i < BODY + 10 => speed,
+        _ => turn,
+    })
+}
+
+/// The integrator tolerances at relative tolerance `rtol`: `atol_i = rtol·full scale_i`
+/// ([`full_scales`]), each leg's chamber pressures held relative to their size below the
+/// air knee ([`servo_physics::actuator::Actuator::air_knee`]), as in `HydraulicServo.fmu`.
+pub fn tolerances(rtol: f64, plant: &PlatformPlant) -> Tolerances<N_STATES> {
+    let scales = full_scales(plant);
+    let knee = plant.actuator.air_knee();
+    let knees = State::from_fn(|i, _| if i < BODY && (i % N_HYDRAULIC == P_1 || i % N_HYDRAULIC == P_2) { knee } else { 0.0 });
+    Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i])).with_knees(knees)
+}
+
+/// The platform's integrator: Rodas4P with the block linear algebra of [`block_lu`].
+pub type Solver = Rosenbrock<N_STATES, block_lu::PlatformLu>;
+
+/// A fresh [`Solver`] with tolerances `tol` and default settings.
+pub fn solver(tol: Tolerances<N_STATES>) -> Solver {
+    Solver::with_solver(tol, ode::Settings::default())
+}
+
+/// The platform during one step, as the integrator sees it: each leg's current follows
+/// `i_0 + slope·(t − t_0)`, held constant without input derivatives.
+pub struct Step<'a> {
+    /// The model.
+    pub plant: &'a PlatformPlant,
+    /// Port pressures: warm start in, last solution out.
+    pub ports: LegPorts,
+    /// Currents at `t_0`, A.
+    pub i_0: Vector6<f64>,
+    /// Current slopes, A/s (0: held).
+    pub slope: Vector6<f64>,
+    /// Start of the step, s.
+    pub t_0: f64,
+}
+
+impl Step<'_> {
+    fn currents(&self, t: f64) -> Vector6<f64> {
+        self.i_0 + self.slope * (t - self.t_0)
+    }
+}
+
+impl System<N_STATES> for Step<'_> {
+    fn rhs(&mut self, t: f64, x: &State) -> State {
+        self.plant.derivatives(x, &self.currents(t), &mut self.ports)
+    }
+
+    /// Analytic hydraulics, differenced geometry ([`PlatformPlant::jacobian`]).
+    fn jacobian(&mut self, t: f64, x: &State, j: &mut SMatrix<f64, N_STATES, N_STATES>) -> bool {
+        self.plant.jacobian(x, &self.currents(t), &mut self.ports, j);
+        true
+    }
+
+    fn autonomous(&self) -> bool {
+        self.slope.iter().all(|s| *s == 0.0)
+    }
+}
+
+/// The platform instance: its parameters, continuous state and integrator.
+#[derive(Clone, Debug)]
+pub struct StewartPlatform {
+    plant: PlatformPlant,
+    x: State,
+    /// The outputs, computed whenever `x` changes (they depend on it alone).
+    at_x: PlatformOutputs,
+    ports: LegPorts,
+    solver: Solver,
+    /// Each leg's excursions beyond the model's validity at the last step's end.
+    validity: [Validity; LEGS],
+}
+
+impl StewartPlatform {
+    /// The continuous state.
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// Integrator work so far.
+    pub fn solver_stats(&self) -> ode::Stats {
+        self.solver.stats()
+    }
+
+    /// The physics.
+    pub fn plant(&self) -> &PlatformPlant {
+        &self.plant
+    }
+}
+
+/// The currents and their slopes in `store`.
+fn currents(store: &Store) -> (Vector6<f64>, Vector6<f64>) {
+    let i = Vector6::from_fn(|k, _| store.real(vr(Array::IV, k)));
+    let s = Vector6::from_fn(|k, _| store.slope(vr(Array::IV, k)));
+    (i, s)
+}
+
+impl Model for StewartPlatform {
+    fn info() -> &'static ModelInfo {
+        info()
+    }
+
+    fn new(store: &Store) -> Self {
+        let plant = PlatformPlant::new(params_of(store));
+        let x = State::zeros();
+        StewartPlatform {
+            plant,
+            x,
+            at_x: plant.outputs(&x),
+            ports: [PortPressures::default(); LEGS],
+            solver: solver(tolerances(store.real(V::TOLERANCE), &plant)),
+            validity: [Validity::default(); LEGS],
+        }
+    }
+
+    /// A physical parameter is refused when the parameter set with it fails
+    /// [`StewartParams::validate`] for that parameter; the initial pose is checked against
+    /// the workspace at initialization.
+    fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+        match vr.checked_sub(PARAM_BASE) {
+            Some(index) => params_of(store).check(index, value),
+            None => Ok(()),
+        }
+    }
+
+    /// The static equilibrium at the initial pose (`stewart.md` "Plant").
+    fn initialize(&mut self, store: &mut Store, ctx: &Context, _t0: f64) -> Result<(), String> {
+        let p = params_of(store);
+        p.validate().map_err(|e| e.to_string())?;
+        let plant = PlatformPlant::new(p);
+        let d = initial_pose(store);
+        let eq = plant.equilibrium(&d).map_err(|e| {
+            format!("the initial pose (x_0, y_0, z_0, roll_0, pitch_0, yaw_0) = ({}, {}, {}, {}, {}, {}) is refused: {e}", d[0], d[1], d[2], d[3], d[4], d[5])
+        })?;
+        self.plant = plant;
+        self.x = eq.state;
+        self.at_x = plant.outputs(&self.x);
+        self.ports = eq.ports;
+        let rtol = ctx.tolerance_in_use(store.real(V::TOLERANCE));
+        store.set_real(V::TOLERANCE_IN_USE, rtol);
+        self.solver = solver(tolerances(rtol, &plant));
+        self.validity = [Validity::default(); LEGS];
+        store.set_real(V::K_1, plant.actuator.k_1);
+        store.set_real(V::Z_HOME, plant.platform.z_home);
+        for k in 0..LEGS {
+            store.set_real(vr(Array::IHold, k), eq.i_hold[k]);
+        }
+        self.update_outputs(store, 0.0)
+    }
+
+    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), String> {
+        let o = &self.at_x;
+        let scalars = [
+            (V::X, o.pose[0]),
+            (V::Y, o.pose[1]),
+            (V::Z, o.pose[2]),
+            (V::ROLL, o.pose[3]),
+            (V::PITCH, o.pose[4]),
+            (V::YAW, o.pose[5]),
+            (V::V_X, o.v[0]),
+            (V::V_Y, o.v[1]),
+            (V::V_Z, o.v[2]),
+            (V::OMEGA_X, o.omega[0]),
+            (V::OMEGA_Y, o.omega[1]),
+            (V::OMEGA_Z, o.omega[2]),
+        ];
+        for (v, value) in scalars {
+            store.set_real(v, value);
+        }
+        for k in 0..LEGS {
+            for (array, values) in [(Array::XP, &o.x_p), (Array::VP, &o.v_p), (Array::P1, &o.p_1), (Array::P2, &o.p_2), (Array::FLeg, &o.f_leg)] {
+                store.set_real(vr(array, k), values[k]);
+            }
+        }
+        store.set_boolean(V::CAVITATING, o.cavitating);
+        Ok(())
+    }
+
+    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+        let (i_0, slope) = currents(store);
+        if !(i_0.iter().all(|v| v.is_finite()) && slope.iter().all(|v| v.is_finite())) {
+            return Err(StepFailure { t_reached: t, message: format!("an input i_v[k] is not finite: {:?} (slopes {:?})", i_0.as_slice(), slope.as_slice()) });
+        }
+        let mut step = Step { plant: &self.plant, ports: self.ports, i_0, slope, t_0: t };
+        let (mut time, mut x) = (t, self.x);
+        let result = self.solver.advance(&mut step, &mut time, &mut x, t + h);
+        let ports = step.ports;
+        if x.iter().all(|v| v.is_finite()) {
+            PlatformPlant::normalise(&mut x);
+            self.x = x;
+            self.at_x = self.plant.outputs(&x);
+            self.ports = ports;
+        }
+        self.report_validity(ctx, time);
+        result.map_err(|e| StepFailure { t_reached: e.time(), message: format!("the integrator stopped: {e}") })
+    }
+
+    fn write_state(&self, w: &mut ByteWriter) {
+        w.f64s(self.x.as_slice());
+        for p in &self.ports {
+            w.f64s(&p.to_words());
+        }
+        for v in &self.validity {
+            w.bool(v.cavitating);
+            w.bool(v.negative);
+        }
+        let s = self.solver.state();
+        w.f64s(&[s.h, s.h_prev, s.err_prev, s.h_first]);
+    }
+
+    fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
+        let x: [f64; N_STATES] = r.f64s()?;
+        let mut ports = [PortPressures::default(); LEGS];
+        for p in &mut ports {
+            *p = PortPressures::from_words(r.f64s()?);
+        }
+        let mut validity = [Validity::default(); LEGS];
+        for v in &mut validity {
+            *v = Validity { cavitating: r.bool()?, negative: r.bool()? };
+        }
+        let [h, h_prev, err_prev, h_first]: [f64; 4] = r.f64s()?;
+        if !(x.iter().all(|v| v.is_finite()) && ports.iter().all(|p| p.p_p().is_finite() && p.p_r().is_finite())) {
+            return Err("the platform state holds a non-finite value".into());
+        }
+        if !([h, h_prev, err_prev, h_first].iter().all(|v| v.is_finite()) && h >= 0.0 && h_first >= 0.0) {
+            return Err("the integrator state is invalid".into());
+        }
+        let plant = PlatformPlant::new(params_of(store));
+        let in_use = store.real(V::TOLERANCE_IN_USE);
+        let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
+        let mut solver = solver(tolerances(rtol, &plant));
+        solver.set_state(SolverState { h, h_prev, err_prev, h_first });
+        let x = State::from_column_slice(&x);
+        Ok(StewartPlatform { plant, x, at_x: plant.outputs(&x), ports, solver, validity })
+    }
+}
+
+/// `" in leg 1"` … `" in leg 6"`, for the validity messages.
+const LEG_NAMES: [&str; LEGS] = [" in leg 1", " in leg 2", " in leg 3", " in leg 4", " in leg 5", " in leg 6"];
+
+impl StewartPlatform {
+    /// Logs the start and end of each leg's excursions below `p_cavitation` and, without
+    /// entrained air, below 0 Pa (`plant.md` "Validity").
+    fn report_validity(&mut self, ctx: &Context, t: f64) {
+        let p = self.plant.params.actuator;
+        for (k, (validity, who)) in self.validity.iter_mut().zip(LEG_NAMES).enumerate() {
+            let (p_1, p_2) = (self.x[leg(k) + P_1], self.x[leg(k) + P_2]);
+            validity.update(&p, who, t, p_1, p_2, |severity, message| match severity {
+                Severity::Warning => ctx.warning(message),
+                Severity::Event => ctx.event(fmi_export::ffi::fmi2Status::OK, message),
+            });
+        }
+    }
+}
+
+fmi_export::export_fmu!(crate::StewartPlatform);
+
+/// The equations this FMU implements, for `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = include_str!("equations.html");

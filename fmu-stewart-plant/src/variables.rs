@@ -1,0 +1,116 @@
+//! The platform's interface (`stewart.md` "Interface"): one declaration per variable, index
+//! = value reference. The scalar variables come first, then the six-element arrays (structured
+//! names `i_v[1]` … `i_v[6]`), then the physical parameters, declared from
+//! [`servo_physics::StewartParams`]'s table (the legs' actuator, then the platform).
+
+use fmi_export::{names6, Causality::*, Variability::*, Variable};
+use servo_physics::{ParamSet, StewartParams};
+use std::sync::OnceLock;
+
+const fn output(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
+    Variable::real(name, Output, Continuous).unit(unit).display_unit(display).describe(description).depends_on(&[])
+}
+
+const fn pose_param(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
+    Variable::real(name, Parameter, Fixed).start(0.0).unit(unit).display_unit(display).describe(description)
+}
+
+fmi_export::variables! {
+    pub static VARIABLES: [Variable]; pub enum V {
+        X = output("x", "m", "mm", "Surge: centre of mass from its home position"),
+        Y = output("y", "m", "mm", "Sway: centre of mass from its home position"),
+        Z = output("z", "m", "mm", "Heave: centre of mass from its home position"),
+        ROLL = output("roll", "rad", "deg", "Roll (R = Rz(yaw)·Ry(pitch)·Rx(roll))"),
+        PITCH = output("pitch", "rad", "deg", "Pitch"),
+        YAW = output("yaw", "rad", "deg", "Yaw"),
+        V_X = output("v_x", "m/s", "mm/s", "Velocity of the centre of mass, base x"),
+        V_Y = output("v_y", "m/s", "mm/s", "Velocity of the centre of mass, base y"),
+        V_Z = output("v_z", "m/s", "mm/s", "Velocity of the centre of mass, base z"),
+        OMEGA_X = output("omega_x", "rad/s", "deg/s", "Angular velocity, base x"),
+        OMEGA_Y = output("omega_y", "rad/s", "deg/s", "Angular velocity, base y"),
+        OMEGA_Z = output("omega_z", "rad/s", "deg/s", "Angular velocity, base z"),
+        CAVITATING = Variable::boolean("cavitating", Output, Discrete).depends_on(&[])
+            .describe("True while a chamber of a leg is below p_cavitation (air comes out of solution)"),
+
+        Z_HOME = Variable::real("z_home", CalculatedParameter, Fixed).unit("m").display_unit("mm")
+            .describe("Height of the centre of mass above the base joint plane at home (every leg at mid-stroke)"),
+        K_1 = Variable::real("K_1", CalculatedParameter, Fixed).unit("m3/(s.A.Pa0.5)")
+            .describe("Valve gain Q_N/(i_N·sqrt(dp_N)) (eq. 5)"),
+        TOLERANCE_IN_USE = Variable::real("tolerance_in_use", CalculatedParameter, Fixed)
+            .describe("Relative tolerance of the integrator: tolerance, or fmi2SetupExperiment's tolerance when the master gives a smaller one"),
+
+        X_0 = pose_param("x_0", "m", "mm", "Initial surge (static equilibrium)"),
+        Y_0 = pose_param("y_0", "m", "mm", "Initial sway"),
+        Z_0 = pose_param("z_0", "m", "mm", "Initial heave"),
+        ROLL_0 = pose_param("roll_0", "rad", "deg", "Initial roll"),
+        PITCH_0 = pose_param("pitch_0", "rad", "deg", "Initial pitch"),
+        YAW_0 = pose_param("yaw_0", "rad", "deg", "Initial yaw"),
+        TOLERANCE = Variable::real("tolerance", Parameter, Fixed).start(1e-6).min(1e-12).max(1e-2)
+            .describe("Relative tolerance of the integrator inside fmi2DoStep"),
+    }
+}
+
+/// The six-element arrays, in table order after [`VARIABLES`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Array {
+    /// Inputs `i_v[k]`.
+    IV,
+    /// Outputs `x_p[k]`.
+    XP,
+    /// Outputs `v_p[k]`.
+    VP,
+    /// Outputs `p_1[k]`.
+    P1,
+    /// Outputs `p_2[k]`.
+    P2,
+    /// Outputs `F_leg[k]`.
+    FLeg,
+    /// Calculated parameters `i_hold[k]`.
+    IHold,
+}
+
+/// The element names of each array.
+pub const I_V: [&str; 6] = names6!("i_v");
+const X_P: [&str; 6] = names6!("x_p");
+const V_P: [&str; 6] = names6!("v_p");
+const P_1: [&str; 6] = names6!("p_1");
+const P_2: [&str; 6] = names6!("p_2");
+const F_LEG: [&str; 6] = names6!("F_leg");
+const I_HOLD: [&str; 6] = names6!("i_hold");
+
+/// Value reference of element `k` (0…5) of `array`.
+pub const fn vr(array: Array, k: usize) -> usize {
+    VARIABLES.len() + 6 * array as usize + k
+}
+
+/// Value reference of the first physical parameter.
+pub const PARAM_BASE: usize = VARIABLES.len() + 7 * 6;
+
+/// Length of the whole table ([`all`]).
+pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
+
+/// The arrays' declarations (one template per array).
+fn arrays() -> impl Iterator<Item = Variable> {
+    let templates: [(&'static [&'static str], Variable); 7] = [
+        (&I_V, Variable::real("", Input, Continuous).start(0.0).unit("A").display_unit("mA").describe("Servovalve current of the leg (clamped to ±i_N by its valve)")),
+        (&X_P, output("", "m", "mm", "Piston displacement of the leg, 0 = fully retracted")),
+        (&V_P, output("", "m/s", "mm/s", "Piston velocity of the leg, positive extending")),
+        (&P_1, output("", "Pa", "bar", "Pressure in the leg's piston (cap) side chamber")),
+        (&P_2, output("", "Pa", "bar", "Pressure in the leg's rod (annulus) side chamber")),
+        (&F_LEG, output("", "N", "kN", "Force of the leg on the platform along the leg, A_1·p_1 − A_2·p_2 − F_fr + F_stop")),
+        (&I_HOLD, Variable::real("", CalculatedParameter, Fixed).unit("A").display_unit("mA").describe("Current that holds the leg in the static equilibrium at the initial pose")),
+    ];
+    templates.into_iter().flat_map(|(names, t)| fmi_export::decl::elements(t, names))
+}
+
+/// The whole table: the variables above, the arrays, then every physical parameter (fixed).
+pub fn all() -> &'static [Variable] {
+    static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
+    ALL.get_or_init(|| {
+        let rows = (0..StewartParams::LEN).map(|i| {
+            let f = StewartParams::meta(i);
+            (f.name, StewartParams::default_value(i), f.unit, f.display_unit, f.description)
+        });
+        fmi_export::decl::table(VARIABLES, arrays().chain(fmi_export::decl::parameters(rows, Fixed)))
+    })
+}
