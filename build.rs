@@ -25,10 +25,11 @@ fn main() {
         std::process::exit(1);
     };
     let out = Path::new(&out);
-    let fmus: [(&ModelInfo, &str); 3] = [
+    let fmus: [(&ModelInfo, &str); 4] = [
         (hydraulic_servo::info(), hydraulic_servo::EQUATIONS_HTML),
         (joint_space_controller::info(), joint_space_controller::EQUATIONS_HTML),
         (stewart_platform::info(), stewart_platform::EQUATIONS_HTML),
+        (stewart_controller::info(), stewart_controller::EQUATIONS_HTML),
     ];
     for (info, equations) in fmus {
         if let Err(e) = generate(out, info, equations) {

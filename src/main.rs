@@ -29,16 +29,17 @@ macro_rules! fmu {
     };
 }
 
-const FMUS: [Fmu; 3] = [
+const FMUS: [Fmu; 4] = [
     fmu!("HydraulicServo", "libhydraulic_servo.so"),
     fmu!("JointSpaceController", "libjoint_space_controller.so"),
     fmu!("StewartPlatform", "libstewart_platform.so"),
+    fmu!("StewartController", "libstewart_controller.so"),
 ];
 
 const USAGE: &str = "usage: package-fmus [--out DIR] [--lib-dir DIR]
 
-Writes DIR/HydraulicServo.fmu, DIR/JointSpaceController.fmu and DIR/StewartPlatform.fmu
-(default DIR: dist).
+Writes DIR/HydraulicServo.fmu, DIR/JointSpaceController.fmu, DIR/StewartPlatform.fmu and
+DIR/StewartController.fmu (default DIR: dist).
 The shared libraries are taken from --lib-dir (default: the folder of this binary,
 i.e. target/release after `cargo build --release`).";
 

@@ -9,13 +9,14 @@ use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
 use nalgebra::SVector;
 use servo_physics::control::{
-    advance_integral, evaluate_reference, to_joint, FlowVelocity, Gains, JointSpaceLaw, JointTrajectory, LawOutput,
-    LawSettings, Profile, ReferenceParams, Space, Trajectory,
+    advance_integral, evaluate_reference, to_joint, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams,
+    Space, Trajectory,
 };
 use servo_physics::mechanism::beam::Beam;
 use servo_physics::{ParamSet, PlantParams};
 use std::sync::OnceLock;
-use variables::{FLOW_VELOCITY, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
+use law_fmu::FLOW_VELOCITY;
+use variables::{LAW, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
 
 /// The controller FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -104,12 +105,7 @@ impl JointSpaceController {
     /// The law at time `t` with the inputs in `store`.
     fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput<1>), String> {
         let reference = self.reference(store, t)?;
-        let settings = LawSettings {
-            gains: Gains::new(store.real(V::OMEGA), store.real(V::ZETA)),
-            flow: if store.integer(V::FLOW) == 1 { FlowVelocity::Measured } else { FlowVelocity::Corrected },
-            leakage_compensation: store.boolean(V::LEAKAGE),
-            i_max: store.real(V::I_MAX),
-        };
+        let settings = LAW.settings(store);
         let one = |v: f64| SVector::<f64, 1>::new(v);
         let joint = JointTrajectory { x: one(reference.x), v: one(reference.v), a: one(reference.a) };
         let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
@@ -125,13 +121,11 @@ impl JointSpaceController {
 
 /// Refuses gains and reference parameters outside their range (controller.md), naming them.
 fn check_tunable(vr: usize, value: f64) -> Result<(), String> {
-    let rule = match vr {
-        x if x == V::OMEGA as usize && value <= 0.0 => "omega must be positive",
-        x if x == V::I_MAX as usize && value <= 0.0 => "i_max must be positive",
-        x if x == V::DURATION as usize && value <= 0.0 => "duration must be positive",
-        _ => return Ok(()),
-    };
-    Err(format!("{rule} (got {value})"))
+    LAW.check(vr, value)?;
+    if vr == V::DURATION as usize && value <= 0.0 {
+        return Err(format!("duration must be positive (got {value})"));
+    }
+    Ok(())
 }
 
 impl Model for JointSpaceController {
@@ -197,11 +191,9 @@ impl Model for JointSpaceController {
             return Err(StepFailure { t_reached: t, message: format!("an input is not finite: {inputs:?}") });
         }
         let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure { t_reached: t, message })?;
-        if out.saturated() && !self.saturated {
-            let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
-            ctx.warning(format_args!("saturation at t = {t} s: {what} (F = {:.1} N, i_v = {:.3} mA)", out.force[0], out.i_v[0] * 1e3));
-        }
-        self.saturated = out.saturated();
+        let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
+        let detail = format_args!("{what} (F = {:.1} N, i_v = {:.3} mA)", out.force[0], out.i_v[0] * 1e3);
+        law_fmu::warn_saturation(ctx, &mut self.saturated, out.saturated(), t, detail);
         self.z = advance_integral(&SVector::<f64, 1>::new(self.z), &out.e, h)[0];
         Ok(())
     }

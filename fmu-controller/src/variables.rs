@@ -5,18 +5,7 @@
 
 use fmi_export::{Causality::*, EnumerationType, Variability::*, Variable};
 use servo_physics::{ParamSet, PlantParams};
-use std::f64::consts::PI;
 use std::sync::OnceLock;
-
-/// `FlowVelocity`: which velocity the valve inversion uses (items 1, 2).
-pub const FLOW_VELOCITY: EnumerationType = EnumerationType {
-    name: "FlowVelocity",
-    description: "Velocity in the flow term of the valve inversion",
-    items: &[
-        ("measured", "v_f = v_p: the paper's eq. (14)/(20) literally; does not start from rest"),
-        ("corrected", "v_f = v_ref + K_v·e + K_p·∫e dt: yields the error dynamics of eq. (9)"),
-    ],
-};
 
 /// `Reference`: the source of the desired trajectory (items 1..5).
 pub const REFERENCE: EnumerationType = EnumerationType {
@@ -77,13 +66,11 @@ fmi_export::variables! {
         SATURATED = Variable::boolean("saturated", Output, Discrete).depends_on(ALL_INPUTS)
             .describe("True while the force demand exceeds the actuator's capability or |i_v| is clamped to i_max"),
 
-        OMEGA = tunable("omega", 10.0 * PI, "Closed-loop natural frequency (eq. 10)").unit("rad/s").min(0.0),
-        ZETA = tunable("zeta", 1.0, "Closed-loop damping ratio (eq. 10)").min(0.0),
-        I_MAX = tunable("i_max", 0.015, "Current limit").unit("A").display_unit("mA").min(0.0),
-        FLOW = Variable::enumeration("flow_velocity", "FlowVelocity", Parameter, Tunable).start_int(2)
-            .describe("Velocity in the valve inversion: measured (paper) or corrected (default)"),
-        LEAKAGE = Variable::boolean("leakage_compensation", Parameter, Tunable).start_bool(false)
-            .describe("Subtract the paper's −K_0/K_1 leakage offset (eq. 14)"),
+        OMEGA = law_fmu::omega(),
+        ZETA = law_fmu::zeta(),
+        I_MAX = law_fmu::i_max(),
+        FLOW = law_fmu::flow_velocity(),
+        LEAKAGE = law_fmu::leakage_compensation(),
         REFERENCE = Variable::enumeration("reference", "Reference", Parameter, Tunable).start_int(4)
             .describe("Source of the desired trajectory"),
         SPACE = Variable::enumeration("reference_space", "ReferenceSpace", Parameter, Tunable).start_int(1)
@@ -98,6 +85,15 @@ fmi_export::variables! {
             .describe("Integral of the position error (corrected law)"),
     }
 }
+
+/// The law's variables.
+pub const LAW: law_fmu::LawVariables = law_fmu::LawVariables {
+    omega: V::OMEGA as usize,
+    zeta: V::ZETA as usize,
+    i_max: V::I_MAX as usize,
+    flow_velocity: V::FLOW as usize,
+    leakage_compensation: V::LEAKAGE as usize,
+};
 
 /// Value reference of the first model parameter.
 pub const PARAM_BASE: usize = VARIABLES.len();

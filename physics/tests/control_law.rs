@@ -6,10 +6,11 @@
 use nalgebra::SVector;
 use servo_physics::actuator::friction::friction_force;
 use servo_physics::control::law::{
-    advance_integral as advance, valve_current, FlowVelocity, Gains, JointSpaceLaw, JointTrajectory, LawSettings,
+    advance_integral as advance, valve_current, FlowVelocity, Gains, JointSpaceLaw, LawSettings,
 };
 use servo_physics::control::reference::{evaluate, Profile, ReferenceParams, Trajectory};
 use servo_physics::mechanism::beam::Beam;
+use servo_physics::mechanism::JointTrajectory;
 use servo_physics::{ActuatorParams, BeamParams, PlantParams};
 use std::f64::consts::PI;
 

@@ -20,7 +20,7 @@
 
 use crate::actuator::friction::friction_force;
 use crate::actuator::params::ActuatorParams;
-use crate::mechanism::Mechanism;
+use crate::mechanism::{JointTrajectory, Mechanism};
 use nalgebra::SVector;
 
 /// `D_min = D_MIN_FRACTION·p_s·A_1`: the smallest force margin the inversion uses.
@@ -95,15 +95,6 @@ pub fn valve_current(
 /// Euler on the communication grid, controller.md "Flow velocity").
 pub fn advance_integral<const N: usize>(z: &SVector<f64, N>, e: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
     SVector::from_fn(|k, _| z[k] + e[k] * h)
-}
-
-/// A desired joint trajectory at one instant: displacements, velocities, accelerations of
-/// the N actuators (m, m/s, m/s²).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointTrajectory<const N: usize> {
-    pub x: SVector<f64, N>,
-    pub v: SVector<f64, N>,
-    pub a: SVector<f64, N>,
 }
 
 /// The law's settings (`omega`, `zeta`, `flow_velocity`, `leakage_compensation`, `i_max`).

@@ -23,6 +23,15 @@ pub struct JointSpace<const N: usize> {
     pub damping: SVector<f64, N>,
 }
 
+/// A desired joint trajectory at one instant: displacements, velocities, accelerations of
+/// the N actuators (m, m/s, m/s²).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointTrajectory<const N: usize> {
+    pub x: SVector<f64, N>,
+    pub v: SVector<f64, N>,
+    pub a: SVector<f64, N>,
+}
+
 /// A mechanism of N hydraulic actuators, as the joint-space law sees it.
 pub trait Mechanism<const N: usize> {
     /// What an evaluation keeps for the next (the platform's forward-kinematics warm start).

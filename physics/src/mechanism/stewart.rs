@@ -22,7 +22,7 @@
 //! `g_x = (0, 0, m·g, 0, 0, 0)`: `M_x·ṫ + c + g_x = Jᵀ·f` for the leg forces f, and with
 //! `ṫ = J⁻¹(ẍ − J̇t)`: `M(q) = J⁻ᵀM_xJ⁻¹`, `V = J⁻ᵀ(c − M_xJ⁻¹J̇t)`, `G = J⁻ᵀg_x`.
 
-use super::{JointSpace, Mechanism};
+use super::{JointSpace, JointTrajectory, Mechanism};
 use crate::params::{refuse, ParamError};
 use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
 
@@ -469,6 +469,61 @@ impl Platform {
         let m = j_inv_t * m_x * j_inv;
         let v_term = j_inv_t * (c - m_x * (j_inv * self.jdot_t(legs, v, omega)));
         Some(JointSpace { m, v: v_term, g: j_inv_t * g_x, damping: SVector::zeros() })
+    }
+}
+
+/// A desired task-space trajectory at one instant: the pose as displacement from home
+/// `(x, y, z, roll, pitch, yaw)` (m, rad), its rates (position and Euler-angle rates) and
+/// accelerations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TaskTrajectory {
+    pub pose: [f64; 6],
+    pub rate: [f64; 6],
+    pub accel: [f64; 6],
+}
+
+/// Smallest Hadamard ratio `|det J|/Π|row_k|` (1 for orthogonal rows, 0 when singular) of a
+/// pose the controller accepts for a reference; 1e-6 corresponds to a condition number of
+/// roughly 1e5–1e6 for this matrix size.
+pub const HADAMARD_MIN: f64 = 1e-6;
+
+impl Platform {
+    /// Whether J is near-singular: its Hadamard ratio below [`HADAMARD_MIN`] (a cheap test for
+    /// every evaluation; [`condition`] is exact and costs a singular value decomposition).
+    pub fn near_singular(&self, j: &Matrix6<f64>) -> bool {
+        let rows: f64 = (0..LEGS).map(|k| j.row(k).norm()).product();
+        let ratio = j.determinant().abs() / rows;
+        ratio.is_nan() || ratio < HADAMARD_MIN
+    }
+
+    /// The joint trajectory of a task trajectory by inverse kinematics (`stewart.md`
+    /// "Reference"): `x_ref = l − l_0`, `v_ref = J·t_ref`, `a_ref = J·ṫ_ref + J̇·t_ref` with the
+    /// twist from the pose rates, `t = (ṗ, E(η)·η̇)`, `ṫ = (p̈, E·η̈ + Ė·η̇)`. `Err` naming the
+    /// leg when the pose is outside the workspace (a leg beyond its stroke, or J singular).
+    pub fn joint_trajectory(&self, task: &TaskTrajectory) -> Result<JointTrajectory<LEGS>, String> {
+        let d = &task.pose;
+        let pose = Pose::from_displacement(d, self.z_home);
+        let legs = self.legs(&pose);
+        for k in 0..LEGS {
+            let x = legs.x[k];
+            if !(x.is_finite() && (0.0..=self.stroke).contains(&x)) {
+                return Err(format!("leg {} would be at x_p = {x} m, outside its stroke [0, {}] m", k + 1, self.stroke));
+            }
+        }
+        let j = self.jacobian(&legs);
+        if self.near_singular(&j) {
+            return Err("the platform would be at a singularity".into());
+        }
+        let euler = [d[3], d[4], d[5]];
+        let euler_rate = [task.rate[3], task.rate[4], task.rate[5]];
+        let (e, edot_rate) = euler_rate_map(euler, euler_rate);
+        let v = Vector3::new(task.rate[0], task.rate[1], task.rate[2]);
+        let omega = e * Vector3::from(euler_rate);
+        let dv = Vector3::new(task.accel[0], task.accel[1], task.accel[2]);
+        let domega = e * Vector3::new(task.accel[3], task.accel[4], task.accel[5]) + edot_rate;
+        let t = Vector6::new(v[0], v[1], v[2], omega[0], omega[1], omega[2]);
+        let tdot = Vector6::new(dv[0], dv[1], dv[2], domega[0], domega[1], domega[2]);
+        Ok(JointTrajectory { x: legs.x, v: j * t, a: j * tdot + self.jdot_t(&legs, &v, &omega) })
     }
 }
 

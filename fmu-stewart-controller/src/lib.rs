@@ -1,0 +1,256 @@
+//! `StewartController.fmu`: the paper's model-based joint-space controller for the
+//! electrohydraulic Stewart platform (`stewart.md` "Controller": eq. 14 for n = 6) as an FMI
+//! 2.0 co-simulation unit. The law is `servo_physics::control::JointSpaceLaw` on the platform
+//! mechanism — the same law as `JointSpaceController.fmu`, with six actuators; this crate
+//! holds the variable table, the task-space reference, the error integrals and the pose
+//! estimate that warm-starts the forward kinematics.
+
+pub mod variables;
+
+use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use law_fmu::FLOW_VELOCITY;
+use nalgebra::{Matrix3, Vector3, Vector6};
+use servo_physics::control::{evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams};
+use servo_physics::mechanism::stewart::{Platform, Pose, TaskTrajectory, LEGS};
+use servo_physics::{ParamSet, StewartParams};
+use std::sync::OnceLock;
+use variables::{vr, Array, COORDINATE_PARAMS, ESTIMATE, LAW, PARAM_BASE, POSE_INPUTS, TASK_REFERENCE, V};
+
+/// The controller FMU's static description.
+pub fn info() -> &'static ModelInfo {
+    static INFO: OnceLock<ModelInfo> = OnceLock::new();
+    INFO.get_or_init(|| ModelInfo {
+        model_name: "StewartController",
+        model_identifier: "StewartController",
+        description: "Model-based joint-space controller for the electrohydraulic Stewart platform: forward \
+                      kinematics from the six leg displacements, the joint-space model M, V, G, the task-space \
+                      reference by inverse kinematics and each leg's four-quadrant valve inversion (Davliakos & \
+                      Papadopoulos, eq. 14 for n = 6)",
+        version: env!("CARGO_PKG_VERSION"),
+        can_interpolate_inputs: false,
+        enumerations: &[FLOW_VELOCITY, TASK_REFERENCE],
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: None },
+        variables: variables::all(),
+        log_categories: &[],
+        structured_names: true,
+    })
+}
+
+/// The controller's model of the plant, as set in the store.
+fn model_of(store: &Store) -> StewartParams {
+    StewartParams::from_values(|i| store.real(PARAM_BASE + i))
+}
+
+/// The law for six legs on the platform.
+type Law = JointSpaceLaw<LEGS, Platform>;
+
+fn law_of(p: &StewartParams) -> Law {
+    Law::new(p.actuator, Platform::new(&p.platform, p.actuator.stroke))
+}
+
+/// The generator's profile (`None`: external).
+fn profile(store: &Store) -> Option<Profile> {
+    match store.integer(V::REFERENCE) {
+        2 => Some(Profile::Hold),
+        3 => Some(Profile::Quintic),
+        4 => Some(Profile::Sine),
+        _ => None,
+    }
+}
+
+/// The generator's parameters of coordinate `c` (x, y, z, roll, pitch, yaw).
+fn coordinate(store: &Store, c: usize) -> ReferenceParams {
+    ReferenceParams {
+        t_start: store.real(V::T_START),
+        duration: store.real(V::DURATION),
+        x_start: store.real(COORDINATE_PARAMS[0][c]),
+        x_end: store.real(COORDINATE_PARAMS[1][c]),
+        amplitude: store.real(COORDINATE_PARAMS[2][c]),
+        frequency: store.real(V::FREQUENCY),
+    }
+}
+
+/// The generated task trajectory at `t`: each coordinate's profile with its exact rates.
+fn generated(store: &Store, profile: Profile, t: f64) -> TaskTrajectory {
+    let mut task = TaskTrajectory::default();
+    for c in 0..6 {
+        let r = evaluate_reference(profile, &coordinate(store, c), t);
+        (task.pose[c], task.rate[c], task.accel[c]) = (r.x, r.v, r.a);
+    }
+    task
+}
+
+/// The task trajectory at `t` (generator or external inputs).
+fn task(store: &Store, t: f64) -> TaskTrajectory {
+    match profile(store) {
+        Some(p) => generated(store, p, t),
+        None => {
+            let read = |row: &[V; 6]| row.map(|v| store.real(v));
+            TaskTrajectory { pose: read(&POSE_INPUTS[0]), rate: read(&POSE_INPUTS[1]), accel: read(&POSE_INPUTS[2]) }
+        }
+    }
+}
+
+/// Times at which a generated trajectory is checked against the workspace at initialization:
+/// the start, 201 points through the quintic, 400 through one period of the sines.
+fn sample_times(store: &Store, profile: Profile) -> Vec<f64> {
+    let t_start = store.real(V::T_START);
+    match profile {
+        Profile::Hold | Profile::Step => vec![t_start],
+        Profile::Quintic => (0..=200).map(|k| t_start + store.real(V::DURATION) * k as f64 / 200.0).collect(),
+        Profile::Sine => {
+            let f = store.real(V::FREQUENCY);
+            if f > 0.0 { (0..400).map(|k| t_start + k as f64 / (400.0 * f)).collect() } else { vec![t_start] }
+        }
+    }
+}
+
+/// The controller instance: its model, the legs' error integrals and the last pose estimate.
+#[derive(Clone, Debug)]
+pub struct StewartController {
+    law: Law,
+    /// z_k = ∫e_k dt of the corrected law.
+    z: Vector6<f64>,
+    /// The pose estimated at the last communication point: the warm start of the forward
+    /// kinematics.
+    pose: Pose,
+    /// Inside a saturation episode (its warning has been logged).
+    saturated: bool,
+}
+
+/// What one evaluation gives.
+struct Evaluation {
+    reference: JointTrajectory<LEGS>,
+    out: LawOutput<LEGS>,
+    pose: Pose,
+}
+
+impl StewartController {
+    /// The law at time `t` with the inputs in `store`, forward kinematics warm-started from the
+    /// last estimate.
+    fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, String> {
+        let reference = self.law.mechanism.joint_trajectory(&task(store, t)).map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
+        let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
+        let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
+        let mut pose = self.pose;
+        let out = self.law.evaluate(&mut pose, &LAW.settings(store), &q, &qd, &reference, &self.z)?;
+        Ok(Evaluation { reference, out, pose })
+    }
+
+    /// The error integrals.
+    pub fn integrals(&self) -> Vector6<f64> {
+        self.z
+    }
+
+    /// The last pose estimate.
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+}
+
+impl Model for StewartController {
+    fn info() -> &'static ModelInfo {
+        info()
+    }
+
+    fn new(store: &Store) -> Self {
+        let p = model_of(store);
+        let law = law_of(&p);
+        let pose = Pose::home(law.mechanism.z_home);
+        StewartController { law, z: Vector6::zeros(), pose, saturated: false }
+    }
+
+    fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+        LAW.check(vr, value)?;
+        if vr == V::DURATION as usize && value <= 0.0 {
+            return Err(format!("duration must be positive (got {value})"));
+        }
+        match vr.checked_sub(PARAM_BASE) {
+            Some(index) => model_of(store).check(index, value),
+            None => Ok(()),
+        }
+    }
+
+    /// Builds the model, checks the generated reference against the workspace and starts
+    /// the pose estimate at the reference's start.
+    fn initialize(&mut self, store: &mut Store, _ctx: &Context, t0: f64) -> Result<(), String> {
+        let p = model_of(store);
+        p.validate().map_err(|e| format!("controller model: {e}"))?;
+        self.law = law_of(&p);
+        self.z = Vector6::zeros();
+        self.saturated = false;
+        let platform = &self.law.mechanism;
+        if let Some(profile) = profile(store) {
+            for t in sample_times(store, profile) {
+                platform
+                    .joint_trajectory(&generated(store, profile, t))
+                    .map_err(|e| format!("the generated reference leaves the workspace at t = {t} s: {e}"))?;
+            }
+        }
+        // The estimate starts where the measured legs say, from home.
+        let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
+        let home = Pose::home(platform.z_home);
+        self.pose = platform.forward(&q, &home).unwrap_or(home);
+        self.update_outputs(store, t0)
+    }
+
+    /// The outputs from the inputs just set (direct feedthrough); `Err` when the reference is
+    /// out of reach or the forward kinematics fails.
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
+        let Evaluation { reference, out, pose } = self.evaluate(store, time)?;
+        for k in 0..LEGS {
+            store.set_real(vr(Array::IV, k), out.i_v[k]);
+            store.set_real(vr(Array::E, k), out.e[k]);
+            store.set_real(vr(Array::XRef, k), reference.x[k]);
+            store.set_real(vr(Array::FCmd, k), out.force[k]);
+            store.set_real(vr(Array::Z, k), self.z[k]);
+        }
+        store.set_boolean(V::SATURATED, out.saturated());
+        for (v, value) in ESTIMATE.iter().zip(pose.displacement(self.law.mechanism.z_home)) {
+            store.set_real(*v, value);
+        }
+        Ok(())
+    }
+
+    /// z ← z + e(t)·h with the errors of the outputs at t (forward Euler on the communication
+    /// grid); the estimate at t becomes the next warm start; a warning once per saturation
+    /// episode.
+    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+        let e = Vector6::from_fn(|k, _| store.real(vr(Array::E, k)));
+        if !e.iter().all(|v| v.is_finite()) {
+            return Err(StepFailure { t_reached: t, message: format!("a leg error is not finite: {:?}", e.as_slice()) });
+        }
+        let d = ESTIMATE.map(|v| store.real(v));
+        self.pose = Pose::from_displacement(&d, self.law.mechanism.z_home);
+        let saturated = store.boolean(V::SATURATED);
+        let i = Vector6::from_fn(|k, _| store.real(vr(Array::IV, k)) * 1e3);
+        law_fmu::warn_saturation(ctx, &mut self.saturated, saturated, t, format_args!("a leg is saturated (i_v = {:.3?} mA)", i.as_slice()));
+        self.z += e * h;
+        Ok(())
+    }
+
+    fn write_state(&self, w: &mut ByteWriter) {
+        w.f64s(self.z.as_slice());
+        w.f64s(self.pose.p.as_slice());
+        w.f64s(self.pose.r.as_slice());
+        w.bool(self.saturated);
+    }
+
+    fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
+        let z: [f64; 6] = r.f64s()?;
+        let p: [f64; 3] = r.f64s()?;
+        let rot: [f64; 9] = r.f64s()?;
+        let saturated = r.bool()?;
+        if !(z.iter().chain(&p).chain(&rot).all(|v| v.is_finite())) {
+            return Err("the controller state holds a non-finite value".into());
+        }
+        let pose = Pose { p: Vector3::from(p), r: Matrix3::from_column_slice(&rot) };
+        Ok(StewartController { law: law_of(&model_of(store)), z: Vector6::from(z), pose, saturated })
+    }
+}
+
+fmi_export::export_fmu!(crate::StewartController);
+
+/// The equations this FMU implements, for `documentation/index.html`.
+pub const EQUATIONS_HTML: &str = include_str!("equations.html");
