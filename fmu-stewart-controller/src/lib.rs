@@ -121,6 +121,7 @@ pub struct StewartController {
 
 /// What one evaluation gives.
 struct Evaluation {
+    task: TaskTrajectory,
     reference: JointTrajectory<LEGS>,
     out: LawOutput<LEGS>,
     pose: Pose,
@@ -130,12 +131,13 @@ impl StewartController {
     /// The law at time `t` with the inputs in `store`, forward kinematics warm-started from the
     /// last estimate.
     fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, String> {
-        let reference = self.law.mechanism.joint_trajectory(&task(store, t)).map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
+        let task = task(store, t);
+        let reference = self.law.mechanism.joint_trajectory(&task).map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
         let mut pose = self.pose;
         let out = self.law.evaluate(&mut pose, &LAW.settings(store), &q, &qd, &reference, &self.z)?;
-        Ok(Evaluation { reference, out, pose })
+        Ok(Evaluation { task, reference, out, pose })
     }
 
     /// The error integrals.
@@ -198,8 +200,9 @@ impl Model for StewartController {
     /// The outputs from the inputs just set (direct feedthrough); `Err` when the reference is
     /// out of reach or the forward kinematics fails.
     fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
-        let Evaluation { reference, out, pose } = self.evaluate(store, time)?;
+        let Evaluation { task, reference, out, pose } = self.evaluate(store, time)?;
         for k in 0..LEGS {
+            store.set_real(vr(Array::PoseRef, k), task.pose[k]);
             store.set_real(vr(Array::IV, k), out.i_v[k]);
             store.set_real(vr(Array::E, k), out.e[k]);
             store.set_real(vr(Array::XRef, k), reference.x[k]);

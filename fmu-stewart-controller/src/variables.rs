@@ -35,6 +35,7 @@ const E: [&str; 6] = names6!("e");
 const X_REF: [&str; 6] = names6!("x_ref");
 const F_CMD: [&str; 6] = names6!("F_cmd");
 const Z: [&str; 6] = names6!("z");
+const POSE_REF: [&str; 6] = names6!("pose_ref");
 
 /// The external pose inputs.
 const POSE_DES: &[&str] = &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des"];
@@ -167,6 +168,8 @@ pub enum Array {
     FCmd,
     /// Locals `z[k]`, the error integrals.
     Z,
+    /// Outputs `pose_ref[c]`: the task reference x, y, z, roll, pitch, yaw.
+    PoseRef,
 }
 
 /// Value reference of element `k` (0…5) of `array`.
@@ -175,7 +178,7 @@ pub const fn vr(array: Array, k: usize) -> usize {
 }
 
 /// Value reference of the first model parameter.
-pub const PARAM_BASE: usize = VARIABLES.len() + 7 * 6;
+pub const PARAM_BASE: usize = VARIABLES.len() + 8 * 6;
 
 /// Length of the whole table ([`all`]).
 pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
@@ -194,8 +197,14 @@ fn arrays() -> impl Iterator<Item = Variable> {
         (&F_CMD, Variable::real("", Output, Continuous).unit("N").display_unit("kN").depends_on(ALL_INPUTS).describe("Force demand of the leg, F of eq. (15) for six legs")),
         (&Z, Variable::real("", Local, Continuous).initial(Some(fmi_export::Initial::Calculated)).unit("m.s").describe("Integral of the leg error (corrected law)")),
     ];
+    // The task reference pose: x, y, z in m (display mm), roll, pitch, yaw in rad (deg).
+    let pose_ref = (0..6).map(|c| {
+        let (unit, display) = if c < 3 { ("m", "mm") } else { ("rad", "deg") };
+        Variable::real(POSE_REF[c], Output, Continuous).unit(unit).display_unit(display).depends_on(POSE_DES)
+            .describe("Task reference pose: x, y, z (m, from home), roll, pitch, yaw (rad) for index 1…6")
+    });
     let each = |(names, t): (&'static [&'static str; 6], Variable)| fmi_export::decl::elements(t, names);
-    legs.into_iter().flat_map(each).chain(errors).chain(rest.into_iter().flat_map(each))
+    legs.into_iter().flat_map(each).chain(errors).chain(rest.into_iter().flat_map(each)).chain(pose_ref)
 }
 
 /// The whole table: the variables above, the arrays, then the model's parameters (fixed).
