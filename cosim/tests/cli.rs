@@ -141,3 +141,16 @@ fn fig8_without_air_is_the_constant_beta_result_to_the_bit() {
     assert!(cosim(&["run", "scenarios/fig8.toml", "--out", s(&with_air)]).status.success());
     assert!(std::fs::read(&with_air).unwrap() != want);
 }
+
+/// The CI check covers the Stewart loop with its own stored reference, through structured
+/// names (`e[3]`, `p_1[6]`).
+#[test]
+fn check_passes_on_the_stewart_reference() {
+    require_fmus();
+    let reference = repo().join("scenarios/reference/stewart_combined.csv");
+    let out = cosim(&["check", s(&scenario_path("stewart_combined.toml")), "--reference", s(&reference)]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
+    assert!(stdout.contains("PASS e[3]") && stdout.contains("PASS p_1[6]"), "{stdout}");
+    assert!(stdout.contains(", 0 failed, 0 problems"), "{stdout}");
+}
