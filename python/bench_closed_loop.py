@@ -1,6 +1,6 @@
 """Closed-loop benchmark of the paper's Fig. 8 scenario: the Rust master with both FMUs,
-beside the scipy plant (servo_reference, Radau) coupled to the same control law (the
-controller FMU, driven through fmpy), timed in the same run.
+beside the scipy plant (servo_reference, Radau with batched stages) coupled to the same
+control law (the controller FMU, driven through fmpy), timed in the same run.
 
     .venv/bin/python python/bench_closed_loop.py [--rtol 1e-6] [--repeat 5]
 
@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from harness import open_slave  # noqa: E402
 from servo_reference import equilibrium, params_with  # noqa: E402
+from hydraulic_actuator import BatchedRadau  # noqa: E402
 from servo_reference.plant import derivatives  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -60,7 +61,8 @@ def scipy_closed_loop(rtol: float) -> tuple[float, float]:
             ctrl.set("x_p", y[7])
             ctrl.set("v_p", y[6])
             i_v = ctrl.get("i_v")
-            sol = solve_ivp(derivatives, (t, t + STEP), y, method="Radau", rtol=rtol, atol=atol, args=(i_v, p))
+            sol = solve_ivp(derivatives, (t, t + STEP), y, method=BatchedRadau, rtol=rtol,
+                            atol=atol, args=(i_v, p), vectorized=True)
             y = sol.y[:, -1]
             ctrl.do_step(t, STEP)
         return time.perf_counter() - start, float(y[7])
@@ -83,7 +85,7 @@ def main() -> int:
     rust = min(rust_closed_loop() for _ in range(a.repeat))
     scipy, x_end = scipy_closed_loop(a.rtol)
     print(f"Rust master, both FMUs (whole process): {rust * 1e3:8.2f} ms per simulated second")
-    print(f"scipy plant (Radau, rtol {a.rtol:g}, the FMU's atol) + controller FMU: {scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)")
+    print(f"scipy plant (Radau, batched stages, rtol {a.rtol:g}, the FMU's atol) + controller FMU: {scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)")
     print(f"ratio scipy / Rust: {scipy / rust:.0f}x (aim: >= 1000x)")
     return 0
 

@@ -1,7 +1,10 @@
 """Independent numpy/scipy reference implementation of the hydraulic servo plant.
 
 It follows /work/shared/spec/plant.md (the contract) and is written without looking at
-the Rust code, so that the FMU can be checked against it.
+the Rust code, so that the FMU can be checked against it. The hydraulic actuator (valve,
+hoses, chambers, friction, end stops, equilibrium) is the package :mod:`hydraulic_actuator`,
+which the Stewart platform's reference model shares; :mod:`.plant` adds the 1-dof beam
+mechanism and re-exports the actuator's functions named here.
 """
 
 from .plant import (  # noqa: F401

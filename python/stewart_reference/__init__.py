@@ -3,13 +3,15 @@
 Written from the contract (the platform's and the 1-dof servo's specification pages) without
 looking at the Rust implementation, so that the platform FMU can be tested against it. Each of
 the six legs is the servo's hydraulic actuator (valve bridge with leakage, R-I-C hoses,
-chambers with entrained air, leakage, friction, end stops); the platform is one rigid body.
+chambers with entrained air, leakage, friction, end stops): the package
+:mod:`hydraulic_actuator`, which the 1-dof reference model ``servo_reference`` uses too; the
+platform is one rigid body.
 
 Modules: :mod:`.params` (parameters), :mod:`.kinematics` (geometry, inverse/forward
-kinematics, Jacobian, Euler angles, quaternions), :mod:`.hydraulics` (one leg's hydraulics,
-vectorised), :mod:`.model` (state layout, right-hand side, statics, ``simulate``),
-:mod:`.integrator` (scipy's Radau with batched stage evaluations), :mod:`.profiles` (current
-profile and run checks).
+kinematics, Jacobian, Euler angles, quaternions), :mod:`.hydraulics` (the actuator's functions
+under the names the platform model uses), :mod:`.model` (state layout, right-hand side,
+statics, ``simulate``), :mod:`.profiles` (current profile and run checks). The zero-order-hold
+loop and the batched Radau integrator are :mod:`hydraulic_actuator`'s.
 """
 
 from .hydraulics import (  # noqa: F401

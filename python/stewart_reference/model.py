@@ -17,8 +17,9 @@ index  meaning
 
 Equations: p_dot = v; q_dot = 1/2 (0, omega) (x) q (keeps |q| constant); m_pl v_dot =
 sum f_k n_k - m_pl g z; I_w omega_dot + omega x I_w omega = sum (R b_k) x f_k n_k with
-I_w = R I_b R^T; per leg the hydraulics of plant.md with the leg's rate x_dot_k = (J t)_k as the
-piston velocity and f_k = A_1 p_1 - A_2 p_2 - F_fr(x_dot_k) + F_stop(x_k, x_dot_k).
+I_w = R I_b R^T; per leg the servo's actuator (:func:`hydraulic_actuator.rates`) with the
+leg's extension x_k as the piston position, its rate x_dot_k = (J t)_k as the piston velocity
+and f_k = A_1 p_1 - A_2 p_2 - F_fr(x_dot_k) + F_stop(x_k, x_dot_k) as the leg force.
 """
 
 from __future__ import annotations
@@ -28,13 +29,13 @@ from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from . import hydraulics as hyd
+from hydraulic_actuator import actuator as act
+from hydraulic_actuator.simulation import zoh_inputs, zoh_integrate
+
 from .kinematics import (R_to_euler, base_joints, euler_to_quat, inverse_kinematics,
                          jacobian_of_legs, legs_of_frame, platform_joints, quat_multiply,
                          quat_to_R, workspace_violations, z_home)
-from .integrator import BatchedRadau
 from .params import params_with
 
 N_LEGS = 6
@@ -67,14 +68,12 @@ class Plant:
     b: np.ndarray        # (6, 3) platform joints, platform frame
     I_b: np.ndarray      # (3,) principal inertia
     z_home: float
-    inv_I_port: np.ndarray  # (2, 1): -1/I_11 (supply: the port P row), +1/I_12 (return row)
 
     @classmethod
     def of(cls, params: Mapping[str, float] | None = None) -> "Plant":
         p = params_with(params)
         return cls(p=p, a=base_joints(p), b=platform_joints(p),
-                   I_b=np.array([p["I_xx"], p["I_yy"], p["I_zz"]]), z_home=z_home(p),
-                   inv_I_port=np.array([[-1.0 / p["I_11"]], [1.0 / p["I_12"]]]))
+                   I_b=np.array([p["I_xx"], p["I_yy"], p["I_zz"]]), z_home=z_home(p))
 
 
 def _as_plant(params) -> Plant:
@@ -82,16 +81,10 @@ def _as_plant(params) -> Plant:
 
 
 def valve_arrays(i_v: Sequence[float], p: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Conductances of the six valves for the currents i_v, arranged for the port solves:
-    ka = [[k_PA, k_AT]] and kb = [[k_PB, k_BT]] per leg, both of shape (6, 2, 1) (the supply
-    port P is node row 0, the return port T' row 1). Constant over a communication step."""
-    k_PA, k_PB, k_BT, k_AT = hyd.conductances(np.asarray(i_v, dtype=float).reshape(N_LEGS), p)
-    ka = np.stack([k_PA, k_AT], axis=1)[:, :, None]
-    kb = np.stack([k_PB, k_BT], axis=1)[:, :, None]
-    return ka, kb
-
-
-_PORT_SIGN = np.array([[1.0], [-1.0]])        # Q_11 enters port P, Q_12 leaves port T'
+    """Conductances of the six valves for the currents i_v, arranged for the port solves
+    (:func:`hydraulic_actuator.port_conductances`), both of shape (2, 6, 1): port row, leg,
+    and an axis that broadcasts over states. Constant over a communication step."""
+    return act.port_conductances(np.asarray(i_v, dtype=float).reshape(N_LEGS, 1), p)
 
 
 def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
@@ -101,7 +94,8 @@ def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
     Written component by component on (6, m) arrays (legs x states) so that one call costs
     about the same for one state as for the ~50 of a finite-difference Jacobian. The test
     suite checks it against :func:`derivatives_reference`, the same equations composed from
-    the kinematics and hydraulics modules.
+    the kinematics module with matrix algebra. The legs' hydraulics are the actuator's
+    :func:`hydraulic_actuator.rates` on (6, m) arrays.
     """
     p = plant.p
     m = y.shape[1]
@@ -138,28 +132,11 @@ def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
     vby = vy + (wz * Rbx - wx * Rbz)
     vbz = vz + (wx * Rby - wy * Rbx)
     xd = nx * vbx + ny * vby + nz * vbz
-    # hydraulics of the six legs; dy is allocated first so that dH is a view into it
+    # hydraulics of the six legs (arrays (6, m)) and the leg forces f
     dy = np.empty((N_STATES, m))
-    dH = dy[13:].reshape(N_LEGS, 6, m)
     H = y[13:].reshape(N_LEGS, 6, m)
-    p1, p2, pC11, pC12, Q11, Q12 = (H[:, j] for j in range(6))
-    ka, kb = valve
-    pP_pR, fa, fb = hyd.bridge_node_flows(H[:, 4:6] * _PORT_SIGN, ka, p1[:, None, :], kb,
-                                          p2[:, None, :], p["dp_reg"])
-    # fa = (q_PA, -q_AT), fb = (q_PB, -q_BT)
-    leak = p["C_pin"] * (p1 - p2)
-    A1, A2 = p["A_1"], p["A_2"]
-    V1 = np.maximum(p["V_01"] + A1 * x_leg, 0.1 * p["V_01"])
-    V2 = np.maximum(p["V_02"] + A2 * (p["stroke"] - x_leg), 0.1 * p["V_02"])
-    be = hyd.beta_eff(H[:, 0:2], p["beta"], p["air_fraction"])       # (6, 2, m)
-    dH[:, 0] = (fa[:, 0] + fa[:, 1] - leak - A1 * xd) * (be[:, 0] / V1)
-    dH[:, 1] = (fb[:, 0] + fb[:, 1] + leak + A2 * xd) * (be[:, 1] / V2)
-    dH[:, 2] = ((p["p_s"] - pC11) / p["R_11"] - Q11) / p["C_11"]
-    dH[:, 3] = (Q12 - (pC12 - p["p_T"]) / p["R_12"]) / p["C_12"]
-    dH[:, 4:6] = (pP_pR - H[:, 2:4]) * plant.inv_I_port                # (p_C11 - p_P)/I_11,
-    f = A1 * p1 - A2 * p2 - hyd.friction(xd, p)                        # (p_R - p_C12)/I_12
-    if x_leg.min() < 0.0 or x_leg.max() > p["stroke"]:
-        f = f + hyd.end_stop_force(x_leg, xd, p)
+    rates, p_P, p_R, f = act.rates(x_leg, xd, *(H[:, j] for j in range(6)), valve, p)
+    dy[13:].reshape(N_LEGS, 6, m)[:] = np.stack(rates, axis=1)
     # rigid body
     fx, fy, fz = f * nx, f * ny, f * nz
     Fx, Fy, Fz = fx.sum(axis=0), fy.sum(axis=0), fz.sum(axis=0)
@@ -189,8 +166,7 @@ def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
     if not extra:
         return dy, None
     R = np.array([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
-    return dy, {"R": R, "x_leg": x_leg, "v_leg": xd, "force": f,
-                "p_P": pP_pR[:, 0], "p_R": pP_pR[:, 1],
+    return dy, {"R": R, "x_leg": x_leg, "v_leg": xd, "force": f, "p_P": p_P, "p_R": p_R,
                 "n": np.array([nx, ny, nz]), "Rb": np.array([Rbx, Rby, Rbz]), "l": l}
 
 
@@ -208,8 +184,8 @@ def derivatives(t: float, y: np.ndarray, i_v: Sequence[float], params) -> np.nda
 
 def derivatives_reference(y: np.ndarray, i_v: Sequence[float], params) -> np.ndarray:
     """dy/dt of one state (49,), composed plainly from :mod:`kinematics` (inverse kinematics,
-    Jacobian) and :mod:`hydraulics` (``leg_rates``) with matrix algebra. Slow; the check of the
-    fused :func:`derivatives`."""
+    Jacobian) and the actuator's rates with matrix algebra. Slow; the check of the fused
+    :func:`derivatives`."""
     plant = _as_plant(params)
     p = plant.p
     y = np.asarray(y, dtype=float)
@@ -220,7 +196,8 @@ def derivatives_reference(y: np.ndarray, i_v: Sequence[float], params) -> np.nda
     twist = y[7:13]
     xd = J @ twist
     H = y[13:].reshape(N_LEGS, 6)
-    rates, _, _, f = hyd.leg_rates(legs["x"], xd, *H.T, np.asarray(i_v, dtype=float), p)
+    rates, _, _, f = act.rates(legs["x"], xd, *H.T,
+                               act.port_conductances(np.asarray(i_v, dtype=float), p), p)
     wrench = J.T @ f                                    # (sum f_k n_k, sum (R b_k) x f_k n_k)
     I_w = R @ np.diag(plant.I_b) @ R.T
     w = twist[3:]
@@ -290,7 +267,7 @@ def equilibrium(params=None, pose: Sequence[float] | None = None) -> dict:
     if why:
         raise ValueError("initial pose outside the workspace: " + "; ".join(why))
     f = static_leg_forces(pose, plant)
-    legs = [hyd.leg_equilibrium(fk, p) for fk in f]
+    legs = [act.static_equilibrium(fk, p) for fk in f]
     y = np.zeros(N_STATES)
     y[0:3] = ik["pos"]
     y[3:7] = euler_to_quat(*pose[3:6])
@@ -311,22 +288,6 @@ def equilibrium(params=None, pose: Sequence[float] | None = None) -> dict:
 # --------------------------------------------------------------------------------------------
 
 
-def _zoh_currents(currents, t: np.ndarray) -> np.ndarray:
-    if callable(currents):
-        u = np.array([np.asarray(currents(tk), dtype=float).reshape(N_LEGS) for tk in t])
-    else:
-        u = np.asarray(currents, dtype=float)
-        if u.ndim == 1 and u.size == N_LEGS:
-            u = np.tile(u, (t.size, 1))
-        if u.ndim != 2 or u.shape[1] != N_LEGS:
-            raise ValueError(f"currents must have shape (n, 6), got {u.shape}")
-        if u.shape[0] == t.size - 1:
-            u = np.vstack([u, u[-1]])
-        if u.shape[0] != t.size:
-            raise ValueError(f"need {t.size} or {t.size - 1} rows of currents, got {u.shape[0]}")
-    return u
-
-
 OUTPUT_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "v_x", "v_y", "v_z",
                 "omega_x", "omega_y", "omega_z")
 LEG_OUTPUT_NAMES = ("x_p", "v_p", "p_1", "p_2", "F_leg")
@@ -341,14 +302,14 @@ def simulate(currents: Callable[[float], Sequence[float]] | np.ndarray,
     ``currents``: shape (len(t_grid) - 1, 6) or (len(t_grid), 6) (the last row is then unused),
     a constant (6,), or a function t -> (6,) sampled at the grid points. Over [t_j, t_{j+1}]
     the currents are held at row j and the integrator is restarted at every grid point, as a
-    co-simulation master drives an FMU. The start is the static equilibrium at the initial pose
-    unless ``y0`` is given.
+    co-simulation master drives an FMU (:func:`hydraulic_actuator.zoh_integrate`). The start
+    is the static equilibrium at the initial pose unless ``y0`` is given.
 
     ``method``: "Radau" (default) is scipy's Radau IIA with the three stage evaluations of each
-    Newton iteration batched into one call (:class:`~.integrator.BatchedRadau`; same steps as
-    scipy's); "scipy-Radau" is scipy's unchanged; any other solve_ivp method name is passed on.
-    The right-hand side is vectorised, so the finite-difference Jacobian costs one batched
-    evaluation. ``atol`` defaults to ``rtol * STATE_NOMINAL`` (0.1 m, 1, 0.1 m/s, 0.1 rad/s,
+    Newton iteration batched into one call (:class:`hydraulic_actuator.BatchedRadau`; same
+    steps as scipy's); "scipy-Radau" is scipy's unchanged; any other solve_ivp method name is
+    passed on. The right-hand side is vectorised, so the finite-difference Jacobian costs one
+    batched evaluation. ``atol`` defaults to ``rtol * STATE_NOMINAL`` (0.1 m, 1, 0.1 m/s, 0.1 rad/s,
     10 bar, 1e-3 m^3/s). Measured on the 2-core development machine, the 0.5 s profile of
     :func:`~.profiles.leg_current_profile` at 1 ms took 33 s at rtol 1e-10, 21 s at 1e-9 and
     12 s at 1e-8; against 1e-10, rtol 1e-8 is within 3e-13 m and 1e-8 bar.
@@ -362,41 +323,17 @@ def simulate(currents: Callable[[float], Sequence[float]] | np.ndarray,
     """
     wall0 = _time.perf_counter()
     plant = _as_plant(params)
-    t = np.asarray(t_grid, dtype=float)
-    if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
-        raise ValueError("t_grid must be a strictly increasing 1-D grid with >= 2 points")
-    u = _zoh_currents(currents, t)
+    t, u = zoh_inputs(currents, t_grid, shape=(N_LEGS,))
     eq = equilibrium(plant)
-    y = np.array(eq["state"] if y0 is None else y0, dtype=float)
+    y = eq["state"] if y0 is None else y0
     if atol is None:
         atol = rtol * STATE_NOMINAL
-
-    solver = {"Radau": BatchedRadau, "scipy-Radau": "Radau"}.get(method, method)
 
     def fun(_t, yy, valve):
         return _evaluate(yy, valve, plant)[0]
 
-    Y = np.empty((t.size, N_STATES))
-    Y[0] = y
-    nfev = njev = nlu = 0
-    h_next = None
-    for j in range(t.size - 1):
-        span = t[j + 1] - t[j]
-        first = None if h_next is None else min(h_next, span)
-        sol = solve_ivp(fun, (t[j], t[j + 1]), y, method=solver, rtol=rtol, atol=atol,
-                        args=(valve_arrays(u[j], plant.p),), first_step=first,
-                        vectorized=True)
-        if not sol.success:
-            raise RuntimeError(f"solve_ivp failed on [{t[j]}, {t[j + 1]}]: {sol.message}")
-        y = sol.y[:, -1]
-        Y[j + 1] = y
-        nfev += sol.nfev
-        njev += sol.njev
-        nlu += sol.nlu
-        if sol.t.size >= 3:
-            h_next = sol.t[-2] - sol.t[-3]      # the last full step (the final one is clipped)
-        elif sol.t.size == 2:
-            h_next = sol.t[-1] - sol.t[-2]
+    Y, counts = zoh_integrate(fun, t, y, lambda j: (valve_arrays(u[j], plant.p),), rtol, atol,
+                              method)
     # outputs: all grid points in one batch; algebraic outputs do not depend on the current
     # except p_P, p_R (not returned here), so the row applied is immaterial for them.
     _, ex = _evaluate(Y.T.copy(), valve_arrays(u[0], plant.p), plant, extra=True)
@@ -421,7 +358,7 @@ def simulate(currents: Callable[[float], Sequence[float]] | np.ndarray,
     res["q_norm"] = np.linalg.norm(Y[:, 3:7], axis=1)
     res["state"] = Y
     res["i_hold"] = eq["i_hold"]
-    res["nfev"], res["njev"], res["nlu"] = nfev, njev, nlu
+    res.update(counts)
     res["wall_time"] = _time.perf_counter() - wall0
     return res
 

@@ -1,7 +1,8 @@
 """The Stewart platform reference model (python/stewart_reference) against the published
 reference values of its contract and against independent calculations: finite differences,
 an identity of the rigid-body equations, closed-form limits, a second composition of the same
-equations, the 1-dof servo's reference model and convergence in the tolerance."""
+equations, a bracketed scalar port solve, the 1-dof servo's reference model (whose actuator,
+python/hydraulic_actuator, the legs share) and convergence in the tolerance."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 import stewart_reference as sr
 from stewart_reference import hydraulics as hyd
@@ -253,9 +255,22 @@ def test_leg_equilibrium_agrees_with_the_1dof_reference_model():
         assert mine[name] == pytest.approx(ref[name], rel=1e-7, abs=1e-15), name
 
 
-def test_port_pressures_agree_with_the_1dof_reference_model():
-    import servo_reference as servo
-    sp = servo.params_with()
+def _bracketed_node(Q, ka, pa, kb, pb, r):
+    """The root of ka s(x - pa) + kb s(x - pb) = Q by brentq on a bracket (for |d| >= r,
+    s(d) >= sqrt(|d|)/2^(1/4), so |x - node| >= sqrt(2) (Q/k)^2 carries the flow): a solve
+    independent of the Newton iteration under test."""
+    def f(x):
+        da, db = x - pa, x - pb
+        return ka * da / (da * da + r * r) ** 0.25 + kb * db / (db * db + r * r) ** 0.25 - Q
+    delta = 2.0 * max(r, math.sqrt(2.0) * (Q / (ka + kb)) ** 2) + 1.0
+    return brentq(f, min(pa, pb) - delta, max(pa, pb) + delta, xtol=1e-9,
+                  rtol=4.0 * np.finfo(float).eps, maxiter=500)
+
+
+def test_port_pressures_agree_with_a_bracketed_scalar_solve():
+    """The vectorised port solve (Newton from the square-root law's closed-form root, shared
+    with the 1-dof model) against brentq one element at a time, over pressures below zero to
+    above supply, flows over four decades and currents from null to beyond saturation."""
     rng = np.random.default_rng(2)
     n = 300
     p1 = rng.uniform(-2e5, 115e5, n)
@@ -263,16 +278,21 @@ def test_port_pressures_agree_with_the_1dof_reference_model():
     Q11 = rng.normal(0, 1e-4, n) * rng.choice([1, 1e-2, 1e-4], n)
     Q12 = rng.normal(0, 1e-4, n) * rng.choice([1, 1e-2, 1e-4], n)
     iv = rng.uniform(-0.02, 0.02, n) * rng.choice([1, 1e-3, 1e-6, 0], n)
+    r = P["dp_reg"]
     pP, pR = sr.port_pressures(p1, p2, Q11, Q12, iv, P)
     for k in range(n):
-        a, b = servo.port_pressures(p1[k], p2[k], Q11[k], Q12[k], iv[k], sp)
+        k_PA, k_PB, k_BT, k_AT = (float(c) for c in hyd.conductances(iv[k], P))
+        a = _bracketed_node(Q11[k], k_PA, p1[k], k_PB, p2[k], r)
+        b = _bracketed_node(-Q12[k], k_AT, p1[k], k_BT, p2[k], r)   # s is odd
         assert pP[k] == pytest.approx(a, rel=1e-12, abs=1e-6)
         assert pR[k] == pytest.approx(b, rel=1e-12, abs=1e-6)
-        np.testing.assert_allclose(np.array(hyd.conductances(iv[k], P), dtype=float),
-                                   servo.conductances(iv[k], sp), rtol=1e-15)
+    # one leg at a time gives what the batch gives
+    for k in range(0, n, 37):
+        one = sr.port_pressures(p1[k], p2[k], Q11[k], Q12[k], iv[k], P)
+        assert one[0] == pytest.approx(pP[k], rel=1e-15, abs=1e-8)
+        assert one[1] == pytest.approx(pR[k], rel=1e-15, abs=1e-8)
     # the residuals of the port equations are at round-off
     k_PA, k_PB, k_BT, k_AT = hyd.conductances(iv, P)
-    r = P["dp_reg"]
     res = k_PA * hyd.orifice(pP - p1, r) + k_PB * hyd.orifice(pP - p2, r) - Q11
     flow_scale = np.abs(Q11) + (k_PA + k_PB) * np.sqrt(np.abs(pP - p1) + np.abs(pP - p2) + r)
     assert np.max(np.abs(res) / flow_scale) < 1e-13

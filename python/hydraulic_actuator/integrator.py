@@ -2,14 +2,14 @@
 one vectorised call of the right-hand side.
 
 scipy's ``Radau`` evaluates the right-hand side at the three collocation points one state at a
-time. For this model one evaluation costs about as much for three states as for one (numpy's
-per-call overhead dominates), so :class:`BatchedRadau` runs scipy's own step (error control,
-step-size selection, Jacobian and LU reuse: the same code object, ``Radau._step_impl``) with a
-collocation solve that evaluates the three stages together. The collocation solve below is
-scipy's algorithm (simplified Newton on the transformed system, same convergence tests); only
-the stage loop is replaced by one call. The right-hand side must be autonomous (it is called
-with the step's start time for all three stages) and vectorised. ``nfev`` counts states, as
-scipy does.
+time. For the two reference models one evaluation costs about as much for three states as for
+one (numpy's per-call overhead dominates), so :class:`BatchedRadau` runs scipy's own step (error
+control, step-size selection, Jacobian and LU reuse: the same code object,
+``Radau._step_impl``) with a collocation solve that evaluates the three stages together. The
+collocation solve below is scipy's algorithm (simplified Newton on the transformed system, same
+convergence tests); only the stage loop is replaced by one call. The right-hand side must be
+autonomous (it is called with the step's start time for all three stages) and vectorised.
+``nfev`` counts states, as scipy does.
 """
 
 from __future__ import annotations
