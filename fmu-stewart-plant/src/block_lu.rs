@@ -25,15 +25,18 @@ use servo_physics::platform::{leg, BODY, N_STATES};
 const NB: usize = N_STATES - BODY;
 /// The rows and columns of a leg that touch the body.
 const PRESSURES: [usize; 2] = [P_1, P_2];
+// The structure check takes the pressures as each leg's first two states.
+const _: () = assert!(P_1 == 0 && P_2 == 1);
 
-/// The factorised iteration matrix of the platform (on the stack: no allocation in a step).
+/// The factorised iteration matrix of the platform. The block factorisation lives on the
+/// stack (no allocation in a step); the dense one, 20 KB, only for a matrix without the
+/// structure (a Jacobian by differences, after a non-finite analytic one), on the heap.
 #[derive(Clone, Debug, PartialEq)]
-#[allow(clippy::large_enum_variant)]
 pub enum PlatformLu {
     /// With the platform's structure.
     Block(Block),
     /// Any other matrix.
-    Dense(DenseLu<N_STATES>),
+    Dense(Box<DenseLu<N_STATES>>),
 }
 
 /// The block elimination of the legs and the LU of the body's Schur complement.
@@ -62,7 +65,7 @@ impl LinearSolver<N_STATES> for PlatformLu {
                 return Some(PlatformLu::Block(b));
             }
         }
-        DenseLu::factor(m).map(PlatformLu::Dense)
+        DenseLu::factor(m).map(|lu| PlatformLu::Dense(Box::new(lu)))
     }
 
     #[inline]
@@ -75,14 +78,24 @@ impl LinearSolver<N_STATES> for PlatformLu {
 }
 
 /// Legs touch each other nowhere, and the body only through their p_1, p_2 rows and columns.
+/// Checked column by column over the column-major storage: each test is a contiguous run.
 fn has_platform_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
-    (0..LEGS).all(|k| {
-        let rows = leg(k)..leg(k) + N_HYDRAULIC;
-        let other_legs = (0..LEGS).filter(|&o| o != k).all(|o| m.view((leg(k), leg(o)), (N_HYDRAULIC, N_HYDRAULIC)).iter().all(|&v| v == 0.0));
-        let quiet_rows = rows.clone().filter(|r| !PRESSURES.contains(&(r - leg(k)))).all(|r| (BODY..N_STATES).all(|c| m[(r, c)] == 0.0));
-        let quiet_cols = rows.filter(|c| !PRESSURES.contains(&(c - leg(k)))).all(|c| (BODY..N_STATES).all(|r| m[(r, c)] == 0.0));
-        other_legs && quiet_rows && quiet_cols
-    })
+    let s = m.as_slice();
+    // ±0 has no bit set but the sign; an OR over the shifted bit patterns vectorises.
+    let zero = |from: usize, to: usize| s[from..to].iter().fold(0u64, |acc, v| acc | (v.to_bits() << 1)) == 0;
+    let leg_columns = (0..BODY).all(|c| {
+        let (k, within) = (c / N_HYDRAULIC, c % N_HYDRAULIC);
+        let col = c * N_STATES;
+        let (own, end) = (col + leg(k), col + leg(k) + N_HYDRAULIC);
+        // Rows of the other legs; the body's rows unless c is a pressure column.
+        zero(col, own) && zero(end, col + BODY) && (PRESSURES.contains(&within) || zero(col + BODY, col + N_STATES))
+    });
+    // The body's columns: in each leg only the p_1, p_2 rows.
+    let body_columns = (BODY..N_STATES).all(|c| {
+        let col = c * N_STATES;
+        (0..LEGS).all(|k| zero(col + leg(k) + P_2 + 1, col + leg(k) + N_HYDRAULIC))
+    });
+    leg_columns && body_columns
 }
 
 impl Block {
@@ -135,3 +148,4 @@ impl Block {
         rhs.fixed_rows_mut::<NB>(BODY).copy_from(&r);
     }
 }
+

@@ -203,3 +203,62 @@ def cosimulate(plant_fmu: str | Path, controller_fmu: str | Path, stop_time: flo
             ctrl.do_step(t, step)
         rec["i_hold"] = plant.get("i_hold")
     return rec
+
+
+def cosimulate_connected(fmus: Mapping[str, str | Path], connections: Sequence[str], record: Sequence[str],
+                         stop_time: float, step: float,
+                         params: Mapping[str, Mapping[str, object]] | None = None) -> dict[str, np.ndarray]:
+    """A closed loop of any FMUs on the grid t_n = n*step, in the Rust master's order.
+
+    ``fmus`` maps instance names to archives; ``connections`` are ``"a.out -> b.in"`` (Real),
+    applied in the order given at every communication point; then the ``record`` variables
+    (``"a.name"``) are read; then, unless t_n is the stop time, every FMU steps in the order
+    of ``fmus``. ``params`` maps instance names to their parameter values (set before
+    initialisation). Returns ``time`` and one array per recorded variable, under its
+    qualified name.
+    """
+    n_steps = int(round(stop_time / step))
+    if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
+        raise ValueError("stop_time must be a positive multiple of step")
+    def split(ref: str) -> tuple[str, str]:
+        name, _, var = ref.partition(".")
+        if name not in fmus or not var:
+            raise ValueError(f"{ref!r} is not instance.variable of {sorted(fmus)}")
+        return name, var
+    links = []
+    for c in connections:
+        src, _, dst = (s.strip() for s in c.partition("->"))
+        links.append((split(src), split(dst)))
+    probes = [split(r) for r in record]
+    slaves: dict[str, Slave] = {}
+    try:
+        for name, path in fmus.items():
+            slaves[name] = Slave(path, name)
+            slaves[name].set_many((params or {}).get(name, {}))
+        for s in slaves.values():
+            s.initialise(0.0, stop_time)
+        vr = {(n, v): slaves[n].var(v).valueReference for n, v in
+              [x for link in links for x in link] + probes}
+        n = n_steps + 1
+        rec = {"time": np.arange(n) * step}
+        for r in record:
+            rec[r] = np.zeros(n)
+        for k in range(n):
+            t = k * step
+            for (sn, sv), (dn, dv) in links:
+                value = slaves[sn].fmu.getReal([vr[(sn, sv)]])[0]
+                slaves[dn].fmu.setReal([vr[(dn, dv)]], [value])
+            for r, (pn, pv) in zip(record, probes):
+                v = slaves[pn].var(pv)
+                if v.type == "Boolean":
+                    rec[r][k] = float(slaves[pn].fmu.getBoolean([v.valueReference])[0])
+                else:
+                    rec[r][k] = slaves[pn].fmu.getReal([v.valueReference])[0]
+            if k == n_steps:
+                break
+            for s in slaves.values():
+                s.do_step(t, step)
+    finally:
+        for s in slaves.values():
+            s.close()
+    return rec

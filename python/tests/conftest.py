@@ -20,6 +20,10 @@ if str(PYTHON_DIR) not in sys.path:          # servo_reference, harness (also vi
 DIST_DIR = Path(os.environ.get("SERVO_FMU_DIR", REPO_ROOT / "dist"))
 PLANT_FMU = DIST_DIR / "HydraulicServo.fmu"
 CONTROLLER_FMU = DIST_DIR / "JointSpaceController.fmu"
+STEWART_PLANT_FMU = DIST_DIR / "StewartPlatform.fmu"
+STEWART_CONTROLLER_FMU = DIST_DIR / "StewartController.fmu"
+ALL_FMUS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "stewart_plant": STEWART_PLANT_FMU,
+            "stewart_controller": STEWART_CONTROLLER_FMU}
 
 
 def require_fmu(path: Path) -> Path:
@@ -44,6 +48,16 @@ def controller_fmu() -> Path:
     return require_fmu(CONTROLLER_FMU)
 
 
-@pytest.fixture(params=["plant", "controller"])
+@pytest.fixture(scope="session")
+def stewart_plant_fmu() -> Path:
+    return require_fmu(STEWART_PLANT_FMU)
+
+
+@pytest.fixture(scope="session")
+def stewart_controller_fmu() -> Path:
+    return require_fmu(STEWART_CONTROLLER_FMU)
+
+
+@pytest.fixture(params=list(ALL_FMUS))
 def any_fmu(request) -> Path:
-    return require_fmu(PLANT_FMU if request.param == "plant" else CONTROLLER_FMU)
+    return require_fmu(ALL_FMUS[request.param])
