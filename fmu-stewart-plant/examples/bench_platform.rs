@@ -1,6 +1,8 @@
 //! Speed of the platform FMU (figures, not a test).
 //!
 //! `cargo run --release -p stewart-platform --example bench_platform [-- --reps 10]`
+//! (`-- --profile-factor`: two million block factorisations and nothing else, for
+//! `perf record`).
 //!
 //! 1 s of a current profile that moves every leg both ways (each leg's hold current plus
 //! 2 mA·sin(2π·1.5 Hz·t + 2πk/6) after a 50 ms raised-cosine ramp from t = 20 ms, the

@@ -32,6 +32,7 @@ const _: () = assert!(P_1 == 0 && P_2 == 1);
 /// stack (no allocation in a step); the dense one, 20 KB, only for a matrix without the
 /// structure (a Jacobian by differences, after a non-finite analytic one), on the heap.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // the large variant is the common one: no allocation
 pub enum PlatformLu {
     /// With the platform's structure.
     Block(Block),

@@ -247,3 +247,41 @@ fn invalid_platforms_are_refused_by_name() {
     assert_eq!(p.validate().unwrap_err().name, "m_pl");
     assert_eq!(StewartParams::default().validate(), Ok(()));
 }
+
+#[test]
+fn the_joint_reference_is_the_inverse_kinematics_with_its_exact_derivatives() {
+    use servo_physics::mechanism::stewart::TaskTrajectory;
+    let (_, plat) = platform();
+    // A smooth task trajectory in all six coordinates: pose(t) = a·sin(ω_c t + φ_c).
+    let amp = [0.03, -0.02, 0.05, 0.05, -0.04, 0.06];
+    let w = [3.0, 5.0, 2.0, 4.0, 6.0, 1.5];
+    let task = |t: f64| {
+        let mut tr = TaskTrajectory::default();
+        for c in 0..6 {
+            let s = w[c] * t + c as f64;
+            tr.pose[c] = amp[c] * s.sin();
+            tr.rate[c] = amp[c] * w[c] * s.cos();
+            tr.accel[c] = -amp[c] * w[c] * w[c] * s.sin();
+        }
+        tr
+    };
+    let h = 1e-5;
+    for k in 0..20 {
+        let t = 0.05 * k as f64;
+        let j = plat.joint_trajectory(&task(t)).unwrap();
+        let (jp, jm) = (plat.joint_trajectory(&task(t + h)).unwrap(), plat.joint_trajectory(&task(t - h)).unwrap());
+        let v_fd = (jp.x - jm.x) / (2.0 * h);
+        let a_fd = (jp.v - jm.v) / (2.0 * h);
+        assert!((v_fd - j.v).amax() < 1e-8, "t = {t}: v {v_fd} vs {}", j.v);
+        assert!((a_fd - j.a).amax() < 1e-6, "t = {t}: a {a_fd} vs {}", j.a);
+        let legs = plat.legs(&Pose::from_displacement(&task(t).pose, plat.z_home));
+        assert_eq!(j.x, legs.x);
+    }
+    // Out of reach: a leg beyond its stroke, named.
+    let far = TaskTrajectory { pose: [0.0, 0.0, 0.4, 0.0, 0.0, 0.0], ..Default::default() };
+    let err = plat.joint_trajectory(&far).unwrap_err();
+    assert!(err.contains("leg") && err.contains("stroke"), "{err}");
+    // The Hadamard ratio at home is far from the singular threshold.
+    let legs = plat.legs(&Pose::home(plat.z_home));
+    assert!(!plat.near_singular(&plat.jacobian(&legs)));
+}
