@@ -2,12 +2,18 @@
 //!
 //! A value passes when `|actual − reference| ≤ atol_c + rtol·|reference|`. The absolute
 //! tolerance of column `c` is, in this order: the one given for that column, the one given
-//! for all columns, or `rtol · max|reference_c|` (so a signal crossing zero is not held to
-//! a relative tolerance at its zero). NaN matches only NaN. Columns are matched by header;
+//! for all columns, or `rtol · max(max|reference_c|, 1e-9)` (so a signal crossing zero is not
+//! held to a relative tolerance at its zero, and a column that is zero up to round-off, as a
+//! coordinate that symmetry keeps at zero, is held to 1e-9·rtol of its SI unit instead of to
+//! its round-off). NaN matches only NaN. Columns are matched by header;
 //! a column present on one side only, a different row count or a tolerance given for an
 //! unknown column is a problem, and any problem or mismatch fails the check.
 
 use std::fmt;
+
+/// Smallest column scale of the default absolute tolerance (SI units): below it a column is
+/// round-off around zero.
+pub const SCALE_FLOOR: f64 = 1e-9;
 
 use model_description::validate::validate;
 
@@ -172,7 +178,7 @@ pub fn compare(actual: &Table, reference: &Table, tolerances: &Tolerances) -> Ch
             .find(|(name, _)| name == h)
             .map(|&(_, a)| a)
             .or(tolerances.atol)
-            .unwrap_or(rtol * scale);
+            .unwrap_or(rtol * scale.max(SCALE_FLOOR));
         let mut column = ColumnReport {
             column: h.clone(),
             atol,
@@ -257,6 +263,10 @@ mod tests {
         assert!(!compare(&table(&[0.0, 1.0, f64::NAN]), &r, &tol).passed());
         let typo = Tolerances { column_atol: vec![("y".into(), 1.0)], ..Tolerances::default() };
         assert!(!compare(&r, &r, &typo).passed());
+        // A column of round-off around zero is held to 1e-9·rtol, not to its own size.
+        let zero = table(&[1e-17, -2e-17, 0.0]);
+        assert!(compare(&table(&[1e-16, 5e-16, -9e-16]), &zero, &tol).passed());
+        assert!(!compare(&table(&[1e-16, 5e-16, 1.1e-15]), &zero, &tol).passed());
         assert!(!compare(&table(&[0.0, 1.0]), &r, &tol).passed());
     }
 }

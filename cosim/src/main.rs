@@ -34,7 +34,7 @@ OPTIONS:
     --reference REF.csv  The stored reference result (check)
     --rtol R             Relative tolerance (default 1e-6)
     --atol A             Absolute tolerance of every column (default: rtol times the
-                         column's largest |reference| value)
+                         column's largest |reference| value, at least 1e-9)
     --atol-COLUMN A      Absolute tolerance of one column, e.g. --atol-x_p 1e-9
 
 CSV: header `time,<columns>`, SI values in Rust's shortest round-trip form ({:e}).

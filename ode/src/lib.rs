@@ -109,7 +109,8 @@ pub trait System<const N: usize> {
     /// `dx/dt` at `(t, x)`. Non-finite output makes the solver reject the step.
     fn rhs(&mut self, t: f64, x: &SVector<f64, N>) -> SVector<f64, N>;
 
-    /// Optional analytic Jacobian `∂f/∂x` written to `j`; return `false` to have it computed
+    /// Optional analytic Jacobian `∂f/∂x` written to `j`, which holds zeros on entry (a
+    /// sparse Jacobian writes its nonzero entries only); return `false` to have it computed
     /// by forward differences (N extra RHS evaluations).
     fn jacobian(&mut self, _t: f64, _x: &SVector<f64, N>, _j: &mut SMatrix<f64, N, N>) -> bool {
         false
@@ -483,7 +484,10 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         let tab = self.settings.method.tableau();
         let set = self.settings;
 
-        let mut point: Option<PointData<N>> = None;
+        // f, ∂f/∂t and the Jacobian at the current accepted point, filled in place (no move of
+        // an N×N matrix per attempt) and kept across rejections.
+        let mut pd = PointData { f0: SVector::zeros(), ft: SVector::zeros(), jac: SMatrix::zeros() };
+        let mut have_point = false;
         // f at the current point when already known (evaluated when accepting a step).
         let mut f_next: Option<SVector<f64, N>> = None;
         // A step size below the smallest admissible one (a restored state may hold anything
@@ -505,34 +509,28 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
             }
             attempts += 1;
 
-            // f, ∂f/∂t and the Jacobian at the current accepted point (kept across rejections).
-            let pd = match point.take() {
-                Some(p) => p,
-                None => {
-                    let f0 = match f_next.take() {
-                        Some(f) => f,
-                        None => {
-                            self.stats.rhs_evals += 1;
-                            sys.rhs(*t, x)
-                        }
-                    };
-                    if !all_finite(&f0) {
-                        self.state.h = 0.0;
-                        return Err(StepError::NonFinite { t: *t });
+            if !have_point {
+                let f0 = match f_next.take() {
+                    Some(f) => f,
+                    None => {
+                        self.stats.rhs_evals += 1;
+                        sys.rhs(*t, x)
                     }
-                    if !(h > 0.0 && h.is_finite()) {
-                        h = self.initial_step(sys, *t, x, &f0, t_end - *t);
-                    }
-                    h = h.min(set.h_max);
-                    match self.point_data(sys, *t, x, f0) {
-                        Some(p) => p,
-                        None => {
-                            self.state.h = 0.0;
-                            return Err(StepError::NonFinite { t: *t });
-                        }
-                    }
+                };
+                if !all_finite(&f0) {
+                    self.state.h = 0.0;
+                    return Err(StepError::NonFinite { t: *t });
                 }
-            };
+                if !(h > 0.0 && h.is_finite()) {
+                    h = self.initial_step(sys, *t, x, &f0, t_end - *t);
+                }
+                h = h.min(set.h_max);
+                if self.point_data(sys, *t, x, f0, &mut pd).is_none() {
+                    self.state.h = 0.0;
+                    return Err(StepError::NonFinite { t: *t });
+                }
+                have_point = true;
+            }
 
             // Land exactly on t_end: stretch by ≤ 5 %, or split the rest into equal steps no
             // longer than 1.05·h (when it is less than 8 steps).
@@ -588,6 +586,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                     }
                     *x = x_new;
                     *t = t_new;
+                    have_point = false;
                     sys.accepted(*t, x);
                     let mut h_next = self.accept_step_size(h_try, err, last_rejected);
                     if h_try < h_nominal {
@@ -619,7 +618,6 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                         h = h.min(0.1 * h_try);
                     }
                     last_rejected = true;
-                    point = Some(pd);
                     if h < self.h_min(*t) {
                         self.state.h = 0.0;
                         return Err(StepError::StepTooSmall { t: *t, h });
@@ -629,7 +627,6 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                     self.stats.rejected += 1;
                     h = 0.25 * h_try;
                     last_rejected = true;
-                    point = Some(pd);
                     if h < self.h_min(*t) {
                         self.state.h = 0.0;
                         return Err(match failure {
@@ -659,16 +656,13 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         }
         let tab = self.settings.method.tableau();
         let h = (t_end - t0) / f64::from(n);
+        let mut pd = PointData { f0: SVector::zeros(), ft: SVector::zeros(), jac: SMatrix::zeros() };
         for k in 1..=n {
             self.stats.rhs_evals += 1;
             let f0 = sys.rhs(*t, x);
-            let pd = match all_finite(&f0) {
-                true => self.point_data(sys, *t, x, f0),
-                false => None,
-            };
-            let Some(pd) = pd else {
+            if !all_finite(&f0) || self.point_data(sys, *t, x, f0, &mut pd).is_none() {
                 return Err(StepError::NonFinite { t: *t });
-            };
+            }
             self.stats.lu += 1;
             let m = iteration_matrix(&pd.jac, h * tab.gamma);
             let Some(f) = L::factor(m) else {
@@ -729,26 +723,29 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         (s / N as f64).sqrt()
     }
 
-    /// `∂f/∂t` and `∂f/∂x` at `(t, x)` given `f0 = f(t, x)` (finite); `None` if any is
-    /// non-finite.
+    /// `∂f/∂t` and `∂f/∂x` at `(t, x)` given `f0 = f(t, x)` (finite), written into `pd`;
+    /// `None` if any is non-finite.
     fn point_data<S: System<N>>(
         &mut self,
         sys: &mut S,
         t: f64,
         x: &SVector<f64, N>,
         f0: SVector<f64, N>,
-    ) -> Option<PointData<N>> {
+        pd: &mut PointData<N>,
+    ) -> Option<()> {
         self.stats.jacobians += 1;
-        let mut jac = SMatrix::<f64, N, N>::zeros();
-        if !(sys.jacobian(t, x, &mut jac) && all_finite_slice(jac.as_slice())) {
-            self.fd_jacobian(sys, t, x, &f0, &mut jac)?;
+        pd.f0 = f0;
+        pd.jac.fill(0.0);
+        let jac = &mut pd.jac;
+        if !(sys.jacobian(t, x, jac) && all_finite_slice(jac.as_slice())) {
+            self.fd_jacobian(sys, t, x, &f0, jac)?;
         }
-        let ft = if sys.autonomous() {
+        pd.ft = if sys.autonomous() {
             SVector::zeros()
         } else {
             self.fd_time_derivative(sys, t, x, &f0)?
         };
-        Some(PointData { f0, ft, jac })
+        Some(())
     }
 
     /// Forward-difference Jacobian; column `j` uses the increment `√ε·max(|x_j|, atol_j/rtol)`
@@ -929,10 +926,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 /// zero entries, −0 for +0), with one division instead of N².
 #[inline]
 fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
-    let mut m = SMatrix::<f64, N, N>::zeros();
-    for (mi, ji) in m.as_mut_slice().iter_mut().zip(jac.as_slice()) {
-        *mi = -ji;
-    }
+    let mut m = jac.map(|v| -v);
     let d = 1.0 / h_gamma;
     for i in 0..N {
         m[(i, i)] += d;

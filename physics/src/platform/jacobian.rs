@@ -30,10 +30,10 @@ const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
 const QUAT_COLUMNS: std::ops::Range<usize> = 3..7;
 
 impl PlatformPlant {
-    /// Writes ∂f/∂x at state `x` and currents `i_v` into `j`; `ports` as in
+    /// Writes ∂f/∂x at state `x` and currents `i_v` into `j`, which must hold zeros on entry
+    /// (as the integrator passes it: only the nonzero blocks are written); `ports` as in
     /// [`PlatformPlant::derivatives`].
     pub fn jacobian(&self, x: &State, i_v: &Vector6<f64>, ports: &mut LegPorts, j: &mut Jacobian) {
-        *j = Jacobian::zeros();
         let a = &self.params.actuator;
         let b = body(x);
         let (legs, xdot) = self.kinematics(&b);
