@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release -p stewart-platform --example bench_platform [-- --reps 10]`
 //! (`-- --profile-factor`: two million block factorisations and nothing else, for
-//! `perf record`).
+//! `perf record`; `-- --once`: one run through the FMU, for `valgrind --tool=callgrind`).
 //!
 //! 1 s of a current profile that moves every leg both ways (each leg's hold current plus
 //! 2 mA·sin(2π·1.5 Hz·t + 2πk/6) after a 50 ms raised-cosine ramp from t = 20 ms, the
@@ -64,6 +64,9 @@ fn main() {
         }
         return;
     }
+    // One pass through the FMU and nothing else, for instruction counts:
+    // `valgrind --tool=callgrind target/release/examples/bench_platform --once`.
+    let once = args.iter().any(|a| a == "--once");
     let reps: usize = args.iter().position(|a| a == "--reps").and_then(|i| args.get(i + 1)).and_then(|s| s.parse().ok()).unwrap_or(10);
     let plant = PlatformPlant::new(StewartParams::default());
     let eq = plant.equilibrium(&[0.0; 6]).unwrap();
@@ -71,7 +74,7 @@ fn main() {
     let outputs: Vec<u32> = (0..6).map(|k| vr(Array::XP, k) as u32).collect();
     let mut walls = Vec::new();
     let mut x_end = [0.0; 6];
-    for _ in 0..reps {
+    for _ in 0..if once { 1 } else { reps } {
         let mut inst = initialised();
         let t0 = Instant::now();
         for n in 0..N {
@@ -82,6 +85,10 @@ fn main() {
             assert_eq!(inst.get_real(&outputs, &mut x_end), fmi2Status::OK);
         }
         walls.push(t0.elapsed().as_secs_f64());
+    }
+    if once {
+        println!("x_p(1 s) = {x_end:?}");
+        return;
     }
     let best = walls.iter().copied().fold(f64::INFINITY, f64::min);
     println!("platform FMU, 1 s of the leg profile, ZOH on a 1 ms grid: best {:.2} ms, median {:.2} ms per simulated second ({reps} runs)", best * 1e3, median(&mut walls) * 1e3);

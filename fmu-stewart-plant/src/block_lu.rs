@@ -47,26 +47,40 @@ pub struct Block {
     schur: DenseLu<NB>,
 }
 
-/// One leg of the elimination.
+/// One leg of the elimination (plain arrays: nalgebra's views and iterators cost several
+/// times the instructions in these short loops).
 #[derive(Clone, Debug, PartialEq)]
 struct Leg {
     lu: DenseLu<N_HYDRAULIC>,
     /// `D_k⁻¹·E`: the p_1, p_2 columns of the leg block's inverse.
-    inv_cols: SMatrix<f64, N_HYDRAULIC, 2>,
+    inv_cols: [[f64; N_HYDRAULIC]; 2],
     /// `B_k`: the body columns of the leg's p_1, p_2 rows.
-    b: SMatrix<f64, 2, NB>,
+    b: [[f64; NB]; 2],
     /// `C_k`: the leg's p_1, p_2 columns of the body rows.
-    c: SMatrix<f64, NB, 2>,
+    c: [[f64; NB]; 2],
 }
 
 impl LinearSolver<N_STATES> for PlatformLu {
     fn factor(m: SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
         if has_platform_structure(&m) {
-            if let Some(b) = Block::factor(&m) {
+            if let Some(b) = Block::factor(|r, c| m[(r, c)]) {
                 return Some(PlatformLu::Block(b));
             }
         }
         DenseLu::factor(m).map(|lu| PlatformLu::Dense(Box::new(lu)))
+    }
+
+    /// From the Jacobian directly: the blocks read `−J` (plus `1/(hγ)` on the diagonal), so
+    /// the 49×49 iteration matrix is formed only for the dense fallback.
+    fn factor_iteration(jac: &SMatrix<f64, N_STATES, N_STATES>, h_gamma: f64) -> Option<Self> {
+        let d = 1.0 / h_gamma;
+        if has_platform_structure(jac) {
+            let at = |r: usize, c: usize| if r == c { -jac[(r, c)] + d } else { -jac[(r, c)] };
+            if let Some(b) = Block::factor(at) {
+                return Some(PlatformLu::Block(b));
+            }
+        }
+        DenseLu::factor(ode::iteration_matrix(jac, h_gamma)).map(|lu| PlatformLu::Dense(Box::new(lu)))
     }
 
     #[inline]
@@ -78,8 +92,9 @@ impl LinearSolver<N_STATES> for PlatformLu {
     }
 }
 
-/// Legs touch each other nowhere, and the body only through their p_1, p_2 rows and columns.
-/// Checked column by column over the column-major storage: each test is a contiguous run.
+/// Legs touch each other nowhere, and the body only through their p_1, p_2 rows and columns
+/// (of the iteration matrix or of the Jacobian: the same zeros). Checked column by column over
+/// the column-major storage: each test is a contiguous run.
 fn has_platform_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
     let s = m.as_slice();
     // ±0 has no bit set but the sign; an OR over the shifted bit patterns vectorises.
@@ -102,27 +117,36 @@ fn has_platform_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
 impl Block {
     /// Factors the legs, forms the Schur complement and factors it; `None` when a leg block
     /// or the complement is singular or not finite (the dense LU then decides).
-    fn factor(m: &SMatrix<f64, N_STATES, N_STATES>) -> Option<Self> {
-        let mut schur: SMatrix<f64, NB, NB> = m.fixed_view::<NB, NB>(BODY, BODY).into_owned();
+    /// `at(r, c)`: the iteration matrix's entry.
+    fn factor(at: impl Fn(usize, usize) -> f64) -> Option<Self> {
+        let mut schur = SMatrix::<f64, NB, NB>::from_fn(|r, c| at(BODY + r, BODY + c));
         let mut legs: [Option<Leg>; LEGS] = Default::default();
         for (k, slot) in legs.iter_mut().enumerate() {
-            let lu = DenseLu::factor(m.fixed_view::<N_HYDRAULIC, N_HYDRAULIC>(leg(k), leg(k)).into_owned())?;
-            let mut inv_cols = SMatrix::<f64, N_HYDRAULIC, 2>::zeros();
-            let mut b = SMatrix::<f64, 2, NB>::zeros();
-            let mut c = SMatrix::<f64, NB, 2>::zeros();
+            let lu = DenseLu::factor(SMatrix::<f64, N_HYDRAULIC, N_HYDRAULIC>::from_fn(|r, c| at(leg(k) + r, leg(k) + c)))?;
+            let mut inv_cols = [[0.0; N_HYDRAULIC]; 2];
+            let mut b = [[0.0; NB]; 2];
+            let mut c = [[0.0; NB]; 2];
             for (j, &p) in PRESSURES.iter().enumerate() {
                 let mut e = SVector::<f64, N_HYDRAULIC>::zeros();
                 e[p] = 1.0;
                 lu.solve_in_place(&mut e);
-                inv_cols.set_column(j, &e);
-                b.set_row(j, &m.fixed_view::<1, NB>(leg(k) + p, BODY));
-                c.set_column(j, &m.fixed_view::<NB, 1>(BODY, leg(k) + p));
+                inv_cols[j].copy_from_slice(e.as_slice());
+                for i in 0..NB {
+                    b[j][i] = at(leg(k) + p, BODY + i);
+                    c[j][i] = at(BODY + i, leg(k) + p);
+                }
             }
-            let corner = SMatrix::<f64, 2, 2>::from_fn(|i, j| inv_cols[(PRESSURES[i], j)]);
-            schur -= c * (corner * b);
+            // S −= C_k·(corner·B_k), corner = the 2×2 of D_k⁻¹ at (p_1, p_2).
+            let corner = [[inv_cols[0][P_1], inv_cols[1][P_1]], [inv_cols[0][P_2], inv_cols[1][P_2]]];
+            let cb: [[f64; NB]; 2] = std::array::from_fn(|r| std::array::from_fn(|i| corner[r][0] * b[0][i] + corner[r][1] * b[1][i]));
+            for col in 0..NB {
+                for row in 0..NB {
+                    schur[(row, col)] -= c[0][row] * cb[0][col] + c[1][row] * cb[1][col];
+                }
+            }
             *slot = Some(Leg { lu, inv_cols, b, c });
         }
-        if !schur.iter().all(|v| v.is_finite()) {
+        if !schur.as_slice().iter().all(|v| v.is_finite()) {
             return None;
         }
         let schur = DenseLu::factor(schur)?;
@@ -133,20 +157,27 @@ impl Block {
     /// `y_k = D_k⁻¹·b_k`; `S·z = b_body − Σ C_k·y_k[p]`; `x_k = y_k − D_k⁻¹E·(B_k·z)`.
     #[inline]
     fn solve_in_place(&self, rhs: &mut SVector<f64, N_STATES>) {
-        let mut r: SVector<f64, NB> = rhs.fixed_rows::<NB>(BODY).into_owned();
+        let s = rhs.as_mut_slice();
+        let mut r = SVector::<f64, NB>::from_column_slice(&s[BODY..]);
         let mut y = [SVector::<f64, N_HYDRAULIC>::zeros(); LEGS];
         for (k, l) in self.legs.iter().enumerate() {
-            let mut yk: SVector<f64, N_HYDRAULIC> = rhs.fixed_rows::<N_HYDRAULIC>(leg(k)).into_owned();
-            l.lu.solve_in_place(&mut yk);
-            r -= l.c * SVector::<f64, 2>::new(yk[P_1], yk[P_2]);
-            y[k] = yk;
+            let yk = &mut y[k];
+            yk.as_mut_slice().copy_from_slice(&s[leg(k)..leg(k) + N_HYDRAULIC]);
+            l.lu.solve_in_place(yk);
+            let (y1, y2) = (yk[P_1], yk[P_2]);
+            for (ri, (c1, c2)) in r.as_mut_slice().iter_mut().zip(l.c[0].iter().zip(&l.c[1])) {
+                *ri -= c1 * y1 + c2 * y2;
+            }
         }
         self.schur.solve_in_place(&mut r);
+        let z = r.as_slice();
         for (k, l) in self.legs.iter().enumerate() {
-            let xk = y[k] - l.inv_cols * (l.b * r);
-            rhs.fixed_rows_mut::<N_HYDRAULIC>(leg(k)).copy_from(&xk);
+            let bz0: f64 = l.b[0].iter().zip(z).map(|(b, z)| b * z).sum();
+            let bz1: f64 = l.b[1].iter().zip(z).map(|(b, z)| b * z).sum();
+            for (i, xi) in s[leg(k)..leg(k) + N_HYDRAULIC].iter_mut().enumerate() {
+                *xi = y[k][i] - (l.inv_cols[0][i] * bz0 + l.inv_cols[1][i] * bz1);
+            }
         }
-        rhs.fixed_rows_mut::<NB>(BODY).copy_from(&r);
+        s[BODY..].copy_from_slice(z);
     }
 }
-

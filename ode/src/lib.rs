@@ -350,6 +350,14 @@ enum Failure {
 pub trait LinearSolver<const N: usize>: Sized {
     /// `None` when the matrix is singular or not finite (the step is then rejected).
     fn factor(m: SMatrix<f64, N, N>) -> Option<Self>;
+    /// Factorises the iteration matrix `I/(hγ) − J` of the Jacobian `jac` (what the integrator
+    /// calls). The default forms the matrix ([`iteration_matrix`]) and calls
+    /// [`LinearSolver::factor`]; a solver that knows the structure may read only the entries
+    /// it needs, and must use the same numbers (`−J`, plus `1/(hγ)` on the diagonal).
+    #[inline]
+    fn factor_iteration(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> Option<Self> {
+        Self::factor(iteration_matrix(jac, h_gamma))
+    }
     /// Solves `M·x = b` in place.
     fn solve_in_place(&self, b: &mut SVector<f64, N>);
 }
@@ -548,8 +556,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 
             // Iteration matrix I/(hγ) − J.
             self.stats.lu += 1;
-            let m = iteration_matrix(&pd.jac, h_try * tab.gamma);
-            let mut outcome = match L::factor(m) {
+            let mut outcome = match L::factor_iteration(&pd.jac, h_try * tab.gamma) {
                 Some(f) => self.stages(sys, tab, *t, x, &pd, &f, h_try),
                 None => Err(Failure::Singular),
             };
@@ -664,8 +671,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                 return Err(StepError::NonFinite { t: *t });
             }
             self.stats.lu += 1;
-            let m = iteration_matrix(&pd.jac, h * tab.gamma);
-            let Some(f) = L::factor(m) else {
+            let Some(f) = L::factor_iteration(&pd.jac, h * tab.gamma) else {
                 return Err(StepError::StepTooSmall { t: *t, h });
             };
             match self.stages(sys, tab, *t, x, &pd, &f, h) {
@@ -735,7 +741,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     ) -> Option<()> {
         self.stats.jacobians += 1;
         pd.f0 = f0;
-        pd.jac.fill(0.0);
+        pd.jac.as_mut_slice().fill(0.0);
         let jac = &mut pd.jac;
         if !(sys.jacobian(t, x, jac) && all_finite_slice(jac.as_slice())) {
             self.fd_jacobian(sys, t, x, &f0, jac)?;
@@ -891,17 +897,17 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                 // Stage argument x + Σ_j a_ij u_j, then f + Σ_j (C_ij / h) u_j.
                 let mut g = *x;
                 for (uj, &a) in done.iter().zip(&tab.a[i]) {
-                    g.axpy(a, uj, 1.0);
+                    axpy(&mut g, a, uj);
                 }
                 self.stats.rhs_evals += 1;
                 let mut r = sys.rhs(t + tab.c[i] * h, &g);
                 for (uj, &c) in done.iter().zip(&tab.cc[i]) {
-                    r.axpy(c * inv_h, uj, 1.0);
+                    axpy(&mut r, c * inv_h, uj);
                 }
                 r
             };
             if tab.d[i] != 0.0 {
-                rhs.axpy(tab.d[i] * h, &pd.ft, 1.0);
+                axpy(&mut rhs, tab.d[i] * h, &pd.ft);
             }
             lu.solve_in_place(&mut rhs);
             if !all_finite(&rhs) {
@@ -912,9 +918,9 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         // x_new = (stage-6 argument) + u_6; the stage-6 argument is the embedded solution.
         let mut x_new = *x;
         for (uj, &a) in u.iter().zip(&tab.a[5]) {
-            x_new.axpy(a, uj, 1.0);
+            axpy(&mut x_new, a, uj);
         }
-        x_new += u[5];
+        axpy(&mut x_new, 1.0, &u[5]);
         if !all_finite(&x_new) {
             return Err(Failure::NonFinite);
         }
@@ -922,11 +928,23 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     }
 }
 
+/// `y ← y + a·x` over the slices (the same numbers as nalgebra's `axpy(a, x, 1)`, which runs
+/// its element iterators: several times the instructions for a long state).
+#[inline]
+fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
+    for (yi, xi) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
+        *yi += a * xi;
+    }
+}
+
 /// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J` (up to the sign of
 /// zero entries, −0 for +0), with one division instead of N².
 #[inline]
-fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
-    let mut m = jac.map(|v| -v);
+pub fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
+    let mut m = SMatrix::<f64, N, N>::zeros();
+    for (mi, ji) in m.as_mut_slice().iter_mut().zip(jac.as_slice()) {
+        *mi = -ji;
+    }
     let d = 1.0 / h_gamma;
     for i in 0..N {
         m[(i, i)] += d;
