@@ -10,7 +10,6 @@ error, (d) velocity error v_ref - v_p, (e) input signal (valve current), (f) cha
 
 from __future__ import annotations
 
-import csv
 import sys
 from pathlib import Path
 
@@ -20,41 +19,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from results_csv import CsvError, read_columns as _read_columns  # noqa: E402
+
 REQUIRED = ("time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2")
 
 
-class CsvError(ValueError):
-    """The CSV cannot be plotted (missing columns, no rows, non-numeric values)."""
-
-
 def read_columns(path: str | Path, required=REQUIRED) -> dict[str, np.ndarray]:
-    path = Path(path)
-    if not path.is_file():
-        raise CsvError(f"{path}: no such file")
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise CsvError(f"{path}: empty file (expected a header row)") from None
-        missing = [c for c in required if c not in header]
-        if missing:
-            raise CsvError(f"{path}: missing column(s) {', '.join(missing)}; "
-                           f"need {', '.join(required)}; found {', '.join(header)}")
-        idx = {c: header.index(c) for c in required}
-        rows = []
-        for lineno, row in enumerate(reader, start=2):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            try:
-                rows.append([float(row[idx[c]]) for c in required])
-            except (ValueError, IndexError):
-                raise CsvError(f"{path}:{lineno}: not a number in one of the columns "
-                               f"{', '.join(required)}: {row}") from None
-    if len(rows) < 2:
-        raise CsvError(f"{path}: need at least two data rows, found {len(rows)}")
-    data = np.array(rows)
-    return {c: data[:, j] for j, c in enumerate(required)}
+    """Every column of the CSV as a float array; the Fig. 8 columns must be among them."""
+    return _read_columns(path, required)
 
 
 def plot_fig8(csv_path: str | Path, png_path: str | Path, title: str | None = None) -> Path:

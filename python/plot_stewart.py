@@ -34,7 +34,6 @@ default parameters, updated by the geometry keys of the scenario's [plant] table
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import re
 from pathlib import Path
@@ -49,6 +48,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 import stewart_reference as sr  # noqa: E402
+from results_csv import CsvError, read_columns as _read_columns  # noqa: E402
 
 POSE = ("x", "y", "z", "roll", "pitch", "yaw")
 REQUIRED = ("time",) + POSE
@@ -62,47 +62,9 @@ GEOMETRY_KEYS = ("r_a", "r_b", "beta_a", "beta_b", "h_c", "l_0", "stroke")
 BODY_FRACTION = 0.55
 
 
-class CsvError(ValueError):
-    """The CSV cannot be plotted (missing pose columns, no rows, non-numeric values)."""
-
-
-# --------------------------------------------------------------------------------------------
-# Input
-# --------------------------------------------------------------------------------------------
-
-
 def read_columns(path: str | Path, required=REQUIRED) -> dict[str, np.ndarray]:
-    """Every column of the CSV as a float array; ``required`` must be among them."""
-    path = Path(path)
-    if not path.is_file():
-        raise CsvError(f"{path}: no such file")
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise CsvError(f"{path}: empty file (expected a header row)") from None
-        missing = [c for c in required if c not in header]
-        if missing:
-            raise CsvError(f"{path}: missing column(s) {', '.join(missing)}; "
-                           f"need {', '.join(required)}; found {', '.join(header)}")
-        rows = []
-        for lineno, row in enumerate(reader, start=2):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if len(row) != len(header):
-                raise CsvError(f"{path}:{lineno}: {len(row)} fields, the header has "
-                               f"{len(header)}")
-            try:
-                rows.append([float(cell) for cell in row])
-            except ValueError:
-                raise CsvError(f"{path}:{lineno}: not a number: {row}") from None
-    if len(rows) < 2:
-        raise CsvError(f"{path}: need at least two data rows, found {len(rows)}")
-    data = np.array(rows)
-    if not np.all(np.isfinite(data[:, [header.index(c) for c in required]])):
-        raise CsvError(f"{path}: non-finite values in the column(s) {', '.join(required)}")
-    return {c: data[:, j] for j, c in enumerate(header)}
+    """Every column of the CSV as a float array; the pose columns must be among them."""
+    return _read_columns(path, required)
 
 
 def read_scenario(path: str | Path) -> tuple[str | None, dict[str, float]]:

@@ -13,10 +13,10 @@ use servo_physics::control::{
     Space, Trajectory,
 };
 use servo_physics::mechanism::beam::Beam;
-use servo_physics::{ParamSet, PlantParams};
+use servo_physics::PlantParams;
 use std::sync::OnceLock;
 use law_fmu::FLOW_VELOCITY;
-use variables::{LAW, PARAM_BASE, REFERENCE, REFERENCE_SPACE, V};
+use variables::{LAW, REFERENCE, REFERENCE_SPACE, V};
 
 /// The controller FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -39,7 +39,7 @@ pub fn info() -> &'static ModelInfo {
 
 /// The controller's model of the plant, as set in the store.
 fn model_of(store: &Store) -> PlantParams {
-    PlantParams::from_values(|i| store.real(PARAM_BASE + i))
+    LAW.model(store)
 }
 
 /// The law of the 1-dof servo: one actuator on the beam (the N = 1 case of the joint-space
@@ -119,15 +119,6 @@ impl JointSpaceController {
     }
 }
 
-/// Refuses gains and reference parameters outside their range (controller.md), naming them.
-fn check_tunable(vr: usize, value: f64) -> Result<(), String> {
-    LAW.check(vr, value)?;
-    if vr == V::DURATION as usize && value <= 0.0 {
-        return Err(format!("duration must be positive (got {value})"));
-    }
-    Ok(())
-}
-
 impl Model for JointSpaceController {
     fn info() -> &'static ModelInfo {
         info()
@@ -139,11 +130,7 @@ impl Model for JointSpaceController {
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
-        check_tunable(vr, value)?;
-        match vr.checked_sub(PARAM_BASE) {
-            Some(index) => model_of(store).check(index, value),
-            None => Ok(()),
-        }
+        LAW.check_real::<PlantParams>(store, vr, value)
     }
 
     /// Builds the model from the parameters and checks the reference is reachable.

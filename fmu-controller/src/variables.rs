@@ -93,6 +93,8 @@ pub const LAW: law_fmu::LawVariables = law_fmu::LawVariables {
     i_max: V::I_MAX as usize,
     flow_velocity: V::FLOW as usize,
     leakage_compensation: V::LEAKAGE as usize,
+    duration: V::DURATION as usize,
+    model: PARAM_BASE,
 };
 
 /// Value reference of the first model parameter.
@@ -106,10 +108,7 @@ pub const N_VARIABLES: usize = PARAM_BASE + <PlantParams as ParamSet>::LEN;
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let rows = (0..PlantParams::LEN).map(|i| {
-            let f = PlantParams::meta(i);
-            (f.name, PlantParams::default_value(i), f.unit, f.display_unit, f.description)
-        });
+        let rows = servo_physics::param_table::declaration_rows::<PlantParams>();
         fmi_export::decl::table(VARIABLES, fmi_export::decl::parameters(rows, Fixed))
     })
 }

@@ -70,10 +70,7 @@ pub const N_VARIABLES: usize = PARAM_BASE + <PlantParams as ParamSet>::LEN;
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let rows = (0..PlantParams::LEN).map(|i| {
-            let f = PlantParams::meta(i);
-            (f.name, PlantParams::default_value(i), f.unit, f.display_unit, f.description)
-        });
+        let rows = servo_physics::param_table::declaration_rows::<PlantParams>();
         let params = fmi_export::decl::parameters(rows, Fixed);
         fmi_export::decl::table(VARIABLES, params)
     })

@@ -13,9 +13,9 @@ use law_fmu::FLOW_VELOCITY;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use servo_physics::control::{evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams};
 use servo_physics::mechanism::stewart::{Platform, Pose, TaskTrajectory, LEGS};
-use servo_physics::{ParamSet, StewartParams};
+use servo_physics::StewartParams;
 use std::sync::OnceLock;
-use variables::{vr, Array, COORDINATE_PARAMS, ESTIMATE, LAW, PARAM_BASE, POSE_INPUTS, TASK_REFERENCE, V};
+use variables::{vr, Array, COORDINATE_PARAMS, ESTIMATE, LAW, POSE_INPUTS, TASK_REFERENCE, V};
 
 /// The controller FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -39,7 +39,7 @@ pub fn info() -> &'static ModelInfo {
 
 /// The controller's model of the plant, as set in the store.
 fn model_of(store: &Store) -> StewartParams {
-    StewartParams::from_values(|i| store.real(PARAM_BASE + i))
+    LAW.model(store)
 }
 
 /// The law for six legs on the platform.
@@ -164,14 +164,7 @@ impl Model for StewartController {
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
-        LAW.check(vr, value)?;
-        if vr == V::DURATION as usize && value <= 0.0 {
-            return Err(format!("duration must be positive (got {value})"));
-        }
-        match vr.checked_sub(PARAM_BASE) {
-            Some(index) => model_of(store).check(index, value),
-            None => Ok(()),
-        }
+        LAW.check_real::<StewartParams>(store, vr, value)
     }
 
     /// Builds the model, checks the generated reference against the workspace and starts

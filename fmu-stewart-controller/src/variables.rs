@@ -132,6 +132,8 @@ pub const LAW: law_fmu::LawVariables = law_fmu::LawVariables {
     i_max: V::I_MAX as usize,
     flow_velocity: V::FLOW as usize,
     leakage_compensation: V::LEAKAGE as usize,
+    duration: V::DURATION as usize,
+    model: PARAM_BASE,
 };
 
 /// The external reference's inputs: pose, rates, accelerations (six each).
@@ -211,10 +213,7 @@ fn arrays() -> impl Iterator<Item = Variable> {
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let rows = (0..StewartParams::LEN).map(|i| {
-            let f = StewartParams::meta(i);
-            (f.name, StewartParams::default_value(i), f.unit, f.display_unit, f.description)
-        });
+        let rows = servo_physics::param_table::declaration_rows::<StewartParams>();
         fmi_export::decl::table(VARIABLES, arrays().chain(fmi_export::decl::parameters(rows, Fixed)))
     })
 }

@@ -107,10 +107,7 @@ fn arrays() -> impl Iterator<Item = Variable> {
 pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
-        let rows = (0..StewartParams::LEN).map(|i| {
-            let f = StewartParams::meta(i);
-            (f.name, StewartParams::default_value(i), f.unit, f.display_unit, f.description)
-        });
+        let rows = servo_physics::param_table::declaration_rows::<StewartParams>();
         fmi_export::decl::table(VARIABLES, arrays().chain(fmi_export::decl::parameters(rows, Fixed)))
     })
 }

@@ -5,6 +5,7 @@
 
 use fmi_export::{Causality::*, Context, EnumerationType, Store, Variability::*, Variable};
 use servo_physics::control::{FlowVelocity, Gains, LawSettings};
+use servo_physics::ParamSet;
 use std::f64::consts::PI;
 
 /// `FlowVelocity`: which velocity the valve inversion uses (items 1, 2).
@@ -50,7 +51,8 @@ pub const fn leakage_compensation() -> Variable {
         .describe("Subtract the paper's −K_0/K_1 leakage offset (eq. 14)")
 }
 
-/// The value references of the law's variables in one FMU's table.
+/// The value references of the law's variables in one FMU's table, of its reference
+/// generator's `duration`, and of the first parameter of its model of the plant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LawVariables {
     pub omega: usize,
@@ -58,6 +60,8 @@ pub struct LawVariables {
     pub i_max: usize,
     pub flow_velocity: usize,
     pub leakage_compensation: usize,
+    pub duration: usize,
+    pub model: usize,
 }
 
 impl LawVariables {
@@ -71,14 +75,31 @@ impl LawVariables {
         }
     }
 
-    /// Refuses `omega` and `i_max` that are not positive, naming them.
+    /// Refuses `omega`, `i_max` and `duration` that are not positive, naming them.
     pub fn check(&self, vr: usize, value: f64) -> Result<(), String> {
         let rule = match vr {
             x if x == self.omega && value <= 0.0 => "omega must be positive",
             x if x == self.i_max && value <= 0.0 => "i_max must be positive",
+            x if x == self.duration && value <= 0.0 => "duration must be positive",
             _ => return Ok(()),
         };
         Err(format!("{rule} (got {value})"))
+    }
+
+    /// The controller's model of the plant, a parameter set `P` held in `store` from
+    /// [`LawVariables::model`] on.
+    pub fn model<P: ParamSet>(&self, store: &Store) -> P {
+        P::from_values(|i| store.real(self.model + i))
+    }
+
+    /// A controller FMU's rule for a Real about to be set: [`LawVariables::check`], and for a
+    /// parameter of its model of the plant `P` the model's own rules (naming the parameter).
+    pub fn check_real<P: ParamSet>(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+        self.check(vr, value)?;
+        match vr.checked_sub(self.model) {
+            Some(index) => self.model::<P>(store).check(index, value),
+            None => Ok(()),
+        }
     }
 }
 

@@ -58,6 +58,36 @@ macro_rules! param_fields {
     };
 }
 
+/// The range rules every parameter struct shares: every field of `table` finite, the fields
+/// named in `positive` > 0, those in `non_negative` ≥ 0; the error names the first field
+/// that breaks a rule.
+pub fn check_ranges<P>(p: &P, table: &[ParamField<P>], positive: &[&str], non_negative: &[&str]) -> Result<(), ParamError> {
+    let value = |name: &str| table.iter().find(|f| f.name == name).map_or(f64::NAN, |f| (f.get)(p));
+    if let Some((f, v)) = table.iter().map(|f| (f, (f.get)(p))).find(|(_, v)| !v.is_finite()) {
+        return crate::params::refuse(f.name, format!("must be finite, is {v}"));
+    }
+    for (names, ok, rule) in [(positive, (|v| v > 0.0) as fn(f64) -> bool, "> 0"), (non_negative, |v| v >= 0.0, ">= 0")] {
+        if let Some((name, v)) = names.iter().map(|n| (*n, value(n))).find(|(_, v)| !ok(*v)) {
+            return Err(ParamError { name: field_name(table, name), reason: format!("must be {rule}, is {v}") });
+        }
+    }
+    Ok(())
+}
+
+/// The table's own `'static` name for `name`.
+fn field_name<P>(table: &[ParamField<P>], name: &str) -> &'static str {
+    table.iter().find(|f| f.name == name).map_or("?", |f| f.name)
+}
+
+/// The rows an FMU's variable table declares for a parameter set: name, default, unit,
+/// display unit and description of each parameter, in order.
+pub fn declaration_rows<P: ParamSet>() -> impl Iterator<Item = (&'static str, f64, &'static str, Option<&'static str>, &'static str)> {
+    (0..P::LEN).map(|i| {
+        let f = P::meta(i);
+        (f.name, P::default_value(i), f.unit, f.display_unit, f.description)
+    })
+}
+
 /// The parameters an FMU declares: the actuator's, then its mechanism's, in table order.
 pub trait ParamSet: Copy + Default + 'static {
     /// Number of parameters.

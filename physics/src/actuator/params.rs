@@ -162,27 +162,7 @@ impl ActuatorParams {
     /// Checks the parameters against what the model needs: everything finite;
     /// [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `air_fraction < 1`; `p_s > p_T`.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let value = |name: &str| {
-            ACTUATOR_FIELDS.iter().find(|f| f.name == name).map_or(f64::NAN, |f| (f.get)(self))
-        };
-        for f in ACTUATOR_FIELDS {
-            let v = (f.get)(self);
-            if !v.is_finite() {
-                return refuse(f.name, format!("must be finite, is {v}"));
-            }
-        }
-        for name in Self::POSITIVE {
-            let v = value(name);
-            if v <= 0.0 {
-                return refuse(name, format!("must be > 0, is {v}"));
-            }
-        }
-        for name in Self::NON_NEGATIVE {
-            let v = value(name);
-            if v < 0.0 {
-                return refuse(name, format!("must be >= 0, is {v}"));
-            }
-        }
+        crate::param_table::check_ranges(self, ACTUATOR_FIELDS, &Self::POSITIVE, &Self::NON_NEGATIVE)?;
         if self.air_fraction >= 1.0 {
             return refuse(
                 "air_fraction",

@@ -108,25 +108,7 @@ impl BeamParams {
     /// `plant.md`; cos α is monotone in x_p; it always assembles at mid-stroke, so a failure is
     /// reported against `stroke`). r_2, beam_moment, cyl_moment and g may have either sign.
     pub fn validate(&self, stroke: f64) -> Result<(), ParamError> {
-        let value = |name: &str| BEAM_FIELDS.iter().find(|f| f.name == name).map_or(f64::NAN, |f| (f.get)(self));
-        for f in BEAM_FIELDS {
-            let v = (f.get)(self);
-            if !v.is_finite() {
-                return refuse(f.name, format!("must be finite, is {v}"));
-            }
-        }
-        for name in Self::POSITIVE {
-            let v = value(name);
-            if v <= 0.0 {
-                return refuse(name, format!("must be > 0, is {v}"));
-            }
-        }
-        for name in Self::NON_NEGATIVE {
-            let v = value(name);
-            if v < 0.0 {
-                return refuse(name, format!("must be >= 0, is {v}"));
-            }
-        }
+        crate::param_table::check_ranges(self, BEAM_FIELDS, &Self::POSITIVE, &Self::NON_NEGATIVE)?;
         // Law of cosines of plant.md with b = (r_1, −r_2 − (L_0 + stroke/2)), c = (r_1, −r_2).
         let b_y = -self.r_2 - (self.L_0 + 0.5 * stroke);
         let bb = self.r_1 * self.r_1 + b_y * b_y;

@@ -102,17 +102,7 @@ impl PlatformParams {
     /// pairs neither coincide nor overlap their neighbours); the home pose exists (a
     /// mid-stroke leg outreaches the joints' horizontal span) and is not singular.
     pub fn validate(&self, stroke: f64) -> Result<(), ParamError> {
-        for f in PLATFORM_FIELDS {
-            let v = (f.get)(self);
-            if !v.is_finite() {
-                return refuse(f.name, format!("must be finite, is {v}"));
-            }
-        }
-        for (name, v) in [("r_a", self.r_a), ("r_b", self.r_b), ("l_0", self.l_0), ("m_pl", self.m_pl), ("I_xx", self.I_xx), ("I_yy", self.I_yy), ("I_zz", self.I_zz)] {
-            if v <= 0.0 {
-                return refuse(name, format!("must be > 0, is {v}"));
-            }
-        }
+        crate::param_table::check_ranges(self, PLATFORM_FIELDS, &["r_a", "r_b", "l_0", "m_pl", "I_xx", "I_yy", "I_zz"], &[])?;
         let sixty = std::f64::consts::FRAC_PI_3;
         for (name, v) in [("beta_a", self.beta_a), ("beta_b", self.beta_b)] {
             if !(v > 0.0 && v < sixty) {
