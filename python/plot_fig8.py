@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from results_csv import CsvError, read_columns as _read_columns  # noqa: E402
+from plot_common import CsvError, read_columns as _read_columns, save_grid  # noqa: E402
 
 REQUIRED = ("time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2")
 
@@ -65,16 +65,7 @@ def plot_fig8(csv_path: str | Path, png_path: str | Path, title: str | None = No
     f.set_title("(f) Chamber pressures histories")
     f.legend(loc="best", fontsize=8)
 
-    for ax in axes.flat:
-        ax.grid(True, alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("time (s)")
-    if title:
-        fig.suptitle(title)
-    png_path = Path(png_path)
-    fig.savefig(png_path, dpi=120)
-    plt.close(fig)
-    return png_path
+    return save_grid(fig, axes, png_path, title, dpi=120)
 
 
 def main(argv: list[str] | None = None) -> int:

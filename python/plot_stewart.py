@@ -48,7 +48,7 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 import stewart_reference as sr  # noqa: E402
-from results_csv import CsvError, read_columns as _read_columns  # noqa: E402
+from plot_common import CsvError, read_columns as _read_columns, save_grid  # noqa: E402
 
 POSE = ("x", "y", "z", "roll", "pitch", "yaw")
 REQUIRED = ("time",) + POSE
@@ -263,16 +263,8 @@ def plot_history(d: dict[str, np.ndarray], png_path: str | Path, title: str | No
                    transform=h.get_yaxis_transform(), fontsize=7, ha="right", va="bottom")
 
     for ax in axes.flat:
-        ax.grid(True, alpha=0.3)
         _legend_on_top(ax)
-    for ax in axes[-1]:
-        ax.set_xlabel("time (s)")
-    if title:
-        fig.suptitle(title)
-    png_path = Path(png_path)
-    fig.savefig(png_path, dpi=110)
-    plt.close(fig)
-    return png_path
+    return save_grid(fig, axes, png_path, title, dpi=110)
 
 
 # --------------------------------------------------------------------------------------------

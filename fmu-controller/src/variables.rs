@@ -87,15 +87,7 @@ fmi_export::variables! {
 }
 
 /// The law's variables.
-pub const LAW: law_fmu::LawVariables = law_fmu::LawVariables {
-    omega: V::OMEGA as usize,
-    zeta: V::ZETA as usize,
-    i_max: V::I_MAX as usize,
-    flow_velocity: V::FLOW as usize,
-    leakage_compensation: V::LEAKAGE as usize,
-    duration: V::DURATION as usize,
-    model: PARAM_BASE,
-};
+pub const LAW: law_fmu::LawVariables = law_fmu::law_variables!(V, PARAM_BASE);
 
 /// Value reference of the first model parameter.
 pub const PARAM_BASE: usize = VARIABLES.len();

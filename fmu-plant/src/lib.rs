@@ -247,28 +247,24 @@ impl Model for HydraulicServo {
         w.f64s(&self.ports.to_words());
         w.bool(self.validity.cavitating);
         w.bool(self.validity.negative);
-        let s = self.solver.state();
-        w.f64s(&[s.h, s.h_prev, s.err_prev, s.h_first]);
+        w.f64s(&self.solver.state().to_words());
     }
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let x: [f64; N_STATES] = r.f64s()?;
         let ports = PortPressures::from_words(r.f64s()?);
         let validity = Validity { cavitating: r.bool()?, negative: r.bool()? };
-        let [h, h_prev, err_prev, h_first]: [f64; 4] = r.f64s()?;
+        let solver_state = SolverState::from_words(r.f64s()?)?;
         // The port models' slopes may be anything: a non-finite prediction falls back to the
         // solver's own start.
         if !(x.iter().all(|v| v.is_finite()) && ports.p_p().is_finite() && ports.p_r().is_finite()) {
             return Err("the plant state holds a non-finite value".into());
         }
-        if !([h, h_prev, err_prev, h_first].iter().all(|v| v.is_finite()) && h >= 0.0 && h_first >= 0.0) {
-            return Err("the integrator state is invalid".into());
-        }
         // A state taken before initialization has no tolerance in use yet.
         let in_use = store.real(V::TOLERANCE_IN_USE);
         let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
         let mut solver = solver(tolerances(rtol, &params_of(store).actuator));
-        solver.set_state(SolverState { h, h_prev, err_prev, h_first });
+        solver.set_state(solver_state);
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);
         Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, validity })

@@ -126,15 +126,7 @@ fmi_export::variables! {
 }
 
 /// The law's variables.
-pub const LAW: law_fmu::LawVariables = law_fmu::LawVariables {
-    omega: V::OMEGA as usize,
-    zeta: V::ZETA as usize,
-    i_max: V::I_MAX as usize,
-    flow_velocity: V::FLOW as usize,
-    leakage_compensation: V::LEAKAGE as usize,
-    duration: V::DURATION as usize,
-    model: PARAM_BASE,
-};
+pub const LAW: law_fmu::LawVariables = law_fmu::law_variables!(V, PARAM_BASE);
 
 /// The external reference's inputs: pose, rates, accelerations (six each).
 pub const POSE_INPUTS: [[V; 6]; 3] = [

@@ -267,8 +267,7 @@ impl Model for StewartPlatform {
             w.bool(v.cavitating);
             w.bool(v.negative);
         }
-        let s = self.solver.state();
-        w.f64s(&[s.h, s.h_prev, s.err_prev, s.h_first]);
+        w.f64s(&self.solver.state().to_words());
     }
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
@@ -281,18 +280,15 @@ impl Model for StewartPlatform {
         for v in &mut validity {
             *v = Validity { cavitating: r.bool()?, negative: r.bool()? };
         }
-        let [h, h_prev, err_prev, h_first]: [f64; 4] = r.f64s()?;
+        let solver_state = SolverState::from_words(r.f64s()?)?;
         if !(x.iter().all(|v| v.is_finite()) && ports.iter().all(|p| p.p_p().is_finite() && p.p_r().is_finite())) {
             return Err("the platform state holds a non-finite value".into());
-        }
-        if !([h, h_prev, err_prev, h_first].iter().all(|v| v.is_finite()) && h >= 0.0 && h_first >= 0.0) {
-            return Err("the integrator state is invalid".into());
         }
         let plant = PlatformPlant::new(params_of(store));
         let in_use = store.real(V::TOLERANCE_IN_USE);
         let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
         let mut solver = solver(tolerances(rtol, &plant));
-        solver.set_state(SolverState { h, h_prev, err_prev, h_first });
+        solver.set_state(solver_state);
         let x = State::from_column_slice(&x);
         Ok(StewartPlatform { plant, x, at_x: plant.outputs(&x), ports, solver, validity })
     }

@@ -64,6 +64,24 @@ pub struct LawVariables {
     pub model: usize,
 }
 
+/// The [`LawVariables`] of a table declared with `fmi_export::variables!` whose enum `$v` names
+/// the law's rows `OMEGA`, `ZETA`, `I_MAX`, `FLOW`, `LEAKAGE` and `DURATION`; `$model` is the
+/// value reference of the first parameter of the plant model.
+#[macro_export]
+macro_rules! law_variables {
+    ($v:ident, $model:expr) => {
+        $crate::LawVariables {
+            omega: $v::OMEGA as usize,
+            zeta: $v::ZETA as usize,
+            i_max: $v::I_MAX as usize,
+            flow_velocity: $v::FLOW as usize,
+            leakage_compensation: $v::LEAKAGE as usize,
+            duration: $v::DURATION as usize,
+            model: $model,
+        }
+    };
+}
+
 impl LawVariables {
     /// The law's settings held in `store`.
     pub fn settings(&self, store: &Store) -> LawSettings {

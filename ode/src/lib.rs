@@ -277,6 +277,23 @@ pub struct SolverState {
     pub h_first: f64,
 }
 
+impl SolverState {
+    /// The four numbers in a fixed order, for serialized FMU states.
+    pub fn to_words(self) -> [f64; 4] {
+        [self.h, self.h_prev, self.err_prev, self.h_first]
+    }
+
+    /// The inverse of [`SolverState::to_words`]; refuses non-finite or negative step sizes.
+    pub fn from_words([h, h_prev, err_prev, h_first]: [f64; 4]) -> Result<Self, &'static str> {
+        let finite = [h, h_prev, err_prev, h_first].iter().all(|v| v.is_finite());
+        if finite && h >= 0.0 && h_prev >= 0.0 && err_prev >= 0.0 && h_first >= 0.0 {
+            Ok(SolverState { h, h_prev, err_prev, h_first })
+        } else {
+            Err("the integrator state is invalid")
+        }
+    }
+}
+
 /// Why [`Rosenbrock::advance`] stopped. In every case the caller's `t` and `x` hold the last
 /// accepted point (finite); `t` is repeated in the variant.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -229,9 +229,9 @@ fn clone_and_restored_state_continue_bit_identically() {
         "clone must end in the same solver state (incl. stats)"
     );
 
-    // A fresh solver given only the numbers of SolverState does the same.
+    // A fresh solver given only the four words of SolverState does the same.
     let mut c = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-8));
-    c.set_state(snap_state);
+    c.set_state(SolverState::from_words(snap_state.to_words()).unwrap());
     let (mut tc, mut xc) = (snap_t, snap_x);
     run_calls(&mut c, &mut tc, &mut xc, 300, 600);
     assert_eq!(xc.map(f64::to_bits), x.map(f64::to_bits));
@@ -243,6 +243,19 @@ fn clone_and_restored_state_continue_bit_identically() {
     run_calls(&mut d, &mut td, &mut xd, 300, 600);
     assert_ne!(xd.map(f64::to_bits), x.map(f64::to_bits));
     assert!((xd - x).amax() < 1e-3, "{xd:?} vs {x:?}");
+}
+
+#[test]
+fn solver_state_words_refuse_non_finite_and_negative_values() {
+    let good = [1e-4, 2e-4, 0.5, 3e-4];
+    assert!(SolverState::from_words(good).is_ok());
+    for k in 0..4 {
+        for bad in [f64::NAN, f64::INFINITY, -1e-4] {
+            let mut words = good;
+            words[k] = bad;
+            assert!(SolverState::from_words(words).is_err(), "word {k} = {bad} accepted");
+        }
+    }
 }
 
 #[test]

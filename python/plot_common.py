@@ -1,5 +1,5 @@
-"""The results a `cosim run` writes (CSV: a header `time,<columns>`, one row per
-communication point, SI values), read for the plot scripts."""
+"""What the plot scripts share: reading the results a `cosim run` writes (CSV: a header
+`time,<columns>`, one row per communication point, SI values) and finishing a grid of axes."""
 
 from __future__ import annotations
 
@@ -45,3 +45,19 @@ def read_columns(path: str | Path, required) -> dict[str, np.ndarray]:
     if not np.all(np.isfinite(data[:, [header.index(c) for c in required]])):
         raise CsvError(f"{path}: non-finite values in the column(s) {', '.join(required)}")
     return {c: data[:, j] for j, c in enumerate(header)}
+
+
+def save_grid(fig, axes, png_path: str | Path, title: str | None, dpi: int) -> Path:
+    """Grids every axis, labels the bottom row's time axes, titles the figure, writes the PNG
+    and closes the figure."""
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    if title:
+        fig.suptitle(title)
+    png_path = Path(png_path)
+    fig.savefig(png_path, dpi=dpi)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return png_path
