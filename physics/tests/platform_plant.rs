@@ -7,7 +7,7 @@ use nalgebra::Vector6;
 use servo_physics::actuator::{Actuator, Hydraulics};
 use servo_physics::mechanism::stewart::{Pose, LEGS};
 use servo_physics::platform::jacobian::Jacobian;
-use servo_physics::platform::{body, leg, LegPorts, PlatformPlant, State, BODY, N_STATES, OMEGA, VEL};
+use servo_physics::platform::{body, leg, LegPorts, PlatformPlant, State, BODY, N_STATES, OMEGA, QUAT, VEL};
 use servo_physics::StewartParams;
 
 fn plant() -> PlatformPlant {
@@ -142,8 +142,15 @@ fn the_jacobian_matches_central_differences() {
             moving[leg(k)] += 4e5 * (k as f64 - 2.0);
             moving[leg(k) + 4] += 1e-5 * k as f64;
         }
+        // The quaternion is normalised where used: its norm must not change the physics, and
+        // the Jacobian's quaternion columns must carry the 1/|q|.
+        let mut unnormalised = moving;
+        for c in 0..4 {
+            unnormalised[QUAT + c] *= 1.25;
+        }
         vec![
             ("equilibrium", eq.state, eq.i_hold),
+            ("moving, quaternion of norm 1.25", unnormalised, Vector6::from_fn(|k, _| 2e-3 * (k as f64 - 2.5))),
             ("moving, currents both ways", moving, Vector6::from_fn(|k, _| 3e-3 * (k as f64 - 2.5))),
             ("moving, saturated", moving, Vector6::from_fn(|k, _| if k % 2 == 0 { 20e-3 } else { -20e-3 })),
         ]

@@ -5,14 +5,17 @@
 //! only through the leg's x_k and ẋ_k (its rows) and through its force f_k (the body's
 //! columns p_1, p_2, with ∂f_k/∂p_1 = A_1, ∂f_k/∂p_2 = −A_2). The force's slopes in x_k and
 //! ẋ_k (friction, end stops) are analytic. The geometric part — how x_k, ẋ_k and the body's
-//! rates move with the 13 rigid-body states at fixed leg forces — is analytic in position,
-//! velocity and angular velocity (with `P_k = I − n_k n_kᵀ`: `∂x_k/∂p = n_kᵀ`,
-//! `∂ẋ_k/∂p = (P_k v_bk)ᵀ/l_k`, `∂ẋ_k/∂v = n_kᵀ`, `∂ẋ_k/∂ω = (R b_k × n_k)ᵀ`,
-//! `∂v̇/∂p = Σ f_k P_k/(m l_k)`, `∂ω̇/∂p = I_w⁻¹ Σ f_k [R b_k]× P_k/l_k`,
-//! `∂ω̇/∂ω = I_w⁻¹([I_w ω]× − [ω]× I_w)`, `∂q̇/∂ω = ½[−q_vᵀ; q_w I − [q_v]×]`), and taken by
-//! central differences of [`PlatformPlant::kinematics`] and [`PlatformPlant::body_rates`] in
-//! the quaternion's components (which solve no port pressure and evaluate no friction, so
-//! they are smooth and cheap).
+//! rates move with the 13 rigid-body states at fixed leg forces — is analytic too. With
+//! `P_k = I − n_k n_kᵀ`, `r_k = R·b_k`, `v_bk = v + ω × r_k`:
+//! `∂x_k/∂p = n_kᵀ`, `∂ẋ_k/∂p = (P_k v_bk)ᵀ/l_k`, `∂ẋ_k/∂v = n_kᵀ`, `∂ẋ_k/∂ω = (r_k × n_k)ᵀ`,
+//! `∂v̇/∂p = Σ f_k P_k/(m l_k)`, `∂ω̇/∂p = I_w⁻¹ Σ f_k [r_k]× P_k/l_k`,
+//! `∂ω̇/∂ω = I_w⁻¹([I_w ω]× − [ω]× I_w)`, `∂q̇/∂ω = ½[−q_vᵀ; q_w I − [q_v]×]`. The
+//! quaternion's columns go through a small rotation δθ of the body (`R → (I + [δθ]×)·R`,
+//! `attitude_of_quaternion`): `∂x_k/∂θ = (r_k × n_k)ᵀ`,
+//! `∂ẋ_k/∂θ = (r_k × (P_k v_bk/l_k + n_k × ω))ᵀ`, `∂v̇/∂θ = −Σ f_k P_k [r_k]×/(m l_k)`,
+//! `∂τ/∂θ = Σ f_k ([n_k]×[r_k]× − [r_k]× P_k [r_k]×/l_k)` and, with `u = τ − ω × I_w ω`,
+//! `∂ω̇/∂θ = I_w⁻¹([u]× + ∂τ/∂θ + [ω]×([I_w ω]× − I_w [ω]×)) − [ω̇]×`; `q̇ = ½(0, ω) ⊗ q` is
+//! linear in q.
 
 use super::{body, hydraulics, leg, Body, LegPorts, PlatformPlant, State, BODY, N_STATES};
 use crate::actuator::friction::{end_stop_slopes, friction_slope};
@@ -23,11 +26,8 @@ use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 /// ∂f/∂x, rows and columns in state order.
 pub type Jacobian = SMatrix<f64, N_STATES, N_STATES>;
 
-/// ∛ε: relative increment of the central differences.
-const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
-
-/// The quaternion's columns among the body's 13.
-const QUAT_COLUMNS: std::ops::Range<usize> = 3..7;
+/// The quaternion's first column among the body's 13.
+const Q: usize = 3;
 
 impl PlatformPlant {
     /// Writes ∂f/∂x at state `x` and currents `i_v` into `j`, which must hold zeros on entry
@@ -52,24 +52,10 @@ impl PlatformPlant {
             df_dv[k] = stop_dv - friction_slope(a, xdot[k], 0.0);
         }
 
-        // Geometry at fixed forces: analytic in p, v and ω; central differences in the
-        // quaternion's four components (the normalised attitude's derivatives).
+        // Geometry at fixed forces (module doc).
         let mut d_body = SMatrix::<f64, 13, 13>::zeros();
         let mut d_x = SMatrix::<f64, LEGS, 13>::zeros();
         let mut d_xdot = SMatrix::<f64, LEGS, 13>::zeros();
-        for c in QUAT_COLUMNS {
-            let step = CBRT_EPS * b[c].abs().max(1.0);
-            let (mut plus, mut minus) = (b, b);
-            plus[c] += step;
-            minus[c] -= step;
-            let (lp, vp) = self.kinematics(&plus);
-            let (lm, vm) = self.kinematics(&minus);
-            let width = plus[c] - minus[c];
-            let rates: Body = (self.body_rates(&plus, &lp, &f) - self.body_rates(&minus, &lm, &f)) / width;
-            d_body.set_column(c, &rates);
-            d_x.set_column(c, &((lp.x - lm.x) / width));
-            d_xdot.set_column(c, &((vp - vm) / width));
-        }
         self.analytic_body_columns(&b, &legs, &f, &mut d_body, &mut d_x, &mut d_xdot);
 
         // The body's response to a unit force of leg k: v̇ by n_k/m, ω̇ by I_w⁻¹·(R·b_k × n_k).
@@ -117,35 +103,81 @@ impl PlatformPlant {
         let m = self.platform.m;
         let inv_w = pose.r * Matrix3::from_diagonal(&self.platform.inertia.map(|i| 1.0 / i)) * pose.r.transpose();
         let i_w = self.platform.world_inertia(&pose.r);
+        let t = attitude_of_quaternion(b);
         let (mut dv_dp, mut dtau_dp) = (Matrix3::zeros(), Matrix3::zeros());
+        let (mut dv_dth, mut dtau_dth) = (Matrix3::zeros(), Matrix3::zeros());
+        let mut tau = Vector3::zeros();
         for k in 0..LEGS {
             let (n, r, l) = (legs.n[k], legs.rb[k], legs.l[k]);
             let proj = (Matrix3::identity() - n * n.transpose()) / l;
             let v_b = v + omega.cross(&r);
             let dxdot_dp = proj * v_b;
             let r_x_n = r.cross(&n);
+            let dxdot_dth = (t.transpose() * r.cross(&(dxdot_dp + n.cross(&omega)))).transpose();
+            let dx_dth = (t.transpose() * r_x_n).transpose();
             for c in 0..3 {
                 d_x[(k, c)] = n[c];
                 d_xdot[(k, c)] = dxdot_dp[c];
                 d_xdot[(k, 7 + c)] = n[c];
                 d_xdot[(k, 10 + c)] = r_x_n[c];
             }
-            dv_dp += proj * (f[k] / m);
-            dtau_dp += r.cross_matrix() * proj * f[k];
+            d_x.fixed_view_mut::<1, 4>(k, Q).copy_from(&dx_dth);
+            d_xdot.fixed_view_mut::<1, 4>(k, Q).copy_from(&dxdot_dth);
+            let (r_x, dn_dp) = (r.cross_matrix(), proj * f[k]);
+            dv_dp += dn_dp / m;
+            dtau_dp += r_x * dn_dp;
+            // A rotation δθ moves R·b_k by δθ × R·b_k = −[R·b_k]×·δθ.
+            dv_dth -= dn_dp * r_x / m;
+            dtau_dth += n.cross_matrix() * r_x * f[k] - r_x * dn_dp * r_x;
+            tau += r_x_n * f[k];
         }
         let dw_dp = inv_w * dtau_dp;
-        let dw_dw = inv_w * ((i_w * omega).cross_matrix() - omega.cross_matrix() * i_w);
+        let w_x = omega.cross_matrix();
+        let gyro = (i_w * omega).cross_matrix() - w_x * i_w;
+        let dw_dw = inv_w * gyro;
+        // ω̇ = I_w⁻¹·u with u = τ − ω × I_w·ω; I_w = R·I·Rᵀ turns with R.
+        let u = tau - omega.cross(&(i_w * omega));
+        let turn = w_x * ((i_w * omega).cross_matrix() - i_w * w_x);
+        let dw_dth = inv_w * (u.cross_matrix() + dtau_dth + turn) - (inv_w * u).cross_matrix();
         let (qw, qv) = (b[3], Vector3::new(b[4], b[5], b[6]));
         let dq_dw = (Matrix3::identity() * qw - qv.cross_matrix()) * 0.5;
+        let dv_dq = dv_dth * t;
+        let dw_dq = dw_dth * t;
         for r in 0..3 {
             d_body[(r, 7 + r)] = 1.0;
             d_body[(3, 10 + r)] = -0.5 * qv[r];
+            // q̇ = ½·(0, ω) ⊗ q is linear in the (unnormalised) quaternion.
+            d_body[(3, Q + 1 + r)] = -0.5 * omega[r];
+            d_body[(4 + r, Q)] = 0.5 * omega[r];
             for c in 0..3 {
                 d_body[(4 + r, 10 + c)] = dq_dw[(r, c)];
+                d_body[(4 + r, Q + 1 + c)] = 0.5 * w_x[(r, c)];
                 d_body[(7 + r, c)] = dv_dp[(r, c)];
                 d_body[(10 + r, c)] = dw_dp[(r, c)];
                 d_body[(10 + r, 10 + c)] = dw_dw[(r, c)];
             }
+            for c in 0..4 {
+                d_body[(7 + r, Q + c)] = dv_dq[(r, c)];
+                d_body[(10 + r, Q + c)] = dw_dq[(r, c)];
+            }
         }
     }
+}
+
+/// ∂θ/∂q: the small rotation δθ (base frame, `R → (I + [δθ]×)·R`) that a change δq of the
+/// unnormalised quaternion q = |q|·(w, v) makes, `δθ = (2/|q|)·[−v | w·I + [v]×]·δq` (from
+/// `δq̂ = ½·(0, δθ) ⊗ q̂`; the component of δq along q turns nothing).
+fn attitude_of_quaternion(b: &Body) -> SMatrix<f64, 3, 4> {
+    let q = nalgebra::Vector4::new(b[3], b[4], b[5], b[6]);
+    let norm = q.norm();
+    let (w, v) = (q[0] / norm, Vector3::new(q[1], q[2], q[3]) / norm);
+    let vw = Matrix3::identity() * w + v.cross_matrix();
+    let mut t = SMatrix::<f64, 3, 4>::zeros();
+    for r in 0..3 {
+        t[(r, 0)] = -v[r];
+        for c in 0..3 {
+            t[(r, 1 + c)] = vw[(r, c)];
+        }
+    }
+    t * (2.0 / norm)
 }
