@@ -1,7 +1,7 @@
 //! The packaged plant at the edges of its validity (`plant.md` "Entrained air and cavitation",
 //! "Validity"), through the C API: `cavitating` follows `p_cavitation`, its warning comes once
 //! per excursion with the time, a chamber below 0 Pa without air is logged as unphysical, and
-//! both FMUs refuse a negative air fraction or threshold by name.
+//! all four FMUs refuse a negative air fraction or threshold by name.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -85,8 +85,8 @@ fn without_air_a_negative_pressure_is_logged_as_unphysical() {
 }
 
 #[test]
-fn both_fmus_refuse_a_negative_air_fraction_or_threshold_by_name() {
-    for which in Which::BOTH {
+fn every_fmu_refuses_a_negative_air_fraction_or_threshold_by_name() {
+    for which in Which::ALL {
         let fmu = open(which, "air-refusal");
         let inst = fmu.instantiate("refusal", false, true).unwrap();
         for (name, bad) in [("air_fraction", -1e-6), ("air_fraction", 1.0), ("p_cavitation", -1.0), ("air_fraction", f64::NAN)] {

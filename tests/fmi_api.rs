@@ -1,8 +1,11 @@
-//! Both packaged FMUs (`dist/HydraulicServo.fmu`, `dist/JointSpaceController.fmu`) through
-//! their FMI 2.0 C API: every exported function, legal and illegal call sequences, bad
-//! arguments, logging, FMU states, status queries, derivatives, the packaging and the model
-//! descriptions. Expectations come from the FMI 2.0 standard and from `plant.md` /
-//! `controller.md`, not from the implementation.
+//! The four packaged FMUs (`dist/HydraulicServo.fmu`, `dist/JointSpaceController.fmu`,
+//! `dist/StewartPlatform.fmu`, `dist/StewartController.fmu`) through their FMI 2.0 C API:
+//! every exported function, legal and illegal call sequences, bad arguments, logging, FMU
+//! states, status queries, derivatives, the packaging and the model descriptions. The generic
+//! FMI rules run on all four (`Which::ALL`); the 1-dof physics on the two 1-dof FMUs
+//! (`Which::BOTH`), with Stewart analogues where they mean something. Expectations come from
+//! the FMI 2.0 standard and from `plant.md` / `controller.md` / `stewart.md`, not from the
+//! implementation.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -34,8 +37,8 @@ fn record(fmu: &Fmu, inst: &Instance) -> Vec<u64> {
     out
 }
 
-/// Sets the inputs for time `t` (a smooth, non-trivial signal), steps over `h` and records the
-/// outputs, `n` times. Returns the final time and the records.
+/// Sets the inputs for time `t` (the smooth, non-trivial [`signals`]), steps over `h` and
+/// records the outputs, `n` times. Returns the final time and the records.
 fn drive(
     which: Which,
     fmu: &Fmu,
@@ -44,17 +47,12 @@ fn drive(
     h: f64,
     n: usize,
 ) -> (f64, Vec<Vec<u64>>) {
+    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
     let mut t = t;
     let mut records = Vec::with_capacity(n);
     for _ in 0..n {
-        match which {
-            Which::Plant => set_ok(inst, vr(fmu, "i_v"), 1e-3 * (0.6 + (12.0 * t).sin())),
-            Which::Controller => {
-                let vrs = [vr(fmu, "x_p"), vr(fmu, "v_p")];
-                let values = [0.1 + 0.02 * t, 0.02 + 1e-3 * (30.0 * t).sin()];
-                assert_eq!(inst.set_real(&vrs, &values).unwrap(), Status::Ok);
-            }
-        }
+        let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(vr, f)| (*vr, f(t))).unzip();
+        assert_eq!(inst.set_real(&vrs, &values).unwrap(), Status::Ok, "{:?}", inst.log());
         t = steps(inst, t, h, 1);
         records.push(record(fmu, inst));
     }
@@ -110,7 +108,7 @@ fn failed_instantiation_log(result: Result<Instance, ImportError>) -> Vec<LogRec
 
 #[test]
 fn types_platform_and_version() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "version");
         assert_eq!(fmu.types_platform(), "default", "{which:?}");
         assert_eq!(fmu.version(), "2.0", "{which:?}");
@@ -119,7 +117,7 @@ fn types_platform_and_version() {
 
 #[test]
 fn instantiate_refuses_wrong_guid_model_exchange_missing_name_and_callbacks() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "instantiate");
         let guid = fmu.model_description().guid.clone();
 
@@ -188,7 +186,7 @@ fn instantiate_refuses_wrong_guid_model_exchange_missing_name_and_callbacks() {
 
 #[test]
 fn null_and_freed_instance_pointers_are_refused_without_a_crash() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "dead");
         let inst = initialized(&fmu, "alive");
         let f = *fmu.raw();
@@ -237,14 +235,11 @@ fn null_and_freed_instance_pointers_are_refused_without_a_crash() {
 
 #[test]
 fn guid_of_the_model_description_is_what_the_binary_accepts_and_differs_between_fmus() {
-    let plant = open(Which::Plant, "guid");
-    let controller = open(Which::Controller, "guid");
-    let (gp, gc) = (
-        &plant.model_description().guid,
-        &controller.model_description().guid,
-    );
-    assert_ne!(gp, gc);
-    for (fmu, guid) in [(&plant, gp), (&controller, gc)] {
+    let fmus: Vec<Loaded> = Which::ALL.into_iter().map(|w| open(w, "guid")).collect();
+    let guids: BTreeSet<&str> = fmus.iter().map(|f| f.model_description().guid.as_str()).collect();
+    assert_eq!(guids.len(), fmus.len(), "the GUIDs must differ: {guids:?}");
+    for fmu in &fmus {
+        let guid = &fmu.model_description().guid;
         assert!(!guid.is_empty());
         let inst = fmu
             .instantiate_with_guid("guid", guid, false, true)
@@ -256,7 +251,7 @@ fn guid_of_the_model_description_is_what_the_binary_accepts_and_differs_between_
 
 #[test]
 fn full_sequence_reset_and_rerun_is_bit_identical_to_a_fresh_instance() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "sequence");
         let run = |inst: &Instance| -> Vec<Vec<u64>> {
             assert_eq!(
@@ -265,9 +260,10 @@ fn full_sequence_reset_and_rerun_is_bit_identical_to_a_fresh_instance() {
             );
             assert_eq!(inst.enter_initialization_mode(), Status::Ok);
             // A parameter with initial = exact is settable in initialization mode.
-            match which {
-                Which::Plant => set_ok(inst, vr(&fmu, "tolerance"), 1e-7),
-                Which::Controller => set_ok(inst, vr(&fmu, "omega"), 8.0 * std::f64::consts::PI),
+            if which.is_plant() {
+                set_ok(inst, vr(&fmu, "tolerance"), 1e-7);
+            } else {
+                set_ok(inst, vr(&fmu, "omega"), 8.0 * std::f64::consts::PI);
             }
             assert_eq!(
                 inst.exit_initialization_mode(),
@@ -279,14 +275,16 @@ fn full_sequence_reset_and_rerun_is_bit_identical_to_a_fresh_instance() {
             let (t, more) = drive(which, &fmu, inst, 0.0, 4e-3, 40);
             records.extend(more);
             // Integer and Boolean access in the same run.
-            if which == Which::Controller {
+            if !which.is_plant() {
                 let mut reference = [0];
                 assert_eq!(
                     inst.get_integer(&[vr(&fmu, "reference")], &mut reference)
                         .unwrap(),
                     Status::Ok
                 );
-                assert_eq!(reference, [4], "reference defaults to quintic (item 4)");
+                // controller.md: external/hold/step/quintic/sine; stewart.md has no step.
+                let quintic = if which.is_stewart() { 3 } else { 4 };
+                assert_eq!(reference, [quintic], "{which:?}: reference defaults to quintic");
                 let mut leak = [true];
                 assert_eq!(
                     inst.get_boolean(&[vr(&fmu, "leakage_compensation")], &mut leak)
@@ -330,11 +328,12 @@ fn full_sequence_reset_and_rerun_is_bit_identical_to_a_fresh_instance() {
 
 #[test]
 fn wrong_call_orders_return_error_and_enter_the_error_state() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "order");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = fmu.instantiate("order", false, true).unwrap();
-        let then_error_state_and_recover = |inst: &Instance| {
+        // `_initialized`: whether the error came after initialization (the same rules apply).
+        let then_error_state_and_recover = |inst: &Instance, _initialized: bool| {
             assert_error_state(inst, input, output);
             reset_and_start(inst);
             steps(inst, 0.0, 1e-3, 2);
@@ -348,7 +347,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2DoStep",
             &["illegal call sequence", "instantiated"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         let mut v = [0.0];
         let s = inst.get_real(&[output], &mut v).unwrap();
@@ -358,7 +357,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2GetReal",
             &["illegal call sequence", "instantiated"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         let s = inst.terminate();
         expect_error(
@@ -367,7 +366,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2Terminate",
             &["illegal call sequence", "instantiated"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         let s = inst.exit_initialization_mode();
         expect_error(
@@ -376,7 +375,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2ExitInitializationMode",
             &["illegal call sequence", "instantiated"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         start(&inst);
         let s = inst.exit_initialization_mode();
@@ -386,7 +385,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2ExitInitializationMode",
             &["illegal call sequence", "stepComplete"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, true);
 
         assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
         assert_eq!(inst.enter_initialization_mode(), Status::Ok);
@@ -397,7 +396,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2SetupExperiment",
             &["illegal call sequence", "initializationMode"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         // A fixed parameter after initialization: refused with the variable's name.
         start(&inst);
@@ -415,7 +414,7 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             before,
             "the refused value must not be stored"
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, true);
 
         start(&inst);
         let s = inst.cancel_step();
@@ -425,12 +424,12 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2CancelStep",
             &["illegal call sequence", "stepComplete"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, true);
 
         // Status queries are not allowed before initialization.
         let (s, _) = inst.get_real_status(StatusKind::LastSuccessfulTime);
         expect_error(&inst, s, "fmi2GetRealStatus", &["illegal call sequence"]);
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, false);
 
         // After fmi2Terminate only get, reset, free and FMU-state calls remain.
         start(&inst);
@@ -442,23 +441,16 @@ fn wrong_call_orders_return_error_and_enter_the_error_state() {
             "fmi2DoStep",
             &["illegal call sequence", "terminated"],
         );
-        then_error_state_and_recover(&inst);
+        then_error_state_and_recover(&inst, true);
     }
 }
 
 #[test]
 fn null_pointers_unknown_and_mistyped_value_references_are_errors() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "null");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
-        let boolean = vr(
-            &fmu,
-            if which == Which::Plant {
-                "cavitating"
-            } else {
-                "saturated"
-            },
-        );
+        let boolean = vr(&fmu, which.boolean());
         let inst = initialized(&fmu, "null");
         inst.take_log();
         let f = *inst.functions();
@@ -698,11 +690,11 @@ fn null_pointers_unknown_and_mistyped_value_references_are_errors() {
 
 #[test]
 fn non_finite_values_are_refused_and_leave_the_value_unchanged() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "nonfinite");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = initialized(&fmu, "nonfinite");
-        let value = if which == Which::Plant { 1e-3 } else { 0.095 };
+        let value = which.input_value();
         set_ok(&inst, input, value);
         let good = inst.get_fmu_state().unwrap();
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
@@ -728,7 +720,8 @@ fn non_finite_values_are_refused_and_leave_the_value_unchanged() {
         // Parameters in the instantiated state; a call with one bad value stores nothing.
         let (p, q) = match which {
             Which::Plant => ("x_0", "tolerance"),
-            Which::Controller => ("omega", "zeta"),
+            Which::StewartPlant => ("m_pl", "tolerance"),
+            Which::Controller | Which::StewartController => ("omega", "zeta"),
         };
         let (p, q) = (vr(&fmu, p), vr(&fmu, q));
         assert_eq!(inst.reset(), Status::Ok);
@@ -777,6 +770,100 @@ fn plant_parameters_outside_their_physical_range_are_refused_by_name() {
     assert_eq!(inst.enter_initialization_mode(), Status::Ok);
     let s = set(&inst, vr(&fmu, "beta"), -1e9);
     expect_error(&inst, s, "fmi2SetReal", &["`beta`"]);
+}
+
+#[test]
+fn stewart_plant_parameters_outside_their_physical_range_are_refused_by_name() {
+    let which = Which::StewartPlant;
+    let fmu = open(which, "ranges");
+    let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
+    let inst = fmu.instantiate("ranges", false, true).unwrap();
+    for (name, value) in [
+        ("A_1", -1.0),
+        ("beta", 0.0),
+        ("K_0", -1.0),
+        ("stroke", 0.0),
+        ("m_pl", 0.0),
+        ("I_zz", -1.0),
+        ("r_a", 0.0),
+        ("l_0", -1.0),
+        ("beta_a", 0.0),
+        ("beta_b", 1.2),
+    ] {
+        let v = vr(&fmu, name);
+        let s = set(&inst, v, value);
+        expect_error(&inst, s, "fmi2SetReal", &[&format!("`{name}`")]);
+        assert_error_state(&inst, input, output);
+        reset_and_start(&inst);
+        assert_ne!(
+            get(&inst, v),
+            value,
+            "{name}: the refused value must not be stored"
+        );
+        assert_eq!(inst.reset(), Status::Ok);
+    }
+    // In range they are accepted, and a valid initial pose moves the equilibrium.
+    set_ok(&inst, vr(&fmu, "z_0"), 0.05);
+    set_ok(&inst, vr(&fmu, "roll_0"), 0.02);
+    start(&inst);
+    assert!((get(&inst, vr(&fmu, "z")) - 0.05).abs() < 1e-9);
+    assert!((get(&inst, vr(&fmu, "roll")) - 0.02).abs() < 1e-9);
+    assert!(get(&inst, output) > 0.15, "leg 1 is longer above home");
+    // Refused in initialization mode as well (parameters are settable there).
+    assert_eq!(inst.reset(), Status::Ok);
+    assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    let s = set(&inst, vr(&fmu, "beta"), -1e9);
+    expect_error(&inst, s, "fmi2SetReal", &["`beta`"]);
+}
+
+#[test]
+fn stewart_controller_parameters_outside_their_range_are_refused_by_name() {
+    let which = Which::StewartController;
+    let fmu = open(which, "ranges");
+    let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
+    let inst = fmu.instantiate("ranges", false, true).unwrap();
+    for (name, value, tunable) in [
+        ("omega", 0.0, true),
+        ("zeta", -1.0, true),
+        ("i_max", 0.0, true),
+        ("duration", 0.0, false),
+        ("m_pl", -1.0, false),
+        ("r_b", 0.0, false),
+        ("frequency", -1.0, false),
+    ] {
+        let v = vr(&fmu, name);
+        let s = set(&inst, v, value);
+        expect_error(&inst, s, "fmi2SetReal", &[name]);
+        assert_error_state(&inst, input, output);
+        reset_and_start(&inst);
+        assert_ne!(get(&inst, v), value);
+        // After initialization: refused as out of range (tunable) or as fixed, and the output
+        // does not change.
+        let i_v = get(&inst, output);
+        let s = set(&inst, v, value);
+        let why = if tunable { name } else { "cannot be set" };
+        expect_error(&inst, s, "fmi2SetReal", &[name, why]);
+        assert_eq!(get(&inst, output), i_v);
+        assert_eq!(inst.reset(), Status::Ok);
+    }
+    // TaskReference has the items 1..4 (external, hold, quintic, sine).
+    let reference = vr(&fmu, "reference");
+    for bad in [9, 5, 0, -1] {
+        let s = inst.set_integer(&[reference], &[bad]).unwrap();
+        expect_error(&inst, s, "fmi2SetInteger", &["reference", &bad.to_string()]);
+        assert_error_state(&inst, input, output);
+        assert_eq!(inst.reset(), Status::Ok);
+    }
+    for (name, good) in [("reference", 4), ("flow_velocity", 1)] {
+        assert_eq!(
+            inst.set_integer(&[vr(&fmu, name)], &[good]).unwrap(),
+            Status::Ok,
+            "{name}"
+        );
+    }
+    let s = inst.set_integer(&[vr(&fmu, "flow_velocity")], &[3]).unwrap();
+    expect_error(&inst, s, "fmi2SetInteger", &["flow_velocity", "3"]);
 }
 
 #[test]
@@ -830,7 +917,7 @@ fn controller_parameters_outside_their_range_are_refused_by_name() {
 
 #[test]
 fn do_step_arguments_and_stop_time_are_checked() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "dostep");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = initialized(&fmu, "dostep");
@@ -901,17 +988,24 @@ fn do_step_arguments_and_stop_time_are_checked() {
 }
 
 /// Drives `inst` (in stepComplete at t = 0) so that the model logs a warning in the next
-/// steps: plant cavitation at full valve opening, controller saturation for a large error.
+/// steps: plant cavitation at full valve opening (every leg of the platform), controller
+/// saturation for a large error (every leg fully retracted, 150 mm from the home reference).
 fn provoke_warning(which: Which, fmu: &Fmu, inst: &Instance) {
-    match which {
-        Which::Plant => {
-            set_ok(inst, vr(fmu, "i_v"), 0.015);
-            steps(inst, 0.0, 0.01, 4);
+    let all = |name: &str| -> Vec<u32> {
+        if which.is_stewart() {
+            (1..=6).map(|k| vr(fmu, &format!("{name}[{k}]"))).collect()
+        } else {
+            vec![vr(fmu, name)]
         }
-        Which::Controller => {
-            set_ok(inst, vr(fmu, "x_p"), 0.0);
-            steps(inst, 0.0, 1e-3, 2);
-        }
+    };
+    if which.is_plant() {
+        let i_v = all("i_v");
+        assert_eq!(inst.set_real(&i_v, &vec![0.015; i_v.len()]).unwrap(), Status::Ok);
+        steps(inst, 0.0, 0.01, 4);
+    } else {
+        let x_p = all("x_p");
+        assert_eq!(inst.set_real(&x_p, &vec![0.0; x_p.len()]).unwrap(), Status::Ok);
+        steps(inst, 0.0, 1e-3, 2);
     }
 }
 
@@ -925,7 +1019,7 @@ fn traces(log: &[LogRecord]) -> usize {
 
 #[test]
 fn debug_logging_categories_filter_what_reaches_the_logger() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "logging");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let categories: Vec<String> = fmu
@@ -1054,7 +1148,7 @@ fn get_time(inst: &Instance) -> f64 {
 
 #[test]
 fn percent_signs_in_names_and_messages_arrive_verbatim() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "percent");
         let name = "%s%d%n%x%%";
         let inst = initialized(&fmu, name);
@@ -1075,40 +1169,47 @@ fn percent_signs_in_names_and_messages_arrive_verbatim() {
 }
 
 #[test]
-fn plant_fmu_state_get_and_set_continue_bit_for_bit() {
-    let fmu = open(Which::Plant, "state");
-    let inst = initialized(&fmu, "state");
-    let i_v = vr(&fmu, "i_v");
-    let (t, _) = drive(Which::Plant, &fmu, &inst, 0.0, 0.01, 30);
-    let saved = inst.get_fmu_state().unwrap();
-    let saved_input = get(&inst, i_v);
-    let (t_end, first) = drive(Which::Plant, &fmu, &inst, t, 0.01, 30);
-    assert!((t_end - 0.6).abs() < 1e-9);
-    assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
-    assert_eq!(get_time(&inst), t, "the time is part of the state");
-    assert_eq!(get(&inst, i_v), saved_input, "inputs are part of the state");
-    let (t_again, second) = drive(Which::Plant, &fmu, &inst, t, 0.01, 30);
-    assert_eq!(t_again, t_end);
-    assert_eq!(
-        first, second,
-        "restoring an FMU state must continue bit for bit"
-    );
-    // And once more, from the same state (it is not consumed by fmi2SetFMUstate).
-    assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
-    let (_, third) = drive(Which::Plant, &fmu, &inst, t, 0.01, 30);
-    assert_eq!(first, third);
-    let x_p = vr(&fmu, "x_p");
-    assert!(
-        get(&inst, x_p) > 0.11,
-        "the piston moved: {}",
-        get(&inst, x_p)
-    );
-    assert_eq!(inst.free_fmu_state(saved).unwrap(), Status::Ok);
+fn fmu_state_get_and_set_continue_bit_for_bit() {
+    for which in Which::ALL {
+        let fmu = open(which, "state");
+        let inst = initialized(&fmu, "state");
+        let inputs: Vec<u32> = signals(which).iter().map(|(name, _)| vr(&fmu, name)).collect();
+        let initial = record(&fmu, &inst);
+        let (t, _) = drive(which, &fmu, &inst, 0.0, 0.01, 30);
+        let saved = inst.get_fmu_state().unwrap();
+        let saved_inputs = bits(&get_all(&inst, &inputs));
+        let (t_end, first) = drive(which, &fmu, &inst, t, 0.01, 30);
+        assert!((t_end - 0.6).abs() < 1e-9);
+        assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
+        assert_eq!(get_time(&inst), t, "{which:?}: the time is part of the state");
+        assert_eq!(
+            bits(&get_all(&inst, &inputs)),
+            saved_inputs,
+            "{which:?}: inputs are part of the state"
+        );
+        let (t_again, second) = drive(which, &fmu, &inst, t, 0.01, 30);
+        assert_eq!(t_again, t_end);
+        assert_eq!(
+            first, second,
+            "{which:?}: restoring an FMU state must continue bit for bit"
+        );
+        // And once more, from the same state (it is not consumed by fmi2SetFMUstate).
+        assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
+        let (_, third) = drive(which, &fmu, &inst, t, 0.01, 30);
+        assert_eq!(first, third, "{which:?}");
+        assert_ne!(record(&fmu, &inst), initial, "{which:?}: the outputs did not move");
+        if which == Which::Plant {
+            let x_p = get(&inst, vr(&fmu, "x_p"));
+            assert!(x_p > 0.11, "the piston moved: {x_p}");
+        }
+        assert!(inst.log().iter().all(|r| r.status != Status::Error), "{which:?}");
+        assert_eq!(inst.free_fmu_state(saved).unwrap(), Status::Ok);
+    }
 }
 
 #[test]
 fn serialized_states_continue_bit_for_bit_in_any_instance() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "serialize");
         let inst = initialized(&fmu, "serialize");
         let (t, _) = drive(which, &fmu, &inst, 0.0, 0.01, 15);
@@ -1144,7 +1245,7 @@ fn serialized_states_continue_bit_for_bit_in_any_instance() {
 
 #[test]
 fn corrupted_serialized_states_are_refused_and_the_instance_recovers() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "corrupt");
         let inst = initialized(&fmu, "corrupt");
         let outputs = real_outputs(&fmu);
@@ -1217,7 +1318,7 @@ fn corrupted_serialized_states_are_refused_and_the_instance_recovers() {
 
 #[test]
 fn fmu_state_pointer_misuse_is_an_error_not_a_crash() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "misuse");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let a = initialized(&fmu, "a");
@@ -1310,7 +1411,7 @@ fn fmu_state_pointer_misuse_is_an_error_not_a_crash() {
 
 #[test]
 fn status_queries_report_the_last_successful_time_and_discard_the_rest() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "status");
         let inst = initialized(&fmu, "status");
         let t = steps(&inst, 0.0, 2e-3, 3);
@@ -1444,11 +1545,37 @@ fn failed_steps_return_discard_with_last_successful_time_and_terminated() {
     let t = steps(&inst, 0.0, 0.01, 2);
     inst.take_log();
     check_failed_step(Which::Controller, &fmu, &inst, t, 0.01);
+
+    // Stewart platform: a platform of 1e-300 kg under full current on every leg.
+    let which = Which::StewartPlant;
+    let fmu = open(which, "discard");
+    let inst = fmu.instantiate("discard", false, true).unwrap();
+    set_ok(&inst, vr(&fmu, "m_pl"), 1e-300);
+    start(&inst);
+    let i_v: Vec<u32> = (1..=6).map(|k| vr(&fmu, &format!("i_v[{k}]"))).collect();
+    assert_eq!(inst.set_real(&i_v, &[0.015; 6]).unwrap(), Status::Ok);
+    inst.take_log();
+    check_failed_step(which, &fmu, &inst, 0.0, 1.0);
+
+    // Stewart controller: a heave sine of 10 mm (well inside the workspace) at 1e300 Hz from
+    // t_start = 25 ms: its acceleration is infinite, so the third 10 ms step (its end point
+    // has no finite outputs) is discarded.
+    let which = Which::StewartController;
+    let fmu = open(which, "discard");
+    let inst = fmu.instantiate("discard", false, true).unwrap();
+    assert_eq!(inst.set_integer(&[vr(&fmu, "reference")], &[4]).unwrap(), Status::Ok);
+    for (name, value) in [("amplitude_z", 0.01), ("t_start", 0.025), ("frequency", 1e300)] {
+        set_ok(&inst, vr(&fmu, name), value);
+    }
+    start(&inst);
+    let t = steps(&inst, 0.0, 0.01, 2);
+    inst.take_log();
+    check_failed_step(which, &fmu, &inst, t, 0.01);
 }
 
 #[test]
 fn directional_and_output_derivatives_are_not_provided() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "derivatives");
         let cs = fmu.co_simulation().clone();
         assert!(!cs.provides_directional_derivative);
@@ -1540,20 +1667,83 @@ fn plant_input_derivatives_ramp_the_current_within_a_step() {
 }
 
 #[test]
-fn controller_cannot_interpolate_inputs() {
-    let fmu = open(Which::Controller, "interpolate");
-    assert!(!fmu.co_simulation().can_interpolate_inputs);
-    let inst = initialized(&fmu, "interpolate");
-    let s = inst
-        .set_real_input_derivatives(&[vr(&fmu, "x_p")], &[1], &[0.1])
-        .unwrap();
-    expect_error(
-        &inst,
-        s,
-        "fmi2SetRealInputDerivatives",
-        &["canInterpolateInputs"],
+fn stewart_plant_input_derivatives_ramp_the_currents_within_a_step() {
+    let fmu = open(Which::StewartPlant, "ramp");
+    assert!(fmu.co_simulation().can_interpolate_inputs);
+    let i_v: Vec<u32> = (1..=6).map(|k| vr(&fmu, &format!("i_v[{k}]"))).collect();
+    let i_hold: Vec<u32> = (1..=6).map(|k| vr(&fmu, &format!("i_hold[{k}]"))).collect();
+    let (z, x_p) = (vr(&fmu, "z"), vr(&fmu, "x_p[1]"));
+    let slope = 0.02; // A/s on every leg: 2 mA after 0.1 s, the platform rises
+    let h = 0.1;
+
+    let ramped = initialized(&fmu, "ramped");
+    let hold = get_all(&ramped, &i_hold);
+    assert_eq!(ramped.set_real(&i_v, &hold).unwrap(), Status::Ok);
+    assert_eq!(
+        ramped
+            .set_real_input_derivatives(&i_v, &[1; 6], &[slope; 6])
+            .unwrap(),
+        Status::Ok
     );
-    assert_error_state(&inst, vr(&fmu, "x_p"), vr(&fmu, "i_v"));
+    steps(&ramped, 0.0, h, 1);
+    let z_ramped = get(&ramped, z);
+
+    let held = initialized(&fmu, "held");
+    assert_eq!(held.set_real(&i_v, &hold).unwrap(), Status::Ok);
+    steps(&held, 0.0, h, 1);
+    let z_held = get(&held, z);
+    assert!(z_held.abs() < 1e-6, "the hold currents keep the platform at home: z = {z_held}");
+    assert!(z_ramped - z_held > 1e-3, "the ramp must lift the platform: {z_ramped} vs {z_held}");
+
+    // By hand: 1 ms steps with the currents at each step's midpoint.
+    let by_hand = initialized(&fmu, "by hand");
+    let n = 100;
+    let mut t = 0.0;
+    for _ in 0..n {
+        let now: Vec<f64> = hold.iter().map(|i| i + slope * (t + 0.5 * h / n as f64)).collect();
+        assert_eq!(by_hand.set_real(&i_v, &now).unwrap(), Status::Ok);
+        t = steps(&by_hand, t, h / n as f64, 1);
+    }
+    let z_hand = get(&by_hand, z);
+    assert!(
+        (z_ramped - z_hand).abs() < 0.02 * z_ramped,
+        "ramp {z_ramped} vs by hand {z_hand}"
+    );
+
+    // Refused: a non-input, an unsupported order, a non-finite slope.
+    let inst = initialized(&fmu, "refused");
+    for (target, order, value, needles) in [
+        (x_p, 1, 1.0, &["x_p[1]", "not an input"][..]),
+        (vr(&fmu, "z_0"), 1, 1.0, &["z_0", "not an input"][..]),
+        (i_v[5], 2, 1.0, &["i_v[6]", "order 2"][..]),
+        (i_v[0], 0, 1.0, &["order 0"][..]),
+        (i_v[2], 1, f64::NAN, &["i_v[3]", "not finite"][..]),
+    ] {
+        let s = inst
+            .set_real_input_derivatives(&[target], &[order], &[value])
+            .unwrap();
+        expect_error(&inst, s, "fmi2SetRealInputDerivatives", needles);
+        assert_error_state(&inst, i_v[0], x_p);
+        reset_and_start(&inst);
+    }
+}
+
+#[test]
+fn controllers_cannot_interpolate_inputs() {
+    for which in [Which::Controller, Which::StewartController] {
+        let fmu = open(which, "interpolate");
+        assert!(!fmu.co_simulation().can_interpolate_inputs);
+        let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
+        let inst = initialized(&fmu, "interpolate");
+        let s = inst.set_real_input_derivatives(&[input], &[1], &[0.1]).unwrap();
+        expect_error(
+            &inst,
+            s,
+            "fmi2SetRealInputDerivatives",
+            &["canInterpolateInputs"],
+        );
+        assert_error_state(&inst, input, output);
+    }
 }
 
 #[test]
@@ -1680,8 +1870,8 @@ fn plant_starts_in_static_equilibrium_with_its_calculated_parameters() {
 }
 
 #[test]
-fn neither_fmu_has_string_variables() {
-    for which in Which::BOTH {
+fn no_fmu_has_string_variables() {
+    for which in Which::ALL {
         let fmu = open(which, "strings");
         assert!(fmu
             .model_description()
@@ -1713,7 +1903,7 @@ fn neither_fmu_has_string_variables() {
 
 #[test]
 fn every_fmi2_function_is_exported_and_answers() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "every");
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let mut called: BTreeSet<&str> = BTreeSet::new();
@@ -1770,7 +1960,7 @@ fn every_fmi2_function_is_exported_and_answers() {
         );
         call(
             "fmi2SetReal",
-            inst.set_real(&[input], &[if which == Which::Plant { 1e-4 } else { 0.1 }])
+            inst.set_real(&[input], &[if which.is_plant() { 1e-4 } else { 0.15 }])
                 .unwrap(),
             Status::Ok,
         );
@@ -1789,7 +1979,7 @@ fn every_fmi2_function_is_exported_and_answers() {
             inst.set_string(&[], &[]).unwrap(),
             Status::Ok,
         );
-        let want = if which == Which::Plant {
+        let want = if fmu.co_simulation().can_interpolate_inputs {
             Status::Ok
         } else {
             Status::Error
@@ -1889,7 +2079,7 @@ fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
             String::from_utf8_lossy(&result.stderr)
         );
     }
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let id = which.identifier();
         let name = format!("{id}.fmu");
         let a = std::fs::read(out[0].path().join(&name)).unwrap();
@@ -2233,6 +2423,256 @@ fn model_descriptions_validate_and_match_the_interface_of_the_spec() {
     assert_eq!(items("FlowVelocity"), ["1=measured", "2=corrected"]);
 }
 
+/// The Stewart platform's parameters (stewart.md): the leg parameters of plant.md without the
+/// 1-dof mechanism's, then the geometry and the rigid body. Name and default.
+const STEWART_PARAMETERS: [(&str, f64); 40] = [
+    ("p_s", 110e5),
+    ("p_T", 1e5),
+    ("A_1", 6.41e-4),
+    ("A_2", 2.56e-4),
+    ("stroke", 0.30),
+    ("V_01", 2e-5),
+    ("V_02", 2e-5),
+    ("beta", 1.4e9),
+    ("air_fraction", 1e-4),
+    ("p_cavitation", 0.3e5),
+    ("C_pin", 1e-13),
+    ("R_11", 6.57e8),
+    ("R_12", 6.57e8),
+    ("I_11", 3.75e7),
+    ("I_12", 3.75e7),
+    ("C_11", 1.072e-12),
+    ("C_12", 1.072e-12),
+    ("Q_N", 6.3333e-4),
+    ("dp_N", 35e5),
+    ("i_N", 0.015),
+    ("K_0", 1.0e-9),
+    ("dp_reg", 1e4),
+    ("F_c", 50.0),
+    ("F_s", 80.0),
+    ("v_s", 0.01),
+    ("sigma", 300.0),
+    ("v_th", 1e-3),
+    ("k_stop", 1e8),
+    ("c_stop", 1e5),
+    ("g", 9.81),
+    ("r_a", 0.80),
+    ("r_b", 0.50),
+    ("beta_a", 12.0 * std::f64::consts::PI / 180.0),
+    ("beta_b", 12.0 * std::f64::consts::PI / 180.0),
+    ("h_c", 0.10),
+    ("l_0", 1.00),
+    ("m_pl", 250.0),
+    ("I_xx", 25.0),
+    ("I_yy", 25.0),
+    ("I_zz", 40.0),
+];
+
+/// The 1-dof mechanism's parameters, which the Stewart FMUs must not declare.
+const BEAM_PARAMETERS: [&str; 11] = [
+    "r_1", "r_2", "r_3", "L_0", "J_beam", "m_load", "J_cyl", "m_p", "b_pin", "beam_moment", "cyl_moment",
+];
+
+/// `name[1]` … `name[6]`.
+fn legs(name: &str) -> Vec<String> {
+    (1..=6).map(|k| format!("{name}[{k}]")).collect()
+}
+
+fn variable<'a>(md: &'a ModelDescription, name: &str) -> &'a model_description::ScalarVariable {
+    md.model_variables
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{}: no {name}", md.model_name))
+}
+
+/// The unit and display unit of a Real (`None` for a non-Real).
+fn units(v: &model_description::ScalarVariable) -> Option<(Option<String>, Option<String>)> {
+    match &v.kind {
+        VariableKind::Real { attributes, .. } => Some((attributes.unit.clone(), attributes.display_unit.clone())),
+        _ => None,
+    }
+}
+
+#[test]
+fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
+    let plant = open(Which::StewartPlant, "md");
+    let controller = open(Which::StewartController, "md");
+    let (mp, mc) = (read_md(&plant), read_md(&controller));
+    for (md, id) in [(&mp, "StewartPlatform"), (&mc, "StewartController")] {
+        let problems = model_description::validate::validate(md);
+        assert!(problems.is_empty(), "{id}: {problems:#?}");
+        assert_eq!(md.fmi_version, "2.0");
+        assert_eq!(md.model_name, id);
+        assert_eq!(md.variable_naming_convention.as_deref(), Some("structured"), "{id}");
+        let cs = md.co_simulation.as_ref().unwrap();
+        assert_eq!(cs.model_identifier, id);
+        assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state, "{id}");
+        assert!(cs.can_handle_variable_communication_step_size, "{id}");
+        assert!(!cs.can_run_asynchronuously, "{id}: fmi2CancelStep is never allowed");
+        assert!(!cs.can_be_instantiated_only_once_per_process && !cs.needs_execution_tool, "{id}");
+        // Structured names: every array element is `name[k]`, k = 1…6, all six present.
+        for v in md.model_variables.iter().filter(|v| v.name.contains('[')) {
+            let (base, rest) = v.name.split_once('[').unwrap();
+            let k: usize = rest.strip_suffix(']').and_then(|k| k.parse().ok()).unwrap_or_else(|| panic!("{id}: {}", v.name));
+            assert!((1..=6).contains(&k), "{id}: {}", v.name);
+            for other in legs(base) {
+                variable(md, &other);
+            }
+        }
+        for name in BEAM_PARAMETERS {
+            assert!(md.model_variables.iter().all(|v| v.name != name), "{id} declares the 1-dof {name}");
+        }
+    }
+    assert!(mp.co_simulation.as_ref().unwrap().can_interpolate_inputs);
+    assert!(!mc.co_simulation.as_ref().unwrap().can_interpolate_inputs);
+
+    // The same parameter set in both, with the spec's defaults, identical starts and units.
+    for (name, default) in STEWART_PARAMETERS {
+        let (vp, vc) = (variable(&mp, name), variable(&mc, name));
+        for v in [vp, vc] {
+            assert_eq!((v.causality, v.variability), (Causality::Parameter, Variability::Fixed), "{name}");
+        }
+        let (sp, sc) = (real_start(&mp, name).unwrap(), real_start(&mc, name).unwrap());
+        assert_eq!(sp.to_bits(), sc.to_bits(), "{name}: plant {sp}, controller {sc}");
+        assert!((sp - default).abs() <= 1e-4 * default.abs(), "{name}: {sp}, stewart.md {default}");
+        assert_eq!(units(vp), units(vc), "{name}: units differ");
+        assert!(units(vp).unwrap().0.is_some(), "{name} has no unit");
+    }
+    let (twelve, deg) = (12.0f64.to_radians(), 180.0 / std::f64::consts::PI);
+    assert!((real_start(&mp, "beta_a").unwrap() - twelve).abs() < 1e-15);
+    // Nothing else is a model parameter: the plant adds the initial pose and its tolerance,
+    // the controller its gains (tunable) and its reference.
+    let fixed_reals = |md: &ModelDescription| -> BTreeSet<String> {
+        md.model_variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter && v.variability == Variability::Fixed)
+            .filter(|v| matches!(v.kind, VariableKind::Real { .. }))
+            .map(|v| v.name.clone())
+            .collect()
+    };
+    let expected: BTreeSet<String> = STEWART_PARAMETERS.iter().map(|(n, _)| n.to_string()).collect();
+    let pose_0: BTreeSet<String> =
+        ["x_0", "y_0", "z_0", "roll_0", "pitch_0", "yaw_0", "tolerance"].iter().map(|n| n.to_string()).collect();
+    assert_eq!(fixed_reals(&mp), &expected | &pose_0, "StewartPlatform parameters");
+    let coordinates = ["x", "y", "z", "roll", "pitch", "yaw"];
+    let mut reference: BTreeSet<String> = ["t_start", "duration", "frequency"].iter().map(|n| n.to_string()).collect();
+    for c in coordinates {
+        reference.extend([format!("{c}_start"), format!("{c}_end"), format!("amplitude_{c}")]);
+    }
+    assert_eq!(fixed_reals(&mc), &expected | &reference, "StewartController parameters");
+
+    let (bar, mm, ma) = (1e-5, 1e3, 1e3);
+    use Causality::{CalculatedParameter as Calc, Input, Output, Parameter};
+    // Plant.
+    for k in 1..=6 {
+        check_variable(&mp, &format!("i_v[{k}]"), Input, "A", Some(("mA", ma)));
+        check_variable(&mp, &format!("x_p[{k}]"), Output, "m", Some(("mm", mm)));
+        check_variable(&mp, &format!("v_p[{k}]"), Output, "m/s", Some(("mm/s", mm)));
+        check_variable(&mp, &format!("p_1[{k}]"), Output, "Pa", Some(("bar", bar)));
+        check_variable(&mp, &format!("p_2[{k}]"), Output, "Pa", Some(("bar", bar)));
+        check_variable(&mp, &format!("i_hold[{k}]"), Calc, "A", Some(("mA", ma)));
+        let f = variable(&mp, &format!("F_leg[{k}]"));
+        assert_eq!((f.causality, units(f).unwrap().0.as_deref()), (Output, Some("N")), "F_leg[{k}]");
+        assert_eq!(real_start(&mp, &format!("i_v[{k}]")), Some(0.0));
+    }
+    check_variable(&mp, "z_home", Calc, "m", Some(("mm", mm)));
+    for c in ["x", "y", "z"] {
+        check_variable(&mp, c, Output, "m", Some(("mm", mm)));
+        check_variable(&mp, &format!("v_{c}"), Output, "m/s", Some(("mm/s", mm)));
+        check_variable(&mp, &format!("omega_{c}"), Output, "rad/s", Some(("deg/s", deg)));
+        check_variable(&mp, &format!("{c}_0"), Parameter, "m", Some(("mm", mm)));
+        assert_eq!(real_start(&mp, &format!("{c}_0")), Some(0.0), "{c}_0: home");
+    }
+    for a in ["roll", "pitch", "yaw"] {
+        check_variable(&mp, a, Output, "rad", Some(("deg", deg)));
+        check_variable(&mp, &format!("{a}_0"), Parameter, "rad", Some(("deg", deg)));
+        assert_eq!(real_start(&mp, &format!("{a}_0")), Some(0.0), "{a}_0: home");
+    }
+    for (name, unit, display) in [("p_s", "Pa", ("bar", bar)), ("i_N", "A", ("mA", ma)), ("Q_N", "m3/s", ("l/min", 6e4)), ("stroke", "m", ("mm", mm)), ("r_a", "m", ("mm", mm)), ("l_0", "m", ("mm", mm)), ("beta_a", "rad", ("deg", deg))] {
+        check_variable(&mp, name, Parameter, unit, Some(display));
+        check_variable(&mc, name, Parameter, unit, Some(display));
+    }
+    for (name, unit) in [("m_pl", "kg"), ("I_xx", "kg.m2"), ("I_zz", "kg.m2"), ("g", "m/s2")] {
+        assert_eq!(units(variable(&mp, name)).unwrap().0.as_deref(), Some(unit), "{name}");
+    }
+    let cavitating = variable(&mp, "cavitating");
+    assert!(cavitating.causality == Output && matches!(cavitating.kind, VariableKind::Boolean { .. }));
+    assert_eq!(variable(&mp, "K_1").causality, Calc);
+
+    // Controller.
+    for k in 1..=6 {
+        check_variable(&mc, &format!("x_p[{k}]"), Input, "m", Some(("mm", mm)));
+        check_variable(&mc, &format!("v_p[{k}]"), Input, "m/s", Some(("mm/s", mm)));
+        check_variable(&mc, &format!("i_v[{k}]"), Output, "A", Some(("mA", ma)));
+        check_variable(&mc, &format!("e[{k}]"), Output, "m", Some(("mm", mm)));
+        check_variable(&mc, &format!("x_ref[{k}]"), Output, "m", Some(("mm", mm)));
+        let f = variable(&mc, &format!("F_cmd[{k}]"));
+        assert_eq!((f.causality, units(f).unwrap().0.as_deref()), (Output, Some("N")), "F_cmd[{k}]");
+    }
+    for c in ["x", "y", "z"] {
+        check_variable(&mc, &format!("{c}_des"), Input, "m", Some(("mm", mm)));
+        check_variable(&mc, &format!("d{c}_des"), Input, "m/s", Some(("mm/s", mm)));
+        check_variable(&mc, &format!("{c}_est"), Output, "m", Some(("mm", mm)));
+        check_variable(&mc, &format!("{c}_start"), Parameter, "m", Some(("mm", mm)));
+        check_variable(&mc, &format!("{c}_end"), Parameter, "m", Some(("mm", mm)));
+    }
+    for a in ["roll", "pitch", "yaw"] {
+        check_variable(&mc, &format!("{a}_des"), Input, "rad", Some(("deg", deg)));
+        check_variable(&mc, &format!("d{a}_des"), Input, "rad/s", Some(("deg/s", deg)));
+        check_variable(&mc, &format!("{a}_est"), Output, "rad", Some(("deg", deg)));
+        check_variable(&mc, &format!("{a}_start"), Parameter, "rad", Some(("deg", deg)));
+        check_variable(&mc, &format!("{a}_end"), Parameter, "rad", Some(("deg", deg)));
+    }
+    check_variable(&mc, "i_max", Parameter, "A", Some(("mA", ma)));
+    check_variable(&mc, "omega", Parameter, "rad/s", None);
+    let saturated = variable(&mc, "saturated");
+    assert!(saturated.causality == Output && matches!(saturated.kind, VariableKind::Boolean { .. }));
+    // controller.md gains (tunable) and stewart.md reference defaults (home, 0.1 s, 0.5 s, 1 Hz).
+    let pi = std::f64::consts::PI;
+    for (name, default, variability) in [
+        ("omega", 10.0 * pi, Variability::Tunable),
+        ("zeta", 1.0, Variability::Tunable),
+        ("i_max", 0.015, Variability::Tunable),
+        ("t_start", 0.1, Variability::Fixed),
+        ("duration", 0.5, Variability::Fixed),
+        ("frequency", 1.0, Variability::Fixed),
+        ("x_start", 0.0, Variability::Fixed),
+        ("yaw_end", 0.0, Variability::Fixed),
+        ("amplitude_z", 0.0, Variability::Fixed),
+    ] {
+        let v = variable(&mc, name);
+        assert_eq!((v.causality, v.variability), (Parameter, variability), "{name}");
+        assert!((real_start(&mc, name).unwrap() - default).abs() < 1e-12, "{name}");
+    }
+    for (name, declared, start) in [("flow_velocity", "FlowVelocity", 2), ("reference", "TaskReference", 3)] {
+        let VariableKind::Enumeration { declared_type, start: s, .. } = &variable(&mc, name).kind else {
+            panic!("{name}")
+        };
+        assert_eq!((declared_type.as_str(), *s), (declared, Some(start)), "{name}");
+    }
+    let items = |ty: &str| -> Vec<String> {
+        match &mc.simple_type(ty).unwrap().kind {
+            model_description::SimpleTypeKind::Enumeration { items, .. } => {
+                items.iter().map(|i| format!("{}={}", i.value, i.name)).collect()
+            }
+            other => panic!("{ty}: {other:?}"),
+        }
+    };
+    assert_eq!(items("TaskReference"), ["1=external", "2=hold", "3=quintic", "4=sine"]);
+    assert_eq!(items("FlowVelocity"), ["1=measured", "2=corrected"]);
+    // The controller's i_v[k] feed through from every measured leg (ModelStructure).
+    let index = |name: &str| mc.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
+    for k in 1..=6 {
+        let unknown = mc.model_structure.outputs.iter().find(|u| u.index == index(&format!("i_v[{k}]"))).unwrap();
+        let deps = unknown.dependencies.clone().unwrap_or_default();
+        for j in 1..=6 {
+            for input in [format!("x_p[{j}]"), format!("v_p[{j}]")] {
+                assert!(deps.contains(&index(&input)), "i_v[{k}] must depend on {input}: {deps:?}");
+            }
+        }
+    }
+}
+
 /// The inputs that `name`'s InitialUnknown depends on (its dependencies that are inputs).
 fn initial_input_dependencies(md: &ModelDescription, name: &str) -> Vec<String> {
     let index = md.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
@@ -2271,5 +2711,37 @@ fn initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_init
     // The loop: controller.i_v needs plant.x_p and plant.v_p, which need no input.
     for feedback in ["x_p", "v_p"] {
         assert!(!initial_input_dependencies(&mp, feedback).contains(&"i_v".to_owned()));
+    }
+}
+
+/// The same for the Stewart pair: the platform's initial state is the equilibrium at the
+/// initial pose, from the parameters alone, so plant x_p[k], v_p[k] → controller, controller
+/// i_v[k] → plant has no algebraic loop at initialisation.
+#[test]
+fn stewart_initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_initial_loop() {
+    let (plant, controller) = (open(Which::StewartPlant, "init-deps"), open(Which::StewartController, "init-deps"));
+    let (mp, mc) = (read_md(&plant), read_md(&controller));
+    for md in [&mp, &mc] {
+        assert!(md.model_structure.initial_unknowns.iter().all(|u| u.dependencies.is_some()), "{}", md.model_name);
+    }
+    let mut states: Vec<String> = ["x", "y", "z", "roll", "pitch", "yaw", "v_x", "omega_z", "z_home"].iter().map(|s| s.to_string()).collect();
+    for array in ["x_p", "v_p", "p_1", "p_2", "F_leg", "i_hold"] {
+        states.extend(legs(array));
+    }
+    for state in &states {
+        assert!(initial_input_dependencies(&mp, state).is_empty(), "StewartPlatform {state}");
+    }
+    // The initial pose is among the Knowns of the initial x_p[k].
+    let index = |md: &ModelDescription, name: &str| md.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
+    for k in 1..=6 {
+        let u = mp.model_structure.initial_unknowns.iter().find(|u| u.index == index(&mp, &format!("x_p[{k}]"))).unwrap();
+        let deps = u.dependencies.as_ref().unwrap();
+        for p in ["x_0", "z_0", "yaw_0", "l_0"] {
+            assert!(deps.contains(&index(&mp, p)), "x_p[{k}] at initialisation must depend on {p}");
+        }
+        let i_v = initial_input_dependencies(&mc, &format!("i_v[{k}]"));
+        for j in 1..=6 {
+            assert!(i_v.contains(&format!("x_p[{j}]")) && i_v.contains(&format!("v_p[{j}]")), "i_v[{k}]: {i_v:?}");
+        }
     }
 }

@@ -39,7 +39,12 @@ fn fuzz(which: Which, default_sequences: u64) -> Stats {
     let mut failures = 0;
     let clock = std::time::Instant::now();
     for k in first..first + sequences {
-        let salt = if which == Which::Plant { 1 } else { 2 };
+        let salt = match which {
+            Which::Plant => 1,
+            Which::Controller => 2,
+            Which::StewartPlant => 3,
+            Which::StewartController => 4,
+        };
         let mut source = SplitMix64(seed ^ k.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt);
         let label = format!("{which:?}, FUZZ_SEED={seed} FUZZ_FIRST={k} FUZZ_SEQUENCES=1");
         if !keep_going {
@@ -90,14 +95,30 @@ fn assert_coverage(which: Which, s: &Stats) {
     assert!(s.states_deserialized > 0 && s.refused_instantiations > 0, "{which:?}: {s:?}");
 }
 
+/// The default number of sequences per FMU: the budget of 8,000 sequences (the two 1-dof
+/// FMUs had 4,000 each) split over the four FMUs.
+const SEQUENCES: u64 = 2000;
+
 #[test]
 fn plant_survives_random_call_sequences() {
-    let s = fuzz(Which::Plant, 4000);
+    let s = fuzz(Which::Plant, SEQUENCES);
     assert_coverage(Which::Plant, &s);
 }
 
 #[test]
 fn controller_survives_random_call_sequences() {
-    let s = fuzz(Which::Controller, 4000);
+    let s = fuzz(Which::Controller, SEQUENCES);
     assert_coverage(Which::Controller, &s);
+}
+
+#[test]
+fn stewart_platform_survives_random_call_sequences() {
+    let s = fuzz(Which::StewartPlant, SEQUENCES);
+    assert_coverage(Which::StewartPlant, &s);
+}
+
+#[test]
+fn stewart_controller_survives_random_call_sequences() {
+    let s = fuzz(Which::StewartController, SEQUENCES);
+    assert_coverage(Which::StewartController, &s);
 }

@@ -1,4 +1,4 @@
-//! Many instances of both FMUs in one process: 50 side by side with different parameters,
+//! Many instances of each of the four FMUs in one process: 50 side by side with different parameters,
 //! stepped interleaved, and 4 threads × 6 instances of one loaded library stepping at the same
 //! time. Proves the instances are independent: each reproduces, bit for bit, a run of a lone
 //! instance with its parameter, and different parameters give different results.
@@ -13,18 +13,11 @@ use common::*;
 const H: f64 = 1e-3;
 const STEPS: usize = 40;
 
-/// The parameter each instance gets its own value of, and that value for instance `k`.
-fn parameter(which: Which, k: usize) -> (&'static str, f64) {
-    match which {
-        Which::Plant => ("m_load", 20.0 + 1.5 * k as f64),
-        Which::Controller => ("omega", 10.0 + 0.7 * k as f64),
-    }
-}
-
 /// An initialized instance with parameter value `k`.
 fn instance(which: Which, fmu: &Fmu, k: usize, name: &str) -> Instance {
     let inst = fmu.instantiate(name, false, true).unwrap();
-    let (p, value) = parameter(which, k);
+    // The parameter each instance gets its own value of ([`Which::parameter`]).
+    let (p, value) = which.parameter(k);
     set_ok(&inst, vr(fmu, p), value);
     start(&inst);
     inst
@@ -53,7 +46,7 @@ fn alone(which: Which, k: usize) -> Vec<u64> {
 #[test]
 fn fifty_instances_side_by_side_are_independent() {
     const N: usize = 50;
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "fifty");
         let instances: Vec<Instance> =
             (0..N).map(|k| instance(which, &fmu, k, &format!("side-{k}"))).collect();
@@ -83,7 +76,7 @@ fn fifty_instances_side_by_side_are_independent() {
 fn instances_on_four_threads_at_once_are_independent() {
     const THREADS: usize = 4;
     const PER_THREAD: usize = 6;
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let loaded = open(which, "threads");
         let fmu: Fmu = loaded.fmu.clone();
         let barrier = Arc::new(Barrier::new(THREADS));

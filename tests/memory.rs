@@ -1,4 +1,4 @@
-//! 1,000 instantiate / simulate / free cycles of each FMU leave no growth in memory: the heap
+//! 1,000 instantiate / simulate / free cycles of each of the four FMUs leave no growth in memory: the heap
 //! in use (glibc `mallinfo2`; the FMU libraries use the same system malloc) and the resident
 //! set (`/proc/self/statm`) are measured after a warm-up and after the cycles. Each cycle
 //! initializes, steps, reads, takes, serializes, deserializes and frees FMU states and logs
@@ -81,7 +81,7 @@ fn a_thousand_instance_lives_do_not_grow_the_heap() {
         }
         return;
     }
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "memory");
         for k in 0..WARM_UP {
             cycle(which, &fmu, k);

@@ -22,15 +22,13 @@ const AFTER: usize = 40;
 fn parameter(which: Which) -> (&'static str, f64) {
     match which {
         Which::Plant => ("m_load", 30.0),
-        Which::Controller => ("omega", 40.0),
+        Which::Controller | Which::StewartController => ("omega", 40.0),
+        Which::StewartPlant => ("m_pl", 300.0),
     }
 }
 
 fn which_of(name: &str) -> Which {
-    match name {
-        "Plant" => Which::Plant,
-        _ => Which::Controller,
-    }
+    Which::from_name(name)
 }
 
 fn write_bits(path: &Path, bits: &[u64]) {
@@ -125,7 +123,7 @@ fn child(role: &str, which: Which, file: &Path, out: &Path) {
 
 #[test]
 fn a_state_saved_by_one_process_continues_bit_for_bit_in_another() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let dir = TempDir::new("state-files");
         let (file, out) = (dir.path().join("state.bin"), dir.path().join("out.bin"));
         let (_, second, bytes) = uninterrupted(which, false);
@@ -146,7 +144,7 @@ fn a_state_saved_by_one_process_continues_bit_for_bit_in_another() {
 
 #[test]
 fn a_state_saved_before_initialization_carries_the_parameters_to_another_process() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let dir = TempDir::new("state-early");
         let (file, out) = (dir.path().join("state.bin"), dir.path().join("out.bin"));
         let (first, second, _) = uninterrupted(which, true);
@@ -190,7 +188,7 @@ fn refused(inst: &Instance, bad: &[u8], reals: &[u32], now: &[u64], label: &str)
 
 #[test]
 fn truncated_flipped_and_rechecksummed_states_are_refused_or_harmless() {
-    for which in Which::BOTH {
+    for which in Which::ALL {
         let fmu = open(which, "hostile-state");
         let reals = all_reals(&fmu);
         let inst = initialized(&fmu, "target");

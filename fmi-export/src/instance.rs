@@ -291,7 +291,9 @@ impl<M: Model> Instance<M> {
     /// Recomputes what depends on changed values: the initial state in initialization mode,
     /// the outputs afterwards.
     fn refresh(&mut self, function: &str) -> Result<(), Status> {
-        if !self.dirty {
+        // In the error state the getters serve debugging (FMI 2.0 section 4.2.4): they read the
+        // values held, as they were when the error happened, and compute nothing.
+        if !self.dirty || self.phase == Phase::Error {
             return Ok(());
         }
         if self.phase == Phase::InitializationMode {

@@ -93,12 +93,18 @@ fn task(store: &Store, t: f64) -> TaskTrajectory {
 }
 
 /// Times at which a generated trajectory is checked against the workspace at initialization:
-/// the start, 201 points through the quintic, 400 through one period of the sines.
+/// the start, 201 points through the quintic and one just after it (its end pose, even when
+/// the duration is below the resolution of `t_start`), 400 through one period of the sines.
 fn sample_times(store: &Store, profile: Profile) -> Vec<f64> {
     let t_start = store.real(V::T_START);
     match profile {
         Profile::Hold | Profile::Step => vec![t_start],
-        Profile::Quintic => (0..=200).map(|k| t_start + store.real(V::DURATION) * k as f64 / 200.0).collect(),
+        Profile::Quintic => {
+            let duration = store.real(V::DURATION);
+            let t_end = t_start + duration;
+            let after = t_end + t_end.abs().max(1.0) * 4.0 * f64::EPSILON;
+            (0..=200).map(|k| t_start + duration * k as f64 / 200.0).chain([after]).collect()
+        }
         Profile::Sine => {
             let f = store.real(V::FREQUENCY);
             if f > 0.0 { (0..400).map(|k| t_start + k as f64 / (400.0 * f)).collect() } else { vec![t_start] }

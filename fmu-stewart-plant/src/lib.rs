@@ -14,7 +14,7 @@ use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
 use servo_physics::actuator::{PortPressures, N_HYDRAULIC, P_1, P_2};
 use servo_physics::mechanism::stewart::LEGS;
-use servo_physics::platform::{leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES};
+use servo_physics::platform::{leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT};
 use servo_physics::{ParamSet, StewartParams};
 use std::sync::OnceLock;
 use variables::{vr, Array, V, PARAM_BASE};
@@ -165,7 +165,10 @@ impl Model for StewartPlatform {
 
     fn new(store: &Store) -> Self {
         let plant = PlatformPlant::new(params_of(store));
-        let x = State::zeros();
+        // Until initialization: at rest at home, unit quaternion, empty chambers.
+        let mut x = State::zeros();
+        x[QUAT] = 1.0;
+        x[POS + 2] = plant.platform.z_home;
         StewartPlatform {
             plant,
             x,

@@ -29,6 +29,9 @@ pub fn minimise(problem: &impl Residual, x0: DVector<f64>, what: &str) -> Result
     let mut x = x0;
     let (mut r, mut j) = problem.eval(&x);
     let mut cost = r.norm_squared();
+    if !(cost.is_finite() && j.iter().all(|v| v.is_finite())) {
+        return Err(Error::Invalid(format!("{what}: the residual or its Jacobian is not finite at the start")));
+    }
     let mut mu: f64 = 1e-3;
     for it in 1..=MAX_ITER {
         let d: Vec<f64> = (0..n).map(|c| j.column(c).norm().max(1e-300)).collect();
@@ -47,7 +50,8 @@ pub fn minimise(problem: &impl Residual, x0: DVector<f64>, what: &str) -> Result
         let x_new = &x + &delta;
         let (r_new, j_new) = problem.eval(&x_new);
         let cost_new = r_new.norm_squared();
-        if cost_new.is_finite() && cost_new <= cost {
+        // A non-finite Jacobian is refused as a step: nalgebra's SVD need not terminate on it.
+        if cost_new.is_finite() && cost_new <= cost && j_new.iter().all(|v| v.is_finite()) {
             let small_step = (0..n).all(|c| delta[c].abs() * d[c] <= 1e-12 * (x_new[c].abs() * d[c] + 1e-300));
             let small_gain = cost - cost_new <= 1e-14 * cost;
             x = x_new;
@@ -96,5 +100,12 @@ mod tests {
         let p = Exp { t, y };
         let res = minimise(&p, DVector::from_column_slice(&[1.0, 0.2]), "exp").unwrap();
         assert!((res.x[0] - 3.0).abs() < 1e-8 && (res.x[1] - 1.7).abs() < 1e-8, "{:?}", res.x);
+    }
+
+    #[test]
+    fn a_non_finite_start_is_refused() {
+        let p = Exp { t: vec![0.0, 0.1, f64::NAN], y: vec![1.0, 0.9, 0.8] };
+        let e = minimise(&p, DVector::from_column_slice(&[1.0, 0.2]), "exp").err().map(|e| e.to_string());
+        assert!(e.as_deref().is_some_and(|m| m.contains("not finite")), "{e:?}");
     }
 }

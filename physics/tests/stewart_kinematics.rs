@@ -246,6 +246,24 @@ fn invalid_platforms_are_refused_by_name() {
     p.platform.m_pl = f64::NAN;
     assert_eq!(p.validate().unwrap_err().name, "m_pl");
     assert_eq!(StewartParams::default().validate(), Ok(()));
+    // Legs so long that the home height overflows: refused (the SVD never sees the NaN J).
+    let mut p = StewartParams::default();
+    p.platform.l_0 = 1e300;
+    assert_eq!(p.validate().unwrap_err().name, "l_0");
+    let mut p = StewartParams::default();
+    p.actuator.stroke = 1e160;
+    assert!(p.validate().is_err());
+}
+
+#[test]
+fn the_condition_number_of_a_non_finite_matrix_is_nan() {
+    let (_, plat) = platform();
+    let mut j = plat.jacobian(&plat.legs(&Pose::home(plat.z_home)));
+    assert!(condition(&j).is_finite());
+    for bad in [f64::NAN, f64::INFINITY] {
+        j[(2, 4)] = bad;
+        assert!(condition(&j).is_nan());
+    }
 }
 
 #[test]

@@ -7,30 +7,60 @@ use std::path::{Path, PathBuf};
 pub use fmi_import::{ffi, Fmu, Instance, LogRecord, Status, StatusKind};
 use model_description::{Causality, VariableKind};
 
-/// One of the two FMUs of this project.
+/// One of the four FMUs of this project: the 1-dof servo's plant and controller, and the
+/// 6-dof Stewart platform's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Which {
     Plant,
     Controller,
+    StewartPlant,
+    StewartController,
 }
 
 impl Which {
+    /// The two 1-dof FMUs (for tests of their physics).
     pub const BOTH: [Which; 2] = [Which::Plant, Which::Controller];
+    /// The two Stewart platform FMUs.
+    pub const STEWART: [Which; 2] = [Which::StewartPlant, Which::StewartController];
+    /// Every FMU (for the generic FMI tests).
+    pub const ALL: [Which; 4] = [Which::Plant, Which::Controller, Which::StewartPlant, Which::StewartController];
 
     /// The model identifier (= archive and library name).
     pub fn identifier(self) -> &'static str {
         match self {
             Which::Plant => "HydraulicServo",
             Which::Controller => "JointSpaceController",
+            Which::StewartPlant => "StewartPlatform",
+            Which::StewartController => "StewartController",
         }
     }
 
-    /// The other FMU.
+    /// The variant whose `Debug` name is `name` (for child processes).
+    pub fn from_name(name: &str) -> Which {
+        Which::ALL
+            .into_iter()
+            .find(|w| format!("{w:?}") == name)
+            .unwrap_or_else(|| panic!("no FMU {name:?}"))
+    }
+
+    /// The other FMU of the same pair (plant <-> controller).
     pub fn other(self) -> Which {
         match self {
             Which::Plant => Which::Controller,
             Which::Controller => Which::Plant,
+            Which::StewartPlant => Which::StewartController,
+            Which::StewartController => Which::StewartPlant,
         }
+    }
+
+    /// A plant (an integrator inside fmi2DoStep, `canInterpolateInputs`), not a controller.
+    pub fn is_plant(self) -> bool {
+        matches!(self, Which::Plant | Which::StewartPlant)
+    }
+
+    /// One of the 6-dof Stewart platform FMUs.
+    pub fn is_stewart(self) -> bool {
+        matches!(self, Which::StewartPlant | Which::StewartController)
     }
 
     /// A Real input that is settable in every state that allows fmi2SetReal.
@@ -38,6 +68,17 @@ impl Which {
         match self {
             Which::Plant => "i_v",
             Which::Controller => "x_p",
+            Which::StewartPlant => "i_v[1]",
+            Which::StewartController => "x_p[1]",
+        }
+    }
+
+    /// A good value of [`Which::input`], different from its start value.
+    pub fn input_value(self) -> f64 {
+        match self {
+            Which::Plant | Which::StewartPlant => 1e-3,
+            Which::Controller => 0.095,
+            Which::StewartController => 0.145,
         }
     }
 
@@ -46,6 +87,28 @@ impl Which {
         match self {
             Which::Plant => "x_p",
             Which::Controller => "i_v",
+            Which::StewartPlant => "x_p[1]",
+            Which::StewartController => "i_v[1]",
+        }
+    }
+
+    /// A Boolean output.
+    pub fn boolean(self) -> &'static str {
+        if self.is_plant() {
+            "cavitating"
+        } else {
+            "saturated"
+        }
+    }
+
+    /// A parameter with a physical effect, and a value for it that differs from its default
+    /// (`k` = 0, 1, ... gives different values).
+    pub fn parameter(self, k: usize) -> (&'static str, f64) {
+        let k = k as f64;
+        match self {
+            Which::Plant => ("m_load", 20.0 + 1.5 * k),
+            Which::Controller | Which::StewartController => ("omega", 10.0 + 0.7 * k),
+            Which::StewartPlant => ("m_pl", 200.0 + 2.5 * k),
         }
     }
 
@@ -213,8 +276,8 @@ pub fn expect_logged(log: &[LogRecord], status: Status, function: &str, needles:
 }
 
 /// Asserts the instance is in the error state: fmi2DoStep, fmi2SetReal, fmi2Terminate and
-/// fmi2EnterInitializationMode are illegal, fmi2GetReal and fmi2GetFMUstate still work
-/// (FMI 2.0 §4.2.4). Leaves the instance in the error state with an empty log.
+/// fmi2EnterInitializationMode are illegal, fmi2GetReal (a finite value) and fmi2GetFMUstate
+/// still work (FMI 2.0 §4.2.4). Leaves the instance in the error state with an empty log.
 pub fn assert_error_state(inst: &Instance, input: u32, output: u32) {
     let illegal = |status: Status, function: &str| {
         expect_error(inst, status, function, &["illegal call sequence", "error"]);
@@ -233,6 +296,7 @@ pub fn assert_error_state(inst: &Instance, input: u32, output: u32) {
         "{:?}",
         inst.log()
     );
+    assert!(v[0].is_finite(), "fmi2GetReal in the error state gave {}", v[0]);
     let state = inst
         .get_fmu_state()
         .unwrap_or_else(|e| panic!("fmi2GetFMUstate in error: {e}"));
@@ -272,13 +336,40 @@ pub type Signal = (&'static str, fn(f64) -> f64);
 /// A [`Signal`] with its input resolved to a value reference.
 pub type VrSignal = (u32, fn(f64) -> f64);
 
-/// Smooth input signals within the declared ranges.
+/// The Stewart platform's hold current at home (stewart.md: i_hold = -0.02798 mA).
+pub const STEWART_I_HOLD: f64 = -2.797_893_8e-5;
+
+/// Smooth input signals within the declared ranges. The Stewart platform's legs get the hold
+/// current plus sines of different phases (the platform moves by a few mm within 0.6 s); the
+/// Stewart controller's measured legs move by ±2 mm about mid-stroke (home).
 pub fn signals(which: Which) -> Vec<Signal> {
     match which {
         Which::Plant => vec![("i_v", |t| 1e-3 * (0.6 + (12.0 * t).sin()))],
         Which::Controller => vec![
             ("x_p", |t| 0.1 + 0.02 * t),
             ("v_p", |t| 0.02 + 1e-3 * (30.0 * t).sin()),
+        ],
+        Which::StewartPlant => vec![
+            ("i_v[1]", |t| STEWART_I_HOLD + 0.4e-3 * (12.0 * t).sin()),
+            ("i_v[2]", |t| STEWART_I_HOLD + 0.3e-3 * (15.0 * t + 1.0).sin()),
+            ("i_v[3]", |t| STEWART_I_HOLD - 0.4e-3 * (10.0 * t).sin()),
+            ("i_v[4]", |t| STEWART_I_HOLD + 0.2e-3 * (20.0 * t + 2.0).sin()),
+            ("i_v[5]", |t| STEWART_I_HOLD + 0.3e-3 * (9.0 * t + 0.5).sin()),
+            ("i_v[6]", |t| STEWART_I_HOLD - 0.2e-3 * (14.0 * t + 3.0).sin()),
+        ],
+        Which::StewartController => vec![
+            ("x_p[1]", |t| 0.15 + 0.002 * (10.0 * t).sin()),
+            ("x_p[2]", |t| 0.15 - 0.002 * (8.0 * t).sin()),
+            ("x_p[3]", |t| 0.149 + 0.01 * t),
+            ("x_p[4]", |t| 0.151 - 0.01 * t),
+            ("x_p[5]", |t| 0.15 + 0.001 * (12.0 * t + 1.0).sin()),
+            ("x_p[6]", |_| 0.15),
+            ("v_p[1]", |t| 0.02 * (10.0 * t).cos()),
+            ("v_p[2]", |t| -0.016 * (8.0 * t).cos()),
+            ("v_p[3]", |_| 0.01),
+            ("v_p[4]", |_| -0.01),
+            ("v_p[5]", |t| 0.012 * (12.0 * t + 1.0).cos()),
+            ("v_p[6]", |t| 1e-3 * (30.0 * t).sin()),
         ],
     }
 }

@@ -99,6 +99,8 @@ struct RealVar {
     max: f64,
     start: f64,
     input: bool,
+    /// Values not to set ([`avoided`]).
+    avoid: &'static [f64],
 }
 
 /// A smooth input signal for the legal run: (variable name, value at time t).
@@ -138,7 +140,8 @@ pub type Recipe = &'static [(&'static str, Value)];
 
 /// The recipes of this project's FMUs, by model identifier (as in tests/fmi_api.rs): a plant
 /// with an absurd mechanism and full valve current, a controller asked for an unreachable tip
-/// sine.
+/// sine; a platform of 1e-300 kg under full current, a Stewart controller asked for a heave
+/// sine of infinite acceleration (1e300 Hz).
 pub fn recipes(model_identifier: &str) -> Vec<Recipe> {
     match model_identifier {
         "HydraulicServo" => vec![&[
@@ -156,7 +159,33 @@ pub fn recipes(model_identifier: &str) -> Vec<Recipe> {
             ("t_start", Value::Real(0.0)),
             ("amplitude", Value::Real(10.0)),
         ]],
+        "StewartPlatform" => vec![&[
+            ("m_pl", Value::Real(1e-300)),
+            ("i_v[1]", Value::Real(0.015)),
+            ("i_v[2]", Value::Real(0.015)),
+            ("i_v[3]", Value::Real(0.015)),
+            ("i_v[4]", Value::Real(0.015)),
+            ("i_v[5]", Value::Real(0.015)),
+            ("i_v[6]", Value::Real(0.015)),
+        ]],
+        "StewartController" => vec![&[
+            ("reference", Value::Integer(4)),
+            ("amplitude_z", Value::Real(0.01)),
+            ("t_start", Value::Real(0.05)),
+            ("frequency", Value::Real(1e300)),
+        ]],
         _ => vec![],
+    }
+}
+
+/// Values the fuzzer does not set, by model identifier and variable name, because they are
+/// slow, not wrong: `K_0` = 1e-300 or 5e-324 on the platform (closed orifices all but
+/// leak-free) makes a 1 ms step at zero current run into the integrator's step limit after
+/// about 20 s and return Discard.
+pub fn avoided(model_identifier: &str) -> &'static [(&'static str, &'static [f64])] {
+    match model_identifier {
+        "StewartPlatform" => &[("K_0", &[1e-300, 5e-324])],
+        _ => &[],
     }
 }
 
@@ -196,6 +225,8 @@ impl Target {
                 .map(|r| r.iter().map(|(name, v)| (vr(name), *v)).collect())
                 .collect(),
         };
+        let identifier = md.co_simulation.as_ref().map_or(md.model_name.as_str(), |c| c.model_identifier.as_str());
+        let avoid = avoided(identifier);
         for v in &md.model_variables {
             t.all.push(v.value_reference);
             let output = v.causality == Causality::Output;
@@ -207,6 +238,7 @@ impl Target {
                         max: attributes.max.unwrap_or(f64::INFINITY),
                         start: start.unwrap_or(0.0),
                         input: v.causality == Causality::Input,
+                        avoid: avoid.iter().find(|(name, _)| *name == v.name).map_or(&[], |(_, values)| values),
                     });
                     if output {
                         t.outputs.push(v.value_reference);
@@ -1008,6 +1040,15 @@ impl<'t> Fuzzer<'t> {
     /// A value for Real `v`: mostly plausible, sometimes at or beyond its bounds, or not
     /// finite. The flag says the value is certainly refused.
     fn real_value(rng: &mut Rng, v: &RealVar) -> (f64, bool) {
+        let (x, bad) = Self::any_real_value(rng, v);
+        if v.avoid.contains(&x) {
+            (v.start, false)
+        } else {
+            (x, bad)
+        }
+    }
+
+    fn any_real_value(rng: &mut Rng, v: &RealVar) -> (f64, bool) {
         let clamp = |x: f64| x.max(v.min).min(v.max);
         match rng.below(100) {
             0..=49 => {

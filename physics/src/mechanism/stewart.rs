@@ -118,6 +118,9 @@ impl PlatformParams {
                 format!("a mid-stroke leg (l_0 + stroke/2 = {l_mid} m) does not reach across the joints' horizontal span {span} m"),
             );
         }
+        if !platform.z_home.is_finite() {
+            return refuse("l_0", format!("the home height is not finite (l_0 = {} m, stroke = {stroke} m)", self.l_0));
+        }
         let legs = platform.legs(&Pose::home(platform.z_home));
         let cond = condition(&platform.jacobian(&legs));
         if cond.is_nan() || cond >= COND_MAX {
@@ -127,8 +130,12 @@ impl PlatformParams {
     }
 }
 
-/// The 2-norm condition number of a 6×6 matrix (∞ when singular).
+/// The 2-norm condition number of a 6×6 matrix (∞ when singular, NaN when an entry is not
+/// finite: nalgebra's SVD does not terminate on such a matrix, so it is never called there).
 pub fn condition(j: &Matrix6<f64>) -> f64 {
+    if !j.iter().all(|v| v.is_finite()) {
+        return f64::NAN;
+    }
     let s = j.singular_values();
     let (lo, hi) = s.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
     if lo > 0.0 { hi / lo } else { f64::INFINITY }
