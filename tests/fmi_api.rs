@@ -2131,8 +2131,8 @@ fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
     }
 }
 
-/// The plant.md parameter table: name and default.
-const PLANT_PARAMETERS: [(&str, f64); 41] = [
+/// The actuator's parameters (plant.md), a leg of both mechanisms: name and default.
+const LEG_PARAMETERS: [(&str, f64); 30] = [
     ("p_s", 110e5),
     ("p_T", 1e5),
     ("A_1", 6.41e-4),
@@ -2155,6 +2155,18 @@ const PLANT_PARAMETERS: [(&str, f64); 41] = [
     ("i_N", 0.015),
     ("K_0", 1.0e-9),
     ("dp_reg", 1e4),
+    ("F_c", 50.0),
+    ("F_s", 80.0),
+    ("v_s", 0.01),
+    ("sigma", 300.0),
+    ("v_th", 1e-3),
+    ("k_stop", 1e8),
+    ("c_stop", 1e5),
+    ("g", 9.81),
+];
+
+/// The 1-dof beam mechanism's parameters (plant.md): name and default.
+const BEAM_DEFAULTS: [(&str, f64); 11] = [
     ("r_1", 1.04),
     ("r_2", 0.08),
     ("r_3", 1.64),
@@ -2166,15 +2178,12 @@ const PLANT_PARAMETERS: [(&str, f64); 41] = [
     ("beam_moment", 10.91),
     ("cyl_moment", 0.0),
     ("b_pin", 1.44e-7),
-    ("F_c", 50.0),
-    ("F_s", 80.0),
-    ("v_s", 0.01),
-    ("sigma", 300.0),
-    ("v_th", 1e-3),
-    ("k_stop", 1e8),
-    ("c_stop", 1e5),
-    ("g", 9.81),
 ];
+
+/// The plant.md parameter table: the actuator's and the beam's.
+fn plant_parameters() -> impl Iterator<Item = (&'static str, f64)> {
+    LEG_PARAMETERS.into_iter().chain(BEAM_DEFAULTS)
+}
 
 fn read_md(loaded: &Loaded) -> ModelDescription {
     let xml = std::fs::read_to_string(loaded.dir.path().join("modelDescription.xml")).unwrap();
@@ -2265,7 +2274,7 @@ fn model_descriptions_validate_and_match_the_interface_of_the_spec() {
         "JointSpaceController"
     );
 
-    for (name, default) in PLANT_PARAMETERS {
+    for (name, default) in plant_parameters() {
         for md in [&mp, &mc] {
             let v = md.model_variables.iter().find(|v| v.name == name);
             let v = v.unwrap_or_else(|| panic!("{}: no parameter {name}", md.model_name));
@@ -2423,39 +2432,8 @@ fn model_descriptions_validate_and_match_the_interface_of_the_spec() {
     assert_eq!(items("FlowVelocity"), ["1=measured", "2=corrected"]);
 }
 
-/// The Stewart platform's parameters (stewart.md): the leg parameters of plant.md without the
-/// 1-dof mechanism's, then the geometry and the rigid body. Name and default.
-const STEWART_PARAMETERS: [(&str, f64); 40] = [
-    ("p_s", 110e5),
-    ("p_T", 1e5),
-    ("A_1", 6.41e-4),
-    ("A_2", 2.56e-4),
-    ("stroke", 0.30),
-    ("V_01", 2e-5),
-    ("V_02", 2e-5),
-    ("beta", 1.4e9),
-    ("air_fraction", 1e-4),
-    ("p_cavitation", 0.3e5),
-    ("C_pin", 1e-13),
-    ("R_11", 6.57e8),
-    ("R_12", 6.57e8),
-    ("I_11", 3.75e7),
-    ("I_12", 3.75e7),
-    ("C_11", 1.072e-12),
-    ("C_12", 1.072e-12),
-    ("Q_N", 6.3333e-4),
-    ("dp_N", 35e5),
-    ("i_N", 0.015),
-    ("K_0", 1.0e-9),
-    ("dp_reg", 1e4),
-    ("F_c", 50.0),
-    ("F_s", 80.0),
-    ("v_s", 0.01),
-    ("sigma", 300.0),
-    ("v_th", 1e-3),
-    ("k_stop", 1e8),
-    ("c_stop", 1e5),
-    ("g", 9.81),
+/// The Stewart platform's geometry and rigid body (stewart.md): name and default.
+const PLATFORM_DEFAULTS: [(&str, f64); 10] = [
     ("r_a", 0.80),
     ("r_b", 0.50),
     ("beta_a", 12.0 * std::f64::consts::PI / 180.0),
@@ -2468,10 +2446,11 @@ const STEWART_PARAMETERS: [(&str, f64); 40] = [
     ("I_zz", 40.0),
 ];
 
-/// The 1-dof mechanism's parameters, which the Stewart FMUs must not declare.
-const BEAM_PARAMETERS: [&str; 11] = [
-    "r_1", "r_2", "r_3", "L_0", "J_beam", "m_load", "J_cyl", "m_p", "b_pin", "beam_moment", "cyl_moment",
-];
+/// The Stewart FMUs' parameters (stewart.md): the actuator's of plant.md without the 1-dof
+/// mechanism's, then the geometry and the rigid body.
+fn stewart_parameters() -> impl Iterator<Item = (&'static str, f64)> {
+    LEG_PARAMETERS.into_iter().chain(PLATFORM_DEFAULTS)
+}
 
 /// `name[1]` … `name[6]`.
 fn legs(name: &str) -> Vec<String> {
@@ -2519,7 +2498,8 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
                 variable(md, &other);
             }
         }
-        for name in BEAM_PARAMETERS {
+        // The 1-dof mechanism's parameters are not the platform's.
+        for (name, _) in BEAM_DEFAULTS {
             assert!(md.model_variables.iter().all(|v| v.name != name), "{id} declares the 1-dof {name}");
         }
     }
@@ -2527,7 +2507,7 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
     assert!(!mc.co_simulation.as_ref().unwrap().can_interpolate_inputs);
 
     // The same parameter set in both, with the spec's defaults, identical starts and units.
-    for (name, default) in STEWART_PARAMETERS {
+    for (name, default) in stewart_parameters() {
         let (vp, vc) = (variable(&mp, name), variable(&mc, name));
         for v in [vp, vc] {
             assert_eq!((v.causality, v.variability), (Causality::Parameter, Variability::Fixed), "{name}");
@@ -2550,7 +2530,7 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
             .map(|v| v.name.clone())
             .collect()
     };
-    let expected: BTreeSet<String> = STEWART_PARAMETERS.iter().map(|(n, _)| n.to_string()).collect();
+    let expected: BTreeSet<String> = stewart_parameters().map(|(n, _)| n.to_string()).collect();
     let pose_0: BTreeSet<String> =
         ["x_0", "y_0", "z_0", "roll_0", "pitch_0", "yaw_0", "tolerance"].iter().map(|n| n.to_string()).collect();
     assert_eq!(fixed_reals(&mp), &expected | &pose_0, "StewartPlatform parameters");
