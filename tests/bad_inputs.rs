@@ -172,17 +172,6 @@ fn try_value(which: Which, fmu: &Fmu, inst: &Instance, v: &ScalarVariable, stage
     }
 }
 
-/// Known to be slow, not wrong: StewartPlatform with K_0 = 1e-300 (closed orifices without
-/// leakage) and the start current 0 runs its integrator into its step limit in the first
-/// 1 ms step and discards it, after about 20 s (the 1-dof plant needs 1 s for the same);
-/// skipped to keep this test at a few seconds.
-fn known_slow(which: Which, v: &ScalarVariable, stage: Stage, value: Result<f64, i32>) -> bool {
-    which == Which::StewartPlant
-        && v.name == "K_0"
-        && matches!(stage, Stage::Instantiated | Stage::InitializationMode)
-        && value == Ok(1e-300)
-}
-
 fn settable(v: &ScalarVariable) -> bool {
     matches!(v.causality, Causality::Parameter | Causality::Input) && v.variability != Variability::Constant
 }
@@ -193,7 +182,6 @@ fn hostile_values_at_every_stage_are_refused_by_name_or_stay_finite() {
         let fmu = open(which, "bad-inputs");
         let inst = fmu.instantiate("bad", false, true).unwrap();
         let mut tally = Tally::default();
-        let mut skipped = 0;
         let variables: Vec<ScalarVariable> =
             fmu.model_description().model_variables.iter().filter(|v| settable(v)).cloned().collect();
         for v in &variables {
@@ -201,10 +189,6 @@ fn hostile_values_at_every_stage_are_refused_by_name_or_stay_finite() {
                 match &v.kind {
                     VariableKind::Real { .. } => {
                         for x in real_values(v) {
-                            if known_slow(which, v, stage, Ok(x)) {
-                                skipped += 1;
-                                continue;
-                            }
                             try_value(which, &fmu, &inst, v, stage, Ok(x), &mut tally);
                         }
                     }
@@ -218,7 +202,7 @@ fn hostile_values_at_every_stage_are_refused_by_name_or_stay_finite() {
             }
         }
         println!(
-            "{which:?}: {} variables, {} cases: {} refused by name, {} accepted ({} of them failed later with a logged error or discard); {skipped} skipped (known slow)",
+            "{which:?}: {} variables, {} cases: {} refused by name, {} accepted ({} of them failed later with a logged error or discard)",
             variables.len(),
             tally.cases,
             tally.refused,

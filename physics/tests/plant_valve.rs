@@ -338,3 +338,16 @@ fn non_finite_arguments_return_the_warm_start() {
         assert_eq!(return_port_pressure(q, p_1, p_2, k, k, R, guess), guess, "p_T' at {q} {p_1} {p_2}");
     }
 }
+
+#[test]
+fn a_leakage_below_the_floor_is_none() {
+    use servo_physics::actuator::{Actuator, LEAK_FLOOR};
+    let p = params().actuator;
+    let rated = p.k_1() * p.i_N;
+    for (k_0, want) in [(1e-9, 1e-9), (2.0 * LEAK_FLOOR * rated, 2.0 * LEAK_FLOOR * rated), (0.5 * LEAK_FLOOR * rated, 0.0), (1e-300, 0.0), (5e-324, 0.0), (0.0, 0.0)] {
+        let a = Actuator::new(servo_physics::ActuatorParams { K_0: k_0, ..p });
+        assert_eq!(a.k_0, want, "K_0 = {k_0:e}");
+        let k = a.conductances(0.0);
+        assert_eq!([k.k_pa, k.k_pb, k.k_at, k.k_bt], [want; 4], "K_0 = {k_0:e}");
+    }
+}

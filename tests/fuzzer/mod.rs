@@ -99,8 +99,6 @@ struct RealVar {
     max: f64,
     start: f64,
     input: bool,
-    /// Values not to set ([`avoided`]).
-    avoid: &'static [f64],
 }
 
 /// A smooth input signal for the legal run: (variable name, value at time t).
@@ -178,17 +176,6 @@ pub fn recipes(model_identifier: &str) -> Vec<Recipe> {
     }
 }
 
-/// Values the fuzzer does not set, by model identifier and variable name, because they are
-/// slow, not wrong: `K_0` = 1e-300 or 5e-324 on the platform (closed orifices all but
-/// leak-free) makes a 1 ms step at zero current run into the integrator's step limit after
-/// about 20 s and return Discard.
-pub fn avoided(model_identifier: &str) -> &'static [(&'static str, &'static [f64])] {
-    match model_identifier {
-        "StewartPlatform" => &[("K_0", &[1e-300, 5e-324])],
-        _ => &[],
-    }
-}
-
 impl Target {
     /// Reads the model description of a loaded `fmu`; `inputs` drive the legal run.
     pub fn new(fmu: &Fmu, inputs: &[Signal], recipes: &[Recipe]) -> Target {
@@ -225,8 +212,6 @@ impl Target {
                 .map(|r| r.iter().map(|(name, v)| (vr(name), *v)).collect())
                 .collect(),
         };
-        let identifier = md.co_simulation.as_ref().map_or(md.model_name.as_str(), |c| c.model_identifier.as_str());
-        let avoid = avoided(identifier);
         for v in &md.model_variables {
             t.all.push(v.value_reference);
             let output = v.causality == Causality::Output;
@@ -238,7 +223,6 @@ impl Target {
                         max: attributes.max.unwrap_or(f64::INFINITY),
                         start: start.unwrap_or(0.0),
                         input: v.causality == Causality::Input,
-                        avoid: avoid.iter().find(|(name, _)| *name == v.name).map_or(&[], |(_, values)| values),
                     });
                     if output {
                         t.outputs.push(v.value_reference);
@@ -1040,15 +1024,6 @@ impl<'t> Fuzzer<'t> {
     /// A value for Real `v`: mostly plausible, sometimes at or beyond its bounds, or not
     /// finite. The flag says the value is certainly refused.
     fn real_value(rng: &mut Rng, v: &RealVar) -> (f64, bool) {
-        let (x, bad) = Self::any_real_value(rng, v);
-        if v.avoid.contains(&x) {
-            (v.start, false)
-        } else {
-            (x, bad)
-        }
-    }
-
-    fn any_real_value(rng: &mut Rng, v: &RealVar) -> (f64, bool) {
         let clamp = |x: f64| x.max(v.min).min(v.max);
         match rng.below(100) {
             0..=49 => {

@@ -97,21 +97,32 @@ pub struct Actuator {
     pub params: ActuatorParams,
     /// Valve gain K_1 = Q_N/(i_N·√dp_N).
     pub k_1: f64,
+    /// The leakage conductance in use: `K_0`, or 0 below [`LEAK_FLOOR`]·K_1·i_N.
+    pub k_0: f64,
     /// The chambers' effective bulk modulus (`beta`, `air_fraction`).
     pub air: AirLaw,
 }
+
+/// Leakage conductances below this fraction of the rated conductance K_1·i_N count as none
+/// (a leak-free valve). A closed valve's port pressures move like 1/K_0² in the Jacobian, so
+/// a K_0 near the bottom of the floating-point range (1e-200 m³/(s·√Pa), say) overflows it and
+/// drives the integrator into tiny steps and a discard after seconds, where the physics is
+/// already that of K_0 = 0, which the model handles: a leak of 1e-60 of the rated flow is none.
+pub const LEAK_FLOOR: f64 = 1e-60;
 
 impl Actuator {
     /// The actuator. Does not validate: call [`ActuatorParams::validate`] first; with invalid
     /// parameters the results may be non-finite.
     pub fn new(params: ActuatorParams) -> Self {
-        Actuator { params, k_1: params.k_1(), air: AirLaw::new(params.beta, params.air_fraction) }
+        let k_1 = params.k_1();
+        let k_0 = if params.K_0 < LEAK_FLOOR * k_1 * params.i_N.abs() { 0.0 } else { params.K_0 };
+        Actuator { params, k_1, k_0, air: AirLaw::new(params.beta, params.air_fraction) }
     }
 
     /// Valve conductances at current `i_v` (clamped to ±i_N).
     #[inline]
     pub fn conductances(&self, i_v: f64) -> Conductances {
-        Conductances::new(self.k_1, self.params.K_0, self.params.i_N, i_v)
+        Conductances::new(self.k_1, self.k_0, self.params.i_N, i_v)
     }
 
     /// Solves both port pressures at the hydraulic state `h` (warm start and result in
