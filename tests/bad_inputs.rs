@@ -1,7 +1,8 @@
 //! Hostile values for every settable variable of the four FMUs, at every stage: instantiated,
 //! initialization mode, stepComplete and terminated. NaN, ±inf, just beyond the declared
 //! bounds, ±1e300, 1e-300, zero and the negated start value. Proves that a refused value is
-//! fmi2Error with a message naming the variable (after fmi2Terminate: an illegal call), and
+//! fmi2Error with a message naming the variable (after fmi2Terminate: an illegal call), or in
+//! stepComplete a logged fmi2Discard naming it after which the run goes on, and
 //! that whatever is accepted leads, through initialization and steps, only to finite Reals or
 //! to a logged fmi2Error / fmi2Discard: never a NaN or infinity in any Real read with OK.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -25,6 +26,7 @@ const STAGES: [Stage; 4] = [Stage::Instantiated, Stage::InitializationMode, Stag
 struct Tally {
     cases: usize,
     refused: usize,
+    discarded: usize,
     accepted: usize,
     failed_later: usize,
 }
@@ -168,8 +170,25 @@ fn try_value(which: Which, fmu: &Fmu, inst: &Instance, v: &ScalarVariable, stage
             // The instance is in the error state; the values read are still finite.
             reads_finite(inst, &reals, &context);
         }
+        // A value whose outputs a computation of the model cannot reach (the Stewart
+        // controller's forward kinematics): not taken, logged, and the run goes on.
+        Status::Discard => {
+            assert_eq!(stage, Stage::StepComplete, "{context}: a discard outside stepComplete");
+            tally.discarded += 1;
+            expect_logged(&inst.take_log(), Status::Discard, function, &[v.name.as_str()]);
+            reads_finite(inst, &reals, &context);
+            let t = get_real_status_time(inst);
+            assert_eq!(inst.do_step(t, 1e-3, true), Status::Ok, "{context}: no step after the discard: {:?}", inst.take_log());
+        }
         other => panic!("{context}: {function} returned {other:?}"),
     }
+}
+
+/// The FMU's last successful time.
+fn get_real_status_time(inst: &Instance) -> f64 {
+    let (s, t) = inst.get_real_status(StatusKind::LastSuccessfulTime);
+    assert_eq!(s, Status::Ok);
+    t
 }
 
 fn settable(v: &ScalarVariable) -> bool {
@@ -202,10 +221,11 @@ fn hostile_values_at_every_stage_are_refused_by_name_or_stay_finite() {
             }
         }
         println!(
-            "{which:?}: {} variables, {} cases: {} refused by name, {} accepted ({} of them failed later with a logged error or discard)",
+            "{which:?}: {} variables, {} cases: {} refused by name, {} discarded, {} accepted ({} of them failed later with a logged error or discard)",
             variables.len(),
             tally.cases,
             tally.refused,
+            tally.discarded,
             tally.accepted,
             tally.failed_later
         );

@@ -321,7 +321,7 @@ fn an_unreachable_external_reference_is_refused_when_set_and_the_previous_value_
 // ---- (5) leg displacements that no pose has -------------------------------------------------
 
 #[test]
-fn leg_displacements_without_a_pose_are_refused_or_discarded_never_answered_with_nan() {
+fn leg_displacements_without_a_pose_are_discarded_never_answered_with_nan() {
     let fmu = open(Which::StewartController, "no-pose");
     let inst = initialized(&fmu, "no-pose");
     let x_p = legs(&fmu, "x_p");
@@ -351,24 +351,13 @@ fn leg_displacements_without_a_pose_are_refused_or_discarded_never_answered_with
         let before_x_p = bits(&get_all(&inst, &x_p));
         let s = set_all(&inst, &x_p, &q);
         let log = inst.take_log();
-        match s {
-            // The set is refused: an error naming the forward kinematics, nothing stored.
-            Status::Error => {
-                expect_logged(&log, Status::Error, "fmi2SetReal", &["x_p[1]", "forward kinematics"]);
-                assert_eq!(bits(&get_all(&inst, &x_p)), before_x_p, "{q:?}: the refused values were stored");
-                assert_eq!(bits(&get_all(&inst, &outputs)), before, "{q:?}: the outputs changed");
-            }
-            // Or accepted with finite outputs, and the step discards with a logged message.
-            Status::Ok => {
-                let now = get_all(&inst, &outputs);
-                assert!(now.iter().all(|v| v.is_finite()), "{q:?}: OK with non-finite outputs {now:?}");
-                let s = inst.do_step(t, 1e-3, true);
-                let log = inst.take_log();
-                assert_eq!(s, Status::Discard, "{q:?}: a step without a pose must be discarded: {log:#?}");
-                expect_logged(&log, Status::Discard, "fmi2DoStep", &[]);
-            }
-            other => panic!("{q:?}: fmi2SetReal returned {other:?}: {log:#?}"),
-        }
+        // stewart.md: a forward kinematics that fails is a logged discard. The values are not
+        // taken, the outputs stay, and the instance goes on from where it was.
+        assert_eq!(s, Status::Discard, "{q:?}: {log:#?}");
+        expect_logged(&log, Status::Discard, "fmi2SetReal", &["x_p[1]", "forward kinematics"]);
+        assert_eq!(bits(&get_all(&inst, &x_p)), before_x_p, "{q:?}: the discarded values were stored");
+        assert_eq!(bits(&get_all(&inst, &outputs)), before, "{q:?}: the outputs changed");
+        assert_eq!(inst.do_step(t, 1e-3, true), Status::Ok, "{q:?}: {:?}", inst.take_log());
     }
     // The same displacements before initialization: refused at initialization.
     for q in no_pose {

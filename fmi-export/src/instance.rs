@@ -6,7 +6,7 @@ use crate::decl::{Kind, Variable};
 use crate::ffi::fmi2Status;
 use crate::logger::{Category, Logger, CATEGORIES};
 use crate::machine::{Call, Phase};
-use crate::model::{Context, Model};
+use crate::model::{Context, Model, OutputFailure};
 use crate::store::Store;
 use model_description::{Causality, Initial, Variability};
 use std::collections::HashSet;
@@ -164,12 +164,12 @@ impl<M: Model> Instance<M> {
     /// Computes the outputs in place; when the model cannot, or a Real is then not finite,
     /// rolls back to what was saved before (here, when `saved` is [`Saved::Nothing`]) and
     /// returns why (`name = value`).
-    fn update_outputs_or_roll_back(&mut self, time: f64, saved: Saved) -> Result<(), String> {
+    fn update_outputs_or_roll_back(&mut self, time: f64, saved: Saved) -> Result<(), OutputFailure> {
         if saved == Saved::Nothing {
             self.save_spare(false);
         }
         let result = self.model.update_outputs(&mut self.store, time).and_then(|()| match non_finite::<M>(&self.store) {
-            Some((name, x)) => Err(format!("{name} = {x}")),
+            Some((name, x)) => Err(OutputFailure::Refused(format!("{name} = {x}"))),
             None => Ok(()),
         });
         if result.is_err() {
@@ -314,9 +314,15 @@ impl<M: Model> Instance<M> {
                 }
                 Err(message) => return Err(self.error(function, &message)),
             }
-        } else if let Err(problem) = self.update_outputs_or_roll_back(self.time, Saved::Nothing) {
-            let why = format!("the inputs and parameters give {problem}: they are outside the range the model can compute");
-            return Err(self.error(function, &why));
+        } else {
+            match self.update_outputs_or_roll_back(self.time, Saved::Nothing) {
+                Ok(()) => {}
+                Err(OutputFailure::Discard(why)) => return Err(self.discard(function, &format!("the outputs cannot be computed: {why}"))),
+                Err(OutputFailure::Refused(problem)) => {
+                    let why = format!("the inputs and parameters give {problem}: they are outside the range the model can compute");
+                    return Err(self.error(function, &why));
+                }
+            }
         }
         self.dirty = false;
         Ok(())
@@ -455,15 +461,21 @@ impl<M: Model> Instance<M> {
         }
         self.save_spare(false);
         set(&mut self.store);
-        if let Err(problem) = self.update_outputs_or_roll_back(self.time, Saved::Values) {
+        if let Err(failure) = self.update_outputs_or_roll_back(self.time, Saved::Values) {
             let variables = Self::variables();
             let what: Vec<String> = vrs
                 .iter()
                 .zip(values)
                 .map(|(vr, v)| format!("{} = {v}", variables.get(*vr as usize).map_or("?", |v| v.name)))
                 .collect();
-            let why = format!("{} gives {problem}: outside the range the model can compute", what.join(", "));
-            return self.error(function, &why);
+            let what = what.join(", ");
+            return match failure {
+                // The values are refused, the instance stays in stepComplete as it was.
+                OutputFailure::Discard(why) => self.discard(function, &format!("{what} not taken: {why}")),
+                OutputFailure::Refused(problem) => {
+                    self.error(function, &format!("{what} gives {problem}: outside the range the model can compute"))
+                }
+            };
         }
         self.dirty = false;
         fmi2Status::OK

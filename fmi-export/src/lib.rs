@@ -20,7 +20,7 @@ pub mod store;
 pub mod units;
 
 pub use decl::{BaseType, DefaultExperiment, EnumerationType, Kind, ModelInfo, Variable};
-pub use model::{Context, Model, StepFailure};
+pub use model::{Context, Model, OutputFailure, StepFailure};
 pub use model_description::{Causality, Initial, Variability};
 pub use store::Store;
 

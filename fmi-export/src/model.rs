@@ -32,11 +32,12 @@ pub trait Model: Clone + Send + Sized + 'static {
     fn initialize(&mut self, store: &mut Store, ctx: &Context, start_time: f64) -> Result<(), String>;
 
     /// Writes the outputs for the current state and inputs into `store`; `Err` (with the
-    /// reason) when they cannot be computed, e.g. an unreachable reference: the instance then
-    /// refuses the call that needed them and keeps its values. The outputs are a function of
-    /// the model and the values: computing them changes neither the model nor any value but
-    /// the outputs.
-    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String>;
+    /// reason) when they cannot be computed: the instance then refuses the call that needed
+    /// them ([`OutputFailure::Refused`], e.g. an unreachable reference) or discards it
+    /// ([`OutputFailure::Discard`], e.g. an iteration that did not converge), and keeps its
+    /// values either way. The outputs are a function of the model and the values: computing
+    /// them changes neither the model nor any value but the outputs.
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure>;
 
     /// Advances from `t` to `t + h` with the inputs in `store`. On failure the model is left
     /// at the last time it reached, which the error reports.
@@ -47,6 +48,33 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// A copy of `self` with the state read back from [`Model::write_state`]'s bytes.
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String>;
+}
+
+/// Why [`Model::update_outputs`] could not compute the outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OutputFailure {
+    /// The values are outside what the model accepts: the call is refused with fmi2Error
+    /// (the error state).
+    Refused(String),
+    /// A computation inside the model failed at these values, an iteration that did not
+    /// converge or a function outside its domain (FMI 2.0 section 2.1.3, fmi2Discard): the
+    /// call returns fmi2Discard with a logged reason, the values stay as they were and the
+    /// instance stays usable.
+    Discard(String),
+}
+
+impl From<String> for OutputFailure {
+    fn from(message: String) -> Self {
+        OutputFailure::Refused(message)
+    }
+}
+
+impl std::fmt::Display for OutputFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OutputFailure::Refused(m) | OutputFailure::Discard(m) => f.write_str(m),
+        }
+    }
 }
 
 /// A step that could not be completed.

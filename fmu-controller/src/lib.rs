@@ -6,7 +6,7 @@
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use nalgebra::SVector;
 use servo_physics::control::{
     advance_integral, evaluate_reference, to_joint, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams,
@@ -152,12 +152,12 @@ impl Model for JointSpaceController {
                     .map_err(|e| format!("{name} = {x} is not reachable: {e}"))?;
             }
         }
-        self.update_outputs(store, t0)
+        self.update_outputs(store, t0).map_err(|e| e.to_string())
     }
 
     /// i_v and the other outputs from the inputs just set (direct feedthrough, lazily);
     /// `Err` when the reference is not reachable at `time`.
-    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
         let (reference, out) = self.evaluate(store, time)?;
         store.set_real(V::I_V, out.i_v[0]);
         store.set_real(V::X_REF, reference.x);

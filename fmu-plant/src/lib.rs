@@ -7,7 +7,7 @@ pub mod condensed;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
@@ -189,10 +189,10 @@ impl Model for HydraulicServo {
         self.validity = Validity::default();
         store.set_real(V::K_1, plant.k_1());
         store.set_real(V::I_HOLD, eq.i_hold);
-        self.update_outputs(store, 0.0)
+        self.update_outputs(store, 0.0).map_err(|e| e.to_string())
     }
 
-    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), OutputFailure> {
         let x = &self.x;
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).

@@ -8,7 +8,7 @@
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use law_fmu::FLOW_VELOCITY;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use servo_physics::control::{evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams};
@@ -135,14 +135,15 @@ struct Evaluation {
 
 impl StewartController {
     /// The law at time `t` with the inputs in `store`, forward kinematics warm-started from the
-    /// last estimate.
-    fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, String> {
+    /// last estimate. A reference out of reach is refused; legs whose forward kinematics does
+    /// not converge, or whose Jacobian is near-singular, are a discard (`stewart.md`).
+    fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, OutputFailure> {
         let task = task(store, t);
         let reference = self.law.mechanism.joint_trajectory(&task).map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
         let mut pose = self.pose;
-        let out = self.law.evaluate(&mut pose, &LAW.settings(store), &q, &qd, &reference, &self.z)?;
+        let out = self.law.evaluate(&mut pose, &LAW.settings(store), &q, &qd, &reference, &self.z).map_err(OutputFailure::Discard)?;
         Ok(Evaluation { task, reference, out, pose })
     }
 
@@ -193,12 +194,12 @@ impl Model for StewartController {
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let home = Pose::home(platform.z_home);
         self.pose = platform.forward(&q, &home).unwrap_or(home);
-        self.update_outputs(store, t0)
+        self.update_outputs(store, t0).map_err(|e| e.to_string())
     }
 
     /// The outputs from the inputs just set (direct feedthrough); `Err` when the reference is
     /// out of reach or the forward kinematics fails.
-    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
         let Evaluation { task, reference, out, pose } = self.evaluate(store, time)?;
         for k in 0..LEGS {
             store.set_real(vr(Array::PoseRef, k), task.pose[k]);

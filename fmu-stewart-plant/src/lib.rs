@@ -8,7 +8,7 @@ pub mod block_lu;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, StepFailure, Store};
+use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use nalgebra::{SMatrix, Vector6};
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
@@ -211,10 +211,10 @@ impl Model for StewartPlatform {
         for k in 0..LEGS {
             store.set_real(vr(Array::IHold, k), eq.i_hold[k]);
         }
-        self.update_outputs(store, 0.0)
+        self.update_outputs(store, 0.0).map_err(|e| e.to_string())
     }
 
-    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), String> {
+    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), OutputFailure> {
         let o = &self.at_x;
         let scalars = [
             (V::X, o.pose[0]),
