@@ -10,12 +10,24 @@ fn generate(out: &Path, info: &ModelInfo, equations: &str) -> Result<(), String>
     let problems = model_description::validate::validate(&d);
     if !problems.is_empty() {
         let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
-        return Err(format!("{}: the model description breaks FMI 2.0 rules:\n  {}", info.model_identifier, list.join("\n  ")));
+        return Err(format!(
+            "{}: the model description breaks FMI 2.0 rules:\n  {}",
+            info.model_identifier,
+            list.join("\n  ")
+        ));
     }
     let dir = out.join(info.model_identifier);
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("modelDescription.xml"), model_description::write::to_xml(&d)).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("index.html"), fmi_export::doc::index_html(&d, equations)).map_err(|e| e.to_string())?;
+    std::fs::write(
+        dir.join("modelDescription.xml"),
+        model_description::write::to_xml(&d),
+    )
+    .map_err(|e| e.to_string())?;
+    std::fs::write(
+        dir.join("index.html"),
+        fmi_export::doc::index_html(&d, equations),
+    )
+    .map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -27,9 +39,15 @@ fn main() {
     let out = Path::new(&out);
     let fmus: [(&ModelInfo, &str); 4] = [
         (hydraulic_servo::info(), hydraulic_servo::EQUATIONS_HTML),
-        (joint_space_controller::info(), joint_space_controller::EQUATIONS_HTML),
+        (
+            joint_space_controller::info(),
+            joint_space_controller::EQUATIONS_HTML,
+        ),
         (stewart_platform::info(), stewart_platform::EQUATIONS_HTML),
-        (stewart_controller::info(), stewart_controller::EQUATIONS_HTML),
+        (
+            stewart_controller::info(),
+            stewart_controller::EQUATIONS_HTML,
+        ),
     ];
     for (info, equations) in fmus {
         if let Err(e) = generate(out, info, equations) {

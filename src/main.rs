@@ -25,7 +25,12 @@ macro_rules! fmu {
         Fmu {
             identifier: $id,
             library: $lib,
-            model_description: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/modelDescription.xml")),
+            model_description: include_str!(concat!(
+                env!("OUT_DIR"),
+                "/",
+                $id,
+                "/modelDescription.xml"
+            )),
             documentation: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/index.html")),
         }
     };
@@ -52,11 +57,31 @@ struct Platform {
 /// refer to the FMI 3.0 platform tuples, so 64-bit ARM Linux is `aarch64-linux` and an
 /// Apple-silicon Mac `aarch64-darwin`.
 const PLATFORMS: [Platform; 5] = [
-    Platform { folder: "linux64", cargo_file: "lib{}.so", extension: "so" },
-    Platform { folder: "win64", cargo_file: "{}.dll", extension: "dll" },
-    Platform { folder: "aarch64-linux", cargo_file: "lib{}.so", extension: "so" },
-    Platform { folder: "darwin64", cargo_file: "lib{}.dylib", extension: "dylib" },
-    Platform { folder: "aarch64-darwin", cargo_file: "lib{}.dylib", extension: "dylib" },
+    Platform {
+        folder: "linux64",
+        cargo_file: "lib{}.so",
+        extension: "so",
+    },
+    Platform {
+        folder: "win64",
+        cargo_file: "{}.dll",
+        extension: "dll",
+    },
+    Platform {
+        folder: "aarch64-linux",
+        cargo_file: "lib{}.so",
+        extension: "so",
+    },
+    Platform {
+        folder: "darwin64",
+        cargo_file: "lib{}.dylib",
+        extension: "dylib",
+    },
+    Platform {
+        folder: "aarch64-darwin",
+        cargo_file: "lib{}.dylib",
+        extension: "dylib",
+    },
 ];
 
 const USAGE: &str = "usage: package-fmus [--out DIR] [--lib-dir DIR] [--platform NAME=DIR]...
@@ -77,9 +102,19 @@ fn package(fmu: &Fmu, libs: &[(&Platform, PathBuf)], out: &Path) -> Result<PathB
     let mut binaries = Vec::with_capacity(libs.len());
     for (platform, dir) in libs {
         let lib_path = dir.join(platform.cargo_file.replace("{}", fmu.library));
-        let binary = std::fs::read(&lib_path)
-            .map_err(|e| format!("{}: {e} (build it first: scripts/build-fmus.sh)", lib_path.display()))?;
-        binaries.push((format!("binaries/{}/{}.{}", platform.folder, fmu.identifier, platform.extension), binary));
+        let binary = std::fs::read(&lib_path).map_err(|e| {
+            format!(
+                "{}: {e} (build it first: scripts/build-fmus.sh)",
+                lib_path.display()
+            )
+        })?;
+        binaries.push((
+            format!(
+                "binaries/{}/{}.{}",
+                platform.folder, fmu.identifier, platform.extension
+            ),
+            binary,
+        ));
     }
     let path = out.join(format!("{}.fmu", fmu.identifier));
     let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -88,14 +123,27 @@ fn package(fmu: &Fmu, libs: &[(&Platform, PathBuf)], out: &Path) -> Result<PathB
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default())
         .unix_permissions(0o644);
-    let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), fmu.model_description.as_bytes())];
-    entries.extend(binaries.iter().map(|(name, bytes)| (name.clone(), bytes.as_slice())));
-    entries.push(("documentation/index.html".into(), fmu.documentation.as_bytes()));
+    let mut entries: Vec<(String, &[u8])> = vec![(
+        "modelDescription.xml".into(),
+        fmu.model_description.as_bytes(),
+    )];
+    entries.extend(
+        binaries
+            .iter()
+            .map(|(name, bytes)| (name.clone(), bytes.as_slice())),
+    );
+    entries.push((
+        "documentation/index.html".into(),
+        fmu.documentation.as_bytes(),
+    ));
     for (name, bytes) in entries {
-        zip.start_file(name.as_str(), options).map_err(|e| format!("{}: {name}: {e}", path.display()))?;
-        zip.write_all(bytes).map_err(|e| format!("{}: {name}: {e}", path.display()))?;
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{}: {name}: {e}", path.display()))?;
+        zip.write_all(bytes)
+            .map_err(|e| format!("{}: {name}: {e}", path.display()))?;
     }
-    zip.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
 }
 
@@ -140,10 +188,18 @@ fn run(args: &[String]) -> Result<(), String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--out" => out = it.next().map(PathBuf::from).ok_or("--out needs a folder")?,
-            "--lib-dir" => set(&mut dirs, "linux64", it.next().map(PathBuf::from).ok_or("--lib-dir needs a folder")?)?,
+            "--lib-dir" => set(
+                &mut dirs,
+                "linux64",
+                it.next()
+                    .map(PathBuf::from)
+                    .ok_or("--lib-dir needs a folder")?,
+            )?,
             "--platform" => {
                 let spec = it.next().ok_or("--platform needs NAME=DIR")?;
-                let (name, dir) = spec.split_once('=').ok_or_else(|| format!("--platform needs NAME=DIR, got {spec:?}"))?;
+                let (name, dir) = spec
+                    .split_once('=')
+                    .ok_or_else(|| format!("--platform needs NAME=DIR, got {spec:?}"))?;
                 set(&mut dirs, name, PathBuf::from(dir))?;
             }
             "-h" | "--help" => {
@@ -156,8 +212,11 @@ fn run(args: &[String]) -> Result<(), String> {
     if dirs.iter().all(Option::is_none) {
         default_dirs(&mut dirs)?;
     }
-    let libs: Vec<(&Platform, PathBuf)> =
-        PLATFORMS.iter().zip(dirs).filter_map(|(p, d)| d.map(|d| (p, d))).collect();
+    let libs: Vec<(&Platform, PathBuf)> = PLATFORMS
+        .iter()
+        .zip(dirs)
+        .filter_map(|(p, d)| d.map(|d| (p, d)))
+        .collect();
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let names: Vec<&str> = libs.iter().map(|(p, _)| p.folder).collect();
     for fmu in &FMUS {

@@ -20,7 +20,12 @@ enum Stage {
     Terminated,
 }
 
-const STAGES: [Stage; 4] = [Stage::Instantiated, Stage::InitializationMode, Stage::StepComplete, Stage::Terminated];
+const STAGES: [Stage; 4] = [
+    Stage::Instantiated,
+    Stage::InitializationMode,
+    Stage::StepComplete,
+    Stage::Terminated,
+];
 
 #[derive(Default, Debug)]
 struct Tally {
@@ -33,8 +38,21 @@ struct Tally {
 
 /// Hostile Real values for `v`.
 fn real_values(v: &ScalarVariable) -> Vec<f64> {
-    let VariableKind::Real { attributes, start, .. } = &v.kind else { return vec![] };
-    let mut out = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300, 1e-300, 0.0];
+    let VariableKind::Real {
+        attributes, start, ..
+    } = &v.kind
+    else {
+        return vec![];
+    };
+    let mut out = vec![
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        -1e300,
+        1e-300,
+        0.0,
+    ];
     if let Some(min) = attributes.min {
         out.push(min - 1e-9 * min.abs().max(1.0));
     }
@@ -62,7 +80,10 @@ fn reads_finite(inst: &Instance, reals: &[u32], context: &str) -> bool {
     match inst.get_real(reals, &mut values).unwrap() {
         Status::Ok => {
             if let Some(k) = values.iter().position(|x| !x.is_finite()) {
-                panic!("{context}: value reference {} reads {} with fmi2OK", reals[k], values[k]);
+                panic!(
+                    "{context}: value reference {} reads {} with fmi2OK",
+                    reals[k], values[k]
+                );
             }
             true
         }
@@ -76,7 +97,10 @@ fn reads_finite(inst: &Instance, reals: &[u32], context: &str) -> bool {
 
 /// A non-OK `status` must be a logged fmi2Error or fmi2Discard of `function`.
 fn logged_failure(inst: &Instance, status: Status, function: &str, context: &str) {
-    assert!(matches!(status, Status::Error | Status::Discard), "{context}: {function} returned {status:?}");
+    assert!(
+        matches!(status, Status::Error | Status::Discard),
+        "{context}: {function} returned {status:?}"
+    );
     expect_logged(&inst.take_log(), status, function, &[]);
 }
 
@@ -85,14 +109,30 @@ type NamedCall<'a> = (&'static str, Box<dyn Fn() -> Status + 'a>);
 
 /// After an accepted value: through initialization (if not done) and five steps, reading every
 /// Real after each call. Returns whether something failed (logged) on the way.
-fn carry_on(which: Which, fmu: &Fmu, inst: &Instance, stage: Stage, reals: &[u32], context: &str) -> bool {
+fn carry_on(
+    which: Which,
+    fmu: &Fmu,
+    inst: &Instance,
+    stage: Stage,
+    reals: &[u32],
+    context: &str,
+) -> bool {
     let mut calls: Vec<NamedCall> = vec![];
     if stage == Stage::Instantiated {
-        calls.push(("fmi2SetupExperiment", Box::new(|| inst.setup_experiment(None, 0.0, None))));
-        calls.push(("fmi2EnterInitializationMode", Box::new(|| inst.enter_initialization_mode())));
+        calls.push((
+            "fmi2SetupExperiment",
+            Box::new(|| inst.setup_experiment(None, 0.0, None)),
+        ));
+        calls.push((
+            "fmi2EnterInitializationMode",
+            Box::new(|| inst.enter_initialization_mode()),
+        ));
     }
     if matches!(stage, Stage::Instantiated | Stage::InitializationMode) {
-        calls.push(("fmi2ExitInitializationMode", Box::new(|| inst.exit_initialization_mode())));
+        calls.push((
+            "fmi2ExitInitializationMode",
+            Box::new(|| inst.exit_initialization_mode()),
+        ));
     }
     for (function, call) in calls {
         let s = call();
@@ -105,7 +145,10 @@ fn carry_on(which: Which, fmu: &Fmu, inst: &Instance, stage: Stage, reals: &[u32
         }
     }
     let mut t = inst.get_real_status(StatusKind::LastSuccessfulTime).1;
-    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(n, f)| (vr(fmu, n), f)).collect();
+    let inputs: Vec<VrSignal> = signals(which)
+        .into_iter()
+        .map(|(n, f)| (vr(fmu, n), f))
+        .collect();
     for _ in 0..5 {
         let s = inst.do_step(t, 1e-3, true);
         if s != Status::Ok {
@@ -145,19 +188,37 @@ fn reach(inst: &Instance, stage: Stage) {
 }
 
 /// Sets `value` (a Real or an Integer) on `v` at `stage` and checks what follows.
-fn try_value(which: Which, fmu: &Fmu, inst: &Instance, v: &ScalarVariable, stage: Stage, value: Result<f64, i32>, tally: &mut Tally) {
+fn try_value(
+    which: Which,
+    fmu: &Fmu,
+    inst: &Instance,
+    v: &ScalarVariable,
+    stage: Stage,
+    value: Result<f64, i32>,
+    tally: &mut Tally,
+) {
     let reals = real_reads(fmu);
     reach(inst, stage);
     inst.take_log();
     let context = format!("{which:?} {} = {value:?} in {stage:?}", v.name);
     let (function, status) = match value {
-        Ok(x) => ("fmi2SetReal", inst.set_real(&[v.value_reference], &[x]).unwrap()),
-        Err(n) => ("fmi2SetInteger", inst.set_integer(&[v.value_reference], &[n]).unwrap()),
+        Ok(x) => (
+            "fmi2SetReal",
+            inst.set_real(&[v.value_reference], &[x]).unwrap(),
+        ),
+        Err(n) => (
+            "fmi2SetInteger",
+            inst.set_integer(&[v.value_reference], &[n]).unwrap(),
+        ),
     };
     tally.cases += 1;
     match status {
         Status::Ok => {
-            assert_ne!(stage, Stage::Terminated, "{context}: accepted after fmi2Terminate");
+            assert_ne!(
+                stage,
+                Stage::Terminated,
+                "{context}: accepted after fmi2Terminate"
+            );
             tally.accepted += 1;
             if carry_on(which, fmu, inst, stage, &reals, &context) {
                 tally.failed_later += 1;
@@ -165,7 +226,11 @@ fn try_value(which: Which, fmu: &Fmu, inst: &Instance, v: &ScalarVariable, stage
         }
         Status::Error => {
             tally.refused += 1;
-            let needle = if stage == Stage::Terminated { "illegal call sequence" } else { v.name.as_str() };
+            let needle = if stage == Stage::Terminated {
+                "illegal call sequence"
+            } else {
+                v.name.as_str()
+            };
             expect_error(inst, status, function, &[needle]);
             // The instance is in the error state; the values read are still finite.
             reads_finite(inst, &reals, &context);
@@ -173,12 +238,26 @@ fn try_value(which: Which, fmu: &Fmu, inst: &Instance, v: &ScalarVariable, stage
         // A value whose outputs a computation of the model cannot reach (the Stewart
         // controller's forward kinematics): not taken, logged, and the run goes on.
         Status::Discard => {
-            assert_eq!(stage, Stage::StepComplete, "{context}: a discard outside stepComplete");
+            assert_eq!(
+                stage,
+                Stage::StepComplete,
+                "{context}: a discard outside stepComplete"
+            );
             tally.discarded += 1;
-            expect_logged(&inst.take_log(), Status::Discard, function, &[v.name.as_str()]);
+            expect_logged(
+                &inst.take_log(),
+                Status::Discard,
+                function,
+                &[v.name.as_str()],
+            );
             reads_finite(inst, &reals, &context);
             let t = get_real_status_time(inst);
-            assert_eq!(inst.do_step(t, 1e-3, true), Status::Ok, "{context}: no step after the discard: {:?}", inst.take_log());
+            assert_eq!(
+                inst.do_step(t, 1e-3, true),
+                Status::Ok,
+                "{context}: no step after the discard: {:?}",
+                inst.take_log()
+            );
         }
         other => panic!("{context}: {function} returned {other:?}"),
     }
@@ -192,7 +271,8 @@ fn get_real_status_time(inst: &Instance) -> f64 {
 }
 
 fn settable(v: &ScalarVariable) -> bool {
-    matches!(v.causality, Causality::Parameter | Causality::Input) && v.variability != Variability::Constant
+    matches!(v.causality, Causality::Parameter | Causality::Input)
+        && v.variability != Variability::Constant
 }
 
 #[test]
@@ -201,8 +281,13 @@ fn hostile_values_at_every_stage_are_refused_by_name_or_stay_finite() {
         let fmu = open(which, "bad-inputs");
         let inst = fmu.instantiate("bad", false, true).unwrap();
         let mut tally = Tally::default();
-        let variables: Vec<ScalarVariable> =
-            fmu.model_description().model_variables.iter().filter(|v| settable(v)).cloned().collect();
+        let variables: Vec<ScalarVariable> = fmu
+            .model_description()
+            .model_variables
+            .iter()
+            .filter(|v| settable(v))
+            .cloned()
+            .collect();
         for v in &variables {
             for stage in STAGES {
                 match &v.kind {

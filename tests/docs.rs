@@ -26,15 +26,45 @@ use model_description::{Causality, ModelDescription, SimpleTypeKind, VariableKin
 
 /// The generated model descriptions, by model identifier.
 const DESCRIPTIONS: [(&str, &str); 4] = [
-    ("HydraulicServo", include_str!(concat!(env!("OUT_DIR"), "/HydraulicServo/modelDescription.xml"))),
-    ("JointSpaceController", include_str!(concat!(env!("OUT_DIR"), "/JointSpaceController/modelDescription.xml"))),
-    ("StewartPlatform", include_str!(concat!(env!("OUT_DIR"), "/StewartPlatform/modelDescription.xml"))),
-    ("StewartController", include_str!(concat!(env!("OUT_DIR"), "/StewartController/modelDescription.xml"))),
+    (
+        "HydraulicServo",
+        include_str!(concat!(
+            env!("OUT_DIR"),
+            "/HydraulicServo/modelDescription.xml"
+        )),
+    ),
+    (
+        "JointSpaceController",
+        include_str!(concat!(
+            env!("OUT_DIR"),
+            "/JointSpaceController/modelDescription.xml"
+        )),
+    ),
+    (
+        "StewartPlatform",
+        include_str!(concat!(
+            env!("OUT_DIR"),
+            "/StewartPlatform/modelDescription.xml"
+        )),
+    ),
+    (
+        "StewartController",
+        include_str!(concat!(
+            env!("OUT_DIR"),
+            "/StewartController/modelDescription.xml"
+        )),
+    ),
 ];
 
 /// The groups of plant.md's parameters that make up the hydraulic actuator (the 1-dof
 /// cylinder and each Stewart leg).
-const ACTUATOR: [&str; 5] = ["Supply and cylinder", "Oil and chambers", "Hoses", "Servovalve", "Friction and end stops"];
+const ACTUATOR: [&str; 5] = [
+    "Supply and cylinder",
+    "Oil and chambers",
+    "Hoses",
+    "Servovalve",
+    "Friction and end stops",
+];
 /// plant.md's group of the 1-dof beam mechanism.
 const BEAM: &str = "Beam mechanism";
 /// plant.md's group of the plant FMU's own settings (no counterpart in the controller).
@@ -46,9 +76,14 @@ fn parameter_sources(fmu: &str) -> Vec<(&'static str, Option<&'static str>)> {
     let actuator = ACTUATOR.iter().map(|h| ("plant.md", Some(*h)));
     match fmu {
         "HydraulicServo" => vec![("plant.md", None)],
-        "JointSpaceController" => actuator.chain([("plant.md", Some(BEAM)), ("controller.md", None)]).collect(),
+        "JointSpaceController" => actuator
+            .chain([("plant.md", Some(BEAM)), ("controller.md", None)])
+            .collect(),
         "StewartPlatform" => actuator
-            .chain([("stewart.md", Some("Platform geometry and inertia")), ("stewart.md", Some("Initial pose and integrator"))])
+            .chain([
+                ("stewart.md", Some("Platform geometry and inertia")),
+                ("stewart.md", Some("Initial pose and integrator")),
+            ])
             .collect(),
         "StewartController" => actuator
             .chain([
@@ -97,7 +132,12 @@ impl Table {
         self.header
             .iter()
             .position(|h| h == name)
-            .unwrap_or_else(|| panic!("{} ({}): the table has no column {name:?}: {:?}", self.page, self.heading, self.header))
+            .unwrap_or_else(|| {
+                panic!(
+                    "{} ({}): the table has no column {name:?}: {:?}",
+                    self.page, self.heading, self.header
+                )
+            })
     }
 }
 
@@ -117,7 +157,9 @@ fn cells(line: &str) -> Vec<String> {
             _ => out.last_mut().unwrap().push(c),
         }
     }
-    out.iter().map(|c| c.replace('`', "").trim().to_owned()).collect()
+    out.iter()
+        .map(|c| c.replace('`', "").trim().to_owned())
+        .collect()
 }
 
 /// Lines outside fenced code blocks, with their 1-based numbers.
@@ -157,9 +199,15 @@ fn tables(page: &str) -> Vec<Table> {
         if let Some(h) = heading(line) {
             current = h.replace('`', "");
         }
-        let is_separator = |l: &str| l.trim().starts_with('|') && l.chars().all(|c| "|-: ".contains(c));
+        let is_separator =
+            |l: &str| l.trim().starts_with('|') && l.chars().all(|c| "|-: ".contains(c));
         if line.trim().starts_with('|') && i + 1 < lines.len() && is_separator(lines[i + 1].1) {
-            let mut table = Table { page: page.to_owned(), heading: current.clone(), header: cells(line), rows: Vec::new() };
+            let mut table = Table {
+                page: page.to_owned(),
+                heading: current.clone(),
+                header: cells(line),
+                rows: Vec::new(),
+            };
             i += 2;
             while i < lines.len() && lines[i].1.trim().starts_with('|') {
                 table.rows.push((lines[i].0, cells(lines[i].1)));
@@ -187,7 +235,9 @@ fn expand(cell: &str) -> Vec<String> {
             _ => match index.split_once("..") {
                 Some((a, b)) => (a.parse().unwrap(), b.parse().unwrap()),
                 None => {
-                    let k: u32 = index.parse().unwrap_or_else(|_| panic!("bad index in {name:?}"));
+                    let k: u32 = index
+                        .parse()
+                        .unwrap_or_else(|_| panic!("bad index in {name:?}"));
                     (k, k)
                 }
             },
@@ -216,17 +266,39 @@ struct DocRow {
 
 /// Every row of the tables of `sources` whose header starts with `first`, by variable name,
 /// with `value_column` as the value. Fails on a name documented twice.
-fn documented(sources: &[(&str, Option<&str>)], first: &str, value_column: &str) -> BTreeMap<String, DocRow> {
+fn documented(
+    sources: &[(&str, Option<&str>)],
+    first: &str,
+    value_column: &str,
+) -> BTreeMap<String, DocRow> {
     let mut out: BTreeMap<String, DocRow> = BTreeMap::new();
     for (page, wanted) in sources {
-        let found: Vec<Table> =
-            tables(page).into_iter().filter(|t| t.header.first().map(String::as_str) == Some(first)).collect();
-        let selected: Vec<&Table> = found.iter().filter(|t| wanted.is_none_or(|h| t.heading == h)).collect();
-        assert!(!selected.is_empty(), "docs/{page}: no {first} table under the heading {wanted:?}");
+        let found: Vec<Table> = tables(page)
+            .into_iter()
+            .filter(|t| t.header.first().map(String::as_str) == Some(first))
+            .collect();
+        let selected: Vec<&Table> = found
+            .iter()
+            .filter(|t| wanted.is_none_or(|h| t.heading == h))
+            .collect();
+        assert!(
+            !selected.is_empty(),
+            "docs/{page}: no {first} table under the heading {wanted:?}"
+        );
         for t in selected {
-            let (unit, display, value) = (t.column("unit"), t.column("display unit"), t.column(value_column));
+            let (unit, display, value) = (
+                t.column("unit"),
+                t.column("display unit"),
+                t.column(value_column),
+            );
             for (line, row) in &t.rows {
-                assert_eq!(row.len(), t.header.len(), "docs/{page}:{line}: {} cells, the header has {}", row.len(), t.header.len());
+                assert_eq!(
+                    row.len(),
+                    t.header.len(),
+                    "docs/{page}:{line}: {} cells, the header has {}",
+                    row.len(),
+                    t.header.len()
+                );
                 for name in expand(&row[0]) {
                     let doc = DocRow {
                         at: format!("docs/{page}:{line} ({})", t.heading),
@@ -235,7 +307,10 @@ fn documented(sources: &[(&str, Option<&str>)], first: &str, value_column: &str)
                         value: row[value].clone(),
                     };
                     if let Some(before) = out.insert(name.clone(), doc) {
-                        panic!("{name} is documented twice for one FMU: {} and docs/{page}:{line}", before.at);
+                        panic!(
+                            "{name} is documented twice for one FMU: {} and docs/{page}:{line}",
+                            before.at
+                        );
                     }
                 }
             }
@@ -253,15 +328,29 @@ fn description(fmu: &str) -> ModelDescription {
 
 /// A variable's unit and display unit (its own, or its declared type's).
 fn units(md: &ModelDescription, kind: &VariableKind) -> (Option<String>, Option<String>) {
-    let VariableKind::Real { declared_type, attributes, .. } = kind else {
+    let VariableKind::Real {
+        declared_type,
+        attributes,
+        ..
+    } = kind
+    else {
         return (None, None);
     };
-    let of_type = declared_type.as_deref().and_then(|t| md.simple_type(t)).and_then(|t| match &t.kind {
-        SimpleTypeKind::Real(a) => Some(a.clone()),
-        _ => None,
-    });
-    let unit = attributes.unit.clone().or_else(|| of_type.as_ref().and_then(|a| a.unit.clone()));
-    let display = attributes.display_unit.clone().or_else(|| of_type.as_ref().and_then(|a| a.display_unit.clone()));
+    let of_type = declared_type
+        .as_deref()
+        .and_then(|t| md.simple_type(t))
+        .and_then(|t| match &t.kind {
+            SimpleTypeKind::Real(a) => Some(a.clone()),
+            _ => None,
+        });
+    let unit = attributes
+        .unit
+        .clone()
+        .or_else(|| of_type.as_ref().and_then(|a| a.unit.clone()));
+    let display = attributes
+        .display_unit
+        .clone()
+        .or_else(|| of_type.as_ref().and_then(|a| a.display_unit.clone()));
     (unit, display)
 }
 
@@ -271,13 +360,19 @@ fn real_default_matches(shown: &str, declared: f64) -> bool {
     let Ok(value) = shown.parse::<f64>() else {
         return false;
     };
-    let mantissa = shown.trim_start_matches(['-', '+']).split(['e', 'E']).next().unwrap_or("");
+    let mantissa = shown
+        .trim_start_matches(['-', '+'])
+        .split(['e', 'E'])
+        .next()
+        .unwrap_or("");
     let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
     let significant = digits.trim_start_matches('0').len();
     if significant == 0 {
         return value == 0.0 && declared == 0.0;
     }
-    let rounded: f64 = format!("{:.*e}", significant - 1, declared).parse().unwrap();
+    let rounded: f64 = format!("{:.*e}", significant - 1, declared)
+        .parse()
+        .unwrap();
     rounded == value
 }
 
@@ -293,15 +388,28 @@ fn check_default(md: &ModelDescription, kind: &VariableKind, shown: &str) -> Res
                 Err(format!("declared {s:e}"))
             }
         }
-        VariableKind::Boolean { start: Some(b), .. } => (token == b.to_string()).then_some(()).ok_or(format!("declared {b}")),
-        VariableKind::Integer { start: Some(i), .. } => (token == i.to_string()).then_some(()).ok_or(format!("declared {i}")),
-        VariableKind::Enumeration { declared_type, start: Some(i), .. } => {
+        VariableKind::Boolean { start: Some(b), .. } => (token == b.to_string())
+            .then_some(())
+            .ok_or(format!("declared {b}")),
+        VariableKind::Integer { start: Some(i), .. } => (token == i.to_string())
+            .then_some(())
+            .ok_or(format!("declared {i}")),
+        VariableKind::Enumeration {
+            declared_type,
+            start: Some(i),
+            ..
+        } => {
             let item = md.simple_type(declared_type).and_then(|t| match &t.kind {
-                SimpleTypeKind::Enumeration { items, .. } => items.iter().find(|it| it.value == *i).map(|it| it.name.clone()),
+                SimpleTypeKind::Enumeration { items, .. } => items
+                    .iter()
+                    .find(|it| it.value == *i)
+                    .map(|it| it.name.clone()),
                 _ => None,
             });
             let item = item.ok_or(format!("{declared_type} has no item {i}"))?;
-            (token == item).then_some(()).ok_or(format!("declared {item} ({i})"))
+            (token == item)
+                .then_some(())
+                .ok_or(format!("declared {item} ({i})"))
         }
         other => Err(format!("no start value declared ({other:?})")),
     }
@@ -315,22 +423,43 @@ fn the_parameter_tables_are_the_fmus_parameters() {
     for (fmu, _) in DESCRIPTIONS {
         let md = description(fmu);
         let doc = documented(&parameter_sources(fmu), "parameter", "default (SI)");
-        let params: Vec<_> = md.model_variables.iter().filter(|v| v.causality == Causality::Parameter).collect();
-        assert!(params.len() > 10, "{fmu}: only {} parameters read", params.len());
+        let params: Vec<_> = md
+            .model_variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .collect();
+        assert!(
+            params.len() > 10,
+            "{fmu}: only {} parameters read",
+            params.len()
+        );
         for v in &params {
             let Some(row) = doc.get(&v.name) else {
-                problems.push(format!("{fmu}: parameter {} is in no table of {:?}", v.name, parameter_sources(fmu)));
+                problems.push(format!(
+                    "{fmu}: parameter {} is in no table of {:?}",
+                    v.name,
+                    parameter_sources(fmu)
+                ));
                 continue;
             };
             let (unit, display) = units(&md, &v.kind);
             if row.unit != unit {
-                problems.push(format!("{}: {} has unit {:?}, {fmu} declares {unit:?}", row.at, v.name, row.unit));
+                problems.push(format!(
+                    "{}: {} has unit {:?}, {fmu} declares {unit:?}",
+                    row.at, v.name, row.unit
+                ));
             }
             if row.display != display {
-                problems.push(format!("{}: {} has display unit {:?}, {fmu} declares {display:?}", row.at, v.name, row.display));
+                problems.push(format!(
+                    "{}: {} has display unit {:?}, {fmu} declares {display:?}",
+                    row.at, v.name, row.display
+                ));
             }
             if let Err(declared) = check_default(&md, &v.kind, &row.value) {
-                problems.push(format!("{}: {} has default {:?}, {fmu} {declared}", row.at, v.name, row.value));
+                problems.push(format!(
+                    "{}: {} has default {:?}, {fmu} {declared}",
+                    row.at, v.name, row.value
+                ));
             }
         }
         let declared: BTreeSet<&str> = params.iter().map(|v| v.name.as_str()).collect();
@@ -340,18 +469,31 @@ fn the_parameter_tables_are_the_fmus_parameters() {
             }
         }
     }
-    assert!(problems.is_empty(), "the parameter tables disagree with the FMUs:\n  {}", problems.join("\n  "));
+    assert!(
+        problems.is_empty(),
+        "the parameter tables disagree with the FMUs:\n  {}",
+        problems.join("\n  ")
+    );
 }
 
 #[test]
 fn every_parameter_table_documents_some_fmu() {
     // A table no FMU's selection covers would go unchecked.
     for page in ["plant.md", "controller.md", "stewart.md"] {
-        for t in tables(page).iter().filter(|t| t.header.first().map(String::as_str) == Some("parameter")) {
+        for t in tables(page)
+            .iter()
+            .filter(|t| t.header.first().map(String::as_str) == Some("parameter"))
+        {
             let used = DESCRIPTIONS.iter().any(|(fmu, _)| {
-                parameter_sources(fmu).iter().any(|(p, h)| *p == page && h.is_none_or(|h| h == t.heading))
+                parameter_sources(fmu)
+                    .iter()
+                    .any(|(p, h)| *p == page && h.is_none_or(|h| h == t.heading))
             });
-            assert!(used, "docs/{page}: the parameter table under {:?} is checked against no FMU", t.heading);
+            assert!(
+                used,
+                "docs/{page}: the parameter table under {:?} is checked against no FMU",
+                t.heading
+            );
         }
     }
     // The plant's own settings are the only plant.md group the controller lacks.
@@ -360,8 +502,15 @@ fn every_parameter_table_documents_some_fmu() {
         .filter(|t| t.header.first().map(String::as_str) == Some("parameter"))
         .map(|t| t.heading)
         .collect();
-    let expected: BTreeSet<String> = ACTUATOR.iter().chain([&BEAM, &PLANT_ONLY]).map(|s| s.to_string()).collect();
-    assert_eq!(groups, expected, "docs/plant.md's parameter groups changed: update tests/docs.rs");
+    let expected: BTreeSet<String> = ACTUATOR
+        .iter()
+        .chain([&BEAM, &PLANT_ONLY])
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(
+        groups, expected,
+        "docs/plant.md's parameter groups changed: update tests/docs.rs"
+    );
 }
 
 #[test]
@@ -370,31 +519,58 @@ fn the_interface_tables_are_the_fmus_interfaces() {
     for (fmu, _) in DESCRIPTIONS {
         let md = description(fmu);
         let doc = documented(&interface_sources(fmu), "variable", "causality");
-        let vars: Vec<_> = md.model_variables.iter().filter(|v| v.causality != Causality::Parameter).collect();
+        let vars: Vec<_> = md
+            .model_variables
+            .iter()
+            .filter(|v| v.causality != Causality::Parameter)
+            .collect();
         for v in &vars {
             let Some(row) = doc.get(&v.name) else {
-                problems.push(format!("{fmu}: {} {} is in no interface table", v.causality.xml_name(), v.name));
+                problems.push(format!(
+                    "{fmu}: {} {} is in no interface table",
+                    v.causality.xml_name(),
+                    v.name
+                ));
                 continue;
             };
             if row.value != v.causality.xml_name() {
-                problems.push(format!("{}: {} is {:?}, {fmu} declares {}", row.at, v.name, row.value, v.causality.xml_name()));
+                problems.push(format!(
+                    "{}: {} is {:?}, {fmu} declares {}",
+                    row.at,
+                    v.name,
+                    row.value,
+                    v.causality.xml_name()
+                ));
             }
             let (unit, display) = units(&md, &v.kind);
             if row.unit != unit {
-                problems.push(format!("{}: {} has unit {:?}, {fmu} declares {unit:?}", row.at, v.name, row.unit));
+                problems.push(format!(
+                    "{}: {} has unit {:?}, {fmu} declares {unit:?}",
+                    row.at, v.name, row.unit
+                ));
             }
             if row.display != display {
-                problems.push(format!("{}: {} has display unit {:?}, {fmu} declares {display:?}", row.at, v.name, row.display));
+                problems.push(format!(
+                    "{}: {} has display unit {:?}, {fmu} declares {display:?}",
+                    row.at, v.name, row.display
+                ));
             }
         }
         let declared: BTreeSet<&str> = vars.iter().map(|v| v.name.as_str()).collect();
         for (name, row) in &doc {
             if !declared.contains(name.as_str()) {
-                problems.push(format!("{}: {name} is not a variable of {fmu} (or is a parameter)", row.at));
+                problems.push(format!(
+                    "{}: {name} is not a variable of {fmu} (or is a parameter)",
+                    row.at
+                ));
             }
         }
     }
-    assert!(problems.is_empty(), "the interface tables disagree with the FMUs:\n  {}", problems.join("\n  "));
+    assert!(
+        problems.is_empty(),
+        "the interface tables disagree with the FMUs:\n  {}",
+        problems.join("\n  ")
+    );
 }
 
 #[test]
@@ -412,7 +588,10 @@ fn the_table_checks_can_fail() {
     assert!(!real_default_matches("0", 1e-300));
     assert!(!real_default_matches("quintic", 4.0));
     assert_eq!(expand("x_p[k]").len(), 6);
-    assert_eq!(expand("pose_ref[4..6]"), ["pose_ref[4]", "pose_ref[5]", "pose_ref[6]"]);
+    assert_eq!(
+        expand("pose_ref[4..6]"),
+        ["pose_ref[4]", "pose_ref[5]", "pose_ref[6]"]
+    );
     assert_eq!(expand("x_0, y_0"), ["x_0", "y_0"]);
     assert_eq!(cells("| `a` | b \\| c |"), ["a", "b | c"]);
 }
@@ -437,7 +616,11 @@ fn anchors(text: &str) -> BTreeSet<String> {
         if let Some(h) = heading(line) {
             let s = slug(h);
             let n = seen.entry(s.clone()).or_insert(0);
-            out.insert(if *n == 0 { s.clone() } else { format!("{s}-{n}") });
+            out.insert(if *n == 0 {
+                s.clone()
+            } else {
+                format!("{s}-{n}")
+            });
             *n += 1;
         }
     }
@@ -457,7 +640,11 @@ fn link_targets(text: &str) -> Vec<(usize, String)> {
         while let Some(at) = rest.find("](") {
             let after = &rest[at + 2..];
             let Some(end) = after.find(')') else { break };
-            let target = after[..end].split_whitespace().next().unwrap_or("").trim_matches(['<', '>']);
+            let target = after[..end]
+                .split_whitespace()
+                .next()
+                .unwrap_or("")
+                .trim_matches(['<', '>']);
             out.push((n, target.to_owned()));
             rest = &after[end..];
         }
@@ -483,7 +670,11 @@ fn link_problems(file: &Path, root: &Path) -> Vec<String> {
     let root = root.canonicalize().unwrap();
     let text = read(file);
     let mut problems = Vec::new();
-    let shown = file.strip_prefix(repo()).unwrap_or(file).display().to_string();
+    let shown = file
+        .strip_prefix(repo())
+        .unwrap_or(file)
+        .display()
+        .to_string();
     for (line, target) in link_targets(&text) {
         if target.is_empty() || target.contains("://") || target.starts_with("mailto:") {
             continue;
@@ -492,18 +683,28 @@ fn link_problems(file: &Path, root: &Path) -> Vec<String> {
             Some((p, a)) => (p, Some(a)),
             None => (target.as_str(), None),
         };
-        let resolved = if path.is_empty() { file.to_path_buf() } else { file.parent().unwrap().join(path) };
+        let resolved = if path.is_empty() {
+            file.to_path_buf()
+        } else {
+            file.parent().unwrap().join(path)
+        };
         let Ok(real) = resolved.canonicalize() else {
             problems.push(format!("{shown}:{line}: {target} leads to no file"));
             continue;
         };
         if !real.starts_with(&root) {
-            problems.push(format!("{shown}:{line}: {target} leads out of the repository"));
+            problems.push(format!(
+                "{shown}:{line}: {target} leads out of the repository"
+            ));
             continue;
         }
         if let Some(anchor) = anchor {
-            if real.extension().is_some_and(|e| e == "md") && !anchors(&read(&real)).contains(anchor) {
-                problems.push(format!("{shown}:{line}: {target}: no heading with the anchor #{anchor}"));
+            if real.extension().is_some_and(|e| e == "md")
+                && !anchors(&read(&real)).contains(anchor)
+            {
+                problems.push(format!(
+                    "{shown}:{line}: {target}: no heading with the anchor #{anchor}"
+                ));
             }
         }
     }
@@ -513,15 +714,25 @@ fn link_problems(file: &Path, root: &Path) -> Vec<String> {
 #[test]
 fn every_relative_link_leads_to_a_file_of_the_repository() {
     let files = markdown_files();
-    assert!(files.len() >= 8, "README.md and docs/*.md: found only {files:?}");
+    assert!(
+        files.len() >= 8,
+        "README.md and docs/*.md: found only {files:?}"
+    );
     let mut problems = Vec::new();
     let mut links = 0;
     for file in &files {
         links += link_targets(&read(file)).len();
         problems.extend(link_problems(file, &repo()));
     }
-    assert!(links > 20, "only {links} links found: is the link reader broken?");
-    assert!(problems.is_empty(), "broken links:\n  {}", problems.join("\n  "));
+    assert!(
+        links > 20,
+        "only {links} links found: is the link reader broken?"
+    );
+    assert!(
+        problems.is_empty(),
+        "broken links:\n  {}",
+        problems.join("\n  ")
+    );
 }
 
 #[test]
@@ -538,5 +749,10 @@ fn the_link_check_can_fail() {
     .unwrap();
     let problems = link_problems(&page, &dir);
     assert_eq!(problems.len(), 3, "{problems:#?}");
-    assert!(problems[0].contains("missing.md") && problems[1].contains("#nowhere") && problems[2].contains("passwd"), "{problems:#?}");
+    assert!(
+        problems[0].contains("missing.md")
+            && problems[1].contains("#nowhere")
+            && problems[2].contains("passwd"),
+        "{problems:#?}"
+    );
 }

@@ -47,12 +47,20 @@ fn drive(
     h: f64,
     n: usize,
 ) -> (f64, Vec<Vec<u64>>) {
-    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
+    let inputs: Vec<VrSignal> = signals(which)
+        .into_iter()
+        .map(|(name, f)| (vr(fmu, name), f))
+        .collect();
     let mut t = t;
     let mut records = Vec::with_capacity(n);
     for _ in 0..n {
         let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(vr, f)| (*vr, f(t))).unzip();
-        assert_eq!(inst.set_real(&vrs, &values).unwrap(), Status::Ok, "{:?}", inst.log());
+        assert_eq!(
+            inst.set_real(&vrs, &values).unwrap(),
+            Status::Ok,
+            "{:?}",
+            inst.log()
+        );
         t = steps(inst, t, h, 1);
         records.push(record(fmu, inst));
     }
@@ -236,7 +244,10 @@ fn null_and_freed_instance_pointers_are_refused_without_a_crash() {
 #[test]
 fn guid_of_the_model_description_is_what_the_binary_accepts_and_differs_between_fmus() {
     let fmus: Vec<Loaded> = Which::ALL.into_iter().map(|w| open(w, "guid")).collect();
-    let guids: BTreeSet<&str> = fmus.iter().map(|f| f.model_description().guid.as_str()).collect();
+    let guids: BTreeSet<&str> = fmus
+        .iter()
+        .map(|f| f.model_description().guid.as_str())
+        .collect();
     assert_eq!(guids.len(), fmus.len(), "the GUIDs must differ: {guids:?}");
     for fmu in &fmus {
         let guid = &fmu.model_description().guid;
@@ -284,7 +295,11 @@ fn full_sequence_reset_and_rerun_is_bit_identical_to_a_fresh_instance() {
                 );
                 // controller.md: external/hold/step/quintic/sine; stewart.md has no step.
                 let quintic = if which.is_stewart() { 3 } else { 4 };
-                assert_eq!(reference, [quintic], "{which:?}: reference defaults to quintic");
+                assert_eq!(
+                    reference,
+                    [quintic],
+                    "{which:?}: reference defaults to quintic"
+                );
                 let mut leak = [true];
                 assert_eq!(
                     inst.get_boolean(&[vr(&fmu, "leakage_compensation")], &mut leak)
@@ -739,7 +754,12 @@ fn non_finite_values_are_refused_and_leave_the_value_unchanged() {
 /// Sets each `(parameter, out-of-range value)`: refused with a logged fmi2Error naming the
 /// parameter, the instance in the error state (`input`/`output` refused), the value not
 /// stored after a reset; then reset for the next case.
-fn each_refused_by_name(fmu: &Fmu, inst: &Instance, (input, output): (u32, u32), cases: &[(&str, f64)]) {
+fn each_refused_by_name(
+    fmu: &Fmu,
+    inst: &Instance,
+    (input, output): (u32, u32),
+    cases: &[(&str, f64)],
+) {
     for &(name, value) in cases {
         let v = vr(fmu, name);
         let s = set(inst, v, value);
@@ -760,7 +780,13 @@ fn plant_parameters_outside_their_physical_range_are_refused_by_name() {
     let fmu = open(Which::Plant, "ranges");
     let (input, output) = (vr(&fmu, "i_v"), vr(&fmu, "x_p"));
     let inst = fmu.instantiate("ranges", false, true).unwrap();
-    let cases = [("A_1", -1.0), ("beta", 0.0), ("K_0", -1.0), ("stroke", 0.0), ("x_0", 0.5)];
+    let cases = [
+        ("A_1", -1.0),
+        ("beta", 0.0),
+        ("K_0", -1.0),
+        ("stroke", 0.0),
+        ("x_0", 0.5),
+    ];
     each_refused_by_name(&fmu, &inst, (input, output), &cases);
     // In range they are accepted, and a valid x_0 moves the equilibrium.
     set_ok(&inst, vr(&fmu, "x_0"), 0.2);
@@ -853,7 +879,9 @@ fn stewart_controller_parameters_outside_their_range_are_refused_by_name() {
             "{name}"
         );
     }
-    let s = inst.set_integer(&[vr(&fmu, "flow_velocity")], &[3]).unwrap();
+    let s = inst
+        .set_integer(&[vr(&fmu, "flow_velocity")], &[3])
+        .unwrap();
     expect_error(&inst, s, "fmi2SetInteger", &["flow_velocity", "3"]);
 }
 
@@ -991,11 +1019,17 @@ fn provoke_warning(which: Which, fmu: &Fmu, inst: &Instance) {
     };
     if which.is_plant() {
         let i_v = all("i_v");
-        assert_eq!(inst.set_real(&i_v, &vec![0.015; i_v.len()]).unwrap(), Status::Ok);
+        assert_eq!(
+            inst.set_real(&i_v, &vec![0.015; i_v.len()]).unwrap(),
+            Status::Ok
+        );
         steps(inst, 0.0, 0.01, 4);
     } else {
         let x_p = all("x_p");
-        assert_eq!(inst.set_real(&x_p, &vec![0.0; x_p.len()]).unwrap(), Status::Ok);
+        assert_eq!(
+            inst.set_real(&x_p, &vec![0.0; x_p.len()]).unwrap(),
+            Status::Ok
+        );
         steps(inst, 0.0, 1e-3, 2);
     }
 }
@@ -1164,7 +1198,10 @@ fn fmu_state_get_and_set_continue_bit_for_bit() {
     for which in Which::ALL {
         let fmu = open(which, "state");
         let inst = initialized(&fmu, "state");
-        let inputs: Vec<u32> = signals(which).iter().map(|(name, _)| vr(&fmu, name)).collect();
+        let inputs: Vec<u32> = signals(which)
+            .iter()
+            .map(|(name, _)| vr(&fmu, name))
+            .collect();
         let initial = record(&fmu, &inst);
         let (t, _) = drive(which, &fmu, &inst, 0.0, 0.01, 30);
         let saved = inst.get_fmu_state().unwrap();
@@ -1172,7 +1209,11 @@ fn fmu_state_get_and_set_continue_bit_for_bit() {
         let (t_end, first) = drive(which, &fmu, &inst, t, 0.01, 30);
         assert!((t_end - 0.6).abs() < 1e-9);
         assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
-        assert_eq!(get_time(&inst), t, "{which:?}: the time is part of the state");
+        assert_eq!(
+            get_time(&inst),
+            t,
+            "{which:?}: the time is part of the state"
+        );
         assert_eq!(
             bits(&get_all(&inst, &inputs)),
             saved_inputs,
@@ -1188,12 +1229,19 @@ fn fmu_state_get_and_set_continue_bit_for_bit() {
         assert_eq!(inst.set_fmu_state(&saved).unwrap(), Status::Ok);
         let (_, third) = drive(which, &fmu, &inst, t, 0.01, 30);
         assert_eq!(first, third, "{which:?}");
-        assert_ne!(record(&fmu, &inst), initial, "{which:?}: the outputs did not move");
+        assert_ne!(
+            record(&fmu, &inst),
+            initial,
+            "{which:?}: the outputs did not move"
+        );
         if which == Which::Plant {
             let x_p = get(&inst, vr(&fmu, "x_p"));
             assert!(x_p > 0.11, "the piston moved: {x_p}");
         }
-        assert!(inst.log().iter().all(|r| r.status != Status::Error), "{which:?}");
+        assert!(
+            inst.log().iter().all(|r| r.status != Status::Error),
+            "{which:?}"
+        );
         assert_eq!(inst.free_fmu_state(saved).unwrap(), Status::Ok);
     }
 }
@@ -1268,7 +1316,11 @@ fn corrupted_serialized_states_are_refused_and_the_instance_recovers() {
             ("truncated", &bytes[..bytes.len() - 1], &["checksum"]),
             ("short", &bytes[..12], &["not a serialized state"]),
             ("flipped", &flipped, &["checksum"]),
-            ("version", &version, &[next_format.as_str(), "not supported"]),
+            (
+                "version",
+                &version,
+                &[next_format.as_str(), "not supported"],
+            ),
             ("magic", &magic, &["magic"]),
             (
                 "other FMU",
@@ -1554,8 +1606,15 @@ fn failed_steps_return_discard_with_last_successful_time_and_terminated() {
     let which = Which::StewartController;
     let fmu = open(which, "discard");
     let inst = fmu.instantiate("discard", false, true).unwrap();
-    assert_eq!(inst.set_integer(&[vr(&fmu, "reference")], &[4]).unwrap(), Status::Ok);
-    for (name, value) in [("amplitude_z", 0.01), ("t_start", 0.025), ("frequency", 1e300)] {
+    assert_eq!(
+        inst.set_integer(&[vr(&fmu, "reference")], &[4]).unwrap(),
+        Status::Ok
+    );
+    for (name, value) in [
+        ("amplitude_z", 0.01),
+        ("t_start", 0.025),
+        ("frequency", 1e300),
+    ] {
         set_ok(&inst, vr(&fmu, name), value);
     }
     start(&inst);
@@ -1683,15 +1742,24 @@ fn stewart_plant_input_derivatives_ramp_the_currents_within_a_step() {
     assert_eq!(held.set_real(&i_v, &hold).unwrap(), Status::Ok);
     steps(&held, 0.0, h, 1);
     let z_held = get(&held, z);
-    assert!(z_held.abs() < 1e-6, "the hold currents keep the platform at home: z = {z_held}");
-    assert!(z_ramped - z_held > 1e-3, "the ramp must lift the platform: {z_ramped} vs {z_held}");
+    assert!(
+        z_held.abs() < 1e-6,
+        "the hold currents keep the platform at home: z = {z_held}"
+    );
+    assert!(
+        z_ramped - z_held > 1e-3,
+        "the ramp must lift the platform: {z_ramped} vs {z_held}"
+    );
 
     // By hand: 1 ms steps with the currents at each step's midpoint.
     let by_hand = initialized(&fmu, "by hand");
     let n = 100;
     let mut t = 0.0;
     for _ in 0..n {
-        let now: Vec<f64> = hold.iter().map(|i| i + slope * (t + 0.5 * h / n as f64)).collect();
+        let now: Vec<f64> = hold
+            .iter()
+            .map(|i| i + slope * (t + 0.5 * h / n as f64))
+            .collect();
         assert_eq!(by_hand.set_real(&i_v, &now).unwrap(), Status::Ok);
         t = steps(&by_hand, t, h / n as f64, 1);
     }
@@ -1726,7 +1794,9 @@ fn controllers_cannot_interpolate_inputs() {
         assert!(!fmu.co_simulation().can_interpolate_inputs);
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = initialized(&fmu, "interpolate");
-        let s = inst.set_real_input_derivatives(&[input], &[1], &[0.1]).unwrap();
+        let s = inst
+            .set_real_input_derivatives(&[input], &[1], &[0.1])
+            .unwrap();
         expect_error(
             &inst,
             s,
@@ -1843,7 +1913,12 @@ fn plant_starts_in_static_equilibrium_with_its_calculated_parameters() {
     // At rest the hoses carry the leakage flow through their resistances, and F_fr(0) = 0.
     assert!((g("Q_s") - (g("p_s") - g("p_C11")) / g("R_11")).abs() < 1e-15);
     assert!((g("Q_T") - (g("p_C12") - g("p_T")) / g("R_12")).abs() < 1e-15);
-    assert!((g("Q_s") - g("Q_11")).abs() < 1e-12 * g("Q_11").abs().max(1e-6), "Q_s = {}, Q_11 = {}", g("Q_s"), g("Q_11"));
+    assert!(
+        (g("Q_s") - g("Q_11")).abs() < 1e-12 * g("Q_11").abs().max(1e-6),
+        "Q_s = {}, Q_11 = {}",
+        g("Q_s"),
+        g("Q_11")
+    );
     assert_eq!(g("F_fr"), 0.0);
 
     set_ok(&inst, vr(&fmu, "i_v"), i_hold);
@@ -2458,7 +2533,9 @@ fn variable<'a>(md: &'a ModelDescription, name: &str) -> &'a model_description::
 /// The unit and display unit of a Real (`None` for a non-Real).
 fn units(v: &model_description::ScalarVariable) -> Option<(Option<String>, Option<String>)> {
     match &v.kind {
-        VariableKind::Real { attributes, .. } => Some((attributes.unit.clone(), attributes.display_unit.clone())),
+        VariableKind::Real { attributes, .. } => {
+            Some((attributes.unit.clone(), attributes.display_unit.clone()))
+        }
         _ => None,
     }
 }
@@ -2473,17 +2550,33 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         assert!(problems.is_empty(), "{id}: {problems:#?}");
         assert_eq!(md.fmi_version, "2.0");
         assert_eq!(md.model_name, id);
-        assert_eq!(md.variable_naming_convention.as_deref(), Some("structured"), "{id}");
+        assert_eq!(
+            md.variable_naming_convention.as_deref(),
+            Some("structured"),
+            "{id}"
+        );
         let cs = md.co_simulation.as_ref().unwrap();
         assert_eq!(cs.model_identifier, id);
-        assert!(cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state, "{id}");
+        assert!(
+            cs.can_get_and_set_fmu_state && cs.can_serialize_fmu_state,
+            "{id}"
+        );
         assert!(cs.can_handle_variable_communication_step_size, "{id}");
-        assert!(!cs.can_run_asynchronuously, "{id}: fmi2CancelStep is never allowed");
-        assert!(!cs.can_be_instantiated_only_once_per_process && !cs.needs_execution_tool, "{id}");
+        assert!(
+            !cs.can_run_asynchronuously,
+            "{id}: fmi2CancelStep is never allowed"
+        );
+        assert!(
+            !cs.can_be_instantiated_only_once_per_process && !cs.needs_execution_tool,
+            "{id}"
+        );
         // Structured names: every array element is `name[k]`, k = 1…6, all six present.
         for v in md.model_variables.iter().filter(|v| v.name.contains('[')) {
             let (base, rest) = v.name.split_once('[').unwrap();
-            let k: usize = rest.strip_suffix(']').and_then(|k| k.parse().ok()).unwrap_or_else(|| panic!("{id}: {}", v.name));
+            let k: usize = rest
+                .strip_suffix(']')
+                .and_then(|k| k.parse().ok())
+                .unwrap_or_else(|| panic!("{id}: {}", v.name));
             assert!((1..=6).contains(&k), "{id}: {}", v.name);
             for other in legs(base) {
                 variable(md, &other);
@@ -2491,7 +2584,10 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         }
         // The 1-dof mechanism's parameters are not the platform's.
         for (name, _) in BEAM_DEFAULTS {
-            assert!(md.model_variables.iter().all(|v| v.name != name), "{id} declares the 1-dof {name}");
+            assert!(
+                md.model_variables.iter().all(|v| v.name != name),
+                "{id} declares the 1-dof {name}"
+            );
         }
     }
     assert!(mp.co_simulation.as_ref().unwrap().can_interpolate_inputs);
@@ -2501,11 +2597,25 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
     for (name, default) in stewart_parameters() {
         let (vp, vc) = (variable(&mp, name), variable(&mc, name));
         for v in [vp, vc] {
-            assert_eq!((v.causality, v.variability), (Causality::Parameter, Variability::Fixed), "{name}");
+            assert_eq!(
+                (v.causality, v.variability),
+                (Causality::Parameter, Variability::Fixed),
+                "{name}"
+            );
         }
-        let (sp, sc) = (real_start(&mp, name).unwrap(), real_start(&mc, name).unwrap());
-        assert_eq!(sp.to_bits(), sc.to_bits(), "{name}: plant {sp}, controller {sc}");
-        assert!((sp - default).abs() <= 1e-4 * default.abs(), "{name}: {sp}, stewart.md {default}");
+        let (sp, sc) = (
+            real_start(&mp, name).unwrap(),
+            real_start(&mc, name).unwrap(),
+        );
+        assert_eq!(
+            sp.to_bits(),
+            sc.to_bits(),
+            "{name}: plant {sp}, controller {sc}"
+        );
+        assert!(
+            (sp - default).abs() <= 1e-4 * default.abs(),
+            "{name}: {sp}, stewart.md {default}"
+        );
         assert_eq!(units(vp), units(vc), "{name}: units differ");
         assert!(units(vp).unwrap().0.is_some(), "{name} has no unit");
     }
@@ -2522,15 +2632,40 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
             .collect()
     };
     let expected: BTreeSet<String> = stewart_parameters().map(|(n, _)| n.to_string()).collect();
-    let pose_0: BTreeSet<String> =
-        ["x_0", "y_0", "z_0", "roll_0", "pitch_0", "yaw_0", "tolerance"].iter().map(|n| n.to_string()).collect();
-    assert_eq!(fixed_reals(&mp), &expected | &pose_0, "StewartPlatform parameters");
+    let pose_0: BTreeSet<String> = [
+        "x_0",
+        "y_0",
+        "z_0",
+        "roll_0",
+        "pitch_0",
+        "yaw_0",
+        "tolerance",
+    ]
+    .iter()
+    .map(|n| n.to_string())
+    .collect();
+    assert_eq!(
+        fixed_reals(&mp),
+        &expected | &pose_0,
+        "StewartPlatform parameters"
+    );
     let coordinates = ["x", "y", "z", "roll", "pitch", "yaw"];
-    let mut reference: BTreeSet<String> = ["t_start", "duration", "frequency"].iter().map(|n| n.to_string()).collect();
+    let mut reference: BTreeSet<String> = ["t_start", "duration", "frequency"]
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
     for c in coordinates {
-        reference.extend([format!("{c}_start"), format!("{c}_end"), format!("amplitude_{c}")]);
+        reference.extend([
+            format!("{c}_start"),
+            format!("{c}_end"),
+            format!("amplitude_{c}"),
+        ]);
     }
-    assert_eq!(fixed_reals(&mc), &expected | &reference, "StewartController parameters");
+    assert_eq!(
+        fixed_reals(&mc),
+        &expected | &reference,
+        "StewartController parameters"
+    );
 
     let (bar, mm, ma) = (1e-5, 1e3, 1e3);
     use Causality::{CalculatedParameter as Calc, Input, Output, Parameter};
@@ -2543,14 +2678,24 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         check_variable(&mp, &format!("p_2[{k}]"), Output, "Pa", Some(("bar", bar)));
         check_variable(&mp, &format!("i_hold[{k}]"), Calc, "A", Some(("mA", ma)));
         let f = variable(&mp, &format!("F_leg[{k}]"));
-        assert_eq!((f.causality, units(f).unwrap().0.as_deref()), (Output, Some("N")), "F_leg[{k}]");
+        assert_eq!(
+            (f.causality, units(f).unwrap().0.as_deref()),
+            (Output, Some("N")),
+            "F_leg[{k}]"
+        );
         assert_eq!(real_start(&mp, &format!("i_v[{k}]")), Some(0.0));
     }
     check_variable(&mp, "z_home", Calc, "m", Some(("mm", mm)));
     for c in ["x", "y", "z"] {
         check_variable(&mp, c, Output, "m", Some(("mm", mm)));
         check_variable(&mp, &format!("v_{c}"), Output, "m/s", Some(("mm/s", mm)));
-        check_variable(&mp, &format!("omega_{c}"), Output, "rad/s", Some(("deg/s", deg)));
+        check_variable(
+            &mp,
+            &format!("omega_{c}"),
+            Output,
+            "rad/s",
+            Some(("deg/s", deg)),
+        );
         check_variable(&mp, &format!("{c}_0"), Parameter, "m", Some(("mm", mm)));
         assert_eq!(real_start(&mp, &format!("{c}_0")), Some(0.0), "{c}_0: home");
     }
@@ -2559,15 +2704,34 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         check_variable(&mp, &format!("{a}_0"), Parameter, "rad", Some(("deg", deg)));
         assert_eq!(real_start(&mp, &format!("{a}_0")), Some(0.0), "{a}_0: home");
     }
-    for (name, unit, display) in [("p_s", "Pa", ("bar", bar)), ("i_N", "A", ("mA", ma)), ("Q_N", "m3/s", ("l/min", 6e4)), ("stroke", "m", ("mm", mm)), ("r_a", "m", ("mm", mm)), ("l_0", "m", ("mm", mm)), ("beta_a", "rad", ("deg", deg))] {
+    for (name, unit, display) in [
+        ("p_s", "Pa", ("bar", bar)),
+        ("i_N", "A", ("mA", ma)),
+        ("Q_N", "m3/s", ("l/min", 6e4)),
+        ("stroke", "m", ("mm", mm)),
+        ("r_a", "m", ("mm", mm)),
+        ("l_0", "m", ("mm", mm)),
+        ("beta_a", "rad", ("deg", deg)),
+    ] {
         check_variable(&mp, name, Parameter, unit, Some(display));
         check_variable(&mc, name, Parameter, unit, Some(display));
     }
-    for (name, unit) in [("m_pl", "kg"), ("I_xx", "kg.m2"), ("I_zz", "kg.m2"), ("g", "m/s2")] {
-        assert_eq!(units(variable(&mp, name)).unwrap().0.as_deref(), Some(unit), "{name}");
+    for (name, unit) in [
+        ("m_pl", "kg"),
+        ("I_xx", "kg.m2"),
+        ("I_zz", "kg.m2"),
+        ("g", "m/s2"),
+    ] {
+        assert_eq!(
+            units(variable(&mp, name)).unwrap().0.as_deref(),
+            Some(unit),
+            "{name}"
+        );
     }
     let cavitating = variable(&mp, "cavitating");
-    assert!(cavitating.causality == Output && matches!(cavitating.kind, VariableKind::Boolean { .. }));
+    assert!(
+        cavitating.causality == Output && matches!(cavitating.kind, VariableKind::Boolean { .. })
+    );
     assert_eq!(variable(&mp, "K_1").causality, Calc);
 
     // Controller.
@@ -2578,7 +2742,11 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         check_variable(&mc, &format!("e[{k}]"), Output, "m", Some(("mm", mm)));
         check_variable(&mc, &format!("x_ref[{k}]"), Output, "m", Some(("mm", mm)));
         let f = variable(&mc, &format!("F_cmd[{k}]"));
-        assert_eq!((f.causality, units(f).unwrap().0.as_deref()), (Output, Some("N")), "F_cmd[{k}]");
+        assert_eq!(
+            (f.causality, units(f).unwrap().0.as_deref()),
+            (Output, Some("N")),
+            "F_cmd[{k}]"
+        );
     }
     for c in ["x", "y", "z"] {
         check_variable(&mc, &format!("{c}_des"), Input, "m", Some(("mm", mm)));
@@ -2589,15 +2757,35 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
     }
     for a in ["roll", "pitch", "yaw"] {
         check_variable(&mc, &format!("{a}_des"), Input, "rad", Some(("deg", deg)));
-        check_variable(&mc, &format!("d{a}_des"), Input, "rad/s", Some(("deg/s", deg)));
+        check_variable(
+            &mc,
+            &format!("d{a}_des"),
+            Input,
+            "rad/s",
+            Some(("deg/s", deg)),
+        );
         check_variable(&mc, &format!("{a}_est"), Output, "rad", Some(("deg", deg)));
-        check_variable(&mc, &format!("{a}_start"), Parameter, "rad", Some(("deg", deg)));
-        check_variable(&mc, &format!("{a}_end"), Parameter, "rad", Some(("deg", deg)));
+        check_variable(
+            &mc,
+            &format!("{a}_start"),
+            Parameter,
+            "rad",
+            Some(("deg", deg)),
+        );
+        check_variable(
+            &mc,
+            &format!("{a}_end"),
+            Parameter,
+            "rad",
+            Some(("deg", deg)),
+        );
     }
     check_variable(&mc, "i_max", Parameter, "A", Some(("mA", ma)));
     check_variable(&mc, "omega", Parameter, "rad/s", None);
     let saturated = variable(&mc, "saturated");
-    assert!(saturated.causality == Output && matches!(saturated.kind, VariableKind::Boolean { .. }));
+    assert!(
+        saturated.causality == Output && matches!(saturated.kind, VariableKind::Boolean { .. })
+    );
     // controller.md gains (tunable) and stewart.md reference defaults (home, 0.1 s, 0.5 s, 1 Hz).
     let pi = std::f64::consts::PI;
     for (name, default, variability) in [
@@ -2612,33 +2800,70 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
         ("amplitude_z", 0.0, Variability::Fixed),
     ] {
         let v = variable(&mc, name);
-        assert_eq!((v.causality, v.variability), (Parameter, variability), "{name}");
-        assert!((real_start(&mc, name).unwrap() - default).abs() < 1e-12, "{name}");
+        assert_eq!(
+            (v.causality, v.variability),
+            (Parameter, variability),
+            "{name}"
+        );
+        assert!(
+            (real_start(&mc, name).unwrap() - default).abs() < 1e-12,
+            "{name}"
+        );
     }
-    for (name, declared, start) in [("flow_velocity", "FlowVelocity", 2), ("reference", "TaskReference", 3)] {
-        let VariableKind::Enumeration { declared_type, start: s, .. } = &variable(&mc, name).kind else {
+    for (name, declared, start) in [
+        ("flow_velocity", "FlowVelocity", 2),
+        ("reference", "TaskReference", 3),
+    ] {
+        let VariableKind::Enumeration {
+            declared_type,
+            start: s,
+            ..
+        } = &variable(&mc, name).kind
+        else {
             panic!("{name}")
         };
-        assert_eq!((declared_type.as_str(), *s), (declared, Some(start)), "{name}");
+        assert_eq!(
+            (declared_type.as_str(), *s),
+            (declared, Some(start)),
+            "{name}"
+        );
     }
     let items = |ty: &str| -> Vec<String> {
         match &mc.simple_type(ty).unwrap().kind {
-            model_description::SimpleTypeKind::Enumeration { items, .. } => {
-                items.iter().map(|i| format!("{}={}", i.value, i.name)).collect()
-            }
+            model_description::SimpleTypeKind::Enumeration { items, .. } => items
+                .iter()
+                .map(|i| format!("{}={}", i.value, i.name))
+                .collect(),
             other => panic!("{ty}: {other:?}"),
         }
     };
-    assert_eq!(items("TaskReference"), ["1=external", "2=hold", "3=quintic", "4=sine"]);
+    assert_eq!(
+        items("TaskReference"),
+        ["1=external", "2=hold", "3=quintic", "4=sine"]
+    );
     assert_eq!(items("FlowVelocity"), ["1=measured", "2=corrected"]);
     // The controller's i_v[k] feed through from every measured leg (ModelStructure).
-    let index = |name: &str| mc.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
+    let index = |name: &str| {
+        mc.model_variables
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+            + 1
+    };
     for k in 1..=6 {
-        let unknown = mc.model_structure.outputs.iter().find(|u| u.index == index(&format!("i_v[{k}]"))).unwrap();
+        let unknown = mc
+            .model_structure
+            .outputs
+            .iter()
+            .find(|u| u.index == index(&format!("i_v[{k}]")))
+            .unwrap();
         let deps = unknown.dependencies.clone().unwrap_or_default();
         for j in 1..=6 {
             for input in [format!("x_p[{j}]"), format!("v_p[{j}]")] {
-                assert!(deps.contains(&index(&input)), "i_v[{k}] must depend on {input}: {deps:?}");
+                assert!(
+                    deps.contains(&index(&input)),
+                    "i_v[{k}] must depend on {input}: {deps:?}"
+                );
             }
         }
     }
@@ -2646,9 +2871,21 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
 
 /// The inputs that `name`'s InitialUnknown depends on (its dependencies that are inputs).
 fn initial_input_dependencies(md: &ModelDescription, name: &str) -> Vec<String> {
-    let index = md.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
-    let unknown = md.model_structure.initial_unknowns.iter().find(|u| u.index == index);
-    let deps = unknown.unwrap_or_else(|| panic!("{name} is no InitialUnknown")).dependencies.as_ref();
+    let index = md
+        .model_variables
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap() as u32
+        + 1;
+    let unknown = md
+        .model_structure
+        .initial_unknowns
+        .iter()
+        .find(|u| u.index == index);
+    let deps = unknown
+        .unwrap_or_else(|| panic!("{name} is no InitialUnknown"))
+        .dependencies
+        .as_ref();
     let deps = deps.unwrap_or_else(|| panic!("{name}: dependencies unlisted (every Known)"));
     deps.iter()
         .map(|&d| &md.model_variables[d as usize - 1])
@@ -2662,22 +2899,62 @@ fn initial_input_dependencies(md: &ModelDescription, name: &str) -> Vec<String> 
 /// has no algebraic loop at initialisation; ModelStructure/InitialUnknowns must say so.
 #[test]
 fn initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_initial_loop() {
-    let (plant, controller) = (open(Which::Plant, "init-deps"), open(Which::Controller, "init-deps"));
+    let (plant, controller) = (
+        open(Which::Plant, "init-deps"),
+        open(Which::Controller, "init-deps"),
+    );
     let (mp, mc) = (read_md(&plant), read_md(&controller));
     for md in [&mp, &mc] {
-        assert!(md.model_structure.initial_unknowns.iter().all(|u| u.dependencies.is_some()), "{}", md.model_name);
+        assert!(
+            md.model_structure
+                .initial_unknowns
+                .iter()
+                .all(|u| u.dependencies.is_some()),
+            "{}",
+            md.model_name
+        );
     }
-    for state in ["x_p", "v_p", "p_1", "p_2", "Q_11", "phi", "y_tip", "cavitating"] {
-        assert!(initial_input_dependencies(&mp, state).is_empty(), "plant {state}");
+    for state in [
+        "x_p",
+        "v_p",
+        "p_1",
+        "p_2",
+        "Q_11",
+        "phi",
+        "y_tip",
+        "cavitating",
+    ] {
+        assert!(
+            initial_input_dependencies(&mp, state).is_empty(),
+            "plant {state}"
+        );
     }
     // The port pressures do read the current at initialisation (direct feedthrough).
     assert_eq!(initial_input_dependencies(&mp, "p_P"), ["i_v"]);
     let i_v = initial_input_dependencies(&mc, "i_v");
-    assert!(i_v.contains(&"x_p".to_owned()) && i_v.contains(&"v_p".to_owned()), "{i_v:?}");
+    assert!(
+        i_v.contains(&"x_p".to_owned()) && i_v.contains(&"v_p".to_owned()),
+        "{i_v:?}"
+    );
     // The parameters are Knowns: x_0 is among the dependencies of the initial x_p.
-    let x_p = mp.model_variables.iter().position(|v| v.name == "x_p").unwrap() as u32 + 1;
-    let x_0 = mp.model_variables.iter().position(|v| v.name == "x_0").unwrap() as u32 + 1;
-    let u = mp.model_structure.initial_unknowns.iter().find(|u| u.index == x_p).unwrap();
+    let x_p = mp
+        .model_variables
+        .iter()
+        .position(|v| v.name == "x_p")
+        .unwrap() as u32
+        + 1;
+    let x_0 = mp
+        .model_variables
+        .iter()
+        .position(|v| v.name == "x_0")
+        .unwrap() as u32
+        + 1;
+    let u = mp
+        .model_structure
+        .initial_unknowns
+        .iter()
+        .find(|u| u.index == x_p)
+        .unwrap();
     assert!(u.dependencies.as_ref().unwrap().contains(&x_0));
     // The loop: controller.i_v needs plant.x_p and plant.v_p, which need no input.
     for feedback in ["x_p", "v_p"] {
@@ -2690,29 +2967,64 @@ fn initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_init
 /// i_v[k] → plant has no algebraic loop at initialisation.
 #[test]
 fn stewart_initial_unknowns_list_their_real_dependencies_and_the_closed_loop_has_no_initial_loop() {
-    let (plant, controller) = (open(Which::StewartPlant, "init-deps"), open(Which::StewartController, "init-deps"));
+    let (plant, controller) = (
+        open(Which::StewartPlant, "init-deps"),
+        open(Which::StewartController, "init-deps"),
+    );
     let (mp, mc) = (read_md(&plant), read_md(&controller));
     for md in [&mp, &mc] {
-        assert!(md.model_structure.initial_unknowns.iter().all(|u| u.dependencies.is_some()), "{}", md.model_name);
+        assert!(
+            md.model_structure
+                .initial_unknowns
+                .iter()
+                .all(|u| u.dependencies.is_some()),
+            "{}",
+            md.model_name
+        );
     }
-    let mut states: Vec<String> = ["x", "y", "z", "roll", "pitch", "yaw", "v_x", "omega_z", "z_home"].iter().map(|s| s.to_string()).collect();
+    let mut states: Vec<String> = [
+        "x", "y", "z", "roll", "pitch", "yaw", "v_x", "omega_z", "z_home",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     for array in ["x_p", "v_p", "p_1", "p_2", "F_leg", "i_hold"] {
         states.extend(legs(array));
     }
     for state in &states {
-        assert!(initial_input_dependencies(&mp, state).is_empty(), "StewartPlatform {state}");
+        assert!(
+            initial_input_dependencies(&mp, state).is_empty(),
+            "StewartPlatform {state}"
+        );
     }
     // The initial pose is among the Knowns of the initial x_p[k].
-    let index = |md: &ModelDescription, name: &str| md.model_variables.iter().position(|v| v.name == name).unwrap() as u32 + 1;
+    let index = |md: &ModelDescription, name: &str| {
+        md.model_variables
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap() as u32
+            + 1
+    };
     for k in 1..=6 {
-        let u = mp.model_structure.initial_unknowns.iter().find(|u| u.index == index(&mp, &format!("x_p[{k}]"))).unwrap();
+        let u = mp
+            .model_structure
+            .initial_unknowns
+            .iter()
+            .find(|u| u.index == index(&mp, &format!("x_p[{k}]")))
+            .unwrap();
         let deps = u.dependencies.as_ref().unwrap();
         for p in ["x_0", "z_0", "yaw_0", "l_0"] {
-            assert!(deps.contains(&index(&mp, p)), "x_p[{k}] at initialisation must depend on {p}");
+            assert!(
+                deps.contains(&index(&mp, p)),
+                "x_p[{k}] at initialisation must depend on {p}"
+            );
         }
         let i_v = initial_input_dependencies(&mc, &format!("i_v[{k}]"));
         for j in 1..=6 {
-            assert!(i_v.contains(&format!("x_p[{j}]")) && i_v.contains(&format!("v_p[{j}]")), "i_v[{k}]: {i_v:?}");
+            assert!(
+                i_v.contains(&format!("x_p[{j}]")) && i_v.contains(&format!("v_p[{j}]")),
+                "i_v[{k}]: {i_v:?}"
+            );
         }
     }
 }

@@ -86,13 +86,39 @@ fn assert_coverage(which: Which, s: &Stats) {
     if std::env::var_os("FUZZ_FIRST").is_some() {
         return; // a replay of a few sequences
     }
-    assert_eq!(s.by_function.len(), 34, "{which:?}: functions called {:?}", s.by_function.keys());
-    for phase in ["Instantiated", "InitializationMode", "StepComplete", "StepFailed", "Terminated", "Error"] {
-        assert!(s.by_phase.contains_key(phase), "{which:?}: no call in {phase}: {:?}", s.by_phase);
+    assert_eq!(
+        s.by_function.len(),
+        34,
+        "{which:?}: functions called {:?}",
+        s.by_function.keys()
+    );
+    for phase in [
+        "Instantiated",
+        "InitializationMode",
+        "StepComplete",
+        "StepFailed",
+        "Terminated",
+        "Error",
+    ] {
+        assert!(
+            s.by_phase.contains_key(phase),
+            "{which:?}: no call in {phase}: {:?}",
+            s.by_phase
+        );
     }
-    assert!(s.by_status[0] > 0 && s.by_status[2] > 0 && s.by_status[3] > 0, "{:?}", s.by_status);
-    assert!(s.reset_checks_after_error > s.sequences / 2, "{which:?}: {s:?}");
-    assert!(s.states_deserialized > 0 && s.refused_instantiations > 0, "{which:?}: {s:?}");
+    assert!(
+        s.by_status[0] > 0 && s.by_status[2] > 0 && s.by_status[3] > 0,
+        "{:?}",
+        s.by_status
+    );
+    assert!(
+        s.reset_checks_after_error > s.sequences / 2,
+        "{which:?}: {s:?}"
+    );
+    assert!(
+        s.states_deserialized > 0 && s.refused_instantiations > 0,
+        "{which:?}: {s:?}"
+    );
 }
 
 /// The default number of sequences per FMU: the budget of 8,000 sequences (the two 1-dof

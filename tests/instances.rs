@@ -48,11 +48,15 @@ fn fifty_instances_side_by_side_are_independent() {
     const N: usize = 50;
     for which in Which::ALL {
         let fmu = open(which, "fifty");
-        let instances: Vec<Instance> =
-            (0..N).map(|k| instance(which, &fmu, k, &format!("side-{k}"))).collect();
+        let instances: Vec<Instance> = (0..N)
+            .map(|k| instance(which, &fmu, k, &format!("side-{k}")))
+            .collect();
         let runs = interleaved(which, &fmu, &instances);
         for inst in &instances {
-            assert!(inst.log().iter().all(|r| r.instance_name == inst.name()), "{which:?}: a message went astray");
+            assert!(
+                inst.log().iter().all(|r| r.instance_name == inst.name()),
+                "{which:?}: a message went astray"
+            );
         }
         // Each against a lone run in this library (after the others were freed), and three
         // against a lone run in a fresh copy of the library.
@@ -60,15 +64,28 @@ fn fifty_instances_side_by_side_are_independent() {
         for (k, run) in runs.iter().enumerate() {
             let inst = instance(which, &fmu, k, "lone");
             let lone = run_signals(which, &fmu, &inst, 0.0, H, STEPS).1;
-            assert!(*run == lone, "{which:?}: instance {k} differs from a lone run");
+            assert!(
+                *run == lone,
+                "{which:?}: instance {k} differs from a lone run"
+            );
         }
         for k in [0, N / 2, N - 1] {
-            assert!(runs[k] == alone(which, k), "{which:?}: instance {k} differs from a lone run in another copy");
+            assert!(
+                runs[k] == alone(which, k),
+                "{which:?}: instance {k} differs from a lone run in another copy"
+            );
         }
         for k in 1..N {
-            assert_ne!(runs[k], runs[k - 1], "{which:?}: instances {k} and {} gave the same run", k - 1);
+            assert_ne!(
+                runs[k],
+                runs[k - 1],
+                "{which:?}: instances {k} and {} gave the same run",
+                k - 1
+            );
         }
-        println!("{which:?}: {N} instances side by side, {STEPS} steps each, bit-identical to lone runs");
+        println!(
+            "{which:?}: {N} instances side by side, {STEPS} steps each, bit-identical to lone runs"
+        );
     }
 }
 
@@ -86,15 +103,19 @@ fn instances_on_four_threads_at_once_are_independent() {
                 std::thread::spawn(move || {
                     let ks: Vec<usize> = (0..PER_THREAD).map(|j| thread * PER_THREAD + j).collect();
                     barrier.wait();
-                    let instances: Vec<Instance> =
-                        ks.iter().map(|&k| instance(which, &fmu, k, &format!("thread-{thread}-{k}"))).collect();
+                    let instances: Vec<Instance> = ks
+                        .iter()
+                        .map(|&k| instance(which, &fmu, k, &format!("thread-{thread}-{k}")))
+                        .collect();
                     let runs = interleaved(which, &fmu, &instances);
                     ks.into_iter().zip(runs).collect::<Vec<_>>()
                 })
             })
             .collect();
-        let mut results: Vec<(usize, Vec<u64>)> =
-            handles.into_iter().flat_map(|h| h.join().unwrap()).collect();
+        let mut results: Vec<(usize, Vec<u64>)> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect();
         results.sort_by_key(|r| r.0);
         assert_eq!(results.len(), THREADS * PER_THREAD);
         // The same parameter on one thread alone, in this very library, gives the same bits.
@@ -105,7 +126,10 @@ fn instances_on_four_threads_at_once_are_independent() {
             })
             .collect();
         for (k, bits) in &results {
-            assert!(*bits == lone[*k], "{which:?}: instance {k} on a thread differs from a lone run");
+            assert!(
+                *bits == lone[*k],
+                "{which:?}: instance {k} on a thread differs from a lone run"
+            );
         }
         println!("{which:?}: {THREADS} threads × {PER_THREAD} instances at once, bit-identical to lone runs");
         drop(loaded);

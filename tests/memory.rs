@@ -66,7 +66,10 @@ fn cycle(which: Which, fmu: &Fmu, k: usize) {
 
 #[test]
 fn a_thousand_instance_lives_do_not_grow_the_heap() {
-    let cycles: usize = std::env::var("MEMORY_CYCLES").ok().and_then(|v| v.parse().ok()).unwrap_or(1000);
+    let cycles: usize = std::env::var("MEMORY_CYCLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1000);
     const WARM_UP: usize = 100;
     if std::env::var_os("MEMORY_CHILD").is_none() {
         let out = run_child(

@@ -26,28 +26,65 @@ use std::process::{Command, Output};
 
 use test_support::TempDir;
 
-const FMUS: [&str; 4] = ["HydraulicServo", "JointSpaceController", "StewartPlatform", "StewartController"];
+const FMUS: [&str; 4] = [
+    "HydraulicServo",
+    "JointSpaceController",
+    "StewartPlatform",
+    "StewartController",
+];
 
 /// The 34 functions of FMI 2.0 for co-simulation (fmi2Functions.h: the common functions and
 /// the co-simulation ones; no model-exchange functions).
 const FMI2_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
-    "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
-    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
-    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
 ];
 
 /// DLLs every Windows 10 and 11 has in System32 (api-ms-win-core-synch-l1-2-0 is an API set
 /// of Windows 8 and later, resolved to kernelbase.dll; bcryptprimitives.dll's ProcessPrng is
 /// there since Windows 10).
 const STOCK_WINDOWS_DLLS: [&str; 9] = [
-    "kernel32.dll", "kernelbase.dll", "ntdll.dll", "msvcrt.dll", "advapi32.dll", "userenv.dll",
-    "ws2_32.dll", "bcryptprimitives.dll", "api-ms-win-core-synch-l1-2-0.dll",
+    "kernel32.dll",
+    "kernelbase.dll",
+    "ntdll.dll",
+    "msvcrt.dll",
+    "advapi32.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+    "bcryptprimitives.dll",
+    "api-ms-win-core-synch-l1-2-0.dll",
 ];
 
 fn repo() -> PathBuf {
@@ -79,21 +116,34 @@ fn fmu_dir() -> PathBuf {
 /// An archive of [`fmu_dir`].
 fn archive(name: &str) -> PathBuf {
     let path = fmu_dir().join(name);
-    assert!(path.is_file(), "{} is missing: build the FMUs first with scripts/build-fmus.sh", path.display());
+    assert!(
+        path.is_file(),
+        "{} is missing: build the FMUs first with scripts/build-fmus.sh",
+        path.display()
+    );
     path
 }
 
 /// The route that built each platform of [`fmu_dir`] (scripts/build-fmus.sh writes it).
 fn route(platform: &str) -> Option<String> {
-    let name = fmu_dir().file_name().unwrap().to_string_lossy().into_owned();
-    let text = std::fs::read_to_string(repo().join(format!("target/fmu-platforms/{name}.txt"))).ok()?;
-    text.lines()
-        .find_map(|l| l.strip_prefix(platform).and_then(|r| r.strip_prefix(' ')).map(str::to_string))
+    let name = fmu_dir()
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    let text =
+        std::fs::read_to_string(repo().join(format!("target/fmu-platforms/{name}.txt"))).ok()?;
+    text.lines().find_map(|l| {
+        l.strip_prefix(platform)
+            .and_then(|r| r.strip_prefix(' '))
+            .map(str::to_string)
+    })
 }
 
 /// The entries of an archive.
 fn entries(archive: &Path) -> Vec<String> {
-    let file = std::fs::File::open(archive).unwrap_or_else(|e| panic!("{}: {e}", archive.display()));
+    let file =
+        std::fs::File::open(archive).unwrap_or_else(|e| panic!("{}: {e}", archive.display()));
     let zip = zip::ZipArchive::new(file).unwrap();
     zip.file_names().map(|n| n.unwrap().to_string()).collect()
 }
@@ -102,7 +152,11 @@ fn entries(archive: &Path) -> Vec<String> {
 /// None when the archive has none.
 fn library(id: &str, platform: &str, dir: &Path) -> Option<PathBuf> {
     let archive = archive(&format!("{id}.fmu"));
-    let ext = if platform.starts_with("win") { "dll" } else { "so" };
+    let ext = if platform.starts_with("win") {
+        "dll"
+    } else {
+        "so"
+    };
     let name = format!("binaries/{platform}/{id}.{ext}");
     let file = std::fs::File::open(&archive).unwrap();
     let mut zip = zip::ZipArchive::new(file).unwrap();
@@ -123,7 +177,11 @@ fn run(program: &str, args: &[&str]) -> Output {
 
 fn stdout_of(program: &str, args: &[&str]) -> String {
     let out = run(program, args);
-    assert!(out.status.success(), "{program} {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{program} {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
@@ -134,8 +192,12 @@ fn elf_exports(lib: &Path) -> BTreeSet<String> {
         .filter_map(|l| {
             let f: Vec<&str> = l.split_whitespace().collect();
             // Num: Value Size Type Bind Vis Ndx Name
-            (f.len() >= 8 && f[0].ends_with(':') && f[6] != "UND" && f[6] != "Ndx" && matches!(f[4], "GLOBAL" | "WEAK"))
-                .then(|| f[7].split('@').next().unwrap_or(f[7]).to_string())
+            (f.len() >= 8
+                && f[0].ends_with(':')
+                && f[6] != "UND"
+                && f[6] != "Ndx"
+                && matches!(f[4], "GLOBAL" | "WEAK"))
+            .then(|| f[7].split('@').next().unwrap_or(f[7]).to_string())
         })
         .collect()
 }
@@ -147,7 +209,10 @@ fn glibc_versions(lib: &Path) -> BTreeSet<(u32, u32)> {
         .filter_map(|w| w.strip_prefix("GLIBC_"))
         .filter_map(|v| {
             let mut it = v.split('.');
-            Some((it.next()?.parse().ok()?, it.next().unwrap_or("0").parse().ok()?))
+            Some((
+                it.next()?.parse().ok()?,
+                it.next().unwrap_or("0").parse().ok()?,
+            ))
         })
         .collect()
 }
@@ -156,7 +221,11 @@ fn elf_needed(lib: &Path) -> Vec<String> {
     let text = stdout_of("readelf", &["-d", "-W", lib.to_str().unwrap()]);
     text.lines()
         .filter(|l| l.contains("(NEEDED)"))
-        .filter_map(|l| l.split('[').nth(1).map(|s| s.trim_end_matches(']').to_string()))
+        .filter_map(|l| {
+            l.split('[')
+                .nth(1)
+                .map(|s| s.trim_end_matches(']').to_string())
+        })
         .collect()
 }
 
@@ -195,13 +264,26 @@ fn every_library_exports_exactly_the_34_fmi2_functions() {
     let mut checked = Vec::new();
     for id in FMUS {
         for platform in ["linux64", "win64", "aarch64-linux"] {
-            let Some(lib) = library(id, platform, dir.path()) else { continue };
-            let exports = if platform == "win64" { pe_exports_and_imports(&lib).0 } else { elf_exports(&lib) };
-            assert_eq!(exports, expected_exports(), "{id} {platform}: the exported symbols are not the 34 fmi2 functions");
+            let Some(lib) = library(id, platform, dir.path()) else {
+                continue;
+            };
+            let exports = if platform == "win64" {
+                pe_exports_and_imports(&lib).0
+            } else {
+                elf_exports(&lib)
+            };
+            assert_eq!(
+                exports,
+                expected_exports(),
+                "{id} {platform}: the exported symbols are not the 34 fmi2 functions"
+            );
             checked.push(format!("{id}/{platform}"));
         }
     }
-    assert!(checked.iter().filter(|c| c.ends_with("/linux64")).count() == 4, "every FMU has linux64");
+    assert!(
+        checked.iter().filter(|c| c.ends_with("/linux64")).count() == 4,
+        "every FMU has linux64"
+    );
     println!("exactly the 34 fmi2 functions: {}", checked.join(", "));
 }
 
@@ -212,23 +294,47 @@ fn linux_libraries_need_at_most_glibc_2_17_and_no_libgcc() {
         match route(platform) {
             Some(r) if r.contains("glibc-2.17") => {}
             Some(r) => {
-                skip("linux_libraries_need_at_most_glibc_2_17", &format!("{platform} was built by the fallback route ({r})"));
+                skip(
+                    "linux_libraries_need_at_most_glibc_2_17",
+                    &format!("{platform} was built by the fallback route ({r})"),
+                );
                 continue;
             }
-            None if platform == "linux64" => panic!("target/fmu-platforms/*.txt is missing: build with scripts/build-fmus.sh"),
+            None if platform == "linux64" => {
+                panic!("target/fmu-platforms/*.txt is missing: build with scripts/build-fmus.sh")
+            }
             None => {
-                skip("linux_libraries_need_at_most_glibc_2_17", &format!("the archives have no {platform} binaries"));
+                skip(
+                    "linux_libraries_need_at_most_glibc_2_17",
+                    &format!("the archives have no {platform} binaries"),
+                );
                 continue;
             }
         }
         for id in FMUS {
-            let lib = library(id, platform, dir.path()).unwrap_or_else(|| panic!("{id} has no {platform} library"));
+            let lib = library(id, platform, dir.path())
+                .unwrap_or_else(|| panic!("{id} has no {platform} library"));
             let versions = glibc_versions(&lib);
             let max = versions.iter().max().copied().unwrap_or((0, 0));
-            assert!(max <= (2, 17), "{id} {platform} needs GLIBC_{}.{} > 2.17: {versions:?}", max.0, max.1);
+            assert!(
+                max <= (2, 17),
+                "{id} {platform} needs GLIBC_{}.{} > 2.17: {versions:?}",
+                max.0,
+                max.1
+            );
             let needed = elf_needed(&lib);
-            assert!(!needed.iter().any(|n| n.contains("gcc") || n.contains("stdc++")), "{id} {platform} needs {needed:?}");
-            println!("{id} {platform}: max GLIBC_{}.{}, needs {}", max.0, max.1, needed.join(" "));
+            assert!(
+                !needed
+                    .iter()
+                    .any(|n| n.contains("gcc") || n.contains("stdc++")),
+                "{id} {platform} needs {needed:?}"
+            );
+            println!(
+                "{id} {platform}: max GLIBC_{}.{}, needs {}",
+                max.0,
+                max.1,
+                needed.join(" ")
+            );
         }
     }
 }
@@ -238,7 +344,10 @@ fn windows_dlls_import_only_dlls_of_a_stock_windows() {
     let dir = TempDir::new("platform-imports");
     for id in FMUS {
         let Some(dll) = library(id, "win64", dir.path()) else {
-            skip("windows_dlls_import_only_dlls_of_a_stock_windows", "the archives have no win64 binaries");
+            skip(
+                "windows_dlls_import_only_dlls_of_a_stock_windows",
+                "the archives have no win64 binaries",
+            );
             return;
         };
         let (_, imports) = pe_exports_and_imports(&dll);
@@ -261,7 +370,11 @@ fn scenario(name: &str, fmus: &Path, stop: Option<&str>, dir: &Path) -> PathBuf 
     let text = std::fs::read_to_string(repo().join("scenarios").join(name)).unwrap();
     let mut text = text.replace("\"../dist/", &format!("\"{}/", fmus.display()));
     if let Some(stop) = stop {
-        let line = text.lines().find(|l| l.starts_with("stop = ")).unwrap().to_string();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("stop = "))
+            .unwrap()
+            .to_string();
         text = text.replacen(&line, &format!("stop = {stop}"), 1);
     }
     let path = dir.join(name);
@@ -270,11 +383,18 @@ fn scenario(name: &str, fmus: &Path, stop: Option<&str>, dir: &Path) -> PathBuf 
 }
 
 /// The two loops every platform runs: (scenario, stop time).
-const LOOPS: [(&str, Option<&str>); 2] = [("fig8.toml", None), ("stewart_showcase.toml", Some("1.0"))];
+const LOOPS: [(&str, Option<&str>); 2] =
+    [("fig8.toml", None), ("stewart_showcase.toml", Some("1.0"))];
 
 /// `cosim run SCENARIO --out CSV` through `launcher` (e.g. the old loader, qemu, wine);
 /// returns the CSV text and the master's stderr.
-fn cosim(launcher: &[&str], master: &Path, scenario: &Path, csv: &Path, env: &[(&str, &str)]) -> (String, String) {
+fn cosim(
+    launcher: &[&str],
+    master: &Path,
+    scenario: &Path,
+    csv: &Path,
+    env: &[(&str, &str)],
+) -> (String, String) {
     let (program, pre) = match launcher.split_first() {
         Some((p, rest)) => (p.to_string(), rest.to_vec()),
         None => (master.display().to_string(), Vec::new()),
@@ -284,17 +404,35 @@ fn cosim(launcher: &[&str], master: &Path, scenario: &Path, csv: &Path, env: &[(
     if !launcher.is_empty() {
         cmd.arg(master);
     }
-    cmd.args(["run", scenario.to_str().unwrap(), "--out", csv.to_str().unwrap()]);
+    cmd.args([
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     cmd.envs(env.iter().copied());
-    let out = cmd.output().unwrap_or_else(|e| panic!("cannot run {program}: {e}"));
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {program}: {e}"));
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{program} {}: {stderr}", master.display());
-    (std::fs::read_to_string(csv).unwrap_or_else(|e| panic!("{}: {e}; {stderr}", csv.display())), stderr)
+    assert!(
+        out.status.success(),
+        "{program} {}: {stderr}",
+        master.display()
+    );
+    (
+        std::fs::read_to_string(csv).unwrap_or_else(|e| panic!("{}: {e}; {stderr}", csv.display())),
+        stderr,
+    )
 }
 
 fn native_master() -> PathBuf {
     let master = repo().join("target/release/cosim");
-    assert!(master.is_file(), "{} is missing: cargo build --release -p cosim", master.display());
+    assert!(
+        master.is_file(),
+        "{} is missing: cargo build --release -p cosim",
+        master.display()
+    );
     master
 }
 
@@ -305,12 +443,24 @@ fn compare_csv(a: &str, b: &str) -> (usize, usize, f64, String) {
     let mut la = a.lines();
     let mut lb = b.lines();
     let header: Vec<&str> = la.next().unwrap().split(',').collect();
-    assert_eq!(lb.next().unwrap().split(',').collect::<Vec<_>>(), header, "headers differ");
-    let rows_a: Vec<Vec<f64>> = la.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    let rows_b: Vec<Vec<f64>> = lb.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(
+        lb.next().unwrap().split(',').collect::<Vec<_>>(),
+        header,
+        "headers differ"
+    );
+    let rows_a: Vec<Vec<f64>> = la
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let rows_b: Vec<Vec<f64>> = lb
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows_a.len(), rows_b.len(), "row counts differ");
     for (j, name) in header.iter().enumerate() {
-        let scale = rows_a.iter().map(|r| r[j].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        let scale = rows_a
+            .iter()
+            .map(|r| r[j].abs())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
         for (ra, rb) in rows_a.iter().zip(&rows_b) {
             n += 1;
             if ra[j].to_bits() != rb[j].to_bits() {
@@ -334,15 +484,36 @@ fn zig_linked_linux64_fmus_give_the_native_builds_results_to_the_bit() {
         return skip("zig_linked_..._to_the_bit", "linux64 was not built by zig");
     }
     if !native.join("HydraulicServo.fmu").is_file() {
-        return skip("zig_linked_..._to_the_bit", "target/fmu-native is missing (scripts/build-fmus.sh --native --out target/fmu-native)");
+        return skip(
+            "zig_linked_..._to_the_bit",
+            "target/fmu-native is missing (scripts/build-fmus.sh --native --out target/fmu-native)",
+        );
     }
     let dir = TempDir::new("platform-zig-native");
     for (name, stop) in LOOPS {
-        let zig = cosim(&[], &native_master(), &scenario(name, &fmu_dir(), stop, dir.path()), &dir.path().join("zig.csv"), &[]).0;
+        let zig = cosim(
+            &[],
+            &native_master(),
+            &scenario(name, &fmu_dir(), stop, dir.path()),
+            &dir.path().join("zig.csv"),
+            &[],
+        )
+        .0;
         let nat_dir = dir.path().join("native");
         std::fs::create_dir_all(&nat_dir).unwrap();
-        let nat = cosim(&[], &native_master(), &scenario(name, &native, stop, &nat_dir), &dir.path().join("native.csv"), &[]).0;
-        assert!(zig == nat, "{name}: the zig-linked FMUs differ from the native ones: {:?}", compare_csv(&nat, &zig));
+        let nat = cosim(
+            &[],
+            &native_master(),
+            &scenario(name, &native, stop, &nat_dir),
+            &dir.path().join("native.csv"),
+            &[],
+        )
+        .0;
+        assert!(
+            zig == nat,
+            "{name}: the zig-linked FMUs differ from the native ones: {:?}",
+            compare_csv(&nat, &zig)
+        );
         println!("{name}: zig-linked and natively linked FMUs give the same CSV, byte for byte ({} bytes)", zig.len());
     }
 }
@@ -352,13 +523,23 @@ fn linux64_fmus_run_under_debian_11_glibc_2_31_as_here() {
     let lib = repo().join(".tools/glibc-2.31/lib/x86_64-linux-gnu");
     let master = repo().join("target/cross-linux64/x86_64-unknown-linux-gnu/release/cosim");
     if !lib.join("ld-2.31.so").is_file() || !master.is_file() {
-        return skip("linux64_fmus_run_under_debian_11_glibc_2_31", "scripts/fetch-glibc.sh and scripts/build-masters.sh were not run");
+        return skip(
+            "linux64_fmus_run_under_debian_11_glibc_2_31",
+            "scripts/fetch-glibc.sh and scripts/build-masters.sh were not run",
+        );
     }
     if !route("linux64").is_some_and(|r| r.contains("glibc-2.17")) {
-        return skip("linux64_fmus_run_under_debian_11_glibc_2_31", "linux64 was built natively (needs this machine's glibc)");
+        return skip(
+            "linux64_fmus_run_under_debian_11_glibc_2_31",
+            "linux64 was built natively (needs this machine's glibc)",
+        );
     }
     let loader = lib.join("ld-2.31.so");
-    let launcher = [loader.to_str().unwrap(), "--library-path", lib.to_str().unwrap()];
+    let launcher = [
+        loader.to_str().unwrap(),
+        "--library-path",
+        lib.to_str().unwrap(),
+    ];
     let dir = TempDir::new("platform-glibc231");
     for (name, stop) in LOOPS {
         let s = scenario(name, &fmu_dir(), stop, dir.path());
@@ -370,7 +551,10 @@ fn linux64_fmus_run_under_debian_11_glibc_2_31_as_here() {
         // for some arguments (exp, pow, sin, cos agree). Fig. 8 moves 2 values by round-off;
         // the Stewart loop, whose kinematics use atan2/asin, carries such differences on to
         // about 1e-11 of a column's scale.
-        assert!(worst <= 1e-9, "{name} under glibc 2.31: worst {worst:e} of the column scale in {column}\n{stderr}");
+        assert!(
+            worst <= 1e-9,
+            "{name} under glibc 2.31: worst {worst:e} of the column scale in {column}\n{stderr}"
+        );
         println!("{name} under Debian 11's glibc 2.31: {differ} of {n} values differ from glibc 2.36's, worst {worst:.1e} of its column's scale ({column})");
     }
 }
@@ -383,7 +567,13 @@ fn wine() -> Option<(PathBuf, Vec<(&'static str, String)>)> {
     }
     let prefix = repo().join("target/wine-prefix");
     std::fs::create_dir_all(&prefix).unwrap();
-    Some((dir, vec![("WINEPREFIX", prefix.display().to_string()), ("WINEDEBUG", "-all".to_string())]))
+    Some((
+        dir,
+        vec![
+            ("WINEPREFIX", prefix.display().to_string()),
+            ("WINEDEBUG", "-all".to_string()),
+        ],
+    ))
 }
 
 fn env_refs<'a>(env: &'a [(&'static str, String)]) -> Vec<(&'static str, &'a str)> {
@@ -395,19 +585,41 @@ fn win64_fmus_run_under_wine_and_agree_with_linux64() {
     let Some((dir, env)) = wine() else {
         return skip("win64_fmus_run_under_wine", "no wine or no cross-built cosim.exe (scripts/install-cross.sh, scripts/build-masters.sh)");
     };
-    if !entries(&archive("HydraulicServo.fmu")).iter().any(|e| e.starts_with("binaries/win64/")) {
-        return skip("win64_fmus_run_under_wine", "the archives have no win64 binaries (scripts/build-fmus.sh --all-platforms)");
+    if !entries(&archive("HydraulicServo.fmu"))
+        .iter()
+        .any(|e| e.starts_with("binaries/win64/"))
+    {
+        return skip(
+            "win64_fmus_run_under_wine",
+            "the archives have no win64 binaries (scripts/build-fmus.sh --all-platforms)",
+        );
     }
     let tmp = TempDir::new("platform-wine");
     for (name, stop) in LOOPS {
         let s = scenario(name, &fmu_dir(), stop, tmp.path());
-        let linux = cosim(&[], &native_master(), &s, &tmp.path().join("linux.csv"), &[]).0;
-        let (windows, stderr) = cosim(&["wine"], &dir.join("cosim.exe"), &s, &tmp.path().join("windows.csv"), &env_refs(&env));
+        let linux = cosim(
+            &[],
+            &native_master(),
+            &s,
+            &tmp.path().join("linux.csv"),
+            &[],
+        )
+        .0;
+        let (windows, stderr) = cosim(
+            &["wine"],
+            &dir.join("cosim.exe"),
+            &s,
+            &tmp.path().join("windows.csv"),
+            &env_refs(&env),
+        );
         let (n, differ, worst, column) = compare_csv(&linux, &windows);
         // The DLLs' libm is msvcrt's (here Wine's), not glibc's: exp, pow, hypot, tanh,
         // atan2, ... round differently in the last bit for some arguments, and the
         // closed loop carries those differences on.
-        assert!(worst <= 1e-9, "{name} under Wine: worst {worst:e} of the column scale in {column}\n{stderr}");
+        assert!(
+            worst <= 1e-9,
+            "{name} under Wine: worst {worst:e} of the column scale in {column}\n{stderr}"
+        );
         println!("{name}, win64 under Wine vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
     }
 }
@@ -415,33 +627,73 @@ fn win64_fmus_run_under_wine_and_agree_with_linux64() {
 #[test]
 fn the_variadic_logger_works_across_the_windows_calling_convention() {
     let Some((dir, env)) = wine() else {
-        return skip("the_variadic_logger_works_across_the_windows_calling_convention", "no wine or no cross-built test programs");
+        return skip(
+            "the_variadic_logger_works_across_the_windows_calling_convention",
+            "no wine or no cross-built test programs",
+        );
     };
     // 1. fmi-import's own logger test, cross-built: Rust calls the C shim's variadic
     //    fmi_import_logger with strings, ints and doubles.
-    let out = Command::new("wine").arg(dir.join("logger.exe")).envs(env_refs(&env)).output().unwrap();
+    let out = Command::new("wine")
+        .arg(dir.join("logger.exe"))
+        .envs(env_refs(&env))
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && text.contains("test result: ok"), "logger.exe under wine:\n{text}\n{}", String::from_utf8_lossy(&out.stderr));
-    println!("fmi-import's logger tests under Wine: {}", text.lines().find(|l| l.contains("test result")).unwrap_or(""));
+    assert!(
+        out.status.success() && text.contains("test result: ok"),
+        "logger.exe under wine:\n{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    println!(
+        "fmi-import's logger tests under Wine: {}",
+        text.lines()
+            .find(|l| l.contains("test result"))
+            .unwrap_or("")
+    );
     // 2. An FMU DLL logs through the master's C shim: an out-of-range parameter, the same
     //    message as on linux64.
-    if !entries(&archive("HydraulicServo.fmu")).iter().any(|e| e.starts_with("binaries/win64/")) {
-        return skip("the_variadic_logger_works_across_the_windows_calling_convention", "the archives have no win64 binaries");
+    if !entries(&archive("HydraulicServo.fmu"))
+        .iter()
+        .any(|e| e.starts_with("binaries/win64/"))
+    {
+        return skip(
+            "the_variadic_logger_works_across_the_windows_calling_convention",
+            "the archives have no win64 binaries",
+        );
     }
     let tmp = TempDir::new("platform-wine-log");
     let s = scenario("fig8.toml", &fmu_dir(), None, tmp.path());
-    let text = std::fs::read_to_string(&s).unwrap().replacen("\nm_load = 60 ", "\nm_load = -5 ", 1);
+    let text = std::fs::read_to_string(&s)
+        .unwrap()
+        .replacen("\nm_load = 60 ", "\nm_load = -5 ", 1);
     std::fs::write(&s, text).unwrap();
     let message = |program: &str, args: &[&str], env: &[(&str, &str)]| {
-        let out = Command::new(program).args(args).arg("run").arg(&s).envs(env.iter().copied()).output().unwrap();
+        let out = Command::new(program)
+            .args(args)
+            .arg("run")
+            .arg(&s)
+            .envs(env.iter().copied())
+            .output()
+            .unwrap();
         assert!(!out.status.success(), "m_load = -5 must fail");
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
-        err.lines().find(|l| l.contains("FMU message")).map(|l| l.split("FMU message: ").nth(1).unwrap_or("").to_string()).unwrap_or(err)
+        err.lines()
+            .find(|l| l.contains("FMU message"))
+            .map(|l| l.split("FMU message: ").nth(1).unwrap_or("").to_string())
+            .unwrap_or(err)
     };
     let linux = message(native_master().to_str().unwrap(), &[], &[]);
-    let windows = message("wine", &[dir.join("cosim.exe").to_str().unwrap()], &env_refs(&env));
+    let windows = message(
+        "wine",
+        &[dir.join("cosim.exe").to_str().unwrap()],
+        &env_refs(&env),
+    );
     assert!(linux.contains("must be >= 0, is -5"), "{linux}");
-    assert_eq!(windows, linux, "the FMU's log message differs under Windows");
+    assert_eq!(
+        windows, linux,
+        "the FMU's log message differs under Windows"
+    );
     println!("HydraulicServo.dll's log message through the shim: {windows}");
 }
 
@@ -449,19 +701,47 @@ fn the_variadic_logger_works_across_the_windows_calling_convention() {
 fn aarch64_fmus_run_under_qemu_and_agree_with_linux64() {
     let master = repo().join("target/cross-debian/aarch64/cosim");
     let sysroot = Path::new("/usr/aarch64-linux-gnu");
-    if !master.is_file() || !sysroot.is_dir() || Command::new("qemu-aarch64-static").arg("--version").output().is_err() {
+    if !master.is_file()
+        || !sysroot.is_dir()
+        || Command::new("qemu-aarch64-static")
+            .arg("--version")
+            .output()
+            .is_err()
+    {
         return skip("aarch64_fmus_run_under_qemu", "no qemu-aarch64-static, sysroot or cross-built master (scripts/install-cross.sh, scripts/build-masters.sh)");
     }
-    if !entries(&archive("HydraulicServo.fmu")).iter().any(|e| e.starts_with("binaries/aarch64-linux/")) {
-        return skip("aarch64_fmus_run_under_qemu", "the archives have no aarch64-linux binaries (scripts/build-fmus.sh --all-platforms)");
+    if !entries(&archive("HydraulicServo.fmu"))
+        .iter()
+        .any(|e| e.starts_with("binaries/aarch64-linux/"))
+    {
+        return skip(
+            "aarch64_fmus_run_under_qemu",
+            "the archives have no aarch64-linux binaries (scripts/build-fmus.sh --all-platforms)",
+        );
     }
     let tmp = TempDir::new("platform-qemu");
     for (name, stop) in LOOPS {
         let s = scenario(name, &fmu_dir(), stop, tmp.path());
-        let linux = cosim(&[], &native_master(), &s, &tmp.path().join("linux.csv"), &[]).0;
-        let (arm, stderr) = cosim(&["qemu-aarch64-static", "-L", sysroot.to_str().unwrap()], &master, &s, &tmp.path().join("arm.csv"), &[]);
+        let linux = cosim(
+            &[],
+            &native_master(),
+            &s,
+            &tmp.path().join("linux.csv"),
+            &[],
+        )
+        .0;
+        let (arm, stderr) = cosim(
+            &["qemu-aarch64-static", "-L", sysroot.to_str().unwrap()],
+            &master,
+            &s,
+            &tmp.path().join("arm.csv"),
+            &[],
+        );
         let (n, differ, worst, column) = compare_csv(&linux, &arm);
-        assert!(worst <= 1e-9, "{name} on aarch64: worst {worst:e} of the column scale in {column}\n{stderr}");
+        assert!(
+            worst <= 1e-9,
+            "{name} on aarch64: worst {worst:e} of the column scale in {column}\n{stderr}"
+        );
         println!("{name}, aarch64-linux under qemu vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
     }
 }
@@ -478,7 +758,9 @@ fn aarch64_fmus_run_under_qemu_and_agree_with_linux64() {
 /// `program args` with `dist/` replaced by [`fmu_dir`]; for Wine, a Wine server of its own
 /// inside the namespace (it opens the files), waited for before returning.
 fn in_namespace(program: &str, args: &[&str], env: &[(&str, &str)]) -> Option<Output> {
-    let probe = Command::new("unshare").args(["-m", "--propagation", "private", "true"]).output();
+    let probe = Command::new("unshare")
+        .args(["-m", "--propagation", "private", "true"])
+        .output();
     if !probe.is_ok_and(|o| o.status.success()) {
         return None;
     }
@@ -497,13 +779,27 @@ fn in_namespace(program: &str, args: &[&str], env: &[(&str, &str)]) -> Option<Ou
 
 /// Runs the cross-built fmi_api, fuzz_api and instances test programs of `folder` through
 /// `launcher`; `fmi_api_args` go to fmi_api.
-fn whole_fmu_tests(test: &str, launcher: &[&str], folder: &Path, suffix: &str, env: &[(&str, &str)], fmi_api_args: &[&str]) {
+fn whole_fmu_tests(
+    test: &str,
+    launcher: &[&str],
+    folder: &Path,
+    suffix: &str,
+    env: &[(&str, &str)],
+    fmi_api_args: &[&str],
+) {
     let mut api = vec!["--skip", "packaging_is_reproducible"];
     api.extend_from_slice(fmi_api_args);
-    for (name, args) in [("fmi_api", api), ("fuzz_api", vec![]), ("instances", vec![])] {
+    for (name, args) in [
+        ("fmi_api", api),
+        ("fuzz_api", vec![]),
+        ("instances", vec![]),
+    ] {
         let exe = folder.join(format!("{name}{suffix}"));
         if !exe.is_file() {
-            return skip(test, &format!("{} was not built (scripts/build-masters.sh)", exe.display()));
+            return skip(
+                test,
+                &format!("{} was not built (scripts/build-masters.sh)", exe.display()),
+            );
         }
         let (program, mut all) = match launcher.split_first() {
             Some((p, rest)) => (*p, rest.to_vec()),
@@ -517,7 +813,11 @@ fn whole_fmu_tests(test: &str, launcher: &[&str], folder: &Path, suffix: &str, e
             return skip(test, "no private mount namespace (unshare -m needs root)");
         };
         let stdout = String::from_utf8_lossy(&out.stdout);
-        let result = stdout.lines().rev().find(|l| l.starts_with("test result:")).unwrap_or("");
+        let result = stdout
+            .lines()
+            .rev()
+            .find(|l| l.starts_with("test result:"))
+            .unwrap_or("");
         assert!(
             out.status.success() && result.starts_with("test result: ok"),
             "{test}: {name}{suffix} failed:\n{stdout}\n{}",
@@ -533,23 +833,40 @@ fn whole_fmu_api_and_fuzz_tests_pass_under_wine_against_the_win64_dlls() {
     let Some((dir, _)) = wine() else {
         return skip(test, "no wine or no cross-built test programs");
     };
-    if !entries(&archive("HydraulicServo.fmu")).iter().any(|e| e.starts_with("binaries/win64/")) {
+    if !entries(&archive("HydraulicServo.fmu"))
+        .iter()
+        .any(|e| e.starts_with("binaries/win64/"))
+    {
         return skip(test, "the archives have no win64 binaries");
     }
     let prefix = repo().join("target/wine-prefix-api");
     std::fs::create_dir_all(&prefix).unwrap();
     let prefix = prefix.display().to_string();
-    whole_fmu_tests(test, &["wine"], &dir, ".exe", &[("WINEPREFIX", &prefix), ("WINEDEBUG", "-all")], &[]);
+    whole_fmu_tests(
+        test,
+        &["wine"],
+        &dir,
+        ".exe",
+        &[("WINEPREFIX", &prefix), ("WINEDEBUG", "-all")],
+        &[],
+    );
 }
 
 #[test]
 fn whole_fmu_api_and_fuzz_tests_pass_under_qemu_against_the_aarch64_libraries() {
     let test = "whole_fmu_tests_under_qemu";
     let folder = repo().join("target/cross-debian/aarch64");
-    if Command::new("qemu-aarch64-static").arg("--version").output().is_err() {
+    if Command::new("qemu-aarch64-static")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         return skip(test, "no qemu-aarch64-static (scripts/install-cross.sh)");
     }
-    if !entries(&archive("HydraulicServo.fmu")).iter().any(|e| e.starts_with("binaries/aarch64-linux/")) {
+    if !entries(&archive("HydraulicServo.fmu"))
+        .iter()
+        .any(|e| e.starts_with("binaries/aarch64-linux/"))
+    {
         return skip(test, "the archives have no aarch64-linux binaries");
     }
     // The fuzzer's default 2000 sequences per FMU take minutes under emulation: 300.
@@ -558,5 +875,12 @@ fn whole_fmu_api_and_fuzz_tests_pass_under_qemu_against_the_aarch64_libraries() 
     // fault now and then (SIGSEGV in about half of the runs on a loaded machine; none in
     // 6 runs with one thread), while the threads-and-instances tests (tests/instances.rs:
     // many instances of one loaded library on many threads) pass under the same load.
-    whole_fmu_tests(test, &["qemu-aarch64-static", "-L", "/usr/aarch64-linux-gnu"], &folder, "", &[("FUZZ_SEQUENCES", "300")], &["--test-threads=1"]);
+    whole_fmu_tests(
+        test,
+        &["qemu-aarch64-static", "-L", "/usr/aarch64-linux-gnu"],
+        &folder,
+        "",
+        &[("FUZZ_SEQUENCES", "300")],
+        &["--test-threads=1"],
+    );
 }

@@ -16,7 +16,10 @@ fn controller(reference: i32, x_start: f64, amplitude: f64) -> (Loaded, Instance
     let c = open(Which::Controller, "reach");
     let inst = c.fmu.instantiate("reach", false, true).unwrap();
     let ints = [vr(&c.fmu, "reference"), vr(&c.fmu, "reference_space")];
-    assert_eq!(inst.set_integer(&ints, &[reference, TIP]).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.set_integer(&ints, &[reference, TIP]).unwrap(),
+        Status::Ok
+    );
     set_ok(&inst, vr(&c.fmu, "x_start"), x_start);
     set_ok(&inst, vr(&c.fmu, "amplitude"), amplitude);
     assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
@@ -32,7 +35,12 @@ fn a_set_that_makes_the_reference_unreachable_is_refused_by_name() {
     let x_ref = vr(&c.fmu, "x_ref");
     let before = get(&inst, x_ref);
     let status = set(&inst, vr(&c.fmu, "x_start"), 2.0);
-    expect_error(&inst, status, "fmi2SetReal", &["x_start = 2", "out of reach"]);
+    expect_error(
+        &inst,
+        status,
+        "fmi2SetReal",
+        &["x_start = 2", "out of reach"],
+    );
     // The error state keeps the values the instance had (§4.2.4 allows reading them).
     assert_eq!(get(&inst, x_ref).to_bits(), before.to_bits());
     assert_eq!(get(&inst, vr(&c.fmu, "x_start")), 0.10);

@@ -67,7 +67,9 @@ fn uninterrupted(which: Which, changed: bool) -> (Vec<u64>, Vec<u64>, Vec<u8>) {
 /// instance, continues and writes the output bits to `STATE_OUT`.
 #[test]
 fn child_process_entry() {
-    let Ok(role) = std::env::var("STATE_CHILD") else { return };
+    let Ok(role) = std::env::var("STATE_CHILD") else {
+        return;
+    };
     let which = which_of(&std::env::var("STATE_WHICH").unwrap());
     let file = PathBuf::from(std::env::var("STATE_FILE").unwrap());
     let fmu = open(which, "child");
@@ -92,7 +94,10 @@ fn child_process_entry() {
             let out = if role == "restore" {
                 // The state holds the time of the uninterrupted run.
                 let t = steps_time(BEFORE);
-                assert_eq!(inst.get_real_status(StatusKind::LastSuccessfulTime), (Status::Ok, t));
+                assert_eq!(
+                    inst.get_real_status(StatusKind::LastSuccessfulTime),
+                    (Status::Ok, t)
+                );
                 run_signals(which, &fmu, &inst, t, H, AFTER).1
             } else {
                 start(&inst);
@@ -130,7 +135,10 @@ fn a_state_saved_by_one_process_continues_bit_for_bit_in_another() {
 
         child("save", which, &file, &out);
         let saved = std::fs::read(&file).unwrap();
-        assert_eq!(saved, bytes, "{which:?}: two processes serialize the same run differently");
+        assert_eq!(
+            saved, bytes,
+            "{which:?}: two processes serialize the same run differently"
+        );
         child("restore", which, &file, &out);
         let continued = read_bits(&out);
         assert_eq!(continued.len(), second.len());
@@ -138,7 +146,11 @@ fn a_state_saved_by_one_process_continues_bit_for_bit_in_another() {
             continued == second,
             "{which:?}: the restored process diverges from the uninterrupted run"
         );
-        println!("{which:?}: {} state bytes, {} output values identical across processes", saved.len(), continued.len());
+        println!(
+            "{which:?}: {} state bytes, {} output values identical across processes",
+            saved.len(),
+            continued.len()
+        );
     }
 }
 
@@ -154,7 +166,10 @@ fn a_state_saved_before_initialization_carries_the_parameters_to_another_process
         child("save-early", which, &file, &out);
         child("restore-early", which, &file, &out);
         let whole: Vec<u64> = first.into_iter().chain(second).collect();
-        assert!(read_bits(&out) == whole, "{which:?}: the parameters did not travel with the state");
+        assert!(
+            read_bits(&out) == whole,
+            "{which:?}: the parameters did not travel with the state"
+        );
     }
 }
 
@@ -172,10 +187,17 @@ fn all_reals(fmu: &Fmu) -> Vec<u32> {
 /// with the values unchanged. Returns false when it was accepted instead (the state is freed).
 fn refused(inst: &Instance, bad: &[u8], reals: &[u32], now: &[u64], label: &str) -> bool {
     match inst.deserialize_fmu_state(bad) {
-        Err(ImportError::CallFailed { status: Status::Error, .. }) => {
+        Err(ImportError::CallFailed {
+            status: Status::Error,
+            ..
+        }) => {
             let log = inst.take_log();
             expect_logged(&log, Status::Error, "fmi2DeSerializeFMUstate", &[]);
-            assert_eq!(bits(&get_all(inst, reals)), now, "{label}: the values changed");
+            assert_eq!(
+                bits(&get_all(inst, reals)),
+                now,
+                "{label}: the values changed"
+            );
             true
         }
         Err(e) => panic!("{label}: {e}"),
@@ -203,7 +225,13 @@ fn truncated_flipped_and_rechecksummed_states_are_refused_or_harmless() {
         let mut refusals = 0;
         // Every truncation.
         for n in 0..bytes.len() {
-            assert!(refused(&inst, &bytes[..n], &reals, &now, &format!("truncated to {n}")));
+            assert!(refused(
+                &inst,
+                &bytes[..n],
+                &reals,
+                &now,
+                &format!("truncated to {n}")
+            ));
             refusals += 1;
         }
         // Every single-bit flip: the checksum catches it.
@@ -211,7 +239,13 @@ fn truncated_flipped_and_rechecksummed_states_are_refused_or_harmless() {
             for bit in 0..8 {
                 let mut bad = bytes.clone();
                 bad[k] ^= 1 << bit;
-                assert!(refused(&inst, &bad, &reals, &now, &format!("bit {bit} of byte {k}")));
+                assert!(refused(
+                    &inst,
+                    &bad,
+                    &reals,
+                    &now,
+                    &format!("bit {bit} of byte {k}")
+                ));
                 refusals += 1;
             }
         }
@@ -258,7 +292,10 @@ fn truncated_flipped_and_rechecksummed_states_are_refused_or_harmless() {
         assert_eq!(inst.set_fmu_state(&good).unwrap(), Status::Ok);
         assert_eq!(bits(&get_all(&inst, &reals)), now);
         let (_, after) = run_signals(which, &fmu, &inst, t, H, 10);
-        assert!(after == expected, "{which:?}: continues differently after the refusals");
+        assert!(
+            after == expected,
+            "{which:?}: continues differently after the refusals"
+        );
         println!(
             "{which:?}: {} state bytes; {refusals} hostile byte strings refused, {accepted} re-checksummed ones accepted (finite or refused on use)",
             bytes.len()

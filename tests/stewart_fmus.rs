@@ -29,9 +29,26 @@ fn deg(x: f64) -> f64 {
 /// Base joint `a_k` and platform joint `b_k` (platform frame) of leg k = 0…5.
 fn joints(k: usize) -> (V3, V3) {
     let beta = deg(12.0);
-    let a = [-beta, beta, deg(120.0) - beta, deg(120.0) + beta, deg(240.0) - beta, deg(240.0) + beta][k];
-    let b = [deg(300.0) + beta, deg(60.0) - beta, deg(60.0) + beta, deg(180.0) - beta, deg(180.0) + beta, deg(300.0) - beta][k];
-    ([R_A * a.cos(), R_A * a.sin(), 0.0], [R_B * b.cos(), R_B * b.sin(), -H_C])
+    let a = [
+        -beta,
+        beta,
+        deg(120.0) - beta,
+        deg(120.0) + beta,
+        deg(240.0) - beta,
+        deg(240.0) + beta,
+    ][k];
+    let b = [
+        deg(300.0) + beta,
+        deg(60.0) - beta,
+        deg(60.0) + beta,
+        deg(180.0) - beta,
+        deg(180.0) + beta,
+        deg(300.0) - beta,
+    ][k];
+    (
+        [R_A * a.cos(), R_A * a.sin(), 0.0],
+        [R_B * b.cos(), R_B * b.sin(), -H_C],
+    )
 }
 
 /// `R = Rz(yaw)·Ry(pitch)·Rx(roll)` applied to `v`.
@@ -59,7 +76,10 @@ fn leg_displacements(d: &[f64]) -> [f64; 6] {
     std::array::from_fn(|k| {
         let (a, b) = joints(k);
         let rb = rotate(d[3], d[4], d[5], b);
-        let l: f64 = (0..3).map(|i| (p[i] + rb[i] - a[i]).powi(2)).sum::<f64>().sqrt();
+        let l: f64 = (0..3)
+            .map(|i| (p[i] + rb[i] - a[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         l - L_0
     })
 }
@@ -77,14 +97,26 @@ fn vrs(fmu: &Fmu, names: &[&str]) -> Vec<u32> {
 }
 
 const POSE: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
-const ESTIMATE: [&str; 6] = ["x_est", "y_est", "z_est", "roll_est", "pitch_est", "yaw_est"];
+const ESTIMATE: [&str; 6] = [
+    "x_est",
+    "y_est",
+    "z_est",
+    "roll_est",
+    "pitch_est",
+    "yaw_est",
+];
 
 fn set_all(inst: &Instance, vrs: &[u32], values: &[f64]) -> Status {
     inst.set_real(vrs, values).unwrap()
 }
 
 fn set_integer(inst: &Instance, fmu: &Fmu, name: &str, value: i32) {
-    assert_eq!(inst.set_integer(&[vr(fmu, name)], &[value]).unwrap(), Status::Ok, "{name} = {value}: {:?}", inst.log());
+    assert_eq!(
+        inst.set_integer(&[vr(fmu, name)], &[value]).unwrap(),
+        Status::Ok,
+        "{name} = {value}: {:?}",
+        inst.log()
+    );
 }
 
 /// TaskReference items (stewart.md: external, hold, quintic, sine).
@@ -96,7 +128,12 @@ const SINE: i32 = 4;
 /// fmi2ExitInitializationMode.
 fn try_initialize(inst: &Instance) -> Status {
     assert_eq!(inst.setup_experiment(None, 0.0, None), Status::Ok);
-    assert_eq!(inst.enter_initialization_mode(), Status::Ok, "{:?}", inst.log());
+    assert_eq!(
+        inst.enter_initialization_mode(),
+        Status::Ok,
+        "{:?}",
+        inst.log()
+    );
     inst.exit_initialization_mode()
 }
 
@@ -116,23 +153,43 @@ fn the_platform_starts_at_home_in_equilibrium_and_the_hold_currents_keep_it_ther
     // stewart.md "Reference values" to 5 significant digits: z_home = 1.139093 m, every leg
     // force 452.378 N, p_1 = 36.722 bar, p_2 = 74.278 bar, i_hold = -0.02798 mA.
     let digits5 = |what: &str, got: f64, want: f64| {
-        assert!((got - want).abs() <= 5e-5 * want.abs(), "{what} = {got}, stewart.md {want}");
+        assert!(
+            (got - want).abs() <= 5e-5 * want.abs(),
+            "{what} = {got}, stewart.md {want}"
+        );
     };
     let z = g("z_home");
     digits5("z_home", z, 1.139093);
-    assert!((z - z_home()).abs() < 1e-12, "z_home = {z}, from the geometry {}", z_home());
+    assert!(
+        (z - z_home()).abs() < 1e-12,
+        "z_home = {z}, from the geometry {}",
+        z_home()
+    );
     for k in 1..=6 {
         let leg = |name: &str| g(&format!("{name}[{k}]"));
         digits5(&format!("i_hold[{k}] (mA)"), leg("i_hold") * 1e3, -0.02798);
         digits5(&format!("F_leg[{k}]"), leg("F_leg"), 452.378);
         digits5(&format!("p_1[{k}] (bar)"), leg("p_1") * 1e-5, 36.722);
         digits5(&format!("p_2[{k}] (bar)"), leg("p_2") * 1e-5, 74.278);
-        assert!((leg("x_p") - 0.15).abs() < 1e-12, "x_p[{k}] = {}: mid-stroke at home", leg("x_p"));
+        assert!(
+            (leg("x_p") - 0.15).abs() < 1e-12,
+            "x_p[{k}] = {}: mid-stroke at home",
+            leg("x_p")
+        );
         assert_eq!(leg("v_p"), 0.0, "v_p[{k}]");
     }
     let pose = get_all(&inst, &vrs(&fmu, &POSE));
-    assert!(pose.iter().all(|p| p.abs() < 1e-12), "home is all zeros: {pose:?}");
-    let twist = get_all(&inst, &vrs(&fmu, &["v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z"]));
+    assert!(
+        pose.iter().all(|p| p.abs() < 1e-12),
+        "home is all zeros: {pose:?}"
+    );
+    let twist = get_all(
+        &inst,
+        &vrs(
+            &fmu,
+            &["v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z"],
+        ),
+    );
     assert!(twist.iter().all(|v| *v == 0.0), "at rest: {twist:?}");
     let k_1 = g("K_1");
     assert!((k_1 - g("Q_N") / (g("i_N") * g("dp_N").sqrt())).abs() <= 1e-12 * k_1);
@@ -150,11 +207,21 @@ fn the_platform_starts_at_home_in_equilibrium_and_the_hold_currents_keep_it_ther
         }
     }
     assert!((t - 0.5).abs() < 1e-9);
-    assert!(worst[..3].iter().all(|d| *d < 1e-6), "position drifted: {worst:?} m");
-    assert!(worst[3..].iter().all(|a| *a < 1e-6), "attitude drifted: {worst:?} rad");
+    assert!(
+        worst[..3].iter().all(|d| *d < 1e-6),
+        "position drifted: {worst:?} m"
+    );
+    assert!(
+        worst[3..].iter().all(|a| *a < 1e-6),
+        "attitude drifted: {worst:?} rad"
+    );
     let x_p = get_all(&inst, &legs(&fmu, "x_p"));
     assert!(x_p.iter().all(|x| (x - 0.15).abs() < 1e-6), "{x_p:?}");
-    assert!(messages(&inst.log()).iter().all(|r| r.status == Status::Ok), "{:?}", inst.log());
+    assert!(
+        messages(&inst.log()).iter().all(|r| r.status == Status::Ok),
+        "{:?}",
+        inst.log()
+    );
 }
 
 #[test]
@@ -169,20 +236,30 @@ fn the_platform_outputs_a_pose_whose_legs_are_its_piston_displacements() {
     let (pose_vrs, x_p) = (vrs(&fmu, &POSE), legs(&fmu, "x_p"));
     let pose = get_all(&inst, &pose_vrs);
     for (p, d) in pose.iter().zip(d_0) {
-        assert!((p - d).abs() < 1e-12, "the initial pose {pose:?} is not {d_0:?}");
+        assert!(
+            (p - d).abs() < 1e-12,
+            "the initial pose {pose:?} is not {d_0:?}"
+        );
     }
     let check = |when: &str| {
         let pose = get_all(&inst, &pose_vrs);
         let legs = get_all(&inst, &x_p);
         for (k, (x, want)) in legs.iter().zip(leg_displacements(&pose)).enumerate() {
-            assert!((x - want).abs() < 1e-9, "{when}: x_p[{}] = {x}, the pose {pose:?} has {want}", k + 1);
+            assert!(
+                (x - want).abs() < 1e-9,
+                "{when}: x_p[{}] = {x}, the pose {pose:?} has {want}",
+                k + 1
+            );
         }
     };
     check("at initialisation");
     let (t, _) = run_signals(Which::StewartPlant, &fmu, &inst, 0.0, 1e-3, 200);
     check(&format!("at t = {t}"));
     let moved = get_all(&inst, &pose_vrs);
-    assert!(moved.iter().zip(d_0).any(|(p, d)| (p - d).abs() > 1e-4), "the platform moved: {moved:?}");
+    assert!(
+        moved.iter().zip(d_0).any(|(p, d)| (p - d).abs() > 1e-4),
+        "the platform moved: {moved:?}"
+    );
 }
 
 // ---- (2) an initial pose outside the workspace ----------------------------------------------
@@ -198,12 +275,18 @@ fn an_initial_pose_outside_the_workspace_is_refused_at_initialization_naming_the
         let s = try_initialize(&inst);
         let log = inst.take_log();
         assert_eq!(s, Status::Error, "{name} = {value}: {log:#?}");
-        let refusal = log.iter().find(|r| r.status == Status::Error && r.message.contains("fmi2ExitInitializationMode"));
-        let refusal = refusal.unwrap_or_else(|| panic!("{name} = {value}: no error logged: {log:#?}"));
+        let refusal = log.iter().find(|r| {
+            r.status == Status::Error && r.message.contains("fmi2ExitInitializationMode")
+        });
+        let refusal =
+            refusal.unwrap_or_else(|| panic!("{name} = {value}: no error logged: {log:#?}"));
         let m = &refusal.message;
         assert!(m.contains("initial pose") && m.contains(name), "{m}");
         let leg = (1..=6).find(|k| m.contains(&format!("leg {k}")));
-        assert!(leg.is_some() && m.contains("stroke"), "the message must name the leg: {m}");
+        assert!(
+            leg.is_some() && m.contains("stroke"),
+            "the message must name the leg: {m}"
+        );
         assert_error_state(&inst, vr(&fmu, "i_v[1]"), vr(&fmu, "x_p[1]"));
         assert_eq!(inst.reset(), Status::Ok);
     }
@@ -235,7 +318,12 @@ fn the_controller_refuses_a_generated_reference_that_leaves_the_workspace_at_ini
         let s = try_initialize(&inst);
         let log = inst.take_log();
         assert_eq!(s, Status::Error, "{settings:?}: {log:#?}");
-        expect_logged(&log, Status::Error, "fmi2ExitInitializationMode", &["workspace", "leg ", "stroke"]);
+        expect_logged(
+            &log,
+            Status::Error,
+            "fmi2ExitInitializationMode",
+            &["workspace", "leg ", "stroke"],
+        );
         assert_error_state(&inst, vr(&fmu, "x_p[1]"), vr(&fmu, "i_v[1]"));
         assert_eq!(inst.reset(), Status::Ok);
     }
@@ -267,9 +355,17 @@ fn a_quintic_shorter_than_the_time_resolution_is_checked_at_initialization_too()
                 s
             })
             .collect();
-        panic!("the out-of-reach quintic was accepted at initialization; steps: {statuses:?}; {:#?}", messages(&inst.log()));
+        panic!(
+            "the out-of-reach quintic was accepted at initialization; steps: {statuses:?}; {:#?}",
+            messages(&inst.log())
+        );
     }
-    expect_logged(&log, Status::Error, "fmi2ExitInitializationMode", &["workspace"]);
+    expect_logged(
+        &log,
+        Status::Error,
+        "fmi2ExitInitializationMode",
+        &["workspace"],
+    );
 }
 
 // ---- (4) an external reference out of reach -------------------------------------------------
@@ -291,21 +387,45 @@ fn an_unreachable_external_reference_is_refused_when_set_and_the_previous_value_
     let mut pose = [0.0; 6];
     pose[0] = 0.01;
     for (x, want) in get_all(&inst, &x_ref).iter().zip(leg_displacements(&pose)) {
-        assert!((x - want).abs() < 1e-9, "x_ref = {x}, stewart.md geometry {want}");
+        assert!(
+            (x - want).abs() < 1e-9,
+            "x_ref = {x}, stewart.md geometry {want}"
+        );
     }
     let good = inst.get_fmu_state().unwrap();
-    for (input, value, name) in [(x_des, 1.0, "x_des"), (z_des, 0.4, "z_des"), (roll_des, deg(60.0), "roll_des")] {
+    for (input, value, name) in [
+        (x_des, 1.0, "x_des"),
+        (z_des, 0.4, "z_des"),
+        (roll_des, deg(60.0), "roll_des"),
+    ] {
         let before_input = get(&inst, input);
         let before = bits(&get_all(&inst, &outputs));
         let s = set(&inst, input, value);
-        expect_error(&inst, s, "fmi2SetReal", &[&format!("{name} = {value}"), "out of reach", "leg "]);
-        assert_eq!(get(&inst, input).to_bits(), before_input.to_bits(), "{name}: the refused value must not be stored");
-        assert_eq!(bits(&get_all(&inst, &outputs)), before, "{name}: the outputs changed");
+        expect_error(
+            &inst,
+            s,
+            "fmi2SetReal",
+            &[&format!("{name} = {value}"), "out of reach", "leg "],
+        );
+        assert_eq!(
+            get(&inst, input).to_bits(),
+            before_input.to_bits(),
+            "{name}: the refused value must not be stored"
+        );
+        assert_eq!(
+            bits(&get_all(&inst, &outputs)),
+            before,
+            "{name}: the outputs changed"
+        );
         assert_error_state(&inst, x_p[0], outputs[0]);
         // The state from before the refusal restores the run, which continues.
         assert_eq!(inst.set_fmu_state(&good).unwrap(), Status::Ok);
         assert_eq!(get_real_time(&inst), t);
-        set_ok(&inst, input, if name == "roll_des" { deg(2.0) } else { 0.02 });
+        set_ok(
+            &inst,
+            input,
+            if name == "roll_des" { deg(2.0) } else { 0.02 },
+        );
         steps(&inst, t, 1e-3, 1);
         assert_eq!(inst.set_fmu_state(&good).unwrap(), Status::Ok);
     }
@@ -315,7 +435,12 @@ fn an_unreachable_external_reference_is_refused_when_set_and_the_previous_value_
     set_integer(&inst, &fmu, "reference", EXTERNAL);
     set_ok(&inst, z_des, 0.4);
     let s = try_initialize(&inst);
-    expect_error(&inst, s, "fmi2ExitInitializationMode", &["out of reach", "leg "]);
+    expect_error(
+        &inst,
+        s,
+        "fmi2ExitInitializationMode",
+        &["out of reach", "leg "],
+    );
 }
 
 // ---- (5) leg displacements that no pose has -------------------------------------------------
@@ -330,11 +455,24 @@ fn leg_displacements_without_a_pose_are_discarded_never_answered_with_nan() {
 
     // Displacements a pose has, even far from home (leg 1 at 0.29 m, the others at 0): the
     // estimate's legs are the measured ones.
-    for q in [[0.15; 6], [0.29, 0.0, 0.0, 0.0, 0.0, 0.0], [0.3, 0.0, 0.3, 0.0, 0.3, 0.0]] {
-        assert_eq!(set_all(&inst, &x_p, &q), Status::Ok, "{q:?}: {:?}", inst.log());
+    for q in [
+        [0.15; 6],
+        [0.29, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.3, 0.0, 0.3, 0.0, 0.3, 0.0],
+    ] {
+        assert_eq!(
+            set_all(&inst, &x_p, &q),
+            Status::Ok,
+            "{q:?}: {:?}",
+            inst.log()
+        );
         let pose = get_all(&inst, &estimate);
         for (k, (x, want)) in q.iter().zip(leg_displacements(&pose)).enumerate() {
-            assert!((x - want).abs() < 1e-9, "{q:?}: the estimate {pose:?} has x_p[{}] = {want}", k + 1);
+            assert!(
+                (x - want).abs() < 1e-9,
+                "{q:?}: the estimate {pose:?} has x_p[{}] = {want}",
+                k + 1
+            );
         }
         assert!(get_all(&inst, &outputs).iter().all(|v| v.is_finite()));
         steps(&inst, get_real_time(&inst), 1e-3, 1);
@@ -342,7 +480,11 @@ fn leg_displacements_without_a_pose_are_discarded_never_answered_with_nan() {
 
     // No pose: leg 1 longer than leg 2 by more than |a_1 a_2| + |b_1 b_2| (1.08 m); all legs
     // at 0.1 m; alternating ±5 m.
-    let no_pose: [[f64; 6]; 3] = [[2.0, 0.0, 0.0, 0.0, 0.0, 0.0], [-0.9; 6], [5.0, -5.0, 5.0, -5.0, 5.0, -5.0]];
+    let no_pose: [[f64; 6]; 3] = [
+        [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [-0.9; 6],
+        [5.0, -5.0, 5.0, -5.0, 5.0, -5.0],
+    ];
     for q in no_pose {
         reset_and_start(&inst);
         assert_eq!(set_all(&inst, &x_p, &[0.15; 6]), Status::Ok);
@@ -354,17 +496,40 @@ fn leg_displacements_without_a_pose_are_discarded_never_answered_with_nan() {
         // stewart.md: a forward kinematics that fails is a logged discard. The values are not
         // taken, the outputs stay, and the instance goes on from where it was.
         assert_eq!(s, Status::Discard, "{q:?}: {log:#?}");
-        expect_logged(&log, Status::Discard, "fmi2SetReal", &["x_p[1]", "forward kinematics"]);
-        assert_eq!(bits(&get_all(&inst, &x_p)), before_x_p, "{q:?}: the discarded values were stored");
-        assert_eq!(bits(&get_all(&inst, &outputs)), before, "{q:?}: the outputs changed");
-        assert_eq!(inst.do_step(t, 1e-3, true), Status::Ok, "{q:?}: {:?}", inst.take_log());
+        expect_logged(
+            &log,
+            Status::Discard,
+            "fmi2SetReal",
+            &["x_p[1]", "forward kinematics"],
+        );
+        assert_eq!(
+            bits(&get_all(&inst, &x_p)),
+            before_x_p,
+            "{q:?}: the discarded values were stored"
+        );
+        assert_eq!(
+            bits(&get_all(&inst, &outputs)),
+            before,
+            "{q:?}: the outputs changed"
+        );
+        assert_eq!(
+            inst.do_step(t, 1e-3, true),
+            Status::Ok,
+            "{q:?}: {:?}",
+            inst.take_log()
+        );
     }
     // The same displacements before initialization: refused at initialization.
     for q in no_pose {
         assert_eq!(inst.reset(), Status::Ok);
         assert_eq!(set_all(&inst, &x_p, &q), Status::Ok);
         let s = try_initialize(&inst);
-        expect_error(&inst, s, "fmi2ExitInitializationMode", &["forward kinematics"]);
+        expect_error(
+            &inst,
+            s,
+            "fmi2ExitInitializationMode",
+            &["forward kinematics"],
+        );
     }
 }
 
@@ -382,7 +547,12 @@ fn the_controller_feeds_the_measured_legs_through_and_takes_its_gains_at_once() 
     let inst = fmu.instantiate("feedthrough", false, true).unwrap();
     set_integer(&inst, &fmu, "reference", HOLD);
     start(&inst);
-    let (x_p, v_p, i_v, e) = (legs(&fmu, "x_p"), legs(&fmu, "v_p"), legs(&fmu, "i_v"), legs(&fmu, "e"));
+    let (x_p, v_p, i_v, e) = (
+        legs(&fmu, "x_p"),
+        legs(&fmu, "v_p"),
+        legs(&fmu, "i_v"),
+        legs(&fmu, "e"),
+    );
     let x_ref = legs(&fmu, "x_ref");
     let current = |q: [f64; 6], qd: [f64; 6]| {
         assert_eq!(set_all(&inst, &x_p, &q), Status::Ok, "{:?}", inst.log());
@@ -394,17 +564,26 @@ fn the_controller_feeds_the_measured_legs_through_and_takes_its_gains_at_once() 
         assert!((x - 0.15).abs() < 1e-12, "x_ref = {x}");
     }
     let at_home = current([0.15; 6], [0.0; 6]);
-    assert!(at_home.iter().all(|i| i.abs() < 1e-9), "no error, no flow: {at_home:?}");
+    assert!(
+        at_home.iter().all(|i| i.abs() < 1e-9),
+        "no error, no flow: {at_home:?}"
+    );
     let mut q = [0.15; 6];
     q[0] = 0.149;
     let one_mm = current(q, [0.0; 6]);
     let errors = get_all(&inst, &e);
-    assert!((errors[0] - 0.001).abs() < 1e-12 && errors[1..].iter().all(|e| e.abs() < 1e-12), "e = x_ref - x_p: {errors:?}");
+    assert!(
+        (errors[0] - 0.001).abs() < 1e-12 && errors[1..].iter().all(|e| e.abs() < 1e-12),
+        "e = x_ref - x_p: {errors:?}"
+    );
     assert!(one_mm[0] > 0.0, "leg 1 behind extends: {one_mm:?}");
     q[0] = 0.148;
     let two_mm = current(q, [0.0; 6]);
     let ratio = two_mm[0] / one_mm[0];
-    assert!((1.7..2.3).contains(&ratio), "about proportional to the error: {ratio}");
+    assert!(
+        (1.7..2.3).contains(&ratio),
+        "about proportional to the error: {ratio}"
+    );
     q[0] = 0.151;
     assert!(current(q, [0.0; 6])[0] < 0.0, "leg 1 ahead retracts");
     q[0] = 0.148;
@@ -441,18 +620,38 @@ fn cavitating_follows_every_legs_chambers_and_warns_naming_the_leg() {
     for _ in 0..30 {
         t = steps(&inst, t, 1e-3, 1);
         let mut flag = [false];
-        assert_eq!(inst.get_boolean(&[cavitating], &mut flag).unwrap(), Status::Ok);
-        let lowest = get_all(&inst, &p_1).into_iter().chain(get_all(&inst, &p_2)).fold(f64::INFINITY, f64::min);
-        assert_eq!(flag[0], lowest < 0.3e5, "t = {t}: lowest chamber {lowest} Pa");
-        assert!(lowest > 0.0, "entrained air keeps the pressures positive: {lowest}");
+        assert_eq!(
+            inst.get_boolean(&[cavitating], &mut flag).unwrap(),
+            Status::Ok
+        );
+        let lowest = get_all(&inst, &p_1)
+            .into_iter()
+            .chain(get_all(&inst, &p_2))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(
+            flag[0],
+            lowest < 0.3e5,
+            "t = {t}: lowest chamber {lowest} Pa"
+        );
+        assert!(
+            lowest > 0.0,
+            "entrained air keeps the pressures positive: {lowest}"
+        );
         raised += usize::from(flag[0]);
     }
     assert!(raised > 0, "no leg cavitated");
     let log = inst.take_log();
-    let warned: Vec<&LogRecord> = log.iter().filter(|r| r.status == Status::Warning && r.message.contains("cavitation at t = ")).collect();
+    let warned: Vec<&LogRecord> = log
+        .iter()
+        .filter(|r| r.status == Status::Warning && r.message.contains("cavitation at t = "))
+        .collect();
     assert!(!warned.is_empty(), "{:#?}", messages(&log));
     for r in &warned {
-        assert!(r.message.contains(" in leg 1") || r.message.contains(" in leg 2"), "only legs 1 and 2 are driven: {}", r.message);
+        assert!(
+            r.message.contains(" in leg 1") || r.message.contains(" in leg 2"),
+            "only legs 1 and 2 are driven: {}",
+            r.message
+        );
         assert_eq!(r.category, "logStatusWarning");
     }
 }
@@ -474,12 +673,28 @@ impl<'a> Loop<'a> {
     /// Both instances made; the controller's reference is stewart.md claim 2's quintic, moved to
     /// t_start = 0.05 s over 0.3 s, so the platform moves between 0.1 s and 0.2 s.
     fn new(plant: &'a Loaded, controller: &'a Loaded, name: &str) -> Loop<'a> {
-        let p = plant.instantiate(&format!("{name}-plant"), false, true).unwrap();
-        let c = controller.instantiate(&format!("{name}-controller"), false, true).unwrap();
-        for (n, v) in [("x_end", 0.05), ("z_end", 0.10), ("pitch_end", deg(5.0)), ("t_start", 0.05), ("duration", 0.3)] {
+        let p = plant
+            .instantiate(&format!("{name}-plant"), false, true)
+            .unwrap();
+        let c = controller
+            .instantiate(&format!("{name}-controller"), false, true)
+            .unwrap();
+        for (n, v) in [
+            ("x_end", 0.05),
+            ("z_end", 0.10),
+            ("pitch_end", deg(5.0)),
+            ("t_start", 0.05),
+            ("duration", 0.3),
+        ] {
             set_ok(&c, vr(controller, n), v);
         }
-        Loop { plant, controller, p, c, t: std::cell::Cell::new(0.0) }
+        Loop {
+            plant,
+            controller,
+            p,
+            c,
+            t: std::cell::Cell::new(0.0),
+        }
     }
 
     /// The plant initialised, then the controller initialised on the plant's legs.
@@ -488,20 +703,35 @@ impl<'a> Loop<'a> {
         assert_eq!(self.c.setup_experiment(None, 0.0, None), Status::Ok);
         assert_eq!(self.c.enter_initialization_mode(), Status::Ok);
         self.feed_back();
-        assert_eq!(self.c.exit_initialization_mode(), Status::Ok, "{:?}", self.c.log());
+        assert_eq!(
+            self.c.exit_initialization_mode(),
+            Status::Ok,
+            "{:?}",
+            self.c.log()
+        );
         self.command();
     }
 
     fn feed_back(&self) {
         for name in ["x_p", "v_p"] {
             let values = get_all(&self.p, &legs(self.plant, name));
-            assert_eq!(set_all(&self.c, &legs(self.controller, name), &values), Status::Ok, "{:?}", self.c.log());
+            assert_eq!(
+                set_all(&self.c, &legs(self.controller, name), &values),
+                Status::Ok,
+                "{:?}",
+                self.c.log()
+            );
         }
     }
 
     fn command(&self) {
         let i_v = get_all(&self.c, &legs(self.controller, "i_v"));
-        assert_eq!(set_all(&self.p, &legs(self.plant, "i_v"), &i_v), Status::Ok, "{:?}", self.p.log());
+        assert_eq!(
+            set_all(&self.p, &legs(self.plant, "i_v"), &i_v),
+            Status::Ok,
+            "{:?}",
+            self.p.log()
+        );
     }
 
     /// `n` steps of 1 ms; the bits of every Real output of both after each.
@@ -511,7 +741,12 @@ impl<'a> Loop<'a> {
         for _ in 0..n {
             let t = self.t.get();
             for inst in [&self.p, &self.c] {
-                assert_eq!(inst.do_step(t, 1e-3, true), Status::Ok, "t = {t}: {:?}", inst.log());
+                assert_eq!(
+                    inst.do_step(t, 1e-3, true),
+                    Status::Ok,
+                    "t = {t}: {:?}",
+                    inst.log()
+                );
             }
             self.t.set(t + 1e-3);
             self.feed_back();
@@ -525,14 +760,23 @@ impl<'a> Loop<'a> {
 
 #[test]
 fn fmu_states_of_a_closed_loop_mid_run_continue_bit_for_bit_restored_and_deserialized() {
-    let (plant, controller) = (open(Which::StewartPlant, "loop"), open(Which::StewartController, "loop"));
+    let (plant, controller) = (
+        open(Which::StewartPlant, "loop"),
+        open(Which::StewartController, "loop"),
+    );
     let mut run = Loop::new(&plant, &controller, "loop");
     run.start();
     run.run(100);
     let t = run.t.get();
     assert!((t - 0.1).abs() < 1e-9);
-    let (sp, sc) = (run.p.get_fmu_state().unwrap(), run.c.get_fmu_state().unwrap());
-    let (bp, bc) = (run.p.serialize_fmu_state(&sp).unwrap(), run.c.serialize_fmu_state(&sc).unwrap());
+    let (sp, sc) = (
+        run.p.get_fmu_state().unwrap(),
+        run.c.get_fmu_state().unwrap(),
+    );
+    let (bp, bc) = (
+        run.p.serialize_fmu_state(&sp).unwrap(),
+        run.c.serialize_fmu_state(&sc).unwrap(),
+    );
     let first = run.run(100);
     // The loop moved the platform and tracks the quintic (stewart.md claim 2: < 0.25 mm).
     let z = get(&run.p, vr(&plant, "z"));
@@ -547,21 +791,55 @@ fn fmu_states_of_a_closed_loop_mid_run_continue_bit_for_bit_restored_and_deseria
         run.t.set(t);
         assert_eq!(get_real_time(&run.p), t);
         assert_eq!(get_real_time(&run.c), t);
-        assert!(run.run(100) == first, "restore {again}: the closed loop continues differently");
+        assert!(
+            run.run(100) == first,
+            "restore {again}: the closed loop continues differently"
+        );
     }
 
     // Serialized, deserialized into fresh instances of other copies of the libraries.
-    let (plant_2, controller_2) = (open(Which::StewartPlant, "loop-copy"), open(Which::StewartController, "loop-copy"));
+    let (plant_2, controller_2) = (
+        open(Which::StewartPlant, "loop-copy"),
+        open(Which::StewartController, "loop-copy"),
+    );
     let other = Loop::new(&plant_2, &controller_2, "other");
-    let (dp, dc) = (other.p.deserialize_fmu_state(&bp).unwrap(), other.c.deserialize_fmu_state(&bc).unwrap());
-    assert_eq!(other.p.serialize_fmu_state(&dp).unwrap(), bp, "plant: serialize ∘ deserialize");
-    assert_eq!(other.c.serialize_fmu_state(&dc).unwrap(), bc, "controller: serialize ∘ deserialize");
-    assert_eq!(other.p.set_fmu_state(&dp).unwrap(), Status::Ok, "{:?}", other.p.log());
-    assert_eq!(other.c.set_fmu_state(&dc).unwrap(), Status::Ok, "{:?}", other.c.log());
+    let (dp, dc) = (
+        other.p.deserialize_fmu_state(&bp).unwrap(),
+        other.c.deserialize_fmu_state(&bc).unwrap(),
+    );
+    assert_eq!(
+        other.p.serialize_fmu_state(&dp).unwrap(),
+        bp,
+        "plant: serialize ∘ deserialize"
+    );
+    assert_eq!(
+        other.c.serialize_fmu_state(&dc).unwrap(),
+        bc,
+        "controller: serialize ∘ deserialize"
+    );
+    assert_eq!(
+        other.p.set_fmu_state(&dp).unwrap(),
+        Status::Ok,
+        "{:?}",
+        other.p.log()
+    );
+    assert_eq!(
+        other.c.set_fmu_state(&dc).unwrap(),
+        Status::Ok,
+        "{:?}",
+        other.c.log()
+    );
     other.t.set(t);
-    assert!(other.run(100) == first, "deserialized in other instances: the closed loop continues differently");
+    assert!(
+        other.run(100) == first,
+        "deserialized in other instances: the closed loop continues differently"
+    );
     for inst in [&run.p, &run.c, &other.p, &other.c] {
-        assert!(inst.log().iter().all(|r| r.status != Status::Error), "{:?}", inst.log());
+        assert!(
+            inst.log().iter().all(|r| r.status != Status::Error),
+            "{:?}",
+            inst.log()
+        );
     }
 }
 
@@ -581,7 +859,10 @@ fn the_state_of_a_platform_driven_by_currents_continues_bit_for_bit_in_another_i
     let restored = other.deserialize_fmu_state(&bytes).unwrap();
     assert_eq!(other.set_fmu_state(&restored).unwrap(), Status::Ok);
     let (_, elsewhere) = run_signals(Which::StewartPlant, &copy, &other, t, 1e-3, 100);
-    assert!(elsewhere == first, "deserialized in another instance: continues differently");
+    assert!(
+        elsewhere == first,
+        "deserialized in another instance: continues differently"
+    );
 }
 
 // ---- the error state and degenerate parameters ------------------------------------------------
@@ -639,12 +920,25 @@ fn a_huge_leg_length_or_stroke_is_refused_instead_of_hanging() {
             match wait.recv_timeout(std::time::Duration::from_secs(10)) {
                 Ok((set_status, init_status, log)) => match name {
                     "l_0" => {
-                        assert_eq!(set_status, Status::Error, "{which:?}: l_0 = 1e300 must be refused");
+                        assert_eq!(
+                            set_status,
+                            Status::Error,
+                            "{which:?}: l_0 = 1e300 must be refused"
+                        );
                         expect_logged(&log, Status::Error, "fmi2SetReal", &["l_0", "not finite"]);
                     }
                     _ => {
-                        assert_eq!(init_status, Some(Status::Error), "{which:?}: stroke = 1e300 must fail initialization: {log:#?}");
-                        expect_logged(&log, Status::Error, "fmi2ExitInitializationMode", &["l_0", "not finite"]);
+                        assert_eq!(
+                            init_status,
+                            Some(Status::Error),
+                            "{which:?}: stroke = 1e300 must fail initialization: {log:#?}"
+                        );
+                        expect_logged(
+                            &log,
+                            Status::Error,
+                            "fmi2ExitInitializationMode",
+                            &["l_0", "not finite"],
+                        );
                     }
                 },
                 Err(_) => panic!("{which:?}: {name} = 1e300 did not return within 10 s"),

@@ -56,8 +56,16 @@ fn record() -> Vec<VarRef> {
     let p = |v| VarRef::new(PLANT, v);
     let c = |v| VarRef::new(CONTROLLER, v);
     vec![
-        p("x_p"), p("v_p"), p("p_1"), p("p_2"),
-        c("x_ref"), c("v_ref"), c("e"), c("i_v"), c("F_cmd"), c("saturated"),
+        p("x_p"),
+        p("v_p"),
+        p("p_1"),
+        p("p_2"),
+        c("x_ref"),
+        c("v_ref"),
+        c("e"),
+        c("i_v"),
+        c("F_cmd"),
+        c("saturated"),
     ]
 }
 
@@ -71,12 +79,18 @@ fn open(dir: &Path) -> Result<(Slave, Slave), String> {
 }
 
 fn quiet() -> RunOptions {
-    RunOptions { progress: Progress::Never, ..RunOptions::default() }
+    RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    }
 }
 
 /// [`quiet`] without the per-FMU clock readings (`Timing::Off`), where the master has it.
 fn untimed() -> RunOptions {
-    RunOptions { timing: cosim::Timing::Off, ..quiet() }
+    RunOptions {
+        timing: cosim::Timing::Off,
+        ..quiet()
+    }
 }
 
 /// Seconds per communication step of the master on the null FMUs.
@@ -84,7 +98,11 @@ fn master(dir: &Path, steps: u64, options: &RunOptions) -> Result<f64, String> {
     let (plant, controller) = open(dir)?;
     let sim = CoSimulation::new(vec![plant, controller], &default_coupling(), &record())
         .map_err(|e| e.to_string())?;
-    let experiment = Experiment { start: 0.0, step: 1e-3, stop: steps as f64 * 1e-3 };
+    let experiment = Experiment {
+        start: 0.0,
+        step: 1e-3,
+        stop: steps as f64 * 1e-3,
+    };
     let r = sim.run(&experiment, options).map_err(|e| e.to_string())?;
     Ok(r.stats.simulation.as_secs_f64() / steps as f64)
 }
@@ -94,10 +112,21 @@ fn baseline(dir: &Path, steps: u64) -> Result<f64, String> {
     let (plant, controller) = open(dir)?;
     let (p, c) = (plant.instance(), controller.instance());
     let vr = |s: &Slave, names: &[&str]| -> Result<Vec<u32>, String> {
-        names.iter().map(|n| s.variable(n).map(|v| v.value_reference).map_err(|e| e.to_string())).collect()
+        names
+            .iter()
+            .map(|n| {
+                s.variable(n)
+                    .map(|v| v.value_reference)
+                    .map_err(|e| e.to_string())
+            })
+            .collect()
     };
-    let (p_out, c_in, c_out, p_in) =
-        (vr(&plant, &["x_p", "v_p"])?, vr(&controller, &["x_p", "v_p"])?, vr(&controller, &["i_v"])?, vr(&plant, &["i_v"])?);
+    let (p_out, c_in, c_out, p_in) = (
+        vr(&plant, &["x_p", "v_p"])?,
+        vr(&controller, &["x_p", "v_p"])?,
+        vr(&controller, &["i_v"])?,
+        vr(&plant, &["i_v"])?,
+    );
     let p_rec = vr(&plant, &["x_p", "v_p", "p_1", "p_2"])?;
     let c_rec = vr(&controller, &["x_ref", "v_ref", "e", "i_v", "F_cmd"])?;
     let c_bool = vr(&controller, &["saturated"])?;
@@ -113,23 +142,36 @@ fn baseline(dir: &Path, steps: u64) -> Result<f64, String> {
     }
     let rows = steps as usize + 1;
     let mut columns: Vec<Vec<f64>> = (0..11).map(|_| Vec::with_capacity(rows)).collect();
-    let (mut two, mut one, mut four, mut five, mut flag) = ([0.0; 2], [0.0; 1], [0.0; 4], [0.0; 5], [false; 1]);
+    let (mut two, mut one, mut four, mut five, mut flag) =
+        ([0.0; 2], [0.0; 1], [0.0; 4], [0.0; 5], [false; 1]);
     let failed = |what: &str| Err(format!("{what} failed"));
     let began = Instant::now();
     for n in 0..=steps {
         let t = n as f64 * h;
-        let ok = p.get_real(&p_out, &mut two).is_ok_and(|s| s.is_ok_or_warning())
+        let ok = p
+            .get_real(&p_out, &mut two)
+            .is_ok_and(|s| s.is_ok_or_warning())
             && c.set_real(&c_in, &two).is_ok_and(|s| s.is_ok_or_warning())
-            && c.get_real(&c_out, &mut one).is_ok_and(|s| s.is_ok_or_warning())
+            && c.get_real(&c_out, &mut one)
+                .is_ok_and(|s| s.is_ok_or_warning())
             && p.set_real(&p_in, &one).is_ok_and(|s| s.is_ok_or_warning())
-            && p.get_real(&p_rec, &mut four).is_ok_and(|s| s.is_ok_or_warning())
-            && c.get_real(&c_rec, &mut five).is_ok_and(|s| s.is_ok_or_warning())
-            && c.get_boolean(&c_bool, &mut flag).is_ok_and(|s| s.is_ok_or_warning());
+            && p.get_real(&p_rec, &mut four)
+                .is_ok_and(|s| s.is_ok_or_warning())
+            && c.get_real(&c_rec, &mut five)
+                .is_ok_and(|s| s.is_ok_or_warning())
+            && c.get_boolean(&c_bool, &mut flag)
+                .is_ok_and(|s| s.is_ok_or_warning());
         if !ok {
             return failed("a get or set");
         }
         columns[0].push(t);
-        for (k, x) in four.iter().chain(&five).copied().chain([f64::from(u8::from(flag[0]))]).enumerate() {
+        for (k, x) in four
+            .iter()
+            .chain(&five)
+            .copied()
+            .chain([f64::from(u8::from(flag[0]))])
+            .enumerate()
+        {
             columns[k + 1].push(x);
         }
         if n == steps {
@@ -163,17 +205,27 @@ fn bench() -> Result<(), String> {
     let (mut steps, mut runs) = (200_000u64, 7usize);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        let mut number = |flag: &str| args.next().and_then(|v| v.parse::<u64>().ok()).filter(|&n| n > 0).ok_or(format!("{flag} needs a positive integer"));
+        let mut number = |flag: &str| {
+            args.next()
+                .and_then(|v| v.parse::<u64>().ok())
+                .filter(|&n| n > 0)
+                .ok_or(format!("{flag} needs a positive integer"))
+        };
         match a.as_str() {
             "--steps" => steps = number("--steps")?,
             "--runs" => runs = number("--runs")? as usize,
             "--bench" => {}
-            other => return Err(format!("unknown argument {other:?}; usage: master_overhead [--steps N] [--runs R]")),
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?}; usage: master_overhead [--steps N] [--runs R]"
+                ))
+            }
         }
     }
     let dir = std::env::temp_dir().join(format!("cosim-master-overhead-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let (mut m, mut b, mut d, mut o, mut od) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut m, mut b, mut d, mut o, mut od) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for _ in 0..runs {
         let base = baseline(&dir, steps)?;
         let mast = master(&dir, steps, &quiet())?;
@@ -188,9 +240,15 @@ fn bench() -> Result<(), String> {
     let (m, b, d) = (median(&mut m), median(&mut b), median(&mut d));
     let (o, od) = (median(&mut o), median(&mut od));
     println!("master bookkeeping, Fig. 8 topology on null FMUs ({steps} steps, {runs} interleaved runs, medians):");
-    println!("  baseline (the same FMI calls by hand): {:.3} µs per communication step", b * 1e6);
+    println!(
+        "  baseline (the same FMI calls by hand): {:.3} µs per communication step",
+        b * 1e6
+    );
     println!("  master (CoSimulation::run, default):   {:.3} µs per communication step = {:.2}× the baseline", m * 1e6, m / b);
-    println!("  bookkeeping (master − baseline):       {:.3} µs per communication step", d * 1e6);
+    println!(
+        "  bookkeeping (master − baseline):       {:.3} µs per communication step",
+        d * 1e6
+    );
     println!("  master with Timing::Off:               {:.3} µs per communication step = {:.2}× the baseline (bookkeeping {:.3} µs)", o * 1e6, o / b, od * 1e6);
     let fig8 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/fig8.toml");
     let dist = Path::new(env!("CARGO_MANIFEST_DIR")).join("../dist/JointSpaceController.fmu");

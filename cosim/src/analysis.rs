@@ -2,7 +2,13 @@
 
 /// The largest `|x|` (0 for an empty slice; NaN propagates).
 pub fn peak_abs(x: &[f64]) -> f64 {
-    x.iter().fold(0.0_f64, |m, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v.abs()) })
+    x.iter().fold(0.0_f64, |m, v| {
+        if v.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(v.abs())
+        }
+    })
 }
 
 /// Indices of the samples with `from ≤ t ≤ to`.
@@ -91,7 +97,10 @@ mod tests {
     #[test]
     fn measures_a_damped_sine_and_a_decay() {
         let time: Vec<f64> = (0..=2000).map(|i| i as f64 * 1e-3).collect();
-        let sine: Vec<f64> = time.iter().map(|t| 0.3 + (2.0 * std::f64::consts::PI * 34.0 * t).sin()).collect();
+        let sine: Vec<f64> = time
+            .iter()
+            .map(|t| 0.3 + (2.0 * std::f64::consts::PI * 34.0 * t).sin())
+            .collect();
         let f = crossing_frequency(&time, &sine, 1.5, 2.0).unwrap();
         assert!((f - 34.0).abs() < 0.2, "{f}");
         assert!((peak_to_peak(&time, &sine, 1.5, 2.0) - 2.0).abs() < 1e-2);

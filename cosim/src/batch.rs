@@ -104,15 +104,22 @@ struct RawCase {
 impl CasesFile {
     /// Reads a cases file.
     pub fn load(path: &Path) -> Result<CasesFile> {
-        let text = std::fs::read_to_string(path)
-            .map_err(io_error(|| format!("cannot read cases file {}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(io_error(|| {
+            format!("cannot read cases file {}", path.display())
+        }))?;
         CasesFile::parse(&text, path)
     }
 
     /// [`CasesFile::load`] from a string (`path` for messages).
     pub fn parse(text: &str, path: &Path) -> Result<CasesFile> {
-        let error = |message: String| Error::Scenario { path: path.to_path_buf(), line: 0, column: 0, message };
-        let raw: RawFile = toml::from_str(text).map_err(|e| error(e.message().trim_end().to_owned()))?;
+        let error = |message: String| Error::Scenario {
+            path: path.to_path_buf(),
+            line: 0,
+            column: 0,
+            message,
+        };
+        let raw: RawFile =
+            toml::from_str(text).map_err(|e| error(e.message().trim_end().to_owned()))?;
         if raw.format != CASES_FORMAT {
             return Err(error(format!(
                 "unsupported cases format {}: this cosim reads format = {CASES_FORMAT}",
@@ -121,7 +128,11 @@ impl CasesFile {
         }
         let record = match raw.record {
             None => None,
-            Some(list) => Some(list.iter().map(|r| VarRef::parse(r).map_err(&error)).collect::<Result<Vec<_>>>()?),
+            Some(list) => Some(
+                list.iter()
+                    .map(|r| VarRef::parse(r).map_err(&error))
+                    .collect::<Result<Vec<_>>>()?,
+            ),
         };
         let mut cases = Vec::with_capacity(raw.cases.len());
         for c in raw.cases {
@@ -139,8 +150,16 @@ impl CasesFile {
             }
             cases.push(Case { id: c.id, set });
         }
-        let (start, step, stop) = raw.experiment.map_or((None, None, None), |e| (e.start, e.step, e.stop));
-        Ok(CasesFile { record, start, step, stop, cases })
+        let (start, step, stop) = raw
+            .experiment
+            .map_or((None, None, None), |e| (e.start, e.step, e.stop));
+        Ok(CasesFile {
+            record,
+            start,
+            step,
+            stop,
+            cases,
+        })
     }
 }
 
@@ -180,7 +199,13 @@ impl Batch {
     /// Replaces the record list and parts of the experiment for every case.
     pub fn apply(&mut self, file: &CasesFile) -> Result<()> {
         if let Some(record) = &file.record {
-            self.system.outputs = record.iter().map(|r| Located { value: r.clone(), at: Location::default() }).collect();
+            self.system.outputs = record
+                .iter()
+                .map(|r| Located {
+                    value: r.clone(),
+                    at: Location::default(),
+                })
+                .collect();
         }
         let e = &mut self.system.experiment;
         e.start = file.start.unwrap_or(e.start);
@@ -194,24 +219,45 @@ impl Batch {
     pub fn case_system(&self, set: &[(VarRef, Value)]) -> Result<System> {
         let mut system = self.system.clone();
         for (r, value) in set {
-            let names: Vec<&str> = self.system.components.iter().map(|c| c.name.as_str()).collect();
+            let names: Vec<&str> = self
+                .system
+                .components
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect();
             let Some(c) = system.components.iter_mut().find(|c| c.name == r.slave) else {
-                return Err(Error::UnknownSlave { name: r.slave.clone(), known: names.iter().map(|n| (*n).to_owned()).collect() });
+                return Err(Error::UnknownSlave {
+                    name: r.slave.clone(),
+                    known: names.iter().map(|n| (*n).to_owned()).collect(),
+                });
             };
             match c.parameters.iter_mut().find(|p| p.name == r.variable) {
                 Some(p) => {
                     p.value = value.clone();
                     p.at = Location::default();
                 }
-                None => c.parameters.push(Parameter { name: r.variable.clone(), value: value.clone(), at: Location::default() }),
+                None => c.parameters.push(Parameter {
+                    name: r.variable.clone(),
+                    value: value.clone(),
+                    at: Location::default(),
+                }),
             }
         }
         Ok(system)
     }
 
     /// Runs one case on fresh instances of the loaded FMUs.
-    pub fn run_case(&self, set: &[(VarRef, Value)]) -> std::result::Result<RunResult, Box<CaseFailure>> {
-        let setup = |error: Error| Box::new(CaseFailure { stage: "setup", time: None, error });
+    pub fn run_case(
+        &self,
+        set: &[(VarRef, Value)],
+    ) -> std::result::Result<RunResult, Box<CaseFailure>> {
+        let setup = |error: Error| {
+            Box::new(CaseFailure {
+                stage: "setup",
+                time: None,
+                error,
+            })
+        };
         let system = self.case_system(set).map_err(setup)?;
         let mut next = 0;
         let sim = system
@@ -224,9 +270,17 @@ impl Batch {
                 loaded.instantiate(&c.name)
             })
             .map_err(setup)?;
-        let options = RunOptions { progress: Progress::Never, names: NameStyle::Qualified, ..RunOptions::default() };
+        let options = RunOptions {
+            progress: Progress::Never,
+            names: NameStyle::Qualified,
+            ..RunOptions::default()
+        };
         sim.run(&system.experiment, &options).map_err(|error| {
-            Box::new(CaseFailure { stage: "run", time: failure_time(&error), error })
+            Box::new(CaseFailure {
+                stage: "run",
+                time: failure_time(&error),
+                error,
+            })
         })
     }
 }
@@ -234,7 +288,11 @@ impl Batch {
 /// The last successful time (else the call's time) of an FMU failure.
 fn failure_time(error: &Error) -> Option<f64> {
     match error {
-        Error::Fmu { time, last_successful_time, .. } => last_successful_time.or(*time),
+        Error::Fmu {
+            time,
+            last_successful_time,
+            ..
+        } => last_successful_time.or(*time),
         Error::ScenarioLine { source, .. } => failure_time(source),
         _ => None,
     }
@@ -289,7 +347,8 @@ pub fn run_file(scenario: &Path, cases: &Path, prefix: &Path) -> Result<Summary>
     };
     let (index_path, data_path) = (with(".jsonl"), with(".f64"));
     if let Some(parent) = index_path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(io_error(|| format!("cannot create {}", parent.display())))?;
+        std::fs::create_dir_all(parent)
+            .map_err(io_error(|| format!("cannot create {}", parent.display())))?;
     }
     let create = |p: &Path| {
         std::fs::File::create(p)
@@ -299,10 +358,19 @@ pub fn run_file(scenario: &Path, cases: &Path, prefix: &Path) -> Result<Summary>
     let (mut index, mut data) = (create(&index_path)?, create(&data_path)?);
     let write_err = |p: &Path| {
         let p = p.to_path_buf();
-        move |e| Error::Io { context: format!("cannot write {}", p.display()), source: e }
+        move |e| Error::Io {
+            context: format!("cannot write {}", p.display()),
+            source: e,
+        }
     };
     let mut columns = vec![json_string("time")];
-    columns.extend(batch.system().outputs.iter().map(|o| json_string(&o.value.to_string())));
+    columns.extend(
+        batch
+            .system()
+            .outputs
+            .iter()
+            .map(|o| json_string(&o.value.to_string())),
+    );
     writeln!(
         index,
         "{{\"format\":{CASES_FORMAT},\"columns\":[{}],\"cases\":{}}}",
@@ -312,7 +380,10 @@ pub fn run_file(scenario: &Path, cases: &Path, prefix: &Path) -> Result<Summary>
     .and_then(|()| index.flush())
     .map_err(write_err(&index_path))?;
     let mut offset: u64 = 0;
-    let mut summary = Summary { cases: file.cases.len(), failed: 0 };
+    let mut summary = Summary {
+        cases: file.cases.len(),
+        failed: 0,
+    };
     let mut bytes = Vec::new();
     for case in &file.cases {
         let began = Instant::now();
@@ -323,10 +394,14 @@ pub fn run_file(scenario: &Path, cases: &Path, prefix: &Path) -> Result<Summary>
                 bytes.clear();
                 for r in 0..rows {
                     for c in &table.columns {
-                        bytes.extend_from_slice(&c.get(r).copied().unwrap_or(f64::NAN).to_le_bytes());
+                        bytes.extend_from_slice(
+                            &c.get(r).copied().unwrap_or(f64::NAN).to_le_bytes(),
+                        );
                     }
                 }
-                data.write_all(&bytes).and_then(|()| data.flush()).map_err(write_err(&data_path))?;
+                data.write_all(&bytes)
+                    .and_then(|()| data.flush())
+                    .map_err(write_err(&data_path))?;
                 let line = format!(
                     "{{\"id\":{},\"ok\":true,\"rows\":{rows},\"offset\":{offset},\"wall\":{}}}",
                     case.id,
@@ -347,7 +422,9 @@ pub fn run_file(scenario: &Path, cases: &Path, prefix: &Path) -> Result<Summary>
                 )
             }
         };
-        writeln!(index, "{line}").and_then(|()| index.flush()).map_err(write_err(&index_path))?;
+        writeln!(index, "{line}")
+            .and_then(|()| index.flush())
+            .map_err(write_err(&index_path))?;
     }
     Ok(summary)
 }
@@ -373,7 +450,10 @@ id = 4
         assert_eq!(f.record.as_ref().map(Vec::len), Some(2));
         assert_eq!(f.cases.len(), 2);
         let names: Vec<String> = f.cases[0].set.iter().map(|(r, _)| r.to_string()).collect();
-        assert_eq!(names, ["plant.C_11", "controller.reference", "plant.n", "c.flag"]);
+        assert_eq!(
+            names,
+            ["plant.C_11", "controller.reference", "plant.n", "c.flag"]
+        );
         assert_eq!(f.cases[0].set[0].1, Value::Real(1e-12));
         assert_eq!(f.cases[0].set[1].1, Value::Enum("hold".into()));
         assert_eq!(f.cases[0].set[2].1, Value::Integer(2));
@@ -383,9 +463,16 @@ id = 4
 
     #[test]
     fn refuses_bad_cases_files() {
-        let bad = |text: &str| CasesFile::parse(text, Path::new("c.toml")).err().map(|e| e.to_string()).unwrap_or_default();
+        let bad = |text: &str| {
+            CasesFile::parse(text, Path::new("c.toml"))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
         assert!(bad("format = 2").contains("unsupported cases format 2"));
-        assert!(bad("format = 1\n[[case]]\nid = 0\nset = { \"plant\" = 1 }").contains("slave.variable"));
+        assert!(
+            bad("format = 1\n[[case]]\nid = 0\nset = { \"plant\" = 1 }").contains("slave.variable")
+        );
         assert!(bad("format = 1\n[[case]]\nid = 0\nset = { \"p.x\" = [1] }").contains("case 0"));
         assert!(bad("format = 1\nfoo = 1").contains("foo"));
     }

@@ -141,10 +141,14 @@ pub fn compare(actual: &Table, reference: &Table, tolerances: &Tolerances) -> Ch
     let mut report = CheckReport::default();
     let rtol = tolerances.rtol;
     if !(rtol.is_finite() && rtol >= 0.0) {
-        report.problems.push(format!("rtol = {rtol} must be a finite number ≥ 0"));
+        report
+            .problems
+            .push(format!("rtol = {rtol} must be a finite number ≥ 0"));
     }
     if let Some(a) = tolerances.atol.filter(|a| !(a.is_finite() && *a >= 0.0)) {
-        report.problems.push(format!("atol = {a} must be a finite number ≥ 0"));
+        report
+            .problems
+            .push(format!("atol = {a} must be a finite number ≥ 0"));
     }
     for (name, a) in &tolerances.column_atol {
         if reference.column(name).is_none() {
@@ -153,17 +157,23 @@ pub fn compare(actual: &Table, reference: &Table, tolerances: &Tolerances) -> Ch
             ));
         }
         if !(a.is_finite() && *a >= 0.0) {
-            report.problems.push(format!("atol for {name:?} = {a} must be a finite number ≥ 0"));
+            report.problems.push(format!(
+                "atol for {name:?} = {a} must be a finite number ≥ 0"
+            ));
         }
     }
     for h in &reference.headers {
         if actual.column(h).is_none() {
-            report.problems.push(format!("column {h:?} of the reference is not in the result"));
+            report.problems.push(format!(
+                "column {h:?} of the reference is not in the result"
+            ));
         }
     }
     for h in &actual.headers {
         if reference.column(h).is_none() {
-            report.problems.push(format!("column {h:?} of the result is not in the reference"));
+            report.problems.push(format!(
+                "column {h:?} of the result is not in the reference"
+            ));
         }
     }
     if actual.rows() != reference.rows() {
@@ -176,7 +186,10 @@ pub fn compare(actual: &Table, reference: &Table, tolerances: &Tolerances) -> Ch
     let time = reference.column("time").unwrap_or(&[]);
     for (h, r) in reference.headers.iter().zip(&reference.columns) {
         let Some(a) = actual.column(h) else { continue };
-        let scale = r.iter().filter(|x| x.is_finite()).fold(0.0_f64, |m, x| m.max(x.abs()));
+        let scale = r
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold(0.0_f64, |m, x| m.max(x.abs()));
         let atol = tolerances
             .column_atol
             .iter()
@@ -298,10 +311,16 @@ mod tests {
         assert_eq!((x.column.as_str(), x.failures), ("x", 1));
         assert_eq!(x.worst.as_ref().map(|w| w.row), Some(0));
         assert!(report.to_string().contains("FAIL x"), "{report}");
-        let loose = Tolerances { column_atol: vec![("x".into(), 1e-5)], ..Tolerances::default() };
+        let loose = Tolerances {
+            column_atol: vec![("x".into(), 1e-5)],
+            ..Tolerances::default()
+        };
         assert!(compare(&table(&[2.1e-6, 1.0, -2.0]), &r, &loose).passed());
         assert!(!compare(&table(&[0.0, 1.0, f64::NAN]), &r, &tol).passed());
-        let typo = Tolerances { column_atol: vec![("y".into(), 1.0)], ..Tolerances::default() };
+        let typo = Tolerances {
+            column_atol: vec![("y".into(), 1.0)],
+            ..Tolerances::default()
+        };
         assert!(!compare(&r, &r, &typo).passed());
         // A column of round-off around zero is held to 1e-9·rtol, not to its own size.
         let zero = table(&[1e-17, -2e-17, 0.0]);

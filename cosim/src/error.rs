@@ -96,31 +96,52 @@ fn line_prefix(
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Import { fmu, context, source } => write!(f, "FMU {fmu}: {context}: {source}"),
+            Error::Import {
+                fmu,
+                context,
+                source,
+            } => write!(f, "FMU {fmu}: {context}: {source}"),
             Error::Io { context, source } => write!(f, "{context}: {source}"),
             Error::UnknownSlave { name, known } => write!(
                 f,
                 "no FMU named {name:?} in the co-simulation (known: {})",
                 known.join(", ")
             ),
-            Error::UnknownVariable { fmu, variable, context } => {
+            Error::UnknownVariable {
+                fmu,
+                variable,
+                context,
+            } => {
                 write!(f, "FMU {fmu} has no variable named {variable:?}")?;
                 if !context.is_empty() {
                     write!(f, " ({context})")?;
                 }
                 Ok(())
             }
-            Error::Variable { fmu, variable, message } => {
+            Error::Variable {
+                fmu,
+                variable,
+                message,
+            } => {
                 write!(f, "FMU {fmu}, variable {variable:?}: {message}")
             }
-            Error::Fmu { fmu, call, status, time, last_successful_time, messages } => {
+            Error::Fmu {
+                fmu,
+                call,
+                status,
+                time,
+                last_successful_time,
+                messages,
+            } => {
                 write!(f, "FMU {fmu}: {call} returned {status:?}")?;
                 if let Some(t) = time {
                     write!(f, " at t = {t} s")?;
                 }
                 match (last_successful_time, time) {
                     (Some(t), _) => write!(f, "; last successful time {t} s")?,
-                    (None, Some(_)) => write!(f, "; the FMU did not report its last successful time")?,
+                    (None, Some(_)) => {
+                        write!(f, "; the FMU did not report its last successful time")?
+                    }
                     (None, None) => {}
                 }
                 if messages.is_empty() {
@@ -130,16 +151,30 @@ impl fmt::Display for Error {
                 }
             }
             Error::Experiment { message } => write!(f, "invalid experiment: {message}"),
-            Error::Scenario { path, line, column, message } => {
+            Error::Scenario {
+                path,
+                line,
+                column,
+                message,
+            } => {
                 line_prefix(f, path, *line, *column)?;
                 write!(f, "{message}")
             }
-            Error::ScenarioLine { path, line, column, source } => {
+            Error::ScenarioLine {
+                path,
+                line,
+                column,
+                source,
+            } => {
                 line_prefix(f, path, *line, *column)?;
                 write!(f, "{source}")
             }
             Error::Coupling { message } => write!(f, "{message}"),
-            Error::Csv { path, line, message } => {
+            Error::Csv {
+                path,
+                line,
+                message,
+            } => {
                 line_prefix(f, path, *line, 0)?;
                 write!(f, "{message}")
             }

@@ -53,7 +53,9 @@ pub use master::{
     default_coupling, CoSimulation, Connection, Experiment, LogEntry, NameStyle, Progress,
     Recording, RunOptions, RunResult, RunStats, SlaveTiming, Timing, VarRef, CONTROLLER, PLANT,
 };
-pub use system::{Component, Connector, ConnectorKind, Located, Location, Parameter, System, Unpacked};
+pub use system::{
+    Component, Connector, ConnectorKind, Located, Location, Parameter, System, Unpacked,
+};
 
 /// A [`System`] read from a scenario file ([`System::load`]; the format:
 /// `scenarios/README.md`).

@@ -109,7 +109,9 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
     }
     let command = raw[0].clone();
     if !["run", "check", "validate", "batch", "export-ssp"].contains(&command.as_str()) {
-        return Err(format!("unknown command {command:?} (run, check, validate, batch or export-ssp)"));
+        return Err(format!(
+            "unknown command {command:?} (run, check, validate, batch or export-ssp)"
+        ));
     }
     let mut scenario = None;
     let mut args = Args {
@@ -151,15 +153,27 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         };
         match flag.as_str() {
             "--out" => args.out = Some(PathBuf::from(value("--out")?)),
-            "--cases" if args.command == "batch" => args.cases = Some(PathBuf::from(value("--cases")?)),
-            "--fmu-dir" if args.command == "export-ssp" => args.fmu_dir = Some(PathBuf::from(value("--fmu-dir")?)),
+            "--cases" if args.command == "batch" => {
+                args.cases = Some(PathBuf::from(value("--cases")?))
+            }
+            "--fmu-dir" if args.command == "export-ssp" => {
+                args.fmu_dir = Some(PathBuf::from(value("--fmu-dir")?))
+            }
             "--step" if !["export-ssp", "batch"].contains(&args.command.as_str()) => {
                 let text = value("--step")?;
-                let step = text.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
-                args.step = Some(step.ok_or_else(|| format!("--step needs a number > 0, got {text:?}"))?);
+                let step = text
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite() && *x > 0.0);
+                args.step =
+                    Some(step.ok_or_else(|| format!("--step needs a number > 0, got {text:?}"))?);
             }
-            "--progress" if !["export-ssp", "batch"].contains(&args.command.as_str()) => args.progress = true,
-            "--qualified-names" if args.command != "export-ssp" => args.names = NameStyle::Qualified,
+            "--progress" if !["export-ssp", "batch"].contains(&args.command.as_str()) => {
+                args.progress = true
+            }
+            "--qualified-names" if args.command != "export-ssp" => {
+                args.names = NameStyle::Qualified
+            }
             "--reference" if args.command == "check" => {
                 args.reference = Some(PathBuf::from(value("--reference")?))
             }
@@ -204,7 +218,11 @@ fn summarize(result: &RunResult) {
         let _ = writeln!(err, "cosim: FMU log: {entry}");
     }
     if result.log.len() > SHOWN {
-        let _ = writeln!(err, "cosim: ... and {} more FMU messages", result.log.len() - SHOWN);
+        let _ = writeln!(
+            err,
+            "cosim: ... and {} more FMU messages",
+            result.log.len() - SHOWN
+        );
     }
     let s = &result.stats;
     let time = result.recording.time();
@@ -232,7 +250,11 @@ fn print_load_warnings(sim: &CoSimulation) {
         }
         seen.push(slave.archive());
         for problem in slave.fmu().warnings() {
-            let _ = writeln!(err, "cosim: warning: {}: {problem}", slave.archive().display());
+            let _ = writeln!(
+                err,
+                "cosim: warning: {}: {problem}",
+                slave.archive().display()
+            );
         }
     }
 }
@@ -249,7 +271,10 @@ fn validate(fmus: &[PathBuf]) -> bool {
                 for p in &problems {
                     println!("{shown}: {}: {p}", p.severity);
                 }
-                let errors = problems.iter().filter(|p| p.severity == Severity::Refuse).count();
+                let errors = problems
+                    .iter()
+                    .filter(|p| p.severity == Severity::Refuse)
+                    .count();
                 let warnings = problems.len() - errors;
                 let verdict = if errors > 0 {
                     "cosim refuses to load it"
@@ -272,7 +297,8 @@ fn run(args: &Args) -> Result<bool, String> {
         return Ok(validate(&args.fmus));
     }
     if let ("batch", Some(cases), Some(out)) = (args.command.as_str(), &args.cases, &args.out) {
-        let summary = cosim::batch::run_file(&args.scenario, cases, out).map_err(|e| e.to_string())?;
+        let summary =
+            cosim::batch::run_file(&args.scenario, cases, out).map_err(|e| e.to_string())?;
         eprintln!(
             "cosim: batch of {} cases ({} failed): wrote {}.jsonl and {}.f64",
             summary.cases,
@@ -292,7 +318,11 @@ fn run(args: &Args) -> Result<bool, String> {
     }
     .map_err(|e| e.to_string())?;
     let options = RunOptions {
-        progress: if args.progress { Progress::Always } else { Progress::Auto },
+        progress: if args.progress {
+            Progress::Always
+        } else {
+            Progress::Auto
+        },
         names: args.names,
         ..RunOptions::default()
     };
@@ -303,7 +333,9 @@ fn run(args: &Args) -> Result<bool, String> {
     } else {
         Vec::new()
     };
-    let result = sim.run(&scenario.experiment, &options).map_err(|e| e.to_string())?;
+    let result = sim
+        .run(&scenario.experiment, &options)
+        .map_err(|e| e.to_string())?;
     summarize(&result);
     let table = &result.recording.table;
     match &args.out {
@@ -340,12 +372,22 @@ fn run(args: &Args) -> Result<bool, String> {
 /// file (`Fig8.ssp`: system `Fig8`).
 fn export_ssp(args: &Args) -> Result<(), String> {
     if cosim::ssp::is_ssp(&args.scenario) {
-        return Err(format!("{}: export-ssp reads a TOML scenario", args.scenario.display()));
+        return Err(format!(
+            "{}: export-ssp reads a TOML scenario",
+            args.scenario.display()
+        ));
     }
     let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
-    let out = args.out.as_deref().ok_or("export-ssp needs --out FILE.ssp")?;
-    let name = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "system".into());
-    cosim::ssp::export(&scenario, &name, out, args.fmu_dir.as_deref()).map_err(|e| e.to_string())?;
+    let out = args
+        .out
+        .as_deref()
+        .ok_or("export-ssp needs --out FILE.ssp")?;
+    let name = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "system".into());
+    cosim::ssp::export(&scenario, &name, out, args.fmu_dir.as_deref())
+        .map_err(|e| e.to_string())?;
     eprintln!("cosim: wrote {}", out.display());
     Ok(())
 }

@@ -325,9 +325,21 @@ enum Source {
 #[derive(Debug)]
 enum Op {
     /// `fmi2Get*(slave, vrs)` into `buffer[offset..offset + vrs.len()]`.
-    Get { slave: usize, access: Access, vrs: Vec<u32>, offset: usize, names: String },
+    Get {
+        slave: usize,
+        access: Access,
+        vrs: Vec<u32>,
+        offset: usize,
+        names: String,
+    },
     /// `fmi2Set*(slave, vrs)` from `source`.
-    Set { slave: usize, access: Access, vrs: Vec<u32>, source: Source, names: String },
+    Set {
+        slave: usize,
+        access: Access,
+        vrs: Vec<u32>,
+        source: Source,
+        names: String,
+    },
 }
 
 /// Recorded variables of one slave and access, read with one call.
@@ -363,7 +375,13 @@ struct Group {
 
 impl Group {
     fn new(slave: usize, access: Access) -> Group {
-        Group { slave, access, vrs: Vec::new(), slots: Vec::new(), members: Vec::new() }
+        Group {
+            slave,
+            access,
+            vrs: Vec::new(),
+            slots: Vec::new(),
+            members: Vec::new(),
+        }
     }
 }
 
@@ -408,9 +426,15 @@ fn access_index(access: Access) -> usize {
 /// is not listed).
 fn direct_dependencies(slave: &Slave, output: usize) -> Option<Vec<usize>> {
     let outputs = &slave.model_description().model_structure.outputs;
-    let unknown = outputs.iter().find(|u| usize::try_from(u.index).is_ok_and(|i| i == output + 1))?;
+    let unknown = outputs
+        .iter()
+        .find(|u| usize::try_from(u.index).is_ok_and(|i| i == output + 1))?;
     let list = unknown.dependencies.as_ref()?;
-    Some(list.iter().filter_map(|&i| usize::try_from(i).ok()?.checked_sub(1)).collect())
+    Some(
+        list.iter()
+            .filter_map(|&i| usize::try_from(i).ok()?.checked_sub(1))
+            .collect(),
+    )
 }
 
 /// The stage of every link (see [`Link::stage`]), or the cycle of link indices of an
@@ -582,8 +606,16 @@ impl CoSimulation {
             .map(|(b, &output)| {
                 let slave = b.from.0;
                 let mut p: Vec<usize> = match direct_dependencies(&slaves[slave], output) {
-                    Some(inputs) => inputs.iter().filter_map(|&i| driven.get(&(slave, i)).copied()).collect(),
-                    None => links.iter().enumerate().filter(|(_, a)| a.to.0 == slave).map(|(i, _)| i).collect(),
+                    Some(inputs) => inputs
+                        .iter()
+                        .filter_map(|&i| driven.get(&(slave, i)).copied())
+                        .collect(),
+                    None => links
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, a)| a.to.0 == slave)
+                        .map(|(i, _)| i)
+                        .collect(),
                 };
                 p.sort_unstable();
                 p.dedup();
@@ -594,14 +626,26 @@ impl CoSimulation {
             Ok(stage) => links.iter_mut().zip(stage).for_each(|(l, s)| l.stage = s),
             Err(mut cycle) => {
                 // Named from its first connection in the order given.
-                let first = cycle.iter().enumerate().min_by_key(|(_, &c)| c).map_or(0, |(i, _)| i);
+                let first = cycle
+                    .iter()
+                    .enumerate()
+                    .min_by_key(|(_, &c)| c)
+                    .map_or(0, |(i, _)| i);
                 cycle.rotate_left(first);
-                *culprit = cycle.first().map_or(Culprit::None, |&i| Culprit::Connection(i));
-                let names: Vec<String> = cycle.iter().map(|&i| connections[i].to_string()).collect();
+                *culprit = cycle
+                    .first()
+                    .map_or(Culprit::None, |&i| Culprit::Connection(i));
+                let names: Vec<String> =
+                    cycle.iter().map(|&i| connections[i].to_string()).collect();
                 let through: Vec<String> = cycle
                     .iter()
                     .zip(cycle.iter().cycle().skip(1))
-                    .map(|(&a, &b)| format!("{} depends directly on {}", connections[b].from, connections[a].to))
+                    .map(|(&a, &b)| {
+                        format!(
+                            "{} depends directly on {}",
+                            connections[b].from, connections[a].to
+                        )
+                    })
                     .collect();
                 return Err(Error::Coupling {
                     message: format!(
@@ -622,13 +666,18 @@ impl CoSimulation {
         let mut gather = [0usize; 4];
         let last = links.iter().map(|l| l.stage).max().unwrap_or(0);
         for stage in 0..=last {
-            let members: Vec<usize> = (0..links.len()).filter(|&i| links[i].stage == stage).collect();
+            let members: Vec<usize> = (0..links.len())
+                .filter(|&i| links[i].stage == stage)
+                .collect();
             // Where each member's value lands in its buffer.
             let mut slot = vec![0usize; links.len()];
             let mut gets: Vec<Group> = Vec::new();
             for &i in &members {
                 let l = &links[i];
-                let g = match gets.iter().position(|g| g.slave == l.from.0 && g.access == l.access) {
+                let g = match gets
+                    .iter()
+                    .position(|g| g.slave == l.from.0 && g.access == l.access)
+                {
                     Some(g) => g,
                     None => {
                         gets.push(Group::new(l.from.0, l.access));
@@ -646,7 +695,11 @@ impl CoSimulation {
                 let offset = sizes[k];
                 sizes[k] += get.vrs.len();
                 for &i in &get.members {
-                    let position = get.vrs.iter().position(|&vr| vr == links[i].from.1).unwrap_or(0);
+                    let position = get
+                        .vrs
+                        .iter()
+                        .position(|&vr| vr == links[i].from.1)
+                        .unwrap_or(0);
                     slot[i] = offset + position;
                 }
                 get.slots.push(offset);
@@ -654,7 +707,10 @@ impl CoSimulation {
             let mut sets: Vec<Group> = Vec::new();
             for &i in &members {
                 let l = &links[i];
-                let g = match sets.iter().position(|g| g.slave == l.to.0 && g.access == l.access) {
+                let g = match sets
+                    .iter()
+                    .position(|g| g.slave == l.to.0 && g.access == l.access)
+                {
                     Some(g) => g,
                     None => {
                         sets.push(Group::new(l.to.0, l.access));
@@ -667,11 +723,21 @@ impl CoSimulation {
                 set.members.push(i);
             }
             let names = |members: &[usize]| {
-                members.iter().map(|&i| connections[i].to_string()).collect::<Vec<_>>().join(", ")
+                members
+                    .iter()
+                    .map(|&i| connections[i].to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             };
             for g in gets {
                 let offset = g.slots.first().copied().unwrap_or(0);
-                ops.push(Op::Get { slave: g.slave, access: g.access, names: names(&g.members), vrs: g.vrs, offset });
+                ops.push(Op::Get {
+                    slave: g.slave,
+                    access: g.access,
+                    names: names(&g.members),
+                    vrs: g.vrs,
+                    offset,
+                });
             }
             for g in sets {
                 let contiguous = g.slots.windows(2).all(|w| w[1] == w[0] + 1);
@@ -682,7 +748,13 @@ impl CoSimulation {
                     gather[k] = gather[k].max(g.slots.len());
                     Source::Gather(g.slots)
                 };
-                ops.push(Op::Set { slave: g.slave, access: g.access, names: names(&g.members), vrs: g.vrs, source });
+                ops.push(Op::Set {
+                    slave: g.slave,
+                    access: g.access,
+                    names: names(&g.members),
+                    vrs: g.vrs,
+                    source,
+                });
             }
         }
 
@@ -705,7 +777,10 @@ impl CoSimulation {
                     message: "String variables cannot be recorded".into(),
                 });
             }
-            match probes.iter_mut().find(|p| p.slave == si && p.access == access) {
+            match probes
+                .iter_mut()
+                .find(|p| p.slave == si && p.access == access)
+            {
                 Some(p) => {
                     p.vrs.push(v.value_reference);
                     p.columns.push(column);
@@ -771,8 +846,12 @@ impl CoSimulation {
             .iter()
             .map(|op| {
                 let (what, slave, access, vrs) = match op {
-                    Op::Get { slave, access, vrs, .. } => ("Get", slave, access, vrs),
-                    Op::Set { slave, access, vrs, .. } => ("Set", slave, access, vrs),
+                    Op::Get {
+                        slave, access, vrs, ..
+                    } => ("Get", slave, access, vrs),
+                    Op::Set {
+                        slave, access, vrs, ..
+                    } => ("Set", slave, access, vrs),
                 };
                 let name = self.slaves.get(*slave).map_or("?", |s| s.name());
                 format!("fmi2{what}{access:?} {name} {vrs:?}")
@@ -785,7 +864,12 @@ impl CoSimulation {
         let mut headers = vec!["time".to_owned()];
         for r in &self.record {
             let ambiguous = r.variable == "time"
-                || self.record.iter().filter(|o| o.variable == r.variable).count() > 1;
+                || self
+                    .record
+                    .iter()
+                    .filter(|o| o.variable == r.variable)
+                    .count()
+                    > 1;
             headers.push(if style == NameStyle::Qualified || ambiguous {
                 r.to_string()
             } else {
@@ -838,13 +922,18 @@ impl CoSimulation {
 
         let width = self.record.len();
         // Preallocate (bounded: the vectors grow as needed beyond).
-        let rows = usize::try_from(n_steps + 1).unwrap_or(usize::MAX).min(1 << 20);
+        let rows = usize::try_from(n_steps + 1)
+            .unwrap_or(usize::MAX)
+            .min(1 << 20);
         let mut time = Vec::with_capacity(rows);
         let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
         let mut buffers = Buffers::new(self.sizes, self.gather, self.probe);
         let mut reporter = ProgressReporter::new(options.progress, n_steps, stop);
         let calls = options.timing == Timing::PerCall;
-        let mut clock = Clock { on: options.timing != Timing::Off, last: Instant::now() };
+        let mut clock = Clock {
+            on: options.timing != Timing::Off,
+            last: Instant::now(),
+        };
 
         let began = clock.last;
         for n in 0..=n_steps {
@@ -909,9 +998,19 @@ impl CoSimulation {
     }
 
     /// The error of an importer failure in the exchange or the recording.
-    fn import_error(&self, slave: usize, call: &str, what: &str, t: f64, source: ImportError) -> Error {
+    fn import_error(
+        &self,
+        slave: usize,
+        call: &str,
+        what: &str,
+        t: f64,
+        source: ImportError,
+    ) -> Error {
         Error::Import {
-            fmu: self.slaves.get(slave).map_or_else(String::new, |s| s.label().to_owned()),
+            fmu: self
+                .slaves
+                .get(slave)
+                .map_or_else(String::new, |s| s.label().to_owned()),
             context: format!("{call} {what} at t = {t} s"),
             source: Box::new(source),
         }
@@ -922,46 +1021,84 @@ impl CoSimulation {
     fn exchange(&self, t: f64, b: &mut Buffers, stats: &mut RunStats, calls: bool) -> Result<()> {
         for op in &self.ops {
             match op {
-                Op::Get { slave, access, vrs, offset, names } => {
+                Op::Get {
+                    slave,
+                    access,
+                    vrs,
+                    offset,
+                    names,
+                } => {
                     let s = &self.slaves[*slave];
                     let inst = s.instance();
                     let range = *offset..*offset + vrs.len();
                     let before = calls.then(Instant::now);
                     let (call, result) = match access {
                         Access::Real => ("fmi2GetReal", inst.get_real(vrs, &mut b.reals[range])),
-                        Access::Integer => ("fmi2GetInteger", inst.get_integer(vrs, &mut b.integers[range])),
-                        Access::Boolean => ("fmi2GetBoolean", inst.get_boolean(vrs, &mut b.booleans[range])),
-                        Access::String => ("fmi2GetString", inst.get_string(vrs, &mut b.strings[range])),
+                        Access::Integer => (
+                            "fmi2GetInteger",
+                            inst.get_integer(vrs, &mut b.integers[range]),
+                        ),
+                        Access::Boolean => (
+                            "fmi2GetBoolean",
+                            inst.get_boolean(vrs, &mut b.booleans[range]),
+                        ),
+                        Access::String => {
+                            ("fmi2GetString", inst.get_string(vrs, &mut b.strings[range]))
+                        }
                     };
                     charge(stats, *slave, before);
-                    let status = result.map_err(|e| self.import_error(*slave, call, &format!("for {names}"), t, e))?;
+                    let status = result.map_err(|e| {
+                        self.import_error(*slave, call, &format!("for {names}"), t, e)
+                    })?;
                     s.check(status, || format!("{call} ({names})"), Some(t), true)?;
                 }
-                Op::Set { slave, access, vrs, source, names } => {
+                Op::Set {
+                    slave,
+                    access,
+                    vrs,
+                    source,
+                    names,
+                } => {
                     let s = &self.slaves[*slave];
                     let inst = s.instance();
                     let n = vrs.len();
                     let before = calls.then(Instant::now);
                     let (call, result) = match access {
-                        Access::Real => ("fmi2SetReal", inst.set_real(vrs, values(&b.reals, &mut b.gather_reals, source, n))),
+                        Access::Real => (
+                            "fmi2SetReal",
+                            inst.set_real(vrs, values(&b.reals, &mut b.gather_reals, source, n)),
+                        ),
                         Access::Integer => (
                             "fmi2SetInteger",
-                            inst.set_integer(vrs, values(&b.integers, &mut b.gather_integers, source, n)),
+                            inst.set_integer(
+                                vrs,
+                                values(&b.integers, &mut b.gather_integers, source, n),
+                            ),
                         ),
                         Access::Boolean => (
                             "fmi2SetBoolean",
-                            inst.set_boolean(vrs, values(&b.booleans, &mut b.gather_booleans, source, n)),
+                            inst.set_boolean(
+                                vrs,
+                                values(&b.booleans, &mut b.gather_booleans, source, n),
+                            ),
                         ),
                         Access::String => {
                             let texts: Vec<&str> = match source {
-                                Source::Slice(start) => b.strings[*start..*start + n].iter().map(String::as_str).collect(),
-                                Source::Gather(slots) => slots.iter().map(|&i| b.strings[i].as_str()).collect(),
+                                Source::Slice(start) => b.strings[*start..*start + n]
+                                    .iter()
+                                    .map(String::as_str)
+                                    .collect(),
+                                Source::Gather(slots) => {
+                                    slots.iter().map(|&i| b.strings[i].as_str()).collect()
+                                }
                             };
                             ("fmi2SetString", inst.set_string(vrs, &texts))
                         }
                     };
                     charge(stats, *slave, before);
-                    let status = result.map_err(|e| self.import_error(*slave, call, &format!("for {names}"), t, e))?;
+                    let status = result.map_err(|e| {
+                        self.import_error(*slave, call, &format!("for {names}"), t, e)
+                    })?;
                     s.check(status, || format!("{call} ({names})"), Some(t), true)?;
                 }
             }
@@ -984,15 +1121,28 @@ impl CoSimulation {
             let n = p.vrs.len();
             let before = calls.then(Instant::now);
             let (call, result) = match p.access {
-                Access::Real => ("fmi2GetReal", inst.get_real(&p.vrs, &mut b.probe_reals[..n])),
-                Access::Integer => ("fmi2GetInteger", inst.get_integer(&p.vrs, &mut b.probe_integers[..n])),
-                Access::Boolean | Access::String => {
-                    ("fmi2GetBoolean", inst.get_boolean(&p.vrs, &mut b.probe_booleans[..n]))
-                }
+                Access::Real => (
+                    "fmi2GetReal",
+                    inst.get_real(&p.vrs, &mut b.probe_reals[..n]),
+                ),
+                Access::Integer => (
+                    "fmi2GetInteger",
+                    inst.get_integer(&p.vrs, &mut b.probe_integers[..n]),
+                ),
+                Access::Boolean | Access::String => (
+                    "fmi2GetBoolean",
+                    inst.get_boolean(&p.vrs, &mut b.probe_booleans[..n]),
+                ),
             };
             charge(stats, p.slave, before);
-            let status = result.map_err(|e| self.import_error(p.slave, call, "of the recorded variables", t, e))?;
-            s.check(status, || format!("{call} (recorded variables)"), Some(t), true)?;
+            let status = result
+                .map_err(|e| self.import_error(p.slave, call, "of the recorded variables", t, e))?;
+            s.check(
+                status,
+                || format!("{call} (recorded variables)"),
+                Some(t),
+                true,
+            )?;
             for (k, &c) in p.columns.iter().enumerate() {
                 let x = match p.access {
                     Access::Real => b.probe_reals[k],

@@ -66,13 +66,17 @@ impl<'de> Deserialize<'de> for ParamValue {
         impl Visitor<'_> for V {
             type Value = ParamValue;
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a parameter value: a number, a \"string\" (an enumeration item) or true/false")
+                f.write_str(
+                    "a parameter value: a number, a \"string\" (an enumeration item) or true/false",
+                )
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> std::result::Result<ParamValue, E> {
                 Ok(ParamValue::Integer(v))
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<ParamValue, E> {
-                i64::try_from(v).map(ParamValue::Integer).map_err(|_| E::custom(format!("{v} is too large")))
+                i64::try_from(v)
+                    .map(ParamValue::Integer)
+                    .map_err(|_| E::custom(format!("{v} is too large")))
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> std::result::Result<ParamValue, E> {
                 Ok(ParamValue::Float(v))
@@ -128,7 +132,10 @@ impl<'de> Deserialize<'de> for Parameters {
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
                 f.write_str("a table of parameters (name = value)")
             }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<Parameters, A::Error> {
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<Parameters, A::Error> {
                 let mut entries = Vec::new();
                 while let Some(entry) = map.next_entry()? {
                     entries.push(entry);
@@ -247,10 +254,16 @@ fn is_format_1(text: &str) -> bool {
 fn format_1_as_toml(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + 64);
     for line in text.split_inclusive('\n') {
-        let (body, comment) = line.split_once('#').map_or((line, None), |(b, c)| (b, Some(c)));
+        let (body, comment) = line
+            .split_once('#')
+            .map_or((line, None), |(b, c)| (b, Some(c)));
         let header = body.trim();
         let renamed = [PLANT, CONTROLLER].into_iter().find(|name| {
-            header.strip_prefix('[').and_then(|h| h.strip_suffix(']')).map(str::trim) == Some(*name)
+            header
+                .strip_prefix('[')
+                .and_then(|h| h.strip_suffix(']'))
+                .map(str::trim)
+                == Some(*name)
         });
         match renamed {
             Some(name) => {
@@ -292,7 +305,9 @@ impl Reader<'_> {
 
     fn toml<'de, T: Deserialize<'de>>(&self, text: &'de str) -> Result<T> {
         toml::from_str(text).map_err(|e| {
-            let at = e.span().map_or(Location::default(), |s| self.lines.at(s.start));
+            let at = e
+                .span()
+                .map_or(Location::default(), |s| self.lines.at(s.start));
             self.error(at, e.message().trim_end().to_owned())
         })
     }
@@ -306,7 +321,10 @@ impl Reader<'_> {
             let found = text.get(span.clone()).unwrap_or("");
             let found = if found.is_empty() {
                 // A point: the rest of its line, for context.
-                text.get(span.start..).and_then(|r| r.lines().next()).unwrap_or("").trim_end()
+                text.get(span.start..)
+                    .and_then(|r| r.lines().next())
+                    .unwrap_or("")
+                    .trim_end()
             } else {
                 found
             };
@@ -342,10 +360,23 @@ impl Reader<'_> {
 
     /// The experiment; an invalid one is an error at the line of `step` (a bad step) or
     /// `stop`.
-    fn experiment(&self, start: Option<f64>, step: &Spanned<f64>, stop: &Spanned<f64>) -> Result<Experiment> {
-        let experiment = Experiment { start: start.unwrap_or(0.0), step: *step.get_ref(), stop: *stop.get_ref() };
+    fn experiment(
+        &self,
+        start: Option<f64>,
+        step: &Spanned<f64>,
+        stop: &Spanned<f64>,
+    ) -> Result<Experiment> {
+        let experiment = Experiment {
+            start: start.unwrap_or(0.0),
+            step: *step.get_ref(),
+            stop: *stop.get_ref(),
+        };
         if let Err(Error::Experiment { message }) = experiment.steps() {
-            let at = if *step.get_ref() <= 0.0 || !step.get_ref().is_finite() { self.at(step) } else { self.at(stop) };
+            let at = if *step.get_ref() <= 0.0 || !step.get_ref().is_finite() {
+                self.at(step)
+            } else {
+                self.at(stop)
+            };
             return Err(self.error(at, format!("invalid experiment: {message}")));
         }
         Ok(experiment)
@@ -354,7 +385,11 @@ impl Reader<'_> {
     fn v2(&self, text: &str) -> Result<System> {
         let file: FileV2 = self.toml(text)?;
         let dir = self.path.parent().unwrap_or(Path::new(""));
-        let experiment = self.experiment(file.experiment.start, &file.experiment.step, &file.experiment.stop)?;
+        let experiment = self.experiment(
+            file.experiment.start,
+            &file.experiment.step,
+            &file.experiment.stop,
+        )?;
         let components = file
             .fmus
             .into_iter()
@@ -375,11 +410,26 @@ impl Reader<'_> {
             .connections
             .iter()
             .map(|c| {
-                let (from, to) = (self.var_ref(&c.get_ref().from)?, self.var_ref(&c.get_ref().to)?);
-                Ok(Located { value: Connection { from: from.value, to: to.value }, at: self.at(c) })
+                let (from, to) = (
+                    self.var_ref(&c.get_ref().from)?,
+                    self.var_ref(&c.get_ref().to)?,
+                );
+                Ok(Located {
+                    value: Connection {
+                        from: from.value,
+                        to: to.value,
+                    },
+                    at: self.at(c),
+                })
             })
             .collect::<Result<Vec<_>>>()?;
-        self.system(file.description, experiment, components, connections, &file.record)
+        self.system(
+            file.description,
+            experiment,
+            components,
+            connections,
+            &file.record,
+        )
     }
 
     fn v1(&self, text: &str) -> Result<System> {
@@ -398,16 +448,30 @@ impl Reader<'_> {
             component(CONTROLLER, &file.controller, file.parameters.controller),
         ];
         let connections = match &file.connections {
-            None => default_coupling().into_iter().map(|value| Located { value, at: Location::default() }).collect(),
+            None => default_coupling()
+                .into_iter()
+                .map(|value| Located {
+                    value,
+                    at: Location::default(),
+                })
+                .collect(),
             Some(list) => list
                 .iter()
                 .map(|c| {
                     let at = self.at(c);
-                    Connection::parse(c.get_ref()).map(|value| Located { value, at }).map_err(|m| self.error(at, m))
+                    Connection::parse(c.get_ref())
+                        .map(|value| Located { value, at })
+                        .map_err(|m| self.error(at, m))
                 })
                 .collect::<Result<Vec<_>>>()?,
         };
-        self.system(file.description, experiment, components, connections, &file.record)
+        self.system(
+            file.description,
+            experiment,
+            components,
+            connections,
+            &file.record,
+        )
     }
 
     /// The [`System`] of this file (both formats), with its record list.
@@ -448,8 +512,9 @@ impl System {
         if crate::ssp::is_ssp(path) {
             return crate::ssp::load(path, &crate::ssp::Options::default());
         }
-        let text = std::fs::read_to_string(path)
-            .map_err(io_error(|| format!("cannot read scenario {}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(io_error(|| {
+            format!("cannot read scenario {}", path.display())
+        }))?;
         System::parse(&text, path)
     }
 
@@ -458,17 +523,25 @@ impl System {
     pub fn parse(text: &str, path: &Path) -> Result<System> {
         let system = if is_format_1(text) {
             let converted = format_1_as_toml(text);
-            let reader = Reader { path, lines: Lines { text: &converted } };
+            let reader = Reader {
+                path,
+                lines: Lines { text: &converted },
+            };
             reader.syntax(&converted)?;
             reader.v1(&converted)?
         } else {
-            let reader = Reader { path, lines: Lines { text } };
+            let reader = Reader {
+                path,
+                lines: Lines { text },
+            };
             let version = reader.syntax(text)?;
             match version.format {
                 None => {
                     return Err(reader.error(
                         Location { line: 1, column: 1 },
-                        format!("missing `format = {FORMAT_VERSION}` (the scenario format version)"),
+                        format!(
+                            "missing `format = {FORMAT_VERSION}` (the scenario format version)"
+                        ),
                     ))
                 }
                 Some(v) if v.get_ref().as_integer() == Some(FORMAT_VERSION) => reader.v2(text)?,
@@ -556,15 +629,45 @@ outputs = [
         assert_eq!(s.description.as_deref(), Some("test \"quoted\""));
         let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(names, ["plant", "controller", "gain"]);
-        assert_eq!(s.components[0].fmu, Path::new("scenarios/../dist/HydraulicServo.fmu"));
+        assert_eq!(
+            s.components[0].fmu,
+            Path::new("scenarios/../dist/HydraulicServo.fmu")
+        );
         assert_eq!(s.components[2].fmu, Path::new("/abs/Gain.fmu"));
-        assert_eq!(s.components[0].at, Location { line: 16, column: 8 });
-        assert_eq!(s.experiment, Experiment { start: 0.0, step: 1e-3, stop: 1.0 });
+        assert_eq!(
+            s.components[0].at,
+            Location {
+                line: 16,
+                column: 8
+            }
+        );
+        assert_eq!(
+            s.experiment,
+            Experiment {
+                start: 0.0,
+                step: 1e-3,
+                stop: 1.0
+            }
+        );
         assert_eq!(
             s.components[0].parameters,
             vec![
-                Parameter { name: "m_load".into(), value: Value::Integer(60), at: Location { line: 18, column: 16 } },
-                Parameter { name: "x_0".into(), value: Value::Real(0.1), at: Location { line: 18, column: 29 } },
+                Parameter {
+                    name: "m_load".into(),
+                    value: Value::Integer(60),
+                    at: Location {
+                        line: 18,
+                        column: 16
+                    }
+                },
+                Parameter {
+                    name: "x_0".into(),
+                    value: Value::Real(0.1),
+                    at: Location {
+                        line: 18,
+                        column: 29
+                    }
+                },
             ]
         );
         let c = &s.components[1].parameters;
@@ -572,10 +675,20 @@ outputs = [
         assert_eq!(c[1].value, Value::Real(std::f64::consts::PI * 10.0));
         assert_eq!(c[2].value, Value::Boolean(false));
         assert_eq!((c[3].value.clone(), c[3].at.line), (Value::Integer(2), 27));
-        let outputs: Vec<(String, usize)> = s.outputs.iter().map(|o| (o.value.to_string(), o.at.line)).collect();
-        assert_eq!(outputs, vec![("plant.x_p".into(), 35), ("controller.e".into(), 36)]);
-        let connections: Vec<(String, usize)> =
-            s.connections.iter().map(|c| (c.value.to_string(), c.at.line)).collect();
+        let outputs: Vec<(String, usize)> = s
+            .outputs
+            .iter()
+            .map(|o| (o.value.to_string(), o.at.line))
+            .collect();
+        assert_eq!(
+            outputs,
+            vec![("plant.x_p".into(), 35), ("controller.e".into(), 36)]
+        );
+        let connections: Vec<(String, usize)> = s
+            .connections
+            .iter()
+            .map(|c| (c.value.to_string(), c.at.line))
+            .collect();
         assert_eq!(connections[2], ("gain.y -> plant.i_v[1]".into(), 8));
         assert_eq!(s.connections[2].value.to.variable, "i_v[1]");
     }
@@ -601,9 +714,13 @@ outputs = [
         for (from, to, expected) in cases {
             assert!(GOOD.contains(from), "{from}");
             let m = message(&GOOD.replacen(from, to, 1));
-            assert!(m.starts_with(expected), "{to:?}: got {m:?}, expected {expected:?}");
+            assert!(
+                m.starts_with(expected),
+                "{to:?}: got {m:?}, expected {expected:?}"
+            );
         }
-        assert!(message(&GOOD.replacen("format = 2   # version\n", "", 1)).starts_with("scenarios/t.toml:1:1: missing `format = 2`"));
+        assert!(message(&GOOD.replacen("format = 2   # version\n", "", 1))
+            .starts_with("scenarios/t.toml:1:1: missing `format = 2`"));
         assert!(message("format = 2\ndescription = \"a\n").starts_with("scenarios/t.toml:2:"));
         assert!(message("").contains("missing `format = 2`"));
     }
@@ -633,12 +750,35 @@ outputs = ["plant.x_p", "controller.e"]
         assert_eq!(names, ["plant", "controller"]);
         assert_eq!(s.components[0].parameters[0].name, "m_load");
         assert_eq!(s.components[0].parameters[0].at.line, 10);
-        assert_eq!(s.components[1].parameters[0].value, Value::Enum("quintic".into()));
+        assert_eq!(
+            s.components[1].parameters[0].value,
+            Value::Enum("quintic".into())
+        );
         let connections: Vec<String> = s.connections.iter().map(|c| c.value.to_string()).collect();
-        assert_eq!(connections, ["plant.x_p -> controller.x_p", "plant.v_p -> controller.v_p", "controller.i_v -> plant.i_v"]);
-        assert!(message(&V1.replacen("stop = 1", "stop = 1\nfoo = 2", 1)).starts_with("scenarios/t.toml:8:1: unknown field `foo`"));
-        let with_links = V1.replacen("stop = 1", "stop = 1\nconnections = [\"plant.x_p -> controller.x_p\", \"x\"]", 1);
-        assert!(message(&with_links).starts_with("scenarios/t.toml:8:47: \"x\" is not of the form slave.output -> slave.input"));
-        assert_eq!(parse(&with_links.replacen(", \"x\"", "", 1)).unwrap().connections.len(), 1);
+        assert_eq!(
+            connections,
+            [
+                "plant.x_p -> controller.x_p",
+                "plant.v_p -> controller.v_p",
+                "controller.i_v -> plant.i_v"
+            ]
+        );
+        assert!(message(&V1.replacen("stop = 1", "stop = 1\nfoo = 2", 1))
+            .starts_with("scenarios/t.toml:8:1: unknown field `foo`"));
+        let with_links = V1.replacen(
+            "stop = 1",
+            "stop = 1\nconnections = [\"plant.x_p -> controller.x_p\", \"x\"]",
+            1,
+        );
+        assert!(message(&with_links).starts_with(
+            "scenarios/t.toml:8:47: \"x\" is not of the form slave.output -> slave.input"
+        ));
+        assert_eq!(
+            parse(&with_links.replacen(", \"x\"", "", 1))
+                .unwrap()
+                .connections
+                .len(),
+            1
+        );
     }
 }

@@ -6,7 +6,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use fmi_import::{Fmu, Instance, LogRecord, Status, StatusKind};
-use model_description::{Causality, ModelDescription, ScalarVariable, SimpleTypeKind, VariableKind};
+use model_description::{
+    Causality, ModelDescription, ScalarVariable, SimpleTypeKind, VariableKind,
+};
 
 use crate::error::{Error, Result};
 use crate::Value;
@@ -23,7 +25,13 @@ impl TempDir {
         static COUNTER: AtomicU64 = AtomicU64::new(0);
         let tag: String = tag
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         let base = std::env::temp_dir();
         let mut last_error = None;
@@ -46,7 +54,10 @@ impl TempDir {
             }
         }
         Err(Error::Io {
-            context: format!("cannot create a fresh temporary folder in {}", base.display()),
+            context: format!(
+                "cannot create a fresh temporary folder in {}",
+                base.display()
+            ),
             source: last_error.unwrap_or_else(|| std::io::Error::other("no attempt made")),
         })
     }
@@ -157,7 +168,9 @@ pub struct LoadedFmu {
 
 impl std::fmt::Debug for LoadedFmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LoadedFmu").field("archive", &self.archive).finish_non_exhaustive()
+        f.debug_struct("LoadedFmu")
+            .field("archive", &self.archive)
+            .finish_non_exhaustive()
     }
 }
 
@@ -222,13 +235,23 @@ impl LoadedFmu {
         let import = |context: &str| {
             let label = label.clone();
             let context = context.to_owned();
-            move |source| Error::Import { fmu: label, context, source: Box::new(source) }
+            move |source| Error::Import {
+                fmu: label,
+                context,
+                source: Box::new(source),
+            }
         };
-        let instance = self.fmu.instantiate(name, false, true).map_err(import("cannot instantiate"))?;
+        let instance = self
+            .fmu
+            .instantiate(name, false, true)
+            .map_err(import("cannot instantiate"))?;
         let md = self.fmu.model_description();
         let declared: Vec<&str> = md.log_categories.iter().map(|c| c.name.as_str()).collect();
-        let noisy: Vec<&str> =
-            NOISY_CATEGORIES.iter().copied().filter(|c| declared.contains(c)).collect();
+        let noisy: Vec<&str> = NOISY_CATEGORIES
+            .iter()
+            .copied()
+            .filter(|c| declared.contains(c))
+            .collect();
         if !noisy.is_empty() {
             let status = instance
                 .set_debug_logging(false, &noisy)
@@ -244,7 +267,12 @@ impl LoadedFmu {
                 });
             }
         }
-        Ok(Slave { instance, loaded: self.clone(), name: name.to_owned(), label })
+        Ok(Slave {
+            instance,
+            loaded: self.clone(),
+            name: name.to_owned(),
+            label,
+        })
     }
 }
 
@@ -360,13 +388,20 @@ impl Slave {
 
     /// The items `(name, value)` of the enumeration type `type_name`.
     pub fn enumeration_items(&self, type_name: &str) -> Result<Vec<(String, i32)>> {
-        match self.model_description().simple_type(type_name).map(|t| &t.kind) {
+        match self
+            .model_description()
+            .simple_type(type_name)
+            .map(|t| &t.kind)
+        {
             Some(SimpleTypeKind::Enumeration { items, .. }) => {
                 Ok(items.iter().map(|i| (i.name.clone(), i.value)).collect())
             }
             Some(other) => Err(self.variable_error(
                 type_name,
-                format!("the type definition is a {}, not an Enumeration", other.type_name()),
+                format!(
+                    "the type definition is a {}, not an Enumeration",
+                    other.type_name()
+                ),
             )),
             None => Err(self.variable_error(
                 type_name,
@@ -385,16 +420,20 @@ impl Slave {
             ));
         };
         let items = self.enumeration_items(type_name)?;
-        items.iter().find(|(name, _)| name == item).map(|&(_, value)| value).ok_or_else(|| {
-            let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
-            self.variable_error(
-                variable,
-                format!(
-                    "{item:?} is not an item of enumeration {type_name} (items: {})",
-                    names.join(", ")
-                ),
-            )
-        })
+        items
+            .iter()
+            .find(|(name, _)| name == item)
+            .map(|&(_, value)| value)
+            .ok_or_else(|| {
+                let names: Vec<&str> = items.iter().map(|(n, _)| n.as_str()).collect();
+                self.variable_error(
+                    variable,
+                    format!(
+                        "{item:?} is not an item of enumeration {type_name} (items: {})",
+                        names.join(", ")
+                    ),
+                )
+            })
     }
 
     /// Sets a parameter or input (before initialization: its start value). See [`Value`]
@@ -432,9 +471,10 @@ impl Slave {
             (VarType::Boolean, Value::Boolean(b)) => {
                 ("fmi2SetBoolean", self.instance.set_boolean(&vr, &[*b]))
             }
-            (VarType::String, Value::Enum(text)) => {
-                ("fmi2SetString", self.instance.set_string(&vr, &[text.as_str()]))
-            }
+            (VarType::String, Value::Enum(text)) => (
+                "fmi2SetString",
+                self.instance.set_string(&vr, &[text.as_str()]),
+            ),
             (VarType::Enumeration(_), Value::Enum(item)) => {
                 let n = self.enumeration_value(name, item)?;
                 ("fmi2SetInteger", self.instance.set_integer(&vr, &[n]))
@@ -442,8 +482,10 @@ impl Slave {
             (VarType::Enumeration(type_name), Value::Integer(n)) => {
                 let items = self.enumeration_items(type_name)?;
                 if !items.iter().any(|&(_, value)| value == *n) {
-                    let list: Vec<String> =
-                        items.iter().map(|(name, value)| format!("{value} = {name}")).collect();
+                    let list: Vec<String> = items
+                        .iter()
+                        .map(|(name, value)| format!("{value} = {name}"))
+                        .collect();
                     return Err(self.variable_error(
                         name,
                         format!(
@@ -468,7 +510,9 @@ impl Slave {
     pub fn get_real(&self, name: &str) -> Result<f64> {
         let v = self.variable(name)?;
         if v.ty != VarType::Real {
-            return Err(self.variable_error(name, format!("is of type {}, not Real", v.ty.describe())));
+            return Err(
+                self.variable_error(name, format!("is of type {}, not Real", v.ty.describe()))
+            );
         }
         let mut out = [0.0];
         let status = self
@@ -555,7 +599,10 @@ impl Slave {
         ask_time: bool,
     ) -> Error {
         let last_successful_time = if ask_time {
-            match self.instance.get_real_status(StatusKind::LastSuccessfulTime) {
+            match self
+                .instance
+                .get_real_status(StatusKind::LastSuccessfulTime)
+            {
                 (s, t) if s.is_ok_or_warning() && t.is_finite() => Some(t),
                 _ => None,
             }

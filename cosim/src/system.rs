@@ -15,7 +15,7 @@ use std::sync::Arc;
 use model_description::Causality;
 
 use crate::error::{Error, Result};
-use crate::master::{CoSimulation, Culprit, Connection, Experiment, RunOptions, RunResult, VarRef};
+use crate::master::{CoSimulation, Connection, Culprit, Experiment, RunOptions, RunResult, VarRef};
 use crate::slave::{TempDir, VarType};
 use crate::{Slave, Value};
 
@@ -167,7 +167,10 @@ impl System {
     /// ends call it after building the system.
     pub fn check(&self) -> Result<()> {
         if self.components.is_empty() {
-            return Err(self.error_at(Location::default(), "no FMU: a system needs at least one [[fmu]]"));
+            return Err(self.error_at(
+                Location::default(),
+                "no FMU: a system needs at least one [[fmu]]",
+            ));
         }
         for (i, c) in self.components.iter().enumerate() {
             if c.name.is_empty() || c.name.contains('.') || c.name.contains(char::is_whitespace) {
@@ -178,7 +181,13 @@ impl System {
             }
             if let Some(first) = self.components[..i].iter().find(|o| o.name == c.name) {
                 let line = first.at.line;
-                return Err(self.error_at(c.at, format!("two FMU instances are named {:?} (the first on line {line})", c.name)));
+                return Err(self.error_at(
+                    c.at,
+                    format!(
+                        "two FMU instances are named {:?} (the first on line {line})",
+                        c.name
+                    ),
+                ));
             }
         }
         let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
@@ -188,7 +197,11 @@ impl System {
             } else {
                 Err(self.error_at(
                     at,
-                    format!("{what} {r}: no FMU instance named {:?} (instances: {})", r.slave, names.join(", ")),
+                    format!(
+                        "{what} {r}: no FMU instance named {:?} (instances: {})",
+                        r.slave,
+                        names.join(", ")
+                    ),
                 ))
             }
         };
@@ -200,10 +213,16 @@ impl System {
             known(&o.value, o.at, "recorded variable")?;
         }
         if self.outputs.is_empty() {
-            return Err(self.error_at(Location::default(), "nothing is recorded: [record] outputs is empty"));
+            return Err(self.error_at(
+                Location::default(),
+                "nothing is recorded: [record] outputs is empty",
+            ));
         }
         if let Err(Error::Experiment { message }) = self.experiment.steps() {
-            return Err(self.error_at(Location::default(), format!("invalid experiment: {message}")));
+            return Err(self.error_at(
+                Location::default(),
+                format!("invalid experiment: {message}"),
+            ));
         }
         Ok(())
     }
@@ -217,7 +236,10 @@ impl System {
     /// [`System::instantiate`] with the slaves made by `open` (called once per component,
     /// in order): `cosim batch` makes them from FMUs it loaded once
     /// ([`LoadedFmu::instantiate`](crate::slave::LoadedFmu::instantiate)).
-    pub fn instantiate_with(&self, mut open: impl FnMut(&Component) -> Result<Slave>) -> Result<CoSimulation> {
+    pub fn instantiate_with(
+        &self,
+        mut open: impl FnMut(&Component) -> Result<Slave>,
+    ) -> Result<CoSimulation> {
         let mut slaves = Vec::with_capacity(self.components.len());
         for c in &self.components {
             let slave = open(c).map_err(self.at(c.at))?;
@@ -234,16 +256,19 @@ impl System {
             let context = format!("in connection {}", c.value);
             for r in [&c.value.from, &c.value.to] {
                 if let Some(s) = slave(&r.slave) {
-                    s.variable_for(&r.variable, &context).map_err(self.at(c.at))?;
+                    s.variable_for(&r.variable, &context)
+                        .map_err(self.at(c.at))?;
                 }
             }
         }
         for o in &self.outputs {
             if let Some(s) = slave(&o.value.slave) {
-                s.variable_for(&o.value.variable, "in the record list").map_err(self.at(o.at))?;
+                s.variable_for(&o.value.variable, "in the record list")
+                    .map_err(self.at(o.at))?;
             }
         }
-        let connections: Vec<Connection> = self.connections.iter().map(|c| c.value.clone()).collect();
+        let connections: Vec<Connection> =
+            self.connections.iter().map(|c| c.value.clone()).collect();
         let outputs: Vec<VarRef> = self.outputs.iter().map(|o| o.value.clone()).collect();
         // Connection errors (causality, types, an input driven twice, an algebraic loop)
         // name the connection's line.
@@ -260,23 +285,38 @@ impl System {
 
     /// A declared connector against the FMU's variable of that name.
     fn check_connector(&self, slave: &Slave, connector: &Connector) -> Result<()> {
-        let context = format!("connector {}.{} (kind {})", slave.name(), connector.name, connector.kind.ssp_name());
-        let v = slave.variable_for(&connector.name, &context).map_err(self.at(connector.at))?;
+        let context = format!(
+            "connector {}.{} (kind {})",
+            slave.name(),
+            connector.name,
+            connector.kind.ssp_name()
+        );
+        let v = slave
+            .variable_for(&connector.name, &context)
+            .map_err(self.at(connector.at))?;
         let problem = if v.causality != connector.kind.causality() {
-            Some(format!("the variable's causality is {}", v.causality.xml_name()))
+            Some(format!(
+                "the variable's causality is {}",
+                v.causality.xml_name()
+            ))
         } else {
             match &connector.ty {
-                Some(ty) if std::mem::discriminant(ty) != std::mem::discriminant(&v.ty) => Some(format!(
-                    "type mismatch: the connector is a {}, the FMU's variable a {}",
-                    ty.describe(),
-                    v.ty.describe()
-                )),
+                Some(ty) if std::mem::discriminant(ty) != std::mem::discriminant(&v.ty) => {
+                    Some(format!(
+                        "type mismatch: the connector is a {}, the FMU's variable a {}",
+                        ty.describe(),
+                        v.ty.describe()
+                    ))
+                }
                 _ => None,
             }
         };
         match problem {
             None => Ok(()),
-            Some(p) => Err(self.error_at(connector.at, format!("{context} of FMU {}: {p}", slave.label()))),
+            Some(p) => Err(self.error_at(
+                connector.at,
+                format!("{context} of FMU {}: {p}", slave.label()),
+            )),
         }
     }
 

@@ -59,8 +59,9 @@ impl Table {
     /// Writes the CSV form to `path`, creating missing parent folders.
     pub fn save_csv(&self, path: &Path) -> Result<()> {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent)
-                .map_err(io_error(|| format!("cannot create folder {}", parent.display())))?;
+            std::fs::create_dir_all(parent).map_err(io_error(|| {
+                format!("cannot create folder {}", parent.display())
+            }))?;
         }
         let file = std::fs::File::create(path)
             .map_err(io_error(|| format!("cannot create {}", path.display())))?;
@@ -95,7 +96,10 @@ impl Table {
             if !have_header {
                 table.headers = line.split(',').map(|h| h.trim().to_owned()).collect();
                 if let Some(h) = table.headers.iter().find(|h| h.is_empty()) {
-                    return Err(bad(number, format!("empty column name {h:?} in the header")));
+                    return Err(bad(
+                        number,
+                        format!("empty column name {h:?} in the header"),
+                    ));
                 }
                 for (k, h) in table.headers.iter().enumerate() {
                     if table.headers[..k].contains(h) {
@@ -140,10 +144,22 @@ mod tests {
 
     #[test]
     fn csv_round_trip_is_exact() {
-        let values = [0.0, -0.0, 0.1, 1.0 / 3.0, 4.32e6, -1.25e-13, f64::MAX, 5e-324];
+        let values = [
+            0.0,
+            -0.0,
+            0.1,
+            1.0 / 3.0,
+            4.32e6,
+            -1.25e-13,
+            f64::MAX,
+            5e-324,
+        ];
         let t = Table {
             headers: vec!["time".into(), "x".into()],
-            columns: vec![(0..values.len()).map(|i| i as f64 * 1e-3).collect(), values.to_vec()],
+            columns: vec![
+                (0..values.len()).map(|i| i as f64 * 1e-3).collect(),
+                values.to_vec(),
+            ],
         };
         let mut bytes = Vec::new();
         assert!(t.write_csv(&mut bytes).is_ok());
@@ -156,7 +172,9 @@ mod tests {
     #[test]
     fn malformed_csv_names_the_line() {
         let text = "time,x\n0,1\n\n1,zz\n";
-        let e = Table::read_csv(text.as_bytes(), Path::new("r.csv")).err().map(|e| e.to_string());
+        let e = Table::read_csv(text.as_bytes(), Path::new("r.csv"))
+            .err()
+            .map(|e| e.to_string());
         assert_eq!(
             e.as_deref(),
             Some("r.csv:4: column \"x\": \"zz\" is not a number")
@@ -164,6 +182,9 @@ mod tests {
         let e = Table::read_csv("time,x\n0\n".as_bytes(), Path::new("r.csv"))
             .err()
             .map(|e| e.to_string());
-        assert_eq!(e.as_deref(), Some("r.csv:2: 1 fields, the header has 2 columns"));
+        assert_eq!(
+            e.as_deref(),
+            Some("r.csv:2: 1 fields, the header has 2 columns")
+        );
     }
 }

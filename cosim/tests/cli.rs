@@ -7,17 +7,26 @@ mod common;
 use std::path::Path;
 
 use common::{cosim, repo, require_fmus, s, scenario_path, text, Scratch};
-use test_support::reference_sources;
 use cosim::Table;
+use test_support::reference_sources;
 
 #[test]
 fn help_and_usage_errors() {
     let out = cosim(&["--help"]);
     assert!(out.status.success());
     let help = text(&out.stdout);
-    assert!(help.contains("cosim run SCENARIO [--out FILE.csv] [--step S] [--progress]"), "{help}");
-    assert!(help.contains("cosim export-ssp SCENARIO.toml --out FILE.ssp"), "{help}");
-    assert!(help.contains("cosim check SCENARIO --reference REF.csv"), "{help}");
+    assert!(
+        help.contains("cosim run SCENARIO [--out FILE.csv] [--step S] [--progress]"),
+        "{help}"
+    );
+    assert!(
+        help.contains("cosim export-ssp SCENARIO.toml --out FILE.ssp"),
+        "{help}"
+    );
+    assert!(
+        help.contains("cosim check SCENARIO --reference REF.csv"),
+        "{help}"
+    );
     assert!(help.contains("cosim validate FMU..."), "{help}");
     for args in [
         &["frobnicate"][..],
@@ -28,7 +37,12 @@ fn help_and_usage_errors() {
         &["validate", "--strict", "dist/HydraulicServo.fmu"],
     ] {
         let out = cosim(args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
         assert!(text(&out.stderr).starts_with("cosim: "), "{args:?}");
     }
     // A scenario error is a failed run (exit 1) with the file and line.
@@ -37,7 +51,11 @@ fn help_and_usage_errors() {
     std::fs::write(&bad, "format = 2\n[experiment]\nstep = fast\n").unwrap();
     let out = cosim(&["run", s(&bad)]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("bad.toml:3:8: invalid boolean, expected `false` (at `fast`)"), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("bad.toml:3:8: invalid boolean, expected `false` (at `fast`)"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 /// The main job's command writes exactly the columns python/plot_fig8.py reads.
@@ -49,14 +67,35 @@ fn run_fig8_writes_the_plot_columns() {
     let out = cosim(&["run", "scenarios/fig8.toml", "--out", s(&csv), "--progress"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stderr = text(&out.stderr);
-    assert!(stderr.contains("cosim:  50% (t = 0.500000 s of 1 s"), "{stderr}");
+    assert!(
+        stderr.contains("cosim:  50% (t = 0.500000 s of 1 s"),
+        "{stderr}"
+    );
     let table = Table::load_csv(&csv).unwrap();
-    for column in ["time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2"] {
-        assert!(table.column(column).is_some(), "missing column {column} in {:?}", table.headers);
+    for column in [
+        "time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2",
+    ] {
+        assert!(
+            table.column(column).is_some(),
+            "missing column {column} in {:?}",
+            table.headers
+        );
     }
     assert_eq!(
         table.headers,
-        ["time", "x_p", "v_p", "p_1", "p_2", "x_ref", "v_ref", "e", "i_v", "F_cmd", "saturated"]
+        [
+            "time",
+            "x_p",
+            "v_p",
+            "p_1",
+            "p_2",
+            "x_ref",
+            "v_ref",
+            "e",
+            "i_v",
+            "F_cmd",
+            "saturated"
+        ]
     );
     let time = table.column("time").unwrap();
     assert_eq!(time.len(), 1001);
@@ -66,7 +105,11 @@ fn run_fig8_writes_the_plot_columns() {
     let out = cosim(&["run", "scenarios/fig8.toml", "--qualified-names"]);
     assert!(out.status.success());
     let stdout = text(&out.stdout);
-    assert!(stdout.starts_with("time,plant.x_p,plant.v_p,plant.p_1,plant.p_2,controller.x_ref,"), "{}", &stdout[..200.min(stdout.len())]);
+    assert!(
+        stdout.starts_with("time,plant.x_p,plant.v_p,plant.p_1,plant.p_2,controller.x_ref,"),
+        "{}",
+        &stdout[..200.min(stdout.len())]
+    );
     assert_eq!(stdout.lines().count(), 1002);
 }
 
@@ -78,7 +121,10 @@ fn check_passes_on_the_reference_and_fails_on_a_perturbed_copy() {
     let out = cosim(&["check", s(&scenario), "--reference", s(&reference)]);
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
-    assert!(stdout.contains("PASSED: 11 columns compared, 0 failed, 0 problems"), "{stdout}");
+    assert!(
+        stdout.contains("PASSED: 11 columns compared, 0 failed, 0 problems"),
+        "{stdout}"
+    );
     assert!(stdout.contains("PASS x_p"), "{stdout}");
 
     // Perturb x_p at t = 0.5 s by 1 µm (about 3 times its tolerance there).
@@ -91,13 +137,36 @@ fn check_passes_on_the_reference_and_fails_on_a_perturbed_copy() {
     let out = cosim(&["check", s(&scenario), "--reference", s(&perturbed)]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    let line = stdout.lines().find(|l| l.starts_with("FAIL x_p")).unwrap_or_else(|| panic!("{stdout}"));
-    assert!(line.contains("at t = 0.5 s") && line.contains("1 rows out of tolerance"), "{line}");
-    assert!(stdout.contains("PASS v_p") && stdout.contains("FAILED: 11 columns compared, 1 failed"), "{stdout}");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("FAIL x_p"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        line.contains("at t = 0.5 s") && line.contains("1 rows out of tolerance"),
+        "{line}"
+    );
+    assert!(
+        stdout.contains("PASS v_p") && stdout.contains("FAILED: 11 columns compared, 1 failed"),
+        "{stdout}"
+    );
     // A per-column tolerance admits it; a tolerance for an unknown column is a problem.
-    let out = cosim(&["check", s(&scenario), "--reference", s(&perturbed), "--atol-x_p", "2e-6"]);
+    let out = cosim(&[
+        "check",
+        s(&scenario),
+        "--reference",
+        s(&perturbed),
+        "--atol-x_p",
+        "2e-6",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stdout));
-    let out = cosim(&["check", s(&scenario), "--reference", s(&reference), "--atol-xp", "1"]);
+    let out = cosim(&[
+        "check",
+        s(&scenario),
+        "--reference",
+        s(&reference),
+        "--atol-xp",
+        "1",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stdout).contains("PROBLEM a tolerance is given for column \"xp\""));
 
@@ -113,8 +182,14 @@ fn check_passes_on_the_reference_and_fails_on_a_perturbed_copy() {
     let out = cosim(&["check", s(&scenario), "--reference", s(&short_path)]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1));
-    assert!(stdout.contains("PROBLEM column \"saturated\" of the result is not in the reference"), "{stdout}");
-    assert!(stdout.contains("PROBLEM the result has 1001 rows, the reference 900"), "{stdout}");
+    assert!(
+        stdout.contains("PROBLEM column \"saturated\" of the result is not in the reference"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("PROBLEM the result has 1001 rows, the reference 900"),
+        "{stdout}"
+    );
 }
 
 /// Without entrained air (`air_fraction = 0` in plant and controller) Fig. 8 is the result
@@ -128,10 +203,17 @@ fn fig8_without_air_is_the_constant_beta_result_to_the_bit() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let got = std::fs::read(&csv).unwrap();
     let want = std::fs::read(repo().join("scenarios/reference/fig8_air_free.csv")).unwrap();
-    assert!(got == want, "the air-free Fig. 8 run differs from scenarios/reference/fig8_air_free.csv");
+    assert!(
+        got == want,
+        "the air-free Fig. 8 run differs from scenarios/reference/fig8_air_free.csv"
+    );
     // And the default air fraction does change it (the comparison can fail).
     let with_air = dir.path().join("fig8.csv");
-    assert!(cosim(&["run", "scenarios/fig8.toml", "--out", s(&with_air)]).status.success());
+    assert!(
+        cosim(&["run", "scenarios/fig8.toml", "--out", s(&with_air)])
+            .status
+            .success()
+    );
     assert!(std::fs::read(&with_air).unwrap() != want);
 }
 
@@ -141,19 +223,33 @@ fn fig8_without_air_is_the_constant_beta_result_to_the_bit() {
 fn check_passes_on_the_stewart_reference() {
     require_fmus();
     let reference = repo().join("scenarios/reference/stewart_combined.csv");
-    let out = cosim(&["check", s(&scenario_path("stewart_combined.toml")), "--reference", s(&reference)]);
+    let out = cosim(&[
+        "check",
+        s(&scenario_path("stewart_combined.toml")),
+        "--reference",
+        s(&reference),
+    ]);
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
-    assert!(stdout.contains("PASS e[3]") && stdout.contains("PASS p_1[6]"), "{stdout}");
+    assert!(
+        stdout.contains("PASS e[3]") && stdout.contains("PASS p_1[6]"),
+        "{stdout}"
+    );
     assert!(stdout.contains(", 0 failed, 0 problems"), "{stdout}");
 }
 
 /// An unpacked FMU folder `<dir>/<name>` holding only the model description of a
 /// reference-shaped test FMU (`cosim validate` reads nothing else), edited by `edit`.
-fn description_folder(dir: &Path, model: &str, name: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf {
+fn description_folder(
+    dir: &Path,
+    model: &str,
+    name: &str,
+    edit: impl Fn(String) -> String,
+) -> std::path::PathBuf {
     let folder = dir.join(name);
     std::fs::create_dir_all(&folder).unwrap();
-    let xml = std::fs::read_to_string(reference_sources().join(model).join("modelDescription.xml")).unwrap();
+    let xml = std::fs::read_to_string(reference_sources().join(model).join("modelDescription.xml"))
+        .unwrap();
     std::fs::write(folder.join("modelDescription.xml"), edit(xml)).unwrap();
     folder
 }
@@ -169,7 +265,10 @@ fn validate_is_strict_and_names_rule_and_severity() {
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
     for fmu in [&plant, &controller, &feedthrough] {
-        assert!(stdout.contains(&format!("{}: no problems", fmu.display())), "{stdout}");
+        assert!(
+            stdout.contains(&format!("{}: no problems", fmu.display())),
+            "{stdout}"
+        );
     }
 
     // BouncingBall loads in cosim run (a warning), but the strict check fails.
@@ -177,27 +276,56 @@ fn validate_is_strict_and_names_rule_and_severity() {
     let out = cosim(&["validate", s(&plant), s(&ball)]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains(&format!("{}: no problems", plant.display())), "{stdout}");
+    assert!(
+        stdout.contains(&format!("{}: no problems", plant.display())),
+        "{stdout}"
+    );
     let expected = format!(
         "{}: warning: ModelStructure/Derivatives: Unknown variable \"der(v)\" (index 5): dependency variable \"g\" (index 6) is not a Known",
         ball.display()
     );
-    let line = stdout.lines().find(|l| l.starts_with(&expected)).unwrap_or_else(|| panic!("{stdout}"));
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with(&expected))
+        .unwrap_or_else(|| panic!("{stdout}"));
     assert!(line.ends_with("(FMI 2.0 §2.2.8)"), "{line}");
-    assert!(stdout.contains("errors: 0, warnings: 1 (cosim loads it with these warnings)"), "{stdout}");
+    assert!(
+        stdout.contains("errors: 0, warnings: 1 (cosim loads it with these warnings)"),
+        "{stdout}"
+    );
 
     // A description the importer refuses: an error, with the tolerated breach beside it.
-    let twice = description_folder(dir.path(), "BouncingBall", "Twice", |x| x.replacen("name=\"v\"", "name=\"h\"", 1));
+    let twice = description_folder(dir.path(), "BouncingBall", "Twice", |x| {
+        x.replacen("name=\"v\"", "name=\"h\"", 1)
+    });
     let out = cosim(&["validate", s(&twice)]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("error: variable name \"h\" is used at index 2 and index 4 (FMI 2.0 §2.2.7)"), "{stdout}");
-    assert!(stdout.contains("warning: ModelStructure/Derivatives"), "{stdout}");
-    assert!(stdout.contains("errors: 1, warnings: 1 (cosim refuses to load it)"), "{stdout}");
+    assert!(
+        stdout
+            .contains("error: variable name \"h\" is used at index 2 and index 4 (FMI 2.0 §2.2.7)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("warning: ModelStructure/Derivatives"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("errors: 1, warnings: 1 (cosim refuses to load it)"),
+        "{stdout}"
+    );
 
     // An archive that cannot be read is a failed validation, not a usage error.
     let missing = dir.path().join("missing.fmu");
     let out = cosim(&["validate", s(&missing)]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stdout).contains(&format!("{}: error: FMU {}: cannot unpack", missing.display(), missing.display())), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stdout).contains(&format!(
+            "{}: error: FMU {}: cannot unpack",
+            missing.display(),
+            missing.display()
+        )),
+        "{}",
+        text(&out.stdout)
+    );
 }

@@ -41,7 +41,8 @@ fn write_archive(path: &Path, entries: &[(String, Vec<u8>)]) {
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, bytes) in entries {
         if let Some(link) = name.strip_prefix("link:") {
-            zip.add_symlink(link, String::from_utf8(bytes.clone()).unwrap(), options).unwrap();
+            zip.add_symlink(link, String::from_utf8(bytes.clone()).unwrap(), options)
+                .unwrap();
         } else {
             zip.start_file(name, options).unwrap();
             zip.write_all(bytes).unwrap();
@@ -55,11 +56,14 @@ fn write_archive(path: &Path, entries: &[(String, Vec<u8>)]) {
 fn declare_huge(archive: &Path, name: &str) {
     let mut bytes = std::fs::read(archive).unwrap();
     let mut patched = 0;
-    for (signature, size_at, name_len_at, name_at) in [(b"PK\x03\x04", 22, 26, 30), (b"PK\x01\x02", 24, 28, 46)] {
+    for (signature, size_at, name_len_at, name_at) in
+        [(b"PK\x03\x04", 22, 26, 30), (b"PK\x01\x02", 24, 28, 46)]
+    {
         let mut k = 0;
         while k + name_at <= bytes.len() {
             if &bytes[k..k + 4] == signature {
-                let n = u16::from_le_bytes([bytes[k + name_len_at], bytes[k + name_len_at + 1]]) as usize;
+                let n = u16::from_le_bytes([bytes[k + name_len_at], bytes[k + name_len_at + 1]])
+                    as usize;
                 if bytes.get(k + name_at..k + name_at + n) == Some(name.as_bytes()) {
                     bytes[k + size_at..k + size_at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
                     patched += 1;
@@ -73,14 +77,23 @@ fn declare_huge(archive: &Path, name: &str) {
 }
 
 fn md(entries: &[(String, Vec<u8>)]) -> String {
-    let (_, bytes) = entries.iter().find(|(n, _)| n == "modelDescription.xml").unwrap();
+    let (_, bytes) = entries
+        .iter()
+        .find(|(n, _)| n == "modelDescription.xml")
+        .unwrap();
     String::from_utf8(bytes.clone()).unwrap()
 }
 
 fn with_md(entries: &[(String, Vec<u8>)], xml: String) -> Entries {
     entries
         .iter()
-        .map(|(n, b)| if n == "modelDescription.xml" { (n.clone(), xml.clone().into_bytes()) } else { (n.clone(), b.clone()) })
+        .map(|(n, b)| {
+            if n == "modelDescription.xml" {
+                (n.clone(), xml.clone().into_bytes())
+            } else {
+                (n.clone(), b.clone())
+            }
+        })
         .collect()
 }
 
@@ -90,20 +103,40 @@ fn refused(dir: &Path, archive: &Path, needles: &[&str]) {
     let scenario = std::fs::read_to_string(repo().join("scenarios/fig8.toml")).unwrap();
     let controller = repo().join("dist/JointSpaceController.fmu");
     let scenario = scenario
-        .replace("\"../dist/HydraulicServo.fmu\"", &format!("{:?}", archive.display().to_string()))
-        .replace("\"../dist/JointSpaceController.fmu\"", &format!("{:?}", controller.display().to_string()));
+        .replace(
+            "\"../dist/HydraulicServo.fmu\"",
+            &format!("{:?}", archive.display().to_string()),
+        )
+        .replace(
+            "\"../dist/JointSpaceController.fmu\"",
+            &format!("{:?}", controller.display().to_string()),
+        );
     let file = dir.join("hostile.toml");
     std::fs::write(&file, scenario).unwrap();
     let csv = dir.join("out.csv");
     let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .args(["run", file.to_str().unwrap(), "--out", csv.to_str().unwrap()])
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            csv.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{}: {stderr}", archive.display());
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}: {stderr}",
+        archive.display()
+    );
     assert!(!csv.exists(), "{}: a CSV was written", archive.display());
     for needle in needles {
-        assert!(stderr.contains(needle), "{}: {needle:?} not in {stderr}", archive.display());
+        assert!(
+            stderr.contains(needle),
+            "{}: {needle:?} not in {stderr}",
+            archive.display()
+        );
     }
 }
 
@@ -117,34 +150,66 @@ fn cosim_run_refuses_hostile_plant_archives_with_clear_errors() {
 
     let mut escaping = entries.clone();
     escaping.push((format!("resources/../../{escapee}"), b"escaped".to_vec()));
-    cases.push(("escaping", escaping, vec!["refusing archive entry".into(), escapee.clone()]));
+    cases.push((
+        "escaping",
+        escaping,
+        vec!["refusing archive entry".into(), escapee.clone()],
+    ));
 
     let mut link = entries.clone();
     link.push(("link:resources/passwd".into(), b"/etc/passwd".to_vec()));
-    cases.push(("symlink", link, vec!["refusing archive entry".into(), "resources/passwd".into()]));
+    cases.push((
+        "symlink",
+        link,
+        vec!["refusing archive entry".into(), "resources/passwd".into()],
+    ));
 
-    cases.push(("not well-formed", with_md(&entries, xml[..xml.len() / 2].to_owned()), vec!["modelDescription.xml".into()]));
+    cases.push((
+        "not well-formed",
+        with_md(&entries, xml[..xml.len() / 2].to_owned()),
+        vec!["modelDescription.xml".into()],
+    ));
 
     // Two variables with one name: well-formed XML that violates §2.2.7.
     let first = xml.find("name=\"x_p\"").unwrap();
     let second = xml[first + 1..].find("name=\"").unwrap() + first + 1;
     let end = xml[second + 6..].find('"').unwrap() + second + 6;
     let duplicate = format!("{}name=\"x_p\"{}", &xml[..second], &xml[end + 1..]);
-    cases.push(("rule violation", with_md(&entries, duplicate), vec!["modelDescription.xml".into(), "x_p".into()]));
+    cases.push((
+        "rule violation",
+        with_md(&entries, duplicate),
+        vec!["modelDescription.xml".into(), "x_p".into()],
+    ));
 
     let guid_at = xml.find("guid=\"").unwrap() + 6;
     let guid_end = xml[guid_at..].find('"').unwrap() + guid_at;
     let wrong = "{00000000-1111-2222-3333-444444444444}";
     let wrong_guid = format!("{}{wrong}{}", &xml[..guid_at], &xml[guid_end..]);
-    cases.push(("wrong GUID", with_md(&entries, wrong_guid), vec!["GUID".into(), wrong.into()]));
+    cases.push((
+        "wrong GUID",
+        with_md(&entries, wrong_guid),
+        vec!["GUID".into(), wrong.into()],
+    ));
 
-    let no_binary: Vec<_> = entries.iter().filter(|(n, _)| !n.starts_with("binaries/")).cloned().collect();
-    cases.push(("missing binary", no_binary, vec!["HydraulicServo.so".into()]));
+    let no_binary: Vec<_> = entries
+        .iter()
+        .filter(|(n, _)| !n.starts_with("binaries/"))
+        .cloned()
+        .collect();
+    cases.push((
+        "missing binary",
+        no_binary,
+        vec!["HydraulicServo.so".into()],
+    ));
 
     for (label, entries, needles) in &cases {
         let archive = dir.path().join(format!("{}.fmu", label.replace(' ', "-")));
         write_archive(&archive, entries);
-        let needles: Vec<&str> = needles.iter().map(String::as_str).chain(["plant"]).collect();
+        let needles: Vec<&str> = needles
+            .iter()
+            .map(String::as_str)
+            .chain(["plant"])
+            .collect();
         refused(dir.path(), &archive, &needles);
     }
 
@@ -153,6 +218,12 @@ fn cosim_run_refuses_hostile_plant_archives_with_clear_errors() {
     declare_huge(&huge, "modelDescription.xml");
     refused(dir.path(), &huge, &["plant", "modelDescription.xml"]);
 
-    assert!(!std::env::temp_dir().join(&escapee).exists(), "an entry escaped");
-    assert!(!dir.path().parent().unwrap().join(&escapee).exists(), "an entry escaped");
+    assert!(
+        !std::env::temp_dir().join(&escapee).exists(),
+        "an entry escaped"
+    );
+    assert!(
+        !dir.path().parent().unwrap().join(&escapee).exists(),
+        "an entry escaped"
+    );
 }

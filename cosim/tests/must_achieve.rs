@@ -7,7 +7,9 @@ mod common;
 
 use std::f64::consts::PI;
 
-use cosim::analysis::{crossing_frequency, peak_abs, peak_to_peak, settling_time, value_at, window};
+use cosim::analysis::{
+    crossing_frequency, peak_abs, peak_to_peak, settling_time, value_at, window,
+};
 use cosim::RunResult;
 
 fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
@@ -15,7 +17,10 @@ fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
 }
 
 fn min_max(x: &[f64]) -> (f64, f64) {
-    x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+    x.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
 }
 
 /// (1) Quintic 0.10 → 0.20 m: peak |e| < 0.1 mm, |e(1 s)| < 0.01 mm, |i_v| < 5 mA,
@@ -37,10 +42,16 @@ fn achieve1_quintic_tracking() {
     assert!((col(&r, "x_ref").last().unwrap() - 0.20).abs() < 1e-12);
     assert!((col(&r, "x_p").last().unwrap() - 0.20).abs() < 1e-5);
     assert!(peak_e < 0.1e-3, "peak |e| = {peak_e} m, must be < 0.1 mm");
-    assert!(e_end.abs() < 0.01e-3, "|e(1 s)| = {e_end} m, must be < 0.01 mm");
+    assert!(
+        e_end.abs() < 0.01e-3,
+        "|e(1 s)| = {e_end} m, must be < 0.01 mm"
+    );
     assert!(peak_i < 5e-3, "peak |i_v| = {peak_i} A, must be < 5 mA");
     for (name, (lo, hi)) in [("p_1", p1), ("p_2", p2)] {
-        assert!(lo >= 10e5 && hi <= 90e5, "{name} spans {lo}..{hi} Pa, must stay within 10–90 bar");
+        assert!(
+            lo >= 10e5 && hi <= 90e5,
+            "{name} spans {lo}..{hi} Pa, must stay within 10–90 bar"
+        );
     }
 }
 
@@ -51,7 +62,11 @@ fn achieve2_rigid_settling_time() {
     let r = run_scenario_checked("achieve2_rigid.toml");
     let (t, e) = (r.recording.time(), col(&r, "e"));
     let omega = 10.0 * PI;
-    assert!((e[0] - 2e-3).abs() < 1e-9, "e(0) = {} m, expected 2 mm", e[0]);
+    assert!(
+        (e[0] - 2e-3).abs() < 1e-9,
+        "e(0) = {} m, expected 2 mm",
+        e[0]
+    );
     let ts = settling_time(t, e, 0.02).expect("e does not settle into the 2 % band");
     let target = 5.83 / omega;
     println!(
@@ -96,15 +111,28 @@ fn assert_sustained_oscillation(name: &str, omega_label: &str) {
     let r = run_scenario_checked(name);
     let (f, last, before) = oscillation(&r);
     let p1 = min_max(col(&r, "p_1"));
-    let cavitation = r.log.iter().filter(|l| l.record.message.contains("cavitation at")).count();
+    let cavitation = r
+        .log
+        .iter()
+        .filter(|l| l.record.message.contains("cavitation at"))
+        .count();
     println!(
         "achieve3 omega = {omega_label}: dominant frequency over the last 0.5 s = {:.2} Hz, e peak-to-peak {:.4} mm (previous 0.5 s: {:.4} mm, ratio {:.4}); p_1 = {:.1}..{:.1} bar; {cavitation} cavitation warnings",
         f.unwrap_or(f64::NAN), last * 1e3, before * 1e3, last / before, p1.0 * 1e-5, p1.1 * 1e-5
     );
     let f = f.expect("no oscillation in the last 0.5 s");
-    assert!((25.0..=45.0).contains(&f), "dominant frequency {f} Hz, expected ≈ 34 Hz (25–45)");
-    assert!(last > 0.1e-3, "peak-to-peak of e over the last 0.5 s is only {last} m: no sustained oscillation");
-    assert!(last >= 0.9 * before, "the oscillation decays: {before} m then {last} m peak-to-peak");
+    assert!(
+        (25.0..=45.0).contains(&f),
+        "dominant frequency {f} Hz, expected ≈ 34 Hz (25–45)"
+    );
+    assert!(
+        last > 0.1e-3,
+        "peak-to-peak of e over the last 0.5 s is only {last} m: no sustained oscillation"
+    );
+    assert!(
+        last >= 0.9 * before,
+        "the oscillation decays: {before} m then {last} m peak-to-peak"
+    );
 }
 
 /// (3) Compliant plant, omega = 10π: a sustained oscillation of ≈ 34 Hz.
@@ -132,8 +160,14 @@ fn achieve3_compliant_2p5pi_settles() {
         last * 1e3
     );
     let ts = ts.expect("e does not settle into the 2 % band by the end of the run");
-    assert!(ts < 1.0, "2 % settling time {ts} s, expected < 1 s (≈ 0.7 s)");
-    assert!(last < 0.02 * 2e-3, "still oscillating: {last} m peak-to-peak");
+    assert!(
+        ts < 1.0,
+        "2 % settling time {ts} s, expected < 1 s (≈ 0.7 s)"
+    );
+    assert!(
+        last < 0.02 * 2e-3,
+        "still oscillating: {last} m peak-to-peak"
+    );
 }
 
 /// (4) flow_velocity = measured: peak |e| > 5 mm on the quintic.
@@ -151,7 +185,10 @@ fn achieve4_measured_flow_velocity_lags() {
         peak * 1e3, before_move * 1e3, during * 1e3, after * 1e3,
         value_at(t, col(&r, "x_p"), 0.1).unwrap() * 1e3
     );
-    assert!(peak > 5e-3, "peak |e| = {peak} m, expected > 5 mm with flow_velocity = measured");
+    assert!(
+        peak > 5e-3,
+        "peak |e| = {peak} m, expected > 5 mm with flow_velocity = measured"
+    );
 }
 
 fn run_scenario_checked(name: &str) -> RunResult {

@@ -10,11 +10,15 @@ use std::path::{Path, PathBuf};
 use common::block_fmu::{gain_fmu, write_fmu, Ty, Var};
 use common::{repo, require_fmus, Scratch};
 use cosim::{
-    CoSimulation, Connection, Error, Experiment, Progress, RunOptions, Scenario, Slave, Value, VarRef,
+    CoSimulation, Connection, Error, Experiment, Progress, RunOptions, Scenario, Slave, Value,
+    VarRef,
 };
 
 fn quiet() -> RunOptions {
-    RunOptions { progress: Progress::Never, ..RunOptions::default() }
+    RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    }
 }
 
 fn csv_bytes(r: &cosim::RunResult) -> Vec<u8> {
@@ -59,12 +63,20 @@ fn a_unit_gain_between_controller_and_plant_gives_fig8_to_the_bit() {
     require_fmus();
     let dir = Scratch::new("n-fmus-fig8");
     let scenario = Scenario::load(&fig8_with_gain(dir.path(), "1", "0")).unwrap();
-    let names: Vec<&str> = scenario.components.iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = scenario
+        .components
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
     assert_eq!(names, ["gain", "plant", "controller"]);
     let sim = scenario.instantiate().unwrap();
     // Stage 0: the plant's states to the controller; 1: the controller's feedthrough
     // output into the gain; 2: the gain's feedthrough output into the plant.
-    let order: Vec<(usize, String)> = sim.exchange_order().into_iter().map(|(s, c)| (s, c.to_string())).collect();
+    let order: Vec<(usize, String)> = sim
+        .exchange_order()
+        .into_iter()
+        .map(|(s, c)| (s, c.to_string()))
+        .collect();
     assert_eq!(
         order,
         [
@@ -87,8 +99,18 @@ fn a_unit_gain_between_controller_and_plant_gives_fig8_to_the_bit() {
     );
     let r = sim.run(&scenario.experiment, &quiet()).unwrap();
     let want = std::fs::read(repo().join("scenarios/reference/fig8.csv")).unwrap();
-    assert!(csv_bytes(&r) == want, "the 3-FMU loop with gain 1, offset 0 differs from scenarios/reference/fig8.csv");
-    assert_eq!(r.stats.per_slave.iter().map(|s| s.slave.as_str()).collect::<Vec<_>>(), names);
+    assert!(
+        csv_bytes(&r) == want,
+        "the 3-FMU loop with gain 1, offset 0 differs from scenarios/reference/fig8.csv"
+    );
+    assert_eq!(
+        r.stats
+            .per_slave
+            .iter()
+            .map(|s| s.slave.as_str())
+            .collect::<Vec<_>>(),
+        names
+    );
 }
 
 #[test]
@@ -96,22 +118,39 @@ fn a_gain_of_1_1_changes_the_loop_and_is_applied_at_the_same_point() {
     require_fmus();
     let dir = Scratch::new("n-fmus-gain");
     let mut scenario = Scenario::load(&fig8_with_gain(dir.path(), "1.1", "0")).unwrap();
-    scenario.outputs.push(cosim::Located { value: VarRef::new("plant", "i_v"), at: cosim::Location::default() });
-    scenario.outputs.push(cosim::Located { value: VarRef::new("gain", "u"), at: cosim::Location::default() });
+    scenario.outputs.push(cosim::Located {
+        value: VarRef::new("plant", "i_v"),
+        at: cosim::Location::default(),
+    });
+    scenario.outputs.push(cosim::Located {
+        value: VarRef::new("gain", "u"),
+        at: cosim::Location::default(),
+    });
     let r = scenario.run(&quiet()).unwrap();
     let want = std::fs::read(repo().join("scenarios/reference/fig8.csv")).unwrap();
     assert!(csv_bytes(&r) != want);
     let col = |n: &str| r.recording.require(n).unwrap();
     // Recorded after the exchange: the plant's current is 1.1 times the controller's, now.
-    for (k, (&plant, &controller)) in col("plant.i_v").iter().zip(col("controller.i_v")).enumerate() {
-        assert_eq!(plant.to_bits(), (1.1 * controller + 0.0).to_bits(), "row {k}");
+    for (k, (&plant, &controller)) in col("plant.i_v")
+        .iter()
+        .zip(col("controller.i_v"))
+        .enumerate()
+    {
+        assert_eq!(
+            plant.to_bits(),
+            (1.1 * controller + 0.0).to_bits(),
+            "row {k}"
+        );
     }
     assert_eq!(col("u"), col("controller.i_v"));
     // The loop still tracks (the law corrects a 10 % valve gain error), but not identically.
     let e = col("e");
     assert!(cosim::analysis::peak_abs(e) < 1e-3);
     let fig8 = common::run_scenario("fig8.toml");
-    assert!(e.iter().zip(fig8.recording.require("e").unwrap()).any(|(a, b)| a != b));
+    assert!(e
+        .iter()
+        .zip(fig8.recording.require("e").unwrap())
+        .any(|(a, b)| a != b));
 }
 
 fn block(dir: &Path, name: &str) -> Slave {
@@ -119,7 +158,13 @@ fn block(dir: &Path, name: &str) -> Slave {
 }
 
 fn connect(pairs: &[(&str, &str)]) -> Vec<Connection> {
-    pairs.iter().map(|(a, b)| Connection { from: VarRef::parse(a).unwrap(), to: VarRef::parse(b).unwrap() }).collect()
+    pairs
+        .iter()
+        .map(|(a, b)| Connection {
+            from: VarRef::parse(a).unwrap(),
+            to: VarRef::parse(b).unwrap(),
+        })
+        .collect()
 }
 
 #[test]
@@ -127,7 +172,13 @@ fn an_algebraic_loop_is_refused_naming_the_cycle() {
     let dir = Scratch::new("n-fmus-loop");
     // a.y = f(a.u), b.y = f(b.u), c.y = f(c.u): a -> b -> c -> a through feedthrough only
     // (named from the first connection given, whatever the search found first).
-    let slaves = || vec![block(dir.path(), "a"), block(dir.path(), "b"), block(dir.path(), "c")];
+    let slaves = || {
+        vec![
+            block(dir.path(), "a"),
+            block(dir.path(), "b"),
+            block(dir.path(), "c"),
+        ]
+    };
     let links = connect(&[("a.y", "b.u"), ("b.y", "c.u"), ("c.y", "a.u")]);
     let e = CoSimulation::new(slaves(), &links, &[VarRef::new("a", "y")]).unwrap_err();
     let m = e.to_string();
@@ -143,8 +194,18 @@ fn an_algebraic_loop_is_refused_naming_the_cycle() {
     assert_eq!(stages, [0, 1, 2]);
     assert_eq!(sim.exchange_order()[0].1.to_string(), "c.x -> a.u");
     // A self-loop through feedthrough is a loop too.
-    let e = CoSimulation::new(vec![block(dir.path(), "a")], &connect(&[("a.y", "a.u")]), &[]).unwrap_err();
-    assert!(e.to_string().starts_with("algebraic loop through direct feedthrough: a.y -> a.u (a.y depends directly on a.u"), "{e}");
+    let e = CoSimulation::new(
+        vec![block(dir.path(), "a")],
+        &connect(&[("a.y", "a.u")]),
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with(
+            "algebraic loop through direct feedthrough: a.y -> a.u (a.y depends directly on a.u"
+        ),
+        "{e}"
+    );
 }
 
 #[test]
@@ -153,24 +214,45 @@ fn an_output_without_dependencies_depends_on_every_input() {
     // `dependencies` left out: y may depend on every input, so y -> u of itself is a loop,
     // while with `dependencies=""` it is not.
     let vars = |deps: Option<Vec<String>>| {
-        vec![Var::input("u", Ty::Real, 0), Var { depends_on: deps, ..Var::output("y", Ty::Real, 8, &[]) }]
+        vec![
+            Var::input("u", Ty::Real, 0),
+            Var {
+                depends_on: deps,
+                ..Var::output("y", Ty::Real, 8, &[])
+            },
+        ]
     };
-    let open = |name: &str, deps| Slave::open(name, &write_fmu(dir.path(), name, &vars(deps))).unwrap();
+    let open =
+        |name: &str, deps| Slave::open(name, &write_fmu(dir.path(), name, &vars(deps))).unwrap();
     let links = connect(&[("p.y", "q.u"), ("q.y", "p.u")]);
     let e = CoSimulation::new(vec![open("p", None), open("q", None)], &links, &[]).unwrap_err();
     assert!(e.to_string().contains("algebraic loop"), "{e}");
-    let e = CoSimulation::new(vec![open("p", None), open("q", Some(vec!["u".into()]))], &links, &[]).unwrap_err();
+    let e = CoSimulation::new(
+        vec![open("p", None), open("q", Some(vec!["u".into()]))],
+        &links,
+        &[],
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("algebraic loop"), "{e}");
     // q.y depends on nothing: exchanged first, then p.y from the p.u just set.
-    let sim = CoSimulation::new(vec![open("p", None), open("q", Some(vec![]))], &links, &[]).unwrap();
-    let order: Vec<String> = sim.exchange_order().iter().map(|(s, c)| format!("{s}: {c}")).collect();
+    let sim =
+        CoSimulation::new(vec![open("p", None), open("q", Some(vec![]))], &links, &[]).unwrap();
+    let order: Vec<String> = sim
+        .exchange_order()
+        .iter()
+        .map(|(s, c)| format!("{s}: {c}"))
+        .collect();
     assert_eq!(order, ["0: q.y -> p.u", "1: p.y -> q.u"]);
 }
 
 #[test]
 fn every_type_is_connected_and_a_fan_out_is_read_once() {
     let dir = Scratch::new("n-fmus-types");
-    let (a, b, c) = (block(dir.path(), "a"), block(dir.path(), "b"), block(dir.path(), "c"));
+    let (a, b, c) = (
+        block(dir.path(), "a"),
+        block(dir.path(), "b"),
+        block(dir.path(), "c"),
+    );
     a.set("u", &Value::Real(2.0)).unwrap();
     a.set("gain", &Value::Real(3.0)).unwrap();
     a.set("offset", &Value::Real(0.5)).unwrap();
@@ -188,20 +270,46 @@ fn every_type_is_connected_and_a_fan_out_is_read_once() {
     ]);
     let e = CoSimulation::new(vec![a, b, c], &links, &[]).unwrap_err();
     assert!(e.to_string().contains("in connection a.x -> c.gain: the destination must be an input, its causality is parameter"), "{e}");
-    let (a, b, c) = (block(dir.path(), "a"), block(dir.path(), "b"), block(dir.path(), "c"));
+    let (a, b, c) = (
+        block(dir.path(), "a"),
+        block(dir.path(), "b"),
+        block(dir.path(), "c"),
+    );
     a.set("u", &Value::Real(2.0)).unwrap();
     a.set("gain", &Value::Real(3.0)).unwrap();
     a.set("offset", &Value::Real(0.5)).unwrap();
     a.set("n_in", &Value::Integer(-7)).unwrap();
     a.set("b_in", &Value::Boolean(true)).unwrap();
     a.set("s_in", &Value::Enum("hello".into())).unwrap();
-    let record: Vec<VarRef> =
-        ["b.y", "c.y", "b.n_out", "b.b_out", "c.x"].iter().map(|r| VarRef::parse(r).unwrap()).collect();
+    let record: Vec<VarRef> = ["b.y", "c.y", "b.n_out", "b.b_out", "c.x"]
+        .iter()
+        .map(|r| VarRef::parse(r).unwrap())
+        .collect();
     let sim = CoSimulation::new(vec![a, b, c], &links[..6], &record).unwrap();
     let calls = sim.exchange_calls();
-    assert_eq!(calls.iter().filter(|c| c.starts_with("fmi2GetReal a")).count(), 1, "{calls:?}");
-    assert!(calls.contains(&"fmi2GetString a [1]".to_owned()) && calls.contains(&"fmi2SetString c [0]".to_owned()), "{calls:?}");
-    let r = sim.run(&Experiment { start: 0.0, step: 0.5, stop: 2.0 }, &quiet()).unwrap();
+    assert_eq!(
+        calls
+            .iter()
+            .filter(|c| c.starts_with("fmi2GetReal a"))
+            .count(),
+        1,
+        "{calls:?}"
+    );
+    assert!(
+        calls.contains(&"fmi2GetString a [1]".to_owned())
+            && calls.contains(&"fmi2SetString c [0]".to_owned()),
+        "{calls:?}"
+    );
+    let r = sim
+        .run(
+            &Experiment {
+                start: 0.0,
+                step: 0.5,
+                stop: 2.0,
+            },
+            &quiet(),
+        )
+        .unwrap();
     let col = |n: &str| r.recording.require(n).unwrap().to_vec();
     assert_eq!(col("b.y"), [6.5; 5]);
     assert_eq!(col("c.y"), [6.5; 5]);
@@ -214,7 +322,13 @@ fn every_type_is_connected_and_a_fan_out_is_read_once() {
 #[test]
 fn type_mismatches_and_double_drives_name_both_ends() {
     let dir = Scratch::new("n-fmus-types-bad");
-    let three = || vec![block(dir.path(), "a"), block(dir.path(), "b"), block(dir.path(), "c")];
+    let three = || {
+        vec![
+            block(dir.path(), "a"),
+            block(dir.path(), "b"),
+            block(dir.path(), "c"),
+        ]
+    };
     for (links, expected) in [
         (
             connect(&[("a.y", "b.n_in")]),
@@ -232,10 +346,18 @@ fn type_mismatches_and_double_drives_name_both_ends() {
     }
     // Instance names: unique, no dots.
     let e = CoSimulation::new(vec![block(dir.path(), "a.b")], &[], &[]).unwrap_err();
-    assert!(e.to_string().contains("\"a.b\" must be non-empty and without a `.`"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("\"a.b\" must be non-empty and without a `.`"),
+        "{e}"
+    );
     // Strings cannot be recorded.
     let e = CoSimulation::new(three(), &[], &[VarRef::new("a", "s_out")]).unwrap_err();
-    assert!(e.to_string().contains("String variables cannot be recorded"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("String variables cannot be recorded"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -273,17 +395,36 @@ outputs = ["a.y", "b.y"]
         gain.display()
     );
     // The loop is found when the FMUs are open: at the first connection of the cycle.
-    let e = Scenario::load(&write("loop.toml", &base)).unwrap().instantiate().unwrap_err();
-    assert!(e.to_string().contains("loop.toml:3:5: algebraic loop through direct feedthrough: a.y -> b.u, b.y -> a.u"), "{e}");
+    let e = Scenario::load(&write("loop.toml", &base))
+        .unwrap()
+        .instantiate()
+        .unwrap_err();
+    assert!(
+        e.to_string().contains(
+            "loop.toml:3:5: algebraic loop through direct feedthrough: a.y -> b.u, b.y -> a.u"
+        ),
+        "{e}"
+    );
     let text = base.replacen("\"b.y\", to = \"a.u\"", "\"b.n_out\", to = \"a.u\"", 1);
-    let e = Scenario::load(&write("type.toml", &text)).unwrap().instantiate().unwrap_err();
+    let e = Scenario::load(&write("type.toml", &text))
+        .unwrap()
+        .instantiate()
+        .unwrap_err();
     assert!(e.to_string().contains("type.toml:4:5: FMU a (Gain.fmu), variable \"u\": in connection b.n_out -> a.u: type mismatch"), "{e}");
-    let text = base.replacen("\"b.y\", to = \"a.u\"", "\"b.x\", to = \"a.u\"", 1).replacen("gain = 2", "gain = \"two\"", 1);
-    let e = Scenario::load(&write("param.toml", &text)).unwrap().instantiate().unwrap_err();
+    let text = base
+        .replacen("\"b.y\", to = \"a.u\"", "\"b.x\", to = \"a.u\"", 1)
+        .replacen("gain = 2", "gain = \"two\"", 1);
+    let e = Scenario::load(&write("param.toml", &text))
+        .unwrap()
+        .instantiate()
+        .unwrap_err();
     assert!(e.to_string().contains("param.toml:18:16: FMU b (Gain.fmu), variable \"gain\": type mismatch: cannot set a enumeration item \"two\""), "{e}");
     // Without the loop it runs: b.y = 2 a.y, a.u = b.x = 0 (b integrates a's zero output).
     let text = base.replacen("\"b.y\", to = \"a.u\"", "\"b.x\", to = \"a.u\"", 1);
-    let r = Scenario::load(&write("good.toml", &text)).unwrap().run(&quiet()).unwrap();
+    let r = Scenario::load(&write("good.toml", &text))
+        .unwrap()
+        .run(&quiet())
+        .unwrap();
     assert_eq!(r.recording.table.headers, ["time", "a.y", "b.y"]);
 }
 
@@ -292,7 +433,11 @@ fn a_discarding_third_fmu_stops_the_run_with_its_name_and_time() {
     require_fmus();
     let dir = Scratch::new("n-fmus-discard");
     let path = fig8_with_gain(dir.path(), "1", "0");
-    let text = std::fs::read_to_string(&path).unwrap().replacen("offset = 0 }", "offset = 0, fail_time = 0.25 }", 1);
+    let text = std::fs::read_to_string(&path).unwrap().replacen(
+        "offset = 0 }",
+        "offset = 0, fail_time = 0.25 }",
+        1,
+    );
     std::fs::write(&path, text).unwrap();
     let e = Scenario::load(&path).unwrap().run(&quiet()).unwrap_err();
     let m = e.to_string();
@@ -344,7 +489,10 @@ outputs = [
     std::fs::write(&path, text).unwrap();
     let r = Scenario::load(&path).unwrap().run(&quiet()).unwrap();
     let want = std::fs::read(repo().join("scenarios/reference/fig8.csv")).unwrap();
-    assert!(csv_bytes(&r) == want, "the format-1 Fig. 8 differs from scenarios/reference/fig8.csv");
+    assert!(
+        csv_bytes(&r) == want,
+        "the format-1 Fig. 8 differs from scenarios/reference/fig8.csv"
+    );
 }
 
 /// Issue 14: the same N-FMU system through its TOML scenario and through an SSP 1.0 archive
@@ -355,7 +503,10 @@ fn the_three_fmu_loop_gives_the_same_bits_from_toml_and_from_ssp() {
     require_fmus();
     let dir = Scratch::new("n-fmus-ssp");
     let mut toml = Scenario::load(&fig8_with_gain(dir.path(), "1.1", "2e-4")).unwrap();
-    toml.outputs.push(cosim::Located { value: VarRef::new("plant", "i_v"), at: cosim::Location::default() });
+    toml.outputs.push(cosim::Located {
+        value: VarRef::new("plant", "i_v"),
+        at: cosim::Location::default(),
+    });
     let archive = dir.path().join("Fig8Gain.ssp");
     cosim::ssp::export(&toml, "Fig8Gain", &archive, None).unwrap_or_else(|e| panic!("{e}"));
     let ssp = Scenario::load(&archive).unwrap();
@@ -363,8 +514,17 @@ fn the_three_fmu_loop_gives_the_same_bits_from_toml_and_from_ssp() {
     assert_eq!(names, ["gain", "plant", "controller"]);
     assert_eq!(ssp.connections.len(), 4);
     let (a, b) = (toml.run(&quiet()).unwrap(), ssp.run(&quiet()).unwrap());
-    assert!(csv_bytes(&a) == csv_bytes(&b), "the .ssp run of the 3-FMU loop differs from its TOML run");
+    assert!(
+        csv_bytes(&a) == csv_bytes(&b),
+        "the .ssp run of the 3-FMU loop differs from its TOML run"
+    );
     // And the gain's parameters arrived: the offset moves the current off the controller's.
-    let (plant, controller) = (b.recording.require("plant.i_v").unwrap(), b.recording.require("controller.i_v").unwrap());
-    assert!(plant.iter().zip(controller).all(|(p, c)| p.to_bits() == (1.1 * c + 2e-4).to_bits()));
+    let (plant, controller) = (
+        b.recording.require("plant.i_v").unwrap(),
+        b.recording.require("controller.i_v").unwrap(),
+    );
+    assert!(plant
+        .iter()
+        .zip(controller)
+        .all(|(p, c)| p.to_bits() == (1.1 * c + 2e-4).to_bits()));
 }

@@ -41,12 +41,20 @@ fn system(dir: &std::path::Path) -> CoSimulation {
         ("controller.saturated", "plant.enable"),
     ]
     .iter()
-    .map(|(a, b)| Connection { from: VarRef::parse(a).unwrap(), to: VarRef::parse(b).unwrap() })
+    .map(|(a, b)| Connection {
+        from: VarRef::parse(a).unwrap(),
+        to: VarRef::parse(b).unwrap(),
+    })
     .collect();
-    let record: Vec<VarRef> = ["plant.x_p", "controller.e", "plant.mode", "controller.saturated"]
-        .iter()
-        .map(|r| VarRef::parse(r).unwrap())
-        .collect();
+    let record: Vec<VarRef> = [
+        "plant.x_p",
+        "controller.e",
+        "plant.mode",
+        "controller.saturated",
+    ]
+    .iter()
+    .map(|r| VarRef::parse(r).unwrap())
+    .collect();
     CoSimulation::new(vec![p, c], &links, &record).unwrap()
 }
 
@@ -54,16 +62,27 @@ fn system(dir: &std::path::Path) -> CoSimulation {
 fn the_loop_allocates_nothing_per_communication_step() {
     let dir = Scratch::new("no-alloc");
     for timing in [Timing::PerFmu, Timing::PerCall, Timing::Off] {
-        let options = RunOptions { progress: Progress::Never, timing, ..RunOptions::default() };
+        let options = RunOptions {
+            progress: Progress::Never,
+            timing,
+            ..RunOptions::default()
+        };
         let count = |steps: u32| {
             let sim = system(dir.path());
-            let experiment = Experiment { start: 0.0, step: 1e-3, stop: f64::from(steps) * 1e-3 };
+            let experiment = Experiment {
+                start: 0.0,
+                step: 1e-3,
+                stop: f64::from(steps) * 1e-3,
+            };
             test_support::allocations_in(|| {
                 let r = sim.run(&experiment, &options).unwrap();
                 assert_eq!(r.recording.time().len(), steps as usize + 1);
             })
         };
         let (short, long) = (count(200), count(2000));
-        assert_eq!(short, long, "{timing:?}: {short} allocations in 200 steps, {long} in 2000");
+        assert_eq!(
+            short, long,
+            "{timing:?}: {short} allocations in 200 steps, {long} in 2000"
+        );
     }
 }

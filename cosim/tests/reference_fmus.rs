@@ -7,7 +7,6 @@
 
 mod common;
 
-
 use common::{cosim_in, reference_fmu_archive, text, Scratch};
 use cosim::Table;
 
@@ -56,14 +55,26 @@ fn the_reference_fmus_run_as_the_scenario_pair_with_the_load_warning() {
     assert!(out.status.success(), "{stderr}");
     // One warning, once, for BouncingBall only, naming the file (as the scenario resolves
     // it) and the rule.
-    let warnings: Vec<&str> = stderr.lines().filter(|l| l.starts_with("cosim: warning: ")).collect();
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("cosim: warning: "))
+        .collect();
     assert_eq!(warnings.len(), 1, "{stderr}");
-    let expected = "cosim: warning: BouncingBall.fmu: ModelStructure/Derivatives: Unknown variable \"der(v)\"";
+    let expected =
+        "cosim: warning: BouncingBall.fmu: ModelStructure/Derivatives: Unknown variable \"der(v)\"";
     assert!(warnings[0].starts_with(expected), "{}", warnings[0]);
-    assert!(warnings[0].contains("\"g\"") && warnings[0].ends_with("(FMI 2.0 §2.2.8)"), "{}", warnings[0]);
+    assert!(
+        warnings[0].contains("\"g\"") && warnings[0].ends_with("(FMI 2.0 §2.2.8)"),
+        "{}",
+        warnings[0]
+    );
 
     let table = Table::load_csv(&dir.path().join("pair.csv")).unwrap();
-    let col = |name: &str| table.column(name).unwrap_or_else(|| panic!("no column {name} in {:?}", table.headers));
+    let col = |name: &str| {
+        table
+            .column(name)
+            .unwrap_or_else(|| panic!("no column {name} in {:?}", table.headers))
+    };
     let (time, h, v) = (col("time"), col("h"), col("v"));
     assert_eq!(time.len(), 301);
     let mut rebounds = 0;
@@ -75,7 +86,12 @@ fn the_reference_fmus_run_as_the_scenario_pair_with_the_load_warning() {
         assert_eq!(col("Float64_discrete_output")[k], v[k], "t = {t}");
         assert_eq!(col("counter")[k], 1.0 + (t + 1e-9).floor(), "t = {t}");
         assert_eq!(
-            [col("Int32_output")[k], col("Enumeration_output")[k], col("Boolean_output")[k], col("Int32_parameter")[k]],
+            [
+                col("Int32_output")[k],
+                col("Enumeration_output")[k],
+                col("Boolean_output")[k],
+                col("Int32_parameter")[k]
+            ],
             [5.0, 3.0, 1.0, 7.0],
             "t = {t}"
         );
@@ -89,11 +105,22 @@ fn the_reference_fmus_run_as_the_scenario_pair_with_the_load_warning() {
     assert_eq!((h[300], v[300]), (0.0, 0.0));
 
     // cosim check is strict: the same run, compared with itself, fails on the warning.
-    let out = cosim_in(dir.path(), &["check", "pair.toml", "--reference", "pair.csv"]);
+    let out = cosim_in(
+        dir.path(),
+        &["check", "pair.toml", "--reference", "pair.csv"],
+    );
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("PROBLEM FMU plant (BouncingBall.fmu): model description: ModelStructure/Derivatives"), "{stdout}");
-    assert!(stdout.contains("FAILED: 10 columns compared, 0 failed, 1 problems"), "{stdout}");
+    assert!(
+        stdout.contains(
+            "PROBLEM FMU plant (BouncingBall.fmu): model description: ModelStructure/Derivatives"
+        ),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("FAILED: 10 columns compared, 0 failed, 1 problems"),
+        "{stdout}"
+    );
 
     // Two slaves of one FMU file: the warning is printed once.
     let twice = "format = 1\nplant = \"BouncingBall.fmu\"\ncontroller = \"BouncingBall.fmu\"\nstep = 0.5\nstop = 1\n\
@@ -102,10 +129,18 @@ fn the_reference_fmus_run_as_the_scenario_pair_with_the_load_warning() {
     let out = cosim_in(dir.path(), &["run", "twice.toml"]);
     let stderr = text(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    assert_eq!(stderr.matches("cosim: warning: BouncingBall.fmu: ").count(), 1, "{stderr}");
+    assert_eq!(
+        stderr.matches("cosim: warning: BouncingBall.fmu: ").count(),
+        1,
+        "{stderr}"
+    );
 
     // And cosim validate on the archive reports it.
     let out = cosim_in(dir.path(), &["validate", ball.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stdout).contains("warning: ModelStructure/Derivatives"), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stdout).contains("warning: ModelStructure/Derivatives"),
+        "{}",
+        text(&out.stdout)
+    );
 }

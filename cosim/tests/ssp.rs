@@ -13,11 +13,16 @@ use cosim::ssp::{self, Options};
 use cosim::{Progress, RunOptions, System, Value};
 
 fn quiet() -> RunOptions {
-    RunOptions { progress: Progress::Never, ..RunOptions::default() }
+    RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    }
 }
 
 fn csv(system: &System) -> String {
-    let result = system.run(&quiet()).unwrap_or_else(|e| panic!("{}: {e}", system.path.display()));
+    let result = system
+        .run(&quiet())
+        .unwrap_or_else(|e| panic!("{}: {e}", system.path.display()));
     let mut out = Vec::new();
     result.recording.table.write_csv(&mut out).unwrap();
     String::from_utf8(out).unwrap()
@@ -35,11 +40,17 @@ fn export(dir: &Path, toml: &str, name: &str) -> PathBuf {
 fn exported_scenarios_run_to_the_same_csv_bit_for_bit() {
     require_fmus();
     let dir = Scratch::new("ssp-same");
-    for (toml, name) in [("fig8.toml", "Fig8"), ("stewart_showcase.toml", "StewartShowcase")] {
+    for (toml, name) in [
+        ("fig8.toml", "Fig8"),
+        ("stewart_showcase.toml", "StewartShowcase"),
+    ] {
         let archive = export(dir.path(), toml, name);
         let from_toml = csv(&System::load(&scenario_path(toml)).unwrap());
         let from_ssp = csv(&System::load(&archive).unwrap());
-        assert!(from_toml == from_ssp, "{toml}: the .ssp run differs from the TOML run");
+        assert!(
+            from_toml == from_ssp,
+            "{toml}: the .ssp run differs from the TOML run"
+        );
     }
     // And so the stored reference of Fig. 8.
     let reference = std::fs::read_to_string(repo().join("scenarios/reference/fig8.csv")).unwrap();
@@ -58,9 +69,19 @@ fn the_ssp_system_is_the_toml_system() {
     let ssp = System::load(&archive).unwrap();
     assert_eq!(ssp.experiment, toml.experiment);
     assert_eq!(ssp.description, toml.description);
-    let connections = |s: &System| s.connections.iter().map(|c| c.value.clone()).collect::<Vec<_>>();
+    let connections = |s: &System| {
+        s.connections
+            .iter()
+            .map(|c| c.value.clone())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(connections(&ssp), connections(&toml));
-    let outputs = |s: &System| s.outputs.iter().map(|o| o.value.clone()).collect::<Vec<_>>();
+    let outputs = |s: &System| {
+        s.outputs
+            .iter()
+            .map(|o| o.value.clone())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(outputs(&ssp), outputs(&toml));
     assert_eq!(ssp.components.len(), toml.components.len());
     let as_set = |v: &Value, name: &str| match (v, name) {
@@ -72,10 +93,23 @@ fn the_ssp_system_is_the_toml_system() {
     for (a, b) in ssp.components.iter().zip(&toml.components) {
         assert_eq!(a.name, b.name);
         assert_eq!(a.fmu.file_name(), b.fmu.file_name());
-        let pa: Vec<(String, Value)> = a.parameters.iter().map(|p| (p.name.clone(), p.value.clone())).collect();
-        let pb: Vec<(String, Value)> = b.parameters.iter().map(|p| (p.name.clone(), as_set(&p.value, &p.name))).collect();
+        let pa: Vec<(String, Value)> = a
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.value.clone()))
+            .collect();
+        let pb: Vec<(String, Value)> = b
+            .parameters
+            .iter()
+            .map(|p| (p.name.clone(), as_set(&p.value, &p.name)))
+            .collect();
         assert_eq!(pa, pb, "{}", a.name);
-        assert_eq!(a.connectors.len(), 3, "{}: the three connected variables", a.name);
+        assert_eq!(
+            a.connectors.len(),
+            3,
+            "{}: the three connected variables",
+            a.name
+        );
     }
 }
 
@@ -83,14 +117,27 @@ fn the_ssp_system_is_the_toml_system() {
 fn export_is_byte_reproducible_and_is_what_dist_ships() {
     require_fmus();
     let (a, b) = (Scratch::new("ssp-repro-a"), Scratch::new("ssp-repro-b"));
-    for (toml, name) in [("fig8.toml", "Fig8"), ("stewart_showcase.toml", "StewartShowcase")] {
+    for (toml, name) in [
+        ("fig8.toml", "Fig8"),
+        ("stewart_showcase.toml", "StewartShowcase"),
+    ] {
         let bytes = std::fs::read(export(a.path(), toml, name)).unwrap();
-        assert!(bytes == std::fs::read(export(b.path(), toml, name)).unwrap(), "{name}");
+        assert!(
+            bytes == std::fs::read(export(b.path(), toml, name)).unwrap(),
+            "{name}"
+        );
         // scripts/build-fmus.sh writes dist/<name>.ssp after the FMUs.
         let shipped = repo().join("dist").join(format!("{name}.ssp"));
         match std::fs::read(&shipped) {
-            Ok(s) => assert!(s == bytes, "{} is not what `cosim export-ssp scenarios/{toml}` writes now", shipped.display()),
-            Err(_) => eprintln!("SKIPPED: {} not built (scripts/build-fmus.sh writes it)", shipped.display()),
+            Ok(s) => assert!(
+                s == bytes,
+                "{} is not what `cosim export-ssp scenarios/{toml}` writes now",
+                shipped.display()
+            ),
+            Err(_) => eprintln!(
+                "SKIPPED: {} not built (scripts/build-fmus.sh writes it)",
+                shipped.display()
+            ),
         }
     }
 }
@@ -108,7 +155,8 @@ impl Fixture {
         let archive = export(dir.path(), "fig8.toml", "Fig8");
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&archive).unwrap()).unwrap();
         let mut ssd = String::new();
-        std::io::Read::read_to_string(&mut zip.by_name("SystemStructure.ssd").unwrap(), &mut ssd).unwrap();
+        std::io::Read::read_to_string(&mut zip.by_name("SystemStructure.ssd").unwrap(), &mut ssd)
+            .unwrap();
         Fixture { dir, ssd }
     }
 
@@ -121,7 +169,8 @@ impl Fixture {
         zip.write_all(ssd.as_bytes()).unwrap();
         for fmu in ["HydraulicServo.fmu", "JointSpaceController.fmu"] {
             zip.start_file(format!("resources/{fmu}"), options).unwrap();
-            zip.write_all(&std::fs::read(repo().join("dist").join(fmu)).unwrap()).unwrap();
+            zip.write_all(&std::fs::read(repo().join("dist").join(fmu)).unwrap())
+                .unwrap();
         }
         for (name, text) in extra {
             zip.start_file(*name, options).unwrap();
@@ -155,7 +204,12 @@ impl Fixture {
 #[test]
 fn bad_ssps_fail_naming_the_element() {
     let f = Fixture::new("ssp-bad");
-    let at = |ssd: &str, text: &str| format!("bad.ssp/SystemStructure.ssd:{}:", Fixture::line_of(ssd, text));
+    let at = |ssd: &str, text: &str| {
+        format!(
+            "bad.ssp/SystemStructure.ssd:{}:",
+            Fixture::line_of(ssd, text)
+        )
+    };
     let first = "<ssd:Connection startElement=\"plant\" startConnector=\"x_p\"";
     let cases: Vec<(String, &str, Vec<&str>)> = vec![
         // A connection to an element that does not exist.
@@ -236,7 +290,10 @@ fn bad_ssps_fail_naming_the_element() {
     for (ssd, place, expected) in &cases {
         let message = f.error(ssd);
         let prefix = at(ssd, place);
-        assert!(message.contains(&prefix), "expected at {prefix}, got: {message}");
+        assert!(
+            message.contains(&prefix),
+            "expected at {prefix}, got: {message}"
+        );
         for e in expected {
             assert!(message.contains(e), "expected {e:?} in: {message}");
         }
@@ -249,15 +306,35 @@ fn bad_ssps_fail_naming_the_element() {
 fn connectors_are_checked_against_the_fmus() {
     let f = Fixture::new("ssp-fmu");
     let rename = f
-        .with("<ssd:Connector name=\"x_p\" kind=\"output\">", "<ssd:Connector name=\"x_q\" kind=\"output\">")
-        .replacen("startElement=\"plant\" startConnector=\"x_p\"", "startElement=\"plant\" startConnector=\"x_q\"", 1);
+        .with(
+            "<ssd:Connector name=\"x_p\" kind=\"output\">",
+            "<ssd:Connector name=\"x_q\" kind=\"output\">",
+        )
+        .replacen(
+            "startElement=\"plant\" startConnector=\"x_p\"",
+            "startElement=\"plant\" startConnector=\"x_q\"",
+            1,
+        );
     let m = f.error(&rename);
-    assert!(m.contains(&format!("bad.ssp/SystemStructure.ssd:{}:", Fixture::line_of(&rename, "name=\"x_q\""))), "{m}");
+    assert!(
+        m.contains(&format!(
+            "bad.ssp/SystemStructure.ssd:{}:",
+            Fixture::line_of(&rename, "name=\"x_q\"")
+        )),
+        "{m}"
+    );
     assert!(m.contains("FMU plant (HydraulicServo.fmu) has no variable named \"x_q\" (connector plant.x_q (kind output))"), "{m}");
 
     let both = f
-        .with("<ssd:Connector name=\"x_p\" kind=\"output\"><ssc:Real/>", "<ssd:Connector name=\"x_p\" kind=\"output\"><ssc:Integer/>")
-        .replacen("<ssd:Connector name=\"x_p\" kind=\"input\"><ssc:Real/>", "<ssd:Connector name=\"x_p\" kind=\"input\"><ssc:Integer/>", 1);
+        .with(
+            "<ssd:Connector name=\"x_p\" kind=\"output\"><ssc:Real/>",
+            "<ssd:Connector name=\"x_p\" kind=\"output\"><ssc:Integer/>",
+        )
+        .replacen(
+            "<ssd:Connector name=\"x_p\" kind=\"input\"><ssc:Real/>",
+            "<ssd:Connector name=\"x_p\" kind=\"input\"><ssc:Integer/>",
+            1,
+        );
     let m = f.error(&both);
     assert!(
         m.contains("connector plant.x_p (kind output) of FMU plant (HydraulicServo.fmu): type mismatch: the connector is a Integer, the FMU's variable a Real"),
@@ -277,9 +354,15 @@ fn the_step_comes_from_an_annotation_or_the_option() {
     let f = Fixture::new("ssp-step");
     let start = f.ssd.find("    <ssd:Annotations>").unwrap();
     let end = f.ssd.find("  </ssd:DefaultExperiment>").unwrap();
-    let bare = format!("{}{}", &f.ssd[..start], &f.ssd[end..]).replace("startTime=\"0\" stopTime=\"1\">\n", "startTime=\"0\" stopTime=\"1\">");
+    let bare = format!("{}{}", &f.ssd[..start], &f.ssd[end..]).replace(
+        "startTime=\"0\" stopTime=\"1\">\n",
+        "startTime=\"0\" stopTime=\"1\">",
+    );
     let path = f.archive(&bare, &[]);
-    let m = System::load(&path).err().map(|e| e.to_string()).unwrap_or_default();
+    let m = System::load(&path)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(m.contains(&format!("bad.ssp/SystemStructure.ssd:{}:3: no communication step: SSP 1.0 defines none; give `--step S`", Fixture::line_of(&bare, "<ssd:DefaultExperiment"))), "{m}");
     // With --step; every output connector is recorded (no cosim annotation).
     let system = ssp::load(&path, &Options { step: Some(1e-3) }).unwrap();
@@ -288,10 +371,23 @@ fn the_step_comes_from_an_annotation_or_the_option() {
     assert_eq!(recorded, ["plant.x_p", "plant.v_p", "controller.i_v"]);
 
     // libcosim's annotation alone gives the step too.
-    let a = f.ssd.find("      <ssc:Annotation type=\"servo-fmus.cosim\">").unwrap();
-    let b = f.ssd.find("      <ssc:Annotation type=\"com.opensimulationplatform\">").unwrap();
-    let osp_only = format!("{}{}", &f.ssd[..a], &f.ssd[b..]).replace("baseStepSize=\"0.001\"", "baseStepSize=\"0.002\"");
-    assert_eq!(System::load(&f.archive(&osp_only, &[])).unwrap().experiment.step, 0.002);
+    let a = f
+        .ssd
+        .find("      <ssc:Annotation type=\"servo-fmus.cosim\">")
+        .unwrap();
+    let b = f
+        .ssd
+        .find("      <ssc:Annotation type=\"com.opensimulationplatform\">")
+        .unwrap();
+    let osp_only = format!("{}{}", &f.ssd[..a], &f.ssd[b..])
+        .replace("baseStepSize=\"0.001\"", "baseStepSize=\"0.002\"");
+    assert_eq!(
+        System::load(&f.archive(&osp_only, &[]))
+            .unwrap()
+            .experiment
+            .step,
+        0.002
+    );
 }
 
 /// Parameters from an `.ssv` file of the archive give the same run as inline ones.
@@ -320,9 +416,15 @@ fn parameters_from_an_ssv_file() {
     // An error inside the .ssv names that file.
     let broken = ssv.replacen("<ssv:Real value=\"60\"/>", "<ssv:Real value=\"sixty\"/>", 1);
     let path = f.archive(&ssd, &[("resources/plant parameters.ssv", &broken)]);
-    let m = System::load(&path).err().map(|e| e.to_string()).unwrap_or_default();
+    let m = System::load(&path)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
     assert!(m.contains("bad.ssp/resources/plant parameters.ssv:"), "{m}");
-    assert!(m.contains("<ssv:Parameter name=\"m_load\">: value \"sixty\" is not an xs:double"), "{m}");
+    assert!(
+        m.contains("<ssv:Parameter name=\"m_load\">: value \"sixty\" is not an xs:double"),
+        "{m}"
+    );
 }
 
 /// The command line: export-ssp, run and check of an .ssp, --step.
@@ -331,20 +433,63 @@ fn command_line() {
     require_fmus();
     let dir = Scratch::new("ssp-cli");
     let ssp = dir.path().join("Fig8.ssp");
-    let out = cosim(&["export-ssp", "scenarios/fig8.toml", "--out", ssp.to_str().unwrap(), "--fmu-dir", "dist"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = cosim(&["check", ssp.to_str().unwrap(), "--reference", "scenarios/reference/fig8.csv"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
-    let out = cosim(&["run", ssp.to_str().unwrap(), "--step", "2e-3", "--out", dir.path().join("coarse.csv").to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let rows = std::fs::read_to_string(dir.path().join("coarse.csv")).unwrap().lines().count();
+    let out = cosim(&[
+        "export-ssp",
+        "scenarios/fig8.toml",
+        "--out",
+        ssp.to_str().unwrap(),
+        "--fmu-dir",
+        "dist",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = cosim(&[
+        "check",
+        ssp.to_str().unwrap(),
+        "--reference",
+        "scenarios/reference/fig8.csv",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let out = cosim(&[
+        "run",
+        ssp.to_str().unwrap(),
+        "--step",
+        "2e-3",
+        "--out",
+        dir.path().join("coarse.csv").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = std::fs::read_to_string(dir.path().join("coarse.csv"))
+        .unwrap()
+        .lines()
+        .count();
     assert_eq!(rows, 1 + 501, "--step overrides the annotation");
     for (args, message) in [
-        (&["run", "scenarios/fig8.toml", "--step", "1e-3"][..], "--step is for .ssp files"),
-        (&["export-ssp", "scenarios/fig8.toml"][..], "export-ssp needs --out FILE.ssp"),
+        (
+            &["run", "scenarios/fig8.toml", "--step", "1e-3"][..],
+            "--step is for .ssp files",
+        ),
+        (
+            &["export-ssp", "scenarios/fig8.toml"][..],
+            "export-ssp needs --out FILE.ssp",
+        ),
     ] {
         let out = cosim(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
-        assert!(String::from_utf8_lossy(&out.stderr).contains(message), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(message),
+            "{args:?}"
+        );
     }
 }

@@ -56,7 +56,10 @@ impl<'a> ByteReader<'a> {
                 self.pos = end;
                 Ok(s)
             }
-            None => Err(format!("the state is truncated at byte {} (wanted {n} more)", self.pos)),
+            None => Err(format!(
+                "the state is truncated at byte {} (wanted {n} more)",
+                self.pos
+            )),
         }
     }
 

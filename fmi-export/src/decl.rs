@@ -15,11 +15,22 @@ pub enum Kind {
         max: Option<f64>,
         nominal: Option<f64>,
     },
-    Integer { start: Option<i32>, min: Option<i32>, max: Option<i32> },
-    Boolean { start: Option<bool> },
-    String { start: Option<&'static str> },
+    Integer {
+        start: Option<i32>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<&'static str>,
+    },
     /// An FMI Enumeration of the named type (`ModelInfo::enumerations`); stored as an Integer.
-    Enumeration { declared_type: &'static str, start: Option<i32> },
+    Enumeration {
+        declared_type: &'static str,
+        start: Option<i32>,
+    },
 }
 
 /// The base type a variable is accessed with (`fmi2GetReal`, `fmi2GetInteger`, ...).
@@ -46,7 +57,12 @@ pub struct Variable {
 }
 
 impl Variable {
-    const fn new(name: &'static str, causality: Causality, variability: Variability, kind: Kind) -> Self {
+    const fn new(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        kind: Kind,
+    ) -> Self {
         let initial = match causality {
             Causality::Parameter => Some(Initial::Exact),
             Causality::CalculatedParameter | Causality::Output | Causality::Local => {
@@ -54,7 +70,15 @@ impl Variable {
             }
             Causality::Input | Causality::Independent => None,
         };
-        Variable { name, description: "", causality, variability, initial, kind, depends_on: None }
+        Variable {
+            name,
+            description: "",
+            causality,
+            variability,
+            initial,
+            kind,
+            depends_on: None,
+        }
     }
 
     /// A Real variable; its `initial` defaults to the usual choice for the causality
@@ -64,22 +88,50 @@ impl Variable {
             name,
             causality,
             variability,
-            Kind::Real { start: None, unit: None, display_unit: None, min: None, max: None, nominal: None },
+            Kind::Real {
+                start: None,
+                unit: None,
+                display_unit: None,
+                min: None,
+                max: None,
+                nominal: None,
+            },
         )
     }
 
     /// An Integer variable.
-    pub const fn integer(name: &'static str, causality: Causality, variability: Variability) -> Self {
-        Self::new(name, causality, variability, Kind::Integer { start: None, min: None, max: None })
+    pub const fn integer(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+    ) -> Self {
+        Self::new(
+            name,
+            causality,
+            variability,
+            Kind::Integer {
+                start: None,
+                min: None,
+                max: None,
+            },
+        )
     }
 
     /// A Boolean variable.
-    pub const fn boolean(name: &'static str, causality: Causality, variability: Variability) -> Self {
+    pub const fn boolean(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+    ) -> Self {
         Self::new(name, causality, variability, Kind::Boolean { start: None })
     }
 
     /// A String variable.
-    pub const fn string(name: &'static str, causality: Causality, variability: Variability) -> Self {
+    pub const fn string(
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+    ) -> Self {
         Self::new(name, causality, variability, Kind::String { start: None })
     }
 
@@ -90,7 +142,15 @@ impl Variable {
         causality: Causality,
         variability: Variability,
     ) -> Self {
-        Self::new(name, causality, variability, Kind::Enumeration { declared_type, start: None })
+        Self::new(
+            name,
+            causality,
+            variability,
+            Kind::Enumeration {
+                declared_type,
+                start: None,
+            },
+        )
     }
 
     /// The description attribute.
@@ -142,7 +202,11 @@ impl Variable {
 
     /// Display unit of a Real (one of its unit's display units).
     pub const fn display_unit(mut self, name: &'static str) -> Self {
-        if let Kind::Real { ref mut display_unit, .. } = self.kind {
+        if let Kind::Real {
+            ref mut display_unit,
+            ..
+        } = self.kind
+        {
             *display_unit = Some(name);
         }
         self
@@ -166,7 +230,10 @@ impl Variable {
 
     /// Nominal value of a Real.
     pub const fn nominal(mut self, value: f64) -> Self {
-        if let Kind::Real { ref mut nominal, .. } = self.kind {
+        if let Kind::Real {
+            ref mut nominal, ..
+        } = self.kind
+        {
             *nominal = Some(value);
         }
         self
@@ -257,9 +324,18 @@ macro_rules! variables {
 /// `static OnceLock<[Variable; N]>`, the table lives in the library's static memory, not on
 /// the heap, so unloading the library frees it. If `head` and `tail` together are not `N`
 /// long, the missing entries are nameless (and the description fails validation).
-pub fn table<const N: usize>(head: &[Variable], tail: impl Iterator<Item = Variable>) -> [Variable; N] {
+pub fn table<const N: usize>(
+    head: &[Variable],
+    tail: impl Iterator<Item = Variable>,
+) -> [Variable; N] {
     let mut all = head.iter().copied().chain(tail);
-    std::array::from_fn(|_| all.next().unwrap_or(Variable::real("", Causality::Local, Variability::Continuous)))
+    std::array::from_fn(|_| {
+        all.next().unwrap_or(Variable::real(
+            "",
+            Causality::Local,
+            Variability::Continuous,
+        ))
+    })
 }
 
 /// `["name[1]", …, "name[6]"]`: the element names of a six-element array under the
@@ -279,18 +355,32 @@ macro_rules! names6 {
 }
 
 /// The elements of an array variable: copies of `template`, one per name (in order).
-pub fn elements(template: Variable, names: &'static [&'static str]) -> impl Iterator<Item = Variable> {
+pub fn elements(
+    template: Variable,
+    names: &'static [&'static str],
+) -> impl Iterator<Item = Variable> {
     names.iter().map(move |&name| Variable { name, ..template })
 }
 
 /// Real parameters of the given variability from (name, start, unit, display unit,
 /// description) rows, for tables generated from a parameter list.
 pub fn parameters(
-    rows: impl Iterator<Item = (&'static str, f64, &'static str, Option<&'static str>, &'static str)>,
+    rows: impl Iterator<
+        Item = (
+            &'static str,
+            f64,
+            &'static str,
+            Option<&'static str>,
+            &'static str,
+        ),
+    >,
     variability: Variability,
 ) -> impl Iterator<Item = Variable> {
     rows.map(move |(name, start, unit, display, description)| {
-        let v = Variable::real(name, Causality::Parameter, variability).start(start).unit(unit).describe(description);
+        let v = Variable::real(name, Causality::Parameter, variability)
+            .start(start)
+            .unit(unit)
+            .describe(description);
         match display {
             Some(d) => v.display_unit(d),
             None => v,

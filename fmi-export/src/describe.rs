@@ -54,7 +54,14 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
         version: Some(info.version.into()),
         license: Some("MIT OR Apache-2.0".into()),
         generation_tool: Some(format!("servo-fmus {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some(if info.structured_names { "structured" } else { "flat" }.into()),
+        variable_naming_convention: Some(
+            if info.structured_names {
+                "structured"
+            } else {
+                "flat"
+            }
+            .into(),
+        ),
         number_of_event_indicators: Some(0),
         co_simulation: Some(md::CoSimulation {
             model_identifier: info.model_identifier.into(),
@@ -70,7 +77,10 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
         log_categories: CATEGORIES
             .iter()
             .chain(info.log_categories)
-            .map(|(n, d)| md::LogCategory { name: (*n).into(), description: Some((*d).into()) })
+            .map(|(n, d)| md::LogCategory {
+                name: (*n).into(),
+                description: Some((*d).into()),
+            })
             .collect(),
         default_experiment: Some(md::DefaultExperiment {
             start_time: Some(info.default_experiment.start_time),
@@ -90,7 +100,14 @@ fn opt(s: &'static str) -> Option<String> {
 
 fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
     let kind = match v.kind {
-        Kind::Real { start, unit, display_unit, min, max, nominal } => md::VariableKind::Real {
+        Kind::Real {
+            start,
+            unit,
+            display_unit,
+            min,
+            max,
+            nominal,
+        } => md::VariableKind::Real {
             declared_type: None,
             attributes: md::RealAttributes {
                 unit: unit.map(Into::into),
@@ -104,10 +121,24 @@ fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
             derivative: None,
             reinit: false,
         },
-        Kind::Integer { start, min, max } => md::VariableKind::Integer { declared_type: None, min, max, start },
-        Kind::Boolean { start } => md::VariableKind::Boolean { declared_type: None, start },
-        Kind::String { start } => md::VariableKind::String { declared_type: None, start: start.map(Into::into) },
-        Kind::Enumeration { declared_type, start } => md::VariableKind::Enumeration {
+        Kind::Integer { start, min, max } => md::VariableKind::Integer {
+            declared_type: None,
+            min,
+            max,
+            start,
+        },
+        Kind::Boolean { start } => md::VariableKind::Boolean {
+            declared_type: None,
+            start,
+        },
+        Kind::String { start } => md::VariableKind::String {
+            declared_type: None,
+            start: start.map(Into::into),
+        },
+        Kind::Enumeration {
+            declared_type,
+            start,
+        } => md::VariableKind::Enumeration {
             declared_type: declared_type.into(),
             min: None,
             max: None,
@@ -130,11 +161,20 @@ fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
 fn unit_definitions(variables: &[Variable]) -> Result<Vec<md::Unit>, String> {
     let mut used: Vec<&'static str> = Vec::new();
     for v in variables {
-        if let Kind::Real { unit: Some(unit), display_unit, .. } = v.kind {
-            let decl = units::find(unit).ok_or_else(|| format!("{}: unit {unit} is not in the catalogue", v.name))?;
+        if let Kind::Real {
+            unit: Some(unit),
+            display_unit,
+            ..
+        } = v.kind
+        {
+            let decl = units::find(unit)
+                .ok_or_else(|| format!("{}: unit {unit} is not in the catalogue", v.name))?;
             if let Some(du) = display_unit {
                 if !decl.display.iter().any(|d| d.0 == du) {
-                    return Err(format!("{}: display unit {du} is not a display unit of {unit}", v.name));
+                    return Err(format!(
+                        "{}: display unit {du} is not a display unit of {unit}",
+                        v.name
+                    ));
                 }
             }
             if !used.contains(&unit) {
@@ -162,7 +202,11 @@ fn unit_definitions(variables: &[Variable]) -> Result<Vec<md::Unit>, String> {
             display_units: u
                 .display
                 .iter()
-                .map(|(name, factor, offset)| md::DisplayUnit { name: (*name).into(), factor: *factor, offset: *offset })
+                .map(|(name, factor, offset)| md::DisplayUnit {
+                    name: (*name).into(),
+                    factor: *factor,
+                    offset: *offset,
+                })
                 .collect(),
         })
         .collect())
@@ -200,13 +244,21 @@ fn type_definitions(info: &ModelInfo) -> Vec<md::SimpleType> {
 /// sees no algebraic loop through an input that initialisation does not read. Without a
 /// declaration the dependencies stay unlisted (on every Known).
 fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String> {
-    let index_of = |name: &str| variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1);
+    let index_of = |name: &str| {
+        variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32 + 1)
+    };
     let inputs_of = |v: &Variable| -> Result<Option<Vec<u32>>, String> {
         v.depends_on
             .map(|names| {
                 names
                     .iter()
-                    .map(|n| index_of(n).ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name)))
+                    .map(|n| {
+                        index_of(n)
+                            .ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name))
+                    })
                     .collect::<Result<Vec<_>, _>>()
             })
             .transpose()
@@ -217,7 +269,8 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
         .filter(|(_, v)| v.causality == Causality::Parameter)
         .map(|(i, _)| i as u32 + 1)
         .collect();
-    let dependent = |d: &Vec<u32>| (!d.is_empty()).then(|| vec![md::DependencyKind::Dependent; d.len()]);
+    let dependent =
+        |d: &Vec<u32>| (!d.is_empty()).then(|| vec![md::DependencyKind::Dependent; d.len()]);
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in variables.iter().enumerate() {
@@ -225,7 +278,11 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
         let inputs = inputs_of(v)?;
         if v.causality == Causality::Output {
             let dependencies_kind = inputs.as_ref().and_then(dependent);
-            outputs.push(md::Unknown { index, dependencies: inputs.clone(), dependencies_kind });
+            outputs.push(md::Unknown {
+                index,
+                dependencies: inputs.clone(),
+                dependencies_kind,
+            });
         }
         let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
         let at_init = match v.causality {
@@ -240,8 +297,16 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
         };
         if calculated {
             let dependencies_kind = at_init.as_ref().and_then(dependent);
-            initial_unknowns.push(md::Unknown { index, dependencies: at_init, dependencies_kind });
+            initial_unknowns.push(md::Unknown {
+                index,
+                dependencies: at_init,
+                dependencies_kind,
+            });
         }
     }
-    Ok(md::ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns })
+    Ok(md::ModelStructure {
+        outputs,
+        derivatives: Vec::new(),
+        initial_unknowns,
+    })
 }

@@ -4,7 +4,10 @@
 use model_description as md;
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn real_text(x: f64) -> String {
@@ -16,21 +19,54 @@ pub fn index_html(d: &md::ModelDescription, equations: &str) -> String {
     let mut rows = String::new();
     for v in &d.model_variables {
         let (ty, unit, display, start) = match &v.kind {
-            md::VariableKind::Real { attributes, start, .. } => (
+            md::VariableKind::Real {
+                attributes, start, ..
+            } => (
                 "Real",
                 attributes.unit.clone().unwrap_or_default(),
                 attributes.display_unit.clone().unwrap_or_default(),
                 start.map(real_text).unwrap_or_default(),
             ),
-            md::VariableKind::Integer { start, .. } => ("Integer", String::new(), String::new(), start.map(|s| s.to_string()).unwrap_or_default()),
-            md::VariableKind::Boolean { start, .. } => ("Boolean", String::new(), String::new(), start.map(|s| s.to_string()).unwrap_or_default()),
-            md::VariableKind::String { start, .. } => ("String", String::new(), String::new(), start.clone().unwrap_or_default()),
-            md::VariableKind::Enumeration { declared_type, start, .. } => {
-                let item = d.type_definitions.iter().find(|t| &t.name == declared_type).and_then(|t| match &t.kind {
-                    md::SimpleTypeKind::Enumeration { items, .. } => items.iter().find(|i| Some(i.value) == *start).map(|i| i.name.clone()),
-                    _ => None,
-                });
-                ("Enumeration", declared_type.clone(), String::new(), item.unwrap_or_default())
+            md::VariableKind::Integer { start, .. } => (
+                "Integer",
+                String::new(),
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            md::VariableKind::Boolean { start, .. } => (
+                "Boolean",
+                String::new(),
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            md::VariableKind::String { start, .. } => (
+                "String",
+                String::new(),
+                String::new(),
+                start.clone().unwrap_or_default(),
+            ),
+            md::VariableKind::Enumeration {
+                declared_type,
+                start,
+                ..
+            } => {
+                let item = d
+                    .type_definitions
+                    .iter()
+                    .find(|t| &t.name == declared_type)
+                    .and_then(|t| match &t.kind {
+                        md::SimpleTypeKind::Enumeration { items, .. } => items
+                            .iter()
+                            .find(|i| Some(i.value) == *start)
+                            .map(|i| i.name.clone()),
+                        _ => None,
+                    });
+                (
+                    "Enumeration",
+                    declared_type.clone(),
+                    String::new(),
+                    item.unwrap_or_default(),
+                )
             }
         };
         rows.push_str(&format!(
@@ -46,14 +82,24 @@ pub fn index_html(d: &md::ModelDescription, equations: &str) -> String {
         ));
         if let Some(desc) = &v.description {
             rows.pop();
-            rows.push_str(&format!("<tr class=\"desc\"><td></td><td colspan=\"7\">{}</td></tr>\n", escape(desc)));
+            rows.push_str(&format!(
+                "<tr class=\"desc\"><td></td><td colspan=\"7\">{}</td></tr>\n",
+                escape(desc)
+            ));
         }
     }
     let mut units = String::new();
     for u in &d.unit_definitions {
-        let displays: Vec<String> =
-            u.display_units.iter().map(|du| format!("{} (× {})", escape(&du.name), real_text(du.factor))).collect();
-        units.push_str(&format!("<tr><td><code>{}</code></td><td>{}</td></tr>\n", escape(&u.name), displays.join(", ")));
+        let displays: Vec<String> = u
+            .display_units
+            .iter()
+            .map(|du| format!("{} (× {})", escape(&du.name), real_text(du.factor)))
+            .collect();
+        units.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td></tr>\n",
+            escape(&u.name),
+            displays.join(", ")
+        ));
     }
     let cs = d.co_simulation.as_ref();
     let name = escape(&d.model_name);

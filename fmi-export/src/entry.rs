@@ -56,12 +56,17 @@ fn live_remove(p: usize) -> bool {
 }
 
 fn is_live(p: usize) -> bool {
-    LIVE.lock().map(|g| g.as_ref().is_some_and(|s| s.contains(&p))).unwrap_or(false)
+    LIVE.lock()
+        .map(|g| g.as_ref().is_some_and(|s| s.contains(&p)))
+        .unwrap_or(false)
 }
 
 /// Runs `f` on the instance behind `c`, or returns `fmi2Error` when `c` is not a live
 /// instance. A panic inside is caught, logged and turned into `fmi2Error`.
-unsafe fn with<M: Model>(c: fmi2Component, f: impl FnOnce(&mut Instance<M>) -> fmi2Status) -> fmi2Status {
+unsafe fn with<M: Model>(
+    c: fmi2Component,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
     if c.is_null() || !is_live(c as usize) {
         return fmi2Status::Error;
     }
@@ -76,7 +81,10 @@ unsafe fn with<M: Model>(c: fmi2Component, f: impl FnOnce(&mut Instance<M>) -> f
                 .map(|s| (*s).to_owned())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".into());
-            inst.error("internal error", &format!("a panic was caught at the FMI boundary: {what}"))
+            inst.error(
+                "internal error",
+                &format!("a panic was caught at the FMI boundary: {what}"),
+            )
         }
     }
 }
@@ -146,16 +154,27 @@ pub unsafe fn instantiate<M: Model>(
 ) -> fmi2Component {
     let made = catch_unwind(|| {
         // SAFETY: a non-null `functions` points to the host's callback struct.
-        let callbacks = if functions.is_null() { None } else { Some(unsafe { *functions }) };
+        let callbacks = if functions.is_null() {
+            None
+        } else {
+            Some(unsafe { *functions })
+        };
         let name = unsafe { string(instance_name) };
         let logger = Logger::new(
             callbacks.and_then(|c| c.logger),
-            callbacks.map(|c| c.component_environment).unwrap_or(std::ptr::null_mut()),
+            callbacks
+                .map(|c| c.component_environment)
+                .unwrap_or(std::ptr::null_mut()),
             name.unwrap_or("?"),
             logging_on != FMI2_FALSE,
         );
         let refuse = |why: String| {
-            logger.log(fmi2Status::Error, crate::logger::Category::Error as usize, "logStatusError", &format!("fmi2Instantiate: {why}"));
+            logger.log(
+                fmi2Status::Error,
+                crate::logger::Category::Error as usize,
+                "logStatusError",
+                &format!("fmi2Instantiate: {why}"),
+            );
             std::ptr::null_mut()
         };
         let info = M::info();
@@ -167,7 +186,10 @@ pub unsafe fn instantiate<M: Model>(
         };
         let _ = name;
         if fmu_type != FMI2_CO_SIMULATION {
-            return refuse(format!("fmuType {fmu_type} is not supported: {} is a co-simulation FMU only", info.model_identifier));
+            return refuse(format!(
+                "fmuType {fmu_type} is not supported: {} is a co-simulation FMU only",
+                info.model_identifier
+            ));
         }
         let own = match crate::describe::guid(info) {
             Ok(g) => g,
@@ -211,10 +233,17 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
 /// `categories` is an array of `n` strings.
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetDebugLogging";
-        let Some(raw) = (unsafe { slice(categories, n) }) else { return null(inst, F, "categories") };
+        let Some(raw) = (unsafe { slice(categories, n) }) else {
+            return null(inst, F, "categories");
+        };
         let mut names = Vec::with_capacity(n);
         for p in raw {
             match unsafe { string(*p) } {
@@ -281,10 +310,19 @@ macro_rules! getter {
         ///
         /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
         /// `vr` and `value` are arrays of `n`.
-        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut $cty) -> fmi2Status {
+        pub unsafe fn $name<M: Model>(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            value: *mut $cty,
+        ) -> fmi2Status {
             with::<M>(c, |inst| {
-                let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, $fname, "vr") };
-                let Some(out) = (unsafe { slice_mut(value, n) }) else { return null(inst, $fname, "value") };
+                let Some(vrs) = (unsafe { slice(vr, n) }) else {
+                    return null(inst, $fname, "vr");
+                };
+                let Some(out) = (unsafe { slice_mut(value, n) }) else {
+                    return null(inst, $fname, "value");
+                };
                 let mut tmp: Vec<$rty> = vec![Default::default(); n];
                 let status = inst.$method(vrs, &mut tmp);
                 if status == fmi2Status::OK {
@@ -298,8 +336,22 @@ macro_rules! getter {
     };
 }
 
-getter!(get_integer, get_integer, "fmi2GetInteger", fmi2Integer, i32, |v| v);
-getter!(get_boolean, get_boolean, "fmi2GetBoolean", fmi2Boolean, bool, |v: bool| v as fmi2Boolean);
+getter!(
+    get_integer,
+    get_integer,
+    "fmi2GetInteger",
+    fmi2Integer,
+    i32,
+    |v| v
+);
+getter!(
+    get_boolean,
+    get_boolean,
+    "fmi2GetBoolean",
+    fmi2Boolean,
+    bool,
+    |v: bool| v as fmi2Boolean
+);
 
 /// `fmi2GetReal` writes straight into the host's array (no temporary), as it is called
 /// every step.
@@ -308,11 +360,20 @@ getter!(get_boolean, get_boolean, "fmi2GetBoolean", fmi2Boolean, bool, |v: bool|
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`.
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut f64) -> fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut f64,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2GetReal";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(out) = (unsafe { slice_mut(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(out) = (unsafe { slice_mut(value, n) }) else {
+            return null(inst, F, "value");
+        };
         inst.get_real(vrs, out)
     })
 }
@@ -321,11 +382,20 @@ pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`.
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2GetString";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(out) = (unsafe { slice_mut(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(out) = (unsafe { slice_mut(value, n) }) else {
+            return null(inst, F, "value");
+        };
         match inst.get_string(vrs) {
             Ok(strings) => {
                 for (o, s) in out.iter_mut().zip(strings) {
@@ -342,11 +412,20 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`.
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const f64) -> fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const f64,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetReal";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(values) = (unsafe { slice(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(values) = (unsafe { slice(value, n) }) else {
+            return null(inst, F, "value");
+        };
         if inst.tracing() {
             inst.trace(&format!("fmi2SetReal(vr={vrs:?}, value={values:?})"));
         }
@@ -358,11 +437,20 @@ pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`.
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetInteger";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(values) = (unsafe { slice(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(values) = (unsafe { slice(value, n) }) else {
+            return null(inst, F, "value");
+        };
         inst.set_integer(vrs, values)
     })
 }
@@ -371,11 +459,20 @@ pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`.
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetBoolean";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(values) = (unsafe { slice(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(values) = (unsafe { slice(value, n) }) else {
+            return null(inst, F, "value");
+        };
         let values: Vec<bool> = values.iter().map(|v| *v != FMI2_FALSE).collect();
         inst.set_boolean(vrs, &values)
     })
@@ -385,11 +482,20 @@ pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr` and
 /// `value` are arrays of `n`, and each `value` a string.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetString";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(raw) = (unsafe { slice(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(raw) = (unsafe { slice(value, n) }) else {
+            return null(inst, F, "value");
+        };
         let mut values = Vec::with_capacity(n);
         for p in raw {
             match unsafe { string(*p) } {
@@ -414,9 +520,15 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
 ) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SetRealInputDerivatives";
-        let Some(vrs) = (unsafe { slice(vr, n) }) else { return null(inst, F, "vr") };
-        let Some(orders) = (unsafe { slice(order, n) }) else { return null(inst, F, "order") };
-        let Some(values) = (unsafe { slice(value, n) }) else { return null(inst, F, "value") };
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(orders) = (unsafe { slice(order, n) }) else {
+            return null(inst, F, "order");
+        };
+        let Some(values) = (unsafe { slice(value, n) }) else {
+            return null(inst, F, "value");
+        };
         inst.set_real_input_derivatives(vrs, orders, values)
     })
 }
@@ -438,10 +550,17 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 /// # Safety
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_set_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: f64,
+    h: f64,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if inst.tracing() {
-            inst.trace(&format!("fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"));
+            inst.trace(&format!(
+                "fmi2DoStep(currentCommunicationPoint={t}, communicationStepSize={h})"
+            ));
         }
         inst.do_step(t, h)
     })
@@ -458,7 +577,11 @@ pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
 /// is an out-pointer.
-pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
             return null(inst, "fmi2GetStatus", "value");
@@ -471,7 +594,11 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
 /// is an out-pointer.
-pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut f64) -> fmi2Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut f64,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
             return null(inst, "fmi2GetRealStatus", "value");
@@ -490,7 +617,11 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
 /// is an out-pointer.
-pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
             return null(inst, "fmi2GetIntegerStatus", "value");
@@ -503,7 +634,11 @@ pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
 /// is an out-pointer.
-pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
             return null(inst, "fmi2GetBooleanStatus", "value");
@@ -522,7 +657,11 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `value`
 /// is an out-pointer.
-pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         if value.is_null() {
             return null(inst, "fmi2GetStringStatus", "value");
@@ -533,7 +672,12 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind
 
 /// Stores `snapshot` in `*state`: a new allocation when `*state` is NULL, else in place
 /// (FMI 2.0 §2.1.8); a pointer this instance did not hand out is refused.
-fn store_state<M: Model>(inst: &mut Instance<M>, function: &str, state: *mut fmi2FMUstate, snapshot: Snapshot<M>) -> fmi2Status {
+fn store_state<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: *mut fmi2FMUstate,
+    snapshot: Snapshot<M>,
+) -> fmi2Status {
     // SAFETY: `state` was checked non-null by the caller.
     let current = unsafe { *state };
     if current.is_null() {
@@ -546,16 +690,26 @@ fn store_state<M: Model>(inst: &mut Instance<M>, function: &str, state: *mut fmi
         unsafe { *(current as *mut Snapshot<M>) = snapshot };
         fmi2Status::OK
     } else {
-        inst.error(function, "*FMUstate is neither NULL nor a state of this instance")
+        inst.error(
+            function,
+            "*FMUstate is neither NULL nor a state of this instance",
+        )
     }
 }
 
-fn own_state<'a, M: Model>(inst: &mut Instance<M>, function: &str, state: fmi2FMUstate) -> Result<&'a Snapshot<M>, fmi2Status> {
+fn own_state<'a, M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a Snapshot<M>, fmi2Status> {
     if state.is_null() {
         return Err(null(inst, function, "FMUstate"));
     }
     if !inst.states.contains(&(state as usize)) {
-        return Err(inst.error(function, "FMUstate is not a state of this instance (or was freed)"));
+        return Err(inst.error(
+            function,
+            "FMUstate is not a state of this instance (or was freed)",
+        ));
     }
     // SAFETY: registered pointers are live Box<Snapshot<M>> allocations.
     Ok(unsafe { &*(state as *const Snapshot<M>) })
@@ -630,7 +784,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `size`
 /// is an out-pointer.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SerializedFMUstateSize";
         if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
@@ -654,7 +812,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `bytes`
 /// is an array of `size`.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2SerializeFMUstate";
         if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
@@ -665,9 +828,17 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
             Err(s) => return s,
         };
         if size < data.len() {
-            return inst.error(F, &format!("size {size} is smaller than the serialized state ({} bytes)", data.len()));
+            return inst.error(
+                F,
+                &format!(
+                    "size {size} is smaller than the serialized state ({} bytes)",
+                    data.len()
+                ),
+            );
         }
-        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else { return null(inst, F, "serializedState") };
+        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
+            return null(inst, F, "serializedState");
+        };
         out.copy_from_slice(&data);
         fmi2Status::OK
     })
@@ -677,7 +848,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `bytes`
 /// is an array of `size` and `state` an out-pointer.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     with::<M>(c, |inst| {
         const F: &str = "fmi2DeSerializeFMUstate";
         if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
@@ -686,7 +862,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fm
         if state.is_null() {
             return null(inst, F, "FMUstate");
         }
-        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else { return null(inst, F, "serializedState") };
+        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
+            return null(inst, F, "serializedState");
+        };
         match inst.deserialize(data) {
             Ok(snapshot) => store_state(inst, F, state, snapshot),
             Err(message) => inst.error(F, &message),

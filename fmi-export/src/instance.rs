@@ -79,13 +79,21 @@ impl<M: Model> Instance<M> {
         let info = M::info();
         let store = Store::new(info.variables);
         let model = M::new(&store);
-        let categories = CATEGORIES.iter().chain(info.log_categories).map(|c| c.0).collect();
+        let categories = CATEGORIES
+            .iter()
+            .chain(info.log_categories)
+            .map(|c| c.0)
+            .collect();
         Instance {
             logger,
             categories,
             phase: Phase::Instantiated,
             time: 0.0,
-            experiment: Experiment { tolerance: None, start_time: 0.0, stop_time: None },
+            experiment: Experiment {
+                tolerance: None,
+                start_time: 0.0,
+                stop_time: None,
+            },
             last_successful_time: 0.0,
             dirty: true,
             store,
@@ -114,13 +122,15 @@ impl<M: Model> Instance<M> {
 
     /// True when calls are traced (`logCalls`), so callers can skip formatting otherwise.
     pub fn tracing(&self) -> bool {
-        self.logger.enabled(fmi2Status::OK, Category::Calls as usize)
+        self.logger
+            .enabled(fmi2Status::OK, Category::Calls as usize)
     }
 
     /// Logs a call trace under `logCalls`.
     pub fn trace(&self, message: &str) {
         let c = Category::Calls as usize;
-        self.logger.log(fmi2Status::OK, c, self.categories[c], message);
+        self.logger
+            .log(fmi2Status::OK, c, self.categories[c], message);
     }
 
     /// Logs `message` for `function`, moves to the error state (FMI 2.0 §4.2.4) and returns
@@ -130,7 +140,12 @@ impl<M: Model> Instance<M> {
             self.phase = Phase::Error;
         }
         let c = Category::Error as usize;
-        self.logger.log(fmi2Status::Error, c, self.categories[c], &format!("{function}: {message}"));
+        self.logger.log(
+            fmi2Status::Error,
+            c,
+            self.categories[c],
+            &format!("{function}: {message}"),
+        );
         fmi2Status::Error
     }
 
@@ -164,14 +179,21 @@ impl<M: Model> Instance<M> {
     /// Computes the outputs in place; when the model cannot, or a Real is then not finite,
     /// rolls back to what was saved before (here, when `saved` is [`Saved::Nothing`]) and
     /// returns why (`name = value`).
-    fn update_outputs_or_roll_back(&mut self, time: f64, saved: Saved) -> Result<(), OutputFailure> {
+    fn update_outputs_or_roll_back(
+        &mut self,
+        time: f64,
+        saved: Saved,
+    ) -> Result<(), OutputFailure> {
         if saved == Saved::Nothing {
             self.save_spare(false);
         }
-        let result = self.model.update_outputs(&mut self.store, time).and_then(|()| match non_finite::<M>(&self.store) {
-            Some((name, x)) => Err(OutputFailure::Refused(format!("{name} = {x}"))),
-            None => Ok(()),
-        });
+        let result =
+            self.model
+                .update_outputs(&mut self.store, time)
+                .and_then(|()| match non_finite::<M>(&self.store) {
+                    Some((name, x)) => Err(OutputFailure::Refused(format!("{name} = {x}"))),
+                    None => Ok(()),
+                });
         if result.is_err() {
             self.restore_spare(saved == Saved::ModelAndValues);
         }
@@ -182,7 +204,12 @@ impl<M: Model> Instance<M> {
     /// caller's business).
     fn discard(&self, function: &str, message: &str) -> Status {
         let c = Category::Discard as usize;
-        self.logger.log(fmi2Status::Discard, c, self.categories[c], &format!("{function}: {message}"));
+        self.logger.log(
+            fmi2Status::Discard,
+            c,
+            self.categories[c],
+            &format!("{function}: {message}"),
+        );
         fmi2Status::Discard
     }
 
@@ -192,7 +219,10 @@ impl<M: Model> Instance<M> {
             Ok(())
         } else {
             let phase = self.phase.name();
-            Err(self.error(function, &format!("illegal call sequence: not allowed in state {phase}")))
+            Err(self.error(
+                function,
+                &format!("illegal call sequence: not allowed in state {phase}"),
+            ))
         }
     }
 
@@ -208,13 +238,21 @@ impl<M: Model> Instance<M> {
             Ok(()) => fmi2Status::OK,
             Err(name) => self.error(
                 "fmi2SetDebugLogging",
-                &format!("unknown log category \"{name}\" (known: {})", known.join(", ")),
+                &format!(
+                    "unknown log category \"{name}\" (known: {})",
+                    known.join(", ")
+                ),
             ),
         }
     }
 
     /// `fmi2SetupExperiment`.
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
         const F: &str = "fmi2SetupExperiment";
         if let Err(s) = self.guard(Call::SetupExperiment, F) {
             return s;
@@ -229,10 +267,17 @@ impl<M: Model> Instance<M> {
         }
         if let Some(stop) = stop_time {
             if stop.is_nan() || stop < start_time {
-                return self.error(F, &format!("stopTime = {stop} is before startTime = {start_time}"));
+                return self.error(
+                    F,
+                    &format!("stopTime = {stop} is before startTime = {start_time}"),
+                );
             }
         }
-        self.experiment = Experiment { tolerance, start_time, stop_time };
+        self.experiment = Experiment {
+            tolerance,
+            start_time,
+            stop_time,
+        };
         self.time = start_time;
         self.last_successful_time = start_time;
         fmi2Status::OK
@@ -282,7 +327,11 @@ impl<M: Model> Instance<M> {
         self.model = M::new(&self.store);
         self.phase = Phase::Instantiated;
         self.time = 0.0;
-        self.experiment = Experiment { tolerance: None, start_time: 0.0, stop_time: None };
+        self.experiment = Experiment {
+            tolerance: None,
+            start_time: 0.0,
+            stop_time: None,
+        };
         self.last_successful_time = 0.0;
         self.dirty = true;
         fmi2Status::OK
@@ -300,7 +349,11 @@ impl<M: Model> Instance<M> {
             let mut model = self.model.clone();
             let mut store = self.store.clone();
             let result = {
-                let ctx = Context { logger: &self.logger, categories: &self.categories, tolerance: self.experiment.tolerance };
+                let ctx = Context {
+                    logger: &self.logger,
+                    categories: &self.categories,
+                    tolerance: self.experiment.tolerance,
+                };
                 model.initialize(&mut store, &ctx, self.experiment.start_time)
             };
             if let (Ok(()), Some((name, x))) = (&result, non_finite::<M>(&store)) {
@@ -317,7 +370,11 @@ impl<M: Model> Instance<M> {
         } else {
             match self.update_outputs_or_roll_back(self.time, Saved::Nothing) {
                 Ok(()) => {}
-                Err(OutputFailure::Discard(why)) => return Err(self.discard(function, &format!("the outputs cannot be computed: {why}"))),
+                Err(OutputFailure::Discard(why)) => {
+                    return Err(
+                        self.discard(function, &format!("the outputs cannot be computed: {why}"))
+                    )
+                }
                 Err(OutputFailure::Refused(problem)) => {
                     let why = format!("the inputs and parameters give {problem}: they are outside the range the model can compute");
                     return Err(self.error(function, &why));
@@ -331,12 +388,21 @@ impl<M: Model> Instance<M> {
     // ---- get and set ------------------------------------------------------------------
 
     /// Checks that `vr` exists and has base type `want`.
-    fn variable(&mut self, function: &str, vr: u32, want: crate::decl::BaseType) -> Result<&'static Variable, Status> {
+    fn variable(
+        &mut self,
+        function: &str,
+        vr: u32,
+        want: crate::decl::BaseType,
+    ) -> Result<&'static Variable, Status> {
         match Self::variables().get(vr as usize) {
             Some(v) if v.base_type() == want => Ok(v),
             Some(v) => Err(self.error(
                 function,
-                &format!("value reference {vr} is {} ({:?}), not a {want:?}", v.name, v.base_type()),
+                &format!(
+                    "value reference {vr} is {} ({:?}), not a {want:?}",
+                    v.name,
+                    v.base_type()
+                ),
             )),
             None => Err(self.error(function, &format!("no variable has value reference {vr}"))),
         }
@@ -347,10 +413,17 @@ impl<M: Model> Instance<M> {
         let not_constant = v.variability != Variability::Constant;
         let input = v.causality == Causality::Input;
         match self.phase {
-            Phase::Instantiated => not_constant && (input || matches!(v.initial, Some(Initial::Exact | Initial::Approx))),
-            Phase::InitializationMode => not_constant && (input || v.initial == Some(Initial::Exact)),
+            Phase::Instantiated => {
+                not_constant
+                    && (input || matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
+            }
+            Phase::InitializationMode => {
+                not_constant && (input || v.initial == Some(Initial::Exact))
+            }
             Phase::StepComplete => {
-                input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+                input
+                    || (v.causality == Causality::Parameter
+                        && v.variability == Variability::Tunable)
             }
             _ => false,
         }
@@ -400,17 +473,35 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetReal`.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
-        self.get("fmi2GetReal", crate::decl::BaseType::Real, vrs, values, Store::real)
+        self.get(
+            "fmi2GetReal",
+            crate::decl::BaseType::Real,
+            vrs,
+            values,
+            Store::real,
+        )
     }
 
     /// `fmi2GetInteger` (Integers and Enumerations).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
-        self.get("fmi2GetInteger", crate::decl::BaseType::Integer, vrs, values, Store::integer)
+        self.get(
+            "fmi2GetInteger",
+            crate::decl::BaseType::Integer,
+            vrs,
+            values,
+            Store::integer,
+        )
     }
 
     /// `fmi2GetBoolean`.
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
-        self.get("fmi2GetBoolean", crate::decl::BaseType::Boolean, vrs, values, Store::boolean)
+        self.get(
+            "fmi2GetBoolean",
+            crate::decl::BaseType::Boolean,
+            vrs,
+            values,
+            Store::boolean,
+        )
     }
 
     /// `fmi2GetString`: the strings stay valid until the next call on this instance.
@@ -466,15 +557,23 @@ impl<M: Model> Instance<M> {
             let what: Vec<String> = vrs
                 .iter()
                 .zip(values)
-                .map(|(vr, v)| format!("{} = {v}", variables.get(*vr as usize).map_or("?", |v| v.name)))
+                .map(|(vr, v)| {
+                    format!(
+                        "{} = {v}",
+                        variables.get(*vr as usize).map_or("?", |v| v.name)
+                    )
+                })
                 .collect();
             let what = what.join(", ");
             return match failure {
                 // The values are refused, the instance stays in stepComplete as it was.
-                OutputFailure::Discard(why) => self.discard(function, &format!("{what} not taken: {why}")),
-                OutputFailure::Refused(problem) => {
-                    self.error(function, &format!("{what} gives {problem}: outside the range the model can compute"))
+                OutputFailure::Discard(why) => {
+                    self.discard(function, &format!("{what} not taken: {why}"))
                 }
+                OutputFailure::Refused(problem) => self.error(
+                    function,
+                    &format!("{what} gives {problem}: outside the range the model can compute"),
+                ),
             };
         }
         self.dirty = false;
@@ -484,10 +583,16 @@ impl<M: Model> Instance<M> {
     /// `fmi2SetReal`: finite values within the declared bounds and the model's rules.
     /// Setting an input clears the slope given by `fmi2SetRealInputDerivatives`.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        let checked = self.check_all("fmi2SetReal", crate::decl::BaseType::Real, vrs, values, |me, v, vr, x| {
-            check_real_bounds(v, x)?;
-            me.model.check_real(&me.store, vr, x)
-        });
+        let checked = self.check_all(
+            "fmi2SetReal",
+            crate::decl::BaseType::Real,
+            vrs,
+            values,
+            |me, v, vr, x| {
+                check_real_bounds(v, x)?;
+                me.model.check_real(&me.store, vr, x)
+            },
+        );
         if let Err(s) = checked {
             return s;
         }
@@ -501,11 +606,16 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetInteger` (Integers and Enumerations: an Enumeration takes one of its items).
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        let checked =
-            self.check_all("fmi2SetInteger", crate::decl::BaseType::Integer, vrs, values, |me, v, vr, x| {
+        let checked = self.check_all(
+            "fmi2SetInteger",
+            crate::decl::BaseType::Integer,
+            vrs,
+            values,
+            |me, v, vr, x| {
                 check_integer_bounds::<M>(v, x)?;
                 me.model.check_integer(&me.store, vr, x)
-            });
+            },
+        );
         if let Err(s) = checked {
             return s;
         }
@@ -518,8 +628,13 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetBoolean`.
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
-        let checked =
-            self.check_all("fmi2SetBoolean", crate::decl::BaseType::Boolean, vrs, values, |_, _, _, _| Ok(()));
+        let checked = self.check_all(
+            "fmi2SetBoolean",
+            crate::decl::BaseType::Boolean,
+            vrs,
+            values,
+            |_, _, _, _| Ok(()),
+        );
         if let Err(s) = checked {
             return s;
         }
@@ -532,8 +647,13 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        let checked =
-            self.check_all("fmi2SetString", crate::decl::BaseType::String, vrs, values, |_, _, _, _| Ok(()));
+        let checked = self.check_all(
+            "fmi2SetString",
+            crate::decl::BaseType::String,
+            vrs,
+            values,
+            |_, _, _, _| Ok(()),
+        );
         if let Err(s) = checked {
             return s;
         }
@@ -546,13 +666,21 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetRealInputDerivatives`: first-order slopes of Real inputs for the next steps
     /// (`canInterpolateInputs`); the input then follows `u + slope·(t − t_set)`.
-    pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Status {
         const F: &str = "fmi2SetRealInputDerivatives";
         if let Err(s) = self.guard(Call::SetRealInputDerivatives, F) {
             return s;
         }
         if !M::info().can_interpolate_inputs {
-            return self.error(F, "this FMU cannot interpolate inputs (canInterpolateInputs = false)");
+            return self.error(
+                F,
+                "this FMU cannot interpolate inputs (canInterpolateInputs = false)",
+            );
         }
         for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
             let v = match self.variable(F, *vr, crate::decl::BaseType::Real) {
@@ -563,7 +691,13 @@ impl<M: Model> Instance<M> {
                 return self.error(F, &format!("{} is not an input", v.name));
             }
             if *order != 1 {
-                return self.error(F, &format!("{}: derivative order {order} is not supported (only 1)", v.name));
+                return self.error(
+                    F,
+                    &format!(
+                        "{}: derivative order {order} is not supported (only 1)",
+                        v.name
+                    ),
+                );
             }
             if !value.is_finite() {
                 return self.error(F, &format!("{}: derivative {value} is not finite", v.name));
@@ -581,7 +715,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::GetRealOutputDerivatives, F) {
             return s;
         }
-        self.error(F, "output derivatives are not provided (maxOutputDerivativeOrder = 0)")
+        self.error(
+            F,
+            "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
+        )
     }
 
     /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative = false`).
@@ -590,7 +727,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::GetDirectionalDerivative, F) {
             return s;
         }
-        self.error(F, "directional derivatives are not provided (providesDirectionalDerivative = false)")
+        self.error(
+            F,
+            "directional derivatives are not provided (providesDirectionalDerivative = false)",
+        )
     }
 
     // ---- stepping ------------------------------------------------------------------------
@@ -607,16 +747,26 @@ impl<M: Model> Instance<M> {
         let slack = 1e-9 * self.time.abs().max(h).max(1e-9);
         if (t - self.time).abs() > slack {
             let now = self.time;
-            return self.error(F, &format!("currentCommunicationPoint = {t} is not the FMU's time {now}"));
+            return self.error(
+                F,
+                &format!("currentCommunicationPoint = {t} is not the FMU's time {now}"),
+            );
         }
         if let Some(stop) = self.experiment.stop_time {
             if t + h > stop + 1e-9 * stop.abs().max(h) {
-                return self.error(F, &format!("a step to {} goes past stopTime = {stop}", t + h));
+                return self.error(
+                    F,
+                    &format!("a step to {} goes past stopTime = {stop}", t + h),
+                );
             }
         }
         self.save_spare(true);
         let result = {
-            let ctx = Context { logger: &self.logger, categories: &self.categories, tolerance: self.experiment.tolerance };
+            let ctx = Context {
+                logger: &self.logger,
+                categories: &self.categories,
+                tolerance: self.experiment.tolerance,
+            };
             self.model.do_step(&mut self.store, &ctx, t, h)
         };
         self.dirty = true;
@@ -626,7 +776,8 @@ impl<M: Model> Instance<M> {
                 // fmi2SetRealInputDerivatives and deserialization refuse the others).
                 self.store.advance_slopes(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
-                if let Err(problem) = self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues) {
+                if let Err(problem) = self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues)
+                {
                     self.phase = Phase::StepFailed;
                     self.last_successful_time = t;
                     let why = format!("the step to {} gives {problem}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
@@ -641,7 +792,10 @@ impl<M: Model> Instance<M> {
                 self.time = failure.t_reached;
                 self.last_successful_time = failure.t_reached;
                 self.phase = Phase::StepFailed;
-                let message = format!("{} (last successful time {})", failure.message, failure.t_reached);
+                let message = format!(
+                    "{} (last successful time {})",
+                    failure.message, failure.t_reached
+                );
                 self.discard(F, &message)
             }
         }
@@ -674,7 +828,10 @@ impl<M: Model> Instance<M> {
         if kind == crate::ffi::FMI2_TERMINATED {
             Ok(self.phase == Phase::StepFailed)
         } else {
-            Err(self.discard(F, &format!("status kind {kind} is not available as a Boolean")))
+            Err(self.discard(
+                F,
+                &format!("status kind {kind} is not available as a Boolean"),
+            ))
         }
     }
 
@@ -684,7 +841,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::GetStatus, function) {
             return s;
         }
-        self.discard(function, &format!("status kind {kind} is not available (steps are synchronous)"))
+        self.discard(
+            function,
+            &format!("status kind {kind} is not available (steps are synchronous)"),
+        )
     }
 
     // ---- FMU state ------------------------------------------------------------------------
@@ -759,7 +919,10 @@ impl<M: Model> Instance<M> {
         let guid = r.str()?;
         let own = crate::describe::guid(info).unwrap_or_default();
         if id != info.model_identifier || guid != own {
-            return Err(format!("the state belongs to {id} {guid}, not to {} {own}", info.model_identifier));
+            return Err(format!(
+                "the state belongs to {id} {guid}, not to {} {own}",
+                info.model_identifier
+            ));
         }
         let code = r.u32()?;
         let phase = Phase::from_code(code).ok_or_else(|| format!("invalid state code {code}"))?;
@@ -774,34 +937,73 @@ impl<M: Model> Instance<M> {
         }
         let store = self.store.read(&mut r)?;
         if let Some((name, x)) = non_finite::<M>(&store) {
-            return Err(format!("the serialized state holds {name} = {x}, which is not finite"));
+            return Err(format!(
+                "the serialized state holds {name} = {x}, which is not finite"
+            ));
         }
-        if let Some(v) = Self::variables().iter().enumerate().find(|(vr, _)| !store.slope(*vr).is_finite()) {
-            return Err(format!("the serialized state holds a non-finite derivative of {}", v.1.name));
+        if let Some(v) = Self::variables()
+            .iter()
+            .enumerate()
+            .find(|(vr, _)| !store.slope(*vr).is_finite())
+        {
+            return Err(format!(
+                "the serialized state holds a non-finite derivative of {}",
+                v.1.name
+            ));
         }
         // Only Real inputs have a slope (fmi2SetRealInputDerivatives refuses the others, and
         // every step moves the values that have one).
-        let is_real_input = |v: &Variable| v.causality == Causality::Input && matches!(v.kind, Kind::Real { .. });
-        if let Some((_, v)) = Self::variables().iter().enumerate().find(|(vr, v)| store.slope(*vr) != 0.0 && !is_real_input(v)) {
-            return Err(format!("the serialized state holds a derivative of {}, which is not a Real input", v.name));
+        let is_real_input =
+            |v: &Variable| v.causality == Causality::Input && matches!(v.kind, Kind::Real { .. });
+        if let Some((_, v)) = Self::variables()
+            .iter()
+            .enumerate()
+            .find(|(vr, v)| store.slope(*vr) != 0.0 && !is_real_input(v))
+        {
+            return Err(format!(
+                "the serialized state holds a derivative of {}, which is not a Real input",
+                v.name
+            ));
         }
-        let len = usize::try_from(r.u64()?).map_err(|_| "model state length overflows".to_owned())?;
+        let len =
+            usize::try_from(r.u64()?).map_err(|_| "model state length overflows".to_owned())?;
         if len != r.remaining() {
-            return Err(format!("model state length {len} does not match the {} bytes left", r.remaining()));
+            return Err(format!(
+                "model state length {len} does not match the {} bytes left",
+                r.remaining()
+            ));
         }
         let model = self.model.read_state(&store, &mut r)?;
         if r.remaining() != 0 {
-            return Err(format!("{} unread bytes after the model state", r.remaining()));
+            return Err(format!(
+                "{} unread bytes after the model state",
+                r.remaining()
+            ));
         }
-        let experiment = Experiment { tolerance, start_time, stop_time };
-        Ok(Snapshot { phase, time, experiment, last_successful_time, dirty, store, model })
+        let experiment = Experiment {
+            tolerance,
+            start_time,
+            stop_time,
+        };
+        Ok(Snapshot {
+            phase,
+            time,
+            experiment,
+            last_successful_time,
+            dirty,
+            store,
+            model,
+        })
     }
 }
 
 /// The first Real of `store` that is not finite: its name and value.
 fn non_finite<M: Model>(store: &Store) -> Option<(&'static str, f64)> {
     let vr = store.first_non_finite_real()?;
-    Some((M::info().variables.get(vr).map_or("?", |v| v.name), store.real(vr)))
+    Some((
+        M::info().variables.get(vr).map_or("?", |v| v.name),
+        store.real(vr),
+    ))
 }
 
 /// Finite and within the declared min/max.
@@ -827,14 +1029,23 @@ fn check_real_bounds(v: &Variable, x: f64) -> Result<(), String> {
 /// Within the declared bounds; an Enumeration takes one of its items.
 fn check_integer_bounds<M: Model>(v: &Variable, x: i32) -> Result<(), String> {
     match v.kind {
-        Kind::Integer { min, max, .. } if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) => {
+        Kind::Integer { min, max, .. }
+            if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) =>
+        {
             return Err(format!("{} = {x} is out of its range", v.name));
         }
         Kind::Enumeration { declared_type, .. } => {
-            let items = M::info().enumerations.iter().find(|e| e.name == declared_type).map(|e| e.items.len());
+            let items = M::info()
+                .enumerations
+                .iter()
+                .find(|e| e.name == declared_type)
+                .map(|e| e.items.len());
             let n = items.unwrap_or(0) as i32;
             if x < 1 || x > n {
-                return Err(format!("{} = {x} is not an item of {declared_type} (1..={n})", v.name));
+                return Err(format!(
+                    "{} = {x} is not an item of {declared_type} (1..={n})",
+                    v.name
+                ));
             }
         }
         _ => {}

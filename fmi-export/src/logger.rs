@@ -6,12 +6,24 @@ use std::ffi::{c_char, CString};
 
 /// Log categories every FMU of this project declares (`<LogCategories>`), in order.
 pub const CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Events of the model: cavitation, saturation, end stops"),
+    (
+        "logEvents",
+        "Events of the model: cavitation, saturation, end stops",
+    ),
     ("logStatusWarning", "Calls that return or log fmi2Warning"),
     ("logStatusDiscard", "Calls that return fmi2Discard"),
-    ("logStatusError", "Calls that return fmi2Error (always logged)"),
-    ("logStatusFatal", "Calls that return fmi2Fatal (always logged)"),
-    ("logCalls", "Every call of an fmi2 function with its arguments"),
+    (
+        "logStatusError",
+        "Calls that return fmi2Error (always logged)",
+    ),
+    (
+        "logStatusFatal",
+        "Calls that return fmi2Fatal (always logged)",
+    ),
+    (
+        "logCalls",
+        "Every call of an fmi2 function with its arguments",
+    ),
 ];
 
 /// Index of a category in [`CATEGORIES`] (model categories follow them).
@@ -60,7 +72,13 @@ impl Logger {
         logging_on: bool,
     ) -> Self {
         let instance_name = CString::new(instance_name.replace('\0', "")).unwrap_or_default();
-        Logger { callback, environment, instance_name, logging_on, enabled: u64::MAX }
+        Logger {
+            callback,
+            environment,
+            instance_name,
+            logging_on,
+            enabled: u64::MAX,
+        }
     }
 
     /// `fmi2SetDebugLogging`: with no categories, switch all on or off; on with categories:
@@ -68,7 +86,12 @@ impl Logger {
     /// and nCategories > 0, then only debug messages according to the categories argument
     /// shall be output"); off with categories: switch the listed ones off. Returns the first
     /// unknown category name, if any (nothing changed then).
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[String], known: &[&str]) -> Result<(), String> {
+    pub fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[String],
+        known: &[&str],
+    ) -> Result<(), String> {
         if categories.is_empty() {
             self.logging_on = on;
             self.enabled = if on { u64::MAX } else { 0 };
@@ -100,7 +123,9 @@ impl Logger {
 
     /// Sends `message` to the host (as the argument of a `"%s"` format).
     pub fn log(&self, status: fmi2Status, category: usize, category_name: &str, message: &str) {
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         if !self.enabled(status, category) {
             return;
         }
@@ -123,7 +148,13 @@ impl Logger {
 
     /// Like [`Logger::log`], but formats `message` only when it reaches the host, so a
     /// model can log from its step without allocating when nobody listens.
-    pub fn log_fmt(&self, status: fmi2Status, category: usize, category_name: &str, message: std::fmt::Arguments<'_>) {
+    pub fn log_fmt(
+        &self,
+        status: fmi2Status,
+        category: usize,
+        category_name: &str,
+        message: std::fmt::Arguments<'_>,
+    ) {
         if self.callback.is_some() && self.enabled(status, category) {
             self.log(status, category, category_name, &message.to_string());
         }

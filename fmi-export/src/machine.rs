@@ -24,9 +24,17 @@ impl Phase {
     /// The phase of a serialized code; `None` for codes no state can be saved in.
     pub fn from_code(code: u32) -> Option<Phase> {
         use Phase::*;
-        [Instantiated, InitializationMode, StepComplete, StepFailed, StepCanceled, Terminated, Error]
-            .into_iter()
-            .find(|p| p.code() == code)
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            StepCanceled,
+            Terminated,
+            Error,
+        ]
+        .into_iter()
+        .find(|p| p.code() == code)
     }
 
     /// The name the standard uses.
@@ -115,14 +123,26 @@ mod tests {
     #[test]
     fn do_step_only_after_initialization() {
         assert!(Call::DoStep.allowed_in(Phase::StepComplete));
-        for p in [Phase::Instantiated, Phase::InitializationMode, Phase::StepFailed, Phase::Terminated, Phase::Error] {
+        for p in [
+            Phase::Instantiated,
+            Phase::InitializationMode,
+            Phase::StepFailed,
+            Phase::Terminated,
+            Phase::Error,
+        ] {
             assert!(!Call::DoStep.allowed_in(p), "doStep in {}", p.name());
         }
     }
 
     #[test]
     fn only_free_instance_in_fatal() {
-        for c in [Call::Reset, Call::Get, Call::Set, Call::SetFmuState, Call::DoStep] {
+        for c in [
+            Call::Reset,
+            Call::Get,
+            Call::Set,
+            Call::SetFmuState,
+            Call::DoStep,
+        ] {
             assert!(!c.allowed_in(Phase::Fatal));
         }
         assert!(Call::FreeInstance.allowed_in(Phase::Fatal));

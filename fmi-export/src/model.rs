@@ -29,7 +29,12 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// Computes the initial state, calculated parameters and outputs from the parameters
     /// in `store` (initialization mode, whenever a value changed, and at its exit).
-    fn initialize(&mut self, store: &mut Store, ctx: &Context, start_time: f64) -> Result<(), String>;
+    fn initialize(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        start_time: f64,
+    ) -> Result<(), String>;
 
     /// Writes the outputs for the current state and inputs into `store`; `Err` (with the
     /// reason) when they cannot be computed: the instance then refuses the call that needed
@@ -41,7 +46,13 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// Advances from `t` to `t + h` with the inputs in `store`. On failure the model is left
     /// at the last time it reached, which the error reports.
-    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure>;
+    fn do_step(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        t: f64,
+        h: f64,
+    ) -> Result<(), StepFailure>;
 
     /// Appends the model's own state (beyond the store) to a serialized FMU state.
     fn write_state(&self, w: &mut ByteWriter);
@@ -114,18 +125,23 @@ impl Context<'_> {
     /// is formatted only when the category is enabled (`format_args!`).
     pub fn event(&self, status: fmi2Status, message: std::fmt::Arguments<'_>) {
         let category = Category::Events as usize;
-        self.logger.log_fmt(status, category, self.name(category), message);
+        self.logger
+            .log_fmt(status, category, self.name(category), message);
     }
 
     /// Logs a warning under `logStatusWarning`, formatted only when it reaches the host.
     pub fn warning(&self, message: std::fmt::Arguments<'_>) {
         let category = Category::Warning as usize;
-        self.logger.log_fmt(fmi2Status::Warning, category, self.name(category), message);
+        self.logger
+            .log_fmt(fmi2Status::Warning, category, self.name(category), message);
     }
 }
 
 impl Context<'_> {
     fn name(&self, category: usize) -> &'static str {
-        self.categories.get(category).copied().unwrap_or("logEvents")
+        self.categories
+            .get(category)
+            .copied()
+            .unwrap_or("logEvents")
     }
 }

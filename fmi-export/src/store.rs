@@ -48,7 +48,9 @@ impl Clone for Store {
         self.reals.clone_from(&source.reals);
         self.integers.clone_from(&source.integers);
         self.booleans.clone_from(&source.booleans);
-        if self.strings_generation != source.strings_generation || self.strings.len() != source.strings.len() {
+        if self.strings_generation != source.strings_generation
+            || self.strings.len() != source.strings.len()
+        {
             self.strings.clone_from(&source.strings);
             self.strings_generation = source.strings_generation;
         }
@@ -129,7 +131,10 @@ impl Store {
 
     /// The String at `vr`.
     pub fn string(&self, vr: impl Into<usize>) -> &str {
-        self.strings.get(vr.into()).map(String::as_str).unwrap_or("")
+        self.strings
+            .get(vr.into())
+            .map(String::as_str)
+            .unwrap_or("")
     }
 
     /// Sets the String at `vr`.
@@ -177,7 +182,10 @@ impl Store {
     pub fn read(&self, r: &mut ByteReader) -> Result<Store, String> {
         let n = r.u64()? as usize;
         if n != self.reals.len() {
-            return Err(format!("the state holds {n} variables, this FMU has {}", self.reals.len()));
+            return Err(format!(
+                "the state holds {n} variables, this FMU has {}",
+                self.reals.len()
+            ));
         }
         let mut out = self.clone();
         out.strings_generation += 1;

@@ -14,8 +14,20 @@ pub struct UnitDecl {
 
 const RAD_TO_DEG: f64 = 180.0 / std::f64::consts::PI;
 
-const fn u(name: &'static str, kg: i32, m: i32, s: i32, a: i32, rad: i32, display: &'static [(&'static str, f64, f64)]) -> UnitDecl {
-    UnitDecl { name, exponents: Some([kg, m, s, a, 0, 0, 0, rad]), display }
+const fn u(
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    a: i32,
+    rad: i32,
+    display: &'static [(&'static str, f64, f64)],
+) -> UnitDecl {
+    UnitDecl {
+        name,
+        exponents: Some([kg, m, s, a, 0, 0, 0, rad]),
+        display,
+    }
 }
 
 /// Every unit a variable of this project may name.
@@ -33,7 +45,18 @@ pub static UNITS: &[UnitDecl] = &[
     u("m3/s", 0, 3, -1, 0, 0, &[("l/min", 6e4, 0.0)]),
     u("A", 0, 0, 0, 1, 0, &[("mA", 1e3, 0.0)]),
     u("rad", 0, 0, 0, 0, 1, &[("deg", RAD_TO_DEG, 0.0)]),
-    u("rad/s", 0, 0, -1, 0, 1, &[("deg/s", RAD_TO_DEG, 0.0), ("Hz", 1.0 / (2.0 * std::f64::consts::PI), 0.0)]),
+    u(
+        "rad/s",
+        0,
+        0,
+        -1,
+        0,
+        1,
+        &[
+            ("deg/s", RAD_TO_DEG, 0.0),
+            ("Hz", 1.0 / (2.0 * std::f64::consts::PI), 0.0),
+        ],
+    ),
     u("rad/s2", 0, 0, -2, 0, 1, &[("deg/s2", RAD_TO_DEG, 0.0)]),
     u("Hz", 0, 0, -1, 0, 0, &[]),
     u("kg", 1, 0, 0, 0, 0, &[]),
@@ -48,8 +71,16 @@ pub static UNITS: &[UnitDecl] = &[
     u("kg/m4", 1, -4, 0, 0, 0, &[]),
     u("m5/N", -1, 4, 2, 0, 0, &[]),
     // Orifice conductances: flow per √pressure has fractional exponents, so no BaseUnit.
-    UnitDecl { name: "m3/(s.Pa0.5)", exponents: None, display: &[] },
-    UnitDecl { name: "m3/(s.A.Pa0.5)", exponents: None, display: &[] },
+    UnitDecl {
+        name: "m3/(s.Pa0.5)",
+        exponents: None,
+        display: &[],
+    },
+    UnitDecl {
+        name: "m3/(s.A.Pa0.5)",
+        exponents: None,
+        display: &[],
+    },
 ];
 
 /// The catalogue entry of `name`.
@@ -64,18 +95,27 @@ mod tests {
     #[test]
     fn unit_names_are_unique() {
         for (i, a) in UNITS.iter().enumerate() {
-            assert!(UNITS[i + 1..].iter().all(|b| b.name != a.name), "duplicate unit {}", a.name);
+            assert!(
+                UNITS[i + 1..].iter().all(|b| b.name != a.name),
+                "duplicate unit {}",
+                a.name
+            );
         }
     }
 
     #[test]
     fn display_factors_convert_known_values() {
-        let bar = find("Pa").and_then(|u| u.display.iter().find(|d| d.0 == "bar")).map(|d| d.1);
+        let bar = find("Pa")
+            .and_then(|u| u.display.iter().find(|d| d.0 == "bar"))
+            .map(|d| d.1);
         assert!(bar.is_some_and(|f| (f * 110e5 - 110.0).abs() < 1e-12));
         let lpm = find("m3/s").and_then(|u| u.display.first()).map(|d| d.1);
         // 38 l/min is 6.3333e-4 m³/s
         assert!((lpm.unwrap_or(0.0) * 38.0 / 60_000.0 - 38.0).abs() < 1e-12);
-        let deg = find("rad").and_then(|u| u.display.first()).map(|d| d.1).unwrap_or(0.0);
+        let deg = find("rad")
+            .and_then(|u| u.display.first())
+            .map(|d| d.1)
+            .unwrap_or(0.0);
         assert!((deg * std::f64::consts::FRAC_PI_2 - 90.0).abs() < 1e-12);
     }
 
@@ -84,7 +124,9 @@ mod tests {
         // Pa = N/m² = kg·m⁻¹·s⁻²: N exponents minus 2 in m.
         let pa = find("Pa").and_then(|u| u.exponents);
         let n = find("N").and_then(|u| u.exponents);
-        let (Some(pa), Some(n)) = (pa, n) else { unreachable!("catalogue lacks Pa or N") };
+        let (Some(pa), Some(n)) = (pa, n) else {
+            unreachable!("catalogue lacks Pa or N")
+        };
         assert_eq!(pa[0], n[0]);
         assert_eq!(pa[1], n[1] - 2);
         assert_eq!(pa[2], n[2]);

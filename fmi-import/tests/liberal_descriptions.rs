@@ -37,7 +37,12 @@ fn a_legal_alias_loads_without_warnings() {
     // FMI 2.0 §2.2.7: variables sharing a value reference are aliases; at most one of them
     // may be settable. An output aliasing an input is legal, so no warning.
     let valid = model_description_xml("TestFmu");
-    let xml = edit(&valid, "alias", "name=\"y\" valueReference=\"2\"", "name=\"y\" valueReference=\"1\"");
+    let xml = edit(
+        &valid,
+        "alias",
+        "name=\"y\" valueReference=\"2\"",
+        "name=\"y\" valueReference=\"1\"",
+    );
     let (_tmp, fmu) = load("md-alias", &xml);
     assert_eq!(fmu.unwrap().warnings(), &[]);
 }
@@ -50,32 +55,61 @@ fn tolerated_breaches_load_with_a_warning_naming_the_rule_and_run() {
         // The Reference FMU BouncingBall's breach: a parameter (x) listed as a dependency.
         (
             "parameter as dependency",
-            edit(&valid, "dep", y_output, "<Unknown index=\"3\" dependencies=\"1 2\"/>\n    </Outputs>"),
+            edit(
+                &valid,
+                "dep",
+                y_output,
+                "<Unknown index=\"3\" dependencies=\"1 2\"/>\n    </Outputs>",
+            ),
             "2.2.8",
-            vec!["Outputs", "\"y\"", "dependency variable \"x\" (index 1) is not a Known"],
+            vec![
+                "Outputs",
+                "\"y\"",
+                "dependency variable \"x\" (index 1) is not a Known",
+            ],
         ),
         (
             "InitialUnknowns not the required set",
-            edit(&valid, "iu", "<InitialUnknowns>\n      <Unknown index=\"3\"/>\n    </InitialUnknowns>", "<InitialUnknowns/>"),
+            edit(
+                &valid,
+                "iu",
+                "<InitialUnknowns>\n      <Unknown index=\"3\"/>\n    </InitialUnknowns>",
+                "<InitialUnknowns/>",
+            ),
             "2.2.8",
             vec!["InitialUnknowns lacks", "\"y\""],
         ),
         (
             "unit not in UnitDefinitions",
-            edit(&valid, "unit", "<Real start=\"1\"/>", "<Real start=\"1\" unit=\"bar\"/>"),
+            edit(
+                &valid,
+                "unit",
+                "<Real start=\"1\"/>",
+                "<Real start=\"1\" unit=\"bar\"/>",
+            ),
             "2.2.2",
             vec!["\"x\"", "unit \"bar\" is not defined in UnitDefinitions"],
         ),
         (
             "min above start",
-            edit(&valid, "min", "<Real start=\"1\"/>", "<Real start=\"1\" min=\"2\"/>"),
+            edit(
+                &valid,
+                "min",
+                "<Real start=\"1\"/>",
+                "<Real start=\"1\" min=\"2\"/>",
+            ),
             "2.2.7",
             vec!["\"x\"", "start = 1 is below min = 2"],
         ),
         (
             "non-structured name under the structured convention",
-            edit(&valid, "structured", "variableNamingConvention=\"flat\"", "variableNamingConvention=\"structured\"")
-                .replace("name=\"label\"", "name=\"label text\""),
+            edit(
+                &valid,
+                "structured",
+                "variableNamingConvention=\"flat\"",
+                "variableNamingConvention=\"structured\"",
+            )
+            .replace("name=\"label\"", "name=\"label text\""),
             "2.2.9",
             vec!["\"label text\"", "not a structured name"],
         ),
@@ -87,7 +121,12 @@ fn tolerated_breaches_load_with_a_warning_naming_the_rule_and_run() {
         ),
         (
             "continuous parameter",
-            edit(&valid, "variability", "causality=\"parameter\" variability=\"tunable\"", "causality=\"parameter\" variability=\"continuous\""),
+            edit(
+                &valid,
+                "variability",
+                "causality=\"parameter\" variability=\"tunable\"",
+                "causality=\"parameter\" variability=\"continuous\"",
+            ),
             "2.2.7",
             vec!["\"x\"", "variability=\"continuous\" is not allowed"],
         ),
@@ -96,21 +135,35 @@ fn tolerated_breaches_load_with_a_warning_naming_the_rule_and_run() {
         let (_tmp, fmu) = load("md-tolerated", &xml);
         let fmu = fmu.unwrap_or_else(|e| panic!("{label}: refused: {e}"));
         let warnings = fmu.warnings();
-        assert!(warnings.iter().all(|w| w.severity == Severity::Warn), "{label}: {warnings:#?}");
+        assert!(
+            warnings.iter().all(|w| w.severity == Severity::Warn),
+            "{label}: {warnings:#?}"
+        );
         let hit = warnings
             .iter()
             .find(|w| needles.iter().all(|n| w.message.contains(n)))
             .unwrap_or_else(|| panic!("{label}: no warning with {needles:?} in {warnings:#?}"));
         assert_eq!(hit.section, section, "{label}: {hit}");
-        assert!(hit.to_string().ends_with(&format!("(FMI 2.0 §{section})")), "{label}: {hit}");
+        assert!(
+            hit.to_string().ends_with(&format!("(FMI 2.0 §{section})")),
+            "{label}: {hit}"
+        );
         // And it runs.
         let inst = fmu.instantiate("tolerated", false, false).unwrap();
-        assert_eq!(inst.setup_experiment(None, 0.0, Some(1.0)), Status::Ok, "{label}");
+        assert_eq!(
+            inst.setup_experiment(None, 0.0, Some(1.0)),
+            Status::Ok,
+            "{label}"
+        );
         assert_eq!(inst.enter_initialization_mode(), Status::Ok, "{label}");
         assert_eq!(inst.exit_initialization_mode(), Status::Ok, "{label}");
         assert_eq!(inst.do_step(0.0, 0.5, true), Status::Ok, "{label}");
         let mut y = [0.0];
-        assert_eq!(inst.get_real(&[fmu.value_reference("y").unwrap().0], &mut y).unwrap(), Status::Ok);
+        assert_eq!(
+            inst.get_real(&[fmu.value_reference("y").unwrap().0], &mut y)
+                .unwrap(),
+            Status::Ok
+        );
         assert_eq!(inst.terminate(), Status::Ok, "{label}");
     }
 }
@@ -153,27 +206,47 @@ fn unsafe_descriptions_are_refused_by_name() {
     for (label, xml, needles) in cases {
         let (_tmp, result) = load("md-refused", &xml);
         let error = result.unwrap_err();
-        assert!(matches!(error, ImportError::ModelDescription { .. }), "{label}: {error:?}");
+        assert!(
+            matches!(error, ImportError::ModelDescription { .. }),
+            "{label}: {error:?}"
+        );
         let message = error.to_string();
-        for part in ["modelDescription.xml", "violates the FMI 2.0 rules that make running it unsafe"].iter().chain(&needles) {
+        for part in [
+            "modelDescription.xml",
+            "violates the FMI 2.0 rules that make running it unsafe",
+        ]
+        .iter()
+        .chain(&needles)
+        {
             assert!(message.contains(part), "{label}: {part:?} not in {message}");
         }
     }
     // Only the refusals are listed, not the warnings beside them.
-    let both = edit(&valid, "both", "name=\"u\"", "name=\"x\"").replace("<Real start=\"1\"/>", "<Real start=\"1\" unit=\"bar\"/>");
+    let both = edit(&valid, "both", "name=\"u\"", "name=\"x\"")
+        .replace("<Real start=\"1\"/>", "<Real start=\"1\" unit=\"bar\"/>");
     let message = load("md-refused-both", &both).1.unwrap_err().to_string();
-    assert!(message.contains("variable name \"x\"") && !message.contains("\"bar\""), "{message}");
+    assert!(
+        message.contains("variable name \"x\"") && !message.contains("\"bar\""),
+        "{message}"
+    );
 }
 
 /// The importer cannot know the binary's GUID: a description with another one loads, and the
 /// FMU's fmi2Instantiate, which receives the description's GUID, refuses it.
 #[test]
 fn a_guid_mismatch_is_refused_by_the_fmu_at_instantiation() {
-    let xml = model_description_xml("TestFmu").replace(GUID, "{00000000-0000-0000-0000-000000000000}");
+    let xml =
+        model_description_xml("TestFmu").replace(GUID, "{00000000-0000-0000-0000-000000000000}");
     let (_tmp, fmu) = load("md-guid", &xml);
     let fmu = fmu.unwrap();
     assert_eq!(fmu.warnings(), &[]);
     let error = fmu.instantiate("g", false, false).unwrap_err();
-    let ImportError::InstantiateFailed { log, .. } = &error else { panic!("{error:?}") };
-    assert!(log.iter().any(|r| r.message.contains("wrong GUID \"{00000000")), "{log:?}");
+    let ImportError::InstantiateFailed { log, .. } = &error else {
+        panic!("{error:?}")
+    };
+    assert!(
+        log.iter()
+            .any(|r| r.message.contains("wrong GUID \"{00000000")),
+        "{log:?}"
+    );
 }

@@ -33,7 +33,11 @@ fn real(inst: &Instance, vr: u32) -> f64 {
 }
 
 fn log_text(inst: &Instance) -> String {
-    inst.log().iter().map(|r| r.message.clone()).collect::<Vec<_>>().join("\n")
+    inst.log()
+        .iter()
+        .map(|r| r.message.clone())
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The ball's height and velocity at `t`, in closed form: flight k starts at the bounce time
@@ -72,7 +76,13 @@ fn bouncing_ball_loads_with_its_dependency_warning_and_bounces() {
         "{w}"
     );
 
-    let (h, v, der_h, der_v, e) = (vr(&fmu, "h"), vr(&fmu, "v"), vr(&fmu, "der(h)"), vr(&fmu, "der(v)"), vr(&fmu, "e"));
+    let (h, v, der_h, der_v, e) = (
+        vr(&fmu, "h"),
+        vr(&fmu, "v"),
+        vr(&fmu, "der(h)"),
+        vr(&fmu, "der(v)"),
+        vr(&fmu, "e"),
+    );
     let time = vr(&fmu, "time");
     let inst = fmu.instantiate("ball", false, true).unwrap();
     // A tunable parameter set before initialization.
@@ -82,11 +92,19 @@ fn bouncing_ball_loads_with_its_dependency_warning_and_bounces() {
     let (mut bounces, mut last_v) = (0, 0.0);
     for n in 0..300 {
         let t = f64::from(n) * step;
-        assert_eq!(inst.do_step(t, step, true), Status::Ok, "t = {t}: {}", log_text(&inst));
+        assert_eq!(
+            inst.do_step(t, step, true),
+            Status::Ok,
+            "t = {t}: {}",
+            log_text(&inst)
+        );
         let t = f64::from(n + 1) * step;
         let (h_ref, v_ref) = ball(t, 1.0, -9.81, 0.5, 0.1);
         let (h_t, v_t) = (real(&inst, h), real(&inst, v));
-        assert!((h_t - h_ref).abs() < 1e-9 && (v_t - v_ref).abs() < 1e-9, "t = {t}: h = {h_t} (ref {h_ref}), v = {v_t} (ref {v_ref})");
+        assert!(
+            (h_t - h_ref).abs() < 1e-9 && (v_t - v_ref).abs() < 1e-9,
+            "t = {t}: h = {h_t} (ref {h_ref}), v = {v_t} (ref {v_ref})"
+        );
         assert!(h_t >= -1e-12, "t = {t}: below the ground, h = {h_t}");
         assert!((real(&inst, time) - t).abs() < 1e-12, "t = {t}");
         assert_eq!(real(&inst, der_h), v_t);
@@ -98,20 +116,39 @@ fn bouncing_ball_loads_with_its_dependency_warning_and_bounces() {
     // Rebounds at 0.452, 0.903, 1.129, 1.242, 1.298 s; the sixth impact, at 1.326 s, would
     // rebound at 0.069 m/s, below v_min: the ball rests.
     assert_eq!(bounces, 5, "bounces");
-    assert_eq!((real(&inst, h), real(&inst, v), real(&inst, der_v)), (0.0, 0.0, 0.0));
+    assert_eq!(
+        (real(&inst, h), real(&inst, v), real(&inst, der_v)),
+        (0.0, 0.0, 0.0)
+    );
     // e is tunable: it may change while stepping; g is fixed: it may not.
     assert_eq!(inst.set_real(&[e], &[0.9]).unwrap(), Status::Ok);
     assert_eq!(inst.terminate(), Status::Ok);
     assert_eq!(inst.do_step(3.0, step, true), Status::Error);
-    assert!(log_text(&inst).contains("fmi2DoStep: illegal call sequence (state terminated)"), "{}", log_text(&inst));
+    assert!(
+        log_text(&inst).contains("fmi2DoStep: illegal call sequence (state terminated)"),
+        "{}",
+        log_text(&inst)
+    );
 
     let fixed = fmu.instantiate("fixed", false, false).unwrap();
     initialize(&fixed, 1.0);
-    assert_eq!(fixed.set_real(&[vr(&fmu, "g")], &[-1.0]).unwrap(), Status::Error);
-    assert!(log_text(&fixed).contains("fmi2SetReal: value reference 5 cannot be set in state stepComplete"), "{}", log_text(&fixed));
+    assert_eq!(
+        fixed.set_real(&[vr(&fmu, "g")], &[-1.0]).unwrap(),
+        Status::Error
+    );
+    assert!(
+        log_text(&fixed)
+            .contains("fmi2SetReal: value reference 5 cannot be set in state stepComplete"),
+        "{}",
+        log_text(&fixed)
+    );
     let range = fmu.instantiate("range", false, false).unwrap();
     assert_eq!(range.set_real(&[e], &[1.5]).unwrap(), Status::Error);
-    assert!(log_text(&range).contains("value reference 6 is out of range"), "{}", log_text(&range));
+    assert!(
+        log_text(&range).contains("value reference 6 is out of range"),
+        "{}",
+        log_text(&range)
+    );
 }
 
 #[test]
@@ -122,13 +159,33 @@ fn feedthrough_passes_every_type_through_and_counts_seconds() {
     let v = |name: &str| vr(&fmu, name);
 
     // Parameters of every type, before initialization.
-    assert_eq!(inst.set_real(&[v("Float64_fixed_parameter")], &[2.5]).unwrap(), Status::Ok);
-    assert_eq!(inst.set_integer(&[v("Int32_parameter"), v("Enumeration_parameter")], &[7, 3]).unwrap(), Status::Ok);
-    assert_eq!(inst.set_boolean(&[v("Boolean_parameter")], &[true]).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.set_real(&[v("Float64_fixed_parameter")], &[2.5])
+            .unwrap(),
+        Status::Ok
+    );
+    assert_eq!(
+        inst.set_integer(&[v("Int32_parameter"), v("Enumeration_parameter")], &[7, 3])
+            .unwrap(),
+        Status::Ok
+    );
+    assert_eq!(
+        inst.set_boolean(&[v("Boolean_parameter")], &[true])
+            .unwrap(),
+        Status::Ok
+    );
     let mut text = vec![String::new()];
-    assert_eq!(inst.get_string(&[v("String_parameter")], &mut text).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.get_string(&[v("String_parameter")], &mut text)
+            .unwrap(),
+        Status::Ok
+    );
     assert_eq!(text[0], "Set me!", "the start value");
-    assert_eq!(inst.set_string(&[v("String_parameter")], &["set, with spaces"]).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.set_string(&[v("String_parameter")], &["set, with spaces"])
+            .unwrap(),
+        Status::Ok
+    );
     initialize(&inst, 3.0);
 
     // Inputs of every type; the outputs follow at once (direct feedthrough).
@@ -138,12 +195,24 @@ fn feedthrough_passes_every_type_through_and_counts_seconds() {
     let int_out = [v("Int32_output"), v("Enumeration_output"), v("counter")];
     assert_eq!(inst.set_real(&real_in, &[1.25, -3e-7]).unwrap(), Status::Ok);
     assert_eq!(inst.set_integer(&int_in, &[-42, 2]).unwrap(), Status::Ok);
-    assert_eq!(inst.set_boolean(&[v("Boolean_input")], &[true]).unwrap(), Status::Ok);
-    assert_eq!(inst.set_string(&[v("String_input")], &["ünïcødé ✓"]).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.set_boolean(&[v("Boolean_input")], &[true]).unwrap(),
+        Status::Ok
+    );
+    assert_eq!(
+        inst.set_string(&[v("String_input")], &["ünïcødé ✓"])
+            .unwrap(),
+        Status::Ok
+    );
     for n in 0..=12 {
         let t = f64::from(n) * 0.25;
         if n > 0 {
-            assert_eq!(inst.do_step(t - 0.25, 0.25, true), Status::Ok, "{}", log_text(&inst));
+            assert_eq!(
+                inst.do_step(t - 0.25, 0.25, true),
+                Status::Ok,
+                "{}",
+                log_text(&inst)
+            );
         }
         let mut reals = [0.0; 2];
         assert_eq!(inst.get_real(&real_out, &mut reals).unwrap(), Status::Ok);
@@ -153,22 +222,42 @@ fn feedthrough_passes_every_type_through_and_counts_seconds() {
         // Stair: the counter steps at every full second.
         assert_eq!(ints, [-42, 2, 1 + n / 4], "t = {t}");
         let mut b = [false];
-        assert_eq!(inst.get_boolean(&[v("Boolean_output")], &mut b).unwrap(), Status::Ok);
+        assert_eq!(
+            inst.get_boolean(&[v("Boolean_output")], &mut b).unwrap(),
+            Status::Ok
+        );
         assert!(b[0], "t = {t}");
         let mut s = vec![String::new()];
-        assert_eq!(inst.get_string(&[v("String_output")], &mut s).unwrap(), Status::Ok);
+        assert_eq!(
+            inst.get_string(&[v("String_output")], &mut s).unwrap(),
+            Status::Ok
+        );
         assert_eq!(s[0], "ünïcødé ✓", "t = {t}");
     }
     // The parameters kept their values.
     let mut ints = [0; 2];
-    assert_eq!(inst.get_integer(&[v("Int32_parameter"), v("Enumeration_parameter")], &mut ints).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.get_integer(
+            &[v("Int32_parameter"), v("Enumeration_parameter")],
+            &mut ints
+        )
+        .unwrap(),
+        Status::Ok
+    );
     assert_eq!(ints, [7, 3]);
     let mut s = vec![String::new()];
-    assert_eq!(inst.get_string(&[v("String_parameter")], &mut s).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.get_string(&[v("String_parameter")], &mut s).unwrap(),
+        Status::Ok
+    );
     assert_eq!(s[0], "set, with spaces");
     assert_eq!(real(&inst, v("Float64_fixed_parameter")), 2.5);
     // A tunable parameter may change while stepping.
-    assert_eq!(inst.set_real(&[v("Float64_tunable_parameter")], &[4.0]).unwrap(), Status::Ok);
+    assert_eq!(
+        inst.set_real(&[v("Float64_tunable_parameter")], &[4.0])
+            .unwrap(),
+        Status::Ok
+    );
     assert_eq!(real(&inst, v("Float64_tunable_parameter")), 4.0);
     assert_eq!(inst.terminate(), Status::Ok);
 
@@ -176,15 +265,31 @@ fn feedthrough_passes_every_type_through_and_counts_seconds() {
     // no item, an output.
     type Call<'a> = &'a dyn Fn(&Instance) -> Status;
     let cases: [(&str, Call, &str); 3] = [
-        ("String_parameter", &|i| i.set_string(&[v("String_parameter")], &["late"]).unwrap(), "fmi2SetString: value reference 0 cannot be set"),
-        ("Enumeration_input", &|i| i.set_integer(&[v("Enumeration_input")], &[4]).unwrap(), "fmi2SetInteger: the value for value reference 5 is out of range"),
-        ("String_output", &|i| i.set_string(&[v("String_output")], &["x"]).unwrap(), "fmi2SetString: value reference 2 cannot be set"),
+        (
+            "String_parameter",
+            &|i| i.set_string(&[v("String_parameter")], &["late"]).unwrap(),
+            "fmi2SetString: value reference 0 cannot be set",
+        ),
+        (
+            "Enumeration_input",
+            &|i| i.set_integer(&[v("Enumeration_input")], &[4]).unwrap(),
+            "fmi2SetInteger: the value for value reference 5 is out of range",
+        ),
+        (
+            "String_output",
+            &|i| i.set_string(&[v("String_output")], &["x"]).unwrap(),
+            "fmi2SetString: value reference 2 cannot be set",
+        ),
     ];
     for (name, call, expected) in cases {
         let inst = fmu.instantiate(name, false, false).unwrap();
         initialize(&inst, 1.0);
         assert_eq!(call(&inst), Status::Error, "{name}");
-        assert!(log_text(&inst).contains(expected), "{name}: {}", log_text(&inst));
+        assert!(
+            log_text(&inst).contains(expected),
+            "{name}: {}",
+            log_text(&inst)
+        );
         // The error state allows no more steps.
         assert_eq!(inst.do_step(0.0, 0.25, true), Status::Error, "{name}");
     }
@@ -202,7 +307,13 @@ fn the_reference_fmus_open_from_archives() {
         let tmp = TempDir::new(&format!("reference-archive-{model}"));
         let archive = tmp.path().join(format!("{model}.fmu"));
         let entry = format!("binaries/{platform}/{model}.{extension}");
-        write_zip(&archive, &[Entry::File("modelDescription.xml", &xml), Entry::File(&entry, &so)]);
+        write_zip(
+            &archive,
+            &[
+                Entry::File("modelDescription.xml", &xml),
+                Entry::File(&entry, &so),
+            ],
+        );
         let fmu = Fmu::open(&archive, &tmp.path().join("unpacked")).unwrap();
         assert_eq!(fmu.model_description().model_name, model);
         let inst = fmu.instantiate(model, false, false).unwrap();

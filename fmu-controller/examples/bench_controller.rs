@@ -21,10 +21,18 @@ use std::time::Instant;
 const H: f64 = 1e-3;
 
 fn controller() -> Instance<JointSpaceController> {
-    let mut c = Instance::<JointSpaceController>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
+    let mut c = Instance::<JointSpaceController>::new(Logger::new(
+        None,
+        std::ptr::null_mut(),
+        "bench",
+        false,
+    ));
     assert_eq!(c.setup_experiment(None, 0.0, None), fmi2Status::OK);
     assert_eq!(c.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]), fmi2Status::OK);
+    assert_eq!(
+        c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]),
+        fmi2Status::OK
+    );
     assert_eq!(c.exit_initialization_mode(), fmi2Status::OK);
     c
 }
@@ -35,7 +43,11 @@ fn feedback(t: f64) -> (f64, f64) {
     let tau = ((t % 1.0) - 0.1) / 0.5;
     let s = tau.clamp(0.0, 1.0);
     let shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-    let dshape = if (0.0..=1.0).contains(&tau) { 30.0 * s * s * (1.0 - s) * (1.0 - s) / 0.5 } else { 0.0 };
+    let dshape = if (0.0..=1.0).contains(&tau) {
+        30.0 * s * s * (1.0 - s) * (1.0 - s) / 0.5
+    } else {
+        0.0
+    };
     (0.10 + 0.10 * shape - 2e-4, 0.10 * dshape)
 }
 
@@ -57,7 +69,10 @@ fn main() {
     let out = [V::I_V as u32];
     // Precomputed feedback so that only the FMU calls are timed.
     let period = 1000;
-    let fb: Vec<[f64; 2]> = (0..period).map(|k| feedback(k as f64 * H)).map(|(x, v)| [x, v]).collect();
+    let fb: Vec<[f64; 2]> = (0..period)
+        .map(|k| feedback(k as f64 * H))
+        .map(|(x, v)| [x, v])
+        .collect();
 
     let mut full = Vec::new();
     let mut set_get = Vec::new();
@@ -114,7 +129,13 @@ fn main() {
     println!("  set x_p,v_p + doStep:           min {s_min:.1} ns, median {s_med:.1} ns");
     println!(
         "aim well under 1 µs per cycle: {} (median {:.3} µs)",
-        if f_med < 500.0 { "MET" } else if f_med < 1000.0 { "under 1 µs, but not by far" } else { "NOT MET" },
+        if f_med < 500.0 {
+            "MET"
+        } else if f_med < 1000.0 {
+            "under 1 µs, but not by far"
+        } else {
+            "NOT MET"
+        },
         f_med * 1e-3
     );
 }

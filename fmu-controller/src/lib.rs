@@ -7,15 +7,15 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
+use law_fmu::FLOW_VELOCITY;
 use nalgebra::SVector;
 use servo_physics::control::{
-    advance_integral, evaluate_reference, to_joint, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams,
-    Space, Trajectory,
+    advance_integral, evaluate_reference, to_joint, JointSpaceLaw, JointTrajectory, LawOutput,
+    Profile, ReferenceParams, Space, Trajectory,
 };
 use servo_physics::mechanism::beam::Beam;
 use servo_physics::PlantParams;
 use std::sync::OnceLock;
-use law_fmu::FLOW_VELOCITY;
 use variables::{LAW, REFERENCE, REFERENCE_SPACE, V};
 
 /// The controller FMU's static description.
@@ -30,7 +30,12 @@ pub fn info() -> &'static ModelInfo {
         version: env!("CARGO_PKG_VERSION"),
         can_interpolate_inputs: false,
         enumerations: &[FLOW_VELOCITY, REFERENCE, REFERENCE_SPACE],
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: None },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 1e-3,
+            tolerance: None,
+        },
         variables: variables::all(),
         log_categories: &[],
         structured_names: false,
@@ -96,7 +101,11 @@ impl JointSpaceController {
     /// The joint-space reference at time `t` (generator or external inputs).
     fn reference(&self, store: &Store, t: f64) -> Result<Trajectory, String> {
         let Some(profile) = profile(store) else {
-            return Ok(Trajectory { x: store.real(V::X_DES), v: store.real(V::V_DES), a: store.real(V::A_DES) });
+            return Ok(Trajectory {
+                x: store.real(V::X_DES),
+                v: store.real(V::V_DES),
+                a: store.real(V::A_DES),
+            });
         };
         let task = evaluate_reference(profile, &reference_params(store), t);
         to_joint(&self.law.mechanism, self.r_3, space(store), task)
@@ -107,9 +116,15 @@ impl JointSpaceController {
         let reference = self.reference(store, t)?;
         let settings = LAW.settings(store);
         let one = |v: f64| SVector::<f64, 1>::new(v);
-        let joint = JointTrajectory { x: one(reference.x), v: one(reference.v), a: one(reference.a) };
+        let joint = JointTrajectory {
+            x: one(reference.x),
+            v: one(reference.v),
+            a: one(reference.a),
+        };
         let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
-        let out = self.law.evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
+        let out = self
+            .law
+            .evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
         Ok((reference, out))
     }
 
@@ -126,7 +141,12 @@ impl Model for JointSpaceController {
 
     fn new(store: &Store) -> Self {
         let p = model_of(store);
-        JointSpaceController { law: law_of(&p), r_3: p.beam.r_3, z: 0.0, saturated: false }
+        JointSpaceController {
+            law: law_of(&p),
+            r_3: p.beam.r_3,
+            z: 0.0,
+            saturated: false,
+        }
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
@@ -138,7 +158,8 @@ impl Model for JointSpaceController {
         let p = model_of(store);
         p.validate().map_err(|e| format!("controller model: {e}"))?;
         let rp = reference_params(store);
-        rp.validate().map_err(|(name, why)| format!("{name}: {why}"))?;
+        rp.validate()
+            .map_err(|(name, why)| format!("{name}: {why}"))?;
         self.law = law_of(&p);
         self.r_3 = p.beam.r_3;
         self.z = 0.0;
@@ -172,14 +193,34 @@ impl Model for JointSpaceController {
 
     /// z ← z + e(t)·h (forward Euler on the communication grid); a warning once per
     /// saturation episode.
-    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        t: f64,
+        h: f64,
+    ) -> Result<(), StepFailure> {
         let inputs = [V::X_P, V::V_P, V::X_DES, V::V_DES, V::A_DES].map(|v| store.real(v));
         if inputs.iter().any(|x| !x.is_finite()) {
-            return Err(StepFailure { t_reached: t, message: format!("an input is not finite: {inputs:?}") });
+            return Err(StepFailure {
+                t_reached: t,
+                message: format!("an input is not finite: {inputs:?}"),
+            });
         }
-        let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure { t_reached: t, message })?;
-        let what = if out.force_saturated { "the force demand exceeds what the actuator can make" } else { "|i_v| is clamped to i_max" };
-        let detail = format_args!("{what} (F = {:.1} N, i_v = {:.3} mA)", out.force[0], out.i_v[0] * 1e3);
+        let (_, out) = self.evaluate(store, t).map_err(|message| StepFailure {
+            t_reached: t,
+            message,
+        })?;
+        let what = if out.force_saturated {
+            "the force demand exceeds what the actuator can make"
+        } else {
+            "|i_v| is clamped to i_max"
+        };
+        let detail = format_args!(
+            "{what} (F = {:.1} N, i_v = {:.3} mA)",
+            out.force[0],
+            out.i_v[0] * 1e3
+        );
         law_fmu::warn_saturation(ctx, &mut self.saturated, out.saturated(), t, detail);
         self.z = advance_integral(&SVector::<f64, 1>::new(self.z), &out.e, h)[0];
         Ok(())
@@ -197,7 +238,12 @@ impl Model for JointSpaceController {
             return Err("the controller state holds a non-finite integral".into());
         }
         let p = model_of(store);
-        Ok(JointSpaceController { law: law_of(&p), r_3: p.beam.r_3, z, saturated })
+        Ok(JointSpaceController {
+            law: law_of(&p),
+            r_3: p.beam.r_3,
+            z,
+            saturated,
+        })
     }
 }
 

@@ -12,11 +12,20 @@ pub const REFERENCE: EnumerationType = EnumerationType {
     name: "Reference",
     description: "Source of the desired actuator trajectory",
     items: &[
-        ("external", "From the inputs x_des, v_des, a_des (joint space)"),
+        (
+            "external",
+            "From the inputs x_des, v_des, a_des (joint space)",
+        ),
         ("hold", "Constant x_start"),
         ("step", "x_start before t_start, x_end from t_start on"),
-        ("quintic", "Minimum-jerk move from x_start to x_end over duration from t_start"),
-        ("sine", "x_start + amplitude·sin(2π·frequency·(t − t_start)) from t_start"),
+        (
+            "quintic",
+            "Minimum-jerk move from x_start to x_end over duration from t_start",
+        ),
+        (
+            "sine",
+            "x_start + amplitude·sin(2π·frequency·(t − t_start)) from t_start",
+        ),
     ],
 };
 
@@ -26,17 +35,34 @@ pub const REFERENCE_SPACE: EnumerationType = EnumerationType {
     description: "Coordinates of the reference generator's numbers",
     items: &[
         ("joint", "Piston displacement x_p, m"),
-        ("beam", "Beam angle phi, rad (mapped by the inverse kinematics)"),
-        ("tip", "Load height y = r_3·sin(phi), m (mapped by the inverse kinematics)"),
+        (
+            "beam",
+            "Beam angle phi, rad (mapped by the inverse kinematics)",
+        ),
+        (
+            "tip",
+            "Load height y = r_3·sin(phi), m (mapped by the inverse kinematics)",
+        ),
     ],
 };
 
-const fn input(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Input, Continuous).start(0.0).unit(unit).display_unit(display).describe(description)
+const fn input(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Input, Continuous)
+        .start(0.0)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
 }
 
 const fn tunable(name: &'static str, start: f64, description: &'static str) -> Variable {
-    Variable::real(name, Parameter, Tunable).start(start).describe(description)
+    Variable::real(name, Parameter, Tunable)
+        .start(start)
+        .describe(description)
 }
 
 const ALL_INPUTS: &[&str] = &["x_p", "v_p", "x_des", "v_des", "a_des"];

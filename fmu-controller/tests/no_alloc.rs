@@ -12,11 +12,22 @@ test_support::install_counting_allocator!();
 use test_support::allocations_in;
 
 fn controller(reference: i32) -> Instance<JointSpaceController> {
-    let mut c = Instance::<JointSpaceController>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
-    assert_eq!(c.set_integer(&[V::REFERENCE as u32], &[reference]), fmi2Status::OK);
+    let mut c = Instance::<JointSpaceController>::new(Logger::new(
+        None,
+        std::ptr::null_mut(),
+        "test",
+        false,
+    ));
+    assert_eq!(
+        c.set_integer(&[V::REFERENCE as u32], &[reference]),
+        fmi2Status::OK
+    );
     assert_eq!(c.setup_experiment(None, 0.0, None), fmi2Status::OK);
     assert_eq!(c.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]), fmi2Status::OK);
+    assert_eq!(
+        c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]),
+        fmi2Status::OK
+    );
     assert_eq!(c.exit_initialization_mode(), fmi2Status::OK);
     c
 }
@@ -26,7 +37,10 @@ fn controller(reference: i32) -> Instance<JointSpaceController> {
 fn check(reference: i32) {
     let mut c = controller(reference);
     let h = 1e-3;
-    let (inputs, outputs) = ([V::X_P as u32, V::V_P as u32], [V::I_V as u32, V::X_REF as u32, V::V_REF as u32]);
+    let (inputs, outputs) = (
+        [V::X_P as u32, V::V_P as u32],
+        [V::I_V as u32, V::X_REF as u32, V::V_REF as u32],
+    );
     let mut y = [0.0; 3];
     let mut sat = [false];
     let mut ok = true;
@@ -49,7 +63,10 @@ fn check(reference: i32) {
     });
     assert!(ok, "a call failed or the law saturated");
     assert!(y[0].is_finite());
-    assert_eq!(n, 0, "{n} allocations in 100 controller cycles (reference {reference})");
+    assert_eq!(
+        n, 0,
+        "{n} allocations in 100 controller cycles (reference {reference})"
+    );
 }
 
 #[test]

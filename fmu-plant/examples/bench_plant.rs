@@ -83,14 +83,24 @@ fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
     let mut x_p = vec![x[X_P]];
     for (k, &i) in u.iter().enumerate() {
         let mut t = k as f64 * H;
-        let step = Step { plant: &plant, ports, i_0: i, slope: 0.0, t_0: t };
+        let step = Step {
+            plant: &plant,
+            ports,
+            i_0: i,
+            slope: 0.0,
+            t_0: t,
+        };
         ports = if fd {
             let mut sys = FdJacobian(step);
-            solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+            solver
+                .advance(&mut sys, &mut t, &mut x, k as f64 * H + H)
+                .expect("advance");
             sys.0.ports
         } else {
             let mut sys = step;
-            solver.advance(&mut sys, &mut t, &mut x, k as f64 * H + H).expect("advance");
+            solver
+                .advance(&mut sys, &mut t, &mut x, k as f64 * H + H)
+                .expect("advance");
             sys.ports
         };
         x_p.push(x[X_P]);
@@ -101,7 +111,11 @@ fn run_mirror(tol: f64, u: &[f64], fd: bool) -> (Vec<f64>, Stats, f64) {
 /// Wall time of `reps` runs through fresh instances (initialisation excluded and timed
 /// apart): the walls, the initialisations and the last run's x_p.
 fn timed_runs(tol: f64, u: &[f64], reps: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let (mut walls, mut inits, mut x_fmu) = (Vec::with_capacity(reps), Vec::with_capacity(reps), Vec::new());
+    let (mut walls, mut inits, mut x_fmu) = (
+        Vec::with_capacity(reps),
+        Vec::with_capacity(reps),
+        Vec::new(),
+    );
     for _ in 0..reps {
         let t0 = Instant::now();
         let mut inst = initialised(tol);
@@ -116,14 +130,20 @@ fn timed_runs(tol: f64, u: &[f64], reps: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// `"key": number` from a JSON line (no JSON crate in the workspace).
 fn json_number(s: &str, key: &str) -> Option<f64> {
     let pat = format!("\"{key}\":");
     let rest = s[s.find(&pat)? + pat.len()..].trim_start();
-    let end = rest.find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c))).unwrap_or(rest.len());
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+        .unwrap_or(rest.len());
     rest[..end].parse().ok()
 }
 
@@ -132,19 +152,36 @@ fn scipy(root: &Path, rtol: f64, atol: &State) -> Result<(f64, f64, f64), String
     let python = root.join(".venv/bin/python");
     let script = root.join("python/bench_scipy.py");
     if !python.exists() {
-        return Err(format!("{} is missing (run scripts/venv.sh)", python.display()));
+        return Err(format!(
+            "{} is missing (run scripts/venv.sh)",
+            python.display()
+        ));
     }
     let out = Command::new(&python)
         .arg(&script)
-        .args(["--rtol", &format!("{rtol:e}"), "--atol", &atol.iter().map(|a| format!("{a:e}")).collect::<Vec<_>>().join(","), "--json"])
+        .args([
+            "--rtol",
+            &format!("{rtol:e}"),
+            "--atol",
+            &atol
+                .iter()
+                .map(|a| format!("{a:e}"))
+                .collect::<Vec<_>>()
+                .join(","),
+            "--json",
+        ])
         .current_dir(root)
         .output()
         .map_err(|e| format!("cannot run {}: {e}", python.display()))?;
     if !out.status.success() {
-        return Err(format!("bench_scipy.py failed: {}", String::from_utf8_lossy(&out.stderr)));
+        return Err(format!(
+            "bench_scipy.py failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
     }
     let line = String::from_utf8_lossy(&out.stdout);
-    let wall = json_number(&line, "wall_per_simulated_s").ok_or("no wall_per_simulated_s in the output")?;
+    let wall = json_number(&line, "wall_per_simulated_s")
+        .ok_or("no wall_per_simulated_s in the output")?;
     let nfev = json_number(&line, "nfev").unwrap_or(f64::NAN);
     let x_end = json_number(&line, "x_p_end").unwrap_or(f64::NAN);
     Ok((wall, nfev, x_end))
@@ -167,7 +204,13 @@ fn main() {
     // benches that time scipy at the same tolerances (python/tests/test_bench_scipy.py).
     if args.iter().any(|a| a == "--print-atol") {
         let atol = tolerances(1e-6, &PlantParams::default().actuator).atol;
-        println!("{}", atol.iter().map(|a| format!("{a:e}")).collect::<Vec<_>>().join(","));
+        println!(
+            "{}",
+            atol.iter()
+                .map(|a| format!("{a:e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        );
         return;
     }
 
@@ -175,7 +218,9 @@ fn main() {
     let mut probe = initialised(tol);
     let mut ih = [0.0];
     assert_eq!(probe.get_real(&[V::I_HOLD as u32], &mut ih), fmi2Status::OK);
-    let u: Vec<f64> = (0..N).map(|k| support::profile_current(ih[0], k as f64 * H)).collect();
+    let u: Vec<f64> = (0..N)
+        .map(|k| support::profile_current(ih[0], k as f64 * H))
+        .collect();
 
     if once {
         let mut inst = initialised(tol);
@@ -183,7 +228,9 @@ fn main() {
         println!("x_p(1 s) = {:.9} m", x[N]);
         return;
     }
-    println!("plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}");
+    println!(
+        "plant FMU, 1 s of the test profile, ZOH on a 1 ms grid (1000 doSteps), tolerance {tol:e}"
+    );
 
     let (mut walls, mut inits, x_fmu) = timed_runs(tol, &u, reps);
     let wall_min = walls.iter().copied().fold(f64::INFINITY, f64::min);
@@ -197,7 +244,11 @@ fn main() {
 
     // Work counters from the mirror; it must reproduce the FMU bit for bit.
     let (x_mirror, stats, _) = run_mirror(tol, &u, false);
-    let same = x_mirror.len() == x_fmu.len() && x_mirror.iter().zip(&x_fmu).all(|(a, b)| a.to_bits() == b.to_bits());
+    let same = x_mirror.len() == x_fmu.len()
+        && x_mirror
+            .iter()
+            .zip(&x_fmu)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
     println!(
         "  integrator work per simulated second: {} steps, {} rejected, {} RHS evaluations, {} Jacobians, {} LU \
          ({:.1} RHS per step){}",
@@ -214,10 +265,17 @@ fn main() {
     // The edges (plant.md "Entrained air and cavitation"): a saturated retract into the end
     // stop and a 50 Hz bang-bang current, which drain a chamber to the air's few mbar.
     let retract = vec![-20e-3; N];
-    let bang: Vec<f64> = (0..N).map(|k| if (k / 10) % 2 == 0 { 15e-3 } else { -15e-3 }).collect();
-    for (name, profile) in [("saturated retract (−20 mA from 0.10 m)", &retract), ("50 Hz bang-bang ±15 mA", &bang)] {
+    let bang: Vec<f64> = (0..N)
+        .map(|k| if (k / 10) % 2 == 0 { 15e-3 } else { -15e-3 })
+        .collect();
+    for (name, profile) in [
+        ("saturated retract (−20 mA from 0.10 m)", &retract),
+        ("50 Hz bang-bang ±15 mA", &bang),
+    ] {
         let (_, s, _) = run_mirror(tol, profile, false);
-        let mut walls: Vec<f64> = (0..reps.min(5)).map(|_| run_mirror(tol, profile, false).2).collect();
+        let mut walls: Vec<f64> = (0..reps.min(5))
+            .map(|_| run_mirror(tol, profile, false).2)
+            .collect();
         println!(
             "  {name}: {} steps, {} rejected, {} RHS evaluations per simulated second; median {:.3} ms",
             s.steps,
@@ -237,7 +295,11 @@ fn main() {
     let mut acc = 0.0;
     for k in 0..n_rhs {
         x[X_P] = 0.10 + 1e-9 * (k % 7) as f64;
-        let f = plant.derivatives(std::hint::black_box(&x), std::hint::black_box(2e-3), &mut ports);
+        let f = plant.derivatives(
+            std::hint::black_box(&x),
+            std::hint::black_box(2e-3),
+            &mut ports,
+        );
         acc += f[0];
     }
     let rhs_ns = t0.elapsed().as_secs_f64() / n_rhs as f64 * 1e9;
@@ -263,7 +325,11 @@ fn main() {
         an_walls.push(run_mirror(tol, &u, false).2);
     }
     let (fd_med, an_med) = (median(&mut fd_walls), median(&mut an_walls));
-    let dev = fd_x.iter().zip(&x_fmu).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let dev = fd_x
+        .iter()
+        .zip(&x_fmu)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     println!(
         "  Jacobian by forward differences instead (baseline): median {:.3} ms, {} steps, {} rejected, {} RHS; \
          analytic/differences wall ratio {:.2} (median of {reps} runs each, interleaved); max |Δx_p| {dev:.1e} m",

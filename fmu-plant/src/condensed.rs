@@ -65,7 +65,9 @@ impl LinearSolver<N_STATES> for PlantLu {
 
 /// Each eliminated row is exactly zero outside its diagonal and its one coupling.
 fn has_plant_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
-    CHAINS.iter().all(|&(e, c, _)| (0..N_STATES).all(|j| j == e || j == c || m[(e, j)] == 0.0))
+    CHAINS
+        .iter()
+        .all(|&(e, c, _)| (0..N_STATES).all(|j| j == e || j == c || m[(e, j)] == 0.0))
 }
 
 impl Condensed {
@@ -102,7 +104,12 @@ impl Condensed {
                 r[(a, c_at)] -= update;
             }
         }
-        DenseLu::factor(r).map(|lu| Condensed { lu, inv_pivot, coupling, w })
+        DenseLu::factor(r).map(|lu| Condensed {
+            lu,
+            inv_pivot,
+            coupling,
+            w,
+        })
     }
 
     #[inline]

@@ -10,12 +10,12 @@ use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
-use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::actuator::validity::{Severity, Validity};
 use servo_physics::actuator::Actuator;
+use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 use std::sync::OnceLock;
-use variables::{V, PARAM_BASE};
+use variables::{PARAM_BASE, V};
 
 /// The plant FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -23,13 +23,19 @@ pub fn info() -> &'static ModelInfo {
     INFO.get_or_init(|| ModelInfo {
         model_name: "HydraulicServo",
         model_identifier: "HydraulicServo",
-        description: "Electrohydraulic servo: four-orifice servovalve with leakage, R-I-C supply and \
+        description:
+            "Electrohydraulic servo: four-orifice servovalve with leakage, R-I-C supply and \
                       return hoses, cylinder chambers and the 1-dof beam mechanism with friction \
                       (Davliakos & Papadopoulos, eqs. 1-8, 16, 17a-h)",
         version: env!("CARGO_PKG_VERSION"),
         can_interpolate_inputs: true,
         enumerations: &[],
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 1e-3, tolerance: Some(1e-6) },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 1e-3,
+            tolerance: Some(1e-6),
+        },
         variables: variables::all(),
         log_categories: &[],
         structured_names: false,
@@ -40,7 +46,16 @@ pub fn info() -> &'static ModelInfo {
 /// ([`Actuator::full_scales`]), the rated-flow speed Q_N/A_1 for v_p and the stroke for x_p.
 pub fn full_scales(p: &ActuatorParams) -> State {
     let h = Actuator::new(*p).full_scales();
-    State::from([h[0], h[1], h[2], h[3], h[4], h[5], p.Q_N.abs() / p.A_1.abs(), p.stroke.abs()])
+    State::from([
+        h[0],
+        h[1],
+        h[2],
+        h[3],
+        h[4],
+        h[5],
+        p.Q_N.abs() / p.A_1.abs(),
+        p.stroke.abs(),
+    ])
 }
 
 /// The integrator tolerances for relative tolerance `rtol`: `atol_i = rtol·full scale_i`
@@ -164,7 +179,9 @@ impl Model for HydraulicServo {
         if let Some(index) = vr.checked_sub(PARAM_BASE) {
             params_of(store).check(index, value)?;
         } else if vr == V::X_0 as usize {
-            params_of(store).validate_x0(value).map_err(|e| e.to_string())?;
+            params_of(store)
+                .validate_x0(value)
+                .map_err(|e| e.to_string())?;
         }
         Ok(())
     }
@@ -178,7 +195,9 @@ impl Model for HydraulicServo {
         let x_0 = store.real(V::X_0);
         p.validate_x0(x_0).map_err(|e| e.to_string())?;
         let plant = Plant::new(p);
-        let eq = plant.equilibrium(x_0).map_err(|e| format!("no static equilibrium at x_0 = {x_0} m: {e}"))?;
+        let eq = plant
+            .equilibrium(x_0)
+            .map_err(|e| format!("no static equilibrium at x_0 = {x_0} m: {e}"))?;
         self.plant = plant;
         self.x = eq.state;
         self.at_x = plant.state_outputs(&self.x);
@@ -224,12 +243,27 @@ impl Model for HydraulicServo {
         Ok(())
     }
 
-    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        t: f64,
+        h: f64,
+    ) -> Result<(), StepFailure> {
         let (i_0, slope) = (store.real(V::I_V), store.slope(V::I_V));
         if !(i_0.is_finite() && slope.is_finite()) {
-            return Err(StepFailure { t_reached: t, message: format!("input i_v = {i_0} (slope {slope}) is not finite") });
+            return Err(StepFailure {
+                t_reached: t,
+                message: format!("input i_v = {i_0} (slope {slope}) is not finite"),
+            });
         }
-        let mut step = Step { plant: &self.plant, ports: self.ports, i_0, slope, t_0: t };
+        let mut step = Step {
+            plant: &self.plant,
+            ports: self.ports,
+            i_0,
+            slope,
+            t_0: t,
+        };
         let (mut time, mut x) = (t, self.x);
         let result = self.solver.advance(&mut step, &mut time, &mut x, t + h);
         let ports = step.ports;
@@ -239,7 +273,10 @@ impl Model for HydraulicServo {
             self.ports = ports;
         }
         self.report_cavitation(ctx, time);
-        result.map_err(|e| StepFailure { t_reached: e.time(), message: format!("the integrator stopped: {e}") })
+        result.map_err(|e| StepFailure {
+            t_reached: e.time(),
+            message: format!("the integrator stopped: {e}"),
+        })
     }
 
     fn write_state(&self, w: &mut ByteWriter) {
@@ -253,21 +290,36 @@ impl Model for HydraulicServo {
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let x: [f64; N_STATES] = r.f64s()?;
         let ports = PortPressures::from_words(r.f64s()?);
-        let validity = Validity { cavitating: r.bool()?, negative: r.bool()? };
+        let validity = Validity {
+            cavitating: r.bool()?,
+            negative: r.bool()?,
+        };
         let solver_state = SolverState::from_words(r.f64s()?)?;
         // The port models' slopes may be anything: a non-finite prediction falls back to the
         // solver's own start.
-        if !(x.iter().all(|v| v.is_finite()) && ports.p_p().is_finite() && ports.p_r().is_finite()) {
+        if !(x.iter().all(|v| v.is_finite()) && ports.p_p().is_finite() && ports.p_r().is_finite())
+        {
             return Err("the plant state holds a non-finite value".into());
         }
         // A state taken before initialization has no tolerance in use yet.
         let in_use = store.real(V::TOLERANCE_IN_USE);
-        let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
+        let rtol = if in_use > 0.0 {
+            in_use
+        } else {
+            store.real(V::TOLERANCE)
+        };
         let mut solver = solver(tolerances(rtol, &params_of(store).actuator));
         solver.set_state(solver_state);
         let plant = Plant::new(params_of(store));
         let x = State::from_column_slice(&x);
-        Ok(HydraulicServo { plant, x, at_x: plant.state_outputs(&x), ports, solver, validity })
+        Ok(HydraulicServo {
+            plant,
+            x,
+            at_x: plant.state_outputs(&x),
+            ports,
+            solver,
+            validity,
+        })
     }
 }
 
@@ -276,7 +328,14 @@ impl HydraulicServo {
     /// and, without entrained air, of each excursion below 0 Pa absolute (unphysical).
     fn report_cavitation(&mut self, ctx: &Context, t: f64) {
         let (p_1, p_2) = (self.x[plant::P_1], self.x[plant::P_2]);
-        self.validity.update(&self.plant.params.actuator, "", t, p_1, p_2, |severity, message| log(ctx, severity, message));
+        self.validity.update(
+            &self.plant.params.actuator,
+            "",
+            t,
+            p_1,
+            p_2,
+            |severity, message| log(ctx, severity, message),
+        );
     }
 }
 

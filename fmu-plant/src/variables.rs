@@ -8,16 +8,33 @@ use servo_physics::{ParamSet, PlantParams};
 use std::sync::OnceLock;
 
 const fn length_param(name: &'static str, start: f64, description: &'static str) -> Variable {
-    Variable::real(name, Parameter, Fixed).start(start).unit("m").display_unit("mm").describe(description)
+    Variable::real(name, Parameter, Fixed)
+        .start(start)
+        .unit("m")
+        .display_unit("mm")
+        .describe(description)
 }
 
-const fn state_output(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Output, Continuous).unit(unit).display_unit(display).describe(description).depends_on(&[])
+const fn state_output(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Output, Continuous)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
+        .depends_on(&[])
 }
 
 /// An output that the valve's current feeds through directly (the port pressures).
 const fn port_output(name: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Output, Continuous).unit("Pa").display_unit("bar").describe(description).depends_on(&["i_v"])
+    Variable::real(name, Output, Continuous)
+        .unit("Pa")
+        .display_unit("bar")
+        .describe(description)
+        .depends_on(&["i_v"])
 }
 
 fmi_export::variables! {

@@ -30,7 +30,11 @@ fn plant(tol: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
 }
 
 /// [`plant`], with `experiment` given to fmi2SetupExperiment as its tolerance.
-fn plant_with_experiment(tol: Option<f64>, experiment: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
+fn plant_with_experiment(
+    tol: Option<f64>,
+    experiment: Option<f64>,
+    params: &[(u32, f64)],
+) -> Instance<HydraulicServo> {
     support::initialised(tol, experiment, params)
 }
 
@@ -66,11 +70,21 @@ impl Run {
 
     /// Max |difference| of x_p, p_1, p_2 to `other` at the common communication points.
     fn max_diff(&self, other: &Run) -> (f64, f64, f64) {
-        let (coarse, fine) = if self.h >= other.h { (self, other) } else { (other, self) };
+        let (coarse, fine) = if self.h >= other.h {
+            (self, other)
+        } else {
+            (other, self)
+        };
         let ratio = (coarse.h / fine.h).round() as usize;
-        assert!((ratio as f64 * fine.h - coarse.h).abs() < 1e-12 * coarse.h, "grids are not nested");
+        assert!(
+            (ratio as f64 * fine.h - coarse.h).abs() < 1e-12 * coarse.h,
+            "grids are not nested"
+        );
         let mut d = (0.0f64, 0.0f64, 0.0f64);
-        for (n, k) in (0..coarse.x_p.len()).map(|n| (n, n * ratio)).take_while(|(_, k)| *k < fine.x_p.len()) {
+        for (n, k) in (0..coarse.x_p.len())
+            .map(|n| (n, n * ratio))
+            .take_while(|(_, k)| *k < fine.x_p.len())
+        {
             d.0 = d.0.max((coarse.x_p[n] - fine.x_p[k]).abs());
             d.1 = d.1.max((coarse.p_1[n] - fine.p_1[k]).abs());
             d.2 = d.2.max((coarse.p_2[n] - fine.p_2[k]).abs());
@@ -90,18 +104,36 @@ fn simulate(
     current: &dyn Fn(f64) -> f64,
     slope: Option<&dyn Fn(f64) -> f64>,
 ) -> Run {
-    let mut run = Run { h, ..Run::default() };
+    let mut run = Run {
+        h,
+        ..Run::default()
+    };
     run.push(inst);
     for k in 0..n {
         let t = k as f64 * h;
-        assert_eq!(inst.set_real(&[V::I_V as u32], &[current(t)]), fmi2Status::OK);
+        assert_eq!(
+            inst.set_real(&[V::I_V as u32], &[current(t)]),
+            fmi2Status::OK
+        );
         if let Some(slope) = slope {
-            assert_eq!(inst.set_real_input_derivatives(&[V::I_V as u32], &[1], &[slope(t)]), fmi2Status::OK);
+            assert_eq!(
+                inst.set_real_input_derivatives(&[V::I_V as u32], &[1], &[slope(t)]),
+                fmi2Status::OK
+            );
         }
-        assert_eq!(inst.do_step(t, h), fmi2Status::OK, "doStep at t = {t}, h = {h}");
-        let reached = inst.real_status(FMI2_LAST_SUCCESSFUL_TIME).unwrap_or(f64::NAN);
+        assert_eq!(
+            inst.do_step(t, h),
+            fmi2Status::OK,
+            "doStep at t = {t}, h = {h}"
+        );
+        let reached = inst
+            .real_status(FMI2_LAST_SUCCESSFUL_TIME)
+            .unwrap_or(f64::NAN);
         let next = (k + 1) as f64 * h;
-        assert!((reached - next).abs() <= 1e-12 * next, "step {k} reached {reached}, not {next}");
+        assert!(
+            (reached - next).abs() <= 1e-12 * next,
+            "step {k} reached {reached}, not {next}"
+        );
         run.push(inst);
     }
     run
@@ -128,27 +160,47 @@ fn profile_visits_both_signs_null_and_saturation_inside_the_stroke() {
     let ih = i_hold(&mut inst);
     let f = profile(ih);
     let u: Vec<f64> = (0..=1000).map(|k| f(k as f64 * 1e-3)).collect();
-    assert!(u.iter().any(|&i| i >= 15e-3) && u.iter().any(|&i| i <= -15e-3), "saturation both ways");
+    assert!(
+        u.iter().any(|&i| i >= 15e-3) && u.iter().any(|&i| i <= -15e-3),
+        "saturation both ways"
+    );
     assert!(u.contains(&0.0), "valve null");
     let run = simulate(&mut inst, 1e-3, 1000, &f, None);
     let lo = run.x_p.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = run.x_p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let p_min = run.p_1.iter().chain(&run.p_2).copied().fold(f64::INFINITY, f64::min);
+    let p_min = run
+        .p_1
+        .iter()
+        .chain(&run.p_2)
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     let v_max = run.v_p.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    eprintln!("profile: x_p in [{lo:.4}, {hi:.4}] m, min pressure {:.2} bar, max |v_p| {v_max:.3} m/s", p_min * 1e-5);
+    eprintln!(
+        "profile: x_p in [{lo:.4}, {hi:.4}] m, min pressure {:.2} bar, max |v_p| {v_max:.3} m/s",
+        p_min * 1e-5
+    );
     assert!(lo > 0.02 && hi < 0.28, "x_p left 0.02–0.28 m: [{lo}, {hi}]");
     assert!(hi - lo > 0.1, "the piston hardly moved: [{lo}, {hi}]");
     assert!(p_min > 0.0, "cavitation: min pressure {p_min} Pa");
-    assert!(run.v_p.iter().any(|&v| v > 0.5) && run.v_p.iter().any(|&v| v < -0.5), "both directions");
+    assert!(
+        run.v_p.iter().any(|&v| v > 0.5) && run.v_p.iter().any(|&v| v < -0.5),
+        "both directions"
+    );
 }
 
 #[test]
 fn converges_with_tolerance_and_meets_the_spec_at_the_default() {
     let reference = profile_run(1e-10);
     let tols = [1e-4, 1e-6, 1e-8];
-    let diffs: Vec<(f64, f64, f64)> = tols.iter().map(|&tol| profile_run(tol).max_diff(&reference)).collect();
+    let diffs: Vec<(f64, f64, f64)> = tols
+        .iter()
+        .map(|&tol| profile_run(tol).max_diff(&reference))
+        .collect();
     for (tol, d) in tols.iter().zip(&diffs) {
-        eprintln!("tolerance {tol:.0e}: max |Δ| to the 1e-10 run: {}", fmt3(*d));
+        eprintln!(
+            "tolerance {tol:.0e}: max |Δ| to the 1e-10 run: {}",
+            fmt3(*d)
+        );
     }
     // How far the 1e-10 run itself is from a tighter one (it must be a valid reference).
     let tighter = profile_run(1e-12);
@@ -157,7 +209,10 @@ fn converges_with_tolerance_and_meets_the_spec_at_the_default() {
 
     // Monotone: every tightening by 100× shrinks every difference (x_p, p_1, p_2).
     for w in diffs.windows(2) {
-        assert!(w[1].0 < w[0].0 && w[1].1 < w[0].1 && w[1].2 < w[0].2, "not monotone: {w:?}");
+        assert!(
+            w[1].0 < w[0].0 && w[1].1 < w[0].1 && w[1].2 < w[0].2,
+            "not monotone: {w:?}"
+        );
     }
     // ... and by a real factor (at least 3× per 100× in tolerance).
     for w in diffs.windows(2) {
@@ -166,9 +221,17 @@ fn converges_with_tolerance_and_meets_the_spec_at_the_default() {
     // Spec at the default tolerance 1e-6.
     let d = diffs[1];
     assert!(d.0 < X_TOL, "x_p: {} m ≥ 1 µm", d.0);
-    assert!(d.1 < P_TOL && d.2 < P_TOL, "p_1 {} Pa, p_2 {} Pa ≥ 0.01 bar", d.1, d.2);
+    assert!(
+        d.1 < P_TOL && d.2 < P_TOL,
+        "p_1 {} Pa, p_2 {} Pa ≥ 0.01 bar",
+        d.1,
+        d.2
+    );
     // The reference is far more accurate than the bound it checks.
-    assert!(d_ref.0 < 0.01 * X_TOL && d_ref.1 < 0.01 * P_TOL && d_ref.2 < 0.01 * P_TOL, "{d_ref:?}");
+    assert!(
+        d_ref.0 < 0.01 * X_TOL && d_ref.1 < 0.01 * P_TOL && d_ref.2 < 0.01 * P_TOL,
+        "{d_ref:?}"
+    );
 }
 
 #[test]
@@ -187,7 +250,10 @@ fn a_tighter_experiment_tolerance_is_used_a_looser_one_is_not() {
         let mut inst = plant_with_experiment(tol, experiment, &[]);
         let in_use = get(&mut inst, V::TOLERANCE_IN_USE);
         let ih = i_hold(&mut inst);
-        (in_use, simulate(&mut inst, 1e-3, 200, &profile(ih), None).x_p)
+        (
+            in_use,
+            simulate(&mut inst, 1e-3, 200, &profile(ih), None).x_p,
+        )
     };
     let (in_use, tight) = run(None, Some(1e-9));
     assert_eq!(in_use, 1e-9);
@@ -196,7 +262,10 @@ fn a_tighter_experiment_tolerance_is_used_a_looser_one_is_not() {
     assert_eq!(in_use, 1e-6);
     let default = run(None, None).1;
     assert_eq!(loose, default);
-    assert_ne!(tight, default, "the tighter tolerance must change the trajectory");
+    assert_ne!(
+        tight, default,
+        "the tighter tolerance must change the trajectory"
+    );
 }
 
 /// Piecewise constant on a 0.1 s grid (mA): both signs, null, hold. Abrupt steps excite the
@@ -208,7 +277,11 @@ fn blocks(i_hold: f64) -> impl Fn(f64) -> f64 {
     move |t| {
         let k = ((t / 0.1 + 1e-9).floor() as usize).min(BLOCKS_MA.len() - 1);
         let v = BLOCKS_MA[k];
-        if v.is_nan() { i_hold } else { v * 1e-3 }
+        if v.is_nan() {
+            i_hold
+        } else {
+            v * 1e-3
+        }
     }
 }
 
@@ -219,10 +292,26 @@ fn communication_steps_from_1_us_to_1_s_agree() {
     let ih = i_hold(&mut base);
     let f = blocks(ih);
     let ms = simulate(&mut base, 1e-3, 1000, &f, None);
-    let p_min = ms.p_1.iter().chain(&ms.p_2).copied().fold(f64::INFINITY, f64::min);
-    let (lo, hi) = ms.x_p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    eprintln!("block profile: x_p in [{lo:.4}, {hi:.4}] m, min pressure {:.2} bar", p_min * 1e-5);
-    assert!(p_min > 0.0 && lo > 0.02 && hi < 0.28, "block profile invalid: x_p [{lo}, {hi}], p_min {p_min}");
+    let p_min = ms
+        .p_1
+        .iter()
+        .chain(&ms.p_2)
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let (lo, hi) = ms
+        .x_p
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    eprintln!(
+        "block profile: x_p in [{lo:.4}, {hi:.4}] m, min pressure {:.2} bar",
+        p_min * 1e-5
+    );
+    assert!(
+        p_min > 0.0 && lo > 0.02 && hi < 0.28,
+        "block profile invalid: x_p [{lo}, {hi}], p_min {p_min}"
+    );
 
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     for (h, n) in [(1e-2, 100), (0.1, 10)] {
@@ -252,7 +341,10 @@ fn communication_steps_from_1_us_to_1_s_agree() {
     let mut inst = plant(None, &[]);
     let c_ms = simulate(&mut inst, 1e-3, 1000, &one_ma, None);
     let moved = c_ms.x_p[1000] - c_ms.x_p[0];
-    assert!(moved > 0.02 && c_ms.x_p[1000] < 0.28, "+1 mA should extend: moved {moved} m");
+    assert!(
+        moved > 0.02 && c_ms.x_p[1000] < 0.28,
+        "+1 mA should extend: moved {moved} m"
+    );
     for (h, n) in [(0.1, 10), (1.0, 1)] {
         let mut inst = plant(None, &[]);
         let d = simulate(&mut inst, h, n, &one_ma, None).max_diff(&c_ms);
@@ -262,13 +354,25 @@ fn communication_steps_from_1_us_to_1_s_agree() {
 
     // Within the spec bounds themselves (no loosening factor).
     assert!(worst.0 < X_TOL, "x_p differs by {} m", worst.0);
-    assert!(worst.1 < P_TOL && worst.2 < P_TOL, "p differs by {} / {} Pa", worst.1, worst.2);
+    assert!(
+        worst.1 < P_TOL && worst.2 < P_TOL,
+        "p differs by {} / {} Pa",
+        worst.1,
+        worst.2
+    );
 }
 
 /// A ramp with knots on the 1 ms grid (s, mA): hold, up to +5 mA, down to −5 mA, back. Slow
 /// enough through null that the inlet chamber stays above 4.9 bar (a faster reversal pulls
 /// p_1 towards zero, where the entrained air's compliance dominates).
-const RAMP_MA: &[(f64, f64)] = &[(0.0, HOLD), (0.020, HOLD), (0.070, 5.0), (0.220, -5.0), (0.270, HOLD), (0.300, HOLD)];
+const RAMP_MA: &[(f64, f64)] = &[
+    (0.0, HOLD),
+    (0.020, HOLD),
+    (0.070, 5.0),
+    (0.220, -5.0),
+    (0.270, HOLD),
+    (0.300, HOLD),
+];
 
 #[test]
 fn input_derivatives_follow_the_ramp() {
@@ -287,7 +391,13 @@ fn input_derivatives_follow_the_ramp() {
     // middle of each step (second-order accurate in the hold width).
     let mut fine_inst = plant(tol, &[]);
     let dt = 1e-6;
-    let fine = simulate(&mut fine_inst, dt, (T_END / dt).round() as usize, &move |t| ramp(t + 0.5 * dt), None);
+    let fine = simulate(
+        &mut fine_inst,
+        dt,
+        (T_END / dt).round() as usize,
+        &move |t| ramp(t + 0.5 * dt),
+        None,
+    );
 
     // The unramped run: hold the knot values over each 1 ms step.
     let mut held_inst = plant(tol, &[]);
@@ -297,14 +407,37 @@ fn input_derivatives_follow_the_ramp() {
     let d_held = held.max_diff(&fine);
     eprintln!("ramp via input derivatives vs 1 µs hold: {}", fmt3(d_fine));
     eprintln!("1 ms hold (no derivatives) vs 1 µs hold:  {}", fmt3(d_held));
-    let (lo, hi) = ramped.x_p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    assert!(hi - lo > 0.01, "the ramp should move the piston: [{lo}, {hi}]");
+    let (lo, hi) = ramped
+        .x_p
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    assert!(
+        hi - lo > 0.01,
+        "the ramp should move the piston: [{lo}, {hi}]"
+    );
     // Tight: 1/100 of the spec bounds.
     assert!(d_fine.0 < 1e-8, "x_p: ramp vs fine hold {} m", d_fine.0);
-    assert!(d_fine.1 < 10.0 && d_fine.2 < 10.0, "p: ramp vs fine hold {} / {} Pa", d_fine.1, d_fine.2);
+    assert!(
+        d_fine.1 < 10.0 && d_fine.2 < 10.0,
+        "p: ramp vs fine hold {} / {} Pa",
+        d_fine.1,
+        d_fine.2
+    );
     // Clearly different without the derivatives (half a step of lag).
-    assert!(d_held.0 > 100.0 * d_fine.0 && d_held.0 > 1e-6, "x_p: held {} vs ramped {}", d_held.0, d_fine.0);
-    assert!(d_held.1 > 100.0 * d_fine.1, "p_1: held {} vs ramped {}", d_held.1, d_fine.1);
+    assert!(
+        d_held.0 > 100.0 * d_fine.0 && d_held.0 > 1e-6,
+        "x_p: held {} vs ramped {}",
+        d_held.0,
+        d_fine.0
+    );
+    assert!(
+        d_held.1 > 100.0 * d_fine.1,
+        "p_1: held {} vs ramped {}",
+        d_held.1,
+        d_fine.1
+    );
 }
 
 #[test]
@@ -354,7 +487,10 @@ fn snapshot_restore_continues_bit_for_bit() {
         step(&mut other, k);
         third.push(outputs(&mut other));
     }
-    assert!(first == third, "deserialized state did not continue bit-for-bit");
+    assert!(
+        first == third,
+        "deserialized state did not continue bit-for-bit"
+    );
 }
 
 #[test]
@@ -363,7 +499,13 @@ fn drives_into_the_end_stop_and_stays_near_it() {
     // Extend into the top stop from x_0 = 0.25 at +15 mA.
     let mut inst = plant(None, &[(V::X_0 as u32, 0.25)]);
     let run = simulate(&mut inst, 1e-3, 1000, &|_| 15e-3, None);
-    let all_finite = run.x_p.iter().chain(&run.p_1).chain(&run.p_2).chain(&run.v_p).all(|v| v.is_finite());
+    let all_finite = run
+        .x_p
+        .iter()
+        .chain(&run.p_1)
+        .chain(&run.p_2)
+        .chain(&run.v_p)
+        .all(|v| v.is_finite());
     let x_max = run.x_p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let x_end = run.x_p[1000];
     eprintln!(
@@ -372,27 +514,59 @@ fn drives_into_the_end_stop_and_stays_near_it() {
         run.p_2[1000] * 1e-5
     );
     assert!(all_finite, "non-finite outputs");
-    assert!(x_max < stroke + 3e-3, "x_p went {} mm past the stroke", (x_max - stroke) * 1e3);
-    assert!(x_end > stroke - 1e-3, "the piston should rest at the stop: {x_end}");
-    assert!(run.v_p[1000].abs() < 1e-3, "at rest at the stop: v_p = {}", run.v_p[1000]);
+    assert!(
+        x_max < stroke + 3e-3,
+        "x_p went {} mm past the stroke",
+        (x_max - stroke) * 1e3
+    );
+    assert!(
+        x_end > stroke - 1e-3,
+        "the piston should rest at the stop: {x_end}"
+    );
+    assert!(
+        run.v_p[1000].abs() < 1e-3,
+        "at rest at the stop: v_p = {}",
+        run.v_p[1000]
+    );
 
     // Retract into the bottom stop from x_0 = 0.05 at −15 mA.
     let mut inst = plant(None, &[(V::X_0 as u32, 0.05)]);
     let run = simulate(&mut inst, 1e-3, 1000, &|_| -15e-3, None);
     let x_min = run.x_p.iter().copied().fold(f64::INFINITY, f64::min);
-    eprintln!("bottom stop: min x_p {x_min:.6} m, end x_p {:.6} m", run.x_p[1000]);
-    assert!(run.x_p.iter().chain(&run.p_1).chain(&run.p_2).all(|v| v.is_finite()));
+    eprintln!(
+        "bottom stop: min x_p {x_min:.6} m, end x_p {:.6} m",
+        run.x_p[1000]
+    );
+    assert!(run
+        .x_p
+        .iter()
+        .chain(&run.p_1)
+        .chain(&run.p_2)
+        .all(|v| v.is_finite()));
     assert!(x_min > -3e-3, "x_p went {} mm below 0", -x_min * 1e3);
-    assert!(run.x_p[1000] < 1e-3, "the piston should rest at the bottom stop: {}", run.x_p[1000]);
+    assert!(
+        run.x_p[1000] < 1e-3,
+        "the piston should rest at the bottom stop: {}",
+        run.x_p[1000]
+    );
 }
 
 #[test]
 fn valve_null_for_a_second_completes() {
     let mut inst = plant(None, &[]);
     let run = simulate(&mut inst, 1e-3, 1000, &|_| 0.0, None);
-    assert!(run.x_p.iter().chain(&run.p_1).chain(&run.p_2).chain(&run.v_p).all(|v| v.is_finite()));
+    assert!(run
+        .x_p
+        .iter()
+        .chain(&run.p_1)
+        .chain(&run.p_2)
+        .chain(&run.v_p)
+        .all(|v| v.is_finite()));
     let drift = (run.x_p[1000] - run.x_p[0]).abs();
-    eprintln!("valve null: x_p drift {drift:.3e} m over 1 s, p_1 {:.2} bar", run.p_1[1000] * 1e-5);
+    eprintln!(
+        "valve null: x_p drift {drift:.3e} m over 1 s, p_1 {:.2} bar",
+        run.p_1[1000] * 1e-5
+    );
     assert!((0.0..=0.30).contains(&run.x_p[1000]));
     // With the valve closed only leakage moves the piston: very slowly.
     assert!(drift < 0.01, "x_p drifted {drift} m at valve null");
@@ -425,6 +599,9 @@ fn reading_the_outputs_does_not_change_the_trajectory() {
             worst.1 = worst.1.max((p - all.p_2[k + 1]).abs());
         }
     }
-    eprintln!("outputs read every step vs every 10th: max |Δx_p| {:.2e} m, |Δp_2| {:.2e} Pa", worst.0, worst.1);
+    eprintln!(
+        "outputs read every step vs every 10th: max |Δx_p| {:.2e} m, |Δp_2| {:.2e} Pa",
+        worst.0, worst.1
+    );
     assert!(worst.0 == 0.0 && worst.1 == 0.0, "{worst:?}");
 }

@@ -15,7 +15,9 @@ type M8 = SMatrix<f64, N_STATES, N_STATES>;
 
 fn states(plant: &Plant) -> Vec<(State, f64)> {
     let eq = plant.equilibrium(0.1).expect("equilibrium");
-    let s = |p_1: f64, p_2: f64, q_11: f64, q_12: f64, v_p: f64, x_p: f64| State::from([p_1, p_2, 100e5, 2e5, q_11, q_12, v_p, x_p]);
+    let s = |p_1: f64, p_2: f64, q_11: f64, q_12: f64, v_p: f64, x_p: f64| {
+        State::from([p_1, p_2, 100e5, 2e5, q_11, q_12, v_p, x_p])
+    };
     vec![
         (eq.state, eq.i_hold),
         (s(60e5, 30e5, 2.5e-4, 1.0e-4, 0.3, 0.15), 4e-3),
@@ -39,7 +41,8 @@ fn iteration_matrix(plant: &Plant, x: &State, i_v: f64, h_gamma: f64) -> M8 {
 fn relative_residual(m: &M8, z: &SVector<f64, N_STATES>, b: &SVector<f64, N_STATES>) -> f64 {
     (0..N_STATES)
         .map(|r| {
-            let terms: f64 = (0..N_STATES).map(|c| (m[(r, c)] * z[c]).abs()).sum::<f64>() + b[r].abs();
+            let terms: f64 =
+                (0..N_STATES).map(|c| (m[(r, c)] * z[c]).abs()).sum::<f64>() + b[r].abs();
             ((m * z)[r] - b[r]).abs() / terms.max(f64::MIN_POSITIVE)
         })
         .fold(0.0, f64::max)
@@ -72,13 +75,21 @@ fn condensed_solves_match_the_dense_lu() {
             for k in 0..N_STATES {
                 let d = (z_c[k] - z_d[k]).abs() / z_d[k].abs().max(1e-300);
                 worst = worst.max(d);
-                assert!(d < 1e-10, "state {k}: {} vs {} at i = {i_v}, hγ = {h_gamma}", z_c[k], z_d[k]);
+                assert!(
+                    d < 1e-10,
+                    "state {k}: {} vs {} at i = {i_v}, hγ = {h_gamma}",
+                    z_c[k],
+                    z_d[k]
+                );
             }
         }
     }
     eprintln!("{condensed_cases} of {cases} condensed; largest relative difference to the dense LU: {worst:.1e}; largest residual {worst_res:.1e}");
     // Everywhere but in the end stops with long steps.
-    assert!(condensed_cases * 10 >= cases * 8, "only {condensed_cases} of {cases} matrices were condensed");
+    assert!(
+        condensed_cases * 10 >= cases * 8,
+        "only {condensed_cases} of {cases} matrices were condensed"
+    );
 }
 
 #[test]
@@ -112,7 +123,13 @@ fn element_growth_falls_back_to_the_dense_lu() {
     let plant = Plant::new(PlantParams::default());
     let (x, i_v) = states(&plant)[5]; // in the lower end stop
     let short = iteration_matrix(&plant, &x, i_v, 1e-4);
-    assert!(matches!(<PlantLu as LinearSolver<N_STATES>>::factor(short), Some(PlantLu::Condensed(_))));
+    assert!(matches!(
+        <PlantLu as LinearSolver<N_STATES>>::factor(short),
+        Some(PlantLu::Condensed(_))
+    ));
     let long = iteration_matrix(&plant, &x, i_v, 0.27);
-    assert!(matches!(<PlantLu as LinearSolver<N_STATES>>::factor(long), Some(PlantLu::Dense(_))));
+    assert!(matches!(
+        <PlantLu as LinearSolver<N_STATES>>::factor(long),
+        Some(PlantLu::Dense(_))
+    ));
 }

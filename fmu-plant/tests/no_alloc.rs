@@ -51,7 +51,14 @@ fn a_master_cycle_does_not_allocate() {
     let mut inst = running_instance();
     let h = 1e-3;
     let vr = [V::I_V as u32];
-    let out = [V::X_P as u32, V::V_P as u32, V::P_1 as u32, V::P_2 as u32, V::P_P as u32, V::F_P as u32];
+    let out = [
+        V::X_P as u32,
+        V::V_P as u32,
+        V::P_1 as u32,
+        V::P_2 as u32,
+        V::P_P as u32,
+        V::F_P as u32,
+    ];
     let mut y = [0.0; 6];
     let mut ok = true;
     let mut cycle = |inst: &mut Instance<HydraulicServo>, k: usize, y: &mut [f64; 6]| {
@@ -90,7 +97,8 @@ fn the_c_boundary_does_not_allocate() {
         step_finished: None,
         component_environment: std::ptr::null_mut(),
     };
-    let guid = CString::new(fmi_export::describe::guid(hydraulic_servo::info()).expect("guid")).expect("cstr");
+    let guid = CString::new(fmi_export::describe::guid(hydraulic_servo::info()).expect("guid"))
+        .expect("cstr");
     let name = c"no_alloc";
     // SAFETY: valid NUL-terminated strings and callback struct, used as the FMI standard says.
     unsafe {
@@ -104,9 +112,18 @@ fn the_c_boundary_does_not_allocate() {
             FMI2_FALSE,
         );
         assert!(!c.is_null(), "fmi2Instantiate refused");
-        assert_eq!(entry::setup_experiment::<HydraulicServo>(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0), fmi2Status::OK);
-        assert_eq!(entry::enter_initialization_mode::<HydraulicServo>(c), fmi2Status::OK);
-        assert_eq!(entry::exit_initialization_mode::<HydraulicServo>(c), fmi2Status::OK);
+        assert_eq!(
+            entry::setup_experiment::<HydraulicServo>(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+            fmi2Status::OK
+        );
+        assert_eq!(
+            entry::enter_initialization_mode::<HydraulicServo>(c),
+            fmi2Status::OK
+        );
+        assert_eq!(
+            entry::exit_initialization_mode::<HydraulicServo>(c),
+            fmi2Status::OK
+        );
         let h = 1e-3;
         let vr = [V::I_V as u32];
         let out = [V::X_P as u32, V::P_1 as u32, V::P_2 as u32];
@@ -115,9 +132,11 @@ fn the_c_boundary_does_not_allocate() {
         let mut cycle = |k: usize, y: &mut [f64; 3]| {
             let t = k as f64 * h;
             let u = [current(t)];
-            ok &= entry::set_real::<HydraulicServo>(c, vr.as_ptr(), 1, u.as_ptr()) == fmi2Status::OK;
+            ok &=
+                entry::set_real::<HydraulicServo>(c, vr.as_ptr(), 1, u.as_ptr()) == fmi2Status::OK;
             ok &= entry::do_step::<HydraulicServo>(c, t, h, FMI2_FALSE) == fmi2Status::OK;
-            ok &= entry::get_real::<HydraulicServo>(c, out.as_ptr(), 3, y.as_mut_ptr()) == fmi2Status::OK;
+            ok &= entry::get_real::<HydraulicServo>(c, out.as_ptr(), 3, y.as_mut_ptr())
+                == fmi2Status::OK;
         };
         for k in 0..20 {
             cycle(k, &mut y);
@@ -129,6 +148,9 @@ fn the_c_boundary_does_not_allocate() {
         });
         entry::free_instance::<HydraulicServo>(c);
         assert!(ok, "a call failed");
-        assert_eq!(n, 0, "{n} allocations in 100 cycles through the C functions");
+        assert_eq!(
+            n, 0,
+            "{n} allocations in 100 cycles through the C functions"
+        );
     }
 }

@@ -7,7 +7,7 @@
 
 use fmi_export::bytes::{fnv1a64, ByteReader};
 use fmi_export::instance::Instance;
-use hydraulic_servo::variables::{V, PARAM_BASE};
+use hydraulic_servo::variables::{PARAM_BASE, V};
 use hydraulic_servo::HydraulicServo;
 
 mod support;
@@ -59,8 +59,14 @@ fn only_real_inputs_may_have_a_slope_in_a_state() {
     let blob = inst.serialize(&inst.snapshot());
     assert!(inst.deserialize(&blob).is_ok());
     // The input i_v: allowed (and the layout above is right, or this would not parse).
-    assert!(inst.deserialize(&with_slope(&blob, V::I_V as usize, 1e-3)).is_ok());
-    for (vr, name) in [(PARAM_BASE, "a physical parameter"), (V::X_P as usize, "an output"), (V::TOLERANCE as usize, "tolerance")] {
+    assert!(inst
+        .deserialize(&with_slope(&blob, V::I_V as usize, 1e-3))
+        .is_ok());
+    for (vr, name) in [
+        (PARAM_BASE, "a physical parameter"),
+        (V::X_P as usize, "an output"),
+        (V::TOLERANCE as usize, "tolerance"),
+    ] {
         match inst.deserialize(&with_slope(&blob, vr, 1e-3)) {
             Err(e) => assert!(e.contains("not a Real input"), "{name}: {e}"),
             Ok(_) => panic!("{name}: a slope on vr {vr} was accepted"),

@@ -11,7 +11,9 @@ use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
 use law_fmu::FLOW_VELOCITY;
 use nalgebra::{Matrix3, Vector3, Vector6};
-use servo_physics::control::{evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams};
+use servo_physics::control::{
+    evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams,
+};
 use servo_physics::mechanism::stewart::{Platform, Pose, TaskTrajectory, LEGS};
 use servo_physics::StewartParams;
 use std::sync::OnceLock;
@@ -87,7 +89,11 @@ fn task(store: &Store, t: f64) -> TaskTrajectory {
         Some(p) => generated(store, p, t),
         None => {
             let read = |row: &[V; 6]| row.map(|v| store.real(v));
-            TaskTrajectory { pose: read(&POSE_INPUTS[0]), rate: read(&POSE_INPUTS[1]), accel: read(&POSE_INPUTS[2]) }
+            TaskTrajectory {
+                pose: read(&POSE_INPUTS[0]),
+                rate: read(&POSE_INPUTS[1]),
+                accel: read(&POSE_INPUTS[2]),
+            }
         }
     }
 }
@@ -103,11 +109,18 @@ fn sample_times(store: &Store, profile: Profile) -> Vec<f64> {
             let duration = store.real(V::DURATION);
             let t_end = t_start + duration;
             let after = t_end + t_end.abs().max(1.0) * 4.0 * f64::EPSILON;
-            (0..=200).map(|k| t_start + duration * k as f64 / 200.0).chain([after]).collect()
+            (0..=200)
+                .map(|k| t_start + duration * k as f64 / 200.0)
+                .chain([after])
+                .collect()
         }
         Profile::Sine => {
             let f = store.real(V::FREQUENCY);
-            if f > 0.0 { (0..400).map(|k| t_start + k as f64 / (400.0 * f)).collect() } else { vec![t_start] }
+            if f > 0.0 {
+                (0..400).map(|k| t_start + k as f64 / (400.0 * f)).collect()
+            } else {
+                vec![t_start]
+            }
         }
     }
 }
@@ -139,12 +152,31 @@ impl StewartController {
     /// not converge, or whose Jacobian is near-singular, are a discard (`stewart.md`).
     fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, OutputFailure> {
         let task = task(store, t);
-        let reference = self.law.mechanism.joint_trajectory(&task).map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
+        let reference = self
+            .law
+            .mechanism
+            .joint_trajectory(&task)
+            .map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
         let mut pose = self.pose;
-        let out = self.law.evaluate(&mut pose, &LAW.settings(store), &q, &qd, &reference, &self.z).map_err(OutputFailure::Discard)?;
-        Ok(Evaluation { task, reference, out, pose })
+        let out = self
+            .law
+            .evaluate(
+                &mut pose,
+                &LAW.settings(store),
+                &q,
+                &qd,
+                &reference,
+                &self.z,
+            )
+            .map_err(OutputFailure::Discard)?;
+        Ok(Evaluation {
+            task,
+            reference,
+            out,
+            pose,
+        })
     }
 
     /// The error integrals.
@@ -167,7 +199,12 @@ impl Model for StewartController {
         let p = model_of(store);
         let law = law_of(&p);
         let pose = Pose::home(law.mechanism.z_home);
-        StewartController { law, z: Vector6::zeros(), pose, saturated: false }
+        StewartController {
+            law,
+            z: Vector6::zeros(),
+            pose,
+            saturated: false,
+        }
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
@@ -187,7 +224,9 @@ impl Model for StewartController {
             for t in sample_times(store, profile) {
                 platform
                     .joint_trajectory(&generated(store, profile, t))
-                    .map_err(|e| format!("the generated reference leaves the workspace at t = {t} s: {e}"))?;
+                    .map_err(|e| {
+                        format!("the generated reference leaves the workspace at t = {t} s: {e}")
+                    })?;
             }
         }
         // The estimate starts where the measured legs say, from home.
@@ -200,7 +239,12 @@ impl Model for StewartController {
     /// The outputs from the inputs just set (direct feedthrough); `Err` when the reference is
     /// out of reach or the forward kinematics fails.
     fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
-        let Evaluation { task, reference, out, pose } = self.evaluate(store, time)?;
+        let Evaluation {
+            task,
+            reference,
+            out,
+            pose,
+        } = self.evaluate(store, time)?;
         for k in 0..LEGS {
             store.set_real(vr(Array::PoseRef, k), task.pose[k]);
             store.set_real(vr(Array::IV, k), out.i_v[k]);
@@ -210,7 +254,10 @@ impl Model for StewartController {
             store.set_real(vr(Array::Z, k), self.z[k]);
         }
         store.set_boolean(V::SATURATED, out.saturated());
-        for (v, value) in ESTIMATE.iter().zip(pose.displacement(self.law.mechanism.z_home)) {
+        for (v, value) in ESTIMATE
+            .iter()
+            .zip(pose.displacement(self.law.mechanism.z_home))
+        {
             store.set_real(*v, value);
         }
         Ok(())
@@ -219,16 +266,31 @@ impl Model for StewartController {
     /// z ← z + e(t)·h with the errors of the outputs at t (forward Euler on the communication
     /// grid); the estimate at t becomes the next warm start; a warning once per saturation
     /// episode.
-    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        t: f64,
+        h: f64,
+    ) -> Result<(), StepFailure> {
         let e = Vector6::from_fn(|k, _| store.real(vr(Array::E, k)));
         if !e.iter().all(|v| v.is_finite()) {
-            return Err(StepFailure { t_reached: t, message: format!("a leg error is not finite: {:?}", e.as_slice()) });
+            return Err(StepFailure {
+                t_reached: t,
+                message: format!("a leg error is not finite: {:?}", e.as_slice()),
+            });
         }
         let d = ESTIMATE.map(|v| store.real(v));
         self.pose = Pose::from_displacement(&d, self.law.mechanism.z_home);
         let saturated = store.boolean(V::SATURATED);
         let i = Vector6::from_fn(|k, _| store.real(vr(Array::IV, k)) * 1e3);
-        law_fmu::warn_saturation(ctx, &mut self.saturated, saturated, t, format_args!("a leg is saturated (i_v = {:.3?} mA)", i.as_slice()));
+        law_fmu::warn_saturation(
+            ctx,
+            &mut self.saturated,
+            saturated,
+            t,
+            format_args!("a leg is saturated (i_v = {:.3?} mA)", i.as_slice()),
+        );
         self.z += e * h;
         Ok(())
     }
@@ -248,8 +310,16 @@ impl Model for StewartController {
         if !(z.iter().chain(&p).chain(&rot).all(|v| v.is_finite())) {
             return Err("the controller state holds a non-finite value".into());
         }
-        let pose = Pose { p: Vector3::from(p), r: Matrix3::from_column_slice(&rot) };
-        Ok(StewartController { law: law_of(&model_of(store)), z: Vector6::from(z), pose, saturated })
+        let pose = Pose {
+            p: Vector3::from(p),
+            r: Matrix3::from_column_slice(&rot),
+        };
+        Ok(StewartController {
+            law: law_of(&model_of(store)),
+            z: Vector6::from(z),
+            pose,
+            saturated,
+        })
     }
 }
 

@@ -19,12 +19,31 @@ pub const TASK_REFERENCE: EnumerationType = EnumerationType {
     ],
 };
 
-const fn input(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Input, Continuous).start(0.0).unit(unit).display_unit(display).describe(description)
+const fn input(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Input, Continuous)
+        .start(0.0)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
 }
 
-const fn fixed(name: &'static str, start: f64, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Parameter, Fixed).start(start).unit(unit).display_unit(display).describe(description)
+const fn fixed(
+    name: &'static str,
+    start: f64,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Parameter, Fixed)
+        .start(start)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
 }
 
 /// The measured legs.
@@ -38,13 +57,47 @@ const Z: [&str; 6] = names6!("z");
 const POSE_REF: [&str; 6] = names6!("pose_ref");
 
 /// The external pose inputs.
-const POSE_DES: &[&str] = &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des"];
+const POSE_DES: &[&str] = &[
+    "x_des",
+    "y_des",
+    "z_des",
+    "roll_des",
+    "pitch_des",
+    "yaw_des",
+];
 
 /// Every input (the law and the estimate read them all).
 const ALL_INPUTS: &[&str] = &[
-    "x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "dx_des", "dy_des", "dz_des", "droll_des", "dpitch_des",
-    "dyaw_des", "ddx_des", "ddy_des", "ddz_des", "ddroll_des", "ddpitch_des", "ddyaw_des", "x_p[1]", "x_p[2]", "x_p[3]",
-    "x_p[4]", "x_p[5]", "x_p[6]", "v_p[1]", "v_p[2]", "v_p[3]", "v_p[4]", "v_p[5]", "v_p[6]",
+    "x_des",
+    "y_des",
+    "z_des",
+    "roll_des",
+    "pitch_des",
+    "yaw_des",
+    "dx_des",
+    "dy_des",
+    "dz_des",
+    "droll_des",
+    "dpitch_des",
+    "dyaw_des",
+    "ddx_des",
+    "ddy_des",
+    "ddz_des",
+    "ddroll_des",
+    "ddpitch_des",
+    "ddyaw_des",
+    "x_p[1]",
+    "x_p[2]",
+    "x_p[3]",
+    "x_p[4]",
+    "x_p[5]",
+    "x_p[6]",
+    "v_p[1]",
+    "v_p[2]",
+    "v_p[3]",
+    "v_p[4]",
+    "v_p[5]",
+    "v_p[6]",
 ];
 
 /// The estimate reads the measured displacements.
@@ -52,16 +105,73 @@ const LEGS_IN: &[&str] = &["x_p[1]", "x_p[2]", "x_p[3]", "x_p[4]", "x_p[5]", "x_
 
 /// e[k] = x_ref[k] − x_p[k]: the external pose and leg k's displacement.
 const E_DEPENDS: [&[&str]; 6] = [
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[1]"],
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[2]"],
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[3]"],
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[4]"],
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[5]"],
-    &["x_des", "y_des", "z_des", "roll_des", "pitch_des", "yaw_des", "x_p[6]"],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[1]",
+    ],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[2]",
+    ],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[3]",
+    ],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[4]",
+    ],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[5]",
+    ],
+    &[
+        "x_des",
+        "y_des",
+        "z_des",
+        "roll_des",
+        "pitch_des",
+        "yaw_des",
+        "x_p[6]",
+    ],
 ];
 
-const fn estimate(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Output, Continuous).unit(unit).display_unit(display).describe(description).depends_on(LEGS_IN)
+const fn estimate(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Output, Continuous)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
+        .depends_on(LEGS_IN)
 }
 
 fmi_export::variables! {
@@ -130,20 +240,69 @@ pub const LAW: law_fmu::LawVariables = law_fmu::law_variables!(V, PARAM_BASE);
 
 /// The external reference's inputs: pose, rates, accelerations (six each).
 pub const POSE_INPUTS: [[V; 6]; 3] = [
-    [V::X_DES, V::Y_DES, V::Z_DES, V::ROLL_DES, V::PITCH_DES, V::YAW_DES],
-    [V::DX_DES, V::DY_DES, V::DZ_DES, V::DROLL_DES, V::DPITCH_DES, V::DYAW_DES],
-    [V::DDX_DES, V::DDY_DES, V::DDZ_DES, V::DDROLL_DES, V::DDPITCH_DES, V::DDYAW_DES],
+    [
+        V::X_DES,
+        V::Y_DES,
+        V::Z_DES,
+        V::ROLL_DES,
+        V::PITCH_DES,
+        V::YAW_DES,
+    ],
+    [
+        V::DX_DES,
+        V::DY_DES,
+        V::DZ_DES,
+        V::DROLL_DES,
+        V::DPITCH_DES,
+        V::DYAW_DES,
+    ],
+    [
+        V::DDX_DES,
+        V::DDY_DES,
+        V::DDZ_DES,
+        V::DDROLL_DES,
+        V::DDPITCH_DES,
+        V::DDYAW_DES,
+    ],
 ];
 
 /// The generator's per-coordinate parameters: start, end, amplitude.
 pub const COORDINATE_PARAMS: [[V; 6]; 3] = [
-    [V::X_START, V::Y_START, V::Z_START, V::ROLL_START, V::PITCH_START, V::YAW_START],
-    [V::X_END, V::Y_END, V::Z_END, V::ROLL_END, V::PITCH_END, V::YAW_END],
-    [V::AMPLITUDE_X, V::AMPLITUDE_Y, V::AMPLITUDE_Z, V::AMPLITUDE_ROLL, V::AMPLITUDE_PITCH, V::AMPLITUDE_YAW],
+    [
+        V::X_START,
+        V::Y_START,
+        V::Z_START,
+        V::ROLL_START,
+        V::PITCH_START,
+        V::YAW_START,
+    ],
+    [
+        V::X_END,
+        V::Y_END,
+        V::Z_END,
+        V::ROLL_END,
+        V::PITCH_END,
+        V::YAW_END,
+    ],
+    [
+        V::AMPLITUDE_X,
+        V::AMPLITUDE_Y,
+        V::AMPLITUDE_Z,
+        V::AMPLITUDE_ROLL,
+        V::AMPLITUDE_PITCH,
+        V::AMPLITUDE_YAW,
+    ],
 ];
 
 /// The estimate's outputs.
-pub const ESTIMATE: [V; 6] = [V::X_EST, V::Y_EST, V::Z_EST, V::ROLL_EST, V::PITCH_EST, V::YAW_EST];
+pub const ESTIMATE: [V; 6] = [
+    V::X_EST,
+    V::Y_EST,
+    V::Z_EST,
+    V::ROLL_EST,
+    V::PITCH_EST,
+    V::YAW_EST,
+];
 
 /// The six-element arrays, in table order after [`VARIABLES`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,26 +338,75 @@ pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
 
 fn arrays() -> impl Iterator<Item = Variable> {
     let legs = [
-        (&X_P, input("", "m", "mm", "Measured piston displacement of the leg")),
-        (&V_P, input("", "m/s", "mm/s", "Measured piston velocity of the leg")),
-        (&I_V, Variable::real("", Output, Continuous).unit("A").display_unit("mA").depends_on(ALL_INPUTS).describe("Servovalve current command of the leg (eq. 14, four-quadrant)")),
+        (
+            &X_P,
+            input("", "m", "mm", "Measured piston displacement of the leg"),
+        ),
+        (
+            &V_P,
+            input("", "m/s", "mm/s", "Measured piston velocity of the leg"),
+        ),
+        (
+            &I_V,
+            Variable::real("", Output, Continuous)
+                .unit("A")
+                .display_unit("mA")
+                .depends_on(ALL_INPUTS)
+                .describe("Servovalve current command of the leg (eq. 14, four-quadrant)"),
+        ),
     ];
     let errors = (0..6).map(|k| {
-        Variable::real(E[k], Output, Continuous).unit("m").display_unit("mm").depends_on(E_DEPENDS[k]).describe("Leg error x_ref − x_p")
+        Variable::real(E[k], Output, Continuous)
+            .unit("m")
+            .display_unit("mm")
+            .depends_on(E_DEPENDS[k])
+            .describe("Leg error x_ref − x_p")
     });
     let rest = [
-        (&X_REF, Variable::real("", Output, Continuous).unit("m").display_unit("mm").depends_on(POSE_DES).describe("Desired piston displacement of the leg (inverse kinematics of the reference)")),
-        (&F_CMD, Variable::real("", Output, Continuous).unit("N").display_unit("kN").depends_on(ALL_INPUTS).describe("Force demand of the leg, F of eq. (15) for six legs")),
-        (&Z, Variable::real("", Local, Continuous).initial(Some(fmi_export::Initial::Calculated)).unit("m.s").describe("Integral of the leg error (corrected law)")),
+        (
+            &X_REF,
+            Variable::real("", Output, Continuous)
+                .unit("m")
+                .display_unit("mm")
+                .depends_on(POSE_DES)
+                .describe(
+                    "Desired piston displacement of the leg (inverse kinematics of the reference)",
+                ),
+        ),
+        (
+            &F_CMD,
+            Variable::real("", Output, Continuous)
+                .unit("N")
+                .display_unit("kN")
+                .depends_on(ALL_INPUTS)
+                .describe("Force demand of the leg, F of eq. (15) for six legs"),
+        ),
+        (
+            &Z,
+            Variable::real("", Local, Continuous)
+                .initial(Some(fmi_export::Initial::Calculated))
+                .unit("m.s")
+                .describe("Integral of the leg error (corrected law)"),
+        ),
     ];
     // The task reference pose: x, y, z in m (display mm), roll, pitch, yaw in rad (deg).
     let pose_ref = (0..6).map(|c| {
         let (unit, display) = if c < 3 { ("m", "mm") } else { ("rad", "deg") };
-        Variable::real(POSE_REF[c], Output, Continuous).unit(unit).display_unit(display).depends_on(POSE_DES)
-            .describe("Task reference pose: x, y, z (m, from home), roll, pitch, yaw (rad) for index 1…6")
+        Variable::real(POSE_REF[c], Output, Continuous)
+            .unit(unit)
+            .display_unit(display)
+            .depends_on(POSE_DES)
+            .describe(
+                "Task reference pose: x, y, z (m, from home), roll, pitch, yaw (rad) for index 1…6",
+            )
     });
-    let each = |(names, t): (&'static [&'static str; 6], Variable)| fmi_export::decl::elements(t, names);
-    legs.into_iter().flat_map(each).chain(errors).chain(rest.into_iter().flat_map(each)).chain(pose_ref)
+    let each =
+        |(names, t): (&'static [&'static str; 6], Variable)| fmi_export::decl::elements(t, names);
+    legs.into_iter()
+        .flat_map(each)
+        .chain(errors)
+        .chain(rest.into_iter().flat_map(each))
+        .chain(pose_ref)
 }
 
 /// The whole table: the variables above, the arrays, then the model's parameters (fixed).
@@ -206,6 +414,9 @@ pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
         let rows = servo_physics::param_table::declaration_rows::<StewartParams>();
-        fmi_export::decl::table(VARIABLES, arrays().chain(fmi_export::decl::parameters(rows, Fixed)))
+        fmi_export::decl::table(
+            VARIABLES,
+            arrays().chain(fmi_export::decl::parameters(rows, Fixed)),
+        )
     })
 }

@@ -37,9 +37,19 @@ struct Loop {
 /// Plant at home, controller on the combined quintic of stewart.md (x 0.05 m, z 0.10 m,
 /// pitch 5°).
 fn combined() -> Loop {
-    let mut plant = Instance::<StewartPlatform>::new(Logger::new(None, std::ptr::null_mut(), "plant", false));
-    let mut ctrl = Instance::<StewartController>::new(Logger::new(None, std::ptr::null_mut(), "controller", false));
-    let set = [(cv::V::X_END, 0.05), (cv::V::Z_END, 0.10), (cv::V::PITCH_END, 5f64.to_radians())];
+    let mut plant =
+        Instance::<StewartPlatform>::new(Logger::new(None, std::ptr::null_mut(), "plant", false));
+    let mut ctrl = Instance::<StewartController>::new(Logger::new(
+        None,
+        std::ptr::null_mut(),
+        "controller",
+        false,
+    ));
+    let set = [
+        (cv::V::X_END, 0.05),
+        (cv::V::Z_END, 0.10),
+        (cv::V::PITCH_END, 5f64.to_radians()),
+    ];
     for (v, x) in set {
         assert_eq!(ctrl.set_real(&[v as u32], &[x]), fmi2Status::OK);
     }
@@ -122,7 +132,15 @@ fn the_closed_loop_does_not_allocate() {
 #[test]
 fn the_pose_estimate_is_the_plants_pose_and_the_integrals_sum_the_errors() {
     let mut l = combined();
-    let pose_p = [pv::V::X, pv::V::Y, pv::V::Z, pv::V::ROLL, pv::V::PITCH, pv::V::YAW].map(|v| v as u32);
+    let pose_p = [
+        pv::V::X,
+        pv::V::Y,
+        pv::V::Z,
+        pv::V::ROLL,
+        pv::V::PITCH,
+        pv::V::YAW,
+    ]
+    .map(|v| v as u32);
     let pose_c = cv::ESTIMATE.map(|v| v as u32);
     let (e, z) = (arr(cv::vr, cv::Array::E), arr(cv::vr, cv::Array::Z));
     let mut sum = [0.0; 6];
@@ -137,12 +155,21 @@ fn the_pose_estimate_is_the_plants_pose_and_the_integrals_sum_the_errors() {
         let x = l.plant(&l.x_p.clone());
         assert_eq!(l.ctrl.set_real(&l.c_x_p.clone(), &x), fmi2Status::OK);
         let (a, b) = (l.plant(&pose_p), l.controller(&pose_c));
-        worst = a.iter().zip(&b).map(|(a, b)| (a - b).abs()).fold(worst, f64::max);
+        worst = a
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(worst, f64::max);
     }
     assert!(worst < 1e-11, "estimate vs plant pose: {worst}");
     let zs = l.controller(&z);
     for k in 0..6 {
-        assert!((zs[k] - sum[k]).abs() <= 1e-15 + 1e-12 * sum[k].abs(), "z[{k}] {} vs Σe·h {}", zs[k], sum[k]);
+        assert!(
+            (zs[k] - sum[k]).abs() <= 1e-15 + 1e-12 * sum[k].abs(),
+            "z[{k}] {} vs Σe·h {}",
+            zs[k],
+            sum[k]
+        );
     }
     // The loop tracks: the leg errors are small in the move.
     assert!(l.controller(&e).iter().all(|e| e.abs() < 0.25e-3));

@@ -21,10 +21,10 @@ use ode::{DenseLu, LinearSolver, System};
 use servo_physics::platform::jacobian::Jacobian;
 use servo_physics::platform::{PlatformPlant, N_STATES};
 use servo_physics::StewartParams;
+use std::time::Instant;
 use stewart_platform::block_lu::PlatformLu;
 use stewart_platform::variables::{vr, Array};
 use stewart_platform::{solver, tolerances, Step, StewartPlatform};
-use std::time::Instant;
 
 const H: f64 = 1e-3;
 const N: usize = 1000;
@@ -32,12 +32,23 @@ const N: usize = 1000;
 /// The profile's current of leg k at t.
 fn current(i_hold: &Vector6<f64>, k: usize, t: f64) -> f64 {
     let tau = t - 0.02;
-    let w = if tau <= 0.0 { 0.0 } else if tau >= 0.05 { 1.0 } else { 0.5 - 0.5 * (std::f64::consts::PI * tau / 0.05).cos() };
-    i_hold[k] + 2e-3 * w * (2.0 * std::f64::consts::PI * 1.5 * tau + 2.0 * std::f64::consts::PI * k as f64 / 6.0).sin()
+    let w = if tau <= 0.0 {
+        0.0
+    } else if tau >= 0.05 {
+        1.0
+    } else {
+        0.5 - 0.5 * (std::f64::consts::PI * tau / 0.05).cos()
+    };
+    i_hold[k]
+        + 2e-3
+            * w
+            * (2.0 * std::f64::consts::PI * 1.5 * tau + 2.0 * std::f64::consts::PI * k as f64 / 6.0)
+                .sin()
 }
 
 fn initialised() -> Instance<StewartPlatform> {
-    let mut inst = Instance::<StewartPlatform>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
+    let mut inst =
+        Instance::<StewartPlatform>::new(Logger::new(None, std::ptr::null_mut(), "bench", false));
     assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
     assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
     assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
@@ -55,7 +66,13 @@ fn main() {
         let plant = PlatformPlant::new(StewartParams::default());
         let eq = plant.equilibrium(&[0.0; 6]).unwrap();
         let i = Vector6::from_fn(|k, _| current(&eq.i_hold, k, 0.3));
-        let mut step = Step { plant: &plant, ports: eq.ports, i_0: i, slope: Vector6::zeros(), t_0: 0.3 };
+        let mut step = Step {
+            plant: &plant,
+            ports: eq.ports,
+            i_0: i,
+            slope: Vector6::zeros(),
+            t_0: 0.3,
+        };
         let mut jj = Jacobian::zeros();
         step.jacobian(0.3, &eq.state, &mut jj);
         let m = Jacobian::identity() * (1.0 / (1e-4 * 0.25)) - jj;
@@ -67,7 +84,12 @@ fn main() {
     // One pass through the FMU and nothing else, for instruction counts:
     // `valgrind --tool=callgrind target/release/examples/bench_platform --once`.
     let once = args.iter().any(|a| a == "--once");
-    let reps: usize = args.iter().position(|a| a == "--reps").and_then(|i| args.get(i + 1)).and_then(|s| s.parse().ok()).unwrap_or(10);
+    let reps: usize = args
+        .iter()
+        .position(|a| a == "--reps")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10);
     let plant = PlatformPlant::new(StewartParams::default());
     let eq = plant.equilibrium(&[0.0; 6]).unwrap();
     let inputs: Vec<u32> = (0..6).map(|k| vr(Array::IV, k) as u32).collect();
@@ -99,8 +121,15 @@ fn main() {
     for n in 0..N {
         let mut t = n as f64 * H;
         let i = Vector6::from_fn(|k, _| current(&eq.i_hold, k, t));
-        let mut step = Step { plant: &plant, ports, i_0: i, slope: Vector6::zeros(), t_0: t };
-        s.advance(&mut step, &mut t, &mut x, n as f64 * H + H).unwrap();
+        let mut step = Step {
+            plant: &plant,
+            ports,
+            i_0: i,
+            slope: Vector6::zeros(),
+            t_0: t,
+        };
+        s.advance(&mut step, &mut t, &mut x, n as f64 * H + H)
+            .unwrap();
         ports = step.ports;
         PlatformPlant::normalise(&mut x);
     }
@@ -126,7 +155,13 @@ fn main() {
     let jac = time("one Jacobian", 5_000, &mut || {
         plant.jacobian(std::hint::black_box(&x), &i, &mut p, &mut j);
     });
-    let mut step = Step { plant: &plant, ports, i_0: i, slope: Vector6::zeros(), t_0: 0.3 };
+    let mut step = Step {
+        plant: &plant,
+        ports,
+        i_0: i,
+        slope: Vector6::zeros(),
+        t_0: 0.3,
+    };
     let mut jj = Jacobian::zeros();
     step.jacobian(0.3, &x, &mut jj);
     let m = Jacobian::identity() * (1.0 / (1e-4 * 0.25)) - jj;
@@ -134,22 +169,41 @@ fn main() {
     let block = time("one block factorisation", 5_000, &mut || {
         lu_block = std::hint::black_box(PlatformLu::factor(m));
     });
-    let dense = time("one dense 49×49 factorisation (baseline)", 1_000, &mut || {
-        std::hint::black_box(DenseLu::<N_STATES>::factor(m));
-    });
+    let dense = time(
+        "one dense 49×49 factorisation (baseline)",
+        1_000,
+        &mut || {
+            std::hint::black_box(DenseLu::<N_STATES>::factor(m));
+        },
+    );
     {
         let d6: nalgebra::SMatrix<f64, 6, 6> = m.fixed_view::<6, 6>(0, 0).into_owned();
         let s13: nalgebra::SMatrix<f64, 13, 13> = m.fixed_view::<13, 13>(36, 36).into_owned();
-        time("    DenseLu<6> factor", 50_000, &mut || { std::hint::black_box(DenseLu::<6>::factor(std::hint::black_box(d6))); });
-        time("    DenseLu<13> factor", 50_000, &mut || { std::hint::black_box(DenseLu::<13>::factor(std::hint::black_box(s13))); });
+        time("    DenseLu<6> factor", 50_000, &mut || {
+            std::hint::black_box(DenseLu::<6>::factor(std::hint::black_box(d6)));
+        });
+        time("    DenseLu<13> factor", 50_000, &mut || {
+            std::hint::black_box(DenseLu::<13>::factor(std::hint::black_box(s13)));
+        });
     }
     let lu = lu_block.unwrap();
     let mut b = x;
     let solve = time("one block solve", 20_000, &mut || {
         lu.solve_in_place(std::hint::black_box(&mut b));
     });
-    println!("  block/dense factorisation: {:.2}× faster; {}", dense / block, if matches!(lu, PlatformLu::Block(_)) { "block path taken" } else { "DENSE FALLBACK" });
-    let est = rhs * st.rhs_evals as f64 + jac * st.jacobians as f64 + block * st.lu as f64 + solve * (st.steps + st.rejected) as f64 * 6.0;
+    println!(
+        "  block/dense factorisation: {:.2}× faster; {}",
+        dense / block,
+        if matches!(lu, PlatformLu::Block(_)) {
+            "block path taken"
+        } else {
+            "DENSE FALLBACK"
+        }
+    );
+    let est = rhs * st.rhs_evals as f64
+        + jac * st.jacobians as f64
+        + block * st.lu as f64
+        + solve * (st.steps + st.rejected) as f64 * 6.0;
     println!(
         "  estimate per simulated second: RHS {:.1} ms, Jacobians {:.1} ms, factorisations {:.1} ms, solves {:.1} ms (sum {:.1} ms)",
         rhs * st.rhs_evals as f64 * 1e3,

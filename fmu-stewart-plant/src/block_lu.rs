@@ -75,20 +75,37 @@ impl LinearSolver<N_STATES> for PlatformLu {
     fn factor_iteration(jac: &SMatrix<f64, N_STATES, N_STATES>, h_gamma: f64) -> Option<Self> {
         let d = 1.0 / h_gamma;
         if has_platform_structure(jac) {
-            let at = |r: usize, c: usize| if r == c { -jac[(r, c)] + d } else { -jac[(r, c)] };
+            let at = |r: usize, c: usize| {
+                if r == c {
+                    -jac[(r, c)] + d
+                } else {
+                    -jac[(r, c)]
+                }
+            };
             if let Some(b) = Block::factor(at) {
                 return Some(PlatformLu::Block(b));
             }
         }
-        DenseLu::factor(ode::iteration_matrix(jac, h_gamma)).map(|lu| PlatformLu::Dense(Box::new(lu)))
+        DenseLu::factor(ode::iteration_matrix(jac, h_gamma))
+            .map(|lu| PlatformLu::Dense(Box::new(lu)))
     }
 
     /// [`Self::factor_iteration`], but a block factorisation already in `slot` is overwritten
     /// in place (a new one is 6.6 KB built and moved on the stack: a third of its cost).
-    fn refactor_iteration(slot: &mut Option<Self>, jac: &SMatrix<f64, N_STATES, N_STATES>, h_gamma: f64) -> bool {
+    fn refactor_iteration(
+        slot: &mut Option<Self>,
+        jac: &SMatrix<f64, N_STATES, N_STATES>,
+        h_gamma: f64,
+    ) -> bool {
         if let Some(PlatformLu::Block(block)) = slot {
             let d = 1.0 / h_gamma;
-            let at = |r: usize, c: usize| if r == c { -jac[(r, c)] + d } else { -jac[(r, c)] };
+            let at = |r: usize, c: usize| {
+                if r == c {
+                    -jac[(r, c)] + d
+                } else {
+                    -jac[(r, c)]
+                }
+            };
             if has_platform_structure(jac) && block.factor_into(at) {
                 return true;
             }
@@ -112,13 +129,20 @@ impl LinearSolver<N_STATES> for PlatformLu {
 fn has_platform_structure(m: &SMatrix<f64, N_STATES, N_STATES>) -> bool {
     let s = m.as_slice();
     // ±0 has no bit set but the sign; an OR over the shifted bit patterns vectorises.
-    let zero = |from: usize, to: usize| s[from..to].iter().fold(0u64, |acc, v| acc | (v.to_bits() << 1)) == 0;
+    let zero = |from: usize, to: usize| {
+        s[from..to]
+            .iter()
+            .fold(0u64, |acc, v| acc | (v.to_bits() << 1))
+            == 0
+    };
     let leg_columns = (0..BODY).all(|c| {
         let (k, within) = (c / N_HYDRAULIC, c % N_HYDRAULIC);
         let col = c * N_STATES;
         let (own, end) = (col + leg(k), col + leg(k) + N_HYDRAULIC);
         // Rows of the other legs; the body's rows unless c is a pressure column.
-        zero(col, own) && zero(end, col + BODY) && (PRESSURES.contains(&within) || zero(col + BODY, col + N_STATES))
+        zero(col, own)
+            && zero(end, col + BODY)
+            && (PRESSURES.contains(&within) || zero(col + BODY, col + N_STATES))
     });
     // The body's columns: in each leg only the p_1, p_2 rows.
     let body_columns = (BODY..N_STATES).all(|c| {
@@ -133,7 +157,10 @@ impl Block {
     /// or the complement is singular or not finite (the dense LU then decides).
     /// `at(r, c)`: the iteration matrix's entry.
     fn factor(at: impl Fn(usize, usize) -> f64) -> Option<Self> {
-        let mut block = Block { legs: Default::default(), schur: DenseLu::default() };
+        let mut block = Block {
+            legs: Default::default(),
+            schur: DenseLu::default(),
+        };
         block.factor_into(at).then_some(block)
     }
 
@@ -142,7 +169,11 @@ impl Block {
     fn factor_into(&mut self, at: impl Fn(usize, usize) -> f64) -> bool {
         let mut schur = SMatrix::<f64, NB, NB>::from_fn(|r, c| at(BODY + r, BODY + c));
         for (k, l) in self.legs.iter_mut().enumerate() {
-            let Some(lu) = DenseLu::factor(SMatrix::<f64, N_HYDRAULIC, N_HYDRAULIC>::from_fn(|r, c| at(leg(k) + r, leg(k) + c))) else {
+            let Some(lu) =
+                DenseLu::factor(SMatrix::<f64, N_HYDRAULIC, N_HYDRAULIC>::from_fn(|r, c| {
+                    at(leg(k) + r, leg(k) + c)
+                }))
+            else {
                 return false;
             };
             l.lu = lu;
@@ -158,8 +189,13 @@ impl Block {
             }
             // S −= C_k·(corner·B_k), corner = the 2×2 of D_k⁻¹ at (p_1, p_2).
             let (inv_cols, b, c) = (&l.inv_cols, &l.b, &l.c);
-            let corner = [[inv_cols[0][P_1], inv_cols[1][P_1]], [inv_cols[0][P_2], inv_cols[1][P_2]]];
-            let cb: [[f64; NB]; 2] = std::array::from_fn(|r| std::array::from_fn(|i| corner[r][0] * b[0][i] + corner[r][1] * b[1][i]));
+            let corner = [
+                [inv_cols[0][P_1], inv_cols[1][P_1]],
+                [inv_cols[0][P_2], inv_cols[1][P_2]],
+            ];
+            let cb: [[f64; NB]; 2] = std::array::from_fn(|r| {
+                std::array::from_fn(|i| corner[r][0] * b[0][i] + corner[r][1] * b[1][i])
+            });
             for col in 0..NB {
                 for row in 0..NB {
                     schur[(row, col)] -= c[0][row] * cb[0][col] + c[1][row] * cb[1][col];
@@ -186,7 +222,8 @@ impl Block {
         let mut y = [SVector::<f64, N_HYDRAULIC>::zeros(); LEGS];
         for (k, l) in self.legs.iter().enumerate() {
             let yk = &mut y[k];
-            yk.as_mut_slice().copy_from_slice(&s[leg(k)..leg(k) + N_HYDRAULIC]);
+            yk.as_mut_slice()
+                .copy_from_slice(&s[leg(k)..leg(k) + N_HYDRAULIC]);
             l.lu.solve_in_place(yk);
             let (y1, y2) = (yk[P_1], yk[P_2]);
             for (ri, (c1, c2)) in r.as_mut_slice().iter_mut().zip(l.c[0].iter().zip(&l.c[1])) {

@@ -14,10 +14,12 @@ use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
 use servo_physics::actuator::{PortPressures, N_HYDRAULIC, P_1, P_2};
 use servo_physics::mechanism::stewart::LEGS;
-use servo_physics::platform::{leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT};
+use servo_physics::platform::{
+    leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT,
+};
 use servo_physics::{ParamSet, StewartParams};
 use std::sync::OnceLock;
-use variables::{vr, Array, V, PARAM_BASE};
+use variables::{vr, Array, PARAM_BASE, V};
 
 /// The platform FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -72,7 +74,13 @@ pub fn full_scales(plant: &PlatformPlant) -> State {
 pub fn tolerances(rtol: f64, plant: &PlatformPlant) -> Tolerances<N_STATES> {
     let scales = full_scales(plant);
     let knee = plant.actuator.air_knee();
-    let knees = State::from_fn(|i, _| if i < BODY && (i % N_HYDRAULIC == P_1 || i % N_HYDRAULIC == P_2) { knee } else { 0.0 });
+    let knees = State::from_fn(|i, _| {
+        if i < BODY && (i % N_HYDRAULIC == P_1 || i % N_HYDRAULIC == P_2) {
+            knee
+        } else {
+            0.0
+        }
+    });
     Tolerances::new(rtol, State::from_fn(|i, _| rtol * scales[i])).with_knees(knees)
 }
 
@@ -107,12 +115,14 @@ impl Step<'_> {
 
 impl System<N_STATES> for Step<'_> {
     fn rhs(&mut self, t: f64, x: &State) -> State {
-        self.plant.derivatives(x, &self.currents(t), &mut self.ports)
+        self.plant
+            .derivatives(x, &self.currents(t), &mut self.ports)
     }
 
     /// Analytic hydraulics, differenced geometry ([`PlatformPlant::jacobian`]).
     fn jacobian(&mut self, t: f64, x: &State, j: &mut SMatrix<f64, N_STATES, N_STATES>) -> bool {
-        self.plant.jacobian(x, &self.currents(t), &mut self.ports, j);
+        self.plant
+            .jacobian(x, &self.currents(t), &mut self.ports, j);
         true
     }
 
@@ -234,7 +244,13 @@ impl Model for StewartPlatform {
             store.set_real(v, value);
         }
         for k in 0..LEGS {
-            for (array, values) in [(Array::XP, &o.x_p), (Array::VP, &o.v_p), (Array::P1, &o.p_1), (Array::P2, &o.p_2), (Array::FLeg, &o.f_leg)] {
+            for (array, values) in [
+                (Array::XP, &o.x_p),
+                (Array::VP, &o.v_p),
+                (Array::P1, &o.p_1),
+                (Array::P2, &o.p_2),
+                (Array::FLeg, &o.f_leg),
+            ] {
                 store.set_real(vr(array, k), values[k]);
             }
         }
@@ -242,12 +258,31 @@ impl Model for StewartPlatform {
         Ok(())
     }
 
-    fn do_step(&mut self, store: &mut Store, ctx: &Context, t: f64, h: f64) -> Result<(), StepFailure> {
+    fn do_step(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        t: f64,
+        h: f64,
+    ) -> Result<(), StepFailure> {
         let (i_0, slope) = currents(store);
         if !(i_0.iter().all(|v| v.is_finite()) && slope.iter().all(|v| v.is_finite())) {
-            return Err(StepFailure { t_reached: t, message: format!("an input i_v[k] is not finite: {:?} (slopes {:?})", i_0.as_slice(), slope.as_slice()) });
+            return Err(StepFailure {
+                t_reached: t,
+                message: format!(
+                    "an input i_v[k] is not finite: {:?} (slopes {:?})",
+                    i_0.as_slice(),
+                    slope.as_slice()
+                ),
+            });
         }
-        let mut step = Step { plant: &self.plant, ports: self.ports, i_0, slope, t_0: t };
+        let mut step = Step {
+            plant: &self.plant,
+            ports: self.ports,
+            i_0,
+            slope,
+            t_0: t,
+        };
         let (mut time, mut x) = (t, self.x);
         let result = self.solver.advance(&mut step, &mut time, &mut x, t + h);
         let ports = step.ports;
@@ -258,7 +293,10 @@ impl Model for StewartPlatform {
             self.ports = ports;
         }
         self.report_validity(ctx, time);
-        result.map_err(|e| StepFailure { t_reached: e.time(), message: format!("the integrator stopped: {e}") })
+        result.map_err(|e| StepFailure {
+            t_reached: e.time(),
+            message: format!("the integrator stopped: {e}"),
+        })
     }
 
     fn write_state(&self, w: &mut ByteWriter) {
@@ -281,24 +319,49 @@ impl Model for StewartPlatform {
         }
         let mut validity = [Validity::default(); LEGS];
         for v in &mut validity {
-            *v = Validity { cavitating: r.bool()?, negative: r.bool()? };
+            *v = Validity {
+                cavitating: r.bool()?,
+                negative: r.bool()?,
+            };
         }
         let solver_state = SolverState::from_words(r.f64s()?)?;
-        if !(x.iter().all(|v| v.is_finite()) && ports.iter().all(|p| p.p_p().is_finite() && p.p_r().is_finite())) {
+        if !(x.iter().all(|v| v.is_finite())
+            && ports
+                .iter()
+                .all(|p| p.p_p().is_finite() && p.p_r().is_finite()))
+        {
             return Err("the platform state holds a non-finite value".into());
         }
         let plant = PlatformPlant::new(params_of(store));
         let in_use = store.real(V::TOLERANCE_IN_USE);
-        let rtol = if in_use > 0.0 { in_use } else { store.real(V::TOLERANCE) };
+        let rtol = if in_use > 0.0 {
+            in_use
+        } else {
+            store.real(V::TOLERANCE)
+        };
         let mut solver = solver(tolerances(rtol, &plant));
         solver.set_state(solver_state);
         let x = State::from_column_slice(&x);
-        Ok(StewartPlatform { plant, x, at_x: plant.outputs(&x), ports, solver, validity })
+        Ok(StewartPlatform {
+            plant,
+            x,
+            at_x: plant.outputs(&x),
+            ports,
+            solver,
+            validity,
+        })
     }
 }
 
 /// `" in leg 1"` … `" in leg 6"`, for the validity messages.
-const LEG_NAMES: [&str; LEGS] = [" in leg 1", " in leg 2", " in leg 3", " in leg 4", " in leg 5", " in leg 6"];
+const LEG_NAMES: [&str; LEGS] = [
+    " in leg 1",
+    " in leg 2",
+    " in leg 3",
+    " in leg 4",
+    " in leg 5",
+    " in leg 6",
+];
 
 impl StewartPlatform {
     /// Logs the start and end of each leg's excursions below `p_cavitation` and, without

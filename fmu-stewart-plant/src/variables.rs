@@ -7,12 +7,30 @@ use fmi_export::{names6, Causality::*, Variability::*, Variable};
 use servo_physics::{ParamSet, StewartParams};
 use std::sync::OnceLock;
 
-const fn output(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Output, Continuous).unit(unit).display_unit(display).describe(description).depends_on(&[])
+const fn output(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Output, Continuous)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
+        .depends_on(&[])
 }
 
-const fn pose_param(name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    Variable::real(name, Parameter, Fixed).start(0.0).unit(unit).display_unit(display).describe(description)
+const fn pose_param(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    Variable::real(name, Parameter, Fixed)
+        .start(0.0)
+        .unit(unit)
+        .display_unit(display)
+        .describe(description)
 }
 
 fmi_export::variables! {
@@ -92,15 +110,72 @@ pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
 /// The arrays' declarations (one template per array).
 fn arrays() -> impl Iterator<Item = Variable> {
     let templates: [(&'static [&'static str], Variable); 7] = [
-        (&I_V, Variable::real("", Input, Continuous).start(0.0).unit("A").display_unit("mA").describe("Servovalve current of the leg (clamped to ±i_N by its valve)")),
-        (&X_P, output("", "m", "mm", "Piston displacement of the leg, 0 = fully retracted")),
-        (&V_P, output("", "m/s", "mm/s", "Piston velocity of the leg, positive extending")),
-        (&P_1, output("", "Pa", "bar", "Pressure in the leg's piston (cap) side chamber")),
-        (&P_2, output("", "Pa", "bar", "Pressure in the leg's rod (annulus) side chamber")),
-        (&F_LEG, output("", "N", "kN", "Force of the leg on the platform along the leg, A_1·p_1 − A_2·p_2 − F_fr + F_stop")),
-        (&I_HOLD, Variable::real("", CalculatedParameter, Fixed).unit("A").display_unit("mA").describe("Current that holds the leg in the static equilibrium at the initial pose")),
+        (
+            &I_V,
+            Variable::real("", Input, Continuous)
+                .start(0.0)
+                .unit("A")
+                .display_unit("mA")
+                .describe("Servovalve current of the leg (clamped to ±i_N by its valve)"),
+        ),
+        (
+            &X_P,
+            output(
+                "",
+                "m",
+                "mm",
+                "Piston displacement of the leg, 0 = fully retracted",
+            ),
+        ),
+        (
+            &V_P,
+            output(
+                "",
+                "m/s",
+                "mm/s",
+                "Piston velocity of the leg, positive extending",
+            ),
+        ),
+        (
+            &P_1,
+            output(
+                "",
+                "Pa",
+                "bar",
+                "Pressure in the leg's piston (cap) side chamber",
+            ),
+        ),
+        (
+            &P_2,
+            output(
+                "",
+                "Pa",
+                "bar",
+                "Pressure in the leg's rod (annulus) side chamber",
+            ),
+        ),
+        (
+            &F_LEG,
+            output(
+                "",
+                "N",
+                "kN",
+                "Force of the leg on the platform along the leg, A_1·p_1 − A_2·p_2 − F_fr + F_stop",
+            ),
+        ),
+        (
+            &I_HOLD,
+            Variable::real("", CalculatedParameter, Fixed)
+                .unit("A")
+                .display_unit("mA")
+                .describe(
+                    "Current that holds the leg in the static equilibrium at the initial pose",
+                ),
+        ),
     ];
-    templates.into_iter().flat_map(|(names, t)| fmi_export::decl::elements(t, names))
+    templates
+        .into_iter()
+        .flat_map(|(names, t)| fmi_export::decl::elements(t, names))
 }
 
 /// The whole table: the variables above, the arrays, then every physical parameter (fixed).
@@ -108,6 +183,9 @@ pub fn all() -> &'static [Variable] {
     static ALL: OnceLock<[Variable; N_VARIABLES]> = OnceLock::new();
     ALL.get_or_init(|| {
         let rows = servo_physics::param_table::declaration_rows::<StewartParams>();
-        fmi_export::decl::table(VARIABLES, arrays().chain(fmi_export::decl::parameters(rows, Fixed)))
+        fmi_export::decl::table(
+            VARIABLES,
+            arrays().chain(fmi_export::decl::parameters(rows, Fixed)),
+        )
     })
 }

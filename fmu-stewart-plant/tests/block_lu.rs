@@ -13,13 +13,18 @@ use stewart_platform::block_lu::PlatformLu;
 type M = SMatrix<f64, N_STATES, N_STATES>;
 
 fn matrices() -> Vec<(String, M)> {
-    jacobians().into_iter().map(|(name, j, h_gamma)| (name, M::identity() / h_gamma - j)).collect()
+    jacobians()
+        .into_iter()
+        .map(|(name, j, h_gamma)| (name, M::identity() / h_gamma - j))
+        .collect()
 }
 
 /// Analytic Jacobians at states of a run, with the hγ of each case.
 fn jacobians() -> Vec<(String, M, f64)> {
     let plant = PlatformPlant::new(StewartParams::default());
-    let eq = plant.equilibrium(&[0.02, -0.01, 0.05, 0.03, -0.02, 0.04]).unwrap();
+    let eq = plant
+        .equilibrium(&[0.02, -0.01, 0.05, 0.03, -0.02, 0.04])
+        .unwrap();
     let mut moving = eq.state;
     moving[VEL] = 0.2;
     moving[OMEGA + 1] = 0.3;
@@ -27,7 +32,14 @@ fn jacobians() -> Vec<(String, M, f64)> {
         moving[leg(k)] += 3e5 * k as f64;
     }
     let mut out = Vec::new();
-    for (name, x, i) in [("rest", eq.state, eq.i_hold), ("moving", moving, Vector6::from_fn(|k, _| 4e-3 * (k as f64 - 2.5)))] {
+    for (name, x, i) in [
+        ("rest", eq.state, eq.i_hold),
+        (
+            "moving",
+            moving,
+            Vector6::from_fn(|k, _| 4e-3 * (k as f64 - 2.5)),
+        ),
+    ] {
         let mut j = Jacobian::zeros();
         plant.jacobian(&x, &i, &mut eq.ports.clone(), &mut j);
         for h_gamma in [1e-9, 1e-6, 1e-4, 1e-2, 1.0] {
@@ -45,7 +57,10 @@ fn rhs(seed: u64) -> SVector<f64, N_STATES> {
 fn the_block_path_solves_like_the_dense_lu() {
     for (name, m) in matrices() {
         let block = PlatformLu::factor(m).unwrap();
-        assert!(matches!(block, PlatformLu::Block(_)), "{name}: the structure was not used");
+        assert!(
+            matches!(block, PlatformLu::Block(_)),
+            "{name}: the structure was not used"
+        );
         let dense = DenseLu::factor(m).unwrap();
         for seed in 0..3 {
             let b = rhs(seed);
@@ -54,7 +69,10 @@ fn the_block_path_solves_like_the_dense_lu() {
             dense.solve_in_place(&mut y);
             let residual = (m * x - b).amax() / (m.amax() * x.amax() + b.amax());
             assert!(residual < 1e-13, "{name}: relative residual {residual:e}");
-            assert!((x - y).amax() <= 1e-9 * y.amax(), "{name}: block {x} vs dense {y}");
+            assert!(
+                (x - y).amax() <= 1e-9 * y.amax(),
+                "{name}: block {x} vs dense {y}"
+            );
         }
     }
 }

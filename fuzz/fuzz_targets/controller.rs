@@ -6,5 +6,10 @@
 extern crate joint_space_controller;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    servo_fuzz::run(data, || (joint_space_controller::info(), servo_fuzz::linked_functions!()));
+    servo_fuzz::run(data, || {
+        (
+            joint_space_controller::info(),
+            servo_fuzz::linked_functions!(),
+        )
+    });
 });

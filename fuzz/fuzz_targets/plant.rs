@@ -5,5 +5,7 @@
 extern crate hydraulic_servo;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    servo_fuzz::run(data, || (hydraulic_servo::info(), servo_fuzz::linked_functions!()));
+    servo_fuzz::run(data, || {
+        (hydraulic_servo::info(), servo_fuzz::linked_functions!())
+    });
 });

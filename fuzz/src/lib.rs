@@ -52,7 +52,10 @@ pub fn run(data: &[u8], setup: impl FnOnce() -> (&'static fmi_export::ModelInfo,
 
 /// `FUZZ_CALLS`, the most random calls per input (as in tests/fuzz_api.rs); 60 by default.
 fn max_calls() -> usize {
-    std::env::var("FUZZ_CALLS").ok().and_then(|v| v.parse().ok()).unwrap_or(60)
+    std::env::var("FUZZ_CALLS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(60)
 }
 
 /// The [`ffi::Functions`] of the `fmi2*` symbols linked into the calling binary. A macro, so
@@ -65,38 +68,154 @@ macro_rules! linked_functions {
         extern "C" {
             fn fmi2GetTypesPlatform() -> *const c_char;
             fn fmi2GetVersion() -> *const c_char;
-            fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cat: *const fmi2String) -> fmi2Status;
-            fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component;
+            fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cat: *const fmi2String,
+            ) -> fmi2Status;
+            fn fmi2Instantiate(
+                name: fmi2String,
+                ty: fmi2Type,
+                guid: fmi2String,
+                res: fmi2String,
+                f: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                logging: fmi2Boolean,
+            ) -> fmi2Component;
             fn fmi2FreeInstance(c: fmi2Component);
-            fn fmi2SetupExperiment(c: fmi2Component, td: fmi2Boolean, tol: fmi2Real, t0: fmi2Real, sd: fmi2Boolean, t1: fmi2Real) -> fmi2Status;
+            fn fmi2SetupExperiment(
+                c: fmi2Component,
+                td: fmi2Boolean,
+                tol: fmi2Real,
+                t0: fmi2Real,
+                sd: fmi2Boolean,
+                t1: fmi2Real,
+            ) -> fmi2Status;
             fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status;
             fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status;
             fn fmi2Terminate(c: fmi2Component) -> fmi2Status;
             fn fmi2Reset(c: fmi2Component) -> fmi2Status;
-            fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status;
-            fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status;
-            fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status;
-            fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status;
-            fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status;
-            fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status;
-            fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status;
-            fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status;
+            fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status;
+            fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status;
+            fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status;
+            fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status;
+            fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status;
+            fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status;
             fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status;
             fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status;
             fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status;
-            fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status;
-            fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status;
-            fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status;
-            fn fmi2GetDirectionalDerivative(c: fmi2Component, u: *const fmi2ValueReference, nu: usize, z: *const fmi2ValueReference, nz: usize, dv: *const fmi2Real, dz: *mut fmi2Real) -> fmi2Status;
-            fn fmi2SetRealInputDerivatives(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, o: *const fmi2Integer, v: *const fmi2Real) -> fmi2Status;
-            fn fmi2GetRealOutputDerivatives(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, o: *const fmi2Integer, v: *mut fmi2Real) -> fmi2Status;
-            fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status;
+            fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status;
+            fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                b: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status;
+            fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                b: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status;
+            fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                u: *const fmi2ValueReference,
+                nu: usize,
+                z: *const fmi2ValueReference,
+                nz: usize,
+                dv: *const fmi2Real,
+                dz: *mut fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                o: *const fmi2Integer,
+                v: *const fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                o: *const fmi2Integer,
+                v: *mut fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                no_prior: fmi2Boolean,
+            ) -> fmi2Status;
             fn fmi2CancelStep(c: fmi2Component) -> fmi2Status;
-            fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status;
-            fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status;
-            fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status;
-            fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status;
-            fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status;
+            fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status)
+                -> fmi2Status;
+            fn fmi2GetRealStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status;
+            fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status;
+            fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status;
+            fn fmi2GetStringStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2String,
+            ) -> fmi2Status;
         }
         Functions {
             fmi2GetTypesPlatform,

@@ -19,7 +19,11 @@ pub struct SavGol {
 impl SavGol {
     /// Checks the window is odd and longer than the order.
     pub fn validate(&self) -> Result<()> {
-        if (self.window / 2) * 2 == self.window || self.window < 3 || self.order >= self.window || self.order < 1 {
+        if (self.window / 2) * 2 == self.window
+            || self.window < 3
+            || self.order >= self.window
+            || self.order < 1
+        {
             return Err(Error::Invalid(format!(
                 "Savitzky-Golay window {} / order {}: the window must be odd, ≥ 3 and longer than the order (≥ 1)",
                 self.window, self.order
@@ -79,7 +83,9 @@ impl SavGol {
         }
         let scale = if deriv == 1 { 1.0 / dt } else { 1.0 };
         let wv = DVector::from_vec(w);
-        Ok(x.windows(self.window).map(|seg| scale * seg.iter().zip(wv.iter()).map(|(a, b)| a * b).sum::<f64>()).collect())
+        Ok(x.windows(self.window)
+            .map(|seg| scale * seg.iter().zip(wv.iter()).map(|(a, b)| a * b).sum::<f64>())
+            .collect())
     }
 }
 
@@ -100,7 +106,9 @@ pub fn central_difference(x: &[f64], dt: f64) -> Vec<f64> {
 /// Trapezoid mean over `[t_{k−1}, t_{k+1}]`: `(x_{k−1} + 2·x_k + x_{k+1})/4`, so that
 /// `central_difference(q) = trapezoid_mean(dq/dt)` up to the trapezoid rule's error.
 pub fn trapezoid_mean(x: &[f64]) -> Vec<f64> {
-    x.windows(3).map(|w| 0.25 * (w[0] + 2.0 * w[1] + w[2])).collect()
+    x.windows(3)
+        .map(|w| 0.25 * (w[0] + 2.0 * w[1] + w[2]))
+        .collect()
 }
 
 /// Standard deviation of white measurement noise on `x`, estimated from its second
@@ -121,13 +129,21 @@ pub fn white_noise_sd(x: &[f64]) -> f64 {
 /// 1 % (errors name the 1-based data row that ends the offending step).
 pub fn sample_time(t: &[f64]) -> Result<f64> {
     if t.len() < 2 {
-        return Err(Error::TooFewSamples { what: "a time series".into(), got: t.len(), needed: 2 });
+        return Err(Error::TooFewSamples {
+            what: "a time series".into(),
+            got: t.len(),
+            needed: 2,
+        });
     }
     let dt_mean = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     for (k, pair) in t.windows(2).enumerate() {
         let dt = pair[1] - pair[0];
         if dt.is_nan() || dt <= 0.0 || (dt - dt_mean).abs() > 0.01 * dt_mean {
-            return Err(Error::NonUniformTime { row: k + 2, dt, dt_mean });
+            return Err(Error::NonUniformTime {
+                row: k + 2,
+                dt,
+                dt_mean,
+            });
         }
     }
     Ok(dt_mean)
@@ -139,9 +155,17 @@ mod tests {
 
     #[test]
     fn exact_on_polynomials_of_its_order() {
-        let sg = SavGol { window: 11, order: 3 };
+        let sg = SavGol {
+            window: 11,
+            order: 3,
+        };
         let dt = 0.01;
-        let x: Vec<f64> = (0..40).map(|i| { let t = i as f64 * dt; 2.0 + t - 3.0 * t * t + 5.0 * t.powi(3) }).collect();
+        let x: Vec<f64> = (0..40)
+            .map(|i| {
+                let t = i as f64 * dt;
+                2.0 + t - 3.0 * t * t + 5.0 * t.powi(3)
+            })
+            .collect();
         let d = sg.apply(&x, dt, 1).unwrap();
         let s = sg.apply(&x, dt, 0).unwrap();
         for (k, (dk, sk)) in d.iter().zip(&s).enumerate() {
@@ -155,28 +179,68 @@ mod tests {
     fn derivative_noise_is_reduced_against_a_finite_difference() {
         // White noise, unit variance (a fixed LCG): SG derivative noise ≪ finite difference.
         let mut state = 12345u64;
-        let x: Vec<f64> = (0..4000).map(|_| { state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 12f64.sqrt() }).collect();
-        let sg = SavGol { window: 21, order: 2 };
+        let x: Vec<f64> = (0..4000)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 12f64.sqrt()
+            })
+            .collect();
+        let sg = SavGol {
+            window: 21,
+            order: 2,
+        };
         let d = sg.apply(&x, 1.0, 1).unwrap();
         let fd: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        assert!(crate::lsq::rms(&d) < 0.1 * crate::lsq::rms(&fd), "{} {}", crate::lsq::rms(&d), crate::lsq::rms(&fd));
+        assert!(
+            crate::lsq::rms(&d) < 0.1 * crate::lsq::rms(&fd),
+            "{} {}",
+            crate::lsq::rms(&d),
+            crate::lsq::rms(&fd)
+        );
     }
 
     #[test]
     fn estimates_white_noise_on_a_smooth_signal() {
         // Near-Gaussian noise of sd 0.5 (sum of 12 uniforms), on a large slow sine.
         let mut state = 7u64;
-        let mut uniform = || { state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); (state >> 11) as f64 / (1u64 << 53) as f64 };
-        let x: Vec<f64> = (0..20000).map(|i| (i as f64 * 1e-3).sin() * 100.0 + 0.5 * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0)).collect();
+        let mut uniform = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<f64> = (0..20000)
+            .map(|i| {
+                (i as f64 * 1e-3).sin() * 100.0
+                    + 0.5 * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0)
+            })
+            .collect();
         let sd = white_noise_sd(&x);
         assert!((sd / 0.5 - 1.0).abs() < 0.1, "{sd}");
     }
 
     #[test]
     fn refuses_bad_windows_and_uneven_time() {
-        assert!(SavGol { window: 10, order: 2 }.validate().is_err());
-        assert!(SavGol { window: 5, order: 5 }.validate().is_err());
-        let e = sample_time(&[0.0, 1.0, 2.0, 3.5, 4.0]).unwrap_err().to_string();
-        assert!(e.contains("not uniformly sampled") && e.contains("data row 4"), "{e}");
+        assert!(SavGol {
+            window: 10,
+            order: 2
+        }
+        .validate()
+        .is_err());
+        assert!(SavGol {
+            window: 5,
+            order: 5
+        }
+        .validate()
+        .is_err());
+        let e = sample_time(&[0.0, 1.0, 2.0, 3.5, 4.0])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("not uniformly sampled") && e.contains("data row 4"),
+            "{e}"
+        );
     }
 }

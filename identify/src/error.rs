@@ -10,25 +10,67 @@ pub enum Error {
     Io { path: String, reason: String },
     /// The CSV file is malformed (ragged row, empty or duplicate column name, invalid UTF-8,
     /// a quoting error); `line` is 1-based, `column` the header's name where one cell is at fault.
-    Csv { file: String, line: usize, column: Option<String>, reason: String },
+    Csv {
+        file: String,
+        line: usize,
+        column: Option<String>,
+        reason: String,
+    },
     /// A required column is absent; `available` lists the header's columns.
-    MissingColumn { file: String, name: String, accepted: Vec<String>, available: Vec<String> },
+    MissingColumn {
+        file: String,
+        name: String,
+        accepted: Vec<String>,
+        available: Vec<String>,
+    },
     /// A column's unit is not one this quantity accepts.
-    UnknownUnit { file: String, column: String, unit: String, accepted: Vec<&'static str> },
+    UnknownUnit {
+        file: String,
+        column: String,
+        unit: String,
+        accepted: Vec<&'static str>,
+    },
     /// A numeric column has no unit in its header.
-    NoUnit { file: String, column: String, example: String },
+    NoUnit {
+        file: String,
+        column: String,
+        example: String,
+    },
     /// A cell is not a number.
-    NotANumber { file: String, column: String, line: usize, text: String },
+    NotANumber {
+        file: String,
+        column: String,
+        line: usize,
+        text: String,
+    },
     /// A cell is NaN or infinite.
-    NotFinite { file: String, column: String, line: usize },
+    NotFinite {
+        file: String,
+        column: String,
+        line: usize,
+    },
     /// A cell holds none of the words its column accepts (e.g. the valve's `path`).
-    BadCell { file: String, column: String, line: usize, reason: String },
+    BadCell {
+        file: String,
+        column: String,
+        line: usize,
+        reason: String,
+    },
     /// Fewer samples than the method needs.
-    TooFewSamples { what: String, got: usize, needed: usize },
+    TooFewSamples {
+        what: String,
+        got: usize,
+        needed: usize,
+    },
     /// A column that must vary is constant, so the named parameter is not determined.
     ConstantColumn { column: String, parameter: String },
     /// The regression matrix is (nearly) rank deficient.
-    IllConditioned { problem: String, condition: f64, limit: f64, weakest: String },
+    IllConditioned {
+        problem: String,
+        condition: f64,
+        limit: f64,
+        weakest: String,
+    },
     /// The time column is not uniformly sampled (needed by the differentiator).
     NonUniformTime { row: usize, dt: f64, dt_mean: f64 },
     /// A command-line or data value is not acceptable.

@@ -42,7 +42,10 @@ impl Default for FrictionOptions {
     /// The plant's defaults.
     fn default() -> Self {
         let p = servo_physics::PlantParams::default();
-        FrictionOptions { v_th: p.actuator.v_th, b_pin: p.beam.b_pin }
+        FrictionOptions {
+            v_th: p.actuator.v_th,
+            b_pin: p.beam.b_pin,
+        }
     }
 }
 
@@ -77,14 +80,20 @@ pub struct FrictionFit {
 impl FrictionFit {
     /// The fitted parameters.
     pub fn params(&self) -> FrictionParams {
-        FrictionParams { f_c: self.f_c.value, f_s: self.f_s.value, v_s: self.v_s.value, sigma: self.sigma.value }
+        FrictionParams {
+            f_c: self.f_c.value,
+            f_s: self.f_s.value,
+            v_s: self.v_s.value,
+            sigma: self.sigma.value,
+        }
     }
 }
 
 /// `F_fr(v)` with pin factor `b_pin·φ′²` (plant.md).
 pub fn model(p: &FrictionParams, opts: &FrictionOptions, v: f64, dphi: f64) -> f64 {
     let g = (-(v / p.v_s).powi(2)).exp();
-    (p.f_c + (p.f_s - p.f_c) * g) * (v / opts.v_th).tanh() + (p.sigma + opts.b_pin * dphi * dphi) * v
+    (p.f_c + (p.f_s - p.f_c) * g) * (v / opts.v_th).tanh()
+        + (p.sigma + opts.b_pin * dphi * dphi) * v
 }
 
 struct Problem<'a> {
@@ -145,28 +154,51 @@ pub fn identify(data: &FrictionData, opts: &FrictionOptions) -> Result<FrictionF
         return Err(Error::Invalid("friction columns differ in length".into()));
     }
     if !(opts.v_th > 0.0 && opts.b_pin >= 0.0) {
-        return Err(Error::Invalid("v_th must be positive and b_pin non-negative".into()));
+        return Err(Error::Invalid(
+            "v_th must be positive and b_pin non-negative".into(),
+        ));
     }
     if n < NEEDED {
-        return Err(Error::TooFewSamples { what: "the friction curve".into(), got: n, needed: NEEDED });
+        return Err(Error::TooFewSamples {
+            what: "the friction curve".into(),
+            got: n,
+            needed: NEEDED,
+        });
     }
     crate::csv::require_varying(&data.v, "v", "the friction curve")?;
     crate::csv::require_varying(&data.f, "F", "the friction curve")?;
     let pin = pin_term(data, opts);
-    let problem = Problem { v: &data.v, f: &data.f, pin, v_th: opts.v_th };
+    let problem = Problem {
+        v: &data.v,
+        f: &data.f,
+        pin,
+        v_th: opts.v_th,
+    };
     let start = start_values(&problem)?;
     let x0 = DVector::from_column_slice(&[start.f_c, start.f_s, start.v_s.ln(), start.sigma]);
     let res = lm::minimise(&problem, x0, "friction")?;
     let (r, j) = problem.eval(&res.x);
     // Linearisation at the minimum: standard errors and the condition check.
-    let lin = lsq::solve(&j, &(-&r), &["F_c", "F_s", "v_s", "sigma"], "friction", CONDITION_LIMIT)?;
+    let lin = lsq::solve(
+        &j,
+        &(-&r),
+        &["F_c", "F_s", "v_s", "sigma"],
+        "friction",
+        CONDITION_LIMIT,
+    )?;
     let v_s = res.x[2].exp();
-    let est = |k: usize| Estimate { value: res.x[k], std_err: lin.std_err[k] };
+    let est = |k: usize| Estimate {
+        value: res.x[k],
+        std_err: lin.std_err[k],
+    };
     let rms = lsq::rms(r.as_slice());
     Ok(FrictionFit {
         f_c: est(0),
         f_s: est(1),
-        v_s: Estimate { value: v_s, std_err: v_s * lin.std_err[2] },
+        v_s: Estimate {
+            value: v_s,
+            std_err: v_s * lin.std_err[2],
+        },
         sigma: est(3),
         start,
         residual_rms: rms,
@@ -186,10 +218,16 @@ fn pin_term(data: &FrictionData, opts: &FrictionOptions) -> Vec<f64> {
     let p = servo_physics::PlantParams::default();
     let mech = servo_physics::mechanism::beam::Beam::new(&p.beam, p.actuator.stroke);
     let dphi = |k: usize| {
-        let x = data.x_p.as_ref().and_then(|x| x.get(k).copied()).unwrap_or(DEFAULT_X_P);
+        let x = data
+            .x_p
+            .as_ref()
+            .and_then(|x| x.get(k).copied())
+            .unwrap_or(DEFAULT_X_P);
         mech.kinematics(x).dphi
     };
-    (0..data.v.len()).map(|k| opts.b_pin * dphi(k).powi(2) * data.v[k]).collect()
+    (0..data.v.len())
+        .map(|k| opts.b_pin * dphi(k).powi(2) * data.v[k])
+        .collect()
 }
 
 /// Variable projection on a grid: 60 values of v_s log-spaced over [min |v|, max |v|] (v ≠ 0),
@@ -205,10 +243,20 @@ fn start_values(p: &Problem<'_>) -> Result<FrictionParams> {
     for g in 0..GRID {
         let v_s = lo * (hi / lo).powf((g as f64 + 0.5) / GRID as f64);
         let a = DMatrix::from_fn(m, 3, |k, c| p.linear_columns(v_s, k)[c]);
-        let Ok(fit) = lsq::solve(&a, &b, &["F_c", "F_s", "sigma"], "friction", 1e12) else { continue };
+        let Ok(fit) = lsq::solve(&a, &b, &["F_c", "F_s", "sigma"], "friction", 1e12) else {
+            continue;
+        };
         let cost = fit.residual.norm_squared();
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-            best = Some((cost, FrictionParams { f_c: fit.x[0], f_s: fit.x[1], v_s, sigma: fit.x[2] }));
+            best = Some((
+                cost,
+                FrictionParams {
+                    f_c: fit.x[0],
+                    f_s: fit.x[1],
+                    v_s,
+                    sigma: fit.x[2],
+                },
+            ));
         }
     }
     best.map(|(_, p)| p).ok_or_else(|| Error::IllConditioned {
@@ -226,12 +274,23 @@ mod tests {
     #[test]
     fn model_is_the_plants_friction_law() {
         let p = servo_physics::ActuatorParams::default();
-        let opts = FrictionOptions { v_th: p.v_th, b_pin: 2.0 };
-        let fp = FrictionParams { f_c: p.F_c, f_s: p.F_s, v_s: p.v_s, sigma: p.sigma };
+        let opts = FrictionOptions {
+            v_th: p.v_th,
+            b_pin: 2.0,
+        };
+        let fp = FrictionParams {
+            f_c: p.F_c,
+            f_s: p.F_s,
+            v_s: p.v_s,
+            sigma: p.sigma,
+        };
         for v in [-0.3, -0.01, -1e-4, 0.0, 2e-3, 0.05, 0.5] {
             let ours = model(&fp, &opts, v, 0.9);
             let theirs = servo_physics::actuator::friction::friction_force(&p, v, 2.0 * 0.9 * 0.9);
-            assert!((ours - theirs).abs() <= 1e-12 * theirs.abs().max(1.0), "{v}: {ours} {theirs}");
+            assert!(
+                (ours - theirs).abs() <= 1e-12 * theirs.abs().max(1.0),
+                "{v}: {ours} {theirs}"
+            );
         }
     }
 }

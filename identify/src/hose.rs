@@ -54,7 +54,14 @@ impl Default for HoseOptions {
     /// Window 41 samples, order 3 (4 ms at 10 kHz: −3 dB near 300 Hz, above the hose and
     /// oil-column modes); four groups as in the paper; 10 Huber passes.
     fn default() -> Self {
-        HoseOptions { sg: SavGol { window: 41, order: 3 }, groups: 4, robust_iterations: 10 }
+        HoseOptions {
+            sg: SavGol {
+                window: 41,
+                order: 3,
+            },
+            groups: 4,
+            robust_iterations: 10,
+        }
     }
 }
 
@@ -114,14 +121,27 @@ const PAPER_REGRESSOR_FRACTION: f64 = 0.5;
 fn check(data: &HoseData, opts: &HoseOptions) -> Result<f64> {
     opts.sg.validate()?;
     let n = data.t.len();
-    for (name, v) in [("p_in", &data.p_in), ("p_m", &data.p_m), ("p_out", &data.p_out), ("Q_in", &data.q_in), ("Q_out", &data.q_out)] {
+    for (name, v) in [
+        ("p_in", &data.p_in),
+        ("p_m", &data.p_m),
+        ("p_out", &data.p_out),
+        ("Q_in", &data.q_in),
+        ("Q_out", &data.q_out),
+    ] {
         if v.len() != n {
-            return Err(Error::Invalid(format!("column `{name}` has {} samples, `t` has {n}", v.len())));
+            return Err(Error::Invalid(format!(
+                "column `{name}` has {} samples, `t` has {n}",
+                v.len()
+            )));
         }
     }
     let needed = opts.sg.window + MIN_SAMPLES;
     if n < needed {
-        return Err(Error::TooFewSamples { what: "the hose".into(), got: n, needed });
+        return Err(Error::TooFewSamples {
+            what: "the hose".into(),
+            got: n,
+            needed,
+        });
     }
     require_varying(&data.q_in, "Q_in", "the resistance R")?;
     require_varying(&data.q_out, "Q_out", "the inertance I")?;
@@ -161,7 +181,9 @@ pub fn identify(data: &HoseData, opts: &HoseOptions) -> Result<HoseFit> {
     let mut fit = stacked(&regressors, &lhs, &sigma, &weights)?;
     for _ in 0..opts.robust_iterations {
         for k in 0..3 {
-            let r: Vec<f64> = (0..m).map(|j| lhs[k][j] - fit.x[k] * regressors[k][j]).collect();
+            let r: Vec<f64> = (0..m)
+                .map(|j| lhs[k][j] - fit.x[k] * regressors[k][j])
+                .collect();
             sigma[k] = positive_scale(&r, &lhs[k]);
             weights[k] = lsq::huber_weights(&r);
         }
@@ -191,15 +213,23 @@ pub fn identify(data: &HoseData, opts: &HoseOptions) -> Result<HoseFit> {
             )));
         }
     }
-    let mut est = [Estimate { value: 0.0, std_err: 0.0 }; 3];
+    let mut est = [Estimate {
+        value: 0.0,
+        std_err: 0.0,
+    }; 3];
     let mut residual_rms = [0.0; 3];
     let mut residual_rel = [0.0; 3];
     let mut fitted: [Vec<f64>; 3] = Default::default();
     for k in 0..3 {
         let value = fit.x[k] / attenuation[k];
-        let r: Vec<f64> = (0..m).map(|j| lhs[k][j] - value * regressors[k][j]).collect();
+        let r: Vec<f64> = (0..m)
+            .map(|j| lhs[k][j] - value * regressors[k][j])
+            .collect();
         let inflate = correlation_inflation(&r, 4 * sg.window);
-        est[k] = Estimate { value, std_err: fit.std_err[k] * inflate / attenuation[k] };
+        est[k] = Estimate {
+            value,
+            std_err: fit.std_err[k] * inflate / attenuation[k],
+        };
         residual_rms[k] = lsq::rms(&r);
         residual_rel[k] = residual_rms[k] / lsq::rms(&lhs[k]).max(f64::MIN_POSITIVE);
         fitted[k] = regressors[k].iter().map(|x| value * x).collect();
@@ -218,7 +248,11 @@ pub fn identify(data: &HoseData, opts: &HoseOptions) -> Result<HoseFit> {
         paper,
         paper_groups,
         samples: m,
-        series: HoseSeries { t, measured: lhs, fitted },
+        series: HoseSeries {
+            t,
+            measured: lhs,
+            fitted,
+        },
     })
 }
 
@@ -226,13 +260,23 @@ pub fn identify(data: &HoseData, opts: &HoseOptions) -> Result<HoseFit> {
 /// the size of the left side `y`, or 1.
 fn positive_scale(r: &[f64], y: &[f64]) -> f64 {
     let s = lsq::mad_scale(r).max(1e-12 * lsq::rms(y));
-    if s > 0.0 { s } else { 1.0 }
+    if s > 0.0 {
+        s
+    } else {
+        1.0
+    }
 }
 
 /// One equation `y ≈ x·a` by least squares.
 fn single(a: &[f64], y: &[f64], name: &str) -> Result<LinearFit> {
     let am = DMatrix::from_column_slice(a.len(), 1, a);
-    lsq::solve(&am, &DVector::from_column_slice(y), &[name], "hose", lsq::CONDITION_LIMIT)
+    lsq::solve(
+        &am,
+        &DVector::from_column_slice(y),
+        &[name],
+        "hose",
+        lsq::CONDITION_LIMIT,
+    )
 }
 
 /// Eq. (19) over all samples: rows `[Q_in 0 0]`, `[0 dQ_out/dt 0]`, `[0 0 dp_m/dt]`, each
@@ -259,12 +303,22 @@ fn stacked(
 /// The paper's procedure: the data split into `groups` consecutive groups; in each, eq. (19)
 /// (diagonal A) solved sample by sample where the regressor is not small, and averaged; the
 /// result is the mean of the group means.
-fn paper_procedure(regressors: &[&Vec<f64>; 3], lhs: &[Vec<f64>; 3], groups: usize) -> Result<([f64; 3], Vec<[f64; 3]>)> {
+fn paper_procedure(
+    regressors: &[&Vec<f64>; 3],
+    lhs: &[Vec<f64>; 3],
+    groups: usize,
+) -> Result<([f64; 3], Vec<[f64; 3]>)> {
     let m = lhs[0].len();
     if groups == 0 || groups > m / 10 {
-        return Err(Error::Invalid(format!("--groups {groups}: must be between 1 and {}", m / 10)));
+        return Err(Error::Invalid(format!(
+            "--groups {groups}: must be between 1 and {}",
+            m / 10
+        )));
     }
-    let thresholds: Vec<f64> = regressors.iter().map(|r| PAPER_REGRESSOR_FRACTION * lsq::rms(r)).collect();
+    let thresholds: Vec<f64> = regressors
+        .iter()
+        .map(|r| PAPER_REGRESSOR_FRACTION * lsq::rms(r))
+        .collect();
     let mut means = Vec::with_capacity(groups);
     for g in 0..groups {
         let (lo, hi) = (g * m / groups, (g + 1) * m / groups);
@@ -282,8 +336,16 @@ fn paper_procedure(regressors: &[&Vec<f64>; 3], lhs: &[Vec<f64>; 3], groups: usi
     }
     let mut total = [0.0; 3];
     for k in 0..3 {
-        let ok: Vec<f64> = means.iter().map(|g| g[k]).filter(|v| v.is_finite()).collect();
-        total[k] = if ok.is_empty() { f64::NAN } else { ok.iter().sum::<f64>() / ok.len() as f64 };
+        let ok: Vec<f64> = means
+            .iter()
+            .map(|g| g[k])
+            .filter(|v| v.is_finite())
+            .collect();
+        total[k] = if ok.is_empty() {
+            f64::NAN
+        } else {
+            ok.iter().sum::<f64>() / ok.len() as f64
+        };
     }
     Ok((total, means))
 }

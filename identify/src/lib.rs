@@ -18,9 +18,9 @@ pub mod lsq;
 pub mod units;
 
 pub use error::{Error, Result};
+pub mod command;
 pub mod friction;
 pub mod lm;
-pub mod valve;
-pub mod plot;
 pub mod output;
-pub mod command;
+pub mod plot;
+pub mod valve;

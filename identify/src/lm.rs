@@ -30,7 +30,9 @@ pub fn minimise(problem: &impl Residual, x0: DVector<f64>, what: &str) -> Result
     let (mut r, mut j) = problem.eval(&x);
     let mut cost = r.norm_squared();
     if !(cost.is_finite() && j.iter().all(|v| v.is_finite())) {
-        return Err(Error::Invalid(format!("{what}: the residual or its Jacobian is not finite at the start")));
+        return Err(Error::Invalid(format!(
+            "{what}: the residual or its Jacobian is not finite at the start"
+        )));
     }
     let mut mu: f64 = 1e-3;
     for it in 1..=MAX_ITER {
@@ -52,7 +54,8 @@ pub fn minimise(problem: &impl Residual, x0: DVector<f64>, what: &str) -> Result
         let cost_new = r_new.norm_squared();
         // A non-finite Jacobian is refused as a step: nalgebra's SVD need not terminate on it.
         if cost_new.is_finite() && cost_new <= cost && j_new.iter().all(|v| v.is_finite()) {
-            let small_step = (0..n).all(|c| delta[c].abs() * d[c] <= 1e-12 * (x_new[c].abs() * d[c] + 1e-300));
+            let small_step =
+                (0..n).all(|c| delta[c].abs() * d[c] <= 1e-12 * (x_new[c].abs() * d[c] + 1e-300));
             let small_gain = cost - cost_new <= 1e-14 * cost;
             x = x_new;
             r = r_new;
@@ -69,7 +72,10 @@ pub fn minimise(problem: &impl Residual, x0: DVector<f64>, what: &str) -> Result
             }
         }
     }
-    Err(Error::NoConvergence { problem: what.to_string(), iterations: MAX_ITER })
+    Err(Error::NoConvergence {
+        problem: what.to_string(),
+        iterations: MAX_ITER,
+    })
 }
 
 #[cfg(test)]
@@ -87,7 +93,11 @@ mod tests {
             let r = DVector::from_fn(m, |i, _| x[0] * (-x[1] * self.t[i]).exp() - self.y[i]);
             let j = DMatrix::from_fn(m, 2, |i, c| {
                 let e = (-x[1] * self.t[i]).exp();
-                if c == 0 { e } else { -x[0] * self.t[i] * e }
+                if c == 0 {
+                    e
+                } else {
+                    -x[0] * self.t[i] * e
+                }
             });
             (r, j)
         }
@@ -99,13 +109,25 @@ mod tests {
         let y = t.iter().map(|t| 3.0 * (-1.7 * t).exp()).collect();
         let p = Exp { t, y };
         let res = minimise(&p, DVector::from_column_slice(&[1.0, 0.2]), "exp").unwrap();
-        assert!((res.x[0] - 3.0).abs() < 1e-8 && (res.x[1] - 1.7).abs() < 1e-8, "{:?}", res.x);
+        assert!(
+            (res.x[0] - 3.0).abs() < 1e-8 && (res.x[1] - 1.7).abs() < 1e-8,
+            "{:?}",
+            res.x
+        );
     }
 
     #[test]
     fn a_non_finite_start_is_refused() {
-        let p = Exp { t: vec![0.0, 0.1, f64::NAN], y: vec![1.0, 0.9, 0.8] };
-        let e = minimise(&p, DVector::from_column_slice(&[1.0, 0.2]), "exp").err().map(|e| e.to_string());
-        assert!(e.as_deref().is_some_and(|m| m.contains("not finite")), "{e:?}");
+        let p = Exp {
+            t: vec![0.0, 0.1, f64::NAN],
+            y: vec![1.0, 0.9, 0.8],
+        };
+        let e = minimise(&p, DVector::from_column_slice(&[1.0, 0.2]), "exp")
+            .err()
+            .map(|e| e.to_string());
+        assert!(
+            e.as_deref().is_some_and(|m| m.contains("not finite")),
+            "{e:?}"
+        );
     }
 }

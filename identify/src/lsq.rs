@@ -50,9 +50,17 @@ pub fn solve(
 ) -> Result<LinearFit> {
     let (m, n) = a.shape();
     if m <= n {
-        return Err(Error::TooFewSamples { what: problem.to_string(), got: m, needed: n + 1 });
+        return Err(Error::TooFewSamples {
+            what: problem.to_string(),
+            got: m,
+            needed: n + 1,
+        });
     }
-    let name = |j: usize| names.get(j).map_or_else(|| format!("parameter {j}"), |s| s.to_string());
+    let name = |j: usize| {
+        names
+            .get(j)
+            .map_or_else(|| format!("parameter {j}"), |s| s.to_string())
+    };
     let norms: Vec<f64> = (0..n).map(|j| a.column(j).norm()).collect();
     if let Some(j) = norms.iter().position(|&v| v == 0.0 || !v.is_finite()) {
         return Err(Error::IllConditioned {
@@ -69,9 +77,19 @@ pub fn solve(
     let svd = scaled.svd(true, true);
     let s = &svd.singular_values;
     let (s_max, s_min) = (s.max(), s.min());
-    let condition = if s_min > 0.0 { s_max / s_min } else { f64::INFINITY };
-    let v_t = svd.v_t.as_ref().ok_or_else(|| Error::Invalid("SVD without V".into()))?;
-    let u = svd.u.as_ref().ok_or_else(|| Error::Invalid("SVD without U".into()))?;
+    let condition = if s_min > 0.0 {
+        s_max / s_min
+    } else {
+        f64::INFINITY
+    };
+    let v_t = svd
+        .v_t
+        .as_ref()
+        .ok_or_else(|| Error::Invalid("SVD without V".into()))?;
+    let u = svd
+        .u
+        .as_ref()
+        .ok_or_else(|| Error::Invalid("SVD without U".into()))?;
     if condition.is_nan() || condition > limit {
         let k = s.imin();
         let weakest = (0..n)
@@ -99,7 +117,12 @@ pub fn solve(
             (s2 * var).sqrt() / norms[j]
         }),
     );
-    Ok(LinearFit { x, std_err, residual, condition })
+    Ok(LinearFit {
+        x,
+        std_err,
+        residual,
+        condition,
+    })
 }
 
 /// Inflation factor of standard errors for serially correlated residuals (filtered data):
@@ -132,7 +155,11 @@ pub fn mad_scale(r: &[f64]) -> f64 {
     if n == 0 {
         return 0.0;
     }
-    let med = if n % 2 == 1 { a[n / 2] } else { 0.5 * (a[n / 2 - 1] + a[n / 2]) };
+    let med = if n % 2 == 1 {
+        a[n / 2]
+    } else {
+        0.5 * (a[n / 2 - 1] + a[n / 2])
+    };
     1.4826 * med
 }
 
@@ -144,7 +171,15 @@ pub fn huber_weights(r: &[f64]) -> Vec<f64> {
     if s == 0.0 {
         return vec![1.0; r.len()];
     }
-    r.iter().map(|v| if v.abs() <= HUBER_K * s { 1.0 } else { HUBER_K * s / v.abs() }).collect()
+    r.iter()
+        .map(|v| {
+            if v.abs() <= HUBER_K * s {
+                1.0
+            } else {
+                HUBER_K * s / v.abs()
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -157,7 +192,11 @@ mod tests {
         let m = 50;
         let a = DMatrix::from_fn(m, 2, |i, j| {
             let t = i as f64 / m as f64;
-            if j == 0 { 1e-6 * t } else { 1e12 * (1.0 - t * t) }
+            if j == 0 {
+                1e-6 * t
+            } else {
+                1e12 * (1.0 - t * t)
+            }
         });
         let b = DVector::from_fn(m, |i, _| 3e8 * a[(i, 0)] + 2e-12 * a[(i, 1)]);
         let fit = solve(&a, &b, &["a", "b"], "test", CONDITION_LIMIT).unwrap();
@@ -181,11 +220,22 @@ mod tests {
     fn collinear_columns_are_refused() {
         let a = DMatrix::from_fn(10, 2, |i, j| (i as f64 + 1.0) * (j as f64 + 1.0));
         let b = DVector::from_fn(10, |i, _| i as f64);
-        let e = solve(&a, &b, &["K_1", "K_0"], "valve", CONDITION_LIMIT).unwrap_err().to_string();
-        assert!(e.contains("ill-conditioned valve") && e.contains("condition number"), "{e}");
-        let e = solve(&a.rows(0, 2).into_owned(), &b.rows(0, 2).into_owned(), &["a", "b"], "x", 1e6)
+        let e = solve(&a, &b, &["K_1", "K_0"], "valve", CONDITION_LIMIT)
             .unwrap_err()
             .to_string();
+        assert!(
+            e.contains("ill-conditioned valve") && e.contains("condition number"),
+            "{e}"
+        );
+        let e = solve(
+            &a.rows(0, 2).into_owned(),
+            &b.rows(0, 2).into_owned(),
+            &["a", "b"],
+            "x",
+            1e6,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("too few samples"), "{e}");
     }
 }

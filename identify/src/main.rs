@@ -20,7 +20,10 @@ fn main() -> ExitCode {
             }
             // Errors about a file name it (`FILE:LINE: column ...`, `OUT.png: ...`); the others
             // get the measurement file here.
-            Err(e) if e.file().is_some() || matches!(e, identify::Error::Io { .. } | identify::Error::Plot { .. }) => {
+            Err(e)
+                if e.file().is_some()
+                    || matches!(e, identify::Error::Io { .. } | identify::Error::Plot { .. }) =>
+            {
                 eprintln!("identify: error: {e}");
                 ExitCode::from(1)
             }

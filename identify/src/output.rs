@@ -37,7 +37,11 @@ pub fn number(v: f64) -> String {
 
 impl ParamSet {
     pub fn push(&mut self, name: &str, value: f64, note: impl Into<String>) {
-        self.values.push(Value { name: name.to_string(), value, note: note.into() });
+        self.values.push(Value {
+            name: name.to_string(),
+            value,
+            note: note.into(),
+        });
     }
 
     /// The plant's `[[fmu]]` entry of a format-2 scenario file, with these parameters.
@@ -51,7 +55,12 @@ impl ParamSet {
             if v.note.is_empty() {
                 s.push_str(&format!("{} = {}\n", v.name, number(v.value)));
             } else {
-                s.push_str(&format!("{} = {}    # {}\n", v.name, number(v.value), v.note));
+                s.push_str(&format!(
+                    "{} = {}    # {}\n",
+                    v.name,
+                    number(v.value),
+                    v.note
+                ));
             }
         }
         s
@@ -59,7 +68,11 @@ impl ParamSet {
 
     /// The JSON object `{"name": value, ...}`.
     pub fn to_json(&self) -> String {
-        let body: Vec<String> = self.values.iter().map(|v| format!("  \"{}\": {}", v.name, number(v.value))).collect();
+        let body: Vec<String> = self
+            .values
+            .iter()
+            .map(|v| format!("  \"{}\": {}", v.name, number(v.value)))
+            .collect();
         format!("{{\n{}\n}}\n", body.join(",\n"))
     }
 }
@@ -78,7 +91,13 @@ mod tests {
         p.push("R_11", 6.57e8, "± 1e6");
         p.push("C_11", 1.072e-12, "");
         let toml = p.to_toml();
-        assert!(toml.contains("[fmu.parameters]\nR_11 = 6.57e8    # ± 1e6\nC_11 = 1.072e-12\n"), "{toml}");
-        assert_eq!(p.to_json(), "{\n  \"R_11\": 6.57e8,\n  \"C_11\": 1.072e-12\n}\n");
+        assert!(
+            toml.contains("[fmu.parameters]\nR_11 = 6.57e8    # ± 1e6\nC_11 = 1.072e-12\n"),
+            "{toml}"
+        );
+        assert_eq!(
+            p.to_json(),
+            "{\n  \"R_11\": 6.57e8,\n  \"C_11\": 1.072e-12\n}\n"
+        );
     }
 }

@@ -79,7 +79,13 @@ pub fn axis_label(quantity: &str, unit: &str) -> String {
 /// Superscript form of an integer exponent (`-7` as `⁻⁷`).
 fn superscript(e: i32) -> String {
     const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let digits = e.unsigned_abs().to_string().chars().filter_map(|c| c.to_digit(10)).map(|d| DIGITS[d as usize]).collect::<String>();
+    let digits = e
+        .unsigned_abs()
+        .to_string()
+        .chars()
+        .filter_map(|c| c.to_digit(10))
+        .map(|d| DIGITS[d as usize])
+        .collect::<String>();
     if e < 0 {
         format!("⁻{digits}")
     } else {
@@ -117,7 +123,11 @@ pub fn tick_label(v: f64, step: f64) -> String {
 
 /// Range of finite values with 5 % margins (a unit range around a constant).
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
@@ -133,7 +143,8 @@ fn font() -> std::result::Result<(), String> {
     static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
-            register_font(FAMILY, FontStyle::Normal, FONT).map_err(|_| "the embedded DejaVu Sans font does not parse".to_string())
+            register_font(FAMILY, FontStyle::Normal, FONT)
+                .map_err(|_| "the embedded DejaVu Sans font does not parse".to_string())
         })
         .clone()
 }
@@ -145,17 +156,27 @@ fn colour(c: Rgb) -> RGBColor {
 /// Every text of `panels` (titles, axis labels, legends), for the glyph check.
 fn texts(panels: &[Panel]) -> impl Iterator<Item = &str> {
     panels.iter().flat_map(|p| {
-        [p.title.as_str(), p.x_label.as_str(), p.y_label.as_str()].into_iter().chain(p.series.iter().map(|s| s.label.as_str()))
+        [p.title.as_str(), p.x_label.as_str(), p.y_label.as_str()]
+            .into_iter()
+            .chain(p.series.iter().map(|s| s.label.as_str()))
     })
 }
 
 /// Errors naming the first character of `text` that [`FONT`] has no glyph for (it would be
 /// drawn as an empty box): the labels are written in the code, so a test run catches one.
-pub fn check_glyphs<'a>(text: impl IntoIterator<Item = &'a str>) -> std::result::Result<(), String> {
+pub fn check_glyphs<'a>(
+    text: impl IntoIterator<Item = &'a str>,
+) -> std::result::Result<(), String> {
     let font = FontRef::try_from_slice(FONT).map_err(|e| format!("the embedded font: {e}"))?;
     for s in text {
-        if let Some(c) = s.chars().find(|c| !c.is_control() && font.glyph_id(*c).0 == 0) {
-            return Err(format!("DejaVu Sans has no glyph for {c:?} (U+{:04X}) in the label `{s}`", c as u32));
+        if let Some(c) = s
+            .chars()
+            .find(|c| !c.is_control() && font.glyph_id(*c).0 == 0)
+        {
+            return Err(format!(
+                "DejaVu Sans has no glyph for {c:?} (U+{:04X}) in the label `{s}`",
+                c as u32
+            ));
         }
     }
     Ok(())
@@ -173,7 +194,10 @@ impl<'a> Typeset<'a> {
     /// Draws into `pixels` (RGB, `3·width·height` bytes) with [`FONT`].
     pub fn new(pixels: &'a mut [u8], size: (u32, u32)) -> std::result::Result<Typeset<'a>, String> {
         let font = FontRef::try_from_slice(FONT).map_err(|e| format!("the embedded font: {e}"))?;
-        Ok(Typeset { inner: BitMapBackend::with_buffer(pixels, size), font })
+        Ok(Typeset {
+            inner: BitMapBackend::with_buffer(pixels, size),
+            font,
+        })
     }
 
     /// The pen positions of `text`'s glyphs at `size` pixels and the advance width, as
@@ -213,36 +237,79 @@ impl DrawingBackend for Typeset<'_> {
     fn present(&mut self) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.present()
     }
-    fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.draw_pixel(point, color)
     }
-    fn draw_line<S: plotters_backend::BackendStyle>(&mut self, from: BackendCoord, to: BackendCoord, style: &S) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.draw_line(from, to, style)
     }
-    fn draw_rect<S: plotters_backend::BackendStyle>(&mut self, a: BackendCoord, b: BackendCoord, style: &S, fill: bool) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        a: BackendCoord,
+        b: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.draw_rect(a, b, style, fill)
     }
-    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(&mut self, path: I, style: &S) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.draw_path(path, style)
     }
-    fn draw_circle<S: plotters_backend::BackendStyle>(&mut self, c: BackendCoord, r: u32, style: &S, fill: bool) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        c: BackendCoord,
+        r: u32,
+        style: &S,
+        fill: bool,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.draw_circle(c, r, style, fill)
     }
-    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(&mut self, vert: I, style: &S) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.fill_polygon(vert, style)
     }
-    fn blit_bitmap(&mut self, pos: BackendCoord, size: (u32, u32), src: &[u8]) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         self.inner.blit_bitmap(pos, size, src)
     }
 
-    fn estimate_text_size<T: BackendTextStyle>(&self, text: &str, style: &T) -> std::result::Result<(u32, u32), DrawingErrorKind<BitMapError>> {
+    fn estimate_text_size<T: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &T,
+    ) -> std::result::Result<(u32, u32), DrawingErrorKind<BitMapError>> {
         let (w, h) = self.text_box(text, style.size());
         Ok((w.max(0) as u32, h.max(0) as u32))
     }
 
     /// `text` anchored at `pos` as plotters asks (left/centre/right, top/centre/bottom of the
     /// box, rotated by the style's transform); the baseline is the bottom of the box.
-    fn draw_text<T: BackendTextStyle>(&mut self, text: &str, style: &T, pos: BackendCoord) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
+    fn draw_text<T: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &T,
+        pos: BackendCoord,
+    ) -> std::result::Result<(), DrawingErrorKind<BitMapError>> {
         let color = style.color();
         if color.alpha == 0.0 {
             return Ok(());
@@ -269,14 +336,25 @@ impl DrawingBackend for Typeset<'_> {
         let (glyphs, _) = self.layout(text, size);
         let mut result = Ok(());
         for glyph in glyphs {
-            let Some(outline) = self.font.outline_glyph(glyph) else { continue };
+            let Some(outline) = self.font.outline_glyph(glyph) else {
+                continue;
+            };
             let bounds = outline.px_bounds();
             let (x0, y0) = (bounds.min.x as i32 + dx, bounds.min.y as i32 + dy);
             outline.draw(|x, y, coverage| {
                 let (x, y) = transform.transform(x0 + x as i32, y0 + y as i32);
                 let (x, y) = (pos.0 + x, pos.1 + y);
-                if result.is_ok() && coverage > 0.0 && x >= 0 && y >= 0 && x < w as i32 && y < h as i32 {
-                    let c = BackendColor { alpha: color.alpha * f64::from(coverage.min(1.0)), rgb: color.rgb };
+                if result.is_ok()
+                    && coverage > 0.0
+                    && x >= 0
+                    && y >= 0
+                    && x < w as i32
+                    && y < h as i32
+                {
+                    let c = BackendColor {
+                        alpha: color.alpha * f64::from(coverage.min(1.0)),
+                        rgb: color.rgb,
+                    };
                     result = self.inner.draw_pixel((x, y), c);
                 }
             });
@@ -287,7 +365,11 @@ impl DrawingBackend for Typeset<'_> {
 
 /// Draws `panels` stacked vertically, each `panel_height` pixels, `width` wide, into an RGB
 /// buffer (`3·width·height` bytes, rows top to bottom).
-pub fn render(panels: &[Panel], width: u32, panel_height: u32) -> std::result::Result<Vec<u8>, String> {
+pub fn render(
+    panels: &[Panel],
+    width: u32,
+    panel_height: u32,
+) -> std::result::Result<Vec<u8>, String> {
     font()?;
     check_glyphs(texts(panels))?;
     let height = panel_height * panels.len().max(1) as u32;
@@ -295,7 +377,11 @@ pub fn render(panels: &[Panel], width: u32, panel_height: u32) -> std::result::R
     {
         let root = Typeset::new(&mut pixels, (width, height))?.into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        for (area, panel) in root.split_evenly((panels.len().max(1), 1)).iter().zip(panels) {
+        for (area, panel) in root
+            .split_evenly((panels.len().max(1), 1))
+            .iter()
+            .zip(panels)
+        {
             draw_panel(area, panel).map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;
@@ -305,10 +391,16 @@ pub fn render(panels: &[Panel], width: u32, panel_height: u32) -> std::result::R
 
 /// Draws `panels` (see [`render`]) and writes them to `path` as an 8-bit RGB PNG.
 pub fn draw(panels: &[Panel], width: u32, panel_height: u32, path: &Path) -> Result<()> {
-    let plot_error = |reason: String| Error::Plot { path: path.display().to_string(), reason };
+    let plot_error = |reason: String| Error::Plot {
+        path: path.display().to_string(),
+        reason,
+    };
     let pixels = render(panels, width, panel_height).map_err(plot_error)?;
     let height = panel_height * panels.len().max(1) as u32;
-    let io = |e: String| Error::Io { path: path.display().to_string(), reason: e };
+    let io = |e: String| Error::Io {
+        path: path.display().to_string(),
+        reason: e,
+    };
     let file = std::fs::File::create(path).map_err(|e| io(e.to_string()))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
     enc.set_color(png::ColorType::Rgb);
@@ -343,14 +435,19 @@ fn legend_place(points: &[(f64, f64)], frac: (f64, f64)) -> (SeriesLabelPosition
     let in_band = |(x, _): &(f64, f64), right: bool| if right { *x >= 1.0 - bw } else { *x <= bw };
     for (k, corner) in CORNERS.iter().enumerate() {
         let (right, upper) = (k % 2 == 0, k < 2);
-        let clear = !points.iter().any(|pt| in_band(pt, right) && if upper { pt.1 >= 1.0 - bh } else { pt.1 <= bh });
+        let clear = !points
+            .iter()
+            .any(|pt| in_band(pt, right) && if upper { pt.1 >= 1.0 - bh } else { pt.1 <= bh });
         if clear {
             return (corner.clone(), 0.0);
         }
     }
     // Head room: the highest point under the box must end below it, y/(1 + e) <= 1 - bh.
     let need = |right: bool| {
-        let top = points.iter().filter(|pt| in_band(pt, right)).fold(0.0_f64, |a, pt| a.max(pt.1));
+        let top = points
+            .iter()
+            .filter(|pt| in_band(pt, right))
+            .fold(0.0_f64, |a, pt| a.max(pt.1));
         (top / (1.0 - bh) - 1.0).max(0.0)
     };
     let (r, l) = (need(true), need(false));
@@ -365,23 +462,40 @@ fn legend_place(points: &[(f64, f64)], frac: (f64, f64)) -> (SeriesLabelPosition
 fn text_width(text: &str, size: f64) -> f64 {
     FontRef::try_from_slice(FONT).map_or(0.0, |font| {
         let font = font.as_scaled(PxScale::from(size as f32));
-        text.chars().map(|c| f64::from(font.h_advance(font.glyph_id(c)))).sum()
+        text.chars()
+            .map(|c| f64::from(font.h_advance(font.glyph_id(c))))
+            .sum()
     })
 }
 
 type PlotResult<T> = std::result::Result<T, DrawingAreaErrorKind<BitMapError>>;
 
-fn draw_panel(area: &DrawingArea<Typeset<'_>, plotters::coord::Shift>, p: &Panel) -> PlotResult<()> {
+fn draw_panel(
+    area: &DrawingArea<Typeset<'_>, plotters::coord::Shift>,
+    p: &Panel,
+) -> PlotResult<()> {
     let (xlo, xhi) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
     let (ylo, mut yhi) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
     // The legend's box as plotters sizes it (lines of 1.25 × the text box, a 30 px sample,
     // 10 px margins, 5 px from the frame) against the plotting area.
-    let labels: Vec<&str> = p.series.iter().map(|s| s.label.as_str()).filter(|l| !l.is_empty()).collect();
+    let labels: Vec<&str> = p
+        .series
+        .iter()
+        .map(|s| s.label.as_str())
+        .filter(|l| !l.is_empty())
+        .collect();
     let (w, h) = area.dim_in_pixel();
     let plot_w = f64::from(w.saturating_sub(MARGIN.0 + MARGIN.1 + Y_LABEL_AREA)).max(1.0);
-    let plot_h = f64::from(h.saturating_sub(MARGIN.2 + MARGIN.3 + X_LABEL_AREA + TITLE_PX + 10)).max(1.0);
+    let plot_h =
+        f64::from(h.saturating_sub(MARGIN.2 + MARGIN.3 + X_LABEL_AREA + TITLE_PX + 10)).max(1.0);
     let text_h = (f64::from(LABEL_PX) / 1.24).floor();
-    let box_w = labels.iter().map(|l| text_width(l, f64::from(LABEL_PX))).fold(0.0, f64::max) + 30.0 + 20.0 + 8.0;
+    let box_w = labels
+        .iter()
+        .map(|l| text_width(l, f64::from(LABEL_PX)))
+        .fold(0.0, f64::max)
+        + 30.0
+        + 20.0
+        + 8.0;
     let box_h = labels.len() as f64 * 1.25 * text_h + 20.0 + 8.0;
     let points: Vec<(f64, f64)> = p
         .series
@@ -427,22 +541,28 @@ fn draw_panel(area: &DrawingArea<Typeset<'_>, plotters::coord::Shift>, p: &Panel
     let mut any_label = false;
     for s in &p.series {
         let c = colour(s.color);
-        let pts: Vec<(f64, f64)> = s
-            .x
-            .iter()
-            .zip(&s.y)
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|(x, y)| (clip(*x, xlo, xhi), clip(*y, ylo, yhi)))
-            .collect();
+        let pts: Vec<(f64, f64)> =
+            s.x.iter()
+                .zip(&s.y)
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .map(|(x, y)| (clip(*x, xlo, xhi), clip(*y, ylo, yhi)))
+                .collect();
         let drawn = match s.style {
             Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(2)))?,
-            Style::Markers => chart.draw_series(pts.into_iter().map(|pt| Cross::new(pt, 3, c.stroke_width(1))))?,
+            Style::Markers => chart.draw_series(
+                pts.into_iter()
+                    .map(|pt| Cross::new(pt, 3, c.stroke_width(1))),
+            )?,
         };
         if !s.label.is_empty() {
             any_label = true;
             match s.style {
-                Style::Line => drawn.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))),
-                Style::Markers => drawn.label(&s.label).legend(move |(x, y)| Cross::new((x + 10, y), 4, c.stroke_width(1))),
+                Style::Line => drawn.label(&s.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                }),
+                Style::Markers => drawn
+                    .label(&s.label)
+                    .legend(move |(x, y)| Cross::new((x + 10, y), 4, c.stroke_width(1))),
             };
         }
     }
@@ -489,7 +609,13 @@ mod tests {
             title: text.into(),
             x_label: text.into(),
             y_label: text.into(),
-            series: vec![Series { label: text.into(), x: vec![0.0, 1.0], y: vec![0.0, 1.0], color: BLUE, style: Style::Line }],
+            series: vec![Series {
+                label: text.into(),
+                x: vec![0.0, 1.0],
+                y: vec![0.0, 1.0],
+                color: BLUE,
+                style: Style::Line,
+            }],
         }
     }
 
@@ -498,7 +624,11 @@ mod tests {
         let px = render(&[panel("t [ms]"), panel("Q [l/min]")], 400, 200).unwrap();
         assert_eq!(px.len(), 3 * 400 * 400);
         let count = |c: Rgb| px.chunks(3).filter(|p| *p == c).count();
-        assert!(count(BLUE) > 300, "the series line and its legend: {}", count(BLUE));
+        assert!(
+            count(BLUE) > 300,
+            "the series line and its legend: {}",
+            count(BLUE)
+        );
         // Text is anti-aliased: count dark pixels.
         let dark = px.chunks(3).filter(|p| p.iter().all(|v| *v < 100)).count();
         assert!(dark > 1000, "axes, ticks and labels: {dark}");
@@ -518,11 +648,18 @@ mod tests {
     #[test]
     fn the_legend_takes_a_free_corner_or_makes_head_room() {
         // Data along the diagonal from lower left to upper right: the upper left is free.
-        let diagonal: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64 / 100.0, k as f64 / 100.0)).collect();
-        assert_eq!(legend_place(&diagonal, (0.3, 0.2)), (SeriesLabelPosition::UpperLeft, 0.0));
+        let diagonal: Vec<(f64, f64)> = (0..=100)
+            .map(|k| (k as f64 / 100.0, k as f64 / 100.0))
+            .collect();
+        assert_eq!(
+            legend_place(&diagonal, (0.3, 0.2)),
+            (SeriesLabelPosition::UpperLeft, 0.0)
+        );
         // A band across the whole width between 0.1 and 0.9: no corner is free; the y range
         // grows so that 0.9 ends below the box, 0.9/(1 + e) = 1 - 0.2.
-        let band: Vec<(f64, f64)> = (0..=100).map(|k| (k as f64 / 100.0, if k % 2 == 0 { 0.1 } else { 0.9 })).collect();
+        let band: Vec<(f64, f64)> = (0..=100)
+            .map(|k| (k as f64 / 100.0, if k % 2 == 0 { 0.1 } else { 0.9 }))
+            .collect();
         let (corner, e) = legend_place(&band, (0.3, 0.2));
         assert_eq!(corner, SeriesLabelPosition::UpperRight);
         assert!((e - (0.9 / 0.8 - 1.0)).abs() < 1e-12, "{e}");
@@ -532,7 +669,8 @@ mod tests {
     fn the_font_has_every_character_the_labels_use() {
         // Letters of both cases, digits, the punctuation of units and formulas, and the
         // symbols the figures and tick labels use.
-        let text = "abcdefghijklmnopqrstuvwxyz ABCDEFGHIJKLMNOPQRSTUVWXYZ 0123456789 .,:;-+−=()[]|/%_ \
+        let text =
+            "abcdefghijklmnopqrstuvwxyz ABCDEFGHIJKLMNOPQRSTUVWXYZ 0123456789 .,:;-+−=()[]|/%_ \
                     µ ² ³ · √ Δ σ φ′ ⁰¹²³⁴⁵⁶⁷⁸⁹⁻ ₀₁₂ ×";
         check_glyphs([text]).unwrap();
         let e = check_glyphs(["ok", "Kanji 漢"]).unwrap_err();

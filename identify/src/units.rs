@@ -55,7 +55,10 @@ impl Quantity {
     /// The factor that converts a value in `unit` to SI; `None` for a unit this quantity does
     /// not accept (the caller names the file and column).
     pub fn factor(self, unit: &str) -> Option<f64> {
-        self.table().iter().find(|(u, _)| *u == unit.trim()).map(|(_, f)| *f)
+        self.table()
+            .iter()
+            .find(|(u, _)| *u == unit.trim())
+            .map(|(_, f)| *f)
     }
 }
 

@@ -49,7 +49,11 @@ impl Default for ValveOptions {
     /// The plant's defaults (`servo_physics::ActuatorParams::default()`).
     fn default() -> Self {
         let p = servo_physics::ActuatorParams::default();
-        ValveOptions { dp_reg: p.dp_reg, i_n: p.i_N, dp_n: p.dp_N }
+        ValveOptions {
+            dp_reg: p.dp_reg,
+            i_n: p.i_N,
+            dp_n: p.dp_N,
+        }
     }
 }
 
@@ -94,11 +98,17 @@ pub fn identify(data: &ValveData, opts: &ValveOptions) -> Result<ValveFit> {
         return Err(Error::Invalid("valve columns differ in length".into()));
     }
     if !(opts.dp_reg > 0.0 && opts.i_n > 0.0 && opts.dp_n > 0.0) {
-        return Err(Error::Invalid("dp_reg, i_N and dp_N must be positive".into()));
+        return Err(Error::Invalid(
+            "dp_reg, i_N and dp_N must be positive".into(),
+        ));
     }
     const NEEDED: usize = 5;
     if n < NEEDED {
-        return Err(Error::TooFewSamples { what: "the valve".into(), got: n, needed: NEEDED });
+        return Err(Error::TooFewSamples {
+            what: "the valve".into(),
+            got: n,
+            needed: NEEDED,
+        });
     }
     crate::csv::require_varying(&data.q, "Q", "K_1 and K_0")?;
     crate::csv::require_varying(&data.dp, "dp", "K_1 and K_0")?;
@@ -112,11 +122,23 @@ pub fn identify(data: &ValveData, opts: &ValveOptions) -> Result<ValveFit> {
     });
     let b = DVector::from_column_slice(&data.q);
     let fit = lsq::solve(&a, &b, &["K_1", "K_0"], "valve", lsq::CONDITION_LIMIT)?;
-    let k_1 = Estimate { value: fit.x[0], std_err: fit.std_err[0] };
-    let k_0 = Estimate { value: fit.x[1], std_err: fit.std_err[1] };
+    let k_1 = Estimate {
+        value: fit.x[0],
+        std_err: fit.std_err[0],
+    };
+    let k_0 = Estimate {
+        value: fit.x[1],
+        std_err: fit.std_err[1],
+    };
     let points = (0..n)
         .filter(|&r| data.dp[r].abs() >= 10.0 * opts.dp_reg)
-        .map(|r| (data.i[r].abs(), data.q[r] / s(data.dp[r], opts.dp_reg), data.path[r]))
+        .map(|r| {
+            (
+                data.i[r].abs(),
+                data.q[r] / s(data.dp[r], opts.dp_reg),
+                data.path[r],
+            )
+        })
         .collect();
     let main = data.path.iter().filter(|p| **p == Path::Main).count();
     Ok(ValveFit {
@@ -142,8 +164,16 @@ mod tests {
         for r in 0..40 {
             let i = (r as f64 - 20.0) * 5e-4;
             let dp = 5e5 + r as f64 * 1e5;
-            let path = if r % 4 == 0 { Path::Leakage } else { Path::Main };
-            let k = if path == Path::Main { k_1 * i.abs() + k_0 } else { k_0 };
+            let path = if r % 4 == 0 {
+                Path::Leakage
+            } else {
+                Path::Main
+            };
+            let k = if path == Path::Main {
+                k_1 * i.abs() + k_0
+            } else {
+                k_0
+            };
             d.i.push(i);
             d.dp.push(dp);
             d.q.push(k * s(dp, 1e4));
@@ -156,7 +186,9 @@ mod tests {
         let mut c = d.clone();
         c.path = vec![Path::Main; 40];
         c.i = vec![3e-3; 40];
-        let e = identify(&c, &ValveOptions::default()).unwrap_err().to_string();
+        let e = identify(&c, &ValveOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("ill-conditioned valve"), "{e}");
     }
 }

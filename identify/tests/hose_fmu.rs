@@ -13,7 +13,10 @@ fn record() -> &'static (Record, f64) {
     static DATA: OnceLock<(Record, f64)> = OnceLock::new();
     DATA.get_or_init(|| {
         let start = std::time::Instant::now();
-        let rec = simulate(&[], &["p_s", "p_C11", "p_P", "Q_s", "Q_11", "x_p", "p_1", "p_2"]);
+        let rec = simulate(
+            &[],
+            &["p_s", "p_C11", "p_P", "Q_s", "Q_11", "x_p", "p_1", "p_2"],
+        );
         (rec, start.elapsed().as_secs_f64())
     })
 }
@@ -40,10 +43,19 @@ const C_11: f64 = 1.072e-12;
 #[test]
 fn profile_stays_inside_the_stroke_and_excites_the_hose() {
     let (rec, secs) = record();
-    let (lo, hi) = rec.col(5).iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    let pmin = rec.col(6).iter().chain(rec.col(7)).fold(f64::MAX, |a, &v| a.min(v));
+    let (lo, hi) = rec
+        .col(5)
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let pmin = rec
+        .col(6)
+        .iter()
+        .chain(rec.col(7))
+        .fold(f64::MAX, |a, &v| a.min(v));
     let q: Vec<f64> = rec.col(4).iter().map(|v| v * 6e4).collect();
-    let (qlo, qhi) = q.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let (qlo, qhi) = q
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
     eprintln!("simulated in {secs:.2} s; x_p in [{lo:.4}, {hi:.4}] m; min p_1,p_2 {:.2} bar; Q_11 in [{qlo:.2}, {qhi:.2}] l/min", pmin / 1e5);
     assert!(lo > 0.0 && hi < 0.3, "x_p in [{lo}, {hi}]");
     // Flow through the hose in both directions' worth of variation, several l/min.
@@ -54,9 +66,26 @@ fn profile_stays_inside_the_stroke_and_excites_the_hose() {
 fn recovers_the_supply_hose_within_1_percent_without_noise() {
     let (rec, _) = record();
     let fit = identify(&data(rec), &opts()).unwrap();
-    eprintln!("noise-free: {fit:?}", fit = (fit.r, fit.i, fit.c, fit.residual_rel, fit.condition, fit.paper));
-    for (name, est, truth) in [("R", fit.r.value, R_11), ("I", fit.i.value, I_11), ("C", fit.c.value, C_11)] {
-        eprintln!("{name}: {est:.5e} vs {truth:.5e}: {:.4} %", 100.0 * rel(est, truth));
+    eprintln!(
+        "noise-free: {fit:?}",
+        fit = (
+            fit.r,
+            fit.i,
+            fit.c,
+            fit.residual_rel,
+            fit.condition,
+            fit.paper
+        )
+    );
+    for (name, est, truth) in [
+        ("R", fit.r.value, R_11),
+        ("I", fit.i.value, I_11),
+        ("C", fit.c.value, C_11),
+    ] {
+        eprintln!(
+            "{name}: {est:.5e} vs {truth:.5e}: {:.4} %",
+            100.0 * rel(est, truth)
+        );
         assert!(rel(est, truth) < 0.01, "{name} = {est:e}, truth {truth:e}");
     }
 }
@@ -76,14 +105,40 @@ fn recovers_the_supply_hose_within_5_percent_with_measurement_noise() {
     d.q_in = noise.add(&d.q_in, sd_q);
     d.q_out = noise.add(&d.q_out, sd_q);
     let fit = identify(&d, &opts()).unwrap();
-    eprintln!("noisy: {fit:?}", fit = (fit.r, fit.i, fit.c, fit.residual_rel, fit.condition, fit.paper));
+    eprintln!(
+        "noisy: {fit:?}",
+        fit = (
+            fit.r,
+            fit.i,
+            fit.c,
+            fit.residual_rel,
+            fit.condition,
+            fit.paper
+        )
+    );
     for (name, est, truth) in [("R", fit.r, R_11), ("I", fit.i, I_11), ("C", fit.c, C_11)] {
-        eprintln!("{name}: {:.5e} ± {:.2e} vs {truth:.5e}: {:.3} %", est.value, est.std_err, 100.0 * rel(est.value, truth));
-        assert!(rel(est.value, truth) < 0.05, "{name} = {:e}, truth {truth:e}", est.value);
-        assert!(est.std_err > 0.0 && est.std_err < 0.02 * truth, "{name}: standard error {:e}", est.std_err);
+        eprintln!(
+            "{name}: {:.5e} ± {:.2e} vs {truth:.5e}: {:.3} %",
+            est.value,
+            est.std_err,
+            100.0 * rel(est.value, truth)
+        );
+        assert!(
+            rel(est.value, truth) < 0.05,
+            "{name} = {:e}, truth {truth:e}",
+            est.value
+        );
+        assert!(
+            est.std_err > 0.0 && est.std_err < 0.02 * truth,
+            "{name}: standard error {:e}",
+            est.std_err
+        );
     }
     // The paper's procedure on the same data, for comparison: reported for every parameter.
-    eprintln!("paper procedure: R {:.4e} I {:.4e} C {:.4e}", fit.paper[0], fit.paper[1], fit.paper[2]);
+    eprintln!(
+        "paper procedure: R {:.4e} I {:.4e} C {:.4e}",
+        fit.paper[0], fit.paper[1], fit.paper[2]
+    );
     assert!(fit.paper.iter().all(|v| v.is_finite() && *v > 0.0));
     assert_eq!(fit.paper_groups.len(), 4);
 }

@@ -21,15 +21,40 @@ fn hose_parameters_written_by_the_command_reproduce_the_fmu_data() {
     let lpm = |x: &[f64]| x.iter().map(|v| v * 6e4).collect::<Vec<_>>();
     let ms: Vec<f64> = truth.t.iter().map(|t| t * 1e3).collect();
     let p_s = vec![110.0; truth.t.len()];
-    write_csv(&csv, &["t [ms]", "p_in [bar]", "p_m [bar]", "p_out [bar]", "Q_in [l/min]", "Q_out [l/min]"],
-        &[&ms, &p_s, &bar(truth.col(0)), &bar(truth.col(1)), &lpm(truth.col(2)), &lpm(truth.col(3))]);
+    write_csv(
+        &csv,
+        &[
+            "t [ms]",
+            "p_in [bar]",
+            "p_m [bar]",
+            "p_out [bar]",
+            "Q_in [l/min]",
+            "Q_out [l/min]",
+        ],
+        &[
+            &ms,
+            &p_s,
+            &bar(truth.col(0)),
+            &bar(truth.col(1)),
+            &lpm(truth.col(2)),
+            &lpm(truth.col(3)),
+        ],
+    );
     let out = scratch.path().join("out");
-    let (ok, stdout, stderr) = run_identify(&["hose", csv.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (ok, stdout, stderr) = run_identify(&[
+        "hose",
+        csv.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(ok, "{stderr}");
     eprintln!("{stdout}");
     let json = read_json(&out.join("hose.json"));
     let toml = read_toml(&out.join("hose.toml"));
-    assert_eq!(json, toml, "the JSON and the TOML fragment carry the same values");
+    assert_eq!(
+        json, toml,
+        "the JSON and the TOML fragment carry the same values"
+    );
     for (name, v) in TRUE_HOSE {
         let e = get(&json, name);
         eprintln!("{name}: {e:.5e} vs {v:.5e} ({:.3} %)", 100.0 * rel(e, v));
@@ -45,12 +70,20 @@ fn hose_parameters_written_by_the_command_reproduce_the_fmu_data() {
         let err_default = rms_diff(default.col(k), truth.col(k)) / scale;
         eprintln!("{name}: RMS difference / RMS variation: estimates {err:.2e}, defaults {err_default:.2e}");
         assert!(err < 0.01, "{name}: {err}");
-        assert!(err < 0.1 * err_default, "{name}: the check must tell the hoses apart");
+        assert!(
+            err < 0.1 * err_default,
+            "{name}: the check must tell the hoses apart"
+        );
     }
 }
 
 /// Friction that differs from the default: F_c 80 N, F_s 150 N, v_s 20 mm/s, sigma 600 N·s/m.
-const TRUE_FRICTION: [(&str, f64); 4] = [("F_c", 80.0), ("F_s", 150.0), ("v_s", 0.02), ("sigma", 600.0)];
+const TRUE_FRICTION: [(&str, f64); 4] = [
+    ("F_c", 80.0),
+    ("F_s", 150.0),
+    ("v_s", 0.02),
+    ("sigma", 600.0),
+];
 
 #[test]
 fn friction_parameters_written_by_the_command_reproduce_the_fmu_motion() {
@@ -59,9 +92,18 @@ fn friction_parameters_written_by_the_command_reproduce_the_fmu_motion() {
     let scratch = Scratch::new("rt-friction");
     let csv = scratch.path().join("friction.csv");
     let mm_s: Vec<f64> = truth.col(0).iter().map(|v| v * 1e3).collect();
-    write_csv(&csv, &["v [mm/s]", "F [N]", "x_p [m]"], &[&mm_s, truth.col(1), truth.col(2)]);
+    write_csv(
+        &csv,
+        &["v [mm/s]", "F [N]", "x_p [m]"],
+        &[&mm_s, truth.col(1), truth.col(2)],
+    );
     let out = scratch.path().join("out");
-    let (ok, stdout, stderr) = run_identify(&["friction", csv.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (ok, stdout, stderr) = run_identify(&[
+        "friction",
+        csv.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(ok, "{stderr}");
     eprintln!("{stdout}");
     let json = read_json(&out.join("friction.json"));
@@ -76,6 +118,11 @@ fn friction_parameters_written_by_the_command_reproduce_the_fmu_motion() {
     let scale = rms_variation(truth.col(2));
     let err = rms_diff(again.col(2), truth.col(2)) / scale;
     let err_default = rms_diff(default.col(2), truth.col(2)) / scale;
-    eprintln!("x_p: RMS difference / RMS variation: estimates {err:.2e}, defaults {err_default:.2e}");
-    assert!(err < 0.01 && err < 0.1 * err_default, "{err} vs {err_default}");
+    eprintln!(
+        "x_p: RMS difference / RMS variation: estimates {err:.2e}, defaults {err_default:.2e}"
+    );
+    assert!(
+        err < 0.01 && err < 0.1 * err_default,
+        "{err} vs {err_default}"
+    );
 }

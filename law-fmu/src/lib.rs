@@ -13,18 +13,28 @@ pub const FLOW_VELOCITY: EnumerationType = EnumerationType {
     name: "FlowVelocity",
     description: "Velocity in the flow term of the valve inversion",
     items: &[
-        ("measured", "v_f = v_p: the paper's eq. (14)/(20) literally; does not start from rest"),
-        ("corrected", "v_f = v_ref + K_v·e + K_p·∫e dt: yields the error dynamics of eq. (9)"),
+        (
+            "measured",
+            "v_f = v_p: the paper's eq. (14)/(20) literally; does not start from rest",
+        ),
+        (
+            "corrected",
+            "v_f = v_ref + K_v·e + K_p·∫e dt: yields the error dynamics of eq. (9)",
+        ),
     ],
 };
 
 const fn tunable(name: &'static str, start: f64, description: &'static str) -> Variable {
-    Variable::real(name, Parameter, Tunable).start(start).describe(description)
+    Variable::real(name, Parameter, Tunable)
+        .start(start)
+        .describe(description)
 }
 
 /// `omega`, the closed-loop natural frequency (eq. 10).
 pub const fn omega() -> Variable {
-    tunable("omega", 10.0 * PI, "Closed-loop natural frequency (eq. 10)").unit("rad/s").min(0.0)
+    tunable("omega", 10.0 * PI, "Closed-loop natural frequency (eq. 10)")
+        .unit("rad/s")
+        .min(0.0)
 }
 
 /// `zeta`, the closed-loop damping ratio (eq. 10).
@@ -34,7 +44,10 @@ pub const fn zeta() -> Variable {
 
 /// `i_max`, the current limit.
 pub const fn i_max() -> Variable {
-    tunable("i_max", 0.015, "Current limit").unit("A").display_unit("mA").min(0.0)
+    tunable("i_max", 0.015, "Current limit")
+        .unit("A")
+        .display_unit("mA")
+        .min(0.0)
 }
 
 /// `flow_velocity`, an enumeration of [`FLOW_VELOCITY`] (default corrected).
@@ -87,7 +100,11 @@ impl LawVariables {
     pub fn settings(&self, store: &Store) -> LawSettings {
         LawSettings {
             gains: Gains::new(store.real(self.omega), store.real(self.zeta)),
-            flow: if store.integer(self.flow_velocity) == 1 { FlowVelocity::Measured } else { FlowVelocity::Corrected },
+            flow: if store.integer(self.flow_velocity) == 1 {
+                FlowVelocity::Measured
+            } else {
+                FlowVelocity::Corrected
+            },
             leakage_compensation: store.boolean(self.leakage_compensation),
             i_max: store.real(self.i_max),
         }
@@ -112,7 +129,12 @@ impl LawVariables {
 
     /// A controller FMU's rule for a Real about to be set: [`LawVariables::check`], and for a
     /// parameter of its model of the plant `P` the model's own rules (naming the parameter).
-    pub fn check_real<P: ParamSet>(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
+    pub fn check_real<P: ParamSet>(
+        &self,
+        store: &Store,
+        vr: usize,
+        value: f64,
+    ) -> Result<(), String> {
         self.check(vr, value)?;
         match vr.checked_sub(self.model) {
             Some(index) => self.model::<P>(store).check(index, value),
@@ -124,7 +146,13 @@ impl LawVariables {
 /// Logs a warning at the start of each saturation episode (`controller.md` "Control law":
 /// once per episode); `saturated` is the law's state now, `episode` whether an episode is
 /// under way, updated.
-pub fn warn_saturation(ctx: &Context, episode: &mut bool, saturated: bool, t: f64, detail: std::fmt::Arguments<'_>) {
+pub fn warn_saturation(
+    ctx: &Context,
+    episode: &mut bool,
+    saturated: bool,
+    t: f64,
+    detail: std::fmt::Arguments<'_>,
+) {
     if saturated && !*episode {
         ctx.warning(format_args!("saturation at t = {t} s: {detail}"));
     }

@@ -68,7 +68,18 @@ pub struct BaseUnit {
 
 impl Default for BaseUnit {
     fn default() -> Self {
-        BaseUnit { kg: 0, m: 0, s: 0, a: 0, k: 0, mol: 0, cd: 0, rad: 0, factor: 1.0, offset: 0.0 }
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
     }
 }
 
@@ -92,10 +103,17 @@ pub struct SimpleType {
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimpleTypeKind {
     Real(RealAttributes),
-    Integer { quantity: Option<String>, min: Option<i32>, max: Option<i32> },
+    Integer {
+        quantity: Option<String>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
     Boolean,
     String,
-    Enumeration { quantity: Option<String>, items: Vec<EnumerationItem> },
+    Enumeration {
+        quantity: Option<String>,
+        items: Vec<EnumerationItem>,
+    },
 }
 
 /// `<Item>` of an `<Enumeration>` type.
@@ -189,9 +207,20 @@ pub enum VariableKind {
         derivative: Option<u32>,
         reinit: bool,
     },
-    Integer { declared_type: Option<String>, min: Option<i32>, max: Option<i32>, start: Option<i32> },
-    Boolean { declared_type: Option<String>, start: Option<bool> },
-    String { declared_type: Option<String>, start: Option<String> },
+    Integer {
+        declared_type: Option<String>,
+        min: Option<i32>,
+        max: Option<i32>,
+        start: Option<i32>,
+    },
+    Boolean {
+        declared_type: Option<String>,
+        start: Option<bool>,
+    },
+    String {
+        declared_type: Option<String>,
+        start: Option<String>,
+    },
     Enumeration {
         declared_type: String,
         min: Option<i32>,

@@ -32,7 +32,12 @@ pub enum ReadErrorKind {
     /// A required attribute is absent.
     MissingAttribute { element: String, attribute: String },
     /// An attribute value cannot be parsed as its schema type.
-    InvalidValue { element: String, attribute: String, value: String, expected: String },
+    InvalidValue {
+        element: String,
+        attribute: String,
+        value: String,
+        expected: String,
+    },
     /// A required child element is absent.
     MissingElement { element: String, child: String },
 }
@@ -43,12 +48,20 @@ impl fmt::Display for ReadError {
         match &self.kind {
             ReadErrorKind::Xml(msg) => write!(f, "not well-formed XML: {msg}"),
             ReadErrorKind::WrongRoot(name) => {
-                write!(f, "root element is <{name}>, expected <fmiModelDescription>")
+                write!(
+                    f,
+                    "root element is <{name}>, expected <fmiModelDescription>"
+                )
             }
             ReadErrorKind::MissingAttribute { element, attribute } => {
                 write!(f, "{element} lacks the required attribute \"{attribute}\"")
             }
-            ReadErrorKind::InvalidValue { element, attribute, value, expected } => write!(
+            ReadErrorKind::InvalidValue {
+                element,
+                attribute,
+                value,
+                expected,
+            } => write!(
                 f,
                 "{element}: attribute {attribute}=\"{value}\" is invalid (expected {expected})"
             ),
@@ -65,7 +78,10 @@ impl std::error::Error for ReadError {}
 pub fn from_xml(xml: &str) -> Result<ModelDescription, ReadError> {
     let root = parse_tree(xml)?;
     if root.name != "fmiModelDescription" {
-        return Err(ReadError { position: root.pos, kind: ReadErrorKind::WrongRoot(root.name) });
+        return Err(ReadError {
+            position: root.pos,
+            kind: ReadErrorKind::WrongRoot(root.name),
+        });
     }
     read_model_description(&root)
 }
@@ -82,17 +98,27 @@ struct Element {
 }
 
 fn xml_error(position: u64, msg: impl fmt::Display) -> ReadError {
-    ReadError { position, kind: ReadErrorKind::Xml(msg.to_string()) }
+    ReadError {
+        position,
+        kind: ReadErrorKind::Xml(msg.to_string()),
+    }
 }
 
 fn element_from(start: &BytesStart, pos: u64, version: XmlVersion) -> Result<Element, ReadError> {
     let mut attrs = Vec::new();
     for attr in start.attributes() {
         let attr = attr.map_err(|e| xml_error(pos, e))?;
-        let value = attr.normalized_value(version).map_err(|e| xml_error(pos, e))?;
+        let value = attr
+            .normalized_value(version)
+            .map_err(|e| xml_error(pos, e))?;
         attrs.push((attr.key.as_ref().to_string(), value.into_owned()));
     }
-    Ok(Element { name: start.name().as_ref().to_string(), attrs, children: Vec::new(), pos })
+    Ok(Element {
+        name: start.name().as_ref().to_string(),
+        attrs,
+        children: Vec::new(),
+        pos,
+    })
 }
 
 fn parse_tree(xml: &str) -> Result<Element, ReadError> {
@@ -103,7 +129,9 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
     let mut root: Option<Element> = None;
     loop {
         let pos = reader.buffer_position();
-        let event = reader.read_event().map_err(|e| xml_error(reader.error_position(), e))?;
+        let event = reader
+            .read_event()
+            .map_err(|e| xml_error(reader.error_position(), e))?;
         let element = match event {
             Event::Decl(d) => {
                 version = d.xml_version().map_err(|e| xml_error(pos, e))?;
@@ -142,7 +170,10 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
         }
     }
     if let Some(open) = stack.last() {
-        return Err(xml_error(open.pos, format!("element <{}> is not closed", open.name)));
+        return Err(xml_error(
+            open.pos,
+            format!("element <{}> is not closed", open.name),
+        ));
     }
     root.ok_or_else(|| xml_error(0, "no root element"))
 }
@@ -157,7 +188,10 @@ impl Element {
     }
 
     fn attr(&self, key: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
     }
 
     fn child(&self, name: &str) -> Option<&Element> {
@@ -171,7 +205,10 @@ impl Element {
     fn required(&self, key: &str) -> Result<&str, ReadError> {
         self.attr(key).ok_or_else(|| ReadError {
             position: self.pos,
-            kind: ReadErrorKind::MissingAttribute { element: self.label(), attribute: key.to_string() },
+            kind: ReadErrorKind::MissingAttribute {
+                element: self.label(),
+                attribute: key.to_string(),
+            },
         })
     }
 
@@ -192,10 +229,17 @@ impl Element {
     }
 
     /// Parses an optional attribute with `parse`; `expected` describes the schema type.
-    fn parsed<T>(&self, key: &str, expected: &str, parse: impl Fn(&str) -> Option<T>) -> Result<Option<T>, ReadError> {
+    fn parsed<T>(
+        &self,
+        key: &str,
+        expected: &str,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Result<Option<T>, ReadError> {
         match self.attr(key) {
             None => Ok(None),
-            Some(v) => parse(v.trim()).map(Some).ok_or_else(|| self.invalid(key, v, expected)),
+            Some(v) => parse(v.trim())
+                .map(Some)
+                .ok_or_else(|| self.invalid(key, v, expected)),
         }
     }
 
@@ -231,7 +275,12 @@ fn parse_real(s: &str) -> Option<f64> {
         "-INF" => Some(f64::NEG_INFINITY),
         "NaN" => Some(f64::NAN),
         // Rust also accepts "inf"/"infinity"/"nan" spellings, which xs:double does not.
-        _ if s.bytes().any(|b| b.is_ascii_alphabetic() && !matches!(b, b'e' | b'E')) => None,
+        _ if s
+            .bytes()
+            .any(|b| b.is_ascii_alphabetic() && !matches!(b, b'e' | b'E')) =>
+        {
+            None
+        }
         _ => s.parse().ok(),
     }
 }
@@ -260,15 +309,26 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
         md.co_simulation = Some(read_co_simulation(cs)?);
     }
     if let Some(units) = root.child("UnitDefinitions") {
-        md.unit_definitions = units.children_named("Unit").map(read_unit).collect::<Result<_, _>>()?;
+        md.unit_definitions = units
+            .children_named("Unit")
+            .map(read_unit)
+            .collect::<Result<_, _>>()?;
     }
     if let Some(types) = root.child("TypeDefinitions") {
-        md.type_definitions = types.children_named("SimpleType").map(read_simple_type).collect::<Result<_, _>>()?;
+        md.type_definitions = types
+            .children_named("SimpleType")
+            .map(read_simple_type)
+            .collect::<Result<_, _>>()?;
     }
     if let Some(cats) = root.child("LogCategories") {
         md.log_categories = cats
             .children_named("Category")
-            .map(|c| Ok(LogCategory { name: c.required("name")?.to_string(), description: c.string("description") }))
+            .map(|c| {
+                Ok(LogCategory {
+                    name: c.required("name")?.to_string(),
+                    description: c.string("description"),
+                })
+            })
             .collect::<Result<_, ReadError>>()?;
     }
     if let Some(de) = root.child("DefaultExperiment") {
@@ -282,7 +342,10 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
     // ModelVariables and ModelStructure are required by the schema, but their absence is read
     // as empty (the writer omits an empty ModelVariables); `validate` judges the content.
     if let Some(vars) = root.child("ModelVariables") {
-        md.model_variables = vars.children_named("ScalarVariable").map(read_variable).collect::<Result<_, _>>()?;
+        md.model_variables = vars
+            .children_named("ScalarVariable")
+            .map(read_variable)
+            .collect::<Result<_, _>>()?;
     }
     if let Some(ms) = root.child("ModelStructure") {
         let list = |name: &str| -> Result<Vec<Unknown>, ReadError> {
@@ -304,7 +367,8 @@ fn read_co_simulation(e: &Element) -> Result<CoSimulation, ReadError> {
     Ok(CoSimulation {
         model_identifier: e.required("modelIdentifier")?.to_string(),
         needs_execution_tool: e.flag("needsExecutionTool")?,
-        can_handle_variable_communication_step_size: e.flag("canHandleVariableCommunicationStepSize")?,
+        can_handle_variable_communication_step_size: e
+            .flag("canHandleVariableCommunicationStepSize")?,
         can_interpolate_inputs: e.flag("canInterpolateInputs")?,
         max_output_derivative_order: e.uint("maxOutputDerivativeOrder")?.unwrap_or(0),
         can_run_asynchronuously: e.flag("canRunAsynchronuously")?,
@@ -345,7 +409,11 @@ fn read_unit(e: &Element) -> Result<Unit, ReadError> {
             })
         })
         .collect::<Result<_, ReadError>>()?;
-    Ok(Unit { name: e.required("name")?.to_string(), base_unit, display_units })
+    Ok(Unit {
+        name: e.required("name")?.to_string(),
+        base_unit,
+        display_units,
+    })
 }
 
 fn read_real_attributes(e: &Element) -> Result<RealAttributes, ReadError> {
@@ -365,13 +433,16 @@ const TYPE_ELEMENTS: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enume
 
 /// The one type child (`Real`, `Integer`, ...) of a SimpleType or ScalarVariable.
 fn type_child(e: &Element) -> Result<&Element, ReadError> {
-    e.children.iter().find(|c| TYPE_ELEMENTS.contains(&c.name.as_str())).ok_or_else(|| ReadError {
-        position: e.pos,
-        kind: ReadErrorKind::MissingElement {
-            element: e.label(),
-            child: "Real, Integer, Boolean, String or Enumeration".to_string(),
-        },
-    })
+    e.children
+        .iter()
+        .find(|c| TYPE_ELEMENTS.contains(&c.name.as_str()))
+        .ok_or_else(|| ReadError {
+            position: e.pos,
+            kind: ReadErrorKind::MissingElement {
+                element: e.label(),
+                child: "Real, Integer, Boolean, String or Enumeration".to_string(),
+            },
+        })
 }
 
 fn read_simple_type(e: &Element) -> Result<SimpleType, ReadError> {
@@ -379,7 +450,11 @@ fn read_simple_type(e: &Element) -> Result<SimpleType, ReadError> {
     let t = type_child(e)?;
     let kind = match t.name.as_str() {
         "Real" => SimpleTypeKind::Real(read_real_attributes(t)?),
-        "Integer" => SimpleTypeKind::Integer { quantity: t.string("quantity"), min: t.int("min")?, max: t.int("max")? },
+        "Integer" => SimpleTypeKind::Integer {
+            quantity: t.string("quantity"),
+            min: t.int("min")?,
+            max: t.int("max")?,
+        },
         "Boolean" => SimpleTypeKind::Boolean,
         "String" => SimpleTypeKind::String,
         _ => SimpleTypeKind::Enumeration {
@@ -399,7 +474,11 @@ fn read_simple_type(e: &Element) -> Result<SimpleType, ReadError> {
                 .collect::<Result<_, ReadError>>()?,
         },
     };
-    Ok(SimpleType { name, description: e.string("description"), kind })
+    Ok(SimpleType {
+        name,
+        description: e.string("description"),
+        kind,
+    })
 }
 
 fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
@@ -410,12 +489,24 @@ fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
     };
     // Schema defaults: causality "local", variability "continuous".
     let causality = e
-        .parsed("causality", "parameter, calculatedParameter, input, output, local or independent", Causality::from_xml_name)?
+        .parsed(
+            "causality",
+            "parameter, calculatedParameter, input, output, local or independent",
+            Causality::from_xml_name,
+        )?
         .unwrap_or(Causality::Local);
     let variability = e
-        .parsed("variability", "constant, fixed, tunable, discrete or continuous", Variability::from_xml_name)?
+        .parsed(
+            "variability",
+            "constant, fixed, tunable, discrete or continuous",
+            Variability::from_xml_name,
+        )?
         .unwrap_or(Variability::Continuous);
-    let initial = e.parsed("initial", "exact, approx or calculated", Initial::from_xml_name)?;
+    let initial = e.parsed(
+        "initial",
+        "exact, approx or calculated",
+        Initial::from_xml_name,
+    )?;
     let t = type_child(e)?;
     let declared_type = t.string("declaredType");
     let kind = match t.name.as_str() {
@@ -426,9 +517,20 @@ fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
             derivative: t.uint("derivative")?,
             reinit: t.flag("reinit")?,
         },
-        "Integer" => VariableKind::Integer { declared_type, min: t.int("min")?, max: t.int("max")?, start: t.int("start")? },
-        "Boolean" => VariableKind::Boolean { declared_type, start: t.boolean("start")? },
-        "String" => VariableKind::String { declared_type, start: t.string("start") },
+        "Integer" => VariableKind::Integer {
+            declared_type,
+            min: t.int("min")?,
+            max: t.int("max")?,
+            start: t.int("start")?,
+        },
+        "Boolean" => VariableKind::Boolean {
+            declared_type,
+            start: t.boolean("start")?,
+        },
+        "String" => VariableKind::String {
+            declared_type,
+            start: t.string("start"),
+        },
         _ => VariableKind::Enumeration {
             declared_type: match declared_type {
                 Some(d) => d,
@@ -446,7 +548,8 @@ fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
         causality,
         variability,
         initial,
-        can_handle_multiple_set_per_time_instant: e.boolean("canHandleMultipleSetPerTimeInstant")?,
+        can_handle_multiple_set_per_time_instant: e
+            .boolean("canHandleMultipleSetPerTimeInstant")?,
         kind,
     })
 }
@@ -454,15 +557,18 @@ fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
 fn missing(e: &Element, key: &str) -> ReadError {
     ReadError {
         position: e.pos,
-        kind: ReadErrorKind::MissingAttribute { element: e.label(), attribute: key.to_string() },
+        kind: ReadErrorKind::MissingAttribute {
+            element: e.label(),
+            attribute: key.to_string(),
+        },
     }
 }
 
 impl ReadError {
     /// Names the enclosing variable in the element label of a type element's error.
     fn in_variable(mut self, name: &str) -> Self {
-        if let ReadErrorKind::MissingAttribute { element, .. } | ReadErrorKind::InvalidValue { element, .. } =
-            &mut self.kind
+        if let ReadErrorKind::MissingAttribute { element, .. }
+        | ReadErrorKind::InvalidValue { element, .. } = &mut self.kind
         {
             *element = format!("{element} of <ScalarVariable name=\"{name}\">");
         }
@@ -475,15 +581,29 @@ fn read_unknown(e: &Element) -> Result<Unknown, ReadError> {
         Some(i) => i,
         None => return Err(missing(e, "index")),
     };
-    let dependencies = e.parsed("dependencies", "a space-separated list of xs:unsignedInt", |s| {
-        s.split_whitespace().map(|t| t.parse::<u32>().ok()).collect::<Option<Vec<u32>>>()
-    })?;
+    let dependencies = e.parsed(
+        "dependencies",
+        "a space-separated list of xs:unsignedInt",
+        |s| {
+            s.split_whitespace()
+                .map(|t| t.parse::<u32>().ok())
+                .collect::<Option<Vec<u32>>>()
+        },
+    )?;
     let dependencies_kind = e.parsed(
         "dependenciesKind",
         "a space-separated list of dependent, constant, fixed, tunable, discrete",
-        |s| s.split_whitespace().map(DependencyKind::from_xml_name).collect::<Option<Vec<_>>>(),
+        |s| {
+            s.split_whitespace()
+                .map(DependencyKind::from_xml_name)
+                .collect::<Option<Vec<_>>>()
+        },
     )?;
-    Ok(Unknown { index, dependencies, dependencies_kind })
+    Ok(Unknown {
+        index,
+        dependencies,
+        dependencies_kind,
+    })
 }
 
 #[cfg(test)]
@@ -527,19 +647,31 @@ mod tests {
   <ModelVariables>"#;
         let e = err(xml);
         assert_eq!(e.position as usize, xml.find("<ModelVariables>").unwrap());
-        assert!(e.to_string().contains("<ModelVariables> is not closed"), "{e}");
-        assert!(e.to_string().contains(&format!("byte {}", e.position)), "{e}");
+        assert!(
+            e.to_string().contains("<ModelVariables> is not closed"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains(&format!("byte {}", e.position)),
+            "{e}"
+        );
 
         // A mismatched closing tag is reported at that tag.
         let xml = wrap("<ModelVariables>");
         let e = err(&xml);
-        assert_eq!(e.position as usize, xml.find("</fmiModelDescription>").unwrap());
+        assert_eq!(
+            e.position as usize,
+            xml.find("</fmiModelDescription>").unwrap()
+        );
     }
 
     #[test]
     fn rejects_wrong_root() {
         let e = err("<fmiModelDescriptio fmiVersion=\"2.0\"/>");
-        assert!(e.to_string().contains("expected <fmiModelDescription>"), "{e}");
+        assert!(
+            e.to_string().contains("expected <fmiModelDescription>"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -553,45 +685,107 @@ mod tests {
             let e = err(&xml);
             assert_eq!(
                 e.kind,
-                ReadErrorKind::MissingAttribute { element: "<fmiModelDescription>".into(), attribute: attr.into() }
+                ReadErrorKind::MissingAttribute {
+                    element: "<fmiModelDescription>".into(),
+                    attribute: attr.into()
+                }
             );
-            assert!(e.to_string().contains(&format!("required attribute \"{attr}\"")), "{e}");
+            assert!(
+                e.to_string()
+                    .contains(&format!("required attribute \"{attr}\"")),
+                "{e}"
+            );
         }
     }
 
     #[test]
     fn rejects_missing_variable_attributes_naming_the_variable() {
-        let e = err(&wrap(r#"<ModelVariables><ScalarVariable name="x"><Real/></ScalarVariable></ModelVariables>"#));
-        assert!(e.to_string().contains("<ScalarVariable name=\"x\"> lacks the required attribute \"valueReference\""), "{e}");
-        let e = err(&wrap(r#"<ModelVariables><ScalarVariable valueReference="1"><Real/></ScalarVariable></ModelVariables>"#));
+        let e = err(&wrap(
+            r#"<ModelVariables><ScalarVariable name="x"><Real/></ScalarVariable></ModelVariables>"#,
+        ));
+        assert!(
+            e.to_string().contains(
+                "<ScalarVariable name=\"x\"> lacks the required attribute \"valueReference\""
+            ),
+            "{e}"
+        );
+        let e = err(&wrap(
+            r#"<ModelVariables><ScalarVariable valueReference="1"><Real/></ScalarVariable></ModelVariables>"#,
+        ));
         assert!(e.to_string().contains("\"name\""), "{e}");
-        let e = err(&wrap(r#"<ModelVariables><ScalarVariable name="e" valueReference="1"><Enumeration/></ScalarVariable></ModelVariables>"#));
-        assert!(e.to_string().contains("\"declaredType\"") && e.to_string().contains("name=\"e\""), "{e}");
-        let e = err(&wrap(r#"<ModelVariables><ScalarVariable name="t" valueReference="1"/></ModelVariables>"#));
-        assert!(matches!(e.kind, ReadErrorKind::MissingElement { .. }), "{e}");
+        let e = err(&wrap(
+            r#"<ModelVariables><ScalarVariable name="e" valueReference="1"><Enumeration/></ScalarVariable></ModelVariables>"#,
+        ));
+        assert!(
+            e.to_string().contains("\"declaredType\"") && e.to_string().contains("name=\"e\""),
+            "{e}"
+        );
+        let e = err(&wrap(
+            r#"<ModelVariables><ScalarVariable name="t" valueReference="1"/></ModelVariables>"#,
+        ));
+        assert!(
+            matches!(e.kind, ReadErrorKind::MissingElement { .. }),
+            "{e}"
+        );
         let e = err(&wrap(r#"<CoSimulation/>"#));
         assert!(e.to_string().contains("\"modelIdentifier\""), "{e}");
-        let e = err(&wrap(r#"<ModelStructure><Outputs><Unknown/></Outputs></ModelStructure>"#));
-        assert!(e.to_string().contains("<Unknown> lacks the required attribute \"index\""), "{e}");
+        let e = err(&wrap(
+            r#"<ModelStructure><Outputs><Unknown/></Outputs></ModelStructure>"#,
+        ));
+        assert!(
+            e.to_string()
+                .contains("<Unknown> lacks the required attribute \"index\""),
+            "{e}"
+        );
     }
 
     #[test]
     fn rejects_bad_values() {
         let cases = [
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1" causality="inptu"><Real/></ScalarVariable></ModelVariables>"#, "causality=\"inptu\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="-1"><Real/></ScalarVariable></ModelVariables>"#, "valueReference=\"-1\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Real start="1.0.0"/></ScalarVariable></ModelVariables>"#, "start=\"1.0.0\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Real start="inf"/></ScalarVariable></ModelVariables>"#, "start=\"inf\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Integer start="1.5"/></ScalarVariable></ModelVariables>"#, "start=\"1.5\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Boolean start="yes"/></ScalarVariable></ModelVariables>"#, "start=\"yes\""),
-            (r#"<ModelVariables><ScalarVariable name="x" valueReference="1" variability="sometimes"><Real/></ScalarVariable></ModelVariables>"#, "variability"),
-            (r#"<ModelStructure><Outputs><Unknown index="1" dependencies="1 x"/></Outputs></ModelStructure>"#, "dependencies=\"1 x\""),
-            (r#"<ModelStructure><Outputs><Unknown index="1" dependencies="1" dependenciesKind="linear"/></Outputs></ModelStructure>"#, "dependenciesKind"),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1" causality="inptu"><Real/></ScalarVariable></ModelVariables>"#,
+                "causality=\"inptu\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="-1"><Real/></ScalarVariable></ModelVariables>"#,
+                "valueReference=\"-1\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Real start="1.0.0"/></ScalarVariable></ModelVariables>"#,
+                "start=\"1.0.0\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Real start="inf"/></ScalarVariable></ModelVariables>"#,
+                "start=\"inf\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Integer start="1.5"/></ScalarVariable></ModelVariables>"#,
+                "start=\"1.5\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1"><Boolean start="yes"/></ScalarVariable></ModelVariables>"#,
+                "start=\"yes\"",
+            ),
+            (
+                r#"<ModelVariables><ScalarVariable name="x" valueReference="1" variability="sometimes"><Real/></ScalarVariable></ModelVariables>"#,
+                "variability",
+            ),
+            (
+                r#"<ModelStructure><Outputs><Unknown index="1" dependencies="1 x"/></Outputs></ModelStructure>"#,
+                "dependencies=\"1 x\"",
+            ),
+            (
+                r#"<ModelStructure><Outputs><Unknown index="1" dependencies="1" dependenciesKind="linear"/></Outputs></ModelStructure>"#,
+                "dependenciesKind",
+            ),
             (r#"<DefaultExperiment stopTime="ten"/>"#, "stopTime=\"ten\""),
         ];
         for (body, needle) in cases {
             let e = err(&wrap(body));
-            assert!(matches!(e.kind, ReadErrorKind::InvalidValue { .. }), "{body}: {e}");
+            assert!(
+                matches!(e.kind, ReadErrorKind::InvalidValue { .. }),
+                "{body}: {e}"
+            );
             assert!(e.to_string().contains(needle), "{body}: {e}");
         }
     }
@@ -633,21 +827,39 @@ mod tests {
         assert_eq!(cs.max_output_derivative_order, 2);
         assert_eq!(md.number_of_event_indicators, Some(0));
         let rad = &md.unit_definitions[0];
-        assert_eq!(rad.base_unit, Some(BaseUnit { rad: 1, ..Default::default() }));
+        assert_eq!(
+            rad.base_unit,
+            Some(BaseUnit {
+                rad: 1,
+                ..Default::default()
+            })
+        );
         assert_eq!(rad.display_units[0].offset, 0.0);
         let phi = &md.model_variables[0];
         assert_eq!(phi.causality, Causality::Local);
         assert_eq!(phi.variability, Variability::Continuous);
         assert_eq!(phi.initial, None);
         match &phi.kind {
-            VariableKind::Real { start, attributes, reinit, .. } => {
+            VariableKind::Real {
+                start,
+                attributes,
+                reinit,
+                ..
+            } => {
                 assert_eq!(*start, Some(1e-3));
                 assert_eq!(attributes.display_unit.as_deref(), Some("deg"));
                 assert!(!reinit);
             }
             other => panic!("{other:?}"),
         }
-        assert_eq!(md.model_structure.outputs, vec![Unknown { index: 2, dependencies: Some(vec![]), dependencies_kind: None }]);
+        assert_eq!(
+            md.model_structure.outputs,
+            vec![Unknown {
+                index: 2,
+                dependencies: Some(vec![]),
+                dependencies_kind: None
+            }]
+        );
     }
 
     #[test]
@@ -659,7 +871,9 @@ mod tests {
         let v = &md.model_variables[0];
         assert_eq!(v.name, "a&b\nc");
         match &v.kind {
-            VariableKind::Real { attributes, start, .. } => {
+            VariableKind::Real {
+                attributes, start, ..
+            } => {
                 assert_eq!(attributes.min, Some(f64::NEG_INFINITY));
                 assert_eq!(attributes.max, Some(f64::INFINITY));
                 assert_eq!(*start, Some(2.5));

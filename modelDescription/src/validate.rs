@@ -84,12 +84,20 @@ impl fmt::Display for Problem {
 
 /// A breach the importer tolerates (the FMU loads; the problem is kept as a warning).
 fn warn(section: &'static str, message: String) -> Problem {
-    Problem { section, severity: Severity::Warn, message }
+    Problem {
+        section,
+        severity: Severity::Warn,
+        message,
+    }
 }
 
 /// A breach that makes loading the FMU unsafe or meaningless (the importer refuses it).
 fn refuse(section: &'static str, message: String) -> Problem {
-    Problem { section, severity: Severity::Refuse, message }
+    Problem {
+        section,
+        severity: Severity::Refuse,
+        message,
+    }
 }
 
 fn label(index: usize, v: &ScalarVariable) -> String {
@@ -186,7 +194,9 @@ pub fn is_structured_name(s: &str) -> bool {
     match s.strip_prefix("der(").and_then(|r| r.strip_suffix(')')) {
         Some(inner) => {
             let (id, order) = match inner.rsplit_once(',') {
-                Some((id, n)) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => (id, Some(n)),
+                Some((id, n)) if !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()) => {
+                    (id, Some(n))
+                }
                 _ => (inner, None),
             };
             order.is_none_or(|n| !n.starts_with('0')) && is_structured_identifier(id)
@@ -210,12 +220,16 @@ fn is_structured_identifier(s: &str) -> bool {
                 Some((_, c)) if c.is_ascii_alphabetic() || c == '_' => {}
                 _ => return false,
             }
-            chars.find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_')).map_or(rest.len(), |(i, _)| i)
+            chars
+                .find(|(_, c)| !(c.is_ascii_alphanumeric() || *c == '_'))
+                .map_or(rest.len(), |(i, _)| i)
         };
         rest = &rest[name_len..];
         if let Some(r) = rest.strip_prefix('[') {
             let Some(end) = r.find(']') else { return false };
-            let indices_ok = r[..end].split(',').all(|n| !n.is_empty() && !n.starts_with('0') && n.bytes().all(|b| b.is_ascii_digit()));
+            let indices_ok = r[..end].split(',').all(|n| {
+                !n.is_empty() && !n.starts_with('0') && n.bytes().all(|b| b.is_ascii_digit())
+            });
             if !indices_ok {
                 return false;
             }
@@ -247,9 +261,15 @@ pub fn is_plain_file_name(s: &str) -> bool {
 /// A missing element, or an identifier that is not a plain file name, is a refusal.
 pub fn check_co_simulation(md: &ModelDescription) -> Vec<Problem> {
     match &md.co_simulation {
-        None => vec![refuse("4.3.1", "the <CoSimulation> element is missing".to_string())],
+        None => vec![refuse(
+            "4.3.1",
+            "the <CoSimulation> element is missing".to_string(),
+        )],
         Some(cs) if !is_c_identifier(&cs.model_identifier) => {
-            let message = format!("CoSimulation modelIdentifier \"{}\" is not a valid C identifier", cs.model_identifier);
+            let message = format!(
+                "CoSimulation modelIdentifier \"{}\" is not a valid C identifier",
+                cs.model_identifier
+            );
             if is_plain_file_name(&cs.model_identifier) {
                 vec![warn("4.3.1", message)]
             } else {
@@ -270,11 +290,19 @@ pub fn check_unique_names(md: &ModelDescription) -> Vec<Problem> {
     let mut problems = Vec::new();
     for (i, v) in variables(md) {
         if v.name.is_empty() {
-            problems.push(warn("2.2.7", format!("variable at index {} has an empty name", i + 1)));
+            problems.push(warn(
+                "2.2.7",
+                format!("variable at index {} has an empty name", i + 1),
+            ));
         } else if let Some(first) = seen.insert(&v.name, i) {
             problems.push(refuse(
                 "2.2.7",
-                format!("variable name \"{}\" is used at index {} and index {}", v.name, first + 1, i + 1),
+                format!(
+                    "variable name \"{}\" is used at index {} and index {}",
+                    v.name,
+                    first + 1,
+                    i + 1
+                ),
             ));
         }
     }
@@ -307,7 +335,10 @@ pub fn check_unique_value_references(md: &ModelDescription) -> Vec<Problem> {
     for (i, v) in variables(md) {
         let space = value_reference_space(&v.kind);
         let set = sets.entry((space, v.value_reference)).or_default();
-        let settable_alias = set.iter().copied().find(|&j| is_settable(&md.model_variables[j]));
+        let settable_alias = set
+            .iter()
+            .copied()
+            .find(|&j| is_settable(&md.model_variables[j]));
         match (set.first().copied(), settable_alias) {
             (None, _) => {}
             (Some(_), Some(j)) if is_settable(v) => problems.push(refuse(
@@ -342,7 +373,9 @@ pub fn is_legal_combination(causality: Causality, variability: Variability) -> b
     use Variability as V;
     match variability {
         V::Constant => matches!(causality, C::Output | C::Local),
-        V::Fixed | V::Tunable => matches!(causality, C::Parameter | C::CalculatedParameter | C::Local),
+        V::Fixed | V::Tunable => {
+            matches!(causality, C::Parameter | C::CalculatedParameter | C::Local)
+        }
         V::Discrete => matches!(causality, C::Input | C::Output | C::Local),
         V::Continuous => matches!(causality, C::Input | C::Output | C::Local | C::Independent),
     }
@@ -382,7 +415,9 @@ pub fn allowed_initials(causality: Causality, variability: Variability) -> &'sta
     }
     match (causality, variability) {
         (C::Output | C::Local, V::Constant) | (C::Parameter, _) => &[I::Exact],
-        (C::CalculatedParameter, _) | (C::Local, V::Fixed | V::Tunable) => &[I::Approx, I::Calculated],
+        (C::CalculatedParameter, _) | (C::Local, V::Fixed | V::Tunable) => {
+            &[I::Approx, I::Calculated]
+        }
         (C::Output | C::Local, _) => &[I::Exact, I::Approx, I::Calculated],
         (C::Input | C::Independent, _) => &[],
     }
@@ -400,7 +435,8 @@ pub fn default_initial(causality: Causality, variability: Variability) -> Option
 
 /// The `initial` that applies to `v`: the attribute, or else the default of §2.2.7.
 pub fn effective_initial(v: &ScalarVariable) -> Option<Initial> {
-    v.initial.or_else(|| default_initial(v.causality, v.variability))
+    v.initial
+        .or_else(|| default_initial(v.causality, v.variability))
 }
 
 /// §2.2.7: an explicit `initial` is one the table allows for the combination (inputs and
@@ -444,8 +480,10 @@ pub fn check_start_values(md: &ModelDescription) -> Vec<Problem> {
     for (i, v) in variables(md) {
         let initial = effective_initial(v);
         let has_start = v.kind.has_start();
-        let required = matches!(initial, Some(Initial::Exact | Initial::Approx)) || v.causality == Causality::Input;
-        let forbidden = initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
+        let required = matches!(initial, Some(Initial::Exact | Initial::Approx))
+            || v.causality == Causality::Input;
+        let forbidden =
+            initial == Some(Initial::Calculated) || v.causality == Causality::Independent;
         let why = match (initial, v.causality) {
             (_, Causality::Input) => "causality=\"input\"".to_string(),
             (_, Causality::Independent) => "causality=\"independent\"".to_string(),
@@ -453,9 +491,15 @@ pub fn check_start_values(md: &ModelDescription) -> Vec<Problem> {
             (None, _) => String::new(),
         };
         if required && !has_start {
-            problems.push(warn("2.2.7", format!("{} has {why} but no start value", label(i, v))));
+            problems.push(warn(
+                "2.2.7",
+                format!("{} has {why} but no start value", label(i, v)),
+            ));
         } else if forbidden && has_start {
-            problems.push(warn("2.2.7", format!("{} has {why} and must not have a start value", label(i, v))));
+            problems.push(warn(
+                "2.2.7",
+                format!("{} has {why} and must not have a start value", label(i, v)),
+            ));
         }
     }
     problems
@@ -464,11 +508,17 @@ pub fn check_start_values(md: &ModelDescription) -> Vec<Problem> {
 /// §2.2.7: only Real variables may have variability continuous.
 pub fn check_continuous_only_real(md: &ModelDescription) -> Vec<Problem> {
     variables(md)
-        .filter(|(_, v)| v.variability == Variability::Continuous && !matches!(v.kind, VariableKind::Real { .. }))
+        .filter(|(_, v)| {
+            v.variability == Variability::Continuous && !matches!(v.kind, VariableKind::Real { .. })
+        })
         .map(|(i, v)| {
             warn(
                 "2.2.7",
-                format!("{} is of type {} and cannot be continuous (only Real can)", label(i, v), v.kind.type_name()),
+                format!(
+                    "{} is of type {} and cannot be continuous (only Real can)",
+                    label(i, v),
+                    v.kind.type_name()
+                ),
             )
         })
         .collect()
@@ -477,11 +527,16 @@ pub fn check_continuous_only_real(md: &ModelDescription) -> Vec<Problem> {
 /// §2.2.7: `canHandleMultipleSetPerTimeInstant` is only for inputs.
 pub fn check_multiple_set_only_inputs(md: &ModelDescription) -> Vec<Problem> {
     variables(md)
-        .filter(|(_, v)| v.can_handle_multiple_set_per_time_instant.is_some() && v.causality != Causality::Input)
+        .filter(|(_, v)| {
+            v.can_handle_multiple_set_per_time_instant.is_some() && v.causality != Causality::Input
+        })
         .map(|(i, v)| {
             warn(
                 "2.2.7",
-                format!("{} sets canHandleMultipleSetPerTimeInstant but is not an input", label(i, v)),
+                format!(
+                    "{} sets canHandleMultipleSetPerTimeInstant but is not an input",
+                    label(i, v)
+                ),
             )
         })
         .collect()
@@ -496,15 +551,24 @@ fn bounds_problems<T: PartialOrd + fmt::Display + Copy>(
     let mut problems = Vec::new();
     if let (Some(lo), Some(hi)) = (min, max) {
         if lo > hi {
-            problems.push(warn("2.2.7", format!("{what}: min = {lo} is greater than max = {hi}")));
+            problems.push(warn(
+                "2.2.7",
+                format!("{what}: min = {lo} is greater than max = {hi}"),
+            ));
         }
     }
     if let Some(s) = start {
         if let Some(lo) = min.filter(|lo| s < *lo) {
-            problems.push(warn("2.2.7", format!("{what}: start = {s} is below min = {lo}")));
+            problems.push(warn(
+                "2.2.7",
+                format!("{what}: start = {s} is below min = {lo}"),
+            ));
         }
         if let Some(hi) = max.filter(|hi| s > *hi) {
-            problems.push(warn("2.2.7", format!("{what}: start = {s} is above max = {hi}")));
+            problems.push(warn(
+                "2.2.7",
+                format!("{what}: start = {s} is above max = {hi}"),
+            ));
         }
     }
     problems
@@ -518,15 +582,23 @@ pub fn check_bounds(md: &ModelDescription) -> Vec<Problem> {
         let what = format!("type \"{}\"", t.name);
         match &t.kind {
             SimpleTypeKind::Real(r) => problems.extend(bounds_problems(&what, r.min, r.max, None)),
-            SimpleTypeKind::Integer { min, max, .. } => problems.extend(bounds_problems(&what, *min, *max, None)),
+            SimpleTypeKind::Integer { min, max, .. } => {
+                problems.extend(bounds_problems(&what, *min, *max, None))
+            }
             _ => {}
         }
     }
     for (i, v) in variables(md) {
-        let declared = v.kind.declared_type().and_then(|n| md.simple_type(n)).map(|t| &t.kind);
+        let declared = v
+            .kind
+            .declared_type()
+            .and_then(|n| md.simple_type(n))
+            .map(|t| &t.kind);
         let what = label(i, v);
         match &v.kind {
-            VariableKind::Real { attributes, start, .. } => {
+            VariableKind::Real {
+                attributes, start, ..
+            } => {
                 let ty = match declared {
                     Some(SimpleTypeKind::Real(r)) => Some(r),
                     _ => None,
@@ -535,14 +607,18 @@ pub fn check_bounds(md: &ModelDescription) -> Vec<Problem> {
                 let max = attributes.max.or(ty.and_then(|r| r.max));
                 problems.extend(bounds_problems(&what, min, max, *start));
             }
-            VariableKind::Integer { min, max, start, .. } => {
+            VariableKind::Integer {
+                min, max, start, ..
+            } => {
                 let (tmin, tmax) = match declared {
                     Some(SimpleTypeKind::Integer { min, max, .. }) => (*min, *max),
                     _ => (None, None),
                 };
                 problems.extend(bounds_problems(&what, min.or(tmin), max.or(tmax), *start));
             }
-            VariableKind::Enumeration { min, max, start, .. } => {
+            VariableKind::Enumeration {
+                min, max, start, ..
+            } => {
                 problems.extend(bounds_problems(&what, *min, *max, *start));
             }
             VariableKind::Boolean { .. } | VariableKind::String { .. } => {}
@@ -551,20 +627,31 @@ pub fn check_bounds(md: &ModelDescription) -> Vec<Problem> {
     problems
 }
 
-fn unit_problems(md: &ModelDescription, what: &str, unit: Option<&str>, display_unit: Option<&str>) -> Vec<Problem> {
+fn unit_problems(
+    md: &ModelDescription,
+    what: &str,
+    unit: Option<&str>,
+    display_unit: Option<&str>,
+) -> Vec<Problem> {
     let mut problems = Vec::new();
     let defined = unit.and_then(|u| md.unit(u));
     if let (Some(u), None) = (unit, defined) {
-        problems.push(warn("2.2.2", format!("{what}: unit \"{u}\" is not defined in UnitDefinitions")));
+        problems.push(warn(
+            "2.2.2",
+            format!("{what}: unit \"{u}\" is not defined in UnitDefinitions"),
+        ));
     }
     match (display_unit, unit, defined) {
-        (Some(d), None, _) => {
-            problems.push(warn("2.2.2", format!("{what}: displayUnit \"{d}\" is given without a unit")))
-        }
-        (Some(d), Some(u), Some(def)) if !def.display_units.iter().any(|du| du.name == d) => problems.push(warn(
+        (Some(d), None, _) => problems.push(warn(
             "2.2.2",
-            format!("{what}: displayUnit \"{d}\" is not a DisplayUnit of unit \"{u}\""),
+            format!("{what}: displayUnit \"{d}\" is given without a unit"),
         )),
+        (Some(d), Some(u), Some(def)) if !def.display_units.iter().any(|du| du.name == d) => {
+            problems.push(warn(
+                "2.2.2",
+                format!("{what}: displayUnit \"{d}\" is not a DisplayUnit of unit \"{u}\""),
+            ))
+        }
         _ => {}
     }
     problems
@@ -578,14 +665,20 @@ pub fn check_units(md: &ModelDescription) -> Vec<Problem> {
     let mut names = HashSet::new();
     for u in &md.unit_definitions {
         if !names.insert(u.name.as_str()) {
-            problems.push(warn("2.2.2", format!("unit \"{}\" is defined more than once", u.name)));
+            problems.push(warn(
+                "2.2.2",
+                format!("unit \"{}\" is defined more than once", u.name),
+            ));
         }
         let mut display = HashSet::new();
         for d in &u.display_units {
             if !display.insert(d.name.as_str()) {
                 problems.push(warn(
                     "2.2.2",
-                    format!("unit \"{}\" defines DisplayUnit \"{}\" more than once", u.name, d.name),
+                    format!(
+                        "unit \"{}\" defines DisplayUnit \"{}\" more than once",
+                        u.name, d.name
+                    ),
                 ));
             }
         }
@@ -593,17 +686,37 @@ pub fn check_units(md: &ModelDescription) -> Vec<Problem> {
     for t in &md.type_definitions {
         if let SimpleTypeKind::Real(r) = &t.kind {
             let what = format!("type \"{}\"", t.name);
-            problems.extend(unit_problems(md, &what, r.unit.as_deref(), r.display_unit.as_deref()));
+            problems.extend(unit_problems(
+                md,
+                &what,
+                r.unit.as_deref(),
+                r.display_unit.as_deref(),
+            ));
         }
     }
     for (i, v) in variables(md) {
-        if let VariableKind::Real { declared_type, attributes, .. } = &v.kind {
-            let ty = match declared_type.as_deref().and_then(|n| md.simple_type(n)).map(|t| &t.kind) {
+        if let VariableKind::Real {
+            declared_type,
+            attributes,
+            ..
+        } = &v.kind
+        {
+            let ty = match declared_type
+                .as_deref()
+                .and_then(|n| md.simple_type(n))
+                .map(|t| &t.kind)
+            {
                 Some(SimpleTypeKind::Real(r)) => Some(r),
                 _ => None,
             };
-            let unit = attributes.unit.as_deref().or(ty.and_then(|r| r.unit.as_deref()));
-            let display = attributes.display_unit.as_deref().or(ty.and_then(|r| r.display_unit.as_deref()));
+            let unit = attributes
+                .unit
+                .as_deref()
+                .or(ty.and_then(|r| r.unit.as_deref()));
+            let display = attributes
+                .display_unit
+                .as_deref()
+                .or(ty.and_then(|r| r.display_unit.as_deref()));
             // Problems of an inherited unit are reported once, at the type.
             let own_unit = attributes.unit.is_some() || attributes.display_unit.is_some();
             if own_unit {
@@ -620,35 +733,53 @@ pub fn check_units(md: &ModelDescription) -> Vec<Problem> {
 pub fn check_declared_types(md: &ModelDescription) -> Vec<Problem> {
     let mut problems = Vec::new();
     let mut names = HashSet::new();
-    let variable_names: HashSet<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    let variable_names: HashSet<&str> =
+        md.model_variables.iter().map(|v| v.name.as_str()).collect();
     for t in &md.type_definitions {
         if !names.insert(t.name.as_str()) {
-            problems.push(refuse("2.2.3", format!("type \"{}\" is defined more than once", t.name)));
+            problems.push(refuse(
+                "2.2.3",
+                format!("type \"{}\" is defined more than once", t.name),
+            ));
         }
         if variable_names.contains(t.name.as_str()) {
-            problems.push(warn("2.2.3", format!("type \"{}\" has the same name as a variable", t.name)));
+            problems.push(warn(
+                "2.2.3",
+                format!("type \"{}\" has the same name as a variable", t.name),
+            ));
         }
         if let SimpleTypeKind::Enumeration { items, .. } = &t.kind {
             if items.is_empty() {
-                problems.push(warn("2.2.3", format!("enumeration type \"{}\" has no items", t.name)));
+                problems.push(warn(
+                    "2.2.3",
+                    format!("enumeration type \"{}\" has no items", t.name),
+                ));
             }
             let mut values = HashSet::new();
             for item in items {
                 if !values.insert(item.value) {
                     problems.push(warn(
                         "2.2.3",
-                        format!("enumeration type \"{}\": item value {} is used more than once", t.name, item.value),
+                        format!(
+                            "enumeration type \"{}\": item value {} is used more than once",
+                            t.name, item.value
+                        ),
                     ));
                 }
             }
         }
     }
     for (i, v) in variables(md) {
-        let Some(name) = v.kind.declared_type() else { continue };
+        let Some(name) = v.kind.declared_type() else {
+            continue;
+        };
         let Some(t) = md.simple_type(name) else {
             problems.push(warn(
                 "2.2.3",
-                format!("{}: declaredType \"{name}\" is not defined in TypeDefinitions", label(i, v)),
+                format!(
+                    "{}: declaredType \"{name}\" is not defined in TypeDefinitions",
+                    label(i, v)
+                ),
             ));
             continue;
         };
@@ -664,13 +795,18 @@ pub fn check_declared_types(md: &ModelDescription) -> Vec<Problem> {
             ));
             continue;
         }
-        if let (VariableKind::Enumeration { start: Some(s), .. }, SimpleTypeKind::Enumeration { items, .. }) =
-            (&v.kind, &t.kind)
+        if let (
+            VariableKind::Enumeration { start: Some(s), .. },
+            SimpleTypeKind::Enumeration { items, .. },
+        ) = (&v.kind, &t.kind)
         {
             if !items.iter().any(|item| item.value == *s) {
                 problems.push(warn(
                     "2.2.3",
-                    format!("{}: start = {s} is not an item value of enumeration \"{name}\"", label(i, v)),
+                    format!(
+                        "{}: start = {s} is not an item value of enumeration \"{name}\"",
+                        label(i, v)
+                    ),
                 ));
             }
         }
@@ -688,7 +824,13 @@ fn in_range(md: &ModelDescription, index: u32) -> bool {
 
 /// Problems common to all three lists: index in range, no repeats, ascending order (if
 /// `sorted`). Returns the in-range indices in list order.
-fn list_problems(md: &ModelDescription, list: &str, unknowns: &[Unknown], sorted: bool, problems: &mut Vec<Problem>) -> Vec<u32> {
+fn list_problems(
+    md: &ModelDescription,
+    list: &str,
+    unknowns: &[Unknown],
+    sorted: bool,
+    problems: &mut Vec<Problem>,
+) -> Vec<u32> {
     let n = md.model_variables.len();
     let mut seen = HashSet::new();
     let mut valid = Vec::new();
@@ -696,18 +838,27 @@ fn list_problems(md: &ModelDescription, list: &str, unknowns: &[Unknown], sorted
         if !in_range(md, u.index) {
             problems.push(refuse(
                 "2.2.8",
-                format!("ModelStructure/{list}: index {} is out of range 1..={n}", u.index),
+                format!(
+                    "ModelStructure/{list}: index {} is out of range 1..={n}",
+                    u.index
+                ),
             ));
             continue;
         }
         if !seen.insert(u.index) {
-            problems.push(warn("2.2.8", format!("ModelStructure/{list}: index {} is listed twice", u.index)));
+            problems.push(warn(
+                "2.2.8",
+                format!("ModelStructure/{list}: index {} is listed twice", u.index),
+            ));
             continue;
         }
         valid.push(u.index);
     }
     if sorted && valid.windows(2).any(|w| w[0] > w[1]) {
-        problems.push(warn("2.2.8", format!("ModelStructure/{list}: entries are not ordered by index")));
+        problems.push(warn(
+            "2.2.8",
+            format!("ModelStructure/{list}: entries are not ordered by index"),
+        ));
     }
     valid
 }
@@ -720,19 +871,31 @@ fn name_of(md: &ModelDescription, index: u32) -> String {
 }
 
 /// Compares the listed indices with the expected set, reporting missing and extra entries.
-fn set_problems(md: &ModelDescription, list: &str, listed: &[u32], expected: &BTreeSet<u32>, why: &str) -> Vec<Problem> {
+fn set_problems(
+    md: &ModelDescription,
+    list: &str,
+    listed: &[u32],
+    expected: &BTreeSet<u32>,
+    why: &str,
+) -> Vec<Problem> {
     let listed_set: BTreeSet<u32> = listed.iter().copied().collect();
     let mut problems = Vec::new();
     for missing in expected.difference(&listed_set) {
         problems.push(warn(
             "2.2.8",
-            format!("ModelStructure/{list} lacks {} ({why})", name_of(md, *missing)),
+            format!(
+                "ModelStructure/{list} lacks {} ({why})",
+                name_of(md, *missing)
+            ),
         ));
     }
     for extra in listed_set.difference(expected) {
         problems.push(warn(
             "2.2.8",
-            format!("ModelStructure/{list} lists {}, which does not belong there ({why})", name_of(md, *extra)),
+            format!(
+                "ModelStructure/{list} lists {}, which does not belong there ({why})",
+                name_of(md, *extra)
+            ),
         ));
     }
     problems
@@ -741,12 +904,24 @@ fn set_problems(md: &ModelDescription, list: &str, listed: &[u32], expected: &BT
 /// §2.2.8: `<Outputs>` lists exactly the variables with causality output, ordered by index.
 pub fn check_outputs(md: &ModelDescription) -> Vec<Problem> {
     let mut problems = Vec::new();
-    let listed = list_problems(md, "Outputs", &md.model_structure.outputs, true, &mut problems);
+    let listed = list_problems(
+        md,
+        "Outputs",
+        &md.model_structure.outputs,
+        true,
+        &mut problems,
+    );
     let expected: BTreeSet<u32> = variables(md)
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| index_of(i))
         .collect();
-    problems.extend(set_problems(md, "Outputs", &listed, &expected, "it must hold exactly the causality=\"output\" variables"));
+    problems.extend(set_problems(
+        md,
+        "Outputs",
+        &listed,
+        &expected,
+        "it must hold exactly the causality=\"output\" variables",
+    ));
     problems
 }
 
@@ -761,24 +936,49 @@ fn index_of(position: usize) -> u32 {
 pub fn check_derivatives(md: &ModelDescription) -> Vec<Problem> {
     let mut problems = Vec::new();
     for (i, v) in variables(md) {
-        if let VariableKind::Real { derivative: Some(d), .. } = &v.kind {
+        if let VariableKind::Real {
+            derivative: Some(d),
+            ..
+        } = &v.kind
+        {
             match md.variable_by_index(*d) {
                 None => problems.push(refuse(
                     "2.2.7",
-                    format!("{}: derivative = {d} does not refer to a variable", label(i, v)),
+                    format!(
+                        "{}: derivative = {d} does not refer to a variable",
+                        label(i, v)
+                    ),
                 )),
-                Some(state) if !matches!(state.kind, VariableKind::Real { .. }) => problems.push(warn(
-                    "2.2.7",
-                    format!("{}: derivative = {d} refers to \"{}\", which is not Real", label(i, v), state.name),
-                )),
+                Some(state) if !matches!(state.kind, VariableKind::Real { .. }) => {
+                    problems.push(warn(
+                        "2.2.7",
+                        format!(
+                            "{}: derivative = {d} refers to \"{}\", which is not Real",
+                            label(i, v),
+                            state.name
+                        ),
+                    ))
+                }
                 Some(_) => {}
             }
         }
     }
-    let listed = list_problems(md, "Derivatives", &md.model_structure.derivatives, false, &mut problems);
+    let listed = list_problems(
+        md,
+        "Derivatives",
+        &md.model_structure.derivatives,
+        false,
+        &mut problems,
+    );
     for index in listed {
         if let Some(v) = md.variable_by_index(index) {
-            if !matches!(v.kind, VariableKind::Real { derivative: Some(_), .. }) {
+            if !matches!(
+                v.kind,
+                VariableKind::Real {
+                    derivative: Some(_),
+                    ..
+                }
+            ) {
                 problems.push(warn(
                     "2.2.8",
                     format!(
@@ -798,7 +998,10 @@ fn derivatives_and_states(md: &ModelDescription) -> Vec<(u32, u32)> {
         .derivatives
         .iter()
         .filter_map(|u| match md.variable_by_index(u.index).map(|v| &v.kind) {
-            Some(VariableKind::Real { derivative: Some(s), .. }) if in_range(md, *s) => Some((u.index, *s)),
+            Some(VariableKind::Real {
+                derivative: Some(s),
+                ..
+            }) if in_range(md, *s) => Some((u.index, *s)),
             _ => None,
         })
         .collect()
@@ -808,10 +1011,16 @@ fn derivatives_and_states(md: &ModelDescription) -> Vec<(u32, u32)> {
 /// calculated, calculated parameters, and the states and state derivatives of
 /// `<Derivatives>` with initial approx or calculated.
 pub fn expected_initial_unknowns(md: &ModelDescription) -> BTreeSet<u32> {
-    let not_exact = |v: &ScalarVariable| matches!(effective_initial(v), Some(Initial::Approx | Initial::Calculated));
+    let not_exact = |v: &ScalarVariable| {
+        matches!(
+            effective_initial(v),
+            Some(Initial::Approx | Initial::Calculated)
+        )
+    };
     let mut expected: BTreeSet<u32> = variables(md)
         .filter(|(_, v)| {
-            (v.causality == Causality::Output && not_exact(v)) || v.causality == Causality::CalculatedParameter
+            (v.causality == Causality::Output && not_exact(v))
+                || v.causality == Causality::CalculatedParameter
         })
         .map(|(i, _)| index_of(i))
         .collect();
@@ -828,7 +1037,13 @@ pub fn expected_initial_unknowns(md: &ModelDescription) -> BTreeSet<u32> {
 /// §2.2.8: `<InitialUnknowns>` lists exactly [`expected_initial_unknowns`], ordered by index.
 pub fn check_initial_unknowns(md: &ModelDescription) -> Vec<Problem> {
     let mut problems = Vec::new();
-    let listed = list_problems(md, "InitialUnknowns", &md.model_structure.initial_unknowns, true, &mut problems);
+    let listed = list_problems(
+        md,
+        "InitialUnknowns",
+        &md.model_structure.initial_unknowns,
+        true,
+        &mut problems,
+    );
     problems.extend(set_problems(
         md,
         "InitialUnknowns",
@@ -860,13 +1075,24 @@ pub fn check_dependencies(md: &ModelDescription) -> Vec<Problem> {
         matches!(v.causality, Causality::Input | Causality::Independent) || states.contains(&index)
     };
     let init_known = |_: u32, v: &ScalarVariable| {
-        matches!(v.causality, Causality::Input | Causality::Independent) || effective_initial(v) == Some(Initial::Exact)
+        matches!(v.causality, Causality::Input | Causality::Independent)
+            || effective_initial(v) == Some(Initial::Exact)
     };
     let ms = &md.model_structure;
     let mut problems = Vec::new();
     let lists: [(&str, &[Unknown], &KnownTest, &str); 3] = [
-        ("Outputs", &ms.outputs, &step_known, "an input, a continuous-time state or the independent variable"),
-        ("Derivatives", &ms.derivatives, &step_known, "an input, a continuous-time state or the independent variable"),
+        (
+            "Outputs",
+            &ms.outputs,
+            &step_known,
+            "an input, a continuous-time state or the independent variable",
+        ),
+        (
+            "Derivatives",
+            &ms.derivatives,
+            &step_known,
+            "an input, a continuous-time state or the independent variable",
+        ),
         (
             "InitialUnknowns",
             &ms.initial_unknowns,
@@ -877,31 +1103,54 @@ pub fn check_dependencies(md: &ModelDescription) -> Vec<Problem> {
     for (list, unknowns, is_known, known_desc) in lists {
         for u in unknowns {
             let who = format!("ModelStructure/{list}: Unknown {}", name_of(md, u.index));
-            let unknown_is_real = matches!(md.variable_by_index(u.index).map(|v| &v.kind), Some(VariableKind::Real { .. }));
+            let unknown_is_real = matches!(
+                md.variable_by_index(u.index).map(|v| &v.kind),
+                Some(VariableKind::Real { .. })
+            );
             let deps = u.dependencies.as_deref().unwrap_or(&[]);
             match (&u.dependencies, &u.dependencies_kind) {
-                (None, Some(_)) => problems.push(warn("2.2.8", format!("{who} has dependenciesKind without dependencies"))),
+                (None, Some(_)) => problems.push(warn(
+                    "2.2.8",
+                    format!("{who} has dependenciesKind without dependencies"),
+                )),
                 (Some(d), Some(k)) if d.len() != k.len() => problems.push(refuse(
                     "2.2.8",
-                    format!("{who} has {} dependencies but {} dependenciesKind entries", d.len(), k.len()),
+                    format!(
+                        "{who} has {} dependencies but {} dependenciesKind entries",
+                        d.len(),
+                        k.len()
+                    ),
                 )),
                 _ => {}
             }
             if deps.windows(2).any(|w| w[0] >= w[1]) {
-                problems.push(warn("2.2.8", format!("{who}: dependencies are not strictly ascending")));
+                problems.push(warn(
+                    "2.2.8",
+                    format!("{who}: dependencies are not strictly ascending"),
+                ));
             }
             for (k, &dep) in deps.iter().enumerate() {
                 let Some(v) = md.variable_by_index(dep) else {
-                    problems.push(refuse("2.2.8", format!("{who}: dependency {dep} is not a variable index")));
+                    problems.push(refuse(
+                        "2.2.8",
+                        format!("{who}: dependency {dep} is not a variable index"),
+                    ));
                     continue;
                 };
                 if !is_known(dep, v) {
                     problems.push(warn(
                         "2.2.8",
-                        format!("{who}: dependency {} is not a Known ({known_desc})", name_of(md, dep)),
+                        format!(
+                            "{who}: dependency {} is not a Known ({known_desc})",
+                            name_of(md, dep)
+                        ),
                     ));
                 }
-                let kind = u.dependencies_kind.as_ref().and_then(|kinds| kinds.get(k)).copied();
+                let kind = u
+                    .dependencies_kind
+                    .as_ref()
+                    .and_then(|kinds| kinds.get(k))
+                    .copied();
                 if let Some(kind) = kind.filter(|k| *k != DependencyKind::Dependent) {
                     if list == "InitialUnknowns" && kind != DependencyKind::Constant {
                         problems.push(warn(
@@ -940,25 +1189,38 @@ pub fn check_log_categories(md: &ModelDescription) -> Vec<Problem> {
     md.log_categories
         .iter()
         .filter(|c| !seen.insert(c.name.as_str()))
-        .map(|c| warn("2.2.4", format!("log category \"{}\" is defined more than once", c.name)))
+        .map(|c| {
+            warn(
+                "2.2.4",
+                format!("log category \"{}\" is defined more than once", c.name),
+            )
+        })
         .collect()
 }
 
 /// §2.2.5: startTime < stopTime (when both are given); stepSize and tolerance are positive.
 pub fn check_default_experiment(md: &ModelDescription) -> Vec<Problem> {
-    let Some(de) = &md.default_experiment else { return Vec::new() };
+    let Some(de) = &md.default_experiment else {
+        return Vec::new();
+    };
     let mut problems = Vec::new();
     if let (Some(start), Some(stop)) = (de.start_time, de.stop_time) {
         if start.partial_cmp(&stop) != Some(std::cmp::Ordering::Less) {
             problems.push(warn(
                 "2.2.5",
-                format!("DefaultExperiment: startTime = {start} is not less than stopTime = {stop}"),
+                format!(
+                    "DefaultExperiment: startTime = {start} is not less than stopTime = {stop}"
+                ),
             ));
         }
     }
     for (name, value) in [("stepSize", de.step_size), ("tolerance", de.tolerance)] {
-        if let Some(x) = value.filter(|x| x.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
-            problems.push(warn("2.2.5", format!("DefaultExperiment: {name} = {x} is not positive")));
+        if let Some(x) = value.filter(|x| x.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater))
+        {
+            problems.push(warn(
+                "2.2.5",
+                format!("DefaultExperiment: {name} = {x} is not positive"),
+            ));
         }
     }
     problems
@@ -976,13 +1238,31 @@ mod tests {
             .filter(|(c, v)| is_legal_combination(*c, *v))
             .collect();
         assert_eq!(legal.len(), 15);
-        assert!(!is_legal_combination(Causality::Parameter, Variability::Continuous));
-        assert!(!is_legal_combination(Causality::Input, Variability::Constant));
+        assert!(!is_legal_combination(
+            Causality::Parameter,
+            Variability::Continuous
+        ));
+        assert!(!is_legal_combination(
+            Causality::Input,
+            Variability::Constant
+        ));
         assert!(!is_legal_combination(Causality::Input, Variability::Fixed));
-        assert!(!is_legal_combination(Causality::Output, Variability::Tunable));
-        assert!(!is_legal_combination(Causality::Independent, Variability::Discrete));
-        assert!(is_legal_combination(Causality::Local, Variability::Constant));
-        assert!(is_legal_combination(Causality::Independent, Variability::Continuous));
+        assert!(!is_legal_combination(
+            Causality::Output,
+            Variability::Tunable
+        ));
+        assert!(!is_legal_combination(
+            Causality::Independent,
+            Variability::Discrete
+        ));
+        assert!(is_legal_combination(
+            Causality::Local,
+            Variability::Constant
+        ));
+        assert!(is_legal_combination(
+            Causality::Independent,
+            Variability::Continuous
+        ));
     }
 
     #[test]
@@ -992,15 +1272,27 @@ mod tests {
         use Variability as V;
         assert_eq!(allowed_initials(C::Parameter, V::Fixed), &[I::Exact]);
         assert_eq!(allowed_initials(C::Output, V::Constant), &[I::Exact]);
-        assert_eq!(allowed_initials(C::CalculatedParameter, V::Tunable), &[I::Approx, I::Calculated]);
-        assert_eq!(allowed_initials(C::Local, V::Fixed), &[I::Approx, I::Calculated]);
-        assert_eq!(allowed_initials(C::Output, V::Continuous), &[I::Exact, I::Approx, I::Calculated]);
+        assert_eq!(
+            allowed_initials(C::CalculatedParameter, V::Tunable),
+            &[I::Approx, I::Calculated]
+        );
+        assert_eq!(
+            allowed_initials(C::Local, V::Fixed),
+            &[I::Approx, I::Calculated]
+        );
+        assert_eq!(
+            allowed_initials(C::Output, V::Continuous),
+            &[I::Exact, I::Approx, I::Calculated]
+        );
         assert!(allowed_initials(C::Input, V::Continuous).is_empty());
         assert!(allowed_initials(C::Independent, V::Continuous).is_empty());
         assert!(allowed_initials(C::Parameter, V::Continuous).is_empty());
         assert_eq!(default_initial(C::Parameter, V::Tunable), Some(I::Exact));
         assert_eq!(default_initial(C::Local, V::Constant), Some(I::Exact));
-        assert_eq!(default_initial(C::CalculatedParameter, V::Fixed), Some(I::Calculated));
+        assert_eq!(
+            default_initial(C::CalculatedParameter, V::Fixed),
+            Some(I::Calculated)
+        );
         assert_eq!(default_initial(C::Output, V::Discrete), Some(I::Calculated));
         assert_eq!(default_initial(C::Input, V::Discrete), None);
     }

@@ -136,12 +136,16 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
         }
         if !md.unit_definitions.is_empty() {
             with_children(w, "UnitDefinitions", &Attrs::default(), |w| {
-                md.unit_definitions.iter().try_for_each(|u| write_unit(w, u))
+                md.unit_definitions
+                    .iter()
+                    .try_for_each(|u| write_unit(w, u))
             })?;
         }
         if !md.type_definitions.is_empty() {
             with_children(w, "TypeDefinitions", &Attrs::default(), |w| {
-                md.type_definitions.iter().try_for_each(|t| write_simple_type(w, t))
+                md.type_definitions
+                    .iter()
+                    .try_for_each(|t| write_simple_type(w, t))
             })?;
         }
         if !md.log_categories.is_empty() {
@@ -163,7 +167,9 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
         }
         if !md.model_variables.is_empty() {
             with_children(w, "ModelVariables", &Attrs::default(), |w| {
-                md.model_variables.iter().try_for_each(|v| write_variable(w, v))
+                md.model_variables
+                    .iter()
+                    .try_for_each(|v| write_variable(w, v))
             })?;
         }
         write_model_structure(w, &md.model_structure)
@@ -174,17 +180,32 @@ fn write_co_simulation(w: &mut XmlWriter, cs: &CoSimulation) -> io::Result<()> {
     let mut a = Attrs::default();
     a.s("modelIdentifier", &cs.model_identifier)
         .flag("needsExecutionTool", cs.needs_execution_tool)
-        .flag("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size)
+        .flag(
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        )
         .flag("canInterpolateInputs", cs.can_interpolate_inputs);
     if cs.max_output_derivative_order > 0 {
-        a.opt_int("maxOutputDerivativeOrder", Some(cs.max_output_derivative_order));
+        a.opt_int(
+            "maxOutputDerivativeOrder",
+            Some(cs.max_output_derivative_order),
+        );
     }
     a.flag("canRunAsynchronuously", cs.can_run_asynchronuously)
-        .flag("canBeInstantiatedOnlyOncePerProcess", cs.can_be_instantiated_only_once_per_process)
-        .flag("canNotUseMemoryManagementFunctions", cs.can_not_use_memory_management_functions)
+        .flag(
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        )
+        .flag(
+            "canNotUseMemoryManagementFunctions",
+            cs.can_not_use_memory_management_functions,
+        )
         .flag("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state)
         .flag("canSerializeFMUstate", cs.can_serialize_fmu_state)
-        .flag("providesDirectionalDerivative", cs.provides_directional_derivative);
+        .flag(
+            "providesDirectionalDerivative",
+            cs.provides_directional_derivative,
+        );
     empty(w, "CoSimulation", &a)
 }
 
@@ -199,9 +220,16 @@ fn write_unit(w: &mut XmlWriter, u: &Unit) -> io::Result<()> {
             // Attributes equal to their schema default (exponent 0, factor 1, offset 0) are
             // omitted; the reader restores the defaults.
             let mut a = Attrs::default();
-            for (key, exp) in
-                [("kg", b.kg), ("m", b.m), ("s", b.s), ("A", b.a), ("K", b.k), ("mol", b.mol), ("cd", b.cd), ("rad", b.rad)]
-            {
+            for (key, exp) in [
+                ("kg", b.kg),
+                ("m", b.m),
+                ("s", b.s),
+                ("A", b.a),
+                ("K", b.k),
+                ("mol", b.mol),
+                ("cd", b.cd),
+                ("rad", b.rad),
+            ] {
                 if exp != 0 {
                     a.opt_int(key, Some(exp));
                 }
@@ -250,7 +278,9 @@ fn write_simple_type(w: &mut XmlWriter, t: &SimpleType) -> io::Result<()> {
                 empty(w, "Real", &a)
             }
             SimpleTypeKind::Integer { quantity, min, max } => {
-                a.opt_s("quantity", quantity).opt_int("min", *min).opt_int("max", *max);
+                a.opt_s("quantity", quantity)
+                    .opt_int("min", *min)
+                    .opt_int("max", *max);
                 empty(w, "Integer", &a)
             }
             SimpleTypeKind::Boolean => empty(w, "Boolean", &a),
@@ -284,35 +314,62 @@ fn write_variable(w: &mut XmlWriter, v: &ScalarVariable) -> io::Result<()> {
     if let Some(i) = v.initial {
         a.s("initial", i.xml_name());
     }
-    a.opt_bool("canHandleMultipleSetPerTimeInstant", v.can_handle_multiple_set_per_time_instant);
+    a.opt_bool(
+        "canHandleMultipleSetPerTimeInstant",
+        v.can_handle_multiple_set_per_time_instant,
+    );
     with_children(w, "ScalarVariable", &a, |w| {
         let mut a = Attrs::default();
         match &v.kind {
-            VariableKind::Real { declared_type, attributes, start, derivative, reinit } => {
+            VariableKind::Real {
+                declared_type,
+                attributes,
+                start,
+                derivative,
+                reinit,
+            } => {
                 a.opt_s("declaredType", declared_type);
                 real_attributes(&mut a, attributes);
-                a.opt_real("start", *start).opt_int("derivative", *derivative);
+                a.opt_real("start", *start)
+                    .opt_int("derivative", *derivative);
                 if *reinit {
                     a.s("reinit", "true");
                 }
                 empty(w, "Real", &a)
             }
-            VariableKind::Integer { declared_type, min, max, start } => {
+            VariableKind::Integer {
+                declared_type,
+                min,
+                max,
+                start,
+            } => {
                 a.opt_s("declaredType", declared_type)
                     .opt_int("min", *min)
                     .opt_int("max", *max)
                     .opt_int("start", *start);
                 empty(w, "Integer", &a)
             }
-            VariableKind::Boolean { declared_type, start } => {
-                a.opt_s("declaredType", declared_type).opt_bool("start", *start);
+            VariableKind::Boolean {
+                declared_type,
+                start,
+            } => {
+                a.opt_s("declaredType", declared_type)
+                    .opt_bool("start", *start);
                 empty(w, "Boolean", &a)
             }
-            VariableKind::String { declared_type, start } => {
+            VariableKind::String {
+                declared_type,
+                start,
+            } => {
                 a.opt_s("declaredType", declared_type).opt_s("start", start);
                 empty(w, "String", &a)
             }
-            VariableKind::Enumeration { declared_type, min, max, start } => {
+            VariableKind::Enumeration {
+                declared_type,
+                min,
+                max,
+                start,
+            } => {
                 a.s("declaredType", declared_type)
                     .opt_int("min", *min)
                     .opt_int("max", *max)
@@ -329,11 +386,15 @@ fn write_model_structure(w: &mut XmlWriter, ms: &ModelStructure) -> io::Result<(
         return empty(w, "ModelStructure", &Attrs::default());
     }
     with_children(w, "ModelStructure", &Attrs::default(), |w| {
-        for (name, list) in
-            [("Outputs", &ms.outputs), ("Derivatives", &ms.derivatives), ("InitialUnknowns", &ms.initial_unknowns)]
-        {
+        for (name, list) in [
+            ("Outputs", &ms.outputs),
+            ("Derivatives", &ms.derivatives),
+            ("InitialUnknowns", &ms.initial_unknowns),
+        ] {
             if !list.is_empty() {
-                with_children(w, name, &Attrs::default(), |w| list.iter().try_for_each(|u| write_unknown(w, u)))?;
+                with_children(w, name, &Attrs::default(), |w| {
+                    list.iter().try_for_each(|u| write_unknown(w, u))
+                })?;
             }
         }
         Ok(())
@@ -409,10 +470,20 @@ mod tests {
         let xml = to_xml(&md);
         assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription"));
         assert!(xml.contains("<ModelStructure/>"));
-        for absent in ["UnitDefinitions", "TypeDefinitions", "LogCategories", "ModelVariables", "Outputs", "CoSimulation"] {
+        for absent in [
+            "UnitDefinitions",
+            "TypeDefinitions",
+            "LogCategories",
+            "ModelVariables",
+            "Outputs",
+            "CoSimulation",
+        ] {
             assert!(!xml.contains(absent), "{absent} in\n{xml}");
         }
-        assert!(!xml.contains("description="), "absent optional attribute written:\n{xml}");
+        assert!(
+            !xml.contains("description="),
+            "absent optional attribute written:\n{xml}"
+        );
     }
 
     #[test]
@@ -433,9 +504,15 @@ mod tests {
 
     #[test]
     fn attribute_values_are_escaped() {
-        let md = ModelDescription { model_name: "a<b & \"c\"\nd".into(), ..Default::default() };
+        let md = ModelDescription {
+            model_name: "a<b & \"c\"\nd".into(),
+            ..Default::default()
+        };
         let xml = to_xml(&md);
-        assert!(xml.contains(r#"modelName="a&lt;b &amp; &quot;c&quot;&#10;d""#), "{xml}");
+        assert!(
+            xml.contains(r#"modelName="a&lt;b &amp; &quot;c&quot;&#10;d""#),
+            "{xml}"
+        );
     }
 
     #[test]
@@ -443,12 +520,23 @@ mod tests {
         let md = ModelDescription {
             model_structure: ModelStructure {
                 outputs: vec![
-                    Unknown { index: 1, dependencies: Some(vec![]), dependencies_kind: Some(vec![]) },
-                    Unknown { index: 2, dependencies: None, dependencies_kind: None },
+                    Unknown {
+                        index: 1,
+                        dependencies: Some(vec![]),
+                        dependencies_kind: Some(vec![]),
+                    },
+                    Unknown {
+                        index: 2,
+                        dependencies: None,
+                        dependencies_kind: None,
+                    },
                     Unknown {
                         index: 3,
                         dependencies: Some(vec![1, 2]),
-                        dependencies_kind: Some(vec![DependencyKind::Dependent, DependencyKind::Constant]),
+                        dependencies_kind: Some(vec![
+                            DependencyKind::Dependent,
+                            DependencyKind::Constant,
+                        ]),
                     },
                 ],
                 ..Default::default()
@@ -456,8 +544,13 @@ mod tests {
             ..Default::default()
         };
         let xml = to_xml(&md);
-        assert!(xml.contains(r#"<Unknown index="1" dependencies="" dependenciesKind=""/>"#), "{xml}");
+        assert!(
+            xml.contains(r#"<Unknown index="1" dependencies="" dependenciesKind=""/>"#),
+            "{xml}"
+        );
         assert!(xml.contains(r#"<Unknown index="2"/>"#), "{xml}");
-        assert!(xml.contains(r#"<Unknown index="3" dependencies="1 2" dependenciesKind="dependent constant"/>"#));
+        assert!(xml.contains(
+            r#"<Unknown index="3" dependencies="1 2" dependenciesKind="dependent constant"/>"#
+        ));
     }
 }

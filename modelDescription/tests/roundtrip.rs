@@ -30,7 +30,16 @@ fn sample_round_trips_to_an_equal_struct() {
 #[test]
 fn reals_come_back_bit_identical() {
     let mut md = sample();
-    let tricky = [-0.0, 1e-13, 0.1 + 0.2, 1.0 / 3.0, 6.02214076e23, f64::MIN_POSITIVE, f64::MAX, -5e-324];
+    let tricky = [
+        -0.0,
+        1e-13,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        6.02214076e23,
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        -5e-324,
+    ];
     for (i, x) in tricky.iter().enumerate() {
         md.model_variables.push(common::real(
             &format!("r{i}"),
@@ -45,7 +54,9 @@ fn reals_come_back_bit_identical() {
     let back = from_xml(&to_xml(&md)).unwrap();
     for (v, x) in back.model_variables[15..].iter().zip(tricky) {
         match v.kind {
-            VariableKind::Real { start: Some(s), .. } => assert_eq!(s.to_bits(), x.to_bits(), "{}", v.name),
+            VariableKind::Real { start: Some(s), .. } => {
+                assert_eq!(s.to_bits(), x.to_bits(), "{}", v.name)
+            }
             ref other => panic!("{other:?}"),
         }
     }
@@ -112,11 +123,20 @@ const LISTS: [&str; 10] = [
 
 fn assert_no_empty_lists(xml: &str) {
     for name in LISTS {
-        assert!(!xml.contains(&format!("<{name}></{name}>")), "empty <{name}> in\n{xml}");
-        assert!(!xml.contains(&format!("<{name}>\n{}</{name}>", " ")), "empty <{name}> in\n{xml}");
+        assert!(
+            !xml.contains(&format!("<{name}></{name}>")),
+            "empty <{name}> in\n{xml}"
+        );
+        assert!(
+            !xml.contains(&format!("<{name}>\n{}</{name}>", " ")),
+            "empty <{name}> in\n{xml}"
+        );
     }
     for name in &LISTS[..7] {
-        assert!(!xml.contains(&format!("<{name}/>")), "empty <{name}/> in\n{xml}");
+        assert!(
+            !xml.contains(&format!("<{name}/>")),
+            "empty <{name}/> in\n{xml}"
+        );
     }
 }
 
@@ -125,7 +145,10 @@ fn no_empty_list_elements() {
     let full = to_xml(&sample());
     assert_no_empty_lists(&full);
     for name in &LISTS[..7] {
-        assert!(full.contains(&format!("<{name}>")), "sample should have <{name}>");
+        assert!(
+            full.contains(&format!("<{name}>")),
+            "sample should have <{name}>"
+        );
     }
 
     let mut md = sample();
@@ -136,8 +159,18 @@ fn no_empty_list_elements() {
     md.model_structure.derivatives.clear();
     let xml = to_xml(&md);
     assert_no_empty_lists(&xml);
-    for name in ["UnitDefinitions", "TypeDefinitions", "LogCategories", "Outputs", "Derivatives", "Category"] {
-        assert!(!xml.contains(&format!("<{name}")), "<{name}> written although empty:\n{xml}");
+    for name in [
+        "UnitDefinitions",
+        "TypeDefinitions",
+        "LogCategories",
+        "Outputs",
+        "Derivatives",
+        "Category",
+    ] {
+        assert!(
+            !xml.contains(&format!("<{name}")),
+            "<{name}> written although empty:\n{xml}"
+        );
     }
     assert!(xml.contains("<InitialUnknowns>"));
     assert_eq!(from_xml(&xml).unwrap(), md);
@@ -154,7 +187,8 @@ fn no_empty_list_elements() {
 }
 
 fn position(xml: &str, needle: &str) -> usize {
-    xml.find(needle).unwrap_or_else(|| panic!("{needle} not in\n{xml}"))
+    xml.find(needle)
+        .unwrap_or_else(|| panic!("{needle} not in\n{xml}"))
 }
 
 #[test]
@@ -176,7 +210,10 @@ fn elements_and_root_attributes_follow_schema_order() {
         "</fmiModelDescription>",
     ];
     let positions: Vec<usize> = order.iter().map(|n| position(&xml, n)).collect();
-    assert!(positions.windows(2).all(|w| w[0] < w[1]), "order {order:?} at {positions:?}");
+    assert!(
+        positions.windows(2).all(|w| w[0] < w[1]),
+        "order {order:?} at {positions:?}"
+    );
 
     let root_attrs = [
         "fmiVersion=",
@@ -194,11 +231,18 @@ fn elements_and_root_attributes_follow_schema_order() {
     ];
     let root_end = position(&xml, ">\n  <CoSimulation");
     let root = &xml[position(&xml, "<fmiModelDescription")..root_end];
-    let positions: Vec<usize> = root_attrs.iter().map(|a| position(root, &format!(" {a}"))).collect();
+    let positions: Vec<usize> = root_attrs
+        .iter()
+        .map(|a| position(root, &format!(" {a}")))
+        .collect();
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "{root}");
 
     // ScalarVariables appear in index order; the BaseUnit precedes the DisplayUnits.
-    let names: Vec<usize> = sample().model_variables.iter().map(|v| position(&xml, &format!("name=\"{}\" valueReference", v.name))).collect();
+    let names: Vec<usize> = sample()
+        .model_variables
+        .iter()
+        .map(|v| position(&xml, &format!("name=\"{}\" valueReference", v.name)))
+        .collect();
     assert!(names.windows(2).all(|w| w[0] < w[1]));
     assert!(position(&xml, "<BaseUnit kg=\"1\" m=\"-1\"") < position(&xml, "name=\"bar\""));
 }
@@ -221,6 +265,9 @@ fn reads_open_close_and_self_closing_forms_alike() {
         })
         .collect::<Vec<_>>()
         .join("\n");
-    assert!(!expanded.contains("/>") && expanded.contains("<Unknown index=\"8\"></Unknown>"), "{expanded}");
+    assert!(
+        !expanded.contains("/>") && expanded.contains("<Unknown index=\"8\"></Unknown>"),
+        "{expanded}"
+    );
     assert_eq!(from_xml(&expanded).unwrap(), sample());
 }

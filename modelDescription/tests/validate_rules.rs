@@ -28,12 +28,21 @@ fn assert_refusal(check: Check, broken: &ModelDescription, needles: &[&str]) {
     assert_rule_severity(check, broken, needles, Severity::Refuse);
 }
 
-fn assert_rule_severity(check: Check, broken: &ModelDescription, needles: &[&str], severity: Severity) {
+fn assert_rule_severity(
+    check: Check,
+    broken: &ModelDescription,
+    needles: &[&str],
+    severity: Severity,
+) {
     let clean = check(&sample());
     assert!(clean.is_empty(), "sample not clean: {clean:#?}");
     let problems = check(broken);
-    let hit = problems.iter().find(|p| needles.iter().all(|n| p.message.contains(n)));
-    let Some(hit) = hit else { panic!("no problem containing {needles:?} in {problems:#?}") };
+    let hit = problems
+        .iter()
+        .find(|p| needles.iter().all(|n| p.message.contains(n)));
+    let Some(hit) = hit else {
+        panic!("no problem containing {needles:?} in {problems:#?}")
+    };
     assert_eq!(hit.severity, severity, "{hit}");
     assert_eq!(hit.is_refusal(), severity == Severity::Refuse);
     assert!(validate(broken).contains(hit), "validate() misses {hit}");
@@ -41,7 +50,10 @@ fn assert_rule_severity(check: Check, broken: &ModelDescription, needles: &[&str
 }
 
 fn var<'a>(md: &'a mut ModelDescription, name: &str) -> &'a mut ScalarVariable {
-    md.model_variables.iter_mut().find(|v| v.name == name).unwrap()
+    md.model_variables
+        .iter_mut()
+        .find(|v| v.name == name)
+        .unwrap()
 }
 
 fn set_real_start(md: &mut ModelDescription, name: &str, value: Option<f64>) {
@@ -85,10 +97,21 @@ fn naming_convention_is_flat_or_structured() {
 
 #[test]
 fn structured_names_follow_the_grammar() {
-    for good in ["x", "i_v[1]", "a.b[2,10].c", "der(x)", "der(p.x[3],2)", "'quoted name'[1]", "_k"] {
+    for good in [
+        "x",
+        "i_v[1]",
+        "a.b[2,10].c",
+        "der(x)",
+        "der(p.x[3],2)",
+        "'quoted name'[1]",
+        "_k",
+    ] {
         assert!(is_structured_name(good), "{good}");
     }
-    for bad in ["1x", "i_v[0]", "i_v[01]", "i_v[]", "i_v[1", "a..b", "a.", "der(x,0)", "p-1", "x[1]y", "''", "der()"] {
+    for bad in [
+        "1x", "i_v[0]", "i_v[01]", "i_v[]", "i_v[1", "a..b", "a.", "der(x,0)", "p-1", "x[1]y",
+        "''", "der()",
+    ] {
         assert!(!is_structured_name(bad), "{bad}");
     }
     let mut md = sample();
@@ -107,11 +130,19 @@ fn co_simulation_required_with_c_identifier() {
     assert_refusal(check_co_simulation, &md, &["<CoSimulation>", "missing"]);
     let mut md = sample();
     md.co_simulation.as_mut().unwrap().model_identifier = "Hydraulic-Servo".into();
-    assert_rule(check_co_simulation, &md, &["\"Hydraulic-Servo\"", "C identifier"]);
+    assert_rule(
+        check_co_simulation,
+        &md,
+        &["\"Hydraulic-Servo\"", "C identifier"],
+    );
     // One that is not a plain file name would load a library outside binaries/<platform>.
     for bad in ["../HydraulicServo", "a\\b", ".", ""] {
         md.co_simulation.as_mut().unwrap().model_identifier = bad.into();
-        assert_refusal(check_co_simulation, &md, &[&format!("\"{bad}\""), "plain file name"]);
+        assert_refusal(
+            check_co_simulation,
+            &md,
+            &[&format!("\"{bad}\""), "plain file name"],
+        );
     }
 }
 
@@ -130,45 +161,91 @@ fn value_references_unique_per_base_type() {
     // The sample reuses 0 across Real, Integer/Enumeration, Boolean and String: fine.
     let mut md = sample();
     var(&mut md, "a").value_reference = 4;
-    assert_eq!(check_unique_value_references(&md), [], "a legal alias is not a problem");
+    assert_eq!(
+        check_unique_value_references(&md),
+        [],
+        "a legal alias is not a problem"
+    );
     // Enumeration and Integer share one space; an output may alias an input.
     let mut md = sample();
     var(&mut md, "stepCount").value_reference = 0;
-    assert_eq!(check_unique_value_references(&md), [], "an output aliasing an Enumeration input is legal");
+    assert_eq!(
+        check_unique_value_references(&md),
+        [],
+        "an output aliasing an Enumeration input is legal"
+    );
     // Two variables the importer sets cannot share one: a parameter and an input ...
     let mut md = sample();
     var(&mut md, "p_supply").value_reference = 2;
-    assert_refusal(check_unique_value_references, &md, &["\"valveCurrent\"", "\"p_supply\"", "parameter or input"]);
+    assert_refusal(
+        check_unique_value_references,
+        &md,
+        &["\"valveCurrent\"", "\"p_supply\"", "parameter or input"],
+    );
     // ... two parameters, even after a legal alias of the first (a local of vr 1).
     let mut md = sample();
     var(&mut md, "v").value_reference = 1;
     var(&mut md, "leakCoefficient").value_reference = 1;
     let problems = check_unique_value_references(&md);
-    assert_eq!(problems.iter().map(|p| p.severity).collect::<Vec<_>>(), [Severity::Refuse], "{problems:#?}");
-    assert!(problems[0].message.contains("\"leakCoefficient\"") && problems[0].message.contains("\"p_supply\""), "{}", problems[0]);
-    assert!(problems[0].message.contains("causality=\"parameter\""), "{}", problems[0]);
+    assert_eq!(
+        problems.iter().map(|p| p.severity).collect::<Vec<_>>(),
+        [Severity::Refuse],
+        "{problems:#?}"
+    );
+    assert!(
+        problems[0].message.contains("\"leakCoefficient\"")
+            && problems[0].message.contains("\"p_supply\""),
+        "{}",
+        problems[0]
+    );
+    assert!(
+        problems[0].message.contains("causality=\"parameter\""),
+        "{}",
+        problems[0]
+    );
 }
 
 #[test]
 fn causality_variability_combinations() {
-    for (name, variability) in [("p_supply", V::Continuous), ("valveCurrent", V::Constant), ("time", V::Discrete), ("flow", V::Tunable)] {
+    for (name, variability) in [
+        ("p_supply", V::Continuous),
+        ("valveCurrent", V::Constant),
+        ("time", V::Discrete),
+        ("flow", V::Tunable),
+    ] {
         let mut md = sample();
         var(&mut md, name).variability = variability;
         assert_rule(
             check_causality_variability,
             &md,
-            &[&format!("\"{name}\""), &format!("variability=\"{}\"", variability.xml_name()), "not allowed"],
+            &[
+                &format!("\"{name}\""),
+                &format!("variability=\"{}\"", variability.xml_name()),
+                "not allowed",
+            ],
         );
     }
 }
 
 #[test]
 fn initial_must_match_the_table() {
-    let cases = [("p_supply", Initial::Approx), ("valveCurrent", Initial::Exact), ("area", Initial::Exact), ("time", Initial::Calculated)];
+    let cases = [
+        ("p_supply", Initial::Approx),
+        ("valveCurrent", Initial::Exact),
+        ("area", Initial::Exact),
+        ("time", Initial::Calculated),
+    ];
     for (name, initial) in cases {
         let mut md = sample();
         var(&mut md, name).initial = Some(initial);
-        assert_rule(check_initial, &md, &[&format!("\"{name}\""), &format!("initial=\"{}\"", initial.xml_name())]);
+        assert_rule(
+            check_initial,
+            &md,
+            &[
+                &format!("\"{name}\""),
+                &format!("initial=\"{}\"", initial.xml_name()),
+            ],
+        );
     }
     // Allowed alternatives pass.
     let mut md = sample();
@@ -181,58 +258,111 @@ fn initial_must_match_the_table() {
 fn start_value_required_or_forbidden() {
     let mut md = sample();
     set_real_start(&mut md, "p_supply", None); // parameter: default initial exact
-    assert_rule(check_start_values, &md, &["\"p_supply\"", "initial=\"exact\"", "no start value"]);
+    assert_rule(
+        check_start_values,
+        &md,
+        &["\"p_supply\"", "initial=\"exact\"", "no start value"],
+    );
 
     let mut md = sample();
     set_real_start(&mut md, "valveCurrent", None);
-    assert_rule(check_start_values, &md, &["\"valveCurrent\"", "causality=\"input\"", "no start value"]);
+    assert_rule(
+        check_start_values,
+        &md,
+        &["\"valveCurrent\"", "causality=\"input\"", "no start value"],
+    );
 
     let mut md = sample();
     set_real_start(&mut md, "p_A", None);
-    assert_rule(check_start_values, &md, &["\"p_A\"", "initial=\"approx\"", "no start value"]);
+    assert_rule(
+        check_start_values,
+        &md,
+        &["\"p_A\"", "initial=\"approx\"", "no start value"],
+    );
 
     let mut md = sample();
     set_real_start(&mut md, "flow", Some(1.0));
-    assert_rule(check_start_values, &md, &["\"flow\"", "initial=\"calculated\"", "must not have a start"]);
+    assert_rule(
+        check_start_values,
+        &md,
+        &[
+            "\"flow\"",
+            "initial=\"calculated\"",
+            "must not have a start",
+        ],
+    );
 
     let mut md = sample();
     set_real_start(&mut md, "time", Some(0.0));
-    assert_rule(check_start_values, &md, &["\"time\"", "independent", "must not have a start"]);
+    assert_rule(
+        check_start_values,
+        &md,
+        &["\"time\"", "independent", "must not have a start"],
+    );
 
     // Default initial of a discrete output is calculated: no start allowed.
     let mut md = sample();
     let v = var(&mut md, "stepCount");
     v.initial = None;
-    v.kind = VariableKind::Integer { declared_type: None, min: None, max: None, start: Some(3) };
-    assert_rule(check_start_values, &md, &["\"stepCount\"", "must not have a start"]);
+    v.kind = VariableKind::Integer {
+        declared_type: None,
+        min: None,
+        max: None,
+        start: Some(3),
+    };
+    assert_rule(
+        check_start_values,
+        &md,
+        &["\"stepCount\"", "must not have a start"],
+    );
 }
 
 #[test]
 fn only_real_may_be_continuous() {
     let mut md = sample();
     var(&mut md, "stepCount").variability = V::Continuous;
-    assert_rule(check_continuous_only_real, &md, &["\"stepCount\"", "Integer", "continuous"]);
+    assert_rule(
+        check_continuous_only_real,
+        &md,
+        &["\"stepCount\"", "Integer", "continuous"],
+    );
     let mut md = sample();
     var(&mut md, "mode").variability = V::Continuous;
-    assert_rule(check_continuous_only_real, &md, &["\"mode\"", "Enumeration"]);
+    assert_rule(
+        check_continuous_only_real,
+        &md,
+        &["\"mode\"", "Enumeration"],
+    );
 }
 
 #[test]
 fn multiple_set_flag_only_for_inputs() {
     let mut md = sample();
     var(&mut md, "flow").can_handle_multiple_set_per_time_instant = Some(true);
-    assert_rule(check_multiple_set_only_inputs, &md, &["\"flow\"", "canHandleMultipleSetPerTimeInstant"]);
+    assert_rule(
+        check_multiple_set_only_inputs,
+        &md,
+        &["\"flow\"", "canHandleMultipleSetPerTimeInstant"],
+    );
 }
 
 #[test]
 fn min_start_max_ordering() {
     let mut md = sample();
     set_real_start(&mut md, "valveCurrent", Some(0.02));
-    assert_rule(check_bounds, &md, &["\"valveCurrent\"", "start = 0.02", "above max = 0.01"]);
+    assert_rule(
+        check_bounds,
+        &md,
+        &["\"valveCurrent\"", "start = 0.02", "above max = 0.01"],
+    );
 
     let mut md = sample();
     real_attrs(&mut md, "valveCurrent").min = Some(0.05);
-    assert_rule(check_bounds, &md, &["\"valveCurrent\"", "min = 0.05 is greater than max = 0.01"]);
+    assert_rule(
+        check_bounds,
+        &md,
+        &["\"valveCurrent\"", "min = 0.05 is greater than max = 0.01"],
+    );
 
     // Bounds inherited from the declared type "Pressure" (min 0).
     let mut md = sample();
@@ -246,29 +376,49 @@ fn min_start_max_ordering() {
     if let VariableKind::Integer { min, .. } = &mut var(&mut md, "stepCount").kind {
         *min = Some(2_000_000);
     }
-    assert_rule(check_bounds, &md, &["\"stepCount\"", "greater than max = 1000000"]);
+    assert_rule(
+        check_bounds,
+        &md,
+        &["\"stepCount\"", "greater than max = 1000000"],
+    );
 
     let mut md = sample();
     if let SimpleTypeKind::Real(r) = &mut md.type_definitions[1].kind {
         r.min = Some(1.0);
     }
-    assert_rule(check_bounds, &md, &["type \"Position\"", "min = 1 is greater than max = 0.1"]);
+    assert_rule(
+        check_bounds,
+        &md,
+        &["type \"Position\"", "min = 1 is greater than max = 0.1"],
+    );
 }
 
 #[test]
 fn units_and_display_units_defined() {
     let mut md = sample();
     real_attrs(&mut md, "flow").unit = Some("m3/h".into());
-    assert_rule(check_units, &md, &["\"flow\"", "unit \"m3/h\" is not defined"]);
+    assert_rule(
+        check_units,
+        &md,
+        &["\"flow\"", "unit \"m3/h\" is not defined"],
+    );
 
     let mut md = sample();
     real_attrs(&mut md, "flow").display_unit = Some("gal/min".into());
-    assert_rule(check_units, &md, &["\"flow\"", "displayUnit \"gal/min\"", "unit \"m3/s\""]);
+    assert_rule(
+        check_units,
+        &md,
+        &["\"flow\"", "displayUnit \"gal/min\"", "unit \"m3/s\""],
+    );
 
     // A variable's own displayUnit is checked against the unit of its declared type.
     let mut md = sample();
     real_attrs(&mut md, "p_A").display_unit = Some("mm".into());
-    assert_rule(check_units, &md, &["\"p_A\"", "displayUnit \"mm\"", "unit \"Pa\""]);
+    assert_rule(
+        check_units,
+        &md,
+        &["\"p_A\"", "displayUnit \"mm\"", "unit \"Pa\""],
+    );
     real_attrs(&mut md, "p_A").display_unit = Some("MPa".into());
     assert!(check_units(&md).is_empty());
 
@@ -284,7 +434,11 @@ fn units_and_display_units_defined() {
     assert_rule(check_units, &md, &["\"gain\"", "without a unit"]);
 
     let mut md = sample();
-    md.unit_definitions.push(Unit { name: "Pa".into(), base_unit: None, display_units: vec![] });
+    md.unit_definitions.push(Unit {
+        name: "Pa".into(),
+        base_unit: None,
+        display_units: vec![],
+    });
     assert_rule(check_units, &md, &["unit \"Pa\" is defined more than once"]);
 }
 
@@ -294,33 +448,57 @@ fn declared_types_exist_and_match() {
     if let VariableKind::Real { declared_type, .. } = &mut var(&mut md, "x").kind {
         *declared_type = Some("Length".into());
     }
-    assert_rule(check_declared_types, &md, &["\"x\"", "declaredType \"Length\" is not defined"]);
+    assert_rule(
+        check_declared_types,
+        &md,
+        &["\"x\"", "declaredType \"Length\" is not defined"],
+    );
 
     let mut md = sample();
     if let VariableKind::Real { declared_type, .. } = &mut var(&mut md, "x").kind {
         *declared_type = Some("ValveMode".into());
     }
-    assert_rule(check_declared_types, &md, &["\"x\"", "is Real", "\"ValveMode\" is Enumeration"]);
+    assert_rule(
+        check_declared_types,
+        &md,
+        &["\"x\"", "is Real", "\"ValveMode\" is Enumeration"],
+    );
 
     let mut md = sample();
     if let VariableKind::Enumeration { start, .. } = &mut var(&mut md, "mode").kind {
         *start = Some(5);
     }
-    assert_rule(check_declared_types, &md, &["\"mode\"", "start = 5", "\"ValveMode\""]);
+    assert_rule(
+        check_declared_types,
+        &md,
+        &["\"mode\"", "start = 5", "\"ValveMode\""],
+    );
 
     let mut md = sample();
     if let SimpleTypeKind::Enumeration { items, .. } = &mut md.type_definitions[2].kind {
         items[1].value = 1;
     }
-    assert_rule(check_declared_types, &md, &["\"ValveMode\"", "item value 1"]);
+    assert_rule(
+        check_declared_types,
+        &md,
+        &["\"ValveMode\"", "item value 1"],
+    );
 
     let mut md = sample();
     md.type_definitions[5].name = "Pressure".into();
-    assert_refusal(check_declared_types, &md, &["type \"Pressure\" is defined more than once"]);
+    assert_refusal(
+        check_declared_types,
+        &md,
+        &["type \"Pressure\" is defined more than once"],
+    );
 
     let mut md = sample();
     md.type_definitions[5].name = "label".into();
-    assert_rule(check_declared_types, &md, &["type \"label\"", "same name as a variable"]);
+    assert_rule(
+        check_declared_types,
+        &md,
+        &["type \"label\"", "same name as a variable"],
+    );
 }
 
 #[test]
@@ -331,7 +509,11 @@ fn outputs_list_exactly_the_outputs_in_index_order() {
 
     let mut md = sample();
     md.model_structure.outputs.insert(0, unknown(2, None, None));
-    assert_rule(check_outputs, &md, &["Outputs lists", "\"p_supply\" (index 2)", "does not belong"]);
+    assert_rule(
+        check_outputs,
+        &md,
+        &["Outputs lists", "\"p_supply\" (index 2)", "does not belong"],
+    );
 
     let mut md = sample();
     md.model_structure.outputs.swap(0, 1);
@@ -339,7 +521,11 @@ fn outputs_list_exactly_the_outputs_in_index_order() {
 
     let mut md = sample();
     md.model_structure.outputs.push(unknown(99, None, None));
-    assert_refusal(check_outputs, &md, &["Outputs", "index 99 is out of range 1..=15"]);
+    assert_refusal(
+        check_outputs,
+        &md,
+        &["Outputs", "index 99 is out of range 1..=15"],
+    );
 
     let mut md = sample();
     md.model_structure.outputs.push(unknown(11, None, None));
@@ -354,8 +540,14 @@ fn outputs_list_exactly_the_outputs_in_index_order() {
 #[test]
 fn derivatives_refer_to_real_derivatives() {
     let mut md = sample();
-    md.model_structure.derivatives.push(unknown(7, Some(&[]), None));
-    assert_rule(check_derivatives, &md, &["\"flow\" (index 7)", "derivative attribute"]);
+    md.model_structure
+        .derivatives
+        .push(unknown(7, Some(&[]), None));
+    assert_rule(
+        check_derivatives,
+        &md,
+        &["\"flow\" (index 7)", "derivative attribute"],
+    );
 
     let mut md = sample();
     if let VariableKind::Real { derivative, .. } = &mut var(&mut md, "a").kind {
@@ -367,47 +559,92 @@ fn derivatives_refer_to_real_derivatives() {
     if let VariableKind::Real { derivative, .. } = &mut var(&mut md, "a").kind {
         *derivative = Some(12);
     }
-    assert_rule(check_derivatives, &md, &["\"a\"", "\"enabled\"", "not Real"]);
+    assert_rule(
+        check_derivatives,
+        &md,
+        &["\"a\"", "\"enabled\"", "not Real"],
+    );
 
     let mut md = sample();
     md.model_structure.derivatives.push(unknown(5, None, None));
-    assert_rule(check_derivatives, &md, &["Derivatives", "index 5 is listed twice"]);
+    assert_rule(
+        check_derivatives,
+        &md,
+        &["Derivatives", "index 5 is listed twice"],
+    );
 
     let mut md = sample();
     md.model_structure.derivatives.push(unknown(0, None, None));
-    assert_refusal(check_derivatives, &md, &["Derivatives", "index 0 is out of range"]);
+    assert_refusal(
+        check_derivatives,
+        &md,
+        &["Derivatives", "index 0 is out of range"],
+    );
 }
 
 #[test]
 fn initial_unknowns_are_exactly_the_required_set_in_order() {
-    assert_eq!(expected_initial_unknowns(&sample()).into_iter().collect::<Vec<_>>(), vec![6, 7, 8, 9, 11]);
+    assert_eq!(
+        expected_initial_unknowns(&sample())
+            .into_iter()
+            .collect::<Vec<_>>(),
+        vec![6, 7, 8, 9, 11]
+    );
 
     let mut md = sample();
     md.model_structure.initial_unknowns.remove(3);
-    assert_rule(check_initial_unknowns, &md, &["InitialUnknowns lacks", "\"area\" (index 9)"]);
+    assert_rule(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns lacks", "\"area\" (index 9)"],
+    );
 
     let mut md = sample();
-    md.model_structure.initial_unknowns.insert(0, unknown(4, None, None));
-    assert_rule(check_initial_unknowns, &md, &["InitialUnknowns lists", "\"x\" (index 4)"]);
+    md.model_structure
+        .initial_unknowns
+        .insert(0, unknown(4, None, None));
+    assert_rule(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns lists", "\"x\" (index 4)"],
+    );
 
     let mut md = sample();
     md.model_structure.initial_unknowns.swap(0, 4);
-    assert_rule(check_initial_unknowns, &md, &["InitialUnknowns", "not ordered by index"]);
+    assert_rule(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns", "not ordered by index"],
+    );
 
     let mut md = sample();
-    md.model_structure.initial_unknowns.push(unknown(16, None, None));
-    assert_refusal(check_initial_unknowns, &md, &["InitialUnknowns", "index 16 is out of range 1..=15"]);
+    md.model_structure
+        .initial_unknowns
+        .push(unknown(16, None, None));
+    assert_refusal(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns", "index 16 is out of range 1..=15"],
+    );
 
     // A state derivative that becomes exact leaves the set; one that is listed is then extra.
     let mut md = sample();
     var(&mut md, "a").initial = Some(Initial::Exact);
     set_real_start(&mut md, "a", Some(0.0));
-    assert_rule(check_initial_unknowns, &md, &["InitialUnknowns lists", "\"a\" (index 6)"]);
+    assert_rule(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns lists", "\"a\" (index 6)"],
+    );
 
     // A state with initial approx joins the set.
     let mut md = sample();
     var(&mut md, "v").initial = Some(Initial::Approx);
-    assert_rule(check_initial_unknowns, &md, &["InitialUnknowns lacks", "\"v\" (index 5)"]);
+    assert_rule(
+        check_initial_unknowns,
+        &md,
+        &["InitialUnknowns lacks", "\"v\" (index 5)"],
+    );
 }
 
 #[test]
@@ -416,63 +653,127 @@ fn dependencies_refer_to_knowns() {
     let mut md = sample();
     md.model_structure.outputs[1].dependencies = Some(vec![2, 3]);
     md.model_structure.outputs[1].dependencies_kind = None;
-    assert_rule(check_dependencies, &md, &["Outputs", "\"flow\"", "dependency variable \"p_supply\" (index 2) is not a Known"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &[
+            "Outputs",
+            "\"flow\"",
+            "dependency variable \"p_supply\" (index 2) is not a Known",
+        ],
+    );
 
     // Calculated variables are not Knowns of the initialization.
     let mut md = sample();
     md.model_structure.initial_unknowns[1].dependencies = Some(vec![2, 6]);
-    assert_rule(check_dependencies, &md, &["InitialUnknowns", "\"a\" (index 6) is not a Known"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &["InitialUnknowns", "\"a\" (index 6) is not a Known"],
+    );
 
     let mut md = sample();
     md.model_structure.outputs[2].dependencies = Some(vec![4, 77]);
-    assert_refusal(check_dependencies, &md, &["\"p_A\"", "dependency 77 is not a variable index"]);
+    assert_refusal(
+        check_dependencies,
+        &md,
+        &["\"p_A\"", "dependency 77 is not a variable index"],
+    );
 
     let mut md = sample();
     md.model_structure.outputs[2].dependencies = Some(vec![5, 4]);
-    assert_rule(check_dependencies, &md, &["\"p_A\"", "not strictly ascending"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &["\"p_A\"", "not strictly ascending"],
+    );
 
     let mut md = sample();
     md.model_structure.outputs[1].dependencies_kind = Some(vec![K::Dependent]);
-    assert_refusal(check_dependencies, &md, &["\"flow\"", "3 dependencies but 1 dependenciesKind"]);
+    assert_refusal(
+        check_dependencies,
+        &md,
+        &["\"flow\"", "3 dependencies but 1 dependenciesKind"],
+    );
 
     let mut md = sample();
     md.model_structure.initial_unknowns[2].dependencies_kind = Some(vec![]);
-    assert_rule(check_dependencies, &md, &["\"p_A\"", "dependenciesKind without dependencies"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &["\"p_A\"", "dependenciesKind without dependencies"],
+    );
 
     let mut md = sample();
     md.model_structure.initial_unknowns[3].dependencies_kind = Some(vec![K::Tunable]);
-    assert_rule(check_dependencies, &md, &["InitialUnknowns", "\"area\"", "\"tunable\"", "only dependent or constant"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &[
+            "InitialUnknowns",
+            "\"area\"",
+            "\"tunable\"",
+            "only dependent or constant",
+        ],
+    );
 
     let mut md = sample();
     md.model_structure.outputs[3].dependencies = Some(vec![10]);
     md.model_structure.outputs[3].dependencies_kind = Some(vec![K::Constant]);
-    assert_rule(check_dependencies, &md, &["\"stepCount\"", "\"constant\"", "requires Real"]);
+    assert_rule(
+        check_dependencies,
+        &md,
+        &["\"stepCount\"", "\"constant\"", "requires Real"],
+    );
 }
 
 #[test]
 fn log_categories_unique() {
     let mut md = sample();
-    md.log_categories.push(LogCategory { name: "logEvents".into(), description: None });
-    assert_rule(check_log_categories, &md, &["\"logEvents\"", "more than once"]);
+    md.log_categories.push(LogCategory {
+        name: "logEvents".into(),
+        description: None,
+    });
+    assert_rule(
+        check_log_categories,
+        &md,
+        &["\"logEvents\"", "more than once"],
+    );
 }
 
 #[test]
 fn default_experiment_consistent() {
     let mut md = sample();
     md.default_experiment.as_mut().unwrap().stop_time = Some(0.0);
-    assert_rule(check_default_experiment, &md, &["startTime = 0 is not less than stopTime = 0"]);
+    assert_rule(
+        check_default_experiment,
+        &md,
+        &["startTime = 0 is not less than stopTime = 0"],
+    );
 
     let mut md = sample();
     md.default_experiment.as_mut().unwrap().step_size = Some(0.0);
-    assert_rule(check_default_experiment, &md, &["stepSize = 0 is not positive"]);
+    assert_rule(
+        check_default_experiment,
+        &md,
+        &["stepSize = 0 is not positive"],
+    );
 
     let mut md = sample();
     md.default_experiment.as_mut().unwrap().tolerance = Some(-1e-6);
-    assert_rule(check_default_experiment, &md, &["tolerance = -0.000001 is not positive"]);
+    assert_rule(
+        check_default_experiment,
+        &md,
+        &["tolerance = -0.000001 is not positive"],
+    );
 
     let mut md = sample();
     md.default_experiment.as_mut().unwrap().step_size = Some(f64::NAN);
-    assert_rule(check_default_experiment, &md, &["stepSize = NaN is not positive"]);
+    assert_rule(
+        check_default_experiment,
+        &md,
+        &["stepSize = NaN is not positive"],
+    );
 }
 
 #[test]
@@ -480,8 +781,14 @@ fn validate_collects_problems_from_several_rules() {
     let mut md = sample();
     md.guid.clear();
     var(&mut md, "p_supply").variability = V::Continuous;
-    md.log_categories.push(LogCategory { name: "logEvents".into(), description: None });
+    md.log_categories.push(LogCategory {
+        name: "logEvents".into(),
+        description: None,
+    });
     let problems = validate(&md);
     let sections: Vec<&str> = problems.iter().map(|p| p.section).collect();
-    assert!(sections.contains(&"2.2.1") && sections.contains(&"2.2.7") && sections.contains(&"2.2.4"), "{problems:#?}");
+    assert!(
+        sections.contains(&"2.2.1") && sections.contains(&"2.2.7") && sections.contains(&"2.2.4"),
+        "{problems:#?}"
+    );
 }

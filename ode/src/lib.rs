@@ -147,7 +147,11 @@ const KNEE_FLOOR: f64 = 1e-9;
 impl<const N: usize> Tolerances<N> {
     /// Tolerances with a per-component absolute tolerance vector.
     pub fn new(rtol: f64, atol: SVector<f64, N>) -> Self {
-        Self { rtol, atol, knee: SVector::zeros() }
+        Self {
+            rtol,
+            atol,
+            knee: SVector::zeros(),
+        }
     }
 
     /// The same absolute tolerance for every component.
@@ -164,7 +168,11 @@ impl<const N: usize> Tolerances<N> {
     #[inline]
     fn scale(&self, i: usize, m: f64) -> f64 {
         let knee = self.knee[i];
-        let absolute = if knee > 0.0 && m < knee { self.atol[i] * (m / knee).max(KNEE_FLOOR) } else { self.atol[i] };
+        let absolute = if knee > 0.0 && m < knee {
+            self.atol[i] * (m / knee).max(KNEE_FLOOR)
+        } else {
+            self.atol[i]
+        };
         absolute + self.rtol * m
     }
 
@@ -287,7 +295,12 @@ impl SolverState {
     pub fn from_words([h, h_prev, err_prev, h_first]: [f64; 4]) -> Result<Self, &'static str> {
         let finite = [h, h_prev, err_prev, h_first].iter().all(|v| v.is_finite());
         if finite && h >= 0.0 && h_prev >= 0.0 && err_prev >= 0.0 && h_first >= 0.0 {
-            Ok(SolverState { h, h_prev, err_prev, h_first })
+            Ok(SolverState {
+                h,
+                h_prev,
+                err_prev,
+                h_first,
+            })
         } else {
             Err("the integrator state is invalid")
         }
@@ -519,7 +532,11 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 
         // f, ∂f/∂t and the Jacobian at the current accepted point, filled in place (no move of
         // an N×N matrix per attempt) and kept across rejections.
-        let mut pd = PointData { f0: SVector::zeros(), ft: SVector::zeros(), jac: SMatrix::zeros() };
+        let mut pd = PointData {
+            f0: SVector::zeros(),
+            ft: SVector::zeros(),
+            jac: SMatrix::zeros(),
+        };
         // The factorisation, refactored in place at every attempt.
         let mut lu: Option<L> = None;
         let mut have_point = false;
@@ -528,7 +545,11 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         // A step size below the smallest admissible one (a restored state may hold anything
         // finite) counts as unknown and is estimated afresh; so is such a first-step proposal.
         let h_min = self.h_min(t0);
-        let mut h = if self.state.h >= h_min { self.state.h } else { 0.0 };
+        let mut h = if self.state.h >= h_min {
+            self.state.h
+        } else {
+            0.0
+        };
         if self.state.h_first >= h_min {
             h = h.min(self.state.h_first);
         }
@@ -691,7 +712,11 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         }
         let tab = self.settings.method.tableau();
         let h = (t_end - t0) / f64::from(n);
-        let mut pd = PointData { f0: SVector::zeros(), ft: SVector::zeros(), jac: SMatrix::zeros() };
+        let mut pd = PointData {
+            f0: SVector::zeros(),
+            ft: SVector::zeros(),
+            jac: SMatrix::zeros(),
+        };
         for k in 1..=n {
             self.stats.rhs_evals += 1;
             let f0 = sys.rhs(*t, x);
@@ -968,7 +993,10 @@ fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
 /// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J` (up to the sign of
 /// zero entries, −0 for +0), with one division instead of N².
 #[inline]
-pub fn iteration_matrix<const N: usize>(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> SMatrix<f64, N, N> {
+pub fn iteration_matrix<const N: usize>(
+    jac: &SMatrix<f64, N, N>,
+    h_gamma: f64,
+) -> SMatrix<f64, N, N> {
     let mut m = SMatrix::<f64, N, N>::zeros();
     for (mi, ji) in m.as_mut_slice().iter_mut().zip(jac.as_slice()) {
         *mi = -ji;

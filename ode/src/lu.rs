@@ -27,7 +27,11 @@ impl<const N: usize> Default for DenseLu<N> {
         for (j, col) in lu.iter_mut().enumerate() {
             col[j] = 1.0;
         }
-        Self { lu, inv_diag: [1.0; N], perm: std::array::from_fn(|i| i) }
+        Self {
+            lu,
+            inv_diag: [1.0; N],
+            perm: std::array::from_fn(|i| i),
+        }
     }
 }
 

@@ -253,7 +253,10 @@ fn solver_state_words_refuse_non_finite_and_negative_values() {
         for bad in [f64::NAN, f64::INFINITY, -1e-4] {
             let mut words = good;
             words[k] = bad;
-            assert!(SolverState::from_words(words).is_err(), "word {k} = {bad} accepted");
+            assert!(
+                SolverState::from_words(words).is_err(),
+                "word {k} = {bad} accepted"
+            );
         }
     }
 }
@@ -295,7 +298,11 @@ struct HeldInput {
 impl System<3> for HeldInput {
     fn rhs(&mut self, _t: f64, x: &SVector<f64, 3>) -> SVector<f64, 3> {
         let omega = 2.0 * std::f64::consts::PI * 150.0;
-        Vector3::new(-2e4 * (x[0] - self.u), x[2], omega * omega * (x[0] - x[1]) - 0.1 * omega * x[2])
+        Vector3::new(
+            -2e4 * (x[0] - self.u),
+            x[2],
+            omega * omega * (x[0] - x[1]) - 0.1 * omega * x[2],
+        )
     }
     fn autonomous(&self) -> bool {
         true
@@ -309,9 +316,14 @@ fn held_input_run(tol: f64, forget_first: bool) -> (SVector<f64, 3>, ode::Stats)
     let (mut t, mut x) = (0.0, Vector3::zeros());
     for k in 0..1000 {
         let t_k = 1e-3 * f64::from(k);
-        let mut sys = HeldInput { u: (2.0 * std::f64::consts::PI * 7.0 * t_k).sin() };
+        let mut sys = HeldInput {
+            u: (2.0 * std::f64::consts::PI * 7.0 * t_k).sin(),
+        };
         if forget_first {
-            s.set_state(SolverState { h_first: 0.0, ..s.state() });
+            s.set_state(SolverState {
+                h_first: 0.0,
+                ..s.state()
+            });
         }
         assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_k + 1e-3), Ok(()));
     }
@@ -323,16 +335,34 @@ fn first_step_proposal_avoids_rejections_after_input_changes() {
     let (x_ref, _) = held_input_run(1e-11, false);
     let (x_with, with) = held_input_run(1e-6, false);
     let (x_without, without) = held_input_run(1e-6, true);
-    eprintln!("with the first-step proposal: {with:?}, error {:.2e}", (x_with - x_ref).amax());
-    eprintln!("without: {without:?}, error {:.2e}", (x_without - x_ref).amax());
-    assert!(without.rejected > 300, "the input changes must cause rejections: {without:?}");
-    assert!(with.rejected * 5 < without.rejected, "{with:?} vs {without:?}");
-    assert!(with.steps + with.rejected < without.steps + without.rejected, "{with:?} vs {without:?}");
+    eprintln!(
+        "with the first-step proposal: {with:?}, error {:.2e}",
+        (x_with - x_ref).amax()
+    );
+    eprintln!(
+        "without: {without:?}, error {:.2e}",
+        (x_without - x_ref).amax()
+    );
+    assert!(
+        without.rejected > 300,
+        "the input changes must cause rejections: {without:?}"
+    );
+    assert!(
+        with.rejected * 5 < without.rejected,
+        "{with:?} vs {without:?}"
+    );
+    assert!(
+        with.steps + with.rejected < without.steps + without.rejected,
+        "{with:?} vs {without:?}"
+    );
     // Both stay within a few tolerances of a 1e-11 run. (The run without is some 10× more
     // accurate than asked: a first step retried after a rejection lands far below its
     // tolerance, while with the proposal the first steps are accepted near it.)
     let (e_with, e_without) = ((x_with - x_ref).amax(), (x_without - x_ref).amax());
-    assert!(e_with < 5e-6 && e_without < 5e-6, "{e_with:e} {e_without:e}");
+    assert!(
+        e_with < 5e-6 && e_without < 5e-6,
+        "{e_with:e} {e_without:e}"
+    );
 }
 
 /// Calls of 1 µs and 1 ms in turn, the input changed before each, with and without the
@@ -344,9 +374,14 @@ fn short_calls_between_long_ones_do_not_shrink_the_first_step() {
         let mut s = Rosenbrock::new(Tolerances::uniform(1e-6, 1e-6));
         let (mut t, mut x) = (0.0, Vector3::zeros());
         for k in 0..1000 {
-            let mut sys = HeldInput { u: (2.0 * std::f64::consts::PI * 7.0 * t).sin() };
+            let mut sys = HeldInput {
+                u: (2.0 * std::f64::consts::PI * 7.0 * t).sin(),
+            };
             if forget_first {
-                s.set_state(SolverState { h_first: 0.0, ..s.state() });
+                s.set_state(SolverState {
+                    h_first: 0.0,
+                    ..s.state()
+                });
             }
             let t_end = t + if k % 2 == 0 { 1e-6 } else { 1e-3 };
             assert_eq!(s.advance(&mut sys, &mut t, &mut x, t_end), Ok(()));
@@ -354,7 +389,10 @@ fn short_calls_between_long_ones_do_not_shrink_the_first_step() {
         s.stats().steps + s.stats().rejected
     };
     let (with, without) = (attempts(false), attempts(true));
-    assert!(with as f64 <= 1.01 * without as f64, "{with} attempts with the proposal, {without} without");
+    assert!(
+        with as f64 <= 1.01 * without as f64,
+        "{with} attempts with the proposal, {without} without"
+    );
 }
 
 /// A restored state may hold any finite step size: one below the smallest admissible step
@@ -364,15 +402,33 @@ fn short_calls_between_long_ones_do_not_shrink_the_first_step() {
 fn tiny_restored_step_sizes_are_estimated_afresh() {
     for tiny in [5e-324, 1e-300] {
         for state in [
-            SolverState { h: tiny, h_prev: 1e-4, err_prev: 0.5, h_first: 0.0 },
-            SolverState { h: 1e-4, h_prev: 1e-4, err_prev: 0.5, h_first: tiny },
+            SolverState {
+                h: tiny,
+                h_prev: 1e-4,
+                err_prev: 0.5,
+                h_first: 0.0,
+            },
+            SolverState {
+                h: 1e-4,
+                h_prev: 1e-4,
+                err_prev: 0.5,
+                h_first: tiny,
+            },
         ] {
             let mut s = plant_solver();
             s.set_state(state);
             let mut sys = StiffOscillatory::plant_like();
             let (mut t, mut x) = (1.0, Vector3::new(1.0, 0.5, -0.3));
-            assert_eq!(s.advance(&mut sys, &mut t, &mut x, 1.001), Ok(()), "{state:?}");
-            assert!(s.stats().steps + s.stats().rejected < 60, "{state:?}: {:?}", s.stats());
+            assert_eq!(
+                s.advance(&mut sys, &mut t, &mut x, 1.001),
+                Ok(()),
+                "{state:?}"
+            );
+            assert!(
+                s.stats().steps + s.stats().rejected < 60,
+                "{state:?}: {:?}",
+                s.stats()
+            );
         }
     }
 }
@@ -394,20 +450,35 @@ impl<S: System<3>> System<3> for Recorder<S> {
 
 #[test]
 fn every_accepted_step_is_reported_once_with_its_end_point() {
-    let mut rec = Recorder { sys: StiffOscillatory::plant_like(), points: Vec::new() };
+    let mut rec = Recorder {
+        sys: StiffOscillatory::plant_like(),
+        points: Vec::new(),
+    };
     let mut s = plant_solver();
     let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
     for k in 1..=20u32 {
-        assert_eq!(s.advance(&mut rec, &mut t, &mut x, f64::from(k) * 1e-2), Ok(()));
+        assert_eq!(
+            s.advance(&mut rec, &mut t, &mut x, f64::from(k) * 1e-2),
+            Ok(())
+        );
         // The call's last report is the point it returns.
         assert_eq!(rec.points.last().copied(), Some((t, x)));
     }
     assert_eq!(rec.points.len() as u64, s.stats().steps);
-    assert!(rec.points.windows(2).all(|w| w[1].0 > w[0].0), "times increase");
+    assert!(
+        rec.points.windows(2).all(|w| w[1].0 > w[0].0),
+        "times increase"
+    );
     // Fixed steps report each step too.
-    let mut fixed = Recorder { sys: StiffOscillatory::plant_like(), points: Vec::new() };
+    let mut fixed = Recorder {
+        sys: StiffOscillatory::plant_like(),
+        points: Vec::new(),
+    };
     let (mut t, mut x) = (0.0, Vector3::new(1.0, 0.5, -0.3));
-    assert_eq!(plant_solver().integrate_fixed(&mut fixed, &mut t, &mut x, 0.1, 7), Ok(()));
+    assert_eq!(
+        plant_solver().integrate_fixed(&mut fixed, &mut t, &mut x, 0.1, 7),
+        Ok(())
+    );
     assert_eq!(fixed.points.len(), 7);
     assert_eq!(fixed.points[6], (t, x));
 }

@@ -21,6 +21,6 @@ pub mod platform;
 
 pub use actuator::params::ActuatorParams;
 pub use mechanism::beam::BeamParams;
-pub use param_table::ParamSet;
 pub use mechanism::stewart::PlatformParams;
+pub use param_table::ParamSet;
 pub use params::{PlantParams, StewartParams};

@@ -36,7 +36,12 @@ pub struct ParamMeta {
 impl<P> ParamField<P> {
     /// The declaration.
     pub fn meta(&self) -> ParamMeta {
-        ParamMeta { name: self.name, unit: self.unit, display_unit: self.display_unit, description: self.description }
+        ParamMeta {
+            name: self.name,
+            unit: self.unit,
+            display_unit: self.display_unit,
+            description: self.description,
+        }
     }
 }
 
@@ -61,14 +66,34 @@ macro_rules! param_fields {
 /// The range rules every parameter struct shares: every field of `table` finite, the fields
 /// named in `positive` > 0, those in `non_negative` ≥ 0; the error names the first field
 /// that breaks a rule.
-pub fn check_ranges<P>(p: &P, table: &[ParamField<P>], positive: &[&str], non_negative: &[&str]) -> Result<(), ParamError> {
-    let value = |name: &str| table.iter().find(|f| f.name == name).map_or(f64::NAN, |f| (f.get)(p));
-    if let Some((f, v)) = table.iter().map(|f| (f, (f.get)(p))).find(|(_, v)| !v.is_finite()) {
+pub fn check_ranges<P>(
+    p: &P,
+    table: &[ParamField<P>],
+    positive: &[&str],
+    non_negative: &[&str],
+) -> Result<(), ParamError> {
+    let value = |name: &str| {
+        table
+            .iter()
+            .find(|f| f.name == name)
+            .map_or(f64::NAN, |f| (f.get)(p))
+    };
+    if let Some((f, v)) = table
+        .iter()
+        .map(|f| (f, (f.get)(p)))
+        .find(|(_, v)| !v.is_finite())
+    {
         return crate::params::refuse(f.name, format!("must be finite, is {v}"));
     }
-    for (names, ok, rule) in [(positive, (|v| v > 0.0) as fn(f64) -> bool, "> 0"), (non_negative, |v| v >= 0.0, ">= 0")] {
+    for (names, ok, rule) in [
+        (positive, (|v| v > 0.0) as fn(f64) -> bool, "> 0"),
+        (non_negative, |v| v >= 0.0, ">= 0"),
+    ] {
         if let Some((name, v)) = names.iter().map(|n| (*n, value(n))).find(|(_, v)| !ok(*v)) {
-            return Err(ParamError { name: field_name(table, name), reason: format!("must be {rule}, is {v}") });
+            return Err(ParamError {
+                name: field_name(table, name),
+                reason: format!("must be {rule}, is {v}"),
+            });
         }
     }
     Ok(())
@@ -76,15 +101,32 @@ pub fn check_ranges<P>(p: &P, table: &[ParamField<P>], positive: &[&str], non_ne
 
 /// The table's own `'static` name for `name`.
 fn field_name<P>(table: &[ParamField<P>], name: &str) -> &'static str {
-    table.iter().find(|f| f.name == name).map_or("?", |f| f.name)
+    table
+        .iter()
+        .find(|f| f.name == name)
+        .map_or("?", |f| f.name)
 }
 
 /// The rows an FMU's variable table declares for a parameter set: name, default, unit,
 /// display unit and description of each parameter, in order.
-pub fn declaration_rows<P: ParamSet>() -> impl Iterator<Item = (&'static str, f64, &'static str, Option<&'static str>, &'static str)> {
+pub fn declaration_rows<P: ParamSet>() -> impl Iterator<
+    Item = (
+        &'static str,
+        f64,
+        &'static str,
+        Option<&'static str>,
+        &'static str,
+    ),
+> {
     (0..P::LEN).map(|i| {
         let f = P::meta(i);
-        (f.name, P::default_value(i), f.unit, f.display_unit, f.description)
+        (
+            f.name,
+            P::default_value(i),
+            f.unit,
+            f.display_unit,
+            f.description,
+        )
     })
 }
 
@@ -152,7 +194,9 @@ macro_rules! two_part_params {
             fn get(&self, i: usize) -> f64 {
                 match $first_table.get(i) {
                     Some(f) => (f.get)(&self.$first),
-                    None => $second_table.get(i - $first_table.len()).map_or(f64::NAN, |f| (f.get)(&self.$second)),
+                    None => $second_table
+                        .get(i - $first_table.len())
+                        .map_or(f64::NAN, |f| (f.get)(&self.$second)),
                 }
             }
             fn set(&mut self, i: usize, value: f64) {
@@ -189,7 +233,10 @@ mod tests {
         let debug = format!("{:?}", PlantParams::default());
         for i in 0..PlantParams::LEN {
             let name = PlantParams::meta(i).name;
-            assert!(debug.contains(&format!(" {name}: ")), "{name} is not a field");
+            assert!(
+                debug.contains(&format!(" {name}: ")),
+                "{name} is not a field"
+            );
         }
         // The structs have exactly as many number fields as the tables.
         assert_eq!(debug.matches(": ").count() - 2, PlantParams::LEN, "{debug}");

@@ -16,7 +16,10 @@ pub struct PlantParams {
     pub beam: BeamParams,
 }
 
-crate::two_part_params!(PlantParams { actuator: ACTUATOR_FIELDS, beam: BEAM_FIELDS });
+crate::two_part_params!(PlantParams {
+    actuator: ACTUATOR_FIELDS,
+    beam: BEAM_FIELDS
+});
 
 /// Every physical parameter of the Stewart platform (`stewart.md` "Plant"): the legs'
 /// actuator (one set for all six) and the platform.
@@ -28,7 +31,10 @@ pub struct StewartParams {
     pub platform: PlatformParams,
 }
 
-crate::two_part_params!(StewartParams { actuator: ACTUATOR_FIELDS, platform: PLATFORM_FIELDS });
+crate::two_part_params!(StewartParams {
+    actuator: ACTUATOR_FIELDS,
+    platform: PLATFORM_FIELDS
+});
 
 impl StewartParams {
     /// The actuator's rules, then the platform's (which needs the stroke).

@@ -42,7 +42,11 @@ fn quintic(p: &ReferenceParams, t: f64) -> Trajectory {
 
 fn sine(p: &ReferenceParams, t: f64) -> Trajectory {
     if t < p.t_start {
-        return Trajectory { x: p.x_start, v: 0.0, a: 0.0 };
+        return Trajectory {
+            x: p.x_start,
+            v: 0.0,
+            a: 0.0,
+        };
     }
     let w = 2.0 * PI * p.frequency;
     let ph = w * (t - p.t_start);
@@ -61,7 +65,14 @@ fn times() -> impl Iterator<Item = f64> {
 fn defaults_are_the_spec_defaults() {
     let d = ReferenceParams::default();
     assert_eq!(
-        (d.t_start, d.duration, d.x_start, d.x_end, d.amplitude, d.frequency),
+        (
+            d.t_start,
+            d.duration,
+            d.x_start,
+            d.x_end,
+            d.amplitude,
+            d.frequency
+        ),
         (0.1, 0.5, 0.10, 0.20, 0.05, 1.0)
     );
     assert!(d.validate().is_ok());
@@ -73,7 +84,11 @@ fn hold_is_constant() {
     for t in times() {
         assert_eq!(
             evaluate(Profile::Hold, &p, t),
-            Trajectory { x: -0.3, v: 0.0, a: 0.0 }
+            Trajectory {
+                x: -0.3,
+                v: 0.0,
+                a: 0.0
+            }
         );
     }
 }
@@ -84,8 +99,22 @@ fn step_jumps_at_t_start() {
     let before = evaluate(Profile::Step, &p, p.t_start - 1e-12);
     let at = evaluate(Profile::Step, &p, p.t_start);
     let after = evaluate(Profile::Step, &p, 5.0);
-    assert_eq!(before, Trajectory { x: p.x_start, v: 0.0, a: 0.0 });
-    assert_eq!(at, Trajectory { x: p.x_end, v: 0.0, a: 0.0 });
+    assert_eq!(
+        before,
+        Trajectory {
+            x: p.x_start,
+            v: 0.0,
+            a: 0.0
+        }
+    );
+    assert_eq!(
+        at,
+        Trajectory {
+            x: p.x_end,
+            v: 0.0,
+            a: 0.0
+        }
+    );
     assert_eq!(after, at);
     assert!(close(at.x - before.x, 0.8, 1e-15));
 }
@@ -108,7 +137,10 @@ fn quintic_matches_the_polynomial() {
     assert!(close(mid.a, 0.0, 1e-13));
     let s_a = 0.5 - 3f64.sqrt() / 6.0;
     let peak = evaluate(Profile::Quintic, &p, p.t_start + s_a * p.duration);
-    assert!(close(peak.a, 10.0 / 3f64.sqrt() * 0.8 / 0.64, 1e-12), "{peak:?}");
+    assert!(
+        close(peak.a, 10.0 / 3f64.sqrt() * 0.8 / 0.64, 1e-12),
+        "{peak:?}"
+    );
 }
 
 #[test]
@@ -125,10 +157,17 @@ fn quintic_is_c2_continuous_at_both_ends() {
         assert!(close(l.a, r.a, 1e-6), "a jumps at {t}: {l:?} {r:?}");
     }
     assert_eq!(evaluate(Profile::Quintic, &p, p.t_start - 1.0).x, p.x_start);
-    assert_eq!(evaluate(Profile::Quintic, &p, p.t_start + p.duration).x, p.x_end);
+    assert_eq!(
+        evaluate(Profile::Quintic, &p, p.t_start + p.duration).x,
+        p.x_end
+    );
     assert_eq!(
         evaluate(Profile::Quintic, &p, 100.0),
-        Trajectory { x: p.x_end, v: 0.0, a: 0.0 }
+        Trajectory {
+            x: p.x_end,
+            v: 0.0,
+            a: 0.0
+        }
     );
 }
 
@@ -144,7 +183,14 @@ fn sine_starts_at_t_start() {
     }
     let before = evaluate(Profile::Sine, &p, p.t_start - 1e-12);
     let at = evaluate(Profile::Sine, &p, p.t_start);
-    assert_eq!(before, Trajectory { x: p.x_start, v: 0.0, a: 0.0 });
+    assert_eq!(
+        before,
+        Trajectory {
+            x: p.x_start,
+            v: 0.0,
+            a: 0.0
+        }
+    );
     assert!(close(at.x, p.x_start, 1e-15));
     assert!(close(at.v, 0.07 * 2.0 * PI * 2.5, 1e-14));
     // A quarter period later: the crest.
@@ -169,8 +215,16 @@ fn derivatives_are_consistent_with_finite_differences() {
             let r = evaluate(profile, &p, t + h);
             let dx = (r.x - m.x) / (2.0 * h);
             let dv = (r.v - m.v) / (2.0 * h);
-            assert!(close(dx, c.v, 1e-6 * (1.0 + c.v.abs())), "{profile:?} v at {t}: {dx} vs {}", c.v);
-            assert!(close(dv, c.a, 1e-5 * (1.0 + c.a.abs())), "{profile:?} a at {t}: {dv} vs {}", c.a);
+            assert!(
+                close(dx, c.v, 1e-6 * (1.0 + c.v.abs())),
+                "{profile:?} v at {t}: {dx} vs {}",
+                c.v
+            );
+            assert!(
+                close(dv, c.a, 1e-5 * (1.0 + c.a.abs())),
+                "{profile:?} a at {t}: {dv} vs {}",
+                c.a
+            );
         }
     }
 }
@@ -180,12 +234,48 @@ fn validate_rejects_bad_parameters() {
     let ok = params();
     assert!(ok.validate().is_ok());
     let cases: [(&str, ReferenceParams); 6] = [
-        ("duration", ReferenceParams { duration: 0.0, ..ok }),
-        ("duration", ReferenceParams { duration: -1.0, ..ok }),
-        ("frequency", ReferenceParams { frequency: -0.1, ..ok }),
-        ("t_start", ReferenceParams { t_start: f64::NAN, ..ok }),
-        ("x_end", ReferenceParams { x_end: f64::INFINITY, ..ok }),
-        ("amplitude", ReferenceParams { amplitude: f64::NEG_INFINITY, ..ok }),
+        (
+            "duration",
+            ReferenceParams {
+                duration: 0.0,
+                ..ok
+            },
+        ),
+        (
+            "duration",
+            ReferenceParams {
+                duration: -1.0,
+                ..ok
+            },
+        ),
+        (
+            "frequency",
+            ReferenceParams {
+                frequency: -0.1,
+                ..ok
+            },
+        ),
+        (
+            "t_start",
+            ReferenceParams {
+                t_start: f64::NAN,
+                ..ok
+            },
+        ),
+        (
+            "x_end",
+            ReferenceParams {
+                x_end: f64::INFINITY,
+                ..ok
+            },
+        ),
+        (
+            "amplitude",
+            ReferenceParams {
+                amplitude: f64::NEG_INFINITY,
+                ..ok
+            },
+        ),
     ];
     for (name, bad) in cases {
         match bad.validate() {
@@ -197,16 +287,25 @@ fn validate_rejects_bad_parameters() {
         }
     }
     // frequency 0 is allowed (the sine is then constant at x_start).
-    let still = ReferenceParams { frequency: 0.0, ..ok };
+    let still = ReferenceParams {
+        frequency: 0.0,
+        ..ok
+    };
     assert!(still.validate().is_ok());
     assert_eq!(evaluate(Profile::Sine, &still, 3.0).x, ok.x_start);
 }
 
 #[test]
 fn degenerate_duration_stays_finite() {
-    let p = ReferenceParams { duration: 0.0, ..params() };
+    let p = ReferenceParams {
+        duration: 0.0,
+        ..params()
+    };
     for t in [p.t_start - 1.0, p.t_start, p.t_start + 1.0] {
         let r = evaluate(Profile::Quintic, &p, t);
-        assert!(r.x.is_finite() && r.v.is_finite() && r.a.is_finite(), "{r:?}");
+        assert!(
+            r.x.is_finite() && r.v.is_finite() && r.a.is_finite(),
+            "{r:?}"
+        );
     }
 }

@@ -132,23 +132,36 @@ fn inversion_of_the_plant_valve_module() {
     // The same check through the plant's own orifice law and conductance table, at the
     // plant's default dp_reg (1e4 Pa, whose regularisation error is (dp_reg/Δp)²/4 ≲ 1e-4).
     use servo_physics::actuator::valve::{s as plant_s, Conductances};
-    let p = ActuatorParams { K_0: 0.0, ..Default::default() };
+    let p = ActuatorParams {
+        K_0: 0.0,
+        ..Default::default()
+    };
     let k_1 = p.k_1();
     for (f, v_f) in demands() {
         let i = valve_current(&p, k_1, f, v_f, false).i_v;
         let c = Conductances::new(k_1, 0.0, 1e3, i); // i_N huge: no clamp here
         let p_1 = decreasing_root(
-            |p_1| c.k_pa * plant_s(p.p_s - p_1, p.dp_reg) - c.k_at * plant_s(p_1 - p.p_T, p.dp_reg) - p.A_1 * v_f,
+            |p_1| {
+                c.k_pa * plant_s(p.p_s - p_1, p.dp_reg)
+                    - c.k_at * plant_s(p_1 - p.p_T, p.dp_reg)
+                    - p.A_1 * v_f
+            },
             p.p_T,
             p.p_s,
         );
         let p_2 = decreasing_root(
-            |p_2| c.k_pb * plant_s(p.p_s - p_2, p.dp_reg) - c.k_bt * plant_s(p_2 - p.p_T, p.dp_reg) + p.A_2 * v_f,
+            |p_2| {
+                c.k_pb * plant_s(p.p_s - p_2, p.dp_reg) - c.k_bt * plant_s(p_2 - p.p_T, p.dp_reg)
+                    + p.A_2 * v_f
+            },
             p.p_T,
             p.p_s,
         );
         let f_got = p.A_1 * p_1 - p.A_2 * p_2;
-        assert!((f_got - f).abs() < 1e-4 * p.p_s * p.A_1, "{f} {v_f}: {f_got}");
+        assert!(
+            (f_got - f).abs() < 1e-4 * p.p_s * p.A_1,
+            "{f} {v_f}: {f_got}"
+        );
     }
 }
 
@@ -201,8 +214,14 @@ fn leakage_on_tolerance() {
         }
     }
     // The bound is not vacuous: the worst case reaches a fair part of it.
-    assert!(checked >= 40 && worst[0] > 0.2 && worst[1] > 0.2, "{checked} {worst:?}");
-    eprintln!("leakage on: worst force error / first-order bound: λ=0 {:.3}, λ=1 {:.3}", worst[0], worst[1]);
+    assert!(
+        checked >= 40 && worst[0] > 0.2 && worst[1] > 0.2,
+        "{checked} {worst:?}"
+    );
+    eprintln!(
+        "leakage on: worst force error / first-order bound: λ=0 {:.3}, λ=1 {:.3}",
+        worst[0], worst[1]
+    );
 }
 
 #[test]
@@ -211,11 +230,15 @@ fn lambda_one_is_the_papers_eq_14_literally() {
     let k_1 = p.k_1();
     for (f, v_f) in demands().into_iter().filter(|d| d.1 >= 0.0) {
         // eq. (14)/(20): i = ẋ_p·K_1⁻¹ / √((p_s A_1 − p_T A_2 − F)(A_1³ + A_2³)⁻¹) − K_0 K_1⁻¹
-        let paper = v_f / k_1
+        let paper = v_f
+            / k_1
             / ((p.p_s * p.A_1 - p.p_T * p.A_2 - f) / (p.A_1.powi(3) + p.A_2.powi(3))).sqrt()
             - p.K_0 / k_1;
         let ours = valve_current(&p, k_1, f, v_f, true).i_v;
-        assert!((ours - paper).abs() <= 1e-13 * paper.abs().max(1e-6), "{f} {v_f}: {ours} vs {paper}");
+        assert!(
+            (ours - paper).abs() <= 1e-13 * paper.abs().max(1e-6),
+            "{f} {v_f}: {ours} vs {paper}"
+        );
     }
     // v_f = 0: sign(0) = +1, so λ = 1 gives the paper's −K_0/K_1 and λ = 0 gives 0.
     let at0 = valve_current(&p, k_1, 500.0, 0.0, true).i_v;
@@ -232,7 +255,11 @@ fn lambda_one_jumps_by_two_k0_over_k1_at_flow_reversal() {
         let up = valve_current(&p, k_1, f, eps, true).i_v;
         let down = valve_current(&p, k_1, f, -eps, true).i_v;
         let jump = 2.0 * p.K_0 / k_1; // 88.6 µA
-        assert!(((down - up) - jump).abs() < 1e-3 * jump, "F={f}: {}", down - up);
+        assert!(
+            ((down - up) - jump).abs() < 1e-3 * jump,
+            "F={f}: {}",
+            down - up
+        );
         let up0 = valve_current(&p, k_1, f, eps, false).i_v;
         let down0 = valve_current(&p, k_1, f, -eps, false).i_v;
         // λ = 0 is continuous: the difference is O(ε).

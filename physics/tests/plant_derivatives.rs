@@ -11,15 +11,24 @@ fn s(dp: f64, r: f64) -> f64 {
     dp / (dp * dp + r * r).powf(0.25)
 }
 
-
 /// φ(x_p) by the law of cosines and θ(x_p) = atan2(C − b), from plant.md's geometry.
 fn angles(p: &PlantParams, x: f64) -> (f64, f64) {
-    let (b_x, b_y) = (p.beam.r_1, -p.beam.r_2 - (p.beam.L_0 + p.actuator.stroke / 2.0));
+    let (b_x, b_y) = (
+        p.beam.r_1,
+        -p.beam.r_2 - (p.beam.L_0 + p.actuator.stroke / 2.0),
+    );
     let (c_x, c_y) = (p.beam.r_1, -p.beam.r_2);
-    let (nb, nc) = ((b_x * b_x + b_y * b_y).sqrt(), (c_x * c_x + c_y * c_y).sqrt());
+    let (nb, nc) = (
+        (b_x * b_x + b_y * b_y).sqrt(),
+        (c_x * c_x + c_y * c_y).sqrt(),
+    );
     let l = p.beam.L_0 + x;
-    let phi = b_y.atan2(b_x) - c_y.atan2(c_x) + ((nb * nb + nc * nc - l * l) / (2.0 * nb * nc)).acos();
-    let (cx, cy) = (phi.cos() * c_x - phi.sin() * c_y, phi.sin() * c_x + phi.cos() * c_y);
+    let phi =
+        b_y.atan2(b_x) - c_y.atan2(c_x) + ((nb * nb + nc * nc - l * l) / (2.0 * nb * nc)).acos();
+    let (cx, cy) = (
+        phi.cos() * c_x - phi.sin() * c_y,
+        phi.sin() * c_x + phi.cos() * c_y,
+    );
     (phi, (cy - b_y).atan2(cx - b_x))
 }
 
@@ -34,7 +43,10 @@ fn beta_eff(p: &PlantParams, pressure: f64) -> f64 {
 fn d12(f: impl Fn(f64) -> f64, x: f64) -> (f64, f64) {
     let h = 1e-3;
     let (m2, m1, c, p1, p2) = (f(x - 2.0 * h), f(x - h), f(x), f(x + h), f(x + 2.0 * h));
-    ((m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h), (-m2 + 16.0 * m1 - 30.0 * c + 16.0 * p1 - p2) / (12.0 * h * h))
+    (
+        (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * h),
+        (-m2 + 16.0 * m1 - 30.0 * c + 16.0 * p1 - p2) / (12.0 * h * h),
+    )
 }
 
 /// The eight right-hand sides, written out from plant.md.
@@ -43,12 +55,23 @@ fn by_hand(p: &PlantParams, x: [f64; 8], i_v: f64) -> [f64; 8] {
     let k_1 = p.actuator.Q_N / (p.actuator.i_N * p.actuator.dp_N.sqrt());
     let i = i_v.clamp(-p.actuator.i_N, p.actuator.i_N);
     let open = k_1 * i.abs() + p.actuator.K_0;
-    let (k_pa, k_pb, k_bt, k_at) = if i >= 0.0 { (open, p.actuator.K_0, open, p.actuator.K_0) } else { (p.actuator.K_0, open, p.actuator.K_0, open) };
+    let (k_pa, k_pb, k_bt, k_at) = if i >= 0.0 {
+        (open, p.actuator.K_0, open, p.actuator.K_0)
+    } else {
+        (p.actuator.K_0, open, p.actuator.K_0, open)
+    };
     let r = p.actuator.dp_reg;
-    let p_pp = bisect(-1e10, 1e10, |pp| k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11);
-    let p_tt = -bisect(-1e10, 1e10, |m| k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12);
-    let c_1 = (p.actuator.V_01 + p.actuator.A_1 * x_p).max(p.actuator.V_01 / 10.0) / beta_eff(p, p_1);
-    let c_2 = (p.actuator.V_02 + p.actuator.A_2 * (p.actuator.stroke - x_p)).max(p.actuator.V_02 / 10.0) / beta_eff(p, p_2);
+    let p_pp = bisect(-1e10, 1e10, |pp| {
+        k_pa * s(pp - p_1, r) + k_pb * s(pp - p_2, r) - q_11
+    });
+    let p_tt = -bisect(-1e10, 1e10, |m| {
+        k_at * s(p_1 + m, r) + k_bt * s(p_2 + m, r) - q_12
+    });
+    let c_1 =
+        (p.actuator.V_01 + p.actuator.A_1 * x_p).max(p.actuator.V_01 / 10.0) / beta_eff(p, p_1);
+    let c_2 = (p.actuator.V_02 + p.actuator.A_2 * (p.actuator.stroke - x_p))
+        .max(p.actuator.V_02 / 10.0)
+        / beta_eff(p, p_2);
     let leak = p.actuator.C_pin * (p_1 - p_2);
     let (dphi, ddphi) = d12(|x| angles(p, x).0, x_p);
     let (dtheta, ddtheta) = d12(|x| angles(p, x).1, x_p);
@@ -56,8 +79,12 @@ fn by_hand(p: &PlantParams, x: [f64; 8], i_v: f64) -> [f64; 8] {
     let j_a = p.beam.J_beam + p.beam.m_load * p.beam.r_3 * p.beam.r_3;
     let m = j_a * dphi * dphi + p.beam.J_cyl * dtheta * dtheta + p.beam.m_p;
     let v = (j_a * dphi * ddphi + p.beam.J_cyl * dtheta * ddtheta) * v_p * v_p;
-    let g = p.beam.g * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * phi.cos() * dphi + p.beam.cyl_moment * theta.cos() * dtheta);
-    let f_fr = (p.actuator.F_c + (p.actuator.F_s - p.actuator.F_c) * (-(v_p / p.actuator.v_s).powi(2)).exp()) * (v_p / p.actuator.v_th).tanh()
+    let g = p.beam.g
+        * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * phi.cos() * dphi
+            + p.beam.cyl_moment * theta.cos() * dtheta);
+    let f_fr = (p.actuator.F_c
+        + (p.actuator.F_s - p.actuator.F_c) * (-(v_p / p.actuator.v_s).powi(2)).exp())
+        * (v_p / p.actuator.v_th).tanh()
         + p.actuator.sigma * v_p
         + p.beam.b_pin * dphi * dphi * v_p;
     let f_stop = if x_p < 0.0 {
@@ -86,10 +113,22 @@ fn compare(p: PlantParams, x: [f64; 8], i_v: f64) {
     let mut ports = PortPressures::default();
     let got = plant.derivatives(&state, i_v, &mut ports);
     // Scales: each equation's largest term.
-    let c_1 = (p.actuator.V_01 + p.actuator.A_1 * x[7]).max(p.actuator.V_01 / 10.0) / beta_eff(&p, x[0]);
-    let c_2 = (p.actuator.V_02 + p.actuator.A_2 * (p.actuator.stroke - x[7])).max(p.actuator.V_02 / 10.0) / beta_eff(&p, x[1]);
+    let c_1 =
+        (p.actuator.V_01 + p.actuator.A_1 * x[7]).max(p.actuator.V_01 / 10.0) / beta_eff(&p, x[0]);
+    let c_2 = (p.actuator.V_02 + p.actuator.A_2 * (p.actuator.stroke - x[7]))
+        .max(p.actuator.V_02 / 10.0)
+        / beta_eff(&p, x[1]);
     let q = x[4].abs().max(x[5].abs()).max(p.actuator.A_1 * x[6].abs());
-    let scales = [q / c_1, q / c_2, expect[2].abs(), expect[3].abs(), p.actuator.p_s / p.actuator.I_11, p.actuator.p_s / p.actuator.I_12, (p.actuator.A_1 * x[0].abs() + p.actuator.A_2 * x[1].abs()) / p.beam.m_p, 1.0];
+    let scales = [
+        q / c_1,
+        q / c_2,
+        expect[2].abs(),
+        expect[3].abs(),
+        p.actuator.p_s / p.actuator.I_11,
+        p.actuator.p_s / p.actuator.I_12,
+        (p.actuator.A_1 * x[0].abs() + p.actuator.A_2 * x[1].abs()) / p.beam.m_p,
+        1.0,
+    ];
     for j in 0..N_STATES {
         assert!(
             (got[j] - expect[j]).abs() <= 1e-9 * scales[j],
@@ -120,14 +159,29 @@ fn hand_computation_negative_current_at_the_upper_stop() {
 
 #[test]
 fn hand_computation_lower_stop_slow_and_saturated() {
-    let p = PlantParams { beam: BeamParams { cyl_moment: 4.0, ..Default::default() }, ..Default::default() };
+    let p = PlantParams {
+        beam: BeamParams {
+            cyl_moment: 4.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let x = [70e5, 10e5, 100e5, 4e5, 5e-4, 4e-4, -3e-3, -2e-4];
     compare(p, x, 0.05);
 }
 
 #[test]
 fn hand_computation_near_null_and_stribeck_region() {
-    let x = [43e5, 68e5, 110e5 - 3000.0, 1e5 + 3000.0, 5.4e-6, 5.4e-6, 4e-3, 0.2];
+    let x = [
+        43e5,
+        68e5,
+        110e5 - 3000.0,
+        1e5 + 3000.0,
+        5.4e-6,
+        5.4e-6,
+        4e-3,
+        0.2,
+    ];
     compare(PlantParams::default(), x, -1.7e-5);
 }
 
@@ -137,11 +191,31 @@ fn hand_computation_with_a_chamber_near_zero_pressure() {
     for p_1 in [2e3, 30.0] {
         let x = [p_1, 90e5, 108e5, 1.5e5, 2e-4, 3e-4, -0.2, 0.1];
         compare(PlantParams::default(), x, -12e-3);
-        compare(PlantParams { actuator: ActuatorParams { air_fraction: 1e-2, ..Default::default() }, ..Default::default() }, x, -12e-3);
+        compare(
+            PlantParams {
+                actuator: ActuatorParams {
+                    air_fraction: 1e-2,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            x,
+            -12e-3,
+        );
     }
     // Without air, the paper's constant beta.
     let x = [0.5e5, 70e5, 108e5, 1.5e5, 2e-4, 3e-4, -0.2, 0.1];
-    compare(PlantParams { actuator: ActuatorParams { air_fraction: 0.0, ..Default::default() }, ..Default::default() }, x, -12e-3);
+    compare(
+        PlantParams {
+            actuator: ActuatorParams {
+                air_fraction: 0.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        x,
+        -12e-3,
+    );
 }
 
 #[test]
@@ -168,7 +242,13 @@ fn outputs_follow_the_spec() {
     assert!(!plant.outputs(&y, 0.0, &mut ports).state.cavitating);
     y[P_1] = -1e3;
     assert!(plant.outputs(&y, 0.0, &mut ports).state.cavitating);
-    let no_threshold = Plant::new(PlantParams { actuator: ActuatorParams { p_cavitation: 0.0, ..p.actuator }, ..p });
+    let no_threshold = Plant::new(PlantParams {
+        actuator: ActuatorParams {
+            p_cavitation: 0.0,
+            ..p.actuator
+        },
+        ..p
+    });
     assert!(!no_threshold.outputs(&x, 0.0, &mut ports).state.cavitating);
     y[P_1] = 1e3;
     assert!(!no_threshold.outputs(&y, 0.0, &mut ports).state.cavitating);
@@ -197,12 +277,17 @@ fn finite_over_extreme_states_and_currents() {
                             for &v in &velocities {
                                 for &x_p in &positions {
                                     for &i in &currents {
-                                        let x = State::from([p_1, p_2, p_c11, p_c12, q_11, q_12, v, x_p]);
+                                        let x = State::from([
+                                            p_1, p_2, p_c11, p_c12, q_11, q_12, v, x_p,
+                                        ]);
                                         if n.is_multiple_of(7) {
                                             ports = PortPressures::default();
                                         }
                                         let d = plant.derivatives(&x, i, &mut ports);
-                                        assert!(d.iter().all(|v| v.is_finite()), "{x:?} i={i}: {d:?}");
+                                        assert!(
+                                            d.iter().all(|v| v.is_finite()),
+                                            "{x:?} i={i}: {d:?}"
+                                        );
                                         assert!(ports.p_p().is_finite() && ports.p_r().is_finite());
                                         n += 1;
                                     }
@@ -233,7 +318,12 @@ fn no_nan_for_absurd_finite_inputs() {
                     let d = plant.derivatives(&x, i, &mut ports);
                     assert!(d.iter().all(|v| !v.is_nan()), "{x:?} i={i}: {d:?}");
                     let o = plant.outputs(&x, i, &mut ports);
-                    assert!(!o.p_p.is_nan() && !o.p_r.is_nan() && !o.state.phi.is_nan() && !o.state.y_tip.is_nan());
+                    assert!(
+                        !o.p_p.is_nan()
+                            && !o.p_r.is_nan()
+                            && !o.state.phi.is_nan()
+                            && !o.state.y_tip.is_nan()
+                    );
                 }
             }
         }

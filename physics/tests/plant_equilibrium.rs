@@ -10,7 +10,6 @@ fn s(dp: f64, r: f64) -> f64 {
     dp / (dp * dp + r * r).powf(0.25)
 }
 
-
 /// The derivatives at the equilibrium, each relative to a scale of its equation.
 fn assert_stationary(plant: &Plant, x: &State, i: f64, ports: servo_physics::plant::PortPressures) {
     let p = &plant.params;
@@ -31,7 +30,12 @@ fn assert_stationary(plant: &Plant, x: &State, i: f64, ports: servo_physics::pla
         1.0,
     ];
     for j in 0..8 {
-        assert!(d[j].abs() <= 1e-10 * scales[j], "derivative {j} = {} (scale {})", d[j], scales[j]);
+        assert!(
+            d[j].abs() <= 1e-10 * scales[j],
+            "derivative {j} = {} (scale {})",
+            d[j],
+            scales[j]
+        );
     }
     assert_eq!(d[X_P], 0.0);
 }
@@ -41,9 +45,21 @@ fn spec_numbers_at_the_default_x_0() {
     let plant = Plant::new(PlantParams::default());
     let e = plant.equilibrium(0.10).expect("equilibrium");
     let x = e.state;
-    assert!((x[P_1] / 1e5 - 43.2).abs() < 0.05, "p_1 = {} bar", x[P_1] / 1e5);
-    assert!((x[P_2] / 1e5 - 67.8).abs() < 0.05, "p_2 = {} bar", x[P_2] / 1e5);
-    assert!((e.i_hold * 1e3 + 0.017).abs() < 0.0005, "i_hold = {} mA", e.i_hold * 1e3);
+    assert!(
+        (x[P_1] / 1e5 - 43.2).abs() < 0.05,
+        "p_1 = {} bar",
+        x[P_1] / 1e5
+    );
+    assert!(
+        (x[P_2] / 1e5 - 67.8).abs() < 0.05,
+        "p_2 = {} bar",
+        x[P_2] / 1e5
+    );
+    assert!(
+        (e.i_hold * 1e3 + 0.017).abs() < 0.0005,
+        "i_hold = {} mA",
+        e.i_hold * 1e3
+    );
     // F_p = G(0.10) of the reference table, 1035.9732 N.
     let p = &plant.params;
     let f_p = p.actuator.A_1 * x[P_1] - p.actuator.A_2 * x[P_2];
@@ -61,20 +77,37 @@ fn spec_numbers_at_the_default_x_0() {
 fn matches_an_independent_solution() {
     let p = PlantParams::default();
     let plant = Plant::new(p);
-    for (x_0, g) in [(0.0, 1053.6390), (0.10, 1035.9732), (0.15, 1031.0876), (0.30, 1019.7775)] {
+    for (x_0, g) in [
+        (0.0, 1053.6390),
+        (0.10, 1035.9732),
+        (0.15, 1031.0876),
+        (0.30, 1019.7775),
+    ] {
         let e = plant.equilibrium(x_0).expect("equilibrium");
-        let p_1 = (g + p.actuator.A_2 * (p.actuator.p_s + p.actuator.p_T)) / (p.actuator.A_1 + p.actuator.A_2);
+        let p_1 = (g + p.actuator.A_2 * (p.actuator.p_s + p.actuator.p_T))
+            / (p.actuator.A_1 + p.actuator.A_2);
         let p_2 = p.actuator.p_s + p.actuator.p_T - p_1;
         // The table's G has 8 digits; allow its rounding.
-        assert!((e.state[P_1] - p_1).abs() < 1e-4 / (p.actuator.A_1 + p.actuator.A_2), "x_0 {x_0}: p_1 {} vs {p_1}", e.state[P_1]);
-        assert!((e.state[P_2] - p_2).abs() < 1e-4 / (p.actuator.A_1 + p.actuator.A_2), "x_0 {x_0}: p_2");
+        assert!(
+            (e.state[P_1] - p_1).abs() < 1e-4 / (p.actuator.A_1 + p.actuator.A_2),
+            "x_0 {x_0}: p_1 {} vs {p_1}",
+            e.state[P_1]
+        );
+        assert!(
+            (e.state[P_2] - p_2).abs() < 1e-4 / (p.actuator.A_1 + p.actuator.A_2),
+            "x_0 {x_0}: p_2"
+        );
         // Use the exact identity with the plant's own p_1 for the current (G is not re-derived).
         let p_1 = e.state[P_1];
         let p_2 = p.actuator.p_s + p.actuator.p_T - p_1;
         let k_1 = p.actuator.Q_N / (p.actuator.i_N * p.actuator.dp_N.sqrt());
         let cond = |i: f64| {
             let open = k_1 * i.abs() + p.actuator.K_0;
-            if i >= 0.0 { (open, p.actuator.K_0, open, p.actuator.K_0) } else { (p.actuator.K_0, open, p.actuator.K_0, open) }
+            if i >= 0.0 {
+                (open, p.actuator.K_0, open, p.actuator.K_0)
+            } else {
+                (p.actuator.K_0, open, p.actuator.K_0, open)
+            }
         };
         let r = p.actuator.dp_reg;
         let flow = |i: f64| {
@@ -87,10 +120,17 @@ fn matches_an_independent_solution() {
         let i_hold = bisect(-p.actuator.i_N, p.actuator.i_N, |i| {
             let (k_pa, _, _, k_at) = cond(i);
             let q = flow(i);
-            let (p_pp, p_tt) = (p.actuator.p_s - p.actuator.R_11 * q, p.actuator.p_T + p.actuator.R_12 * q);
+            let (p_pp, p_tt) = (
+                p.actuator.p_s - p.actuator.R_11 * q,
+                p.actuator.p_T + p.actuator.R_12 * q,
+            );
             k_pa * s(p_pp - p_1, r) - k_at * s(p_1 - p_tt, r) - p.actuator.C_pin * (p_1 - p_2)
         });
-        assert!((e.i_hold - i_hold).abs() < 1e-9 * i_hold.abs(), "x_0 {x_0}: {} vs {i_hold}", e.i_hold);
+        assert!(
+            (e.i_hold - i_hold).abs() < 1e-9 * i_hold.abs(),
+            "x_0 {x_0}: {} vs {i_hold}",
+            e.i_hold
+        );
         let q = flow(i_hold);
         assert!((e.state[Q_11] - q).abs() < 1e-9 * q, "Q_11");
         assert!((e.state[Q_12] - q).abs() < 1e-9 * q, "Q_12");
@@ -98,8 +138,18 @@ fn matches_an_independent_solution() {
         assert!((e.state[P_C12] - (p.actuator.p_T + p.actuator.R_12 * q)).abs() < 1e-6);
         // The port solver's p_P at the state's Q_11 equals p_C11 up to the conditioning of the
         // near-closed valve (K_0·s' ≈ 2e-13 m³/(s·Pa) turns 1e-13 of Q into 2e-6 Pa).
-        assert!((e.ports.p_p() - e.state[P_C11]).abs() < 1e-12 * p.actuator.p_s, "p_P {} vs {}", e.ports.p_p(), e.state[P_C11]);
-        assert!((e.ports.p_r() - e.state[P_C12]).abs() < 1e-12 * p.actuator.p_s, "p_R {} vs {}", e.ports.p_r(), e.state[P_C12]);
+        assert!(
+            (e.ports.p_p() - e.state[P_C11]).abs() < 1e-12 * p.actuator.p_s,
+            "p_P {} vs {}",
+            e.ports.p_p(),
+            e.state[P_C11]
+        );
+        assert!(
+            (e.ports.p_r() - e.state[P_C12]).abs() < 1e-12 * p.actuator.p_s,
+            "p_R {} vs {}",
+            e.ports.p_r(),
+            e.state[P_C12]
+        );
     }
 }
 
@@ -108,15 +158,46 @@ fn stationary_over_the_stroke_and_parameter_variants() {
     let d = PlantParams::default();
     let variants = [
         d,
-        PlantParams { actuator: ActuatorParams { K_0: 0.0, ..d.actuator }, ..d },
-        PlantParams { actuator: ActuatorParams { C_pin: 0.0, ..d.actuator }, ..d },
-        PlantParams { actuator: ActuatorParams { R_12: 2e9, C_12: 3e-12, ..d.actuator }, beam: BeamParams { m_load: 150.0, ..d.beam } },
-        PlantParams { actuator: ActuatorParams { dp_reg: 1.0, K_0: 1e-8, ..d.actuator }, ..d },
+        PlantParams {
+            actuator: ActuatorParams {
+                K_0: 0.0,
+                ..d.actuator
+            },
+            ..d
+        },
+        PlantParams {
+            actuator: ActuatorParams {
+                C_pin: 0.0,
+                ..d.actuator
+            },
+            ..d
+        },
+        PlantParams {
+            actuator: ActuatorParams {
+                R_12: 2e9,
+                C_12: 3e-12,
+                ..d.actuator
+            },
+            beam: BeamParams {
+                m_load: 150.0,
+                ..d.beam
+            },
+        },
+        PlantParams {
+            actuator: ActuatorParams {
+                dp_reg: 1.0,
+                K_0: 1e-8,
+                ..d.actuator
+            },
+            ..d
+        },
     ];
     for p in variants {
         let plant = Plant::new(p);
         for x_0 in [0.0, 0.05, 0.1, 0.2, 0.3] {
-            let e = plant.equilibrium(x_0).unwrap_or_else(|m| panic!("{m} for {p:?}"));
+            let e = plant
+                .equilibrium(x_0)
+                .unwrap_or_else(|m| panic!("{m} for {p:?}"));
             assert!(e.i_hold.abs() <= p.actuator.i_N);
             let x = e.state;
             let g = plant.mech.dynamics(x_0).g;
@@ -139,10 +220,33 @@ fn refuses_x_0_outside_the_stroke() {
 #[test]
 fn refuses_unholdable_loads_and_a_leak_free_valve() {
     let d = PlantParams::default();
-    assert!(Plant::new(PlantParams { beam: BeamParams { m_load: 1e4, ..d.beam }, ..d }).equilibrium(0.1).is_err());
+    assert!(Plant::new(PlantParams {
+        beam: BeamParams {
+            m_load: 1e4,
+            ..d.beam
+        },
+        ..d
+    })
+    .equilibrium(0.1)
+    .is_err());
     // A counterweight pulling the piston out beyond what the rod side holds.
-    assert!(Plant::new(PlantParams { beam: BeamParams { beam_moment: -1e4, ..d.beam }, ..d }).equilibrium(0.1).is_err());
-    let p = PlantParams { actuator: ActuatorParams { K_0: 0.0, C_pin: 0.0, ..d.actuator }, ..d };
+    assert!(Plant::new(PlantParams {
+        beam: BeamParams {
+            beam_moment: -1e4,
+            ..d.beam
+        },
+        ..d
+    })
+    .equilibrium(0.1)
+    .is_err());
+    let p = PlantParams {
+        actuator: ActuatorParams {
+            K_0: 0.0,
+            C_pin: 0.0,
+            ..d.actuator
+        },
+        ..d
+    };
     let err = Plant::new(p).equilibrium(0.1).err().unwrap_or_default();
     assert!(err.contains("no equilibrium"), "{err}");
 }

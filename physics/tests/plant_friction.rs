@@ -25,7 +25,8 @@ fn stribeck_velocity() {
     let p = p();
     let dphi: f64 = 0.97;
     let v = 0.01; // v_s
-    let expect = (50.0 + 30.0 * (-1.0f64).exp()) * (10.0f64).tanh() + 300.0 * v + 1.44e-7 * dphi * dphi * v;
+    let expect =
+        (50.0 + 30.0 * (-1.0f64).exp()) * (10.0f64).tanh() + 300.0 * v + 1.44e-7 * dphi * dphi * v;
     let got = friction_force(&p, v, dphi);
     assert!((got - expect).abs() < 1e-12 * expect, "{got} vs {expect}");
 }
@@ -37,7 +38,10 @@ fn large_velocity_is_coulomb_plus_viscous() {
     for v in [0.1, 0.5, 2.0] {
         let expect = 50.0 + (300.0 + 1.44e-7 * 0.96 * 0.96) * v;
         let got = friction_force(&p, v, 0.96);
-        assert!((got - expect).abs() < 1e-9 * expect, "v={v}: {got} vs {expect}");
+        assert!(
+            (got - expect).abs() < 1e-9 * expect,
+            "v={v}: {got} vs {expect}"
+        );
     }
 }
 
@@ -110,9 +114,14 @@ fn friction_short_cuts_are_exact() {
     while v <= 5.0 {
         for dphi in [0.0, 0.96] {
             let r = v / p.actuator.v_s;
-            let direct = ((p.actuator.F_s - p.actuator.F_c) * (-r * r).exp() + p.actuator.F_c) * (v / p.actuator.v_th).tanh()
+            let direct = ((p.actuator.F_s - p.actuator.F_c) * (-r * r).exp() + p.actuator.F_c)
+                * (v / p.actuator.v_th).tanh()
                 + (p.beam.b_pin * (dphi * dphi) + p.actuator.sigma) * v;
-            assert_eq!(friction_force(&p, v, dphi).to_bits(), direct.to_bits(), "v_p = {v}");
+            assert_eq!(
+                friction_force(&p, v, dphi).to_bits(),
+                direct.to_bits(),
+                "v_p = {v}"
+            );
         }
         v += 1.3e-4;
     }

@@ -59,10 +59,26 @@ fn first_derivatives_match_central_differences() {
         let fd_theta = (b.theta - a.theta) / (2.0 * h);
         let fd_dphi = (b.dphi - a.dphi) / (2.0 * h);
         let fd_dtheta = (b.dtheta - a.dtheta) / (2.0 * h);
-        assert!(close(k.dphi, fd_phi, 1e-8), "phi' at {x}: {} vs {fd_phi}", k.dphi);
-        assert!(close(k.dtheta, fd_theta, 1e-8), "theta' at {x}: {} vs {fd_theta}", k.dtheta);
-        assert!(close(k.ddphi, fd_dphi, 1e-7), "phi'' at {x}: {} vs {fd_dphi}", k.ddphi);
-        assert!(close(k.ddtheta, fd_dtheta, 1e-7), "theta'' at {x}: {} vs {fd_dtheta}", k.ddtheta);
+        assert!(
+            close(k.dphi, fd_phi, 1e-8),
+            "phi' at {x}: {} vs {fd_phi}",
+            k.dphi
+        );
+        assert!(
+            close(k.dtheta, fd_theta, 1e-8),
+            "theta' at {x}: {} vs {fd_theta}",
+            k.dtheta
+        );
+        assert!(
+            close(k.ddphi, fd_dphi, 1e-7),
+            "phi'' at {x}: {} vs {fd_dphi}",
+            k.ddphi
+        );
+        assert!(
+            close(k.ddtheta, fd_dtheta, 1e-7),
+            "theta'' at {x}: {} vs {fd_dtheta}",
+            k.ddtheta
+        );
     }
 }
 
@@ -75,8 +91,16 @@ fn second_derivatives_match_second_differences_of_the_angles() {
         let (a, c, b) = (m.kinematics(x - h), m.kinematics(x), m.kinematics(x + h));
         let dd_phi = (b.phi - 2.0 * c.phi + a.phi) / (h * h);
         let dd_theta = (b.theta - 2.0 * c.theta + a.theta) / (h * h);
-        assert!(close(k.ddphi, dd_phi, 1e-5), "phi'' at {x}: {} vs {dd_phi}", k.ddphi);
-        assert!(close(k.ddtheta, dd_theta, 1e-5), "theta'' at {x}: {} vs {dd_theta}", k.ddtheta);
+        assert!(
+            close(k.ddphi, dd_phi, 1e-5),
+            "phi'' at {x}: {} vs {dd_phi}",
+            k.ddphi
+        );
+        assert!(
+            close(k.ddtheta, dd_theta, 1e-5),
+            "theta'' at {x}: {} vs {dd_theta}",
+            k.ddtheta
+        );
     }
 }
 
@@ -86,14 +110,25 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
     let h = 1e-5;
     let potential = |x: f64| {
         let k = m.kinematics(x);
-        p.beam.g * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin() + p.beam.cyl_moment * k.theta.sin())
+        p.beam.g
+            * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin()
+                + p.beam.cyl_moment * k.theta.sin())
     };
     for x in XS {
         let d = m.dynamics(x);
         let fd_m = (m.dynamics(x + h).m - m.dynamics(x - h).m) / (2.0 * h);
-        assert!(close(d.v_coeff, 0.5 * fd_m, 1e-6 * d.m), "V at {x}: {} vs {}", d.v_coeff, 0.5 * fd_m);
+        assert!(
+            close(d.v_coeff, 0.5 * fd_m, 1e-6 * d.m),
+            "V at {x}: {} vs {}",
+            d.v_coeff,
+            0.5 * fd_m
+        );
         let fd_u = (potential(x + h) - potential(x - h)) / (2.0 * h);
-        assert!(close(d.g, fd_u, 1e-6 * d.g.abs()), "G at {x}: {} vs {fd_u}", d.g);
+        assert!(
+            close(d.g, fd_u, 1e-6 * d.g.abs()),
+            "G at {x}: {} vs {fd_u}",
+            d.g
+        );
         let k = d.kin;
         let j_a = p.beam.J_beam + p.beam.m_load * p.beam.r_3 * p.beam.r_3;
         let m_expect = j_a * k.dphi * k.dphi + p.beam.J_cyl * k.dtheta * k.dtheta + p.beam.m_p;
@@ -108,12 +143,20 @@ fn v_is_half_the_mass_derivative_and_g_the_potential_gradient() {
 
 #[test]
 fn g_with_a_cylinder_moment() {
-    let p = PlantParams { beam: BeamParams { cyl_moment: 7.5, ..Default::default() }, ..Default::default() };
+    let p = PlantParams {
+        beam: BeamParams {
+            cyl_moment: 7.5,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let m = Beam::new(&p.beam, p.actuator.stroke);
     let h = 1e-5;
     let potential = |x: f64| {
         let k = m.kinematics(x);
-        p.beam.g * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin() + p.beam.cyl_moment * k.theta.sin())
+        p.beam.g
+            * ((p.beam.beam_moment + p.beam.m_load * p.beam.r_3) * k.phi.sin()
+                + p.beam.cyl_moment * k.theta.sin())
     };
     for x in [0.0, 0.1, 0.3] {
         let fd_u = (potential(x + h) - potential(x - h)) / (2.0 * h);
@@ -128,10 +171,18 @@ fn reference_table_of_the_spec() {
     let (_, m) = mech();
     // x_p, φ (deg), φ', θ (deg), θ', M, G, V/v_p²
     let table: [[f64; 8]; 4] = [
-        [0.00, -8.3663, 0.993138, 92.3662, -0.491644, 190.7163, 1053.6390, -182.5989],
-        [0.10, -2.7619, 0.967218, 90.4463, -0.205462, 169.7111, 1035.9732, -52.4342],
-        [0.15, 0.0000, 0.961538, 90.0000, -0.109890, 165.9696, 1031.0876, -24.6070],
-        [0.30, 8.2467, 0.960928, 89.9514, 0.080133, 165.4203, 1019.7775, 14.2399],
+        [
+            0.00, -8.3663, 0.993138, 92.3662, -0.491644, 190.7163, 1053.6390, -182.5989,
+        ],
+        [
+            0.10, -2.7619, 0.967218, 90.4463, -0.205462, 169.7111, 1035.9732, -52.4342,
+        ],
+        [
+            0.15, 0.0000, 0.961538, 90.0000, -0.109890, 165.9696, 1031.0876, -24.6070,
+        ],
+        [
+            0.30, 8.2467, 0.960928, 89.9514, 0.080133, 165.4203, 1019.7775, 14.2399,
+        ],
     ];
     for row in table {
         let d = m.dynamics(row[0]);
@@ -156,7 +207,12 @@ fn reference_table_of_the_spec() {
         }
         // The table's V column differs from a 40-digit evaluation (below) by up to 2.6e-4
         // kg/m at x_p = 0: it is matched to 3e-4 only.
-        assert!(close(d.v_coeff, row[7], 3e-4), "x_p = {}: V/v² = {}", row[0], d.v_coeff);
+        assert!(
+            close(d.v_coeff, row[7], 3e-4),
+            "x_p = {}: V/v² = {}",
+            row[0],
+            d.v_coeff
+        );
     }
 }
 
@@ -174,8 +230,18 @@ fn high_precision_reference() {
     ];
     for r in rows {
         let d = m.dynamics(r[0]);
-        assert!(close(d.kin.ddphi, r[1], 1e-9), "phi'' at {}: {}", r[0], d.kin.ddphi);
-        assert!(close(d.kin.ddtheta, r[2], 1e-8), "theta'' at {}: {}", r[0], d.kin.ddtheta);
+        assert!(
+            close(d.kin.ddphi, r[1], 1e-9),
+            "phi'' at {}: {}",
+            r[0],
+            d.kin.ddphi
+        );
+        assert!(
+            close(d.kin.ddtheta, r[2], 1e-8),
+            "theta'' at {}: {}",
+            r[0],
+            d.kin.ddtheta
+        );
         assert!(close(d.v_coeff, r[3], 1e-6), "V at {}: {}", r[0], d.v_coeff);
     }
 }
@@ -183,9 +249,30 @@ fn high_precision_reference() {
 #[test]
 fn finite_far_outside_the_assemblable_range() {
     let (_, m) = mech();
-    for x in [-1e300, -1e6, -10.0, -0.55, -0.3, 1.6, 2.0, 1e3, 1e12, f64::MAX] {
+    for x in [
+        -1e300,
+        -1e6,
+        -10.0,
+        -0.55,
+        -0.3,
+        1.6,
+        2.0,
+        1e3,
+        1e12,
+        f64::MAX,
+    ] {
         let d = m.dynamics(x);
-        let v = [d.kin.phi, d.kin.dphi, d.kin.ddphi, d.kin.theta, d.kin.dtheta, d.kin.ddtheta, d.m, d.v_coeff, d.g];
+        let v = [
+            d.kin.phi,
+            d.kin.dphi,
+            d.kin.ddphi,
+            d.kin.theta,
+            d.kin.dtheta,
+            d.kin.ddtheta,
+            d.m,
+            d.v_coeff,
+            d.g,
+        ];
         assert!(v.iter().all(|a| a.is_finite()), "x = {x}: {d:?}");
         assert!(d.m > 0.0);
     }

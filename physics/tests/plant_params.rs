@@ -55,10 +55,47 @@ fn set(p: &mut PlantParams, name: &str, v: f64) -> bool {
 
 /// The 1-dof FMU's parameters in declaration order: the actuator's, then the beam's.
 const ALL: [&str; 41] = [
-    "p_s", "p_T", "A_1", "A_2", "stroke", "V_01", "V_02", "beta", "air_fraction", "p_cavitation", "C_pin",
-    "R_11", "R_12", "I_11", "I_12", "C_11", "C_12", "Q_N", "dp_N", "i_N", "K_0", "dp_reg", "F_c", "F_s", "v_s",
-    "sigma", "v_th", "k_stop", "c_stop", "r_1", "r_2", "r_3", "L_0", "J_beam", "J_cyl", "m_load", "m_p",
-    "beam_moment", "cyl_moment", "b_pin", "g",
+    "p_s",
+    "p_T",
+    "A_1",
+    "A_2",
+    "stroke",
+    "V_01",
+    "V_02",
+    "beta",
+    "air_fraction",
+    "p_cavitation",
+    "C_pin",
+    "R_11",
+    "R_12",
+    "I_11",
+    "I_12",
+    "C_11",
+    "C_12",
+    "Q_N",
+    "dp_N",
+    "i_N",
+    "K_0",
+    "dp_reg",
+    "F_c",
+    "F_s",
+    "v_s",
+    "sigma",
+    "v_th",
+    "k_stop",
+    "c_stop",
+    "r_1",
+    "r_2",
+    "r_3",
+    "L_0",
+    "J_beam",
+    "J_cyl",
+    "m_load",
+    "m_p",
+    "beam_moment",
+    "cyl_moment",
+    "b_pin",
+    "g",
 ];
 
 const POSITIVE: [&str; 21] = [
@@ -67,15 +104,31 @@ const POSITIVE: [&str; 21] = [
 ];
 
 const NON_NEGATIVE: [&str; 15] = [
-    "p_T", "air_fraction", "p_cavitation", "K_0", "C_pin", "F_c", "F_s", "sigma", "b_pin", "k_stop", "c_stop", "J_beam", "J_cyl",
-    "m_load", "r_3",
+    "p_T",
+    "air_fraction",
+    "p_cavitation",
+    "K_0",
+    "C_pin",
+    "F_c",
+    "F_s",
+    "sigma",
+    "b_pin",
+    "k_stop",
+    "c_stop",
+    "J_beam",
+    "J_cyl",
+    "m_load",
+    "r_3",
 ];
 
 /// The error for one modified parameter (a default error named "ACCEPTED" if it passed).
 fn refused(name: &str, v: f64) -> ParamError {
     let mut p = PlantParams::default();
     assert!(set(&mut p, name, v), "unknown parameter {name}");
-    p.validate().err().unwrap_or(ParamError { name: "ACCEPTED", reason: format!("{name} = {v}") })
+    p.validate().err().unwrap_or(ParamError {
+        name: "ACCEPTED",
+        reason: format!("{name} = {v}"),
+    })
 }
 
 #[test]
@@ -107,7 +160,10 @@ fn non_finite_values_are_refused_by_name() {
         for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let e = refused(name, v);
             assert_eq!(e.name, name);
-            assert!(e.to_string().contains(name) && e.to_string().contains("finite"), "{e}");
+            assert!(
+                e.to_string().contains(name) && e.to_string().contains("finite"),
+                "{e}"
+            );
         }
     }
 }
@@ -170,7 +226,13 @@ fn mechanism_must_assemble_over_the_stroke() {
     assert!(e.to_string().contains("assembled"), "{e}");
     // A short lever r_1 = 0.1: |b| − |c| ≈ 0.658 m > L_0 = 0.55 m at the bottom.
     assert_eq!(refused("r_1", 0.1).name, "stroke");
-    let mut p = PlantParams { beam: BeamParams { r_1: 0.2, ..Default::default() }, ..Default::default() }; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
+    let mut p = PlantParams {
+        beam: BeamParams {
+            r_1: 0.2,
+            ..Default::default()
+        },
+        ..Default::default()
+    }; // |b| − |c| ≈ 0.59 m > 0.55 m: still refused
     assert!(p.validate().is_err());
     p.beam.r_1 = 0.5; // ≈ 0.40 m: fine
     assert_eq!(p.validate(), Ok(()));

@@ -8,8 +8,8 @@
 use nalgebra::{Matrix3, Vector3, Vector4, Vector6};
 use servo_physics::actuator::Actuator;
 use servo_physics::mechanism::stewart::{
-    condition, euler_rate_map, euler_zyx, quaternion_rate, quaternion_rotation, rotation_exp, rotation_quaternion,
-    rotation_zyx, Platform, Pose, LEGS,
+    condition, euler_rate_map, euler_zyx, quaternion_rate, quaternion_rotation, rotation_exp,
+    rotation_quaternion, rotation_zyx, Platform, Pose, LEGS,
 };
 use servo_physics::mechanism::Mechanism;
 use servo_physics::StewartParams;
@@ -34,7 +34,14 @@ impl Rng {
     /// A displacement from home within ±0.12 m and ±12°.
     fn pose(&mut self) -> [f64; 6] {
         let deg = 12f64.to_radians();
-        [0.12 * self.next(), 0.12 * self.next(), 0.12 * self.next(), deg * self.next(), deg * self.next(), deg * self.next()]
+        [
+            0.12 * self.next(),
+            0.12 * self.next(),
+            0.12 * self.next(),
+            deg * self.next(),
+            deg * self.next(),
+            deg * self.next(),
+        ]
     }
 
     fn vec3(&mut self, scale: f64) -> Vector3<f64> {
@@ -67,7 +74,11 @@ fn the_spec_reference_values_at_home() {
         assert!(five(eq.h[0] * 1e-5, 36.722), "p_1 = {} bar", eq.h[0] * 1e-5);
         assert!(five(eq.h[1] * 1e-5, 74.278), "p_2 = {} bar", eq.h[1] * 1e-5);
         // Printed with four digits: half a unit of the last.
-        assert!((eq.i_hold * 1e3 + 0.02798).abs() <= 0.5e-5, "i_hold = {} mA", eq.i_hold * 1e3);
+        assert!(
+            (eq.i_hold * 1e3 + 0.02798).abs() <= 0.5e-5,
+            "i_hold = {} mA",
+            eq.i_hold * 1e3
+        );
     }
 }
 
@@ -101,7 +112,10 @@ fn forward_kinematics_warm_started_takes_few_iterations_and_refuses_the_unreacha
     let pose = Pose::from_displacement(&[0.05, 0.0, 0.1, 0.0, 5f64.to_radians(), 0.0], plat.z_home);
     let legs = plat.legs(&pose);
     // From a pose 1 ms earlier at 0.5 m/s: converged.
-    let near = Pose { p: pose.p - Vector3::new(5e-4, 0.0, 0.0), r: pose.r };
+    let near = Pose {
+        p: pose.p - Vector3::new(5e-4, 0.0, 0.0),
+        r: pose.r,
+    };
     assert!((plat.forward(&legs.x, &near).unwrap().p - pose.p).amax() < 1e-12);
     // Leg lengths no platform can have (one leg far longer than the others).
     let mut bad = legs.x;
@@ -124,7 +138,10 @@ fn the_jacobian_and_jdot_t_match_finite_differences() {
         t.fixed_rows_mut::<3>(3).copy_from(&omega);
         assert!((j * t - xdot).amax() < 1e-14);
         // Move along the twist for ±h: p(h) = p + v·h, R(h) = exp(ω·h)·R.
-        let at = |h: f64| Pose { p: pose.p + v * h, r: rotation_exp(&(omega * h)) * pose.r };
+        let at = |h: f64| Pose {
+            p: pose.p + v * h,
+            r: rotation_exp(&(omega * h)) * pose.r,
+        };
         let h = 1e-5;
         let fd_rates = (plat.legs(&at(h)).x - plat.legs(&at(-h)).x) / (2.0 * h);
         assert!((fd_rates - xdot).amax() < 1e-8, "ẋ: {fd_rates} vs {xdot}");
@@ -135,7 +152,10 @@ fn the_jacobian_and_jdot_t_match_finite_differences() {
         };
         let fd = (jt(h) - jt(-h)) / (2.0 * h);
         let jdt = plat.jdot_t(&legs, &v, &omega);
-        assert!((fd - jdt).amax() < 1e-7 * jdt.amax().max(1.0), "J̇t: {fd} vs {jdt}");
+        assert!(
+            (fd - jdt).amax() < 1e-7 * jdt.amax().max(1.0),
+            "J̇t: {fd} vs {jdt}"
+        );
     }
 }
 
@@ -178,7 +198,10 @@ fn the_mechanism_evaluates_from_measured_legs() {
     assert!((js.m - direct.m).amax() < 1e-9 * direct.m.amax());
     assert!((js.v - direct.v).amax() < 1e-9 * direct.v.amax().max(1.0));
     assert!((js.g - direct.g).amax() < 1e-9 * direct.g.amax());
-    assert!((warm.p - pose.p).amax() < 1e-12, "the warm start is updated");
+    assert!(
+        (warm.p - pose.p).amax() < 1e-12,
+        "the warm start is updated"
+    );
 }
 
 #[test]
@@ -196,7 +219,10 @@ fn the_power_of_the_leg_forces_is_the_rate_of_the_rigid_bodys_energy() {
         let i_w = plat.world_inertia(&pose.r);
         let de = plat.m * v.dot(&dv) + omega.dot(&(i_w * dw)) + plat.m * plat.g * v[2];
         let power = f.dot(&plat.leg_rates(&legs, &v, &omega));
-        assert!((de - power).abs() < 1e-9 * power.abs().max(1.0), "{de} vs {power}");
+        assert!(
+            (de - power).abs() < 1e-9 * power.abs().max(1.0),
+            "{de} vs {power}"
+        );
     }
 }
 
@@ -212,23 +238,45 @@ fn rotations_round_trip() {
         let q = rotation_quaternion(&r);
         assert!((q.norm() - 1.0).abs() < 1e-15 && q[0] >= 0.0);
         assert!((quaternion_rotation(&q) - r).amax() < 1e-15);
-        assert!((quaternion_rotation(&(q * 3.0)) - r).amax() < 1e-15, "normalised first");
+        assert!(
+            (quaternion_rotation(&(q * 3.0)) - r).amax() < 1e-15,
+            "normalised first"
+        );
         // ω = E·η̇ is the angular velocity of R(η(t)): exp(ω·h)·R ≈ R(η + η̇·h).
         let rates = [rng.next(), rng.next(), rng.next()];
         let (e, edot_etadot) = euler_rate_map([roll, pitch, yaw], rates);
         let omega = e * Vector3::from(rates);
         let h = 1e-6;
-        let ahead = rotation_zyx(roll + rates[0] * h, pitch + rates[1] * h, yaw + rates[2] * h);
-        let behind = rotation_zyx(roll - rates[0] * h, pitch - rates[1] * h, yaw - rates[2] * h);
+        let ahead = rotation_zyx(
+            roll + rates[0] * h,
+            pitch + rates[1] * h,
+            yaw + rates[2] * h,
+        );
+        let behind = rotation_zyx(
+            roll - rates[0] * h,
+            pitch - rates[1] * h,
+            yaw - rates[2] * h,
+        );
         let rdot = (ahead - behind) / (2.0 * h);
         assert!((rdot - omega.cross_matrix() * r).amax() < 1e-8);
         // ω̇ for a constant η̇: Ė·η̇ against the difference of E(η(t))·η̇.
-        let e_at = |s: f64| euler_rate_map([roll + rates[0] * s, pitch + rates[1] * s, yaw + rates[2] * s], rates).0 * Vector3::from(rates);
+        let e_at = |s: f64| {
+            euler_rate_map(
+                [
+                    roll + rates[0] * s,
+                    pitch + rates[1] * s,
+                    yaw + rates[2] * s,
+                ],
+                rates,
+            )
+            .0 * Vector3::from(rates)
+        };
         let fd = (e_at(h) - e_at(-h)) / (2.0 * h);
         assert!((fd - edot_etadot).amax() < 1e-7, "{fd} vs {edot_etadot}");
         // q̇ = ½(0, ω)⊗q rotates as Ṙ = [ω]×R.
         let qd = quaternion_rate(&q, &omega);
-        let fd_r = (quaternion_rotation(&(q + qd * h)) - quaternion_rotation(&(q - qd * h))) / (2.0 * h);
+        let fd_r =
+            (quaternion_rotation(&(q + qd * h)) - quaternion_rotation(&(q - qd * h))) / (2.0 * h);
         assert!((fd_r - omega.cross_matrix() * r).amax() < 1e-8);
         let _: Vector4<f64> = qd;
     }
@@ -287,7 +335,10 @@ fn the_joint_reference_is_the_inverse_kinematics_with_its_exact_derivatives() {
     for k in 0..20 {
         let t = 0.05 * k as f64;
         let j = plat.joint_trajectory(&task(t)).unwrap();
-        let (jp, jm) = (plat.joint_trajectory(&task(t + h)).unwrap(), plat.joint_trajectory(&task(t - h)).unwrap());
+        let (jp, jm) = (
+            plat.joint_trajectory(&task(t + h)).unwrap(),
+            plat.joint_trajectory(&task(t - h)).unwrap(),
+        );
         let v_fd = (jp.x - jm.x) / (2.0 * h);
         let a_fd = (jp.v - jm.v) / (2.0 * h);
         assert!((v_fd - j.v).amax() < 1e-8, "t = {t}: v {v_fd} vs {}", j.v);
@@ -296,7 +347,10 @@ fn the_joint_reference_is_the_inverse_kinematics_with_its_exact_derivatives() {
         assert_eq!(j.x, legs.x);
     }
     // Out of reach: a leg beyond its stroke, named.
-    let far = TaskTrajectory { pose: [0.0, 0.0, 0.4, 0.0, 0.0, 0.0], ..Default::default() };
+    let far = TaskTrajectory {
+        pose: [0.0, 0.0, 0.4, 0.0, 0.0, 0.0],
+        ..Default::default()
+    };
     let err = plat.joint_trajectory(&far).unwrap_err();
     assert!(err.contains("leg") && err.contains("stroke"), "{err}");
     // The Hadamard ratio at home is far from the singular threshold.

@@ -5,7 +5,9 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 /// The repository root (the workspace folder; this crate sits directly in it).
 pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from(".."), Path::to_path_buf)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from(".."), Path::to_path_buf)
 }
 
 /// `dist/<name>` of the repository, panicking with the build instruction when the FMU has not
@@ -14,7 +16,11 @@ pub fn repo() -> PathBuf {
 pub fn dist_fmu(name: &str) -> PathBuf {
     let path = repo().join("dist").join(name);
     if !path.is_file() {
-        panic!("{} is missing: build the FMUs first with `cd {} && scripts/build-fmus.sh`", path.display(), repo().display());
+        panic!(
+            "{} is missing: build the FMUs first with `cd {} && scripts/build-fmus.sh`",
+            path.display(),
+            repo().display()
+        );
     }
     path
 }
@@ -33,7 +39,8 @@ impl TempDir {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.subsec_nanos())
             .unwrap_or(0);
-        let path = std::env::temp_dir().join(format!("servo-{label}-{}-{n}-{nanos}", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("servo-{label}-{}-{n}-{nanos}", std::process::id()));
         let _ = std::fs::remove_dir_all(&path);
         if let Err(e) = std::fs::create_dir_all(&path) {
             panic!("cannot create {}: {e}", path.display());
@@ -62,10 +69,17 @@ pub fn c_include() -> PathBuf {
 /// (`$CC`, else `cc`): `-shared -fPIC -O2 -Wall -Wextra`, [`c_include`] and the `include` folders, `-D` for each
 /// of `defines`, and libm. Panics (it is for tests) with the compiler's output on failure.
 #[allow(clippy::panic)]
-pub fn compile_c_library(sources: &[PathBuf], include: &[PathBuf], defines: &[&str], library: &Path) {
+pub fn compile_c_library(
+    sources: &[PathBuf],
+    include: &[PathBuf],
+    defines: &[&str],
+    library: &Path,
+) {
     let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
     let mut command = std::process::Command::new(&compiler);
-    command.args(["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-o"]).arg(library);
+    command
+        .args(["-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-o"])
+        .arg(library);
     command.args(sources);
     command.arg("-I").arg(c_include());
     for folder in include {
@@ -75,9 +89,15 @@ pub fn compile_c_library(sources: &[PathBuf], include: &[PathBuf], defines: &[&s
         command.arg(format!("-D{define}"));
     }
     command.arg("-lm");
-    let output = command.output().unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
+    let output = command
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
     if !output.status.success() {
-        panic!("compiling {} failed:\n{}", library.display(), String::from_utf8_lossy(&output.stderr));
+        panic!(
+            "compiling {} failed:\n{}",
+            library.display(),
+            String::from_utf8_lossy(&output.stderr)
+        );
     }
 }
 
@@ -87,7 +107,11 @@ pub const REFERENCE_MODELS: [&str; 2] = ["BouncingBall", "Feedthrough"];
 
 /// `fmi-import/tests/c/reference`: the shared `fmu_base.c` and one folder per model.
 pub fn reference_sources() -> PathBuf {
-    repo().join("fmi-import").join("tests").join("c").join("reference")
+    repo()
+        .join("fmi-import")
+        .join("tests")
+        .join("c")
+        .join("reference")
 }
 
 /// Writes the unpacked FMU `model` (one of [`REFERENCE_MODELS`]) into `dir`: its
@@ -108,7 +132,10 @@ pub fn reference_fmu(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf
     }
     let library = bin.join(format!("{model}.{extension}"));
     compile_c_library(
-        &[sources.join("fmu_base.c"), sources.join(model).join("model.c")],
+        &[
+            sources.join("fmu_base.c"),
+            sources.join(model).join("model.c"),
+        ],
         std::slice::from_ref(&sources),
         &[],
         &library,

@@ -1,6 +1,12 @@
 //! Helpers shared by the whole-FMU tests: the packaged FMUs in `dist/`, a fresh unpack folder
 //! per use, the standard call sequence, value access and log assertions.
-#![allow(dead_code, unused_imports, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    dead_code,
+    unused_imports,
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic
+)]
 
 use std::path::{Path, PathBuf};
 
@@ -23,7 +29,12 @@ impl Which {
     /// The two Stewart platform FMUs.
     pub const STEWART: [Which; 2] = [Which::StewartPlant, Which::StewartController];
     /// Every FMU (for the generic FMI tests).
-    pub const ALL: [Which; 4] = [Which::Plant, Which::Controller, Which::StewartPlant, Which::StewartController];
+    pub const ALL: [Which; 4] = [
+        Which::Plant,
+        Which::Controller,
+        Which::StewartPlant,
+        Which::StewartController,
+    ];
 
     /// The model identifier (= archive and library name).
     pub fn identifier(self) -> &'static str {
@@ -296,7 +307,11 @@ pub fn assert_error_state(inst: &Instance, input: u32, output: u32) {
         "{:?}",
         inst.log()
     );
-    assert!(v[0].is_finite(), "fmi2GetReal in the error state gave {}", v[0]);
+    assert!(
+        v[0].is_finite(),
+        "fmi2GetReal in the error state gave {}",
+        v[0]
+    );
     let state = inst
         .get_fmu_state()
         .unwrap_or_else(|e| panic!("fmi2GetFMUstate in error: {e}"));
@@ -351,11 +366,19 @@ pub fn signals(which: Which) -> Vec<Signal> {
         ],
         Which::StewartPlant => vec![
             ("i_v[1]", |t| STEWART_I_HOLD + 0.4e-3 * (12.0 * t).sin()),
-            ("i_v[2]", |t| STEWART_I_HOLD + 0.3e-3 * (15.0 * t + 1.0).sin()),
+            ("i_v[2]", |t| {
+                STEWART_I_HOLD + 0.3e-3 * (15.0 * t + 1.0).sin()
+            }),
             ("i_v[3]", |t| STEWART_I_HOLD - 0.4e-3 * (10.0 * t).sin()),
-            ("i_v[4]", |t| STEWART_I_HOLD + 0.2e-3 * (20.0 * t + 2.0).sin()),
-            ("i_v[5]", |t| STEWART_I_HOLD + 0.3e-3 * (9.0 * t + 0.5).sin()),
-            ("i_v[6]", |t| STEWART_I_HOLD - 0.2e-3 * (14.0 * t + 3.0).sin()),
+            ("i_v[4]", |t| {
+                STEWART_I_HOLD + 0.2e-3 * (20.0 * t + 2.0).sin()
+            }),
+            ("i_v[5]", |t| {
+                STEWART_I_HOLD + 0.3e-3 * (9.0 * t + 0.5).sin()
+            }),
+            ("i_v[6]", |t| {
+                STEWART_I_HOLD - 0.2e-3 * (14.0 * t + 3.0).sin()
+            }),
         ],
         Which::StewartController => vec![
             ("x_p[1]", |t| 0.15 + 0.002 * (10.0 * t).sin()),
@@ -376,14 +399,29 @@ pub fn signals(which: Which) -> Vec<Signal> {
 
 /// `n` times: sets the [`signals`] for time `t`, steps over `h` and appends the bits of every
 /// Real output. Returns the final time and the bits.
-pub fn run_signals(which: Which, fmu: &Fmu, inst: &Instance, t: f64, h: f64, n: usize) -> (f64, Vec<u64>) {
-    let inputs: Vec<VrSignal> = signals(which).into_iter().map(|(name, f)| (vr(fmu, name), f)).collect();
+pub fn run_signals(
+    which: Which,
+    fmu: &Fmu,
+    inst: &Instance,
+    t: f64,
+    h: f64,
+    n: usize,
+) -> (f64, Vec<u64>) {
+    let inputs: Vec<VrSignal> = signals(which)
+        .into_iter()
+        .map(|(name, f)| (vr(fmu, name), f))
+        .collect();
     let outputs = real_outputs(fmu);
     let mut t = t;
     let mut out = Vec::with_capacity(n * outputs.len());
     for _ in 0..n {
         let (vrs, values): (Vec<u32>, Vec<f64>) = inputs.iter().map(|(vr, f)| (*vr, f(t))).unzip();
-        assert_eq!(inst.set_real(&vrs, &values).unwrap(), Status::Ok, "{:?}", inst.log());
+        assert_eq!(
+            inst.set_real(&vrs, &values).unwrap(),
+            Status::Ok,
+            "{:?}",
+            inst.log()
+        );
         t = steps(inst, t, h, 1);
         out.extend(bits(&get_all(inst, &outputs)));
     }

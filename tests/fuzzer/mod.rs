@@ -179,12 +179,24 @@ pub fn recipes(model_identifier: &str) -> Vec<Recipe> {
 impl Target {
     /// Reads the model description of a loaded `fmu`; `inputs` drive the legal run.
     pub fn new(fmu: &Fmu, inputs: &[Signal], recipes: &[Recipe]) -> Target {
-        Target::from_parts(fmu.model_description(), *fmu.raw(), &fmu.resource_uri(), inputs, recipes)
+        Target::from_parts(
+            fmu.model_description(),
+            *fmu.raw(),
+            &fmu.resource_uri(),
+            inputs,
+            recipes,
+        )
     }
 
     /// As [`Target::new`], from a model description and the functions that implement it (the
     /// libFuzzer targets link the FMU's code into the fuzzer instead of loading a library).
-    pub fn from_parts(md: &ModelDescription, f: ffi::Functions, resource_uri: &str, inputs: &[Signal], recipes: &[Recipe]) -> Target {
+    pub fn from_parts(
+        md: &ModelDescription,
+        f: ffi::Functions,
+        resource_uri: &str,
+        inputs: &[Signal],
+        recipes: &[Recipe],
+    ) -> Target {
         let vr = |name: &str| match md.model_variables.iter().find(|v| v.name == name) {
             Some(v) => v.value_reference,
             None => panic!("{}: no variable {name}", md.model_name),
@@ -205,7 +217,10 @@ impl Target {
                 .iter()
                 .map(|c| CString::new(c.name.clone()).unwrap())
                 .collect(),
-            can_interpolate: md.co_simulation.as_ref().is_some_and(|c| c.can_interpolate_inputs),
+            can_interpolate: md
+                .co_simulation
+                .as_ref()
+                .is_some_and(|c| c.can_interpolate_inputs),
             inputs: vec![],
             recipes: recipes
                 .iter()
@@ -216,7 +231,9 @@ impl Target {
             t.all.push(v.value_reference);
             let output = v.causality == Causality::Output;
             match &v.kind {
-                VariableKind::Real { attributes, start, .. } => {
+                VariableKind::Real {
+                    attributes, start, ..
+                } => {
                     t.reals.push(RealVar {
                         vr: v.value_reference,
                         min: attributes.min.unwrap_or(f64::NEG_INFINITY),
@@ -228,9 +245,12 @@ impl Target {
                         t.outputs.push(v.value_reference);
                     }
                 }
-                VariableKind::Integer { min, max, .. } | VariableKind::Enumeration { min, max, .. } => {
-                    t.ints.push((v.value_reference, min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX)))
-                }
+                VariableKind::Integer { min, max, .. }
+                | VariableKind::Enumeration { min, max, .. } => t.ints.push((
+                    v.value_reference,
+                    min.unwrap_or(i32::MIN),
+                    max.unwrap_or(i32::MAX),
+                )),
                 VariableKind::Boolean { .. } => {
                     t.bools.push(v.value_reference);
                     if output {
@@ -358,8 +378,12 @@ impl Call {
             | Call::SetInteger
             | Call::SetBoolean
             | Call::SetString
-            | Call::SetRealInputDerivatives => matches!(p, Instantiated | InitializationMode | StepComplete),
-            Call::GetRealOutputDerivatives => matches!(p, StepComplete | StepFailed | Terminated | Error),
+            | Call::SetRealInputDerivatives => {
+                matches!(p, Instantiated | InitializationMode | StepComplete)
+            }
+            Call::GetRealOutputDerivatives => {
+                matches!(p, StepComplete | StepFailed | Terminated | Error)
+            }
             Call::DoStep => p == StepComplete,
             Call::CancelStep => false, // only in stepInProgress, which a synchronous slave never is
             Call::GetStatus
@@ -550,7 +574,15 @@ impl<'t> Fuzzer<'t> {
     }
 
     fn fail(&self, message: String) -> ! {
-        let trail = self.trail.iter().rev().take(12).rev().cloned().collect::<Vec<_>>().join("\n  ");
+        let trail = self
+            .trail
+            .iter()
+            .rev()
+            .take(12)
+            .rev()
+            .cloned()
+            .collect::<Vec<_>>()
+            .join("\n  ");
         panic!("{}: {message}\nlast calls:\n  {trail}", self.label)
     }
 
@@ -571,28 +603,47 @@ impl<'t> Fuzzer<'t> {
         *self.stats.by_function.entry(f.c_name()).or_default() += 1;
         let phase = to.slot.map(|i| self.slots[i].phase);
         let args = std::mem::take(&mut self.args);
-        self.note(format!("{} on {:?} in {phase:?} {args} (wrong args: {certain}) -> {status}", f.c_name(), to.slot));
+        self.note(format!(
+            "{} on {:?} in {phase:?} {args} (wrong args: {certain}) -> {status}",
+            f.c_name(),
+            to.slot
+        ));
         if !(0..=4).contains(&status) {
-            self.fail(format!("{} returned {status}, not an fmi2Status", f.c_name()));
+            self.fail(format!(
+                "{} returned {status}, not an fmi2Status",
+                f.c_name()
+            ));
         }
         self.stats.by_status[status as usize] += 1;
         let Some(i) = to.slot else {
             if status != ERROR {
-                self.fail(format!("{} on a pointer that is no live instance returned {status}", f.c_name()));
+                self.fail(format!(
+                    "{} on a pointer that is no live instance returned {status}",
+                    f.c_name()
+                ));
             }
             return status;
         };
         let phase = phase.unwrap_or(Phase::Error);
         *self.stats.by_phase.entry(format!("{phase:?}")).or_default() += 1;
         if !f.allowed(phase) && status != ERROR {
-            self.fail(format!("{} is illegal in {phase:?} but returned {status}", f.c_name()));
+            self.fail(format!(
+                "{} is illegal in {phase:?} but returned {status}",
+                f.c_name()
+            ));
         }
         if f.allowed(phase) && certain && status != ERROR {
-            self.fail(format!("{} with wrong arguments returned {status}", f.c_name()));
+            self.fail(format!(
+                "{} with wrong arguments returned {status}",
+                f.c_name()
+            ));
         }
         if let Some(e) = exact.filter(|_| f.allowed(phase) && !certain) {
             if status != e {
-                self.fail(format!("{} returned {status}, the standard says {e}", f.c_name()));
+                self.fail(format!(
+                    "{} returned {status}, the standard says {e}",
+                    f.c_name()
+                ));
             }
         }
         let s = &self.slots[i];
@@ -615,13 +666,22 @@ impl<'t> Fuzzer<'t> {
         let k = rng.below(100);
         if !self.slots.is_empty() && k < 94 {
             let i = rng.below(self.slots.len());
-            return To { slot: Some(i), c: self.slots[i].c };
+            return To {
+                slot: Some(i),
+                c: self.slots[i].c,
+            };
         }
         let dead = rng.below(self.dead_instances.len().max(1));
         let live: Vec<usize> = self.slots.iter().map(|s| s.c as usize).collect();
         match self.dead_instances.get(dead) {
-            Some(&p) if k.is_multiple_of(2) && !live.contains(&p) => To { slot: None, c: p as ffi::fmi2Component },
-            _ => To { slot: None, c: null_mut() },
+            Some(&p) if k.is_multiple_of(2) && !live.contains(&p) => To {
+                slot: None,
+                c: p as ffi::fmi2Component,
+            },
+            _ => To {
+                slot: None,
+                c: null_mut(),
+            },
         }
     }
 
@@ -632,7 +692,10 @@ impl<'t> Fuzzer<'t> {
         // and stays a while; the rest are any function at all.
         if rng.percent(self.progress) && !self.slots.is_empty() {
             let i = rng.below(self.slots.len());
-            let to = To { slot: Some(i), c: self.slots[i].c };
+            let to = To {
+                slot: Some(i),
+                c: self.slots[i].c,
+            };
             let k = rng.below(100);
             return match self.slots[i].phase {
                 Phase::Instantiated if k < 10 => self.recipe(rng, to),
@@ -647,7 +710,9 @@ impl<'t> Fuzzer<'t> {
                 Phase::StepComplete if k < 35 => self.check_all_reals(i),
                 Phase::StepComplete => self.do_step(rng, to, true),
                 Phase::StepFailed if k < 30 => self.simple(to, Call::Terminate),
-                Phase::StepFailed if k < 50 => self.status_query_of(rng, to, Call::GetBooleanStatus),
+                Phase::StepFailed if k < 50 => {
+                    self.status_query_of(rng, to, Call::GetBooleanStatus)
+                }
                 _ if k < 60 => self.simple(to, Call::Reset),
                 _ => self.set_state(rng, to),
             };
@@ -678,7 +743,9 @@ impl<'t> Fuzzer<'t> {
                 let to = self.to(rng);
                 self.simple(to, f)
             }
-            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => self.get(rng, f),
+            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => {
+                self.get(rng, f)
+            }
             Call::SetReal => {
                 let to = self.to(rng);
                 self.set_real(rng, to)
@@ -692,7 +759,9 @@ impl<'t> Fuzzer<'t> {
             Call::FreeFMUstate => self.free_state(rng),
             Call::SerializedFMUstateSize | Call::SerializeFMUstate => self.serialize(rng, f),
             Call::DeSerializeFMUstate => self.deserialize(rng),
-            Call::GetDirectionalDerivative | Call::GetRealOutputDerivatives => self.derivatives(rng, f),
+            Call::GetDirectionalDerivative | Call::GetRealOutputDerivatives => {
+                self.derivatives(rng, f)
+            }
             Call::SetRealInputDerivatives => self.input_derivatives(rng),
             Call::DoStep => {
                 let to = self.to(rng);
@@ -717,7 +786,11 @@ impl<'t> Fuzzer<'t> {
                 (self.t.f.fmi2GetVersion)()
             })
         };
-        let want = if f == Call::GetTypesPlatform { "default" } else { "2.0" };
+        let want = if f == Call::GetTypesPlatform {
+            "default"
+        } else {
+            "2.0"
+        };
         assert_eq!(s.to_str(), Ok(want));
         self.stats.calls += 1;
         *self.stats.by_function.entry(f.c_name()).or_default() += 1;
@@ -729,7 +802,11 @@ impl<'t> Fuzzer<'t> {
         }
         let variant = rng.below(100);
         let n = self.stats.instantiations;
-        let name = if rng.percent(10) { format!("fz%s%n%d-{n}") } else { format!("fz-{n}") };
+        let name = if rng.percent(10) {
+            format!("fz%s%n%d-{n}")
+        } else {
+            format!("fz-{n}")
+        };
         let name_c = match variant {
             84..=85 => CString::new("").unwrap(),
             86..=87 => CString::from_vec_with_nul(b"\xff\xfe\0".to_vec()).unwrap(),
@@ -751,17 +828,40 @@ impl<'t> Fuzzer<'t> {
         if (70..=73).contains(&variant) {
             functions.logger = None;
         }
-        let functions_ptr: *const ffi::fmi2CallbackFunctions =
-            if (92..=93).contains(&variant) { null() } else { &*functions };
-        let uri = if (74..=76).contains(&variant) { null() } else { self.t.uri.as_ptr() };
+        let functions_ptr: *const ffi::fmi2CallbackFunctions = if (92..=93).contains(&variant) {
+            null()
+        } else {
+            &*functions
+        };
+        let uri = if (74..=76).contains(&variant) {
+            null()
+        } else {
+            self.t.uri.as_ptr()
+        };
         let logging_on = rng.pick(&[0, 1, 1, 2]);
-        let name_ptr = if (82..=83).contains(&variant) { null() } else { name_c.as_ptr() };
+        let name_ptr = if (82..=83).contains(&variant) {
+            null()
+        } else {
+            name_c.as_ptr()
+        };
         // SAFETY: every pointer is NULL or valid; the callbacks outlive the instance.
         let c = unsafe {
-            (self.t.f.fmi2Instantiate)(name_ptr, fmu_type, guid, uri, functions_ptr, rng.pick(&[0, 1]), logging_on)
+            (self.t.f.fmi2Instantiate)(
+                name_ptr,
+                fmu_type,
+                guid,
+                uri,
+                functions_ptr,
+                rng.pick(&[0, 1]),
+                logging_on,
+            )
         };
         self.stats.calls += 1;
-        *self.stats.by_function.entry(Call::Instantiate.c_name()).or_default() += 1;
+        *self
+            .stats
+            .by_function
+            .entry(Call::Instantiate.c_name())
+            .or_default() += 1;
         let valid = !(77..=93).contains(&variant);
         self.note(format!("fmi2Instantiate variant {variant} -> {c:?}"));
         let log = callbacks.take_log();
@@ -776,12 +876,16 @@ impl<'t> Fuzzer<'t> {
                     && r.message.contains("fmi2Instantiate")
             });
             if !functions_ptr.is_null() && !logged {
-                self.fail(format!("a refused fmi2Instantiate (variant {variant}) logged nothing: {log:?}"));
+                self.fail(format!(
+                    "a refused fmi2Instantiate (variant {variant}) logged nothing: {log:?}"
+                ));
             }
             return;
         }
         if !valid {
-            self.fail(format!("fmi2Instantiate variant {variant} must return NULL"));
+            self.fail(format!(
+                "fmi2Instantiate variant {variant} must return NULL"
+            ));
         }
         if log.iter().any(|r| r.status != fmi_import::Status::Ok) {
             self.fail(format!("a valid fmi2Instantiate logged {log:?}"));
@@ -808,7 +912,11 @@ impl<'t> Fuzzer<'t> {
         // SAFETY: a live instance, freed once; it frees its states too.
         unsafe { (self.t.f.fmi2FreeInstance)(s.c) };
         self.stats.calls += 1;
-        *self.stats.by_function.entry(Call::FreeInstance.c_name()).or_default() += 1;
+        *self
+            .stats
+            .by_function
+            .entry(Call::FreeInstance.c_name())
+            .or_default() += 1;
         self.note(format!("fmi2FreeInstance of slot {i}"));
         self.dead_instances.insert(0, s.c as usize);
         for (p, _) in &s.states {
@@ -819,7 +927,10 @@ impl<'t> Fuzzer<'t> {
 
     /// fmi2Reset, then the legal run; its outputs must equal a fresh instance's.
     fn reset_check(&mut self, i: usize) {
-        let to = To { slot: Some(i), c: self.slots[i].c };
+        let to = To {
+            slot: Some(i),
+            c: self.slots[i].c,
+        };
         // SAFETY: a live instance.
         let s = unsafe { (self.t.f.fmi2Reset)(to.c) };
         self.settle(to, Call::Reset, s, false, Some(OK));
@@ -909,8 +1020,12 @@ impl<'t> Fuzzer<'t> {
                     s.logging_on = true;
                     s.enabled = Some(names);
                 } else {
-                    let all: Vec<String> =
-                        self.t.categories.iter().map(|c| c.to_str().unwrap().to_owned()).collect();
+                    let all: Vec<String> = self
+                        .t
+                        .categories
+                        .iter()
+                        .map(|c| c.to_str().unwrap().to_owned())
+                        .collect();
                     let was = s.enabled.take().unwrap_or(all);
                     s.enabled = Some(was.into_iter().filter(|c| !names.contains(c)).collect());
                 }
@@ -919,17 +1034,36 @@ impl<'t> Fuzzer<'t> {
     }
 
     fn setup_experiment(&mut self, rng: &mut Rng, to: To, legal: bool) {
-        let start = if legal { 0.0 } else { rng.pick(&[0.0, 0.0, 0.0, 1.5, -3.0, f64::NAN, f64::INFINITY]) };
+        let start = if legal {
+            0.0
+        } else {
+            rng.pick(&[0.0, 0.0, 0.0, 1.5, -3.0, f64::NAN, f64::INFINITY])
+        };
         let tol_defined = rng.pick(&[0, 1]);
-        let tolerance = if legal { 1e-6 } else { rng.pick(&[1e-6, 1e-4, 0.0, -1.0, f64::NAN, f64::INFINITY]) };
+        let tolerance = if legal {
+            1e-6
+        } else {
+            rng.pick(&[1e-6, 1e-4, 0.0, -1.0, f64::NAN, f64::INFINITY])
+        };
         let stop_defined = rng.pick(&[0, 0, 1]);
-        let stop =
-            if legal { start + 10.0 } else { rng.pick(&[start + 10.0, start + 0.01, start - 1.0, f64::NAN, f64::INFINITY]) };
+        let stop = if legal {
+            start + 10.0
+        } else {
+            rng.pick(&[
+                start + 10.0,
+                start + 0.01,
+                start - 1.0,
+                f64::NAN,
+                f64::INFINITY,
+            ])
+        };
         let certain = !start.is_finite()
             || (tol_defined != 0 && !(tolerance.is_finite() && tolerance > 0.0))
             || (stop_defined != 0 && (stop.is_nan() || stop < start));
         // SAFETY: plain values.
-        let status = unsafe { (self.t.f.fmi2SetupExperiment)(to.c, tol_defined, tolerance, start, stop_defined, stop) };
+        let status = unsafe {
+            (self.t.f.fmi2SetupExperiment)(to.c, tol_defined, tolerance, start, stop_defined, stop)
+        };
         self.settle(to, Call::SetupExperiment, status, certain, Some(OK));
     }
 
@@ -985,16 +1119,55 @@ impl<'t> Fuzzer<'t> {
         // SAFETY: every array is NULL or has `n` elements.
         let status = unsafe {
             match f {
-                Call::GetReal => (fs.fmi2GetReal)(to.c, vr_ptr, n, if null_value { null_mut() } else { real.as_mut_ptr() }),
-                Call::GetInteger => (fs.fmi2GetInteger)(to.c, vr_ptr, n, if null_value { null_mut() } else { int.as_mut_ptr() }),
-                Call::GetBoolean => (fs.fmi2GetBoolean)(to.c, vr_ptr, n, if null_value { null_mut() } else { int.as_mut_ptr() }),
-                _ => (fs.fmi2GetString)(to.c, vr_ptr, n, if null_value { null_mut() } else { strings.as_mut_ptr() }),
+                Call::GetReal => (fs.fmi2GetReal)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value {
+                        null_mut()
+                    } else {
+                        real.as_mut_ptr()
+                    },
+                ),
+                Call::GetInteger => (fs.fmi2GetInteger)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value {
+                        null_mut()
+                    } else {
+                        int.as_mut_ptr()
+                    },
+                ),
+                Call::GetBoolean => (fs.fmi2GetBoolean)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value {
+                        null_mut()
+                    } else {
+                        int.as_mut_ptr()
+                    },
+                ),
+                _ => (fs.fmi2GetString)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value {
+                        null_mut()
+                    } else {
+                        strings.as_mut_ptr()
+                    },
+                ),
             }
         };
         let exact = to.slot.and_then(|i| get_status(self.slots[i].phase));
         if self.settle(to, f, status, wrong, exact) == OK && f == Call::GetReal {
             if let Some(k) = real.iter().position(|x| !x.is_finite()) {
-                self.fail(format!("fmi2GetReal returned {} for value reference {}", real[k], vrs[k]));
+                self.fail(format!(
+                    "fmi2GetReal returned {} for value reference {}",
+                    real[k], vrs[k]
+                ));
             }
         }
         // Every Real after any call that changed something must be finite too.
@@ -1008,15 +1181,22 @@ impl<'t> Fuzzer<'t> {
         if !Call::GetReal.allowed(self.slots[i].phase) {
             return;
         }
-        let to = To { slot: Some(i), c: self.slots[i].c };
+        let to = To {
+            slot: Some(i),
+            c: self.slots[i].c,
+        };
         let vrs: Vec<u32> = self.t.reals.iter().map(|r| r.vr).collect();
         let mut values = vec![f64::NAN; vrs.len()];
         // SAFETY: arrays of the length passed.
-        let status = unsafe { (self.t.f.fmi2GetReal)(to.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let status =
+            unsafe { (self.t.f.fmi2GetReal)(to.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
         let exact = get_status(self.slots[i].phase);
         if self.settle(to, Call::GetReal, status, false, exact) == OK {
             if let Some(k) = values.iter().position(|x| !x.is_finite()) {
-                self.fail(format!("variable with value reference {} is {}", vrs[k], values[k]));
+                self.fail(format!(
+                    "variable with value reference {} is {}",
+                    vrs[k], values[k]
+                ));
             }
         }
     }
@@ -1027,17 +1207,29 @@ impl<'t> Fuzzer<'t> {
         let clamp = |x: f64| x.max(v.min).min(v.max);
         match rng.below(100) {
             0..=49 => {
-                let x = if v.start != 0.0 { v.start * (0.8 + 0.4 * rng.unit()) } else { 1e-3 * (rng.unit() - 0.5) };
+                let x = if v.start != 0.0 {
+                    v.start * (0.8 + 0.4 * rng.unit())
+                } else {
+                    1e-3 * (rng.unit() - 0.5)
+                };
                 (clamp(x), false)
             }
             50..=64 => (v.start, false),
-            65..=74 if v.min.is_finite() && v.max.is_finite() => (v.min + rng.unit() * (v.max - v.min), false),
+            65..=74 if v.min.is_finite() && v.max.is_finite() => {
+                (v.min + rng.unit() * (v.max - v.min), false)
+            }
             75..=79 if v.min.is_finite() => (v.min, false),
             80..=84 if v.max.is_finite() => (v.max, false),
-            85..=92 => (rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]), true),
+            85..=92 => (
+                rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
+                true,
+            ),
             93..=96 if v.min.is_finite() => (v.min - 1.0 - v.min.abs(), true),
             97..=99 if v.max.is_finite() => (v.max + 1.0 + v.max.abs(), true),
-            _ => (clamp(rng.pick(&[0.0, -0.0, 5e-324, 1e-300, -1e300, 1e300])), false),
+            _ => (
+                clamp(rng.pick(&[0.0, -0.0, 5e-324, 1e-300, -1e300, 1e300])),
+                false,
+            ),
         }
     }
 
@@ -1086,7 +1278,10 @@ impl<'t> Fuzzer<'t> {
             let (f, status) = unsafe {
                 match value {
                     Value::Real(x) => (Call::SetReal, (self.t.f.fmi2SetReal)(to.c, &vr, 1, &x)),
-                    Value::Integer(x) => (Call::SetInteger, (self.t.f.fmi2SetInteger)(to.c, &vr, 1, &x)),
+                    Value::Integer(x) => (
+                        Call::SetInteger,
+                        (self.t.f.fmi2SetInteger)(to.c, &vr, 1, &x),
+                    ),
                 }
             };
             if self.settle(to, f, status, false, None) != OK {
@@ -1111,7 +1306,12 @@ impl<'t> Fuzzer<'t> {
         let ints: Vec<i32> = vrs
             .iter()
             .map(|vr| {
-                let (lo, hi) = self.t.ints.iter().find(|i| i.0 == *vr).map_or((0, 1), |i| (i.1, i.2));
+                let (lo, hi) = self
+                    .t
+                    .ints
+                    .iter()
+                    .find(|i| i.0 == *vr)
+                    .map_or((0, 1), |i| (i.1, i.2));
                 match rng.below(10) {
                     0 if lo > i32::MIN => {
                         wrong |= f == Call::SetInteger;
@@ -1122,14 +1322,19 @@ impl<'t> Fuzzer<'t> {
                         hi + 1
                     }
                     2 => rng.pick(&[2, -1, i32::MIN]).clamp(lo, hi),
-                    _ => lo.max(0).min(hi).saturating_add(rng.below(2) as i32).min(hi),
+                    _ => lo
+                        .max(0)
+                        .min(hi)
+                        .saturating_add(rng.below(2) as i32)
+                        .min(hi),
                 }
             })
             .collect();
         let text = CString::new("text").unwrap();
         let bad_utf8 = CString::from_vec_with_nul(b"\xc3\x28\0".to_vec()).unwrap();
-        let strings: Vec<*const c_char> =
-            (0..n).map(|_| rng.pick(&[text.as_ptr(), null(), bad_utf8.as_ptr()])).collect();
+        let strings: Vec<*const c_char> = (0..n)
+            .map(|_| rng.pick(&[text.as_ptr(), null(), bad_utf8.as_ptr()]))
+            .collect();
         let null_vr = n > 0 && rng.percent(3);
         let null_value = n > 0 && rng.percent(3);
         wrong |= null_vr || null_value;
@@ -1138,9 +1343,24 @@ impl<'t> Fuzzer<'t> {
         // SAFETY: arrays are NULL or of length `n`; strings NULL or NUL-terminated.
         let status = unsafe {
             match f {
-                Call::SetInteger => (fs.fmi2SetInteger)(to.c, vr_ptr, n, if null_value { null() } else { ints.as_ptr() }),
-                Call::SetBoolean => (fs.fmi2SetBoolean)(to.c, vr_ptr, n, if null_value { null() } else { ints.as_ptr() }),
-                _ => (fs.fmi2SetString)(to.c, vr_ptr, n, if null_value { null() } else { strings.as_ptr() }),
+                Call::SetInteger => (fs.fmi2SetInteger)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value { null() } else { ints.as_ptr() },
+                ),
+                Call::SetBoolean => (fs.fmi2SetBoolean)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value { null() } else { ints.as_ptr() },
+                ),
+                _ => (fs.fmi2SetString)(
+                    to.c,
+                    vr_ptr,
+                    n,
+                    if null_value { null() } else { strings.as_ptr() },
+                ),
             }
         };
         self.args = format!("vr {:?} = {:?}", &vrs[..n.min(8)], &ints[..n.min(8)]);
@@ -1173,7 +1393,20 @@ impl<'t> Fuzzer<'t> {
         } else if legal {
             rng.pick(&[1e-4, 5e-4, 1e-3, 1e-3, 2e-3, 2e-3, 5e-3, 5e-3, 0.02, 0.1])
         } else {
-            rng.pick(&[1e-4, 1e-3, 1e-3, 1e-2, 1e-12, 0.1, 0.0, -0.0, -1e-3, f64::NAN, f64::INFINITY, f64::MIN_POSITIVE])
+            rng.pick(&[
+                1e-4,
+                1e-3,
+                1e-3,
+                1e-2,
+                1e-12,
+                0.1,
+                0.0,
+                -0.0,
+                -1e-3,
+                f64::NAN,
+                f64::INFINITY,
+                f64::MIN_POSITIVE,
+            ])
         };
         let base = now.unwrap_or(0.0);
         let t = match rng.below(if legal { 1 } else { 10 }) {
@@ -1215,17 +1448,42 @@ impl<'t> Fuzzer<'t> {
         // SAFETY: out-pointers are NULL or valid.
         let status = unsafe {
             match f {
-                Call::GetStatus => (fs.fmi2GetStatus)(to.c, kind, if null_value { null_mut() } else { &mut status_v }),
-                Call::GetRealStatus => (fs.fmi2GetRealStatus)(to.c, kind, if null_value { null_mut() } else { &mut real_v }),
-                Call::GetIntegerStatus => (fs.fmi2GetIntegerStatus)(to.c, kind, if null_value { null_mut() } else { &mut int_v }),
-                Call::GetBooleanStatus => (fs.fmi2GetBooleanStatus)(to.c, kind, if null_value { null_mut() } else { &mut int_v }),
-                _ => (fs.fmi2GetStringStatus)(to.c, kind, if null_value { null_mut() } else { &mut str_v }),
+                Call::GetStatus => (fs.fmi2GetStatus)(
+                    to.c,
+                    kind,
+                    if null_value {
+                        null_mut()
+                    } else {
+                        &mut status_v
+                    },
+                ),
+                Call::GetRealStatus => (fs.fmi2GetRealStatus)(
+                    to.c,
+                    kind,
+                    if null_value { null_mut() } else { &mut real_v },
+                ),
+                Call::GetIntegerStatus => (fs.fmi2GetIntegerStatus)(
+                    to.c,
+                    kind,
+                    if null_value { null_mut() } else { &mut int_v },
+                ),
+                Call::GetBooleanStatus => (fs.fmi2GetBooleanStatus)(
+                    to.c,
+                    kind,
+                    if null_value { null_mut() } else { &mut int_v },
+                ),
+                _ => (fs.fmi2GetStringStatus)(
+                    to.c,
+                    kind,
+                    if null_value { null_mut() } else { &mut str_v },
+                ),
             }
         };
         // Steps are synchronous: only fmi2LastSuccessfulTime (Real) and fmi2Terminated
         // (Boolean) are available (§4.2.3), the rest is fmi2Discard.
         let exact = match (f, kind) {
-            (Call::GetRealStatus, ffi::fmi2LastSuccessfulTime) | (Call::GetBooleanStatus, ffi::fmi2Terminated) => OK,
+            (Call::GetRealStatus, ffi::fmi2LastSuccessfulTime)
+            | (Call::GetBooleanStatus, ffi::fmi2Terminated) => OK,
             _ => DISCARD,
         };
         let phase = to.slot.map(|i| self.slots[i].phase);
@@ -1251,9 +1509,23 @@ impl<'t> Fuzzer<'t> {
         // SAFETY: arrays are NULL or of length `n`.
         let status = unsafe {
             if f == Call::GetDirectionalDerivative {
-                (self.t.f.fmi2GetDirectionalDerivative)(to.c, p(&vrs), n, p(&vrs), n, known.as_ptr(), out.as_mut_ptr())
+                (self.t.f.fmi2GetDirectionalDerivative)(
+                    to.c,
+                    p(&vrs),
+                    n,
+                    p(&vrs),
+                    n,
+                    known.as_ptr(),
+                    out.as_mut_ptr(),
+                )
             } else {
-                (self.t.f.fmi2GetRealOutputDerivatives)(to.c, p(&vrs), n, orders.as_ptr(), out.as_mut_ptr())
+                (self.t.f.fmi2GetRealOutputDerivatives)(
+                    to.c,
+                    p(&vrs),
+                    n,
+                    orders.as_ptr(),
+                    out.as_mut_ptr(),
+                )
             }
         };
         // Neither is provided (providesDirectionalDerivative = false, maxOutputDerivativeOrder = 0).
@@ -1262,7 +1534,13 @@ impl<'t> Fuzzer<'t> {
 
     fn input_derivatives(&mut self, rng: &mut Rng) {
         let to = self.to(rng);
-        let inputs: Vec<u32> = self.t.reals.iter().filter(|r| r.input).map(|r| r.vr).collect();
+        let inputs: Vec<u32> = self
+            .t
+            .reals
+            .iter()
+            .filter(|r| r.input)
+            .map(|r| r.vr)
+            .collect();
         let (vrs, mut wrong) = self.vrs(rng, &inputs);
         let n = vrs.len();
         let orders: Vec<i32> = (0..n)
@@ -1291,7 +1569,11 @@ impl<'t> Fuzzer<'t> {
                 values.as_ptr(),
             )
         };
-        let exact = if self.t.can_interpolate { Some(OK) } else { Some(ERROR) };
+        let exact = if self.t.can_interpolate {
+            Some(OK)
+        } else {
+            Some(ERROR)
+        };
         self.settle(to, Call::SetRealInputDerivatives, status, wrong, exact);
     }
 
@@ -1299,9 +1581,18 @@ impl<'t> Fuzzer<'t> {
 
     /// A state pointer for slot `i`: mostly one of its own, else NULL, another instance's, a
     /// freed one or junk. The flag says it is certainly not a state of slot `i`.
-    fn state_for(&self, rng: &mut Rng, i: Option<usize>, junk: &mut [u64; 4]) -> (ffi::fmi2FMUstate, bool) {
+    fn state_for(
+        &self,
+        rng: &mut Rng,
+        i: Option<usize>,
+        junk: &mut [u64; 4],
+    ) -> (ffi::fmi2FMUstate, bool) {
         let own = i.map_or(&[][..], |i| &self.slots[i].states[..]);
-        let live: Vec<usize> = self.slots.iter().flat_map(|s| s.states.iter().map(|p| p.0 as usize)).collect();
+        let live: Vec<usize> = self
+            .slots
+            .iter()
+            .flat_map(|s| s.states.iter().map(|p| p.0 as usize))
+            .collect();
         match rng.below(100) {
             0..=74 if !own.is_empty() => (own[rng.below(own.len())].0, false),
             75..=79 => (null_mut(), true),
@@ -1318,7 +1609,10 @@ impl<'t> Fuzzer<'t> {
                     None => (null_mut(), true),
                 }
             }
-            88..=95 => match self.dead_states.get(rng.below(self.dead_states.len().max(1))) {
+            88..=95 => match self
+                .dead_states
+                .get(rng.below(self.dead_states.len().max(1)))
+            {
                 Some(&p) if !live.contains(&p) => (p as ffi::fmi2FMUstate, true),
                 _ => (junk.as_mut_ptr().cast(), true),
             },
@@ -1334,8 +1628,11 @@ impl<'t> Fuzzer<'t> {
     fn get_state_of(&mut self, rng: &mut Rng, to: To) {
         let mut junk = [0u64; 4];
         // Into a fresh NULL pointer, or overwriting a state (own, or certainly wrong).
-        let (mut state, mut wrong) =
-            if rng.percent(60) { (null_mut(), false) } else { self.state_for(rng, to.slot, &mut junk) };
+        let (mut state, mut wrong) = if rng.percent(60) {
+            (null_mut(), false)
+        } else {
+            self.state_for(rng, to.slot, &mut junk)
+        };
         if state.is_null() {
             wrong = false;
         }
@@ -1343,8 +1640,9 @@ impl<'t> Fuzzer<'t> {
         let null_out = rng.percent(4);
         // SAFETY: the out-pointer is NULL or valid; *state is NULL or a pointer the FMU must
         // recognise without dereferencing.
-        let status =
-            unsafe { (self.t.f.fmi2GetFMUstate)(to.c, if null_out { null_mut() } else { &mut state }) };
+        let status = unsafe {
+            (self.t.f.fmi2GetFMUstate)(to.c, if null_out { null_mut() } else { &mut state })
+        };
         let status = self.settle(to, Call::GetFMUstate, status, wrong || null_out, Some(OK));
         if status != OK && state != before {
             self.fail("a refused fmi2GetFMUstate changed *FMUstate".into());
@@ -1361,7 +1659,10 @@ impl<'t> Fuzzer<'t> {
                 if state != before {
                     self.fail("fmi2GetFMUstate did not overwrite the state in place".into());
                 }
-                s.states.iter_mut().filter(|p| p.0 == state).for_each(|p| p.1 = phase);
+                s.states
+                    .iter_mut()
+                    .filter(|p| p.0 == state)
+                    .for_each(|p| p.1 = phase);
             }
         }
     }
@@ -1381,8 +1682,15 @@ impl<'t> Fuzzer<'t> {
         let (state, wrong) = self.state_for(rng, to.slot, &mut junk);
         // SAFETY: `state` is a pointer the FMU must check before dereferencing.
         let status = unsafe { (self.t.f.fmi2SetFMUstate)(to.c, state) };
-        if let (OK, Some(i)) = (self.settle(to, Call::SetFMUstate, status, wrong, Some(OK)), to.slot) {
-            let phase = self.slots[i].states.iter().find(|p| p.0 == state).map(|p| p.1);
+        if let (OK, Some(i)) = (
+            self.settle(to, Call::SetFMUstate, status, wrong, Some(OK)),
+            to.slot,
+        ) {
+            let phase = self.slots[i]
+                .states
+                .iter()
+                .find(|p| p.0 == state)
+                .map(|p| p.1);
             match phase {
                 Some(p) => self.slots[i].phase = p,
                 None => self.fail("fmi2SetFMUstate accepted a state it did not hand out".into()),
@@ -1393,13 +1701,18 @@ impl<'t> Fuzzer<'t> {
     fn free_state(&mut self, rng: &mut Rng) {
         let to = self.to(rng);
         let mut junk = [0u64; 4];
-        let (mut state, wrong) = if rng.percent(5) { (null_mut(), false) } else { self.state_for(rng, to.slot, &mut junk) };
+        let (mut state, wrong) = if rng.percent(5) {
+            (null_mut(), false)
+        } else {
+            self.state_for(rng, to.slot, &mut junk)
+        };
         let wrong = wrong && !state.is_null();
         let null_out = rng.percent(4);
         let before = state;
         // SAFETY: as for fmi2SetFMUstate; the out-pointer is NULL or valid.
-        let status =
-            unsafe { (self.t.f.fmi2FreeFMUstate)(to.c, if null_out { null_mut() } else { &mut state }) };
+        let status = unsafe {
+            (self.t.f.fmi2FreeFMUstate)(to.c, if null_out { null_mut() } else { &mut state })
+        };
         let status = self.settle(to, Call::FreeFMUstate, status, wrong || null_out, Some(OK));
         if let (OK, Some(i)) = (status, to.slot) {
             if !state.is_null() {
@@ -1421,9 +1734,19 @@ impl<'t> Fuzzer<'t> {
         let null_size = f == Call::SerializedFMUstateSize && rng.percent(5);
         // SAFETY: `state` is checked by the FMU; the out-pointer is NULL or valid.
         let status = unsafe {
-            (self.t.f.fmi2SerializedFMUstateSize)(to.c, state, if null_size { null_mut() } else { &mut size })
+            (self.t.f.fmi2SerializedFMUstateSize)(
+                to.c,
+                state,
+                if null_size { null_mut() } else { &mut size },
+            )
         };
-        let status = self.settle(to, Call::SerializedFMUstateSize, status, wrong || null_size, Some(OK));
+        let status = self.settle(
+            to,
+            Call::SerializedFMUstateSize,
+            status,
+            wrong || null_size,
+            Some(OK),
+        );
         if f == Call::SerializedFMUstateSize || status != OK {
             return;
         }
@@ -1440,16 +1763,31 @@ impl<'t> Fuzzer<'t> {
             (self.t.f.fmi2SerializeFMUstate)(
                 to.c,
                 state,
-                if null_bytes { null_mut() } else { bytes.as_mut_ptr().cast() },
+                if null_bytes {
+                    null_mut()
+                } else {
+                    bytes.as_mut_ptr().cast()
+                },
                 room,
             )
         };
-        if self.settle(to, Call::SerializeFMUstate, status, short || null_bytes, Some(OK)) == OK {
+        if self.settle(
+            to,
+            Call::SerializeFMUstate,
+            status,
+            short || null_bytes,
+            Some(OK),
+        ) == OK
+        {
             if &bytes[..4] != b"SFMU" || bytes[size..room].iter().any(|b| *b != 0x5a) {
                 self.fail("fmi2SerializeFMUstate wrote a bad header or beyond its size".into());
             }
             bytes.truncate(size);
-            let phase = self.slots[i].states.iter().find(|p| p.0 == state).map_or(Phase::Error, |p| p.1);
+            let phase = self.slots[i]
+                .states
+                .iter()
+                .find(|p| p.0 == state)
+                .map_or(Phase::Error, |p| p.1);
             if self.blobs.len() < 16 {
                 self.blobs.push((bytes, phase));
             } else {
@@ -1461,7 +1799,8 @@ impl<'t> Fuzzer<'t> {
 
     fn deserialize(&mut self, rng: &mut Rng) {
         let to = self.to(rng);
-        let blob = (!self.blobs.is_empty()).then(|| self.blobs[rng.below(self.blobs.len())].clone());
+        let blob =
+            (!self.blobs.is_empty()).then(|| self.blobs[rng.below(self.blobs.len())].clone());
         let (bytes, wrong, phase) = match (rng.below(100), blob) {
             (0..=54, Some((b, p))) => (b, false, Some(p)),
             (55..=64, Some((mut b, _))) => {
@@ -1495,8 +1834,11 @@ impl<'t> Fuzzer<'t> {
             }
         };
         let mut junk = [0u64; 4];
-        let (mut state, mut wrong_out) =
-            if rng.percent(70) { (null_mut(), false) } else { self.state_for(rng, to.slot, &mut junk) };
+        let (mut state, mut wrong_out) = if rng.percent(70) {
+            (null_mut(), false)
+        } else {
+            self.state_for(rng, to.slot, &mut junk)
+        };
         if state.is_null() {
             wrong_out = false;
         }
@@ -1507,7 +1849,11 @@ impl<'t> Fuzzer<'t> {
         let status = unsafe {
             (self.t.f.fmi2DeSerializeFMUstate)(
                 to.c,
-                if null_bytes || bytes.is_empty() { null() } else { bytes.as_ptr().cast() },
+                if null_bytes || bytes.is_empty() {
+                    null()
+                } else {
+                    bytes.as_ptr().cast()
+                },
                 bytes.len(),
                 if null_out { null_mut() } else { &mut state },
             )
@@ -1533,7 +1879,10 @@ impl<'t> Fuzzer<'t> {
             if before.is_null() {
                 s.states.push((state, phase));
             } else {
-                s.states.iter_mut().filter(|p| p.0 == state).for_each(|p| p.1 = phase);
+                s.states
+                    .iter_mut()
+                    .filter(|p| p.0 == state)
+                    .for_each(|p| p.1 = phase);
             }
         }
     }
@@ -1547,17 +1896,31 @@ fn legal_run(target: &Target, c: ffi::fmi2Component, callbacks: &Callbacks) -> V
     let must = |s: i32, what: &str| assert_eq!(s, OK, "legal run: {what}: {:?}", callbacks.log());
     // SAFETY: `c` is a live instance; every array has the length passed.
     unsafe {
-        must((f.fmi2SetupExperiment)(c, ffi::fmi2False, 0.0, 0.0, ffi::fmi2False, 0.0), "setup");
+        must(
+            (f.fmi2SetupExperiment)(c, ffi::fmi2False, 0.0, 0.0, ffi::fmi2False, 0.0),
+            "setup",
+        );
         must((f.fmi2EnterInitializationMode)(c), "enter");
         must((f.fmi2ExitInitializationMode)(c), "exit");
         let mut t = 0.0;
         for k in 0..=LEGAL_STEPS {
             let mut reals = vec![f64::NAN; target.outputs.len()];
-            must((f.fmi2GetReal)(c, target.outputs.as_ptr(), reals.len(), reals.as_mut_ptr()), "get");
-            assert!(reals.iter().all(|x| x.is_finite()), "legal run: non-finite output {reals:?}");
+            must(
+                (f.fmi2GetReal)(c, target.outputs.as_ptr(), reals.len(), reals.as_mut_ptr()),
+                "get",
+            );
+            assert!(
+                reals.iter().all(|x| x.is_finite()),
+                "legal run: non-finite output {reals:?}"
+            );
             let mut bools = vec![0; target.bool_outputs.len()];
             must(
-                (f.fmi2GetBoolean)(c, target.bool_outputs.as_ptr(), bools.len(), bools.as_mut_ptr()),
+                (f.fmi2GetBoolean)(
+                    c,
+                    target.bool_outputs.as_ptr(),
+                    bools.len(),
+                    bools.as_mut_ptr(),
+                ),
                 "get",
             );
             out.extend(reals.iter().map(|x| x.to_bits()));
@@ -1567,7 +1930,10 @@ fn legal_run(target: &Target, c: ffi::fmi2Component, callbacks: &Callbacks) -> V
             }
             let (vrs, values): (Vec<u32>, Vec<f64>) =
                 target.inputs.iter().map(|(vr, s)| (*vr, s(t))).unzip();
-            must((f.fmi2SetReal)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()), "set");
+            must(
+                (f.fmi2SetReal)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()),
+                "set",
+            );
             must((f.fmi2DoStep)(c, t, LEGAL_H, ffi::fmi2True), "step");
             t += LEGAL_H;
         }
@@ -1586,7 +1952,10 @@ fn get_status(phase: Phase) -> Option<i32> {
 fn check_log(log: &[LogRecord], s: &Slot, function: &str, status: i32) -> Option<String> {
     use fmi_import::Status;
     if let Some(r) = log.iter().find(|r| r.instance_name != s.name) {
-        return Some(format!("a record names instance {:?}, not {:?}", r.instance_name, s.name));
+        return Some(format!(
+            "a record names instance {:?}, not {:?}",
+            r.instance_name, s.name
+        ));
     }
     if let Some(r) = log.iter().find(|r| r.message.contains("panic")) {
         return Some(format!("a panic was caught: {r:?}"));
@@ -1596,18 +1965,20 @@ fn check_log(log: &[LogRecord], s: &Slot, function: &str, status: i32) -> Option
             .any(|r| r.status == st && r.category == category && r.message.contains(function))
     };
     match status {
-        ERROR if s.can_log && !has(Status::Error, "logStatusError") => {
-            Some(format!("{function} returned fmi2Error without logging it: {log:?}"))
-        }
+        ERROR if s.can_log && !has(Status::Error, "logStatusError") => Some(format!(
+            "{function} returned fmi2Error without logging it: {log:?}"
+        )),
         DISCARD if s.can_log && s.discard_logged() && !has(Status::Discard, "logStatusDiscard") => {
-            Some(format!("{function} returned fmi2Discard without logging it: {log:?}"))
+            Some(format!(
+                "{function} returned fmi2Discard without logging it: {log:?}"
+            ))
         }
-        DISCARD if !s.discard_logged() && log.iter().any(|r| r.status == Status::Discard) => {
-            Some(format!("{function} logged a Discard with logStatusDiscard off: {log:?}"))
-        }
-        OK if log.iter().any(|r| r.status == Status::Error) => {
-            Some(format!("{function} returned OK but logged an error: {log:?}"))
-        }
+        DISCARD if !s.discard_logged() && log.iter().any(|r| r.status == Status::Discard) => Some(
+            format!("{function} logged a Discard with logStatusDiscard off: {log:?}"),
+        ),
+        OK if log.iter().any(|r| r.status == Status::Error) => Some(format!(
+            "{function} returned OK but logged an error: {log:?}"
+        )),
         _ => None,
     }
 }

@@ -66,7 +66,9 @@ fn bench() -> Result<(), String> {
         let setup = Instant::now();
         let sim = scenario.instantiate().map_err(|e| e.to_string())?;
         let setup = setup.elapsed();
-        let result = sim.run(&scenario.experiment, &options).map_err(|e| e.to_string())?;
+        let result = sim
+            .run(&scenario.experiment, &options)
+            .map_err(|e| e.to_string())?;
         let s = &result.stats;
         let wall = s.simulation;
         best = best.min(wall);
@@ -110,7 +112,9 @@ fn bench() -> Result<(), String> {
         .ok_or_else(|| format!("{} has no FMU named {CONTROLLER}", scenario_path.display()))?;
     let controller = Slave::open(CONTROLLER, &component.fmu).map_err(|e| e.to_string())?;
     for p in &component.parameters {
-        controller.set(&p.name, &p.value).map_err(|e| e.to_string())?;
+        controller
+            .set(&p.name, &p.value)
+            .map_err(|e| e.to_string())?;
     }
     let inst = controller.instance();
     let vr = |name: &str| {
@@ -130,9 +134,18 @@ fn bench() -> Result<(), String> {
             Err(format!("controller {what} returned {s:?}"))
         }
     };
-    ok(inst.setup_experiment(None, 0.0, Some(stop)), "fmi2SetupExperiment")?;
-    ok(inst.enter_initialization_mode(), "fmi2EnterInitializationMode")?;
-    ok(inst.exit_initialization_mode(), "fmi2ExitInitializationMode")?;
+    ok(
+        inst.setup_experiment(None, 0.0, Some(stop)),
+        "fmi2SetupExperiment",
+    )?;
+    ok(
+        inst.enter_initialization_mode(),
+        "fmi2EnterInitializationMode",
+    )?;
+    ok(
+        inst.exit_initialization_mode(),
+        "fmi2ExitInitializationMode",
+    )?;
     let mut i_v = [0.0];
     let mut checksum = 0.0;
     let began = Instant::now();
@@ -140,7 +153,9 @@ fn bench() -> Result<(), String> {
         let t = n as f64 * h;
         let x = [0.1 + 1e-4 * (n % 100) as f64 * 1e-2, 0.0];
         let set = inst.set_real(&inputs, &x).map_err(|e| e.to_string())?;
-        let get = inst.get_real(&output, &mut i_v).map_err(|e| e.to_string())?;
+        let get = inst
+            .get_real(&output, &mut i_v)
+            .map_err(|e| e.to_string())?;
         let step = inst.do_step(t, h, true);
         if !(set.is_ok_or_warning() && get.is_ok_or_warning() && step.is_ok_or_warning()) {
             return Err(format!(

@@ -26,9 +26,14 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(scenario: &Scenario) -> Result<RunResult, String> {
-    let options = RunOptions { progress: Progress::Never, timing: cosim::Timing::PerCall, ..RunOptions::default() };
+    let options = RunOptions {
+        progress: Progress::Never,
+        timing: cosim::Timing::PerCall,
+        ..RunOptions::default()
+    };
     let sim = scenario.instantiate().map_err(|e| e.to_string())?;
-    sim.run(&scenario.experiment, &options).map_err(|e| e.to_string())
+    sim.run(&scenario.experiment, &options)
+        .map_err(|e| e.to_string())
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -40,7 +45,9 @@ fn median(v: &mut [f64]) -> f64 {
 fn json_number(s: &str, key: &str) -> Option<f64> {
     let pat = format!("\"{key}\":");
     let rest = s[s.find(&pat)? + pat.len()..].trim_start();
-    let end = rest.find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c))).unwrap_or(rest.len());
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
+        .unwrap_or(rest.len());
     rest[..end].parse().ok()
 }
 
@@ -50,12 +57,23 @@ fn bench() -> Result<(), String> {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
-            "-n" => runs = args.next().and_then(|v| v.parse().ok()).filter(|&n| n > 0).ok_or("-n needs a positive integer")?,
+            "-n" => {
+                runs = args
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|&n| n > 0)
+                    .ok_or("-n needs a positive integer")?
+            }
             "--no-scipy" => scipy = false,
-            other => return Err(format!("unknown argument {other:?}; usage: bench_stewart [-n RUNS] [--no-scipy]")),
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?}; usage: bench_stewart [-n RUNS] [--no-scipy]"
+                ))
+            }
         }
     }
-    let stewart = Scenario::load(Path::new("scenarios/stewart_combined.toml")).map_err(|e| e.to_string())?;
+    let stewart =
+        Scenario::load(Path::new("scenarios/stewart_combined.toml")).map_err(|e| e.to_string())?;
     let fig8 = Scenario::load(Path::new("scenarios/fig8.toml")).map_err(|e| e.to_string())?;
     let (mut s_walls, mut f_walls, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let mut last = None;
@@ -70,7 +88,9 @@ fn bench() -> Result<(), String> {
     }
     let r = last.ok_or("no run")?;
     let (s_med, f_med) = (median(&mut s_walls), median(&mut f_walls));
-    println!("Stewart combined motion, 1 s at 1 ms, Rust master ({runs} runs interleaved with Fig. 8):");
+    println!(
+        "Stewart combined motion, 1 s at 1 ms, Rust master ({runs} runs interleaved with Fig. 8):"
+    );
     println!(
         "  loop: median {:.2} ms per simulated second (best {:.2} ms; real-time factor {:.0}); aim ≤ 25 ms: {}",
         s_med * 1e3,
@@ -84,13 +104,26 @@ fn bench() -> Result<(), String> {
         .iter()
         .map(|t| {
             let per = |d: Duration| d.as_secs_f64() * 1e6 / r.stats.steps.max(1) as f64;
-            format!("{} doStep {:.2} µs + get/set {:.2} µs per step", t.slave, per(t.do_step), per(t.get_set))
+            format!(
+                "{} doStep {:.2} µs + get/set {:.2} µs per step",
+                t.slave,
+                per(t.do_step),
+                per(t.get_set)
+            )
         })
         .collect();
     println!("  split (last run): {}", split.join(", "));
-    let ctrl = r.stats.per_slave.iter().find(|t| t.slave == cosim::CONTROLLER).map(|t| t.do_step.as_secs_f64() * 1e6 / r.stats.steps.max(1) as f64);
+    let ctrl = r
+        .stats
+        .per_slave
+        .iter()
+        .find(|t| t.slave == cosim::CONTROLLER)
+        .map(|t| t.do_step.as_secs_f64() * 1e6 / r.stats.steps.max(1) as f64);
     if let Some(c) = ctrl {
-        println!("  controller doStep: {c:.2} µs; aim < 5 µs: {}", if c < 5.0 { "MET" } else { "NOT MET" });
+        println!(
+            "  controller doStep: {c:.2} µs; aim < 5 µs: {}",
+            if c < 5.0 { "MET" } else { "NOT MET" }
+        );
     }
     let ratio = median(&mut ratios);
     println!(
@@ -107,12 +140,19 @@ fn bench() -> Result<(), String> {
         println!("  scipy: skipped (.venv/bin/python is missing; run scripts/venv.sh)");
         return Ok(());
     }
-    let out = Command::new(python).args(["python/bench_stewart.py", "--json"]).output().map_err(|e| e.to_string())?;
+    let out = Command::new(python)
+        .args(["python/bench_stewart.py", "--json"])
+        .output()
+        .map_err(|e| e.to_string())?;
     if !out.status.success() {
-        return Err(format!("python/bench_stewart.py failed: {}", String::from_utf8_lossy(&out.stderr)));
+        return Err(format!(
+            "python/bench_stewart.py failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
     }
     let line = String::from_utf8_lossy(&out.stdout);
-    let wall = json_number(&line, "wall_per_simulated_s").ok_or("no wall_per_simulated_s from bench_stewart.py")?;
+    let wall = json_number(&line, "wall_per_simulated_s")
+        .ok_or("no wall_per_simulated_s from bench_stewart.py")?;
     let rust_after = run(&stewart)?.stats.simulation.as_secs_f64();
     println!(
         "  scipy platform (Radau, the FMU's tolerances) + StewartController.fmu through fmpy: {:.0} ms per simulated second; \

@@ -10,11 +10,18 @@ use super::*;
 
 /// The model description inside an `.fmu` archive.
 fn archive_model_description(bytes: &[u8], shown: &Path) -> Result<ModelDescription> {
-    let fail = |message: String| Error::Coupling { message: format!("{}: {message}", shown.display()) };
-    let mut zip = zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| fail(format!("not a zip archive: {e}")))?;
-    let mut entry = zip.by_name("modelDescription.xml").map_err(|e| fail(format!("no modelDescription.xml: {e}")))?;
+    let fail = |message: String| Error::Coupling {
+        message: format!("{}: {message}", shown.display()),
+    };
+    let mut zip = zip::ZipArchive::new(Cursor::new(bytes))
+        .map_err(|e| fail(format!("not a zip archive: {e}")))?;
+    let mut entry = zip
+        .by_name("modelDescription.xml")
+        .map_err(|e| fail(format!("no modelDescription.xml: {e}")))?;
     let mut text = String::new();
-    entry.read_to_string(&mut text).map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
+    entry
+        .read_to_string(&mut text)
+        .map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
     model_description::read::from_xml(&text).map_err(|e| fail(e.to_string()))
 }
 
@@ -29,7 +36,11 @@ struct Part<'a> {
 
 impl Part<'_> {
     fn kind(&self, name: &str) -> Option<&VariableKind> {
-        self.md.model_variables.iter().find(|v| v.name == name).map(|v| &v.kind)
+        self.md
+            .model_variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| &v.kind)
     }
 }
 
@@ -54,7 +65,11 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
     let mut parts: Vec<Part<'_>> = Vec::new();
     let mut files: Vec<(String, PathBuf, Vec<u8>)> = Vec::new();
     for c in &system.components {
-        let file = c.fmu.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+        let file = c
+            .fmu
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let path = match fmu_dir {
             Some(d) => d.join(&file),
             None => c.fmu.clone(),
@@ -63,24 +78,53 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
         let bytes = match files.iter().find(|(e, _, _)| *e == entry) {
             Some((_, p, bytes)) if *p == path => bytes.clone(),
             Some((_, p, _)) => {
-                return Err(err(c.at, format!("two FMUs are named {file}: {} and {}", p.display(), path.display())))
+                return Err(err(
+                    c.at,
+                    format!(
+                        "two FMUs are named {file}: {} and {}",
+                        p.display(),
+                        path.display()
+                    ),
+                ))
             }
             None => {
-                let bytes = std::fs::read(&path).map_err(io_error(|| format!("FMU {}: cannot read {}", c.name, path.display())))?;
+                let bytes = std::fs::read(&path).map_err(io_error(|| {
+                    format!("FMU {}: cannot read {}", c.name, path.display())
+                }))?;
                 files.push((entry.clone(), path.clone(), bytes.clone()));
                 bytes
             }
         };
         let md = archive_model_description(&bytes, &path)?;
-        parts.push(Part { component: c, md, entry, connectors: Vec::new() });
+        parts.push(Part {
+            component: c,
+            md,
+            entry,
+            connectors: Vec::new(),
+        });
     }
     for conn in &system.connections {
-        for (r, kind) in [(&conn.value.from, ConnectorKind::Output), (&conn.value.to, ConnectorKind::Input)] {
+        for (r, kind) in [
+            (&conn.value.from, ConnectorKind::Output),
+            (&conn.value.to, ConnectorKind::Input),
+        ] {
             let Some(part) = parts.iter_mut().find(|p| p.component.name == r.slave) else {
-                return Err(err(conn.at, format!("connection {}: no FMU instance named {:?}", conn.value, r.slave)));
+                return Err(err(
+                    conn.at,
+                    format!(
+                        "connection {}: no FMU instance named {:?}",
+                        conn.value, r.slave
+                    ),
+                ));
             };
             if part.kind(&r.variable).is_none() {
-                return Err(err(conn.at, format!("connection {}: FMU {} has no variable {:?}", conn.value, part.entry, r.variable)));
+                return Err(err(
+                    conn.at,
+                    format!(
+                        "connection {}: FMU {} has no variable {:?}",
+                        conn.value, part.entry, r.variable
+                    ),
+                ));
             }
             if !part.connectors.iter().any(|(n, _)| *n == r.variable) {
                 part.connectors.push((r.variable.clone(), kind));
@@ -101,7 +145,10 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
         s.push_str(&format!(" description=\"{}\"", xml::escape(d)));
     }
     s.push_str(" generationTool=\"cosim export-ssp\">\n");
-    s.push_str(&format!("  <ssd:System name=\"{}\">\n    <ssd:Elements>\n", xml::escape(name)));
+    s.push_str(&format!(
+        "  <ssd:System name=\"{}\">\n    <ssd:Elements>\n",
+        xml::escape(name)
+    ));
     let mut enumerations: Vec<(String, Vec<(String, i32)>)> = Vec::new();
     for part in &parts {
         let c = part.component;
@@ -135,7 +182,9 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
             ));
             for p in &c.parameters {
                 let (value, description) = parameter_value(part, p).map_err(|m| err(p.at, m))?;
-                let description = description.map(|d| format!(" description=\"{}\"", xml::escape(&d))).unwrap_or_default();
+                let description = description
+                    .map(|d| format!(" description=\"{}\"", xml::escape(&d)))
+                    .unwrap_or_default();
                 s.push_str(&format!(
                     "                  <ssv:Parameter name=\"{}\"{description}>{value}</ssv:Parameter>\n",
                     xml::escape(&p.name)
@@ -165,9 +214,15 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
     if !enumerations.is_empty() {
         s.push_str("  <ssd:Enumerations>\n");
         for (n, list) in &enumerations {
-            s.push_str(&format!("    <ssc:Enumeration name=\"{}\">\n", xml::escape(n)));
+            s.push_str(&format!(
+                "    <ssc:Enumeration name=\"{}\">\n",
+                xml::escape(n)
+            ));
             for (item, value) in list {
-                s.push_str(&format!("      <ssc:Item name=\"{}\" value=\"{value}\"/>\n", xml::escape(item)));
+                s.push_str(&format!(
+                    "      <ssc:Item name=\"{}\" value=\"{value}\"/>\n",
+                    xml::escape(item)
+                ));
             }
             s.push_str("    </ssc:Enumeration>\n");
         }
@@ -184,14 +239,19 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
         write_double(step)
     ));
     for o in &system.outputs {
-        s.push_str(&format!("          <cosim:Record variable=\"{}\"/>\n", xml::escape(&o.value.to_string())));
+        s.push_str(&format!(
+            "          <cosim:Record variable=\"{}\"/>\n",
+            xml::escape(&o.value.to_string())
+        ));
     }
     s.push_str("        </cosim:Experiment>\n      </ssc:Annotation>\n");
     s.push_str(&format!(
         "      <ssc:Annotation type=\"{OSP_ANNOTATION}\">\n        <osp:Algorithm>\n          <osp:FixedStepAlgorithm baseStepSize=\"{}\"/>\n        </osp:Algorithm>\n      </ssc:Annotation>\n",
         write_double(step)
     ));
-    s.push_str("    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n</ssd:SystemStructureDescription>\n");
+    s.push_str(
+        "    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n</ssd:SystemStructureDescription>\n",
+    );
 
     write_zip(out, &s, &files)
 }
@@ -199,36 +259,61 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
 /// The items of enumeration type `name`.
 fn items(md: &ModelDescription, name: &str) -> Vec<(String, i32)> {
     match md.simple_type(name).map(|t| &t.kind) {
-        Some(SimpleTypeKind::Enumeration { items, .. }) => items.iter().map(|i| (i.name.clone(), i.value)).collect(),
+        Some(SimpleTypeKind::Enumeration { items, .. }) => {
+            items.iter().map(|i| (i.name.clone(), i.value)).collect()
+        }
         _ => Vec::new(),
     }
 }
 
 /// The `ssv:` value element of a parameter, typed by the FMU's variable, and the
 /// description to write with it (an enumeration item's name).
-fn parameter_value(part: &Part<'_>, p: &Parameter) -> std::result::Result<(String, Option<String>), String> {
+fn parameter_value(
+    part: &Part<'_>,
+    p: &Parameter,
+) -> std::result::Result<(String, Option<String>), String> {
     let Some(kind) = part.kind(&p.name) else {
         return Err(format!("FMU {} has no variable {:?}", part.entry, p.name));
     };
-    let mismatch = || format!("type mismatch: cannot set a {} on {} {:?} of FMU {}", p.value.describe(), kind.type_name(), p.name, part.entry);
+    let mismatch = || {
+        format!(
+            "type mismatch: cannot set a {} on {} {:?} of FMU {}",
+            p.value.describe(),
+            kind.type_name(),
+            p.name,
+            part.entry
+        )
+    };
     let value = |ty: &str, v: String| format!("<ssv:{ty} value=\"{}\"/>", xml::escape(&v));
     Ok(match (kind, &p.value) {
         (VariableKind::Real { .. }, Value::Real(x)) => (value("Real", write_double(*x)), None),
-        (VariableKind::Real { .. }, Value::Integer(n)) => (value("Real", write_double(f64::from(*n))), None),
-        (VariableKind::Integer { .. }, Value::Integer(n)) => (value("Integer", n.to_string()), None),
-        (VariableKind::Boolean { .. }, Value::Boolean(b)) => (value("Boolean", b.to_string()), None),
+        (VariableKind::Real { .. }, Value::Integer(n)) => {
+            (value("Real", write_double(f64::from(*n))), None)
+        }
+        (VariableKind::Integer { .. }, Value::Integer(n)) => {
+            (value("Integer", n.to_string()), None)
+        }
+        (VariableKind::Boolean { .. }, Value::Boolean(b)) => {
+            (value("Boolean", b.to_string()), None)
+        }
         (VariableKind::String { .. }, Value::Enum(t)) => (value("String", t.clone()), None),
         (VariableKind::Enumeration { declared_type, .. }, Value::Enum(item)) => {
             let list = items(&part.md, declared_type);
             let Some((_, n)) = list.iter().find(|(i, _)| i == item) else {
-                return Err(format!("{item:?} is not an item of enumeration {declared_type} of FMU {}", part.entry));
+                return Err(format!(
+                    "{item:?} is not an item of enumeration {declared_type} of FMU {}",
+                    part.entry
+                ));
             };
             (value("Integer", n.to_string()), Some(item.clone()))
         }
         (VariableKind::Enumeration { declared_type, .. }, Value::Integer(n)) => {
             let list = items(&part.md, declared_type);
             let Some((item, _)) = list.iter().find(|(_, v)| v == n) else {
-                return Err(format!("{n} is not a value of enumeration {declared_type} of FMU {}", part.entry));
+                return Err(format!(
+                    "{n} is not a value of enumeration {declared_type} of FMU {}",
+                    part.entry
+                ));
             };
             (value("Integer", n.to_string()), Some(item.clone()))
         }
@@ -241,19 +326,33 @@ fn parameter_value(part: &Part<'_>, p: &Parameter) -> std::result::Result<(Strin
 fn write_zip(out: &Path, ssd: &str, files: &[(String, PathBuf, Vec<u8>)]) -> Result<()> {
     use zip::write::SimpleFileOptions;
     use zip::{CompressionMethod, DateTime, ZipWriter};
-    let fail = |e: String| Error::Io { context: format!("cannot write {}", out.display()), source: std::io::Error::other(e) };
+    let fail = |e: String| Error::Io {
+        context: format!("cannot write {}", out.display()),
+        source: std::io::Error::other(e),
+    };
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io_error(|| format!("cannot create {}", dir.display())))?;
+        std::fs::create_dir_all(dir)
+            .map_err(io_error(|| format!("cannot create {}", dir.display())))?;
     }
     let mut buffer = Cursor::new(Vec::new());
     let mut zip = ZipWriter::new(&mut buffer);
-    let options = SimpleFileOptions::default().last_modified_time(DateTime::default()).unix_permissions(0o644);
-    let mut entries: Vec<(&str, &[u8], CompressionMethod)> = vec![(SSD_ENTRY, ssd.as_bytes(), CompressionMethod::Deflated)];
-    entries.extend(files.iter().map(|(e, _, b)| (e.as_str(), b.as_slice(), CompressionMethod::Stored)));
+    let options = SimpleFileOptions::default()
+        .last_modified_time(DateTime::default())
+        .unix_permissions(0o644);
+    let mut entries: Vec<(&str, &[u8], CompressionMethod)> =
+        vec![(SSD_ENTRY, ssd.as_bytes(), CompressionMethod::Deflated)];
+    entries.extend(
+        files
+            .iter()
+            .map(|(e, _, b)| (e.as_str(), b.as_slice(), CompressionMethod::Stored)),
+    );
     for (name, bytes, method) in entries {
-        zip.start_file(name, options.compression_method(method)).map_err(|e| fail(format!("{name}: {e}")))?;
-        zip.write_all(bytes).map_err(|e| fail(format!("{name}: {e}")))?;
+        zip.start_file(name, options.compression_method(method))
+            .map_err(|e| fail(format!("{name}: {e}")))?;
+        zip.write_all(bytes)
+            .map_err(|e| fail(format!("{name}: {e}")))?;
     }
     zip.finish().map_err(|e| fail(e.to_string()))?;
-    std::fs::write(out, buffer.into_inner()).map_err(io_error(|| format!("cannot write {}", out.display())))
+    std::fs::write(out, buffer.into_inner())
+        .map_err(io_error(|| format!("cannot write {}", out.display())))
 }

@@ -58,7 +58,9 @@ use std::sync::Arc;
 use crate::error::{io_error, Error, Result};
 use crate::master::{Connection, Experiment, VarRef};
 use crate::slave::{TempDir, VarType};
-use crate::system::{Component, Connector, ConnectorKind, Located, Location, Parameter, System, Unpacked};
+use crate::system::{
+    Component, Connector, ConnectorKind, Located, Location, Parameter, System, Unpacked,
+};
 use crate::Value;
 use xml::{Node, Ns};
 
@@ -84,13 +86,18 @@ pub struct Options {
 
 /// Is this the path of an SSP file (`.ssp` archive or `.ssd` description)?
 pub fn is_ssp(path: &Path) -> bool {
-    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
 }
 
 /// Reads an `.ssp` archive or an `.ssd` file into a [`System`] and [checks](System::check)
 /// it. Errors name the file (`x.ssp/SystemStructure.ssd`), line, column and element.
 pub fn load(path: &Path, options: &Options) -> Result<System> {
-    let is_archive = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
+    let is_archive = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp"));
     let (base, shown, unpacked) = if is_archive {
         let dir = TempDir::new("ssp")?;
         fmi_import::unpack(path, dir.path()).map_err(|e| Error::Scenario {
@@ -102,9 +109,17 @@ pub fn load(path: &Path, options: &Options) -> Result<System> {
         let base = dir.path().to_path_buf();
         (base, path.join(SSD_ENTRY), Some(Unpacked(Arc::new(dir))))
     } else {
-        (path.parent().unwrap_or(Path::new("")).to_path_buf(), path.to_path_buf(), None)
+        (
+            path.parent().unwrap_or(Path::new("")).to_path_buf(),
+            path.to_path_buf(),
+            None,
+        )
     };
-    let ssd = if is_archive { base.join(SSD_ENTRY) } else { path.to_path_buf() };
+    let ssd = if is_archive {
+        base.join(SSD_ENTRY)
+    } else {
+        path.to_path_buf()
+    };
     if is_archive && !ssd.is_file() {
         return Err(Error::Scenario {
             path: path.to_path_buf(),
@@ -114,7 +129,11 @@ pub fn load(path: &Path, options: &Options) -> Result<System> {
         });
     }
     let text = read_text(&ssd, &shown)?;
-    let reader = Reader { shown: &shown, base: &base, display_base: shown.parent().unwrap_or(Path::new("")) };
+    let reader = Reader {
+        shown: &shown,
+        base: &base,
+        display_base: shown.parent().unwrap_or(Path::new("")),
+    };
     let mut system = reader.system(&text, options)?;
     system.unpacked = unpacked;
     system.check()?;
@@ -122,7 +141,8 @@ pub fn load(path: &Path, options: &Options) -> Result<System> {
 }
 
 fn read_text(path: &Path, shown: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(io_error(|| format!("cannot read {}", shown.display())))?;
+    let bytes =
+        std::fs::read(path).map_err(io_error(|| format!("cannot read {}", shown.display())))?;
     String::from_utf8(bytes).map_err(|e| Error::Scenario {
         path: shown.to_path_buf(),
         line: 0,
@@ -146,7 +166,12 @@ fn xs_double(text: &str) -> Option<f64> {
         "INF" | "+INF" => Some(f64::INFINITY),
         "-INF" => Some(f64::NEG_INFINITY),
         "NaN" => Some(f64::NAN),
-        _ if t.chars().any(|c| c.is_ascii_alphabetic() && c != 'e' && c != 'E') => None,
+        _ if t
+            .chars()
+            .any(|c| c.is_ascii_alphabetic() && c != 'e' && c != 'E') =>
+        {
+            None
+        }
         _ => t.parse().ok(),
     }
 }
@@ -156,7 +181,11 @@ fn write_double(x: f64) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {
-        if x > 0.0 { "INF".into() } else { "-INF".into() }
+        if x > 0.0 {
+            "INF".into()
+        } else {
+            "-INF".into()
+        }
     } else if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -190,11 +219,19 @@ fn type_name(ty: &VarType) -> String {
 
 impl Reader<'_> {
     fn error(&self, at: Location, message: impl Into<String>) -> Error {
-        Error::Scenario { path: self.shown.to_path_buf(), line: at.line, column: at.column, message: message.into() }
+        Error::Scenario {
+            path: self.shown.to_path_buf(),
+            line: at.line,
+            column: at.column,
+            message: message.into(),
+        }
     }
 
     fn unsupported(&self, node: &Node, what: &str) -> Error {
-        self.error(node.at, format!("{}: not supported by cosim: {what}", node.tag()))
+        self.error(
+            node.at,
+            format!("{}: not supported by cosim: {what}", node.tag()),
+        )
     }
 
     fn system(&self, text: &str, options: &Options) -> Result<System> {
@@ -212,7 +249,10 @@ impl Reader<'_> {
         xml::check(&root).map_err(|e| self.error(e.at, e.message))?;
         let version = root.attr("version").unwrap_or("");
         if !version.starts_with("1.") {
-            return Err(self.error(root.at, format!("{}: version {version:?}: cosim reads SSP 1.0", root.tag())));
+            return Err(self.error(
+                root.at,
+                format!("{}: version {version:?}: cosim reads SSP 1.0", root.tag()),
+            ));
         }
         let ssd = &Ns::Ssd;
         // Present by the schema check.
@@ -220,8 +260,14 @@ impl Reader<'_> {
             return Err(self.error(root.at, format!("{} lacks <ssd:System>", root.tag())));
         };
         for (child, what) in [
-            ("Connectors", "connectors of the system itself (cosim runs a flat system of FMUs)"),
-            ("ParameterBindings", "parameter bindings of the system itself (bind them to its components)"),
+            (
+                "Connectors",
+                "connectors of the system itself (cosim runs a flat system of FMUs)",
+            ),
+            (
+                "ParameterBindings",
+                "parameter bindings of the system itself (bind them to its components)",
+            ),
             ("SignalDictionaries", "signal dictionaries"),
         ] {
             if let Some(n) = sys.child(ssd, child) {
@@ -229,11 +275,17 @@ impl Reader<'_> {
             }
         }
         let mut components = Vec::new();
-        for element in sys.child(ssd, "Elements").map(|e| e.children.as_slice()).unwrap_or(&[]) {
+        for element in sys
+            .child(ssd, "Elements")
+            .map(|e| e.children.as_slice())
+            .unwrap_or(&[])
+        {
             if element.is(ssd, "Component") {
                 components.push(self.component(element)?);
             } else if element.is(ssd, "System") {
-                return Err(self.unsupported(element, "nested systems (cosim runs a flat system of FMUs)"));
+                return Err(
+                    self.unsupported(element, "nested systems (cosim runs a flat system of FMUs)")
+                );
             } else {
                 return Err(self.unsupported(element, "signal dictionary references"));
             }
@@ -244,7 +296,11 @@ impl Reader<'_> {
             }
         }
         let mut connections = Vec::new();
-        for c in sys.child(ssd, "Connections").into_iter().flat_map(|n| n.all(ssd, "Connection")) {
+        for c in sys
+            .child(ssd, "Connections")
+            .into_iter()
+            .flat_map(|n| n.all(ssd, "Connection"))
+        {
             connections.push(self.connection(c, &components)?);
         }
         let (experiment, outputs) = self.experiment(&root, options, &components)?;
@@ -261,9 +317,12 @@ impl Reader<'_> {
 
     /// A file of the archive named by a `source` attribute (a relative URI reference).
     fn resource(&self, node: &Node, source: &str) -> Result<(PathBuf, PathBuf)> {
-        let bad = |why: &str| self.error(node.at, format!("{}: source {source:?}: {why}", node.tag()));
+        let bad =
+            |why: &str| self.error(node.at, format!("{}: source {source:?}: {why}", node.tag()));
         let scheme = source.split_once(':').is_some_and(|(s, _)| {
-            s.len() > 1 && s.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+            s.len() > 1
+                && s.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
         });
         if scheme || source.starts_with('/') || source.starts_with('\\') {
             return Err(bad("cosim reads FMUs and parameter files inside the archive: a relative path is needed"));
@@ -290,25 +349,51 @@ impl Reader<'_> {
         let name = node.attr("name").unwrap_or("").to_owned();
         let ty = node.attr("type").unwrap_or(FMU_TYPE);
         if ty != FMU_TYPE {
-            return Err(self.unsupported(node, &format!("components of type {ty:?} (cosim runs {FMU_TYPE:?})")));
+            return Err(self.unsupported(
+                node,
+                &format!("components of type {ty:?} (cosim runs {FMU_TYPE:?})"),
+            ));
         }
         if node.attr("implementation") == Some("ModelExchange") {
-            return Err(self.unsupported(node, "implementation=\"ModelExchange\" (cosim runs co-simulation FMUs)"));
+            return Err(self.unsupported(
+                node,
+                "implementation=\"ModelExchange\" (cosim runs co-simulation FMUs)",
+            ));
         }
         let (fmu, _) = self.resource(node, node.attr("source").unwrap_or(""))?;
         let mut connectors: Vec<Connector> = Vec::new();
-        for c in node.child(ssd, "Connectors").into_iter().flat_map(|n| n.all(ssd, "Connector")) {
+        for c in node
+            .child(ssd, "Connectors")
+            .into_iter()
+            .flat_map(|n| n.all(ssd, "Connector"))
+        {
             let connector = self.connector(c)?;
             if connectors.iter().any(|o| o.name == connector.name) {
-                return Err(self.error(c.at, format!("{}: component {name:?} declares two connectors of this name", c.tag())));
+                return Err(self.error(
+                    c.at,
+                    format!(
+                        "{}: component {name:?} declares two connectors of this name",
+                        c.tag()
+                    ),
+                ));
             }
             connectors.push(connector);
         }
         let mut parameters = Vec::new();
-        for b in node.child(ssd, "ParameterBindings").into_iter().flat_map(|n| n.all(ssd, "ParameterBinding")) {
+        for b in node
+            .child(ssd, "ParameterBindings")
+            .into_iter()
+            .flat_map(|n| n.all(ssd, "ParameterBinding"))
+        {
             parameters.extend(self.binding(b, &name, &connectors)?);
         }
-        Ok(Component { name, fmu, parameters, connectors, at: node.at })
+        Ok(Component {
+            name,
+            fmu,
+            parameters,
+            connectors,
+            at: node.at,
+        })
     }
 
     fn connector(&self, node: &Node) -> Result<Connector> {
@@ -334,21 +419,48 @@ impl Reader<'_> {
                 "Integer" => Some(VarType::Integer),
                 "Boolean" => Some(VarType::Boolean),
                 "String" => Some(VarType::String),
-                "Enumeration" => Some(VarType::Enumeration(c.attr("name").unwrap_or("").to_owned())),
-                "Binary" => return Err(self.unsupported(c, "Binary connectors (FMI 2.0 has no Binary type)")),
+                "Enumeration" => Some(VarType::Enumeration(
+                    c.attr("name").unwrap_or("").to_owned(),
+                )),
+                "Binary" => {
+                    return Err(
+                        self.unsupported(c, "Binary connectors (FMI 2.0 has no Binary type)")
+                    )
+                }
                 _ => continue,
             };
         }
-        Ok(Connector { name: node.attr("name").unwrap_or("").to_owned(), kind, ty, at: node.at })
+        Ok(Connector {
+            name: node.attr("name").unwrap_or("").to_owned(),
+            kind,
+            ty,
+            at: node.at,
+        })
     }
 
-    fn binding(&self, node: &Node, component: &str, connectors: &[Connector]) -> Result<Vec<Parameter>> {
+    fn binding(
+        &self,
+        node: &Node,
+        component: &str,
+        connectors: &[Connector],
+    ) -> Result<Vec<Parameter>> {
         let ssd = &Ns::Ssd;
-        if let Some(t) = node.attr("type").filter(|t| *t != "application/x-ssp-parameter-set") {
-            return Err(self.unsupported(node, &format!("parameter sources of type {t:?} (cosim reads application/x-ssp-parameter-set)")));
+        if let Some(t) = node
+            .attr("type")
+            .filter(|t| *t != "application/x-ssp-parameter-set")
+        {
+            return Err(self.unsupported(
+                node,
+                &format!(
+                    "parameter sources of type {t:?} (cosim reads application/x-ssp-parameter-set)"
+                ),
+            ));
         }
         if node.attr("sourceBase") == Some("component") {
-            return Err(self.unsupported(node, "sourceBase=\"component\" (parameter files inside the FMU)"));
+            return Err(self.unsupported(
+                node,
+                "sourceBase=\"component\" (parameter files inside the FMU)",
+            ));
         }
         if node.attr("prefix").is_some_and(|p| !p.is_empty()) {
             return Err(self.unsupported(node, "a parameter name prefix"));
@@ -358,21 +470,41 @@ impl Reader<'_> {
         }
         let inline = node.child(ssd, "ParameterValues");
         match (node.attr("source"), inline) {
-            (Some(_), Some(v)) => Err(self.error(v.at, format!("{}: both a source and inline values", node.tag()))),
-            (None, None) => Err(self.error(node.at, format!("{}: neither a source nor inline <ssd:ParameterValues>", node.tag()))),
+            (Some(_), Some(v)) => Err(self.error(
+                v.at,
+                format!("{}: both a source and inline values", node.tag()),
+            )),
+            (None, None) => Err(self.error(
+                node.at,
+                format!(
+                    "{}: neither a source nor inline <ssd:ParameterValues>",
+                    node.tag()
+                ),
+            )),
             (None, Some(values)) => match values.child(&Ns::Ssv, "ParameterSet") {
                 Some(set) => self.parameter_set(set, component, connectors, None),
-                None => Err(self.error(values.at, format!("{} must hold an <ssv:ParameterSet>", values.tag()))),
+                None => Err(self.error(
+                    values.at,
+                    format!("{} must hold an <ssv:ParameterSet>", values.tag()),
+                )),
             },
             (Some(source), None) => {
                 let (path, shown) = self.resource(node, source)?;
                 let text = read_text(&path, &shown)?;
-                let file = Reader { shown: &shown, base: self.base, display_base: self.display_base };
+                let file = Reader {
+                    shown: &shown,
+                    base: self.base,
+                    display_base: self.display_base,
+                };
                 let root = xml::parse(&text).map_err(|e| file.error(e.at, e.message))?;
                 if !root.is(&Ns::Ssv, "ParameterSet") {
                     return Err(file.error(
                         root.at,
-                        format!("the root element is <{}>, expected <ssv:ParameterSet> (namespace {})", root.qname, xml::SSV_NS),
+                        format!(
+                            "the root element is <{}>, expected <ssv:ParameterSet> (namespace {})",
+                            root.qname,
+                            xml::SSV_NS
+                        ),
                     ));
                 }
                 xml::check(&root).map_err(|e| file.error(e.at, e.message))?;
@@ -393,21 +525,37 @@ impl Reader<'_> {
     ) -> Result<Vec<Parameter>> {
         let ssv = &Ns::Ssv;
         let mut out = Vec::new();
-        for p in set.child(ssv, "Parameters").into_iter().flat_map(|n| n.all(ssv, "Parameter")) {
+        for p in set
+            .child(ssv, "Parameters")
+            .into_iter()
+            .flat_map(|n| n.all(ssv, "Parameter"))
+        {
             let name = p.attr("name").unwrap_or("").to_owned();
-            let Some(v) = p.children.iter().find(|c| c.ns == *ssv && c.local != "Annotations") else {
+            let Some(v) = p
+                .children
+                .iter()
+                .find(|c| c.ns == *ssv && c.local != "Annotations")
+            else {
                 return Err(self.error(p.at, format!("{} holds no value", p.tag())));
             };
             let raw = v.attr("value").unwrap_or("");
-            let invalid = |expected: &str| self.error(v.at, format!("{}: value {raw:?} is not {expected}", p.tag()));
+            let invalid = |expected: &str| {
+                self.error(
+                    v.at,
+                    format!("{}: value {raw:?} is not {expected}", p.tag()),
+                )
+            };
             let value = match v.local.as_str() {
                 "Real" => Value::Real(xs_double(raw).ok_or_else(|| invalid("an xs:double"))?),
                 "Integer" => Value::Integer(xs_int(raw).ok_or_else(|| invalid("an xs:int"))?),
-                "Boolean" => Value::Boolean(xs_boolean(raw).ok_or_else(|| invalid("an xs:boolean"))?),
+                "Boolean" => {
+                    Value::Boolean(xs_boolean(raw).ok_or_else(|| invalid("an xs:boolean"))?)
+                }
                 "String" | "Enumeration" => Value::Enum(raw.to_owned()),
                 _ => return Err(self.unsupported(v, "Binary parameters")),
             };
-            if let Some(Connector { ty: Some(ty), .. }) = connectors.iter().find(|c| c.name == name) {
+            if let Some(Connector { ty: Some(ty), .. }) = connectors.iter().find(|c| c.name == name)
+            {
                 let fits = matches!(
                     (ty, v.local.as_str()),
                     (VarType::Real, "Real")
@@ -428,19 +576,29 @@ impl Reader<'_> {
                     ));
                 }
             }
-            out.push(Parameter { name, value, at: at.unwrap_or(p.at) });
+            out.push(Parameter {
+                name,
+                value,
+                at: at.unwrap_or(p.at),
+            });
         }
         Ok(out)
     }
 
     fn connection(&self, node: &Node, components: &[Component]) -> Result<Located<Connection>> {
         if let Some(t) = node.children.iter().find(|c| c.ns == Ns::Ssc) {
-            return Err(self.unsupported(t, "transformations in connections (cosim copies values unchanged)"));
+            return Err(self.unsupported(
+                t,
+                "transformations in connections (cosim copies values unchanged)",
+            ));
         }
         let end = |element: &str, connector: &str| -> Result<(VarRef, &Connector)> {
             let tag = node.tag();
             let Some(connector_name) = node.attr(connector) else {
-                return Err(self.error(node.at, format!("dangling connection: {tag} has no {connector}")));
+                return Err(self.error(
+                    node.at,
+                    format!("dangling connection: {tag} has no {connector}"),
+                ));
             };
             let Some(element_name) = node.attr(element) else {
                 return Err(self.error(
@@ -457,8 +615,16 @@ impl Reader<'_> {
                     format!("missing component: {tag}: no component named {element_name:?} (components: {})", names.join(", ")),
                 ));
             };
-            let Some(decl) = component.connectors.iter().find(|c| c.name == connector_name) else {
-                let names: Vec<&str> = component.connectors.iter().map(|c| c.name.as_str()).collect();
+            let Some(decl) = component
+                .connectors
+                .iter()
+                .find(|c| c.name == connector_name)
+            else {
+                let names: Vec<&str> = component
+                    .connectors
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect();
                 return Err(self.error(
                     node.at,
                     format!(
@@ -481,7 +647,10 @@ impl Reader<'_> {
         if !matches!(finish.kind, ConnectorKind::Input) {
             return Err(self.error(
                 node.at,
-                format!("{tag}: the end connector {to} is of kind {}; a connection runs to an input", finish.kind.ssp_name()),
+                format!(
+                    "{tag}: the end connector {to} is of kind {}; a connection runs to an input",
+                    finish.kind.ssp_name()
+                ),
             ));
         }
         if let (Some(a), Some(b)) = (&start.ty, &finish.ty) {
@@ -492,33 +661,62 @@ impl Reader<'_> {
             if !same {
                 return Err(self.error(
                     node.at,
-                    format!("type mismatch: {tag}: {from} is an {}, {to} an {}", type_name(a), type_name(b)),
+                    format!(
+                        "type mismatch: {tag}: {from} is an {}, {to} an {}",
+                        type_name(a),
+                        type_name(b)
+                    ),
                 ));
             }
         }
-        Ok(Located { value: Connection { from, to }, at: node.at })
+        Ok(Located {
+            value: Connection { from, to },
+            at: node.at,
+        })
     }
 
     /// The experiment and the record list.
-    fn experiment(&self, root: &Node, options: &Options, components: &[Component]) -> Result<(Experiment, Vec<Located<VarRef>>)> {
+    fn experiment(
+        &self,
+        root: &Node,
+        options: &Options,
+        components: &[Component],
+    ) -> Result<(Experiment, Vec<Located<VarRef>>)> {
         let Some(de) = root.child(&Ns::Ssd, "DefaultExperiment") else {
             return Err(self.error(
                 root.at,
-                format!("{}: no <ssd:DefaultExperiment stopTime=\"...\">: cosim needs the stop time", root.tag()),
+                format!(
+                    "{}: no <ssd:DefaultExperiment stopTime=\"...\">: cosim needs the stop time",
+                    root.tag()
+                ),
             ));
         };
         let double = |name: &str| -> Result<Option<f64>> {
             de.attr(name)
-                .map(|raw| xs_double(raw).ok_or_else(|| self.error(de.at, format!("{}: {name} {raw:?} is not an xs:double", de.tag()))))
+                .map(|raw| {
+                    xs_double(raw).ok_or_else(|| {
+                        self.error(
+                            de.at,
+                            format!("{}: {name} {raw:?} is not an xs:double", de.tag()),
+                        )
+                    })
+                })
                 .transpose()
         };
         let start = double("startTime")?.unwrap_or(0.0);
         let Some(stop) = double("stopTime")? else {
-            return Err(self.error(de.at, format!("{}: no stopTime (cosim runs to it)", de.tag())));
+            return Err(self.error(
+                de.at,
+                format!("{}: no stopTime (cosim runs to it)", de.tag()),
+            ));
         };
         let mut ours: Option<(f64, Vec<Located<VarRef>>, bool)> = None;
         let mut osp: Option<f64> = None;
-        for a in de.child(&Ns::Ssd, "Annotations").into_iter().flat_map(|n| n.all(&Ns::Ssc, "Annotation")) {
+        for a in de
+            .child(&Ns::Ssd, "Annotations")
+            .into_iter()
+            .flat_map(|n| n.all(&Ns::Ssc, "Annotation"))
+        {
             match a.attr("type") {
                 Some(COSIM_ANNOTATION) => ours = Some(self.cosim_annotation(a)?),
                 Some(OSP_ANNOTATION) => osp = self.osp_annotation(a)?.or(osp),
@@ -541,7 +739,10 @@ impl Reader<'_> {
         };
         let experiment = Experiment { start, step, stop };
         if let Err(Error::Experiment { message }) = experiment.steps() {
-            return Err(self.error(de.at, format!("{}: invalid experiment: {message}", de.tag())));
+            return Err(self.error(
+                de.at,
+                format!("{}: invalid experiment: {message}", de.tag()),
+            ));
         }
         let outputs = match ours {
             Some((_, list, true)) => list,
@@ -551,7 +752,10 @@ impl Reader<'_> {
                     c.connectors
                         .iter()
                         .filter(|k| k.kind == ConnectorKind::Output)
-                        .map(|k| Located { value: VarRef::new(&c.name, &k.name), at: k.at })
+                        .map(|k| Located {
+                            value: VarRef::new(&c.name, &k.name),
+                            at: k.at,
+                        })
                 })
                 .collect(),
         };
@@ -562,24 +766,39 @@ impl Reader<'_> {
     /// record list and whether one was given.
     fn cosim_annotation(&self, a: &Node) -> Result<(f64, Vec<Located<VarRef>>, bool)> {
         let ns = Ns::Other(COSIM_NS.to_owned());
-        let bad = |at: Location, what: String| self.error(at, format!("annotation {COSIM_ANNOTATION}: {what}"));
+        let bad = |at: Location, what: String| {
+            self.error(at, format!("annotation {COSIM_ANNOTATION}: {what}"))
+        };
         let Some(e) = a.child(&ns, "Experiment").filter(|_| a.children.len() == 1) else {
-            return Err(bad(a.at, format!("{} must hold one <cosim:Experiment> of namespace {COSIM_NS}", a.tag())));
+            return Err(bad(
+                a.at,
+                format!(
+                    "{} must hold one <cosim:Experiment> of namespace {COSIM_NS}",
+                    a.tag()
+                ),
+            ));
         };
         if let Some((k, _)) = e.attrs.iter().find(|(k, _)| k != "step") {
-            return Err(bad(e.at, format!("<{}> has no attribute {k:?} (only step)", e.qname)));
+            return Err(bad(
+                e.at,
+                format!("<{}> has no attribute {k:?} (only step)", e.qname),
+            ));
         }
         let Some(raw) = e.attr("step") else {
             return Err(bad(e.at, format!("<{}> lacks the attribute step", e.qname)));
         };
-        let step = xs_double(raw).ok_or_else(|| bad(e.at, format!("step {raw:?} is not an xs:double")))?;
+        let step =
+            xs_double(raw).ok_or_else(|| bad(e.at, format!("step {raw:?} is not an xs:double")))?;
         let mut outputs = Vec::new();
         for r in &e.children {
             if !r.is(&ns, "Record") || r.attrs.len() != 1 || !r.children.is_empty() {
                 return Err(bad(r.at, format!("<{}> is not allowed in <{}> (only <cosim:Record variable=\"instance.variable\"/>)", r.qname, e.qname)));
             }
             let Some(v) = r.attr("variable") else {
-                return Err(bad(r.at, format!("<{}> lacks the attribute variable", r.qname)));
+                return Err(bad(
+                    r.at,
+                    format!("<{}> lacks the attribute variable", r.qname),
+                ));
             };
             let value = VarRef::parse(v).map_err(|m| bad(r.at, m))?;
             outputs.push(Located { value, at: r.at });
@@ -591,13 +810,19 @@ impl Reader<'_> {
     /// `<osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="..."/>`.
     fn osp_annotation(&self, a: &Node) -> Result<Option<f64>> {
         let ns = Ns::Other(OSP_NS.to_owned());
-        let Some(f) = a.child(&ns, "Algorithm").and_then(|al| al.child(&ns, "FixedStepAlgorithm")) else {
+        let Some(f) = a
+            .child(&ns, "Algorithm")
+            .and_then(|al| al.child(&ns, "FixedStepAlgorithm"))
+        else {
             return Ok(None);
         };
         let raw = f.attr("baseStepSize").unwrap_or("");
-        xs_double(raw)
-            .map(Some)
-            .ok_or_else(|| self.error(f.at, format!("<{}>: baseStepSize {raw:?} is not an xs:double", f.qname)))
+        xs_double(raw).map(Some).ok_or_else(|| {
+            self.error(
+                f.at,
+                format!("<{}>: baseStepSize {raw:?} is not an xs:double", f.qname),
+            )
+        })
     }
 }
 
@@ -628,15 +853,37 @@ mod tests {
 
     #[test]
     fn doubles_round_trip() {
-        for x in [0.0, 1e-3, 60.0, 31.41592653589793, 1e-20, 1.5e300, -2.5e-7, f64::INFINITY, f64::NEG_INFINITY] {
+        for x in [
+            0.0,
+            1e-3,
+            60.0,
+            31.41592653589793,
+            1e-20,
+            1.5e300,
+            -2.5e-7,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
             let text = write_double(x);
-            assert_eq!(xs_double(&text).map(f64::to_bits), Some(x.to_bits()), "{text}");
+            assert_eq!(
+                xs_double(&text).map(f64::to_bits),
+                Some(x.to_bits()),
+                "{text}"
+            );
         }
         assert!(xs_double("NaN").is_some_and(f64::is_nan));
         for bad in ["inf", "infinity", "nan", "1.0x", ""] {
             assert_eq!(xs_double(bad), None, "{bad}");
         }
-        assert_eq!((xs_int("+4"), xs_int("4.0"), xs_boolean("1"), xs_boolean("yes")), (Some(4), None, Some(true), None));
+        assert_eq!(
+            (
+                xs_int("+4"),
+                xs_int("4.0"),
+                xs_boolean("1"),
+                xs_boolean("yes")
+            ),
+            (Some(4), None, Some(true), None)
+        );
         assert_eq!(percent_decode("a%20b.fmu").as_deref(), Some("a b.fmu"));
         assert_eq!(percent_decode("a%2").as_deref(), None);
     }
@@ -666,17 +913,39 @@ mod tests {
         let path = dir.path().join("s.ssd");
         std::fs::write(&path, &ssd).unwrap();
         let s = load(&path, &Options { step: Some(0.1) }).unwrap();
-        assert_eq!(s.experiment, Experiment { start: 0.0, step: 0.1, stop: 0.5 });
+        assert_eq!(
+            s.experiment,
+            Experiment {
+                start: 0.0,
+                step: 0.1,
+                stop: 0.5
+            }
+        );
         assert_eq!(s.components[0].connectors[0].ty, Some(VarType::Real));
         assert_eq!(s.connections[0].value.to_string(), "a.y -> a.u");
-        assert_eq!(s.connections[0].at, Location { line: 9, column: 18 });
+        assert_eq!(
+            s.connections[0].at,
+            Location {
+                line: 9,
+                column: 18
+            }
+        );
         assert_eq!(s.outputs.len(), 1);
         // An undeclared prefix and a wrong root are named.
         std::fs::write(&path, ssd.replacen("<c:Real/>", "<d:Real/>", 1)).unwrap();
-        let m = load(&path, &Options::default()).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(m.contains("s.ssd:6:") && m.contains("the namespace prefix \"d\" is not declared"), "{m}");
+        let m = load(&path, &Options::default())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            m.contains("s.ssd:6:") && m.contains("the namespace prefix \"d\" is not declared"),
+            "{m}"
+        );
         std::fs::write(&path, "<fmiModelDescription/>").unwrap();
-        let m = load(&path, &Options::default()).err().map(|e| e.to_string()).unwrap_or_default();
+        let m = load(&path, &Options::default())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(m.contains("s.ssd:1:1: the root element is <fmiModelDescription>, expected <ssd:SystemStructureDescription>"), "{m}");
     }
 }

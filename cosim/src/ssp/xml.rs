@@ -75,7 +75,10 @@ impl Node {
     }
 
     pub fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
     }
 
     /// The children `ns:local`.
@@ -91,8 +94,15 @@ impl Node {
     /// The element for messages: `<ssd:Component name="plant">`, with the attributes that
     /// identify it.
     pub fn tag(&self) -> String {
-        const KEYS: [&str; 7] =
-            ["name", "startElement", "startConnector", "endElement", "endConnector", "type", "source"];
+        const KEYS: [&str; 7] = [
+            "name",
+            "startElement",
+            "startConnector",
+            "endElement",
+            "endConnector",
+            "type",
+            "source",
+        ];
         let mut s = format!("<{}{}", self.ns.prefix(), self.local);
         for key in KEYS {
             if let Some(v) = self.attr(key) {
@@ -121,15 +131,26 @@ pub struct XmlError {
 }
 
 fn error(at: Location, message: impl Into<String>) -> XmlError {
-    XmlError { at, message: message.into() }
+    XmlError {
+        at,
+        message: message.into(),
+    }
 }
 
-fn node_from(resolved: &Resolved, start: &BytesStart<'_>, at: Location, version: XmlVersion) -> Result<Node, XmlError> {
+fn node_from(
+    resolved: &Resolved,
+    start: &BytesStart<'_>,
+    at: Location,
+    version: XmlVersion,
+) -> Result<Node, XmlError> {
     let ns = match resolved {
         Resolved::Bound(uri) => Ns::of(uri),
         Resolved::Unbound => Ns::None,
         Resolved::Unknown(prefix) => {
-            return Err(error(at, format!("the namespace prefix {prefix:?} is not declared")));
+            return Err(error(
+                at,
+                format!("the namespace prefix {prefix:?} is not declared"),
+            ));
         }
     };
     let qname = start.name().as_ref().to_owned();
@@ -141,10 +162,19 @@ fn node_from(resolved: &Resolved, start: &BytesStart<'_>, at: Location, version:
         if key == "xmlns" || key.contains(':') {
             continue;
         }
-        let value = attr.normalized_value(version).map_err(|e| error(at, format!("<{qname}> {key}: {e}")))?;
+        let value = attr
+            .normalized_value(version)
+            .map_err(|e| error(at, format!("<{qname}> {key}: {e}")))?;
         attrs.push((key, value.into_owned()));
     }
-    Ok(Node { ns, local, qname, attrs, children: Vec::new(), at })
+    Ok(Node {
+        ns,
+        local,
+        qname,
+        attrs,
+        children: Vec::new(),
+        at,
+    })
 }
 
 /// Parses a whole document into its root element (well-formed XML 1.0, namespaces
@@ -162,7 +192,10 @@ pub fn parse(text: &str) -> Result<Node, XmlError> {
             Ok((r, e)) => (Resolved::from(r), e),
             Err(e) => {
                 let offset = usize::try_from(reader.error_position()).unwrap_or(usize::MAX);
-                return Err(error(location(text, offset), format!("not well-formed XML: {e}")));
+                return Err(error(
+                    location(text, offset),
+                    format!("not well-formed XML: {e}"),
+                ));
             }
         };
         let node = match event {
@@ -188,7 +221,10 @@ pub fn parse(text: &str) -> Result<Node, XmlError> {
                 let in_annotation = stack.iter().any(|n| n.is(&Ns::Ssc, "Annotation"));
                 if !in_annotation && !t.xml_content(version).trim().is_empty() {
                     return Err(match stack.last() {
-                        Some(n) => error(at, format!("<{}> holds text; SSP elements hold only elements", n.qname)),
+                        Some(n) => error(
+                            at,
+                            format!("<{}> holds text; SSP elements hold only elements", n.qname),
+                        ),
                         None => error(at, "text outside the root element"),
                     });
                 }
@@ -286,18 +322,37 @@ use Occurs::{Many, One, OneOrMore, Optional};
 
 const BASE: &[&str] = &["id", "description"];
 const TOP: &[&str] = &[
-    "id", "description", "author", "fileversion", "copyright", "license", "generationTool", "generationDateAndTime",
+    "id",
+    "description",
+    "author",
+    "fileversion",
+    "copyright",
+    "license",
+    "generationTool",
+    "generationDateAndTime",
 ];
-const TYPES: &[(Ns0, &str)] =
-    &[(C, "Real"), (C, "Integer"), (C, "Boolean"), (C, "String"), (C, "Enumeration"), (C, "Binary")];
+const TYPES: &[(Ns0, &str)] = &[
+    (C, "Real"),
+    (C, "Integer"),
+    (C, "Boolean"),
+    (C, "String"),
+    (C, "Enumeration"),
+    (C, "Binary"),
+];
 const TRANSFORMATIONS: &[(Ns0, &str)] = &[
     (C, "LinearTransformation"),
     (C, "BooleanMappingTransformation"),
     (C, "IntegerMappingTransformation"),
     (C, "EnumerationMappingTransformation"),
 ];
-const VALUES: &[(Ns0, &str)] =
-    &[(V, "Real"), (V, "Integer"), (V, "Boolean"), (V, "String"), (V, "Enumeration"), (V, "Binary")];
+const VALUES: &[(Ns0, &str)] = &[
+    (V, "Real"),
+    (V, "Integer"),
+    (V, "Boolean"),
+    (V, "String"),
+    (V, "Enumeration"),
+    (V, "Binary"),
+];
 const BOX: &[&str] = &["x1", "y1", "x2", "y2"];
 
 /// The elements of SSD 1.0, SSC 1.0 and SSV 1.0 and their content models. `ssc:Enumeration`
@@ -339,7 +394,14 @@ const RULES: &[Rule] = &[
         name: "Elements",
         required: &[],
         optional: &[],
-        content: Seq(&[(&[(D, "Component"), (D, "SignalDictionaryReference"), (D, "System")], OneOrMore)]),
+        content: Seq(&[(
+            &[
+                (D, "Component"),
+                (D, "SignalDictionaryReference"),
+                (D, "System"),
+            ],
+            OneOrMore,
+        )]),
     },
     Rule {
         ns: D,
@@ -365,25 +427,65 @@ const RULES: &[Rule] = &[
             (&[(D, "Annotations")], Optional),
         ]),
     },
-    Rule { ns: D, name: "Connectors", required: &[], optional: &[], content: Seq(&[(&[(D, "Connector")], OneOrMore)]) },
+    Rule {
+        ns: D,
+        name: "Connectors",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(D, "Connector")], OneOrMore)]),
+    },
     Rule {
         ns: D,
         name: "Connector",
         required: &["name", "kind"],
         optional: BASE,
-        content: Seq(&[(TYPES, Optional), (&[(D, "ConnectorGeometry")], Optional), (&[(D, "Annotations")], Optional)]),
+        content: Seq(&[
+            (TYPES, Optional),
+            (&[(D, "ConnectorGeometry")], Optional),
+            (&[(D, "Annotations")], Optional),
+        ]),
     },
-    Rule { ns: D, name: "ConnectorGeometry", required: &["x", "y"], optional: &[], content: Empty },
+    Rule {
+        ns: D,
+        name: "ConnectorGeometry",
+        required: &["x", "y"],
+        optional: &[],
+        content: Empty,
+    },
     Rule {
         ns: D,
         name: "ElementGeometry",
         required: BOX,
-        optional: &["rotation", "iconSource", "iconRotation", "iconFlip", "iconFixedAspectRatio"],
+        optional: &[
+            "rotation",
+            "iconSource",
+            "iconRotation",
+            "iconFlip",
+            "iconFixedAspectRatio",
+        ],
         content: Empty,
     },
-    Rule { ns: D, name: "SystemGeometry", required: BOX, optional: &[], content: Empty },
-    Rule { ns: D, name: "GraphicalElements", required: &[], optional: &[], content: Seq(&[(&[(D, "Note")], OneOrMore)]) },
-    Rule { ns: D, name: "Note", required: &["x1", "y1", "x2", "y2", "text"], optional: &[], content: Empty },
+    Rule {
+        ns: D,
+        name: "SystemGeometry",
+        required: BOX,
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: D,
+        name: "GraphicalElements",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(D, "Note")], OneOrMore)]),
+    },
+    Rule {
+        ns: D,
+        name: "Note",
+        required: &["x1", "y1", "x2", "y2", "text"],
+        optional: &[],
+        content: Empty,
+    },
     Rule {
         ns: D,
         name: "ParameterBindings",
@@ -395,14 +497,27 @@ const RULES: &[Rule] = &[
         ns: D,
         name: "ParameterBinding",
         required: &[],
-        optional: &["id", "description", "type", "source", "sourceBase", "prefix"],
+        optional: &[
+            "id",
+            "description",
+            "type",
+            "source",
+            "sourceBase",
+            "prefix",
+        ],
         content: Seq(&[
             (&[(D, "ParameterValues")], Optional),
             (&[(D, "ParameterMapping")], Optional),
             (&[(D, "Annotations")], Optional),
         ]),
     },
-    Rule { ns: D, name: "ParameterValues", required: &[], optional: &[], content: Any },
+    Rule {
+        ns: D,
+        name: "ParameterValues",
+        required: &[],
+        optional: &[],
+        content: Any,
+    },
     Rule {
         ns: D,
         name: "ParameterMapping",
@@ -410,20 +525,44 @@ const RULES: &[Rule] = &[
         optional: &["id", "description", "type", "source", "sourceBase"],
         content: Any,
     },
-    Rule { ns: D, name: "Connections", required: &[], optional: &[], content: Seq(&[(&[(D, "Connection")], OneOrMore)]) },
+    Rule {
+        ns: D,
+        name: "Connections",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(D, "Connection")], OneOrMore)]),
+    },
     Rule {
         ns: D,
         name: "Connection",
         required: &["startConnector", "endConnector"],
-        optional: &["id", "description", "startElement", "endElement", "suppressUnitConversion"],
+        optional: &[
+            "id",
+            "description",
+            "startElement",
+            "endElement",
+            "suppressUnitConversion",
+        ],
         content: Seq(&[
             (TRANSFORMATIONS, Optional),
             (&[(D, "ConnectionGeometry")], Optional),
             (&[(D, "Annotations")], Optional),
         ]),
     },
-    Rule { ns: D, name: "ConnectionGeometry", required: &["pointsX", "pointsY"], optional: &[], content: Empty },
-    Rule { ns: D, name: "SignalDictionaries", required: &[], optional: &[], content: Any },
+    Rule {
+        ns: D,
+        name: "ConnectionGeometry",
+        required: &["pointsX", "pointsY"],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: D,
+        name: "SignalDictionaries",
+        required: &[],
+        optional: &[],
+        content: Any,
+    },
     Rule {
         ns: D,
         name: "DefaultExperiment",
@@ -431,16 +570,70 @@ const RULES: &[Rule] = &[
         optional: &["startTime", "stopTime"],
         content: Seq(&[(&[(D, "Annotations")], Optional)]),
     },
-    Rule { ns: D, name: "Annotations", required: &[], optional: &[], content: Seq(&[(&[(C, "Annotation")], OneOrMore)]) },
-    Rule { ns: D, name: "Enumerations", required: &[], optional: &[], content: Seq(&[(&[(C, "Enumeration")], OneOrMore)]) },
-    Rule { ns: D, name: "Units", required: &[], optional: &[], content: Seq(&[(&[(C, "Unit")], OneOrMore)]) },
+    Rule {
+        ns: D,
+        name: "Annotations",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Annotation")], OneOrMore)]),
+    },
+    Rule {
+        ns: D,
+        name: "Enumerations",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Enumeration")], OneOrMore)]),
+    },
+    Rule {
+        ns: D,
+        name: "Units",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Unit")], OneOrMore)]),
+    },
     // SystemStructureCommon
-    Rule { ns: C, name: "Annotation", required: &["type"], optional: &[], content: Any },
-    Rule { ns: C, name: "Annotations", required: &[], optional: &[], content: Seq(&[(&[(C, "Annotation")], OneOrMore)]) },
-    Rule { ns: C, name: "Real", required: &[], optional: &["unit"], content: Empty },
-    Rule { ns: C, name: "Integer", required: &[], optional: &[], content: Empty },
-    Rule { ns: C, name: "Boolean", required: &[], optional: &[], content: Empty },
-    Rule { ns: C, name: "String", required: &[], optional: &[], content: Empty },
+    Rule {
+        ns: C,
+        name: "Annotation",
+        required: &["type"],
+        optional: &[],
+        content: Any,
+    },
+    Rule {
+        ns: C,
+        name: "Annotations",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Annotation")], OneOrMore)]),
+    },
+    Rule {
+        ns: C,
+        name: "Real",
+        required: &[],
+        optional: &["unit"],
+        content: Empty,
+    },
+    Rule {
+        ns: C,
+        name: "Integer",
+        required: &[],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: C,
+        name: "Boolean",
+        required: &[],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: C,
+        name: "String",
+        required: &[],
+        optional: &[],
+        content: Empty,
+    },
     Rule {
         ns: C,
         name: "Enumeration",
@@ -448,8 +641,20 @@ const RULES: &[Rule] = &[
         optional: BASE,
         content: Seq(&[(&[(C, "Item")], Many), (&[(C, "Annotations")], Optional)]),
     },
-    Rule { ns: C, name: "Item", required: &["name", "value"], optional: &[], content: Empty },
-    Rule { ns: C, name: "Binary", required: &[], optional: &["mime-type"], content: Empty },
+    Rule {
+        ns: C,
+        name: "Item",
+        required: &["name", "value"],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: C,
+        name: "Binary",
+        required: &[],
+        optional: &["mime-type"],
+        content: Empty,
+    },
     Rule {
         ns: C,
         name: "Unit",
@@ -461,10 +666,18 @@ const RULES: &[Rule] = &[
         ns: C,
         name: "BaseUnit",
         required: &[],
-        optional: &["kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset"],
+        optional: &[
+            "kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset",
+        ],
         content: Empty,
     },
-    Rule { ns: C, name: "LinearTransformation", required: &[], optional: &["factor", "offset"], content: Empty },
+    Rule {
+        ns: C,
+        name: "LinearTransformation",
+        required: &[],
+        optional: &["factor", "offset"],
+        content: Empty,
+    },
     Rule {
         ns: C,
         name: "BooleanMappingTransformation",
@@ -486,7 +699,13 @@ const RULES: &[Rule] = &[
         optional: &[],
         content: Seq(&[(&[(C, "MapEntry")], OneOrMore)]),
     },
-    Rule { ns: C, name: "MapEntry", required: &["source", "target"], optional: &[], content: Empty },
+    Rule {
+        ns: C,
+        name: "MapEntry",
+        required: &["source", "target"],
+        optional: &[],
+        content: Empty,
+    },
     // SystemStructureParameterValues
     Rule {
         ns: V,
@@ -500,7 +719,13 @@ const RULES: &[Rule] = &[
             (&[(V, "Annotations")], Optional),
         ]),
     },
-    Rule { ns: V, name: "Parameters", required: &[], optional: &[], content: Seq(&[(&[(V, "Parameter")], Many)]) },
+    Rule {
+        ns: V,
+        name: "Parameters",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(V, "Parameter")], Many)]),
+    },
     Rule {
         ns: V,
         name: "Parameter",
@@ -508,15 +733,69 @@ const RULES: &[Rule] = &[
         optional: BASE,
         content: Seq(&[(VALUES, One), (&[(V, "Annotations")], Optional)]),
     },
-    Rule { ns: V, name: "Real", required: &["value"], optional: &["unit"], content: Empty },
-    Rule { ns: V, name: "Integer", required: &["value"], optional: &[], content: Empty },
-    Rule { ns: V, name: "Boolean", required: &["value"], optional: &[], content: Empty },
-    Rule { ns: V, name: "String", required: &["value"], optional: &[], content: Empty },
-    Rule { ns: V, name: "Enumeration", required: &["value"], optional: &["name"], content: Empty },
-    Rule { ns: V, name: "Binary", required: &["value"], optional: &["mime-type"], content: Empty },
-    Rule { ns: V, name: "Enumerations", required: &[], optional: &[], content: Seq(&[(&[(C, "Enumeration")], OneOrMore)]) },
-    Rule { ns: V, name: "Units", required: &[], optional: &[], content: Seq(&[(&[(C, "Unit")], OneOrMore)]) },
-    Rule { ns: V, name: "Annotations", required: &[], optional: &[], content: Seq(&[(&[(C, "Annotation")], OneOrMore)]) },
+    Rule {
+        ns: V,
+        name: "Real",
+        required: &["value"],
+        optional: &["unit"],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "Integer",
+        required: &["value"],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "Boolean",
+        required: &["value"],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "String",
+        required: &["value"],
+        optional: &[],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "Enumeration",
+        required: &["value"],
+        optional: &["name"],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "Binary",
+        required: &["value"],
+        optional: &["mime-type"],
+        content: Empty,
+    },
+    Rule {
+        ns: V,
+        name: "Enumerations",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Enumeration")], OneOrMore)]),
+    },
+    Rule {
+        ns: V,
+        name: "Units",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Unit")], OneOrMore)]),
+    },
+    Rule {
+        ns: V,
+        name: "Annotations",
+        required: &[],
+        optional: &[],
+        content: Seq(&[(&[(C, "Annotation")], OneOrMore)]),
+    },
 ];
 
 fn rule(node: &Node) -> Option<&'static Rule> {
@@ -524,7 +803,10 @@ fn rule(node: &Node) -> Option<&'static Rule> {
 }
 
 fn names(slot: &[(Ns0, &str)]) -> String {
-    let list: Vec<String> = slot.iter().map(|(ns, n)| format!("<{}{n}>", ns.ns().prefix())).collect();
+    let list: Vec<String> = slot
+        .iter()
+        .map(|(ns, n)| format!("<{}{n}>", ns.ns().prefix()))
+        .collect();
     list.join(" or ")
 }
 
@@ -532,24 +814,37 @@ fn names(slot: &[(Ns0, &str)]) -> String {
 /// element. The content of `ssc:Annotation` is not looked at (`xs:any`); that of
 /// `ssd:ParameterValues` must be one `ssv:ParameterSet`, checked in turn.
 pub fn check(node: &Node) -> Result<(), XmlError> {
-    let violation = |at: Location, what: String| error(at, format!("schema violation (SSP 1.0): {what}"));
+    let violation =
+        |at: Location, what: String| error(at, format!("schema violation (SSP 1.0): {what}"));
     let Some(rule) = rule(node) else {
-        return Err(violation(node.at, format!("<{}> is no element of SSD, SSC or SSV 1.0", node.qname)));
+        return Err(violation(
+            node.at,
+            format!("<{}> is no element of SSD, SSC or SSV 1.0", node.qname),
+        ));
     };
     for required in rule.required {
         if node.attr(required).is_none() {
-            return Err(violation(node.at, format!("{} lacks the required attribute {required:?}", node.tag())));
+            return Err(violation(
+                node.at,
+                format!("{} lacks the required attribute {required:?}", node.tag()),
+            ));
         }
     }
     for (key, _) in &node.attrs {
         if !rule.required.contains(&key.as_str()) && !rule.optional.contains(&key.as_str()) {
-            return Err(violation(node.at, format!("{} has no attribute {key:?}", node.tag())));
+            return Err(violation(
+                node.at,
+                format!("{} has no attribute {key:?}", node.tag()),
+            ));
         }
     }
     match rule.content {
         Empty => {
             if let Some(c) = node.children.first() {
-                return Err(violation(c.at, format!("{} holds no elements, found <{}>", node.tag(), c.qname)));
+                return Err(violation(
+                    c.at,
+                    format!("{} holds no elements, found <{}>", node.tag(), c.qname),
+                ));
             }
         }
         Any => {
@@ -569,18 +864,30 @@ pub fn check(node: &Node) -> Result<(), XmlError> {
             let mut slot = 0usize;
             let mut count = 0usize;
             for c in &node.children {
-                let found = slots.iter().position(|(alternatives, _)| alternatives.iter().any(|(ns, n)| c.is(&ns.ns(), n)));
+                let found = slots.iter().position(|(alternatives, _)| {
+                    alternatives.iter().any(|(ns, n)| c.is(&ns.ns(), n))
+                });
                 let Some(p) = found else {
                     let expected: Vec<String> = slots.iter().map(|(a, _)| names(a)).collect();
                     return Err(violation(
                         c.at,
-                        format!("<{}> is not allowed in {} (allowed: {})", c.qname, node.tag(), expected.join(", ")),
+                        format!(
+                            "<{}> is not allowed in {} (allowed: {})",
+                            c.qname,
+                            node.tag(),
+                            expected.join(", ")
+                        ),
                     ));
                 };
                 if p < slot {
                     return Err(violation(
                         c.at,
-                        format!("<{}> is out of order in {}: it must come before {}", c.qname, node.tag(), names(slots[slot].0)),
+                        format!(
+                            "<{}> is out of order in {}: it must come before {}",
+                            c.qname,
+                            node.tag(),
+                            names(slots[slot].0)
+                        ),
                     ));
                 }
                 if p > slot {
@@ -590,7 +897,10 @@ pub fn check(node: &Node) -> Result<(), XmlError> {
                 }
                 count += 1;
                 if count > 1 && matches!(slots[p].1, One | Optional) {
-                    return Err(violation(c.at, format!("{} may hold only one {}", node.tag(), names(slots[p].0))));
+                    return Err(violation(
+                        c.at,
+                        format!("{} may hold only one {}", node.tag(), names(slots[p].0)),
+                    ));
                 }
                 check(c)?;
             }
@@ -602,13 +912,21 @@ pub fn check(node: &Node) -> Result<(), XmlError> {
 
 /// The slots left behind (the first with `count` elements, the others with none) against
 /// their required occurrences.
-fn missing(node: &Node, skipped: &[(&[(Ns0, &str)], Occurs)], count: usize) -> Result<(), XmlError> {
+fn missing(
+    node: &Node,
+    skipped: &[(&[(Ns0, &str)], Occurs)],
+    count: usize,
+) -> Result<(), XmlError> {
     for (i, (alternatives, occurs)) in skipped.iter().enumerate() {
         let n = if i == 0 { count } else { 0 };
         if n == 0 && matches!(occurs, One | OneOrMore) {
             return Err(error(
                 node.at,
-                format!("schema violation (SSP 1.0): {} lacks the required element {}", node.tag(), names(alternatives)),
+                format!(
+                    "schema violation (SSP 1.0): {} lacks the required element {}",
+                    node.tag(),
+                    names(alternatives)
+                ),
             ));
         }
     }

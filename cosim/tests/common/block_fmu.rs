@@ -32,7 +32,13 @@ pub struct Var {
 
 impl Var {
     pub fn new(name: &str, ty: Ty, vr: u32, causality: &'static str) -> Var {
-        Var { name: name.to_owned(), ty, vr, causality, depends_on: Some(Vec::new()) }
+        Var {
+            name: name.to_owned(),
+            ty,
+            vr,
+            causality,
+            depends_on: Some(Vec::new()),
+        }
     }
     pub fn input(name: &str, ty: Ty, vr: u32) -> Var {
         Var::new(name, ty, vr, "input")
@@ -42,7 +48,10 @@ impl Var {
     }
     /// An output depending directly on `inputs`.
     pub fn output(name: &str, ty: Ty, vr: u32, inputs: &[&str]) -> Var {
-        Var { depends_on: Some(inputs.iter().map(|s| (*s).to_owned()).collect()), ..Var::new(name, ty, vr, "output") }
+        Var {
+            depends_on: Some(inputs.iter().map(|s| (*s).to_owned()).collect()),
+            ..Var::new(name, ty, vr, "output")
+        }
     }
 }
 
@@ -108,7 +117,12 @@ pub fn model_description(model_name: &str, vars: &[Var]) -> String {
         ));
     }
     xml.push_str("  </ModelVariables>\n  <ModelStructure>\n");
-    let index = |name: &str| vars.iter().position(|v| v.name == name).map(|i| i + 1).unwrap_or_else(|| panic!("no input {name}"));
+    let index = |name: &str| {
+        vars.iter()
+            .position(|v| v.name == name)
+            .map(|i| i + 1)
+            .unwrap_or_else(|| panic!("no input {name}"))
+    };
     let unknowns: Vec<String> = vars
         .iter()
         .enumerate()
@@ -117,7 +131,11 @@ pub fn model_description(model_name: &str, vars: &[Var]) -> String {
             None => format!("      <Unknown index=\"{}\"/>\n", i + 1),
             Some(deps) => {
                 let list: Vec<String> = deps.iter().map(|d| index(d).to_string()).collect();
-                format!("      <Unknown index=\"{}\" dependencies=\"{}\"/>\n", i + 1, list.join(" "))
+                format!(
+                    "      <Unknown index=\"{}\" dependencies=\"{}\"/>\n",
+                    i + 1,
+                    list.join(" ")
+                )
             }
         })
         .collect();
@@ -141,7 +159,8 @@ pub fn library() -> &'static Path {
     static LIBRARY: OnceLock<PathBuf> = OnceLock::new();
     LIBRARY.get_or_init(|| {
         let (_, extension) = fmi_import::PLATFORM;
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("block-fmu-{}", std::process::id()));
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("block-fmu-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let library = dir.join(format!("BlockFmu.{extension}"));
         let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c/block_fmu.c");
@@ -158,8 +177,10 @@ pub fn write_fmu(dir: &Path, model_name: &str, vars: &[Var]) -> PathBuf {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     zip.start_file("modelDescription.xml", options).unwrap();
-    zip.write_all(model_description(model_name, vars).as_bytes()).unwrap();
-    zip.start_file(format!("binaries/{platform}/BlockFmu.{extension}"), options).unwrap();
+    zip.write_all(model_description(model_name, vars).as_bytes())
+        .unwrap();
+    zip.start_file(format!("binaries/{platform}/BlockFmu.{extension}"), options)
+        .unwrap();
     zip.write_all(&std::fs::read(library()).unwrap()).unwrap();
     zip.finish().unwrap();
     path

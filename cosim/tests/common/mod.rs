@@ -25,13 +25,22 @@ pub fn scenario_path(name: &str) -> PathBuf {
 pub fn run_scenario(name: &str) -> RunResult {
     require_fmus();
     let scenario = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
-    let options = RunOptions { progress: Progress::Never, ..RunOptions::default() };
-    scenario.run(&options).unwrap_or_else(|e| panic!("{name}: {e}"))
+    let options = RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    };
+    scenario
+        .run(&options)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// The `cosim` command with `args`, run in `dir`.
 pub fn cosim_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cosim")).args(args).current_dir(dir).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
 }
 
 /// The `cosim` command with `args`, run in the repository (scenario paths as in the README).
@@ -61,8 +70,18 @@ pub fn reference_fmu_archive(dir: &Path, model: &str) -> PathBuf {
     let archive = dir.join(format!("{model}.fmu"));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&archive).unwrap());
     let options = zip::write::SimpleFileOptions::default();
-    let entry = library.strip_prefix(&unpacked).unwrap().to_string_lossy().replace('\\', "/");
-    for (name, path) in [("modelDescription.xml".to_owned(), unpacked.join("modelDescription.xml")), (entry, library)] {
+    let entry = library
+        .strip_prefix(&unpacked)
+        .unwrap()
+        .to_string_lossy()
+        .replace('\\', "/");
+    for (name, path) in [
+        (
+            "modelDescription.xml".to_owned(),
+            unpacked.join("modelDescription.xml"),
+        ),
+        (entry, library),
+    ] {
         zip.start_file(name, options).unwrap();
         zip.write_all(&std::fs::read(path).unwrap()).unwrap();
     }

@@ -11,13 +11,25 @@ use hydraulic_servo::HydraulicServo;
 /// A plant instance out of initialization mode, without logging: the parameter `tolerance`
 /// set to `tol` (None: the default), `experiment` given to fmi2SetupExperiment as its
 /// tolerance, and the real parameters `params` set before initialization.
-pub fn initialised(tol: Option<f64>, experiment: Option<f64>, params: &[(u32, f64)]) -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
+pub fn initialised(
+    tol: Option<f64>,
+    experiment: Option<f64>,
+    params: &[(u32, f64)],
+) -> Instance<HydraulicServo> {
+    let mut inst =
+        Instance::<HydraulicServo>::new(Logger::new(None, std::ptr::null_mut(), "test", false));
     if let Some(tol) = tol {
-        assert_eq!(inst.set_real(&[V::TOLERANCE as u32], &[tol]), fmi2Status::OK);
+        assert_eq!(
+            inst.set_real(&[V::TOLERANCE as u32], &[tol]),
+            fmi2Status::OK
+        );
     }
     for &(vr, v) in params {
-        assert_eq!(inst.set_real(&[vr], &[v]), fmi2Status::OK, "set vr {vr} = {v}");
+        assert_eq!(
+            inst.set_real(&[vr], &[v]),
+            fmi2Status::OK,
+            "set vr {vr} = {v}"
+        );
     }
     assert_eq!(inst.setup_experiment(experiment, 0.0, None), fmi2Status::OK);
     assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
@@ -68,7 +80,11 @@ pub fn interp(knots: &[(f64, f64)], i_hold: f64, t: f64) -> f64 {
         let ((ta, va), (tb, vb)) = (w[0], w[1]);
         if t <= tb {
             let (a, b) = (val(va), val(vb));
-            return if tb > ta { a + (b - a) * (t - ta) / (tb - ta) } else { b };
+            return if tb > ta {
+                a + (b - a) * (t - ta) / (tb - ta)
+            } else {
+                b
+            };
         }
     }
     val(knots[knots.len() - 1].1)

@@ -29,7 +29,10 @@ pub const DURATION: f64 = 1.0;
 /// above zero; the plant only warns); the hose equations do not depend on the chambers. The master passes the slope to the FMU
 /// (fmi2SetRealInputDerivatives), so the current is continuous, as a real amplifier's.
 pub fn current(t: f64, i_hold: f64) -> f64 {
-    const LEVELS: [f64; 20] = [1.0, -1.0, 2.0, -2.0, 0.5, -0.5, -1.5, 1.5, 1.0, -1.0, 2.0, -2.0, -0.5, 0.5, 1.5, -1.5, -2.0, 2.0, 0.5, 0.0];
+    const LEVELS: [f64; 20] = [
+        1.0, -1.0, 2.0, -2.0, 0.5, -0.5, -1.5, 1.5, 1.0, -1.0, 2.0, -2.0, -0.5, 0.5, 1.5, -1.5,
+        -2.0, 2.0, 0.5, 0.0,
+    ];
     const HOLD: f64 = 0.025;
     const RAMP: f64 = 0.005;
     let di = if t < 0.5 {
@@ -71,12 +74,25 @@ pub fn simulate(params: &[(&str, f64)], outputs: &[&str]) -> Record {
 pub fn simulate_at(params: &[(&str, f64)], outputs: &[&str], step: f64) -> Record {
     let dir = Scratch::new("fmu");
     let fmu = Fmu::open(&plant_fmu(), dir.path()).unwrap();
-    let vr = |name: &str| fmu.value_reference(name).unwrap_or_else(|e| panic!("{name}: {e}")).0;
+    let vr = |name: &str| {
+        fmu.value_reference(name)
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .0
+    };
     let slave = fmu.instantiate("plant", false, false).unwrap();
     for (name, value) in params {
-        assert!(slave.set_real(&[vr(name)], &[*value]).unwrap().is_ok_or_warning(), "set {name}");
+        assert!(
+            slave
+                .set_real(&[vr(name)], &[*value])
+                .unwrap()
+                .is_ok_or_warning(),
+            "set {name}"
+        );
     }
-    assert_eq!(slave.setup_experiment(None, 0.0, Some(DURATION)), Status::Ok);
+    assert_eq!(
+        slave.setup_experiment(None, 0.0, Some(DURATION)),
+        Status::Ok
+    );
     assert!(slave.enter_initialization_mode().is_ok_or_warning());
     assert!(slave.exit_initialization_mode().is_ok_or_warning());
     let mut i_hold = [0.0];
@@ -84,7 +100,10 @@ pub fn simulate_at(params: &[(&str, f64)], outputs: &[&str], step: f64) -> Recor
     let vrs: Vec<u32> = outputs.iter().map(|n| vr(n)).collect();
     let i_v = vr("i_v");
     let n = (DURATION / step).round() as usize;
-    let mut rec = Record { t: Vec::with_capacity(n + 1), columns: vec![Vec::with_capacity(n + 1); outputs.len()] };
+    let mut rec = Record {
+        t: Vec::with_capacity(n + 1),
+        columns: vec![Vec::with_capacity(n + 1); outputs.len()],
+    };
     let mut values = vec![0.0; vrs.len()];
     for k in 0..=n {
         let t = k as f64 * step;
@@ -100,9 +119,15 @@ pub fn simulate_at(params: &[(&str, f64)], outputs: &[&str], step: f64) -> Recor
         if k == n {
             break;
         }
-        slave.set_real_input_derivatives(&[i_v], &[1], &[(i_1 - i_0) / step]).unwrap();
+        slave
+            .set_real_input_derivatives(&[i_v], &[1], &[(i_1 - i_0) / step])
+            .unwrap();
         let status = slave.do_step(t, step, true);
-        assert!(status.is_ok_or_warning(), "do_step at {t}: {status:?} {:?}", slave.log());
+        assert!(
+            status.is_ok_or_warning(),
+            "do_step at {t}: {status:?} {:?}",
+            slave.log()
+        );
     }
     rec
 }
@@ -148,8 +173,15 @@ pub fn write_csv(path: &Path, names: &[&str], cols: &[&[f64]]) {
 
 /// Runs the built `identify` binary; returns (exit success, stdout, stderr).
 pub fn run_identify(args: &[&str]) -> (bool, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_identify")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_identify"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// Relative error.
@@ -165,7 +197,10 @@ pub fn read_json(path: &Path) -> Vec<(String, f64)> {
         .filter(|s| !s.trim().is_empty())
         .map(|kv| {
             let (k, v) = kv.split_once(':').unwrap();
-            (k.trim().trim_matches('"').to_string(), v.trim().parse().unwrap())
+            (
+                k.trim().trim_matches('"').to_string(),
+                v.trim().parse().unwrap(),
+            )
         })
         .collect()
 }
@@ -189,7 +224,11 @@ pub fn read_toml(path: &Path) -> Vec<(String, f64)> {
 
 /// The value of `name` in `values`.
 pub fn get(values: &[(String, f64)], name: &str) -> f64 {
-    values.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name} not in {values:?}")).1
+    values
+        .iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("{name} not in {values:?}"))
+        .1
 }
 
 /// RMS of `a − b`.

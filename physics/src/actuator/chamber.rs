@@ -32,7 +32,10 @@ pub struct AirLaw {
 impl AirLaw {
     /// Oil of bulk modulus `beta` (Pa) carrying the air volume fraction `air_fraction` at p_atm.
     pub fn new(beta: f64, air_fraction: f64) -> Self {
-        AirLaw { beta, a: air_fraction * P_ATM }
+        AirLaw {
+            beta,
+            a: air_fraction * P_ATM,
+        }
     }
 
     /// `beta_eff(p)`, Pa; exactly `beta` without air.
@@ -55,7 +58,11 @@ impl AirLaw {
         let n = 1.0 + self.a * u;
         let d = 1.0 + self.a * self.beta * u * u;
         let value = self.beta * n / d;
-        let slope = if p > P_FLOOR { self.beta * self.a * u * u * (2.0 * self.beta * u * n - d) / (d * d) } else { 0.0 };
+        let slope = if p > P_FLOOR {
+            self.beta * self.a * u * u * (2.0 * self.beta * u * n - d) / (d * d)
+        } else {
+            0.0
+        };
         (value, slope)
     }
 }
@@ -81,7 +88,12 @@ impl Volumes {
     pub fn at(a_1: f64, a_2: f64, v_01: f64, v_02: f64, stroke: f64, x_p: f64) -> Self {
         let (free_1, free_2) = (a_1 * x_p + v_01, a_2 * (stroke - x_p) + v_02);
         let (floor_1, floor_2) = (0.1 * v_01, 0.1 * v_02);
-        Volumes { v_1: free_1.max(floor_1), v_2: free_2.max(floor_2), v_1_moves: free_1 > floor_1, v_2_moves: free_2 > floor_2 }
+        Volumes {
+            v_1: free_1.max(floor_1),
+            v_2: free_2.max(floor_2),
+            v_1_moves: free_1 > floor_1,
+            v_2_moves: free_2 > floor_2,
+        }
     }
 }
 
@@ -131,7 +143,10 @@ mod tests {
                 let fd = (law.beta_eff(p + h) - law.beta_eff(p - h)) / (2.0 * h);
                 let (value, slope) = law.beta_eff_slope(p);
                 assert_eq!(value, law.beta_eff(p));
-                assert!((slope - fd).abs() <= 1e-6 * fd.abs().max(1.0), "alpha {alpha}, p {p}: {slope} vs {fd}");
+                assert!(
+                    (slope - fd).abs() <= 1e-6 * fd.abs().max(1.0),
+                    "alpha {alpha}, p {p}: {slope} vs {fd}"
+                );
             }
         }
     }

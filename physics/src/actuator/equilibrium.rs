@@ -38,7 +38,8 @@ impl Actuator {
         let mut nodes: Nodes = [p.p_s, 0.5 * (p.p_s + p.p_T), 0.5 * (p.p_s + p.p_T), p.p_T];
         let i_n = p.i_N;
         let mut residual = |i: f64| -> Result<f64, String> {
-            self.locked_network_at(i, &mut nodes).map(|n| (p.A_1 * n[1] - p.A_2 * n[2]) - force)
+            self.locked_network_at(i, &mut nodes)
+                .map(|n| (p.A_1 * n[1] - p.A_2 * n[2]) - force)
         };
         let r_lo = residual(-i_n)?;
         let r_hi = residual(i_n)?;
@@ -55,7 +56,9 @@ impl Actuator {
         let f_err = (p.A_1 * n[1] - p.A_2 * n[2]) - force;
         let f_scale = p.A_1 * p.p_s + p.A_2 * p.p_s + force.abs();
         if f_err.abs() > 1e-9 * f_scale {
-            return Err(format!("the force balance jumps by {f_err} N at i = {i_hold} A (leak-free valve?)"));
+            return Err(format!(
+                "the force balance jumps by {f_err} N at i = {i_hold} A (leak-free valve?)"
+            ));
         }
         let [p_pp, p_1, p_2, p_tt] = n;
         let mut h = Hydraulics::zeros();
@@ -80,12 +83,15 @@ impl Actuator {
         }
         for nudge in [1e-12, -1e-12] {
             *nodes = start;
-            if let Some(n) = self.locked_network(&self.conductances(i + nudge * self.params.i_N), nodes)
+            if let Some(n) =
+                self.locked_network(&self.conductances(i + nudge * self.params.i_N), nodes)
             {
                 return Ok(n);
             }
         }
-        Err(format!("locked-piston valve network has no unique solution at i = {i} A"))
+        Err(format!(
+            "locked-piston valve network has no unique solution at i = {i} A"
+        ))
     }
 
     /// Steady state of the hydraulic network with the piston locked (v_p = 0) and all hose

@@ -29,7 +29,14 @@ pub struct ActuatorJacobian {
 impl Actuator {
     /// The Jacobian of [`Actuator::rates`] at `h`, `x`, `v`, `i_v`; `ports` as there (warm
     /// start in, solution at `h` out).
-    pub fn jacobian(&self, h: &Hydraulics, x: f64, v: f64, i_v: f64, ports: &mut PortPressures) -> ActuatorJacobian {
+    pub fn jacobian(
+        &self,
+        h: &Hydraulics,
+        x: f64,
+        v: f64,
+        i_v: f64,
+        ports: &mut PortPressures,
+    ) -> ActuatorJacobian {
         let p = &self.params;
         let r = p.dp_reg;
         let k = self.conductances(i_v);
@@ -51,7 +58,8 @@ impl Actuator {
         let (pt_1, pt_2, pt_q) = (b_1 / d_t, b_2 / d_t, -1.0 / d_t);
 
         let vol = self.volumes(x);
-        let ((beta_1, dbeta_1), (beta_2, dbeta_2)) = (self.air.beta_eff_slope(p_1), self.air.beta_eff_slope(p_2));
+        let ((beta_1, dbeta_1), (beta_2, dbeta_2)) =
+            (self.air.beta_eff_slope(p_1), self.air.beta_eff_slope(p_2));
         let (c_1, c_2) = (vol.v_1 / beta_1, vol.v_2 / beta_2);
         let mut j = HydraulicJacobian::zeros();
         let (mut dx, mut dv) = (Hydraulics::zeros(), Hydraulics::zeros());

@@ -59,7 +59,10 @@ impl PortPressures {
 
     /// Port pressures without a model (the next solve starts from `p_p`, `p_r`).
     pub fn new(p_p: f64, p_r: f64) -> Self {
-        PortPressures { supply: PortModel::at_rest(p_p), ret: PortModel::at_rest(p_r) }
+        PortPressures {
+            supply: PortModel::at_rest(p_p),
+            ret: PortModel::at_rest(p_r),
+        }
     }
 
     /// Supply port pressure p_P, Pa.
@@ -86,7 +89,10 @@ impl PortPressures {
         let mut ret = [0.0; PortModel::WORDS];
         supply.copy_from_slice(&w[..PortModel::WORDS]);
         ret.copy_from_slice(&w[PortModel::WORDS..]);
-        PortPressures { supply: PortModel::from_words(supply), ret: PortModel::from_words(ret) }
+        PortPressures {
+            supply: PortModel::from_words(supply),
+            ret: PortModel::from_words(ret),
+        }
     }
 }
 
@@ -115,8 +121,17 @@ impl Actuator {
     /// parameters the results may be non-finite.
     pub fn new(params: ActuatorParams) -> Self {
         let k_1 = params.k_1();
-        let k_0 = if params.K_0 < LEAK_FLOOR * k_1 * params.i_N.abs() { 0.0 } else { params.K_0 };
-        Actuator { params, k_1, k_0, air: AirLaw::new(params.beta, params.air_fraction) }
+        let k_0 = if params.K_0 < LEAK_FLOOR * k_1 * params.i_N.abs() {
+            0.0
+        } else {
+            params.K_0
+        };
+        Actuator {
+            params,
+            k_1,
+            k_0,
+            air: AirLaw::new(params.beta, params.air_fraction),
+        }
     }
 
     /// Valve conductances at current `i_v` (clamped to ±i_N).
@@ -128,13 +143,20 @@ impl Actuator {
     /// Solves both port pressures at the hydraulic state `h` (warm start and result in
     /// `ports`); returns the four orifice flows `[q_PA, q_PB, q_AT, q_BT]` at the solution.
     #[inline]
-    pub fn solve_ports(&self, h: &Hydraulics, k: &Conductances, ports: &mut PortPressures) -> [f64; 4] {
+    pub fn solve_ports(
+        &self,
+        h: &Hydraulics,
+        k: &Conductances,
+        ports: &mut PortPressures,
+    ) -> [f64; 4] {
         let r = self.params.dp_reg;
         let (q_11, q_12, p_1, p_2) = (h[Q_11], h[Q_12], h[P_1], h[P_2]);
         let guess_p = ports.supply.predict(q_11, p_1, p_2);
         let guess_r = ports.ret.predict(q_12, p_1, p_2);
-        let (supply, [q_pa, q_pb]) = supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
-        let (ret, [q_at, q_bt]) = return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
+        let (supply, [q_pa, q_pb]) =
+            supply_port_solve(q_11, p_1, p_2, k.k_pa, k.k_pb, r, guess_p, PORT_RTOL);
+        let (ret, [q_at, q_bt]) =
+            return_port_solve(q_12, p_1, p_2, k.k_at, k.k_bt, r, guess_r, PORT_RTOL);
         *ports = PortPressures { supply, ret };
         [q_pa, q_pb, q_at, q_bt]
     }
@@ -151,7 +173,10 @@ impl Actuator {
     #[inline]
     pub fn chamber_capacitances(&self, x: f64, p_1: f64, p_2: f64) -> (f64, f64) {
         let v = self.volumes(x);
-        (v.v_1 / self.air.beta_eff(p_1), v.v_2 / self.air.beta_eff(p_2))
+        (
+            v.v_1 / self.air.beta_eff(p_1),
+            v.v_2 / self.air.beta_eff(p_2),
+        )
     }
 
     /// The six hydraulic equations of motion (`plant.md` "Equations of motion": chambers and
@@ -159,7 +184,14 @@ impl Actuator {
     /// valve current `i_v`. `ports` is read as the warm start of the port pressures and
     /// overwritten with their solution at `h`.
     #[inline]
-    pub fn rates(&self, h: &Hydraulics, x: f64, v: f64, i_v: f64, ports: &mut PortPressures) -> Hydraulics {
+    pub fn rates(
+        &self,
+        h: &Hydraulics,
+        x: f64,
+        v: f64,
+        i_v: f64,
+        ports: &mut PortPressures,
+    ) -> Hydraulics {
         let p = &self.params;
         let k = self.conductances(i_v);
         let [q_pa, q_pb, q_at, q_bt] = self.solve_ports(h, &k, ports);
@@ -187,7 +219,8 @@ impl Actuator {
     /// the mechanism's joint friction `damping` (N·s/m) in F_fr.
     #[inline]
     pub fn force(&self, h: &Hydraulics, x: f64, v: f64, damping: f64) -> f64 {
-        self.pressure_force(h) - friction_force(&self.params, v, damping) + end_stop_force(&self.params, x, v)
+        self.pressure_force(h) - friction_force(&self.params, v, damping)
+            + end_stop_force(&self.params, x, v)
     }
 
     /// Flow from the pump into the supply hose, `(p_s − p_C11)/R_11`, m³/s.

@@ -156,23 +156,44 @@ impl ActuatorParams {
 
     /// Parameters that must not be negative: leakages, friction and end-stop coefficients,
     /// the (absolute) tank pressure, the air fraction and the cavitation threshold.
-    pub const NON_NEGATIVE: [&'static str; 10] =
-        ["p_T", "air_fraction", "p_cavitation", "K_0", "C_pin", "F_c", "F_s", "sigma", "k_stop", "c_stop"];
+    pub const NON_NEGATIVE: [&'static str; 10] = [
+        "p_T",
+        "air_fraction",
+        "p_cavitation",
+        "K_0",
+        "C_pin",
+        "F_c",
+        "F_s",
+        "sigma",
+        "k_stop",
+        "c_stop",
+    ];
 
     /// Checks the parameters against what the model needs: everything finite;
     /// [`Self::POSITIVE`] > 0; [`Self::NON_NEGATIVE`] ≥ 0; `air_fraction < 1`; `p_s > p_T`.
     pub fn validate(&self) -> Result<(), ParamError> {
-        crate::param_table::check_ranges(self, ACTUATOR_FIELDS, &Self::POSITIVE, &Self::NON_NEGATIVE)?;
+        crate::param_table::check_ranges(
+            self,
+            ACTUATOR_FIELDS,
+            &Self::POSITIVE,
+            &Self::NON_NEGATIVE,
+        )?;
         if self.air_fraction >= 1.0 {
             return refuse(
                 "air_fraction",
-                format!("is a volume fraction of the oil at p_atm and must be < 1, is {}", self.air_fraction),
+                format!(
+                    "is a volume fraction of the oil at p_atm and must be < 1, is {}",
+                    self.air_fraction
+                ),
             );
         }
         if self.p_s <= self.p_T {
             return refuse(
                 "p_s",
-                format!("supply pressure {} Pa must exceed the tank pressure p_T = {} Pa", self.p_s, self.p_T),
+                format!(
+                    "supply pressure {} Pa must exceed the tank pressure p_T = {} Pa",
+                    self.p_s, self.p_T
+                ),
             );
         }
         Ok(())
@@ -184,7 +205,10 @@ impl ActuatorParams {
         if x.is_finite() && (0.0..=self.stroke).contains(&x) {
             Ok(())
         } else {
-            refuse(name, format!("must lie in [0, stroke] = [0, {}] m, is {x}", self.stroke))
+            refuse(
+                name,
+                format!("must lie in [0, stroke] = [0, {}] m, is {x}", self.stroke),
+            )
         }
     }
 }

@@ -27,7 +27,15 @@ impl Validity {
     /// Updates the excursions with the chamber pressures `p_1`, `p_2` (Pa) at time `t` and
     /// passes each start and end to `log`; `who` names the actuator in the messages (e.g.
     /// `" in leg 3"`, or empty). Formats nothing unless a change happens.
-    pub fn update(&mut self, p: &ActuatorParams, who: &str, t: f64, p_1: f64, p_2: f64, mut log: impl FnMut(Severity, std::fmt::Arguments<'_>)) {
+    pub fn update(
+        &mut self,
+        p: &ActuatorParams,
+        who: &str,
+        t: f64,
+        p_1: f64,
+        p_2: f64,
+        mut log: impl FnMut(Severity, std::fmt::Arguments<'_>),
+    ) {
         let cavitating = p_1 < p.p_cavitation || p_2 < p.p_cavitation;
         if cavitating && !self.cavitating {
             log(
@@ -41,7 +49,10 @@ impl Validity {
                 ),
             );
         } else if !cavitating && self.cavitating {
-            log(Severity::Event, format_args!("cavitation ended at t = {t} s{who}"));
+            log(
+                Severity::Event,
+                format_args!("cavitation ended at t = {t} s{who}"),
+            );
         }
         self.cavitating = cavitating;
         let negative = p.air_fraction == 0.0 && (p_1 < 0.0 || p_2 < 0.0);
@@ -56,7 +67,10 @@ impl Validity {
                 ),
             );
         } else if !negative && self.negative {
-            log(Severity::Event, format_args!("chamber pressures positive again at t = {t} s{who}"));
+            log(
+                Severity::Event,
+                format_args!("chamber pressures positive again at t = {t} s{who}"),
+            );
         }
         self.negative = negative;
     }

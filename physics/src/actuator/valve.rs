@@ -84,13 +84,25 @@ fn orifice(dp: f64, r: f64) -> [f64; 5] {
             let iq2 = iq * iq;
             let iu = iq2 * iq2;
             let dp2 = dp * dp;
-            [dp * iq, (0.5 * dp2 + r2) * iu * iq, -dp * (0.25 * dp2 + 1.5 * r2) * iu * iu * iq, q2, iq]
+            [
+                dp * iq,
+                (0.5 * dp2 + r2) * iu * iq,
+                -dp * (0.25 * dp2 + 1.5 * r2) * iu * iu * iq,
+                q2,
+                iq,
+            ]
         } else {
             [0.0, f64::INFINITY, 0.0, 0.0, f64::INFINITY]
         }
     } else {
         let root = dp.abs().sqrt();
-        [dp.signum() * root, 0.5 / root, -0.25 * dp.signum() / (root * dp.abs()), dp.abs(), 1.0 / root]
+        [
+            dp.signum() * root,
+            0.5 / root,
+            -0.25 * dp.signum() / (root * dp.abs()),
+            dp.abs(),
+            1.0 / root,
+        ]
     }
 }
 
@@ -125,15 +137,34 @@ impl Conductances {
     pub fn new(k_1: f64, k_0: f64, i_n: f64, i_v: f64) -> Self {
         let i_n = i_n.abs();
         // f64::clamp would panic on a NaN bound; max/min do not.
-        let i = if i_v.is_nan() { f64::NAN } else { i_v.max(-i_n).min(i_n) };
+        let i = if i_v.is_nan() {
+            f64::NAN
+        } else {
+            i_v.max(-i_n).min(i_n)
+        };
         if i >= 0.0 {
             let open = k_1 * i + k_0;
-            Conductances { k_pa: open, k_pb: k_0, k_bt: open, k_at: k_0 }
+            Conductances {
+                k_pa: open,
+                k_pb: k_0,
+                k_bt: open,
+                k_at: k_0,
+            }
         } else if i < 0.0 {
             let open = k_1 * (-i) + k_0;
-            Conductances { k_pa: k_0, k_pb: open, k_bt: k_0, k_at: open }
+            Conductances {
+                k_pa: k_0,
+                k_pb: open,
+                k_bt: k_0,
+                k_at: open,
+            }
         } else {
-            Conductances { k_pa: i, k_pb: i, k_bt: i, k_at: i }
+            Conductances {
+                k_pa: i,
+                k_pb: i,
+                k_bt: i,
+                k_at: i,
+            }
         }
     }
 }
@@ -154,7 +185,9 @@ pub fn supply_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF).0.p
+    supply_port_solve(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, ROUND_OFF)
+        .0
+        .p
 }
 
 /// A port pressure with its quadratic model about the point it was solved at: the warm start
@@ -181,7 +214,10 @@ impl PortModel {
 
     /// A root without a model: it predicts itself.
     pub fn at_rest(p: f64) -> Self {
-        PortModel { p, ..Self::default() }
+        PortModel {
+            p,
+            ..Self::default()
+        }
     }
 
     /// Second-order prediction of the root at `(q, p_1, p_2)`.
@@ -204,7 +240,12 @@ impl PortModel {
     /// The inverse of [`PortModel::to_words`].
     pub fn from_words(w: [f64; Self::WORDS]) -> Self {
         let [p, q, p_1, p_2, g_q, g_1, g_2, c_a, c_b] = w;
-        PortModel { p, at: [q, p_1, p_2], grad: [g_q, g_1, g_2], curv: [c_a, c_b] }
+        PortModel {
+            p,
+            at: [q, p_1, p_2],
+            grad: [g_q, g_1, g_2],
+            curv: [c_a, c_b],
+        }
     }
 }
 
@@ -214,9 +255,26 @@ impl PortModel {
 /// was reached by a Newton step (each is linearised about the last iterate, an error within
 /// the tolerance).
 #[allow(clippy::too_many_arguments)]
-pub fn supply_port_solve(q_11: f64, p_1: f64, p_2: f64, k_pa: f64, k_pb: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> (PortModel, [f64; 2]) {
+pub fn supply_port_solve(
+    q_11: f64,
+    p_1: f64,
+    p_2: f64,
+    k_pa: f64,
+    k_pb: f64,
+    dp_reg: f64,
+    guess: f64,
+    rel_tol: f64,
+) -> (PortModel, [f64; 2]) {
     let r = solve_increasing(q_11, p_1, p_2, k_pa, k_pb, dp_reg, guess, rel_tol);
-    (PortModel { p: r.x, at: [q_11, p_1, p_2], grad: r.grad, curv: r.curv }, r.flows)
+    (
+        PortModel {
+            p: r.x,
+            at: [q_11, p_1, p_2],
+            grad: r.grad,
+            curv: r.curv,
+        },
+        r.flows,
+    )
 }
 
 /// Return port pressure p_T': the root of `Q_12 = k_AT·s(p_1 − p_T') + k_BT·s(p_2 − p_T')`
@@ -233,16 +291,32 @@ pub fn return_port_pressure(
     dp_reg: f64,
     guess: f64,
 ) -> f64 {
-    return_port_solve(q_12, p_1, p_2, k_at, k_bt, dp_reg, guess, ROUND_OFF).0.p
+    return_port_solve(q_12, p_1, p_2, k_at, k_bt, dp_reg, guess, ROUND_OFF)
+        .0
+        .p
 }
 
 /// [`return_port_pressure`] as [`supply_port_solve`] (flows A→T, B→T); solved as the supply
 /// problem in −p_T'.
 #[allow(clippy::too_many_arguments)]
-pub fn return_port_solve(q_12: f64, p_1: f64, p_2: f64, k_at: f64, k_bt: f64, dp_reg: f64, guess: f64, rel_tol: f64) -> (PortModel, [f64; 2]) {
+pub fn return_port_solve(
+    q_12: f64,
+    p_1: f64,
+    p_2: f64,
+    k_at: f64,
+    k_bt: f64,
+    dp_reg: f64,
+    guess: f64,
+    rel_tol: f64,
+) -> (PortModel, [f64; 2]) {
     let m = solve_increasing(q_12, -p_1, -p_2, k_at, k_bt, dp_reg, -guess, rel_tol);
     // p_T' = −m(Q, −p_1, −p_2): ∂p_T'/∂Q = −∂m/∂Q, ∂p_T'/∂p_j = ∂m/∂p_a, curvature negated.
-    let model = PortModel { p: -m.x, at: [q_12, p_1, p_2], grad: [-m.grad[0], m.grad[1], m.grad[2]], curv: [-m.curv[0], -m.curv[1]] };
+    let model = PortModel {
+        p: -m.x,
+        at: [q_12, p_1, p_2],
+        grad: [-m.grad[0], m.grad[1], m.grad[2]],
+        curv: [-m.curv[0], -m.curv[1]],
+    };
     (model, m.flows)
 }
 
@@ -277,7 +351,16 @@ struct Root {
 /// [`free_newton`] and never builds the bracket.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> Root {
+fn solve_increasing(
+    q: f64,
+    p_a: f64,
+    p_b: f64,
+    k_a: f64,
+    k_b: f64,
+    r: f64,
+    guess: f64,
+    rel_tol: f64,
+) -> Root {
     // The bracketed solve starts from the free steps' last finite iterate, else the guess.
     // (Passing `x` alone gives the same value but code measured 3–4 % slower for the step.)
     let mut x = guess;
@@ -294,7 +377,16 @@ fn solve_increasing(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, gues
 /// [`solve_bracketed`] without the bracket, which an accepted Newton point does not need.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f64, rel_tol: f64) -> Option<Root> {
+fn free_newton(
+    q: f64,
+    p_a: f64,
+    p_b: f64,
+    k_a: f64,
+    k_b: f64,
+    r: f64,
+    x: &mut f64,
+    rel_tol: f64,
+) -> Option<Root> {
     // NaN fails every comparison below, so non-finite input falls through to the bracket.
     let finite = [q, p_a, p_b, *x].iter().all(|v| v.abs() < f64::INFINITY);
     if !(finite && k_a > 0.0 && k_b > 0.0 && k_a + k_b < f64::INFINITY) {
@@ -317,7 +409,12 @@ fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f
             let grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
             let curv = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
             let flows = [k_a * (s_a - ds_a * newton), k_b * (s_b - ds_b * newton)];
-            return Some(Root { x: *x - newton, grad, curv, flows });
+            return Some(Root {
+                x: *x - newton,
+                grad,
+                curv,
+                flows,
+            });
         }
         let next = *x - newton;
         if !next.is_finite() {
@@ -331,14 +428,32 @@ fn free_newton(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, x: &mut f
 /// [`solve_increasing`] from the bracket (doc there).
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn solve_bracketed(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess: f64, rel_tol: f64) -> Root {
+fn solve_bracketed(
+    q: f64,
+    p_a: f64,
+    p_b: f64,
+    k_a: f64,
+    k_b: f64,
+    r: f64,
+    guess: f64,
+    rel_tol: f64,
+) -> Root {
     let k_a = k_a.max(0.0);
     let k_b = k_b.max(0.0);
     let k = k_a + k_b;
-    let fallback = if guess.is_finite() { guess } else { 0.5 * (p_a + p_b) };
+    let fallback = if guess.is_finite() {
+        guess
+    } else {
+        0.5 * (p_a + p_b)
+    };
     if k <= 0.0 || !k.is_finite() || !q.is_finite() || !p_a.is_finite() || !p_b.is_finite() {
         let flows = [k_a * s(fallback - p_a, r), k_b * s(fallback - p_b, r)];
-        return Root { x: fallback, grad: [0.0; 3], curv: [0.0; 2], flows };
+        return Root {
+            x: fallback,
+            grad: [0.0; 3],
+            curv: [0.0; 2],
+            flows,
+        };
     }
     let (p_min, p_max) = if p_a <= p_b { (p_a, p_b) } else { (p_b, p_a) };
     let w = q / k;
@@ -370,7 +485,12 @@ fn solve_bracketed(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess
         grad = [inv_df, k_a * ds_a * inv_df, k_b * ds_b * inv_df];
         second = [0.5 * k_a * dds_a * inv_df, 0.5 * k_b * dds_b * inv_df];
         if f == 0.0 {
-            return Root { x, grad, curv: second, flows: [k_a * s_a, k_b * s_b] };
+            return Root {
+                x,
+                grad,
+                curv: second,
+                flows: [k_a * s_a, k_b * s_b],
+            };
         }
         if f < 0.0 {
             lo = x;
@@ -381,7 +501,10 @@ fn solve_bracketed(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess
         let tol = scale.max(rel_tol * x.abs());
         // Stop when the Newton point is provably within tol of the root (doc above).
         let (reach, curv) = match (k_a > 0.0, k_b > 0.0) {
-            (true, true) => (q2_a.min(q2_b), k_a * iq_a * iq_a * iq_a + k_b * iq_b * iq_b * iq_b),
+            (true, true) => (
+                q2_a.min(q2_b),
+                k_a * iq_a * iq_a * iq_a + k_b * iq_b * iq_b * iq_b,
+            ),
             (true, false) => (q2_a, k_a * iq_a * iq_a * iq_a),
             _ => (q2_b, k_b * iq_b * iq_b * iq_b),
         };
@@ -393,12 +516,21 @@ fn solve_bracketed(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess
             } else {
                 [k_a * s(p - p_a, r), k_b * s(p - p_b, r)]
             };
-            return Root { x: p, grad, curv: second, flows };
+            return Root {
+                x: p,
+                grad,
+                curv: second,
+                flows,
+            };
         }
         // Halley's correction of the Newton step (cubic convergence), when moderate.
         let ddf = k_a * dds_a + k_b * dds_b;
         let h = 1.0 - 0.5 * newton * ddf * inv_df;
-        let step = if (0.5..=2.0).contains(&h) { newton / h } else { newton };
+        let step = if (0.5..=2.0).contains(&h) {
+            newton / h
+        } else {
+            newton
+        };
         let x_n = x - step;
         if x_n > lo && x_n < hi {
             x = x_n;
@@ -409,7 +541,12 @@ fn solve_bracketed(q: f64, p_a: f64, p_b: f64, k_a: f64, k_b: f64, r: f64, guess
             break;
         }
     }
-    Root { x, grad, curv: second, flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)] }
+    Root {
+        x,
+        grad,
+        curv: second,
+        flows: [k_a * s(x - p_a, r), k_b * s(x - p_b, r)],
+    }
 }
 
 #[cfg(test)]
@@ -426,9 +563,15 @@ mod tests {
                     dp.sqrt()
                 };
                 let got = s(dp, r);
-                assert!((got - expect).abs() <= 1e-14 * expect.abs().max(1e-300), "{dp} {r}");
+                assert!(
+                    (got - expect).abs() <= 1e-14 * expect.abs().max(1e-300),
+                    "{dp} {r}"
+                );
                 let back = s_inv(got, r);
-                assert!((back - dp).abs() <= 1e-12 * dp.abs().max(r), "{dp} {r} {back}");
+                assert!(
+                    (back - dp).abs() <= 1e-12 * dp.abs().max(r),
+                    "{dp} {r} {back}"
+                );
             }
         }
     }

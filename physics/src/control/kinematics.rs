@@ -106,8 +106,13 @@ fn pin_length_at_zero(mech: &Beam) -> f64 {
 /// The piston displacement for beam angle φ, `x_p = |R(φ)·c − b| − L_0` (NaN only for a
 /// degenerate geometry or a non-finite φ).
 pub fn joint_from_beam_angle(mech: &Beam, phi: f64) -> f64 {
-    joint_map(mech.base_eye(), mech.rod_eye(), pin_length_at_zero(mech), phi)
-        .map_or(f64::NAN, |jet| jet.f)
+    joint_map(
+        mech.base_eye(),
+        mech.rod_eye(),
+        pin_length_at_zero(mech),
+        phi,
+    )
+    .map_or(f64::NAN, |jet| jet.f)
 }
 
 /// Maps a task-space trajectory (in `space`) to the joint space (x_p, v_p, a_p).

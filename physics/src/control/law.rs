@@ -93,7 +93,11 @@ pub fn valve_current(
 
 /// One step of the integral state of the corrected flow velocity, `z ← z + e·h` (forward
 /// Euler on the communication grid, controller.md "Flow velocity").
-pub fn advance_integral<const N: usize>(z: &SVector<f64, N>, e: &SVector<f64, N>, h: f64) -> SVector<f64, N> {
+pub fn advance_integral<const N: usize>(
+    z: &SVector<f64, N>,
+    e: &SVector<f64, N>,
+    h: f64,
+) -> SVector<f64, N> {
     SVector::from_fn(|k, _| z[k] + e[k] * h)
 }
 
@@ -151,7 +155,11 @@ pub struct JointSpaceLaw<const N: usize, M> {
 impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
     /// The law for the actuator model `actuator` driving `mechanism`.
     pub fn new(actuator: ActuatorParams, mechanism: M) -> Self {
-        JointSpaceLaw { k_1: actuator.k_1(), actuator, mechanism }
+        JointSpaceLaw {
+            k_1: actuator.k_1(),
+            actuator,
+            mechanism,
+        }
     }
 
     /// The valve gain K_1 of the model.
@@ -193,12 +201,19 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
         for k in 0..N {
             // M·accel, row k, summed from its first term (no 0 + …: bit for bit the scalar law).
             let inertial = (1..N).fold(js.m[(k, 0)] * accel[0], |s, j| s + js.m[(k, j)] * accel[j]);
-            let force = inertial + js.v[k] + js.g[k] + friction_force(&self.actuator, qd[k], js.damping[k]);
+            let force =
+                inertial + js.v[k] + js.g[k] + friction_force(&self.actuator, qd[k], js.damping[k]);
             let v_f = match settings.flow {
                 FlowVelocity::Measured => qd[k],
                 FlowVelocity::Corrected => reference.v[k] + k_v * e[k] + k_p * z[k],
             };
-            let inversion = valve_current(&self.actuator, self.k_1, force, v_f, settings.leakage_compensation);
+            let inversion = valve_current(
+                &self.actuator,
+                self.k_1,
+                force,
+                v_f,
+                settings.leakage_compensation,
+            );
             let (i_v, clamped) = if !inversion.i_v.is_finite() {
                 (0.0, true)
             } else if inversion.i_v.abs() > i_max {

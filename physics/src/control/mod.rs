@@ -6,9 +6,10 @@ pub mod kinematics;
 pub mod law;
 pub mod reference;
 
+pub use crate::mechanism::JointTrajectory;
 pub use kinematics::{joint_from_beam_angle, to_joint, Space};
 pub use law::{
-    advance_integral, valve_current, FlowVelocity, Gains, Inversion, JointSpaceLaw, LawOutput, LawSettings,
+    advance_integral, valve_current, FlowVelocity, Gains, Inversion, JointSpaceLaw, LawOutput,
+    LawSettings,
 };
-pub use crate::mechanism::JointTrajectory;
 pub use reference::{evaluate as evaluate_reference, Profile, ReferenceParams, Trajectory};

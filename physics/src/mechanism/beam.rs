@@ -323,7 +323,18 @@ impl Beam {
         let dtheta = dphi * w / d2;
         let dphi2 = dphi * dphi;
         let ddtheta = (ddphi * w + dphi2 * z) / d2 - 2.0 * dphi2 * w * z / (d2 * d2);
-        Core { u, cos_phi, sin_phi, d_x, d_y, d2, dphi, ddphi, dtheta, ddtheta }
+        Core {
+            u,
+            cos_phi,
+            sin_phi,
+            d_x,
+            d_y,
+            d2,
+            dphi,
+            ddphi,
+            dtheta,
+            ddtheta,
+        }
     }
 
     /// φ, θ and their derivatives at piston displacement `x_p` (module doc for the formulas).
@@ -336,7 +347,12 @@ impl Beam {
     pub fn dynamics(&self, x_p: f64) -> Dynamics {
         let k = self.core(x_p);
         let t = self.terms(&k);
-        Dynamics { kin: kin_of(self, &k), m: t.m, v_coeff: t.v_coeff, g: t.g }
+        Dynamics {
+            kin: kin_of(self, &k),
+            m: t.m,
+            v_coeff: t.v_coeff,
+            g: t.g,
+        }
     }
 
     /// M, V/v_p², G and φ′ without the inverse trigonometric calls (for the equations of
@@ -365,7 +381,12 @@ impl Beam {
         let v_coeff = self.j_a * (k.dphi * k.ddphi) + self.j_cyl * k.dtheta * k.ddtheta;
         let cos_theta = k.d_x / k.d2.sqrt();
         let g = self.g_beam * (k.cos_phi * k.dphi) + self.g_cyl * cos_theta * k.dtheta;
-        MassTerms { m, v_coeff, g, dphi: k.dphi }
+        MassTerms {
+            m,
+            v_coeff,
+            g,
+            dphi: k.dphi,
+        }
     }
 }
 
@@ -387,7 +408,12 @@ fn kin_of(m: &Beam, k: &Core) -> Kinematics {
 impl Mechanism<1> for Beam {
     type Data = ();
 
-    fn joint_space(&self, _data: &mut (), q: &SVector<f64, 1>, qd: &SVector<f64, 1>) -> Result<JointSpace<1>, String> {
+    fn joint_space(
+        &self,
+        _data: &mut (),
+        q: &SVector<f64, 1>,
+        qd: &SVector<f64, 1>,
+    ) -> Result<JointSpace<1>, String> {
         let d = self.dynamics(q[0].max(0.0).min(self.stroke));
         let v_p = qd[0];
         Ok(JointSpace {

@@ -39,5 +39,10 @@ pub trait Mechanism<const N: usize> {
 
     /// The joint-space model at the measured actuator displacements `q` (m) and velocities
     /// `q̇` (m/s). `Err` (with the reason) where the mechanism cannot be evaluated there.
-    fn joint_space(&self, data: &mut Self::Data, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Result<JointSpace<N>, String>;
+    fn joint_space(
+        &self,
+        data: &mut Self::Data,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<JointSpace<N>, String>;
 }

@@ -102,11 +102,19 @@ impl PlatformParams {
     /// pairs neither coincide nor overlap their neighbours); the home pose exists (a
     /// mid-stroke leg outreaches the joints' horizontal span) and is not singular.
     pub fn validate(&self, stroke: f64) -> Result<(), ParamError> {
-        crate::param_table::check_ranges(self, PLATFORM_FIELDS, &["r_a", "r_b", "l_0", "m_pl", "I_xx", "I_yy", "I_zz"], &[])?;
+        crate::param_table::check_ranges(
+            self,
+            PLATFORM_FIELDS,
+            &["r_a", "r_b", "l_0", "m_pl", "I_xx", "I_yy", "I_zz"],
+            &[],
+        )?;
         let sixty = std::f64::consts::FRAC_PI_3;
         for (name, v) in [("beta_a", self.beta_a), ("beta_b", self.beta_b)] {
             if !(v > 0.0 && v < sixty) {
-                return refuse(name, format!("must lie in (0, 60) deg, is {} deg", v.to_degrees()));
+                return refuse(
+                    name,
+                    format!("must lie in (0, 60) deg, is {} deg", v.to_degrees()),
+                );
             }
         }
         let platform = Platform::new(self, stroke);
@@ -119,12 +127,21 @@ impl PlatformParams {
             );
         }
         if !platform.z_home.is_finite() {
-            return refuse("l_0", format!("the home height is not finite (l_0 = {} m, stroke = {stroke} m)", self.l_0));
+            return refuse(
+                "l_0",
+                format!(
+                    "the home height is not finite (l_0 = {} m, stroke = {stroke} m)",
+                    self.l_0
+                ),
+            );
         }
         let legs = platform.legs(&Pose::home(platform.z_home));
         let cond = condition(&platform.jacobian(&legs));
         if cond.is_nan() || cond >= COND_MAX {
-            return refuse("r_b", format!("the home pose is singular (cond J = {cond:e})"));
+            return refuse(
+                "r_b",
+                format!("the home pose is singular (cond J = {cond:e})"),
+            );
         }
         Ok(())
     }
@@ -137,8 +154,14 @@ pub fn condition(j: &Matrix6<f64>) -> f64 {
         return f64::NAN;
     }
     let s = j.singular_values();
-    let (lo, hi) = s.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    if lo > 0.0 { hi / lo } else { f64::INFINITY }
+    let (lo, hi) = s.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    });
+    if lo > 0.0 {
+        hi / lo
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// A pose: the centre of mass in the base frame (absolute, m) and the orientation.
@@ -171,7 +194,11 @@ pub fn rotation_zyx(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
 /// Roll, pitch, yaw of `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (pitch in [−90°, 90°]).
 pub fn euler_zyx(r: &Matrix3<f64>) -> [f64; 3] {
     let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-    [r[(2, 1)].atan2(r[(2, 2)]), pitch, r[(1, 0)].atan2(r[(0, 0)])]
+    [
+        r[(2, 1)].atan2(r[(2, 2)]),
+        pitch,
+        r[(1, 0)].atan2(r[(0, 0)]),
+    ]
 }
 
 /// `E(η)`: ω = E·η̇ for the Euler angles η = (roll, pitch, yaw) of [`rotation_zyx`] (ω in the
@@ -183,7 +210,11 @@ pub fn euler_rate_map(eta: [f64; 3], eta_dot: [f64; 3]) -> (Matrix3<f64>, Vector
     let (sy, cy) = yaw.sin_cos();
     // Columns: Rz·Ry·x̂ (roll), Rz·ŷ (pitch), ẑ (yaw).
     let e = Matrix3::new(cy * cp, -sy, 0.0, sy * cp, cy, 0.0, -sp, 0.0, 1.0);
-    let d_roll = Vector3::new(-sy * cp * dy - cy * sp * dp, cy * cp * dy - sy * sp * dp, -cp * dp);
+    let d_roll = Vector3::new(
+        -sy * cp * dy - cy * sp * dp,
+        cy * cp * dy - sy * sp * dp,
+        -cp * dp,
+    );
     let d_pitch = Vector3::new(-cy * dy, -sy * dy, 0.0);
     (e, d_roll * eta_dot[0] + d_pitch * dp)
 }
@@ -223,18 +254,42 @@ pub fn rotation_quaternion(r: &Matrix3<f64>) -> Vector4<f64> {
     let t = r.trace();
     let q = if t > r[(0, 0)].max(r[(1, 1)]).max(r[(2, 2)]) {
         let s = (1.0 + t).sqrt() * 2.0;
-        Vector4::new(0.25 * s, (r[(2, 1)] - r[(1, 2)]) / s, (r[(0, 2)] - r[(2, 0)]) / s, (r[(1, 0)] - r[(0, 1)]) / s)
+        Vector4::new(
+            0.25 * s,
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(1, 0)] - r[(0, 1)]) / s,
+        )
     } else if r[(0, 0)] >= r[(1, 1)] && r[(0, 0)] >= r[(2, 2)] {
         let s = (1.0 + r[(0, 0)] - r[(1, 1)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new((r[(2, 1)] - r[(1, 2)]) / s, 0.25 * s, (r[(0, 1)] + r[(1, 0)]) / s, (r[(0, 2)] + r[(2, 0)]) / s)
+        Vector4::new(
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            0.25 * s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+        )
     } else if r[(1, 1)] >= r[(2, 2)] {
         let s = (1.0 + r[(1, 1)] - r[(0, 0)] - r[(2, 2)]).sqrt() * 2.0;
-        Vector4::new((r[(0, 2)] - r[(2, 0)]) / s, (r[(0, 1)] + r[(1, 0)]) / s, 0.25 * s, (r[(1, 2)] + r[(2, 1)]) / s)
+        Vector4::new(
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            0.25 * s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+        )
     } else {
         let s = (1.0 + r[(2, 2)] - r[(0, 0)] - r[(1, 1)]).sqrt() * 2.0;
-        Vector4::new((r[(1, 0)] - r[(0, 1)]) / s, (r[(0, 2)] + r[(2, 0)]) / s, (r[(1, 2)] + r[(2, 1)]) / s, 0.25 * s)
+        Vector4::new(
+            (r[(1, 0)] - r[(0, 1)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+            0.25 * s,
+        )
     };
-    if q[0] < 0.0 { -q } else { q }
+    if q[0] < 0.0 {
+        -q
+    } else {
+        q
+    }
 }
 
 /// `q̇ = ½·(0, ω) ⊗ q` for ω in the base frame (Hamilton product).
@@ -247,12 +302,18 @@ pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
 impl Pose {
     /// The home pose: R = I, the centre of mass at `(0, 0, z_home)`.
     pub fn home(z_home: f64) -> Self {
-        Pose { p: Vector3::new(0.0, 0.0, z_home), r: Matrix3::identity() }
+        Pose {
+            p: Vector3::new(0.0, 0.0, z_home),
+            r: Matrix3::identity(),
+        }
     }
 
     /// The pose displaced from home by `[x, y, z, roll, pitch, yaw]` (m, rad).
     pub fn from_displacement(d: &[f64; 6], z_home: f64) -> Self {
-        Pose { p: Vector3::new(d[0], d[1], z_home + d[2]), r: rotation_zyx(d[3], d[4], d[5]) }
+        Pose {
+            p: Vector3::new(d[0], d[1], z_home + d[2]),
+            r: rotation_zyx(d[3], d[4], d[5]),
+        }
     }
 
     /// The displacement from home `[x, y, z, roll, pitch, yaw]`.
@@ -309,7 +370,9 @@ impl std::fmt::Display for ForwardError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ForwardError::Singular => write!(f, "the leg Jacobian is singular"),
-            ForwardError::NoConvergence(r) => write!(f, "Newton did not converge (leg residual {r:e} m)"),
+            ForwardError::NoConvergence(r) => {
+                write!(f, "Newton did not converge (leg residual {r:e} m)")
+            }
         }
     }
 }
@@ -323,11 +386,34 @@ impl Platform {
     /// Precompute the geometry from the parameters, for legs of stroke `stroke`.
     pub fn new(p: &PlatformParams, stroke: f64) -> Self {
         let deg = std::f64::consts::PI / 180.0;
-        let base = [-p.beta_a, p.beta_a, 120.0 * deg - p.beta_a, 120.0 * deg + p.beta_a, 240.0 * deg - p.beta_a, 240.0 * deg + p.beta_a];
-        let top = [300.0 * deg + p.beta_b, 60.0 * deg - p.beta_b, 60.0 * deg + p.beta_b, 180.0 * deg - p.beta_b, 180.0 * deg + p.beta_b, 300.0 * deg - p.beta_b];
+        let base = [
+            -p.beta_a,
+            p.beta_a,
+            120.0 * deg - p.beta_a,
+            120.0 * deg + p.beta_a,
+            240.0 * deg - p.beta_a,
+            240.0 * deg + p.beta_a,
+        ];
+        let top = [
+            300.0 * deg + p.beta_b,
+            60.0 * deg - p.beta_b,
+            60.0 * deg + p.beta_b,
+            180.0 * deg - p.beta_b,
+            180.0 * deg + p.beta_b,
+            300.0 * deg - p.beta_b,
+        ];
         let a = base.map(|t| Vector3::new(p.r_a * t.cos(), p.r_a * t.sin(), 0.0));
         let b = top.map(|t| Vector3::new(p.r_b * t.cos(), p.r_b * t.sin(), -p.h_c));
-        let mut platform = Platform { a, b, l_0: p.l_0, stroke, m: p.m_pl, inertia: Vector3::new(p.I_xx, p.I_yy, p.I_zz), g: p.g, z_home: 0.0 };
+        let mut platform = Platform {
+            a,
+            b,
+            l_0: p.l_0,
+            stroke,
+            m: p.m_pl,
+            inertia: Vector3::new(p.I_xx, p.I_yy, p.I_zz),
+            g: p.g,
+            z_home: 0.0,
+        };
         let span = platform.home_span();
         let l_mid = p.l_0 + 0.5 * stroke;
         platform.z_home = p.h_c + (l_mid * l_mid - span * span).max(0.0).sqrt();
@@ -344,7 +430,12 @@ impl Platform {
     /// Inverse kinematics: the legs at `pose`.
     #[inline]
     pub fn legs(&self, pose: &Pose) -> Legs {
-        let mut legs = Legs { rb: [Vector3::zeros(); LEGS], n: [Vector3::zeros(); LEGS], l: [0.0; LEGS], x: Vector6::zeros() };
+        let mut legs = Legs {
+            rb: [Vector3::zeros(); LEGS],
+            n: [Vector3::zeros(); LEGS],
+            l: [0.0; LEGS],
+            x: Vector6::zeros(),
+        };
         for k in 0..LEGS {
             let rb = pose.r * self.b[k];
             let d = pose.p + rb - self.a[k];
@@ -425,7 +516,13 @@ impl Platform {
     /// `I_w·ω̇ + ω × I_w·ω = Σ (R·b_k) × f_k n_k`, solved in the platform frame (diagonal
     /// inertia).
     #[inline]
-    pub fn accelerations(&self, r: &Matrix3<f64>, omega: &Vector3<f64>, legs: &Legs, f: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn accelerations(
+        &self,
+        r: &Matrix3<f64>,
+        omega: &Vector3<f64>,
+        legs: &Legs,
+        f: &Vector6<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let mut force = Vector3::new(0.0, 0.0, -self.m * self.g);
         let mut torque = Vector3::zeros();
         for k in 0..LEGS {
@@ -449,23 +546,37 @@ impl Platform {
     /// Kinetic plus potential energy of the rigid body, J (for the power balance).
     pub fn energy(&self, pose: &Pose, v: &Vector3<f64>, omega: &Vector3<f64>) -> f64 {
         let i_w = self.world_inertia(&pose.r);
-        0.5 * self.m * v.norm_squared() + 0.5 * omega.dot(&(i_w * omega)) + self.m * self.g * pose.p[2]
+        0.5 * self.m * v.norm_squared()
+            + 0.5 * omega.dot(&(i_w * omega))
+            + self.m * self.g * pose.p[2]
     }
 
     /// The joint-space model at a pose and twist (module doc); `None` where J is singular.
-    pub fn joint_space_at(&self, pose: &Pose, legs: &Legs, v: &Vector3<f64>, omega: &Vector3<f64>) -> Option<JointSpace<LEGS>> {
+    pub fn joint_space_at(
+        &self,
+        pose: &Pose,
+        legs: &Legs,
+        v: &Vector3<f64>,
+        omega: &Vector3<f64>,
+    ) -> Option<JointSpace<LEGS>> {
         let j_inv = self.jacobian(legs).try_inverse()?;
         let i_w = self.world_inertia(&pose.r);
         let mut m_x = Matrix6::zeros();
         m_x.fixed_view_mut::<3, 3>(0, 0).fill_diagonal(self.m);
         m_x.fixed_view_mut::<3, 3>(3, 3).copy_from(&i_w);
         let mut c = Vector6::zeros();
-        c.fixed_rows_mut::<3>(3).copy_from(&omega.cross(&(i_w * omega)));
+        c.fixed_rows_mut::<3>(3)
+            .copy_from(&omega.cross(&(i_w * omega)));
         let g_x = Vector6::new(0.0, 0.0, self.m * self.g, 0.0, 0.0, 0.0);
         let j_inv_t = j_inv.transpose();
         let m = j_inv_t * m_x * j_inv;
         let v_term = j_inv_t * (c - m_x * (j_inv * self.jdot_t(legs, v, omega)));
-        Some(JointSpace { m, v: v_term, g: j_inv_t * g_x, damping: SVector::zeros() })
+        Some(JointSpace {
+            m,
+            v: v_term,
+            g: j_inv_t * g_x,
+            damping: SVector::zeros(),
+        })
     }
 }
 
@@ -504,7 +615,11 @@ impl Platform {
         for k in 0..LEGS {
             let x = legs.x[k];
             if !(x.is_finite() && (0.0..=self.stroke).contains(&x)) {
-                return Err(format!("leg {} would be at x_p = {x} m, outside its stroke [0, {}] m", k + 1, self.stroke));
+                return Err(format!(
+                    "leg {} would be at x_p = {x} m, outside its stroke [0, {}] m",
+                    k + 1,
+                    self.stroke
+                ));
             }
         }
         let j = self.jacobian(&legs);
@@ -520,7 +635,11 @@ impl Platform {
         let domega = e * Vector3::new(task.accel[3], task.accel[4], task.accel[5]) + edot_rate;
         let t = Vector6::new(v[0], v[1], v[2], omega[0], omega[1], omega[2]);
         let tdot = Vector6::new(dv[0], dv[1], dv[2], domega[0], domega[1], domega[2]);
-        Ok(JointTrajectory { x: legs.x, v: j * t, a: j * tdot + self.jdot_t(&legs, &v, &omega) })
+        Ok(JointTrajectory {
+            x: legs.x,
+            v: j * t,
+            a: j * tdot + self.jdot_t(&legs, &v, &omega),
+        })
     }
 }
 
@@ -530,13 +649,28 @@ impl Platform {
 impl Mechanism<LEGS> for Platform {
     type Data = Pose;
 
-    fn joint_space(&self, data: &mut Pose, q: &SVector<f64, LEGS>, qd: &SVector<f64, LEGS>) -> Result<JointSpace<LEGS>, String> {
-        let pose = self.forward(q, data).map_err(|e| format!("forward kinematics: {e}"))?;
+    fn joint_space(
+        &self,
+        data: &mut Pose,
+        q: &SVector<f64, LEGS>,
+        qd: &SVector<f64, LEGS>,
+    ) -> Result<JointSpace<LEGS>, String> {
+        let pose = self
+            .forward(q, data)
+            .map_err(|e| format!("forward kinematics: {e}"))?;
         let legs = self.legs(&pose);
         let j = self.jacobian(&legs);
-        let t = j.lu().solve(qd).ok_or("forward kinematics: the leg Jacobian is singular")?;
-        let (v, omega) = (t.fixed_rows::<3>(0).into_owned(), t.fixed_rows::<3>(3).into_owned());
-        let js = self.joint_space_at(&pose, &legs, &v, &omega).ok_or("the leg Jacobian is singular")?;
+        let t = j
+            .lu()
+            .solve(qd)
+            .ok_or("forward kinematics: the leg Jacobian is singular")?;
+        let (v, omega) = (
+            t.fixed_rows::<3>(0).into_owned(),
+            t.fixed_rows::<3>(3).into_owned(),
+        );
+        let js = self
+            .joint_space_at(&pose, &legs, &v, &omega)
+            .ok_or("the leg Jacobian is singular")?;
         *data = pose;
         Ok(js)
     }
@@ -545,5 +679,8 @@ impl Mechanism<LEGS> for Platform {
 /// A 6-vector as the twist's two halves.
 #[inline]
 pub fn split(t: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    (t.fixed_rows::<3>(0).into_owned(), t.fixed_rows::<3>(3).into_owned())
+    (
+        t.fixed_rows::<3>(0).into_owned(),
+        t.fixed_rows::<3>(3).into_owned(),
+    )
 }

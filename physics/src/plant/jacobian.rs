@@ -27,7 +27,8 @@ impl Plant {
         let a = self.actuator.jacobian(&hydraulics(x), x_p, v_p, i_v, ports);
         let mt = self.mech.mass_terms(x_p);
         *j = Jacobian::zeros();
-        j.fixed_view_mut::<N_HYDRAULIC, N_HYDRAULIC>(0, 0).copy_from(&a.dh);
+        j.fixed_view_mut::<N_HYDRAULIC, N_HYDRAULIC>(0, 0)
+            .copy_from(&a.dh);
         j.fixed_view_mut::<N_HYDRAULIC, 1>(0, V_P).copy_from(&a.dv);
         j.fixed_view_mut::<N_HYDRAULIC, 1>(0, X_P).copy_from(&a.dx);
 
@@ -36,13 +37,15 @@ impl Plant {
         let (stop_dx, stop_dv) = end_stop_slopes(p, x_p, v_p);
         j[(V_P, P_1)] = p.A_1 / mt.m;
         j[(V_P, P_2)] = -p.A_2 / mt.m;
-        j[(V_P, V_P)] = (-2.0 * mt.v_coeff * v_p - friction_slope(p, v_p, damping(mt.dphi)) + stop_dv) / mt.m;
+        j[(V_P, V_P)] =
+            (-2.0 * mt.v_coeff * v_p - friction_slope(p, v_p, damping(mt.dphi)) + stop_dv) / mt.m;
         // The x_p slope of the mechanism terms (with F_stop held) by one difference; the stop
         // force's own kinked slope exactly.
         let f_held = p.A_1 * p_1 - p.A_2 * p_2 + end_stop_force(p, x_p, v_p);
         let accel = |x_p: f64| {
             let mt = self.mech.mass_terms(x_p);
-            (f_held - mt.v_coeff * v_p * v_p - mt.g - friction_force(p, v_p, damping(mt.dphi))) / mt.m
+            (f_held - mt.v_coeff * v_p * v_p - mt.g - friction_force(p, v_p, damping(mt.dphi)))
+                / mt.m
         };
         let dx = CBRT_EPS * x_p.abs().max(0.1 * p.stroke);
         let (x_plus, x_minus) = (x_p + dx, x_p - dx);

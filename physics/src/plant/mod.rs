@@ -97,7 +97,11 @@ impl Plant {
     /// Build the plant. Does not validate: call [`PlantParams::validate`] first (or use
     /// [`Plant::try_new`]); with invalid parameters the results may be non-finite.
     pub fn new(params: PlantParams) -> Self {
-        Plant { params, actuator: Actuator::new(params.actuator), mech: Beam::new(&params.beam, params.actuator.stroke) }
+        Plant {
+            params,
+            actuator: Actuator::new(params.actuator),
+            mech: Beam::new(&params.beam, params.actuator.stroke),
+        }
     }
 
     /// [`Plant::new`] after [`PlantParams::validate`].
@@ -132,13 +136,18 @@ impl Plant {
     /// [`Plant::derivatives`]. [`Plant::state_outputs`] with the port pressures.
     pub fn outputs(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> Outputs {
         let (p_p, p_r) = self.port_outputs(x, i_v, ports);
-        Outputs { p_p, p_r, state: self.state_outputs(x) }
+        Outputs {
+            p_p,
+            p_r,
+            state: self.state_outputs(x),
+        }
     }
 
     /// The port pressures p_P, p_T' at `x` and `i_v` (the outputs that depend on the current);
     /// `ports` as in [`Plant::derivatives`].
     pub fn port_outputs(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> (f64, f64) {
-        self.actuator.solve_ports(&hydraulics(x), &self.actuator.conductances(i_v), ports);
+        self.actuator
+            .solve_ports(&hydraulics(x), &self.actuator.conductances(i_v), ports);
         (ports.p_p(), ports.p_r())
     }
 
@@ -170,6 +179,10 @@ impl Plant {
             .equilibrium(g)
             .map_err(|e| format!("no equilibrium at x_0 = {x_0} m: the load G = {g} N: {e}"))?;
         let state = State::from([h[0], h[1], h[2], h[3], h[4], h[5], 0.0, x_0]);
-        Ok(Equilibrium { state, i_hold, ports })
+        Ok(Equilibrium {
+            state,
+            i_hold,
+            ports,
+        })
     }
 }

@@ -43,8 +43,11 @@ impl PlatformPlant {
         let mut leg_dv = [Vector6::zeros(); LEGS];
         for k in 0..LEGS {
             let h = hydraulics(x, k);
-            let aj = self.actuator.jacobian(&h, legs.x[k], xdot[k], i_v[k], &mut ports[k]);
-            j.fixed_view_mut::<N_HYDRAULIC, N_HYDRAULIC>(leg(k), leg(k)).copy_from(&aj.dh);
+            let aj = self
+                .actuator
+                .jacobian(&h, legs.x[k], xdot[k], i_v[k], &mut ports[k]);
+            j.fixed_view_mut::<N_HYDRAULIC, N_HYDRAULIC>(leg(k), leg(k))
+                .copy_from(&aj.dh);
             (leg_dx[k], leg_dv[k]) = (aj.dx, aj.dv);
             f[k] = self.actuator.force(&h, legs.x[k], xdot[k], 0.0);
             let (stop_dx, stop_dv) = end_stop_slopes(a, legs.x[k], xdot[k]);
@@ -76,11 +79,14 @@ impl PlatformPlant {
             let slope = d_x.row(k) * df_dx[k] + d_xdot.row(k) * df_dv[k];
             d_body += u * slope;
             // The chamber pressures push the body.
-            j.fixed_view_mut::<13, 1>(BODY, leg(k) + P_1).copy_from(&(u * a.A_1));
-            j.fixed_view_mut::<13, 1>(BODY, leg(k) + P_2).copy_from(&(u * -a.A_2));
+            j.fixed_view_mut::<13, 1>(BODY, leg(k) + P_1)
+                .copy_from(&(u * a.A_1));
+            j.fixed_view_mut::<13, 1>(BODY, leg(k) + P_2)
+                .copy_from(&(u * -a.A_2));
             // The body moves the leg's chambers.
             let rows = leg_dx[k] * d_x.row(k) + leg_dv[k] * d_xdot.row(k);
-            j.fixed_view_mut::<N_HYDRAULIC, 13>(leg(k), BODY).copy_from(&rows);
+            j.fixed_view_mut::<N_HYDRAULIC, 13>(leg(k), BODY)
+                .copy_from(&rows);
         }
         j.fixed_view_mut::<13, 13>(BODY, BODY).copy_from(&d_body);
     }
@@ -101,7 +107,9 @@ impl PlatformPlant {
         let pose = super::pose_of(b);
         let (v, omega) = super::twist_of(b);
         let m = self.platform.m;
-        let inv_w = pose.r * Matrix3::from_diagonal(&self.platform.inertia.map(|i| 1.0 / i)) * pose.r.transpose();
+        let inv_w = pose.r
+            * Matrix3::from_diagonal(&self.platform.inertia.map(|i| 1.0 / i))
+            * pose.r.transpose();
         let i_w = self.platform.world_inertia(&pose.r);
         let t = attitude_of_quaternion(b);
         let (mut dv_dp, mut dtau_dp) = (Matrix3::zeros(), Matrix3::zeros());

@@ -12,7 +12,10 @@ pub mod jacobian;
 
 use crate::actuator::equilibrium::ActuatorEquilibrium;
 use crate::actuator::{Actuator, Hydraulics, PortPressures, N_HYDRAULIC, P_1, P_2};
-use crate::mechanism::stewart::{condition, quaternion_rate, quaternion_rotation, rotation_quaternion, Legs, Platform, Pose, COND_MAX, LEGS};
+use crate::mechanism::stewart::{
+    condition, quaternion_rate, quaternion_rotation, rotation_quaternion, Legs, Platform, Pose,
+    COND_MAX, LEGS,
+};
 use crate::params::{ParamError, StewartParams};
 use nalgebra::{SVector, Vector3, Vector4, Vector6};
 
@@ -59,13 +62,19 @@ pub fn body(x: &State) -> Body {
 #[inline]
 pub fn pose_of(b: &Body) -> Pose {
     let q = Vector4::new(b[3], b[4], b[5], b[6]);
-    Pose { p: Vector3::new(b[0], b[1], b[2]), r: quaternion_rotation(&q) }
+    Pose {
+        p: Vector3::new(b[0], b[1], b[2]),
+        r: quaternion_rotation(&q),
+    }
 }
 
 /// The velocity and angular velocity of the rigid-body states `b`.
 #[inline]
 pub fn twist_of(b: &Body) -> (Vector3<f64>, Vector3<f64>) {
-    (Vector3::new(b[7], b[8], b[9]), Vector3::new(b[10], b[11], b[12]))
+    (
+        Vector3::new(b[7], b[8], b[9]),
+        Vector3::new(b[10], b[11], b[12]),
+    )
 }
 
 /// The static equilibrium of `stewart.md` "Plant" ("Initialisation").
@@ -118,7 +127,11 @@ pub struct PlatformPlant {
 impl PlatformPlant {
     /// Build the plant. Does not validate: see [`PlatformPlant::try_new`].
     pub fn new(params: StewartParams) -> Self {
-        PlatformPlant { params, actuator: Actuator::new(params.actuator), platform: Platform::new(&params.platform, params.actuator.stroke) }
+        PlatformPlant {
+            params,
+            actuator: Actuator::new(params.actuator),
+            platform: Platform::new(&params.platform, params.actuator.stroke),
+        }
     }
 
     /// [`PlatformPlant::new`] after [`StewartParams::validate`].
@@ -132,7 +145,10 @@ impl PlatformPlant {
     pub fn leg_state(&self, x: &State) -> (Legs, Vector6<f64>, Vector6<f64>) {
         let b = body(x);
         let (legs, xdot) = self.kinematics(&b);
-        let f = Vector6::from_fn(|k, _| self.actuator.force(&hydraulics(x, k), legs.x[k], xdot[k], 0.0));
+        let f = Vector6::from_fn(|k, _| {
+            self.actuator
+                .force(&hydraulics(x, k), legs.x[k], xdot[k], 0.0)
+        });
         (legs, xdot, f)
     }
 
@@ -171,11 +187,14 @@ impl PlatformPlant {
         let mut f = Vector6::zeros();
         for k in 0..LEGS {
             let h = hydraulics(x, k);
-            let dh = self.actuator.rates(&h, legs.x[k], xdot[k], i_v[k], &mut ports[k]);
+            let dh = self
+                .actuator
+                .rates(&h, legs.x[k], xdot[k], i_v[k], &mut ports[k]);
             dx.fixed_rows_mut::<N_HYDRAULIC>(leg(k)).copy_from(&dh);
             f[k] = self.actuator.force(&h, legs.x[k], xdot[k], 0.0);
         }
-        dx.fixed_rows_mut::<13>(BODY).copy_from(&self.body_rates(&b, &legs, &f));
+        dx.fixed_rows_mut::<13>(BODY)
+            .copy_from(&self.body_rates(&b, &legs, &f));
         dx
     }
 
@@ -206,12 +225,18 @@ impl PlatformPlant {
         for k in 0..LEGS {
             let x = legs.x[k];
             if !(x.is_finite() && (0.0..=self.platform.stroke).contains(&x)) {
-                return Err(format!("leg {} would be at x_p = {x} m, outside its stroke [0, {}] m", k + 1, self.platform.stroke));
+                return Err(format!(
+                    "leg {} would be at x_p = {x} m, outside its stroke [0, {}] m",
+                    k + 1,
+                    self.platform.stroke
+                ));
             }
         }
         let cond = condition(&self.platform.jacobian(&legs));
         if cond.is_nan() || cond >= COND_MAX {
-            return Err(format!("the platform is near a singularity there (cond J = {cond:e})"));
+            return Err(format!(
+                "the platform is near a singularity there (cond J = {cond:e})"
+            ));
         }
         Ok(legs)
     }
@@ -223,13 +248,22 @@ impl PlatformPlant {
     pub fn equilibrium(&self, d: &[f64; 6]) -> Result<PlatformEquilibrium, String> {
         let pose = Pose::from_displacement(d, self.platform.z_home);
         let legs = self.reach(&pose)?;
-        let forces = self.platform.static_forces(&legs).ok_or("the leg Jacobian is singular at the initial pose")?;
+        let forces = self
+            .platform
+            .static_forces(&legs)
+            .ok_or("the leg Jacobian is singular at the initial pose")?;
         let mut state = State::zeros();
         let mut ports = [PortPressures::default(); LEGS];
         let mut i_hold = Vector6::zeros();
         for k in 0..LEGS {
-            let ActuatorEquilibrium { h, i_hold: i, ports: pk } =
-                self.actuator.equilibrium(forces[k]).map_err(|e| format!("leg {}: {e}", k + 1))?;
+            let ActuatorEquilibrium {
+                h,
+                i_hold: i,
+                ports: pk,
+            } = self
+                .actuator
+                .equilibrium(forces[k])
+                .map_err(|e| format!("leg {}: {e}", k + 1))?;
             state.fixed_rows_mut::<N_HYDRAULIC>(leg(k)).copy_from(&h);
             ports[k] = pk;
             i_hold[k] = i;
@@ -237,7 +271,12 @@ impl PlatformPlant {
         let q = rotation_quaternion(&pose.r);
         state.fixed_rows_mut::<3>(POS).copy_from(&pose.p);
         state.fixed_rows_mut::<4>(QUAT).copy_from(&q);
-        Ok(PlatformEquilibrium { state, i_hold, forces, ports })
+        Ok(PlatformEquilibrium {
+            state,
+            i_hold,
+            forces,
+            ports,
+        })
     }
 
     /// The quaternion of `x` scaled to unit norm (the physics does not change).
