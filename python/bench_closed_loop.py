@@ -24,15 +24,21 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from harness import open_slave  # noqa: E402
-from servo_reference import equilibrium, params_with  # noqa: E402
-from hydraulic_actuator import BatchedRadau  # noqa: E402
-from servo_reference.plant import derivatives  # noqa: E402
+from harness import open_slave
+from hydraulic_actuator import BatchedRadau
+from servo_reference import equilibrium, params_with
+from servo_reference.plant import derivatives
 
 REPO = Path(__file__).resolve().parents[1]
 CONTROLLER = {
-    "m_load": 60.0, "reference": "quintic", "x_start": 0.10, "x_end": 0.20,
-    "t_start": 0.1, "duration": 0.5, "omega": 10 * math.pi, "zeta": 1.0,
+    "m_load": 60.0,
+    "reference": "quintic",
+    "x_start": 0.10,
+    "x_end": 0.20,
+    "t_start": 0.1,
+    "duration": 0.5,
+    "omega": 10 * math.pi,
+    "zeta": 1.0,
 }
 STOP, STEP = 1.0, 1e-3
 
@@ -61,8 +67,16 @@ def scipy_closed_loop(rtol: float) -> tuple[float, float]:
             ctrl.set("x_p", y[7])
             ctrl.set("v_p", y[6])
             i_v = ctrl.get("i_v")
-            sol = solve_ivp(derivatives, (t, t + STEP), y, method=BatchedRadau, rtol=rtol,
-                            atol=atol, args=(i_v, p), vectorized=True)
+            sol = solve_ivp(
+                derivatives,
+                (t, t + STEP),
+                y,
+                method=BatchedRadau,
+                rtol=rtol,
+                atol=atol,
+                args=(i_v, p),
+                vectorized=True,
+            )
             y = sol.y[:, -1]
             ctrl.do_step(t, STEP)
         return time.perf_counter() - start, float(y[7])
@@ -72,8 +86,17 @@ def rust_closed_loop() -> float:
     exe = REPO / "target" / "release" / "cosim"
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        subprocess.run([str(exe), "run", str(REPO / "scenarios" / "fig8.toml"), "--out", str(Path(tmp) / "f.csv")],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [
+                str(exe),
+                "run",
+                str(REPO / "scenarios" / "fig8.toml"),
+                "--out",
+                str(Path(tmp) / "f.csv"),
+            ],
+            check=True,
+            capture_output=True,
+        )
         return time.perf_counter() - start
 
 
@@ -85,7 +108,10 @@ def main() -> int:
     rust = min(rust_closed_loop() for _ in range(a.repeat))
     scipy, x_end = scipy_closed_loop(a.rtol)
     print(f"Rust master, both FMUs (whole process): {rust * 1e3:8.2f} ms per simulated second")
-    print(f"scipy plant (Radau, batched stages, rtol {a.rtol:g}, the FMU's atol) + controller FMU: {scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)")
+    print(
+        f"scipy plant (Radau, batched stages, rtol {a.rtol:g}, the FMU's atol) + controller FMU: "
+        f"{scipy * 1e3:8.1f} ms per simulated second (x_p(1 s) = {x_end:.6f} m)"
+    )
     print(f"ratio scipy / Rust: {scipy / rust:.0f}x (aim: >= 1000x)")
     return 0
 

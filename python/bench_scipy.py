@@ -19,15 +19,16 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from servo_reference import equilibrium, params_with, simulate  # noqa: E402
-from servo_reference.profiles import comparison_profile, zoh_samples  # noqa: E402
+from servo_reference import equilibrium, params_with, simulate
+from servo_reference.profiles import comparison_profile, zoh_samples
 
 STOP_TIME = 1.0
 STEP = 1e-3
 
 
-def bench(rtol: float, atol: list[float] | None = None, stop_time: float = STOP_TIME,
-          step: float = STEP) -> dict:
+def bench(
+    rtol: float, atol: list[float] | None = None, stop_time: float = STOP_TIME, step: float = STEP
+) -> dict:
     """Simulate the comparison profile with the reference model; wall time and solver counts.
 
     ``atol``: absolute tolerance per state (plant.md order); default ``rtol * STATE_NOMINAL``.
@@ -64,11 +65,19 @@ def _atol_vector(text: str) -> list[float]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rtol", type=float, action="append",
-                    help="relative tolerance (repeatable; default: 1e-10 and 1e-6)")
-    ap.add_argument("--atol", type=_atol_vector, default=None,
-                    help="absolute tolerance per state, 8 comma-separated numbers in plant.md order, "
-                         "for every --rtol given (default: rtol times the reference's nominal magnitudes)")
+    ap.add_argument(
+        "--rtol",
+        type=float,
+        action="append",
+        help="relative tolerance (repeatable; default: 1e-10 and 1e-6)",
+    )
+    ap.add_argument(
+        "--atol",
+        type=_atol_vector,
+        default=None,
+        help="absolute tolerance per state, 8 comma-separated numbers in plant.md order, "
+        "for every --rtol given (default: rtol times the reference's nominal magnitudes)",
+    )
     ap.add_argument("--json", action="store_true", help="print one JSON line and nothing else")
     args = ap.parse_args(argv)
     results = [bench(rtol, args.atol) for rtol in (args.rtol or [1e-10, 1e-6])]
@@ -76,9 +85,11 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps({"results": results}))
     else:
         for r in results:
-            print(f"Radau rtol {r['rtol']:g}: {r['wall_per_simulated_s']:.2f} s wall per simulated "
-                  f"second, nfev {r['nfev']}, njev {r['njev']}, nlu {r['nlu']} "
-                  f"({r['communication_steps']} steps of {r['step'] * 1e3:g} ms)")
+            print(
+                f"Radau rtol {r['rtol']:g}: {r['wall_per_simulated_s']:.2f} s wall per simulated "
+                f"second, nfev {r['nfev']}, njev {r['njev']}, nlu {r['nlu']} "
+                f"({r['communication_steps']} steps of {r['step'] * 1e3:g} ms)"
+            )
     return 0
 
 

@@ -23,13 +23,20 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import stewart_reference as sr  # noqa: E402
-from harness import open_slave  # noqa: E402
-from hydraulic_actuator import BatchedRadau  # noqa: E402
+import stewart_reference as sr
+from harness import open_slave
+from hydraulic_actuator import BatchedRadau
 
 REPO = Path(__file__).resolve().parents[1]
-CONTROLLER = {"reference": "quintic", "x_end": 0.05, "z_end": 0.10, "pitch_end": math.radians(5.0),
-              "t_start": 0.1, "duration": 0.5, "omega": 10 * math.pi}
+CONTROLLER = {
+    "reference": "quintic",
+    "x_end": 0.05,
+    "z_end": 0.10,
+    "pitch_end": math.radians(5.0),
+    "t_start": 0.1,
+    "duration": 0.5,
+    "omega": 10 * math.pi,
+}
 STOP, STEP = 1.0, 1e-3
 
 
@@ -50,7 +57,6 @@ def scipy_closed_loop(rtol: float) -> tuple[float, float]:
     plant = sr.Plant.of(p)
     y = np.array(sr.equilibrium(p)["state"], dtype=float)
     atol = fmu_atol(p, rtol)
-    x_idx = None
     with open_slave(REPO / "dist" / "StewartController.fmu", "controller") as ctrl:
         ctrl.set_many(CONTROLLER)
         ctrl.initialise(0.0, STOP)
@@ -64,8 +70,16 @@ def scipy_closed_loop(rtol: float) -> tuple[float, float]:
             out = sr.outputs(y, np.zeros(6), plant)
             ctrl.fmu.setReal(in_vrs, list(out["x_p"]) + list(out["v_p"]))
             i_v = ctrl.fmu.getReal(i_vrs)
-            sol = solve_ivp(sr.derivatives, (t, t + STEP), y, method=BatchedRadau, rtol=rtol, atol=atol,
-                            args=(i_v, plant), vectorized=True)
+            sol = solve_ivp(
+                sr.derivatives,
+                (t, t + STEP),
+                y,
+                method=BatchedRadau,
+                rtol=rtol,
+                atol=atol,
+                args=(i_v, plant),
+                vectorized=True,
+            )
             y = sol.y[:, -1]
             ctrl.do_step(t, STEP)
         wall = time.perf_counter() - start
@@ -81,8 +95,11 @@ def main() -> int:
     if a.json:
         print(json.dumps({"wall_per_simulated_s": wall / STOP, "z_end": z_end}))
     else:
-        print(f"scipy platform (Radau, batched stages, rtol {a.rtol:g}, the FMU's atol) + StewartController.fmu: "
-              f"{wall * 1e3 / STOP:.0f} ms per simulated second (z(1 s) = {z_end:.6f} m)")
+        print(
+            f"scipy platform (Radau, batched stages, rtol {a.rtol:g}, the FMU's atol) "
+            "+ StewartController.fmu: "
+            f"{wall * 1e3 / STOP:.0f} ms per simulated second (z(1 s) = {z_end:.6f} m)"
+        )
     return 0
 
 

@@ -26,15 +26,16 @@ def read_columns(path: str | Path, required) -> dict[str, np.ndarray]:
             raise CsvError(f"{path}: empty file (expected a header row)") from None
         missing = [c for c in required if c not in header]
         if missing:
-            raise CsvError(f"{path}: missing column(s) {', '.join(missing)}; "
-                           f"need {', '.join(required)}; found {', '.join(header)}")
+            raise CsvError(
+                f"{path}: missing column(s) {', '.join(missing)}; "
+                f"need {', '.join(required)}; found {', '.join(header)}"
+            )
         rows = []
         for lineno, row in enumerate(reader, start=2):
             if not row or all(not cell.strip() for cell in row):
                 continue
             if len(row) != len(header):
-                raise CsvError(f"{path}:{lineno}: {len(row)} fields, the header has "
-                               f"{len(header)}")
+                raise CsvError(f"{path}:{lineno}: {len(row)} fields, the header has {len(header)}")
             try:
                 rows.append([float(cell) for cell in row])
             except ValueError:
@@ -59,5 +60,6 @@ def save_grid(fig, axes, png_path: str | Path, title: str | None, dpi: int) -> P
     png_path = Path(png_path)
     fig.savefig(png_path, dpi=dpi)
     import matplotlib.pyplot as plt
+
     plt.close(fig)
     return png_path

@@ -16,10 +16,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from plot_common import CsvError, read_columns as _read_columns, save_grid  # noqa: E402
+from plot_common import CsvError, save_grid
+from plot_common import read_columns as _read_columns
 
 REQUIRED = ("time", "x_p", "v_p", "x_ref", "v_ref", "e", "i_v", "p_1", "p_2")
 

@@ -27,36 +27,37 @@ ANIMATION.gif: the 3-D drawing over the run, subsampled at FPS frames per simula
 (default 20) and played in real time, with the time and the pose.
 
 Geometry: ``stewart_reference`` (base_joints, platform_joints, z_home, euler_to_R) with the
-default parameters, updated by the geometry keys of the platform FMU's parameters in the scenario when
---scenario is given (its ``description`` is then the title, unless --title).
+default parameters, updated by the geometry keys of the platform FMU's parameters in the scenario
+when --scenario is given (its ``description`` is then the title, unless --title).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import re
+import sys
 import tomllib
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.ticker import MaxNLocator
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-import stewart_reference as sr  # noqa: E402
-from plot_common import CsvError, read_columns as _read_columns, save_grid  # noqa: E402
+import stewart_reference as sr
+from plot_common import CsvError, save_grid
+from plot_common import read_columns as _read_columns
 
 POSE = ("x", "y", "z", "roll", "pitch", "yaw")
-REQUIRED = ("time",) + POSE
+REQUIRED = ("time", *POSE)
 LEGS = range(1, 7)
 #: One colour per leg, the same in every picture.
 LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
-AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")          # x, y, z / roll, pitch, yaw
+AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")  # x, y, z / roll, pitch, yaw
 #: Parameters of the platform FMU that change the drawing.
 GEOMETRY_KEYS = ("r_a", "r_b", "beta_a", "beta_b", "h_c", "l_0", "stroke")
 #: Length of a leg's cylinder body, as a fraction of the retracted length l_0.
@@ -87,7 +88,9 @@ def read_scenario(path: str | Path) -> tuple[str | None, dict[str, float]]:
         doc = None
     if doc is not None and doc.get("format") != 1:
         fmus = doc.get("fmu", [])
-        platform = next((f for f in fmus if str(f.get("path", "")).endswith("StewartPlatform.fmu")), None)
+        platform = next(
+            (f for f in fmus if str(f.get("path", "")).endswith("StewartPlatform.fmu")), None
+        )
         platform = platform or next((f for f in fmus if f.get("name") == "plant"), {})
         geometry = {}
         for key, value in platform.get("parameters", {}).items():
@@ -143,8 +146,8 @@ class Geometry:
 
     def __init__(self, overrides: dict[str, float] | None = None):
         p = sr.params_with(overrides or {})
-        self.a = sr.base_joints(p) * 1e3                # (6, 3), base frame, z = 0
-        self.b = sr.platform_joints(p) * 1e3            # (6, 3), platform frame
+        self.a = sr.base_joints(p) * 1e3  # (6, 3), base frame, z = 0
+        self.b = sr.platform_joints(p) * 1e3  # (6, 3), platform frame
         self.z_home = sr.z_home(p) * 1e3
         self.l_0 = p["l_0"] * 1e3
         self.stroke = p["stroke"] * 1e3
@@ -160,7 +163,7 @@ class Geometry:
         x, y, z, roll, pitch, yaw = (float(v) for v in pose)
         R = sr.euler_to_R(roll, pitch, yaw)
         com = np.array([1e3 * x, 1e3 * y, self.z_home + 1e3 * z])
-        B = com + self.b @ R.T                           # platform joints, base frame
+        B = com + self.b @ R.T  # platform joints, base frame
         d = B - self.a
         length = np.linalg.norm(d, axis=1)
         n = d / length[:, None]
@@ -187,11 +190,11 @@ def pick_instants(t: np.ndarray, poses: np.ndarray, geom: Geometry, n: int) -> n
     dist = np.linalg.norm(cloud - cloud[0], axis=1)
     while len(picked) < min(n, len(rows)):
         k = int(np.argmax(dist))
-        if dist[k] < 1e-6 * geom.r_a:                   # the platform hardly moves
+        if dist[k] < 1e-6 * geom.r_a:  # the platform hardly moves
             break
         picked.append(k)
         dist = np.minimum(dist, np.linalg.norm(cloud - cloud[k], axis=1))
-    if len(picked) < n:                                 # fill in evenly in time
+    if len(picked) < n:  # fill in evenly in time
         extra = np.linspace(0, len(rows) - 1, n + 2)[1:-1].round().astype(int)
         picked += [k for k in extra if k not in picked][: n - len(picked)]
     return np.sort(rows[picked])
@@ -208,8 +211,15 @@ def rows_at(t: np.ndarray, times) -> np.ndarray:
 
 
 def _not_recorded(ax, what: str):
-    ax.text(0.5, 0.5, f"{what}: not recorded", transform=ax.transAxes, ha="center",
-            va="center", color="0.4")
+    ax.text(
+        0.5,
+        0.5,
+        f"{what}: not recorded",
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        color="0.4",
+    )
     ax.set_yticks([])
 
 
@@ -220,8 +230,16 @@ def _legend_on_top(ax, room=0.22):
         return
     lo, hi = ax.get_ylim()
     ax.set_ylim(lo, hi + room * (hi - lo))
-    ax.legend(handles, labels, loc="upper center", fontsize=7, ncol=len(handles),
-              handlelength=1.5, columnspacing=1.0, borderaxespad=0.3)
+    ax.legend(
+        handles,
+        labels,
+        loc="upper center",
+        fontsize=7,
+        ncol=len(handles),
+        handlelength=1.5,
+        columnspacing=1.0,
+        borderaxespad=0.3,
+    )
 
 
 def _legs_panel(ax, d, name, scale, ylabel, title, style="-"):
@@ -235,23 +253,29 @@ def _legs_panel(ax, d, name, scale, ylabel, title, style="-"):
     return cols
 
 
-def plot_history(d: dict[str, np.ndarray], png_path: str | Path, title: str | None = None,
-                 stroke_mm: float | None = None) -> Path:
+def plot_history(
+    d: dict[str, np.ndarray],
+    png_path: str | Path,
+    title: str | None = None,
+    stroke_mm: float | None = None,
+) -> Path:
     t = d["time"]
     extra = any(f"{c}[{k}]" in d for c in ("F_leg", "x_p") for k in LEGS)
     nrows = 4 if extra else 3
-    fig, axes = plt.subplots(nrows, 2, figsize=(11, 2.9 * nrows + 0.4), sharex=True,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        nrows, 2, figsize=(11, 2.9 * nrows + 0.4), sharex=True, constrained_layout=True
+    )
     ref = reference_pose(d)
 
     a, b = axes[0]
-    for ax, names, scale, unit, what in ((a, POSE[:3], 1e3, "mm", "translations"),
-                                         (b, POSE[3:], 180.0 / np.pi, "deg", "rotations")):
+    for ax, names, scale, unit, what in (
+        (a, POSE[:3], 1e3, "mm", "translations"),
+        (b, POSE[3:], 180.0 / np.pi, "deg", "rotations"),
+    ):
         for c, colour in zip(names, AXIS_COLOURS):
             # the reference wide and pale under the response, so that it shows where they meet
             if c in ref:
-                ax.plot(t, ref[c] * scale, "--", color=colour, lw=2.6, alpha=0.45,
-                        label=f"{c} ref")
+                ax.plot(t, ref[c] * scale, "--", color=colour, lw=2.6, alpha=0.45, label=f"{c} ref")
             ax.plot(t, d[c] * scale, "-", color=colour, lw=1.1, label=c)
         ax.set_ylabel(f"{what} ({unit})")
     a.set_title("(a) Platform translations" + (" (dashed: reference)" if ref else ""))
@@ -282,8 +306,15 @@ def plot_history(d: dict[str, np.ndarray], png_path: str | Path, title: str | No
         if cols and stroke_mm is not None:
             for lim in (0.0, stroke_mm):
                 h.axhline(lim, color="k", lw=0.8, ls=":")
-            h.text(0.99, stroke_mm, f"stroke 0 to {stroke_mm:.0f} mm (dotted) ",
-                   transform=h.get_yaxis_transform(), fontsize=7, ha="right", va="bottom")
+            h.text(
+                0.99,
+                stroke_mm,
+                f"stroke 0 to {stroke_mm:.0f} mm (dotted) ",
+                transform=h.get_yaxis_transform(),
+                fontsize=7,
+                ha="right",
+                va="bottom",
+            )
 
     for ax in axes.flat:
         _legend_on_top(ax)
@@ -308,34 +339,56 @@ class PlatformArtist:
         # drawn in this order (base, legs, home outline, platform, centre of mass and axes):
         # depth sorting would put the translucent base over the legs
         ax.computed_zorder = False
-        ax.add_collection3d(Poly3DCollection([base], facecolor="0.8", edgecolor="0.3",
-                                             alpha=0.5, lw=1.0, zorder=0))
+        ax.add_collection3d(
+            Poly3DCollection([base], facecolor="0.8", edgecolor="0.3", alpha=0.5, lw=1.0, zorder=0)
+        )
         ax.scatter(*geom.a.T, color="k", s=10, depthshade=False, zorder=1)
         home = geom.frame(np.zeros(6))
-        ax.plot(*_closed(home["B"], geom.platform_order).T, ":", color="0.35", lw=1.1,
-                zorder=3)
+        ax.plot(*_closed(home["B"], geom.platform_order).T, ":", color="0.35", lw=1.1, zorder=3)
         if labels:
             for k in LEGS:
                 p = geom.a[k - 1] * 1.14
-                ax.text(p[0], p[1], 0.0, str(k), color=LEG_COLOURS[k - 1], fontsize=8,
-                        ha="center", va="center", fontweight="bold", zorder=7)
+                ax.text(
+                    p[0],
+                    p[1],
+                    0.0,
+                    str(k),
+                    color=LEG_COLOURS[k - 1],
+                    fontsize=8,
+                    ha="center",
+                    va="center",
+                    fontweight="bold",
+                    zorder=7,
+                )
         # legs nearer the viewer over those farther away (2 < zorder < 3)
         el, az = np.radians(ax.elev), np.radians(ax.azim)
         view = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         middle = 0.5 * (geom.a + home["B"])
         rank = np.argsort(np.argsort(middle @ view))
-        self.body = [ax.plot([], [], [], "-", color=LEG_COLOURS[k], lw=6.0,
-                             solid_capstyle="butt", zorder=2.05 + 0.1 * rank[k])[0]
-                     for k in range(6)]
-        self.rod = [ax.plot([], [], [], "-", color="0.25", lw=1.8, zorder=2.0 + 0.1 * rank[k])[0]
-                    for k in range(6)]
-        self.plate = Poly3DCollection([base], facecolor="tab:cyan", edgecolor="k", alpha=0.35,
-                                      lw=1.2, zorder=4)
+        self.body = [
+            ax.plot(
+                [],
+                [],
+                [],
+                "-",
+                color=LEG_COLOURS[k],
+                lw=6.0,
+                solid_capstyle="butt",
+                zorder=2.05 + 0.1 * rank[k],
+            )[0]
+            for k in range(6)
+        ]
+        self.rod = [
+            ax.plot([], [], [], "-", color="0.25", lw=1.8, zorder=2.0 + 0.1 * rank[k])[0]
+            for k in range(6)
+        ]
+        self.plate = Poly3DCollection(
+            [base], facecolor="tab:cyan", edgecolor="k", alpha=0.35, lw=1.2, zorder=4
+        )
         ax.add_collection3d(self.plate)
         self.joints = ax.plot([], [], [], "o", color="k", ms=2.5, zorder=5)[0]
         self.com = ax.plot([], [], [], "o", color="k", ms=4, zorder=6)[0]
-        self.axes = [ax.plot([], [], [], "-", color=c, lw=1.5, zorder=5)[0]
-                     for c in AXIS_COLOURS]
+        self.axes = [ax.plot([], [], [], "-", color=c, lw=1.5, zorder=5)[0] for c in AXIS_COLOURS]
 
     def update(self, pose):
         fr = self.geom.frame(pose)
@@ -373,8 +426,10 @@ def pose_text(pose) -> str:
     """The pose in mm and degrees, on two lines (no "-0.0")."""
     mm = [np.round(1e3 * v, 1) + 0.0 for v in pose[:3]]
     deg = [np.round(np.degrees(v), 2) + 0.0 for v in pose[3:]]
-    return (f"x, y, z = {mm[0]:+.1f}, {mm[1]:+.1f}, {mm[2]:+.1f} mm\n"
-            f"roll, pitch, yaw = {deg[0]:+.2f}, {deg[1]:+.2f}, {deg[2]:+.2f}°")
+    return (
+        f"x, y, z = {mm[0]:+.1f}, {mm[1]:+.1f}, {mm[2]:+.1f} mm\n"
+        f"roll, pitch, yaw = {deg[0]:+.2f}, {deg[1]:+.2f}, {deg[2]:+.2f}°"
+    )
 
 
 def _side_view(ax, geom: Geometry, frames, times, horizontal: int, title: str):
@@ -390,14 +445,30 @@ def _side_view(ax, geom: Geometry, frames, times, horizontal: int, title: str):
         colour = cmap(0.9 * i / max(1, n - 1))
         B, com = fr["B"], fr["com"]
         for k in range(6):
-            ax.plot([fr["body_end"][k, horizontal], B[k, horizontal]],
-                    [fr["body_end"][k, 2], B[k, 2]], "-", color=colour, lw=0.6, alpha=0.4)
-        ax.plot(*_closed(B, geom.platform_order)[:, [horizontal, 2]].T, "-", color=colour,
-                lw=1.8, label=f"t = {t:.2f} s")
+            ax.plot(
+                [fr["body_end"][k, horizontal], B[k, horizontal]],
+                [fr["body_end"][k, 2], B[k, 2]],
+                "-",
+                color=colour,
+                lw=0.6,
+                alpha=0.4,
+            )
+        ax.plot(
+            *_closed(B, geom.platform_order)[:, [horizontal, 2]].T,
+            "-",
+            color=colour,
+            lw=1.8,
+            label=f"t = {t:.2f} s",
+        )
         ax.plot(com[horizontal], com[2], "o", color=colour, ms=4)
         zs += [B[:, 2], com[2:]]
-    ax.plot(*_closed(home["B"], geom.platform_order)[:, [horizontal, 2]].T, ":", color="k",
-            lw=1.2, label="home")
+    ax.plot(
+        *_closed(home["B"], geom.platform_order)[:, [horizontal, 2]].T,
+        ":",
+        color="k",
+        lw=1.2,
+        label="home",
+    )
     zs = np.concatenate(zs)
     margin = 0.08 * geom.r_a
     ax.set_ylim(zs.min() - margin, zs.max() + margin)
@@ -410,8 +481,14 @@ def _side_view(ax, geom: Geometry, frames, times, horizontal: int, title: str):
     ax.grid(True, alpha=0.3)
 
 
-def draw_platform(d: dict[str, np.ndarray], geom: Geometry, png_path: str | Path,
-                  title: str | None = None, instants=None, n: int = 6) -> Path:
+def draw_platform(
+    d: dict[str, np.ndarray],
+    geom: Geometry,
+    png_path: str | Path,
+    title: str | None = None,
+    instants=None,
+    n: int = 6,
+) -> Path:
     t = d["time"]
     poses = np.column_stack([d[c] for c in POSE])
     idx = rows_at(t, instants) if instants else pick_instants(t, poses, geom, n)
@@ -421,15 +498,24 @@ def draw_platform(d: dict[str, np.ndarray], geom: Geometry, png_path: str | Path
     fig = plt.figure(figsize=(4.4 * max(ncol, 2), 0.7 + 4.0 * nrow + 2.8))
     top, mid, bottom = fig.subfigures(3, 1, height_ratios=[0.7, 4.0 * nrow, 2.8])
 
-    handles = [plt.Line2D([], [], color="0.5", lw=6, solid_capstyle="butt",
-                          label=f"cylinder body ({BODY_FRACTION:g} $l_0$ = {geom.body:.0f} mm)"),
-               plt.Line2D([], [], color="0.25", lw=1.8, label="rod"),
-               plt.Line2D([], [], ls=":", color="0.45", label="platform at home"),
-               plt.Line2D([], [], marker="o", ls="", color="k", label="centre of mass"),
-               *[plt.Line2D([], [], color=c, lw=1.5, label=f"platform {a} axis")
-                 for c, a in zip(AXIS_COLOURS, "xyz")],
-               *[plt.Line2D([], [], color=LEG_COLOURS[k - 1], lw=4, label=f"leg {k}")
-                 for k in LEGS]]
+    handles = [
+        plt.Line2D(
+            [],
+            [],
+            color="0.5",
+            lw=6,
+            solid_capstyle="butt",
+            label=f"cylinder body ({BODY_FRACTION:g} $l_0$ = {geom.body:.0f} mm)",
+        ),
+        plt.Line2D([], [], color="0.25", lw=1.8, label="rod"),
+        plt.Line2D([], [], ls=":", color="0.45", label="platform at home"),
+        plt.Line2D([], [], marker="o", ls="", color="k", label="centre of mass"),
+        *[
+            plt.Line2D([], [], color=c, lw=1.5, label=f"platform {a} axis")
+            for c, a in zip(AXIS_COLOURS, "xyz")
+        ],
+        *[plt.Line2D([], [], color=LEG_COLOURS[k - 1], lw=4, label=f"leg {k}") for k in LEGS],
+    ]
     top.legend(handles=handles, loc="lower center", ncol=7, fontsize=7.5, frameon=False)
     top.suptitle(title or "Stewart platform", fontsize=11, y=0.98)
 
@@ -442,12 +528,20 @@ def draw_platform(d: dict[str, np.ndarray], geom: Geometry, png_path: str | Path
 
     frames = [geom.frame(poses[k]) for k in idx]
     axes = bottom.subplots(1, 2)
-    for ax, horizontal, look in ((axes[0], 1, "along x (roll tilts it)"),
-                                 (axes[1], 0, "along y (pitch tilts it)")):
-        _side_view(ax, geom, frames, t[idx], horizontal,
-                   f"the platform seen {look}; to scale, cropped")
-    bottom.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=n + 1,
-                  fontsize=8, frameon=False)
+    for ax, horizontal, look in (
+        (axes[0], 1, "along x (roll tilts it)"),
+        (axes[1], 0, "along y (pitch tilts it)"),
+    ):
+        _side_view(
+            ax, geom, frames, t[idx], horizontal, f"the platform seen {look}; to scale, cropped"
+        )
+    bottom.legend(
+        *axes[0].get_legend_handles_labels(),
+        loc="lower center",
+        ncol=n + 1,
+        fontsize=8,
+        frameon=False,
+    )
     bottom.subplots_adjust(left=0.07, right=0.98, bottom=0.2, top=0.92, wspace=0.18)
     png_path = Path(png_path)
     fig.savefig(png_path, dpi=100)
@@ -455,8 +549,13 @@ def draw_platform(d: dict[str, np.ndarray], geom: Geometry, png_path: str | Path
     return png_path
 
 
-def animate_platform(d: dict[str, np.ndarray], geom: Geometry, gif_path: str | Path,
-                     title: str | None = None, fps: float = 20.0) -> Path:
+def animate_platform(
+    d: dict[str, np.ndarray],
+    geom: Geometry,
+    gif_path: str | Path,
+    title: str | None = None,
+    fps: float = 20.0,
+) -> Path:
     t = d["time"]
     poses = np.column_stack([d[c] for c in POSE])
     idx = np.unique(rows_at(t, np.arange(t[0], t[-1] + 0.5 / fps, 1.0 / fps)))
@@ -489,20 +588,32 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="plot_stewart.py",
         description="Pictures of a Stewart platform run: time histories (OUT.png), "
-                    "a 3-D drawing at several instants and an animated GIF.")
+        "a 3-D drawing at several instants and an animated GIF.",
+    )
     parser.add_argument("csv", metavar="RESULT.csv")
     parser.add_argument("png", metavar="OUT.png")
     parser.add_argument("--drawing", metavar="DRAWING.png", help="the platform at several instants")
     parser.add_argument("--gif", metavar="ANIMATION.gif", help="the platform's motion, animated")
-    parser.add_argument("--scenario", metavar="SCENARIO.toml",
-                        help="title from its description, geometry from the platform FMU's parameters")
-    parser.add_argument("--title", help="title of the pictures (default: the scenario's "
-                                        "description)")
-    parser.add_argument("--instants", metavar="T1,T2,...",
-                        help="times (s) of the drawing (default: 6 spread over the motion)")
-    parser.add_argument("--fps", type=float, default=20.0,
-                        help="GIF frames per simulated second, played in real time (default 20; "
-                             "GIF delays are whole centiseconds, so 10, 20, 25 are exact)")
+    parser.add_argument(
+        "--scenario",
+        metavar="SCENARIO.toml",
+        help="title from its description, geometry from the platform FMU's parameters",
+    )
+    parser.add_argument(
+        "--title", help="title of the pictures (default: the scenario's description)"
+    )
+    parser.add_argument(
+        "--instants",
+        metavar="T1,T2,...",
+        help="times (s) of the drawing (default: 6 spread over the motion)",
+    )
+    parser.add_argument(
+        "--fps",
+        type=float,
+        default=20.0,
+        help="GIF frames per simulated second, played in real time (default 20; "
+        "GIF delays are whole centiseconds, so 10, 20, 25 are exact)",
+    )
     args = parser.parse_args(argv)
     try:
         title, geometry = args.title, {}
@@ -514,8 +625,9 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 instants = [float(s) for s in args.instants.split(",") if s.strip()]
             except ValueError:
-                raise CsvError(f"--instants {args.instants!r}: expected times in s, "
-                               f"separated by commas") from None
+                raise CsvError(
+                    f"--instants {args.instants!r}: expected times in s, separated by commas"
+                ) from None
         if not args.fps > 0:
             raise CsvError(f"--fps {args.fps}: must be positive")
         d = read_columns(args.csv)

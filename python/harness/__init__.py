@@ -11,9 +11,9 @@ set with the matching fmi2Set* call (an enumeration may be given by its item nam
 from __future__ import annotations
 
 import shutil
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -35,9 +35,12 @@ class Slave:
             raise ValueError(f"{self.path} has no co-simulation interface")
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.unzipdir = extract(str(self.path))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=instance_name or self.path.stem)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name or self.path.stem,
+        )
         self.fmu.instantiate()
         self._initialised = False
 
@@ -92,7 +95,9 @@ class Slave:
         return list(self.fmu.getReal([self.var(n).valueReference for n in names]))
 
     # -- life cycle ----------------------------------------------------------------------------
-    def initialise(self, start_time: float, stop_time: float, tolerance: float | None = None) -> None:
+    def initialise(
+        self, start_time: float, stop_time: float, tolerance: float | None = None
+    ) -> None:
         self.fmu.setupExperiment(tolerance=tolerance, startTime=start_time, stopTime=stop_time)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
@@ -129,9 +134,13 @@ def _record(names: Sequence[str], n: int, slave: Slave) -> dict[str, np.ndarray]
     return out
 
 
-def simulate_plant(plant_fmu: str | Path, t_grid: Sequence[float], current: Sequence[float],
-                   params: Mapping[str, object] | None = None,
-                   outputs: Sequence[str] = ("x_p", "v_p", "p_1", "p_2")) -> dict[str, np.ndarray]:
+def simulate_plant(
+    plant_fmu: str | Path,
+    t_grid: Sequence[float],
+    current: Sequence[float],
+    params: Mapping[str, object] | None = None,
+    outputs: Sequence[str] = ("x_p", "v_p", "p_1", "p_2"),
+) -> dict[str, np.ndarray]:
     """Drive the plant FMU alone: at each t_k set i_v = current[k] and step to t_{k+1}.
 
     Returns the requested outputs at every grid point (t_0 = after initialisation) and the
@@ -162,9 +171,14 @@ def simulate_plant(plant_fmu: str | Path, t_grid: Sequence[float], current: Sequ
     return rec
 
 
-def cosimulate(plant_fmu: str | Path, controller_fmu: str | Path, stop_time: float, step: float,
-               plant_params: Mapping[str, object] = {}, controller_params: Mapping[str, object] = {},
-               ) -> dict[str, np.ndarray]:
+def cosimulate(
+    plant_fmu: str | Path,
+    controller_fmu: str | Path,
+    stop_time: float,
+    step: float,
+    plant_params: Mapping[str, object] = {},
+    controller_params: Mapping[str, object] = {},
+) -> dict[str, np.ndarray]:
     """Closed loop of plant and controller on the grid t_n = n*step, 0 <= t_n <= stop_time.
 
     Each communication point: controller.x_p, v_p <- plant outputs at t_n; read the controller's
@@ -205,9 +219,14 @@ def cosimulate(plant_fmu: str | Path, controller_fmu: str | Path, stop_time: flo
     return rec
 
 
-def cosimulate_connected(fmus: Mapping[str, str | Path], connections: Sequence[str], record: Sequence[str],
-                         stop_time: float, step: float,
-                         params: Mapping[str, Mapping[str, object]] | None = None) -> dict[str, np.ndarray]:
+def cosimulate_connected(
+    fmus: Mapping[str, str | Path],
+    connections: Sequence[str],
+    record: Sequence[str],
+    stop_time: float,
+    step: float,
+    params: Mapping[str, Mapping[str, object]] | None = None,
+) -> dict[str, np.ndarray]:
     """A closed loop of any FMUs on the grid t_n = n*step, in the Rust master's order.
 
     ``fmus`` maps instance names to archives; ``connections`` are ``"a.out -> b.in"`` (Real),
@@ -220,11 +239,13 @@ def cosimulate_connected(fmus: Mapping[str, str | Path], connections: Sequence[s
     n_steps = int(round(stop_time / step))
     if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
         raise ValueError("stop_time must be a positive multiple of step")
+
     def split(ref: str) -> tuple[str, str]:
         name, _, var = ref.partition(".")
         if name not in fmus or not var:
             raise ValueError(f"{ref!r} is not instance.variable of {sorted(fmus)}")
         return name, var
+
     links = []
     for c in connections:
         src, _, dst = (s.strip() for s in c.partition("->"))
@@ -237,8 +258,10 @@ def cosimulate_connected(fmus: Mapping[str, str | Path], connections: Sequence[s
             slaves[name].set_many((params or {}).get(name, {}))
         for s in slaves.values():
             s.initialise(0.0, stop_time)
-        vr = {(n, v): slaves[n].var(v).valueReference for n, v in
-              [x for link in links for x in link] + probes}
+        vr = {
+            (n, v): slaves[n].var(v).valueReference
+            for n, v in [x for link in links for x in link] + probes
+        }
         n = n_steps + 1
         rec = {"time": np.arange(n) * step}
         for r in record:

@@ -20,42 +20,42 @@ six legs, or a batch of states. SI units, pressures absolute.
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 from scipy.optimize import root
 
 #: Defaults of the actuator's parameters (names and values of plant.md's parameter table).
 ACTUATOR_DEFAULTS: dict[str, float] = {
-    "p_s": 110e5,          # Pa, supply pressure (absolute)
-    "p_T": 1e5,            # Pa, tank pressure
-    "A_1": 6.41e-4,        # m^2, cap-side piston area
-    "A_2": 2.56e-4,        # m^2, rod-side annulus area
-    "stroke": 0.30,        # m
-    "V_01": 2e-5,          # m^3, dead volume of chamber 1
-    "V_02": 2e-5,          # m^3, dead volume of chamber 2
-    "beta": 1.4e9,         # Pa, bulk modulus of air-free oil
+    "p_s": 110e5,  # Pa, supply pressure (absolute)
+    "p_T": 1e5,  # Pa, tank pressure
+    "A_1": 6.41e-4,  # m^2, cap-side piston area
+    "A_2": 2.56e-4,  # m^2, rod-side annulus area
+    "stroke": 0.30,  # m
+    "V_01": 2e-5,  # m^3, dead volume of chamber 1
+    "V_02": 2e-5,  # m^3, dead volume of chamber 2
+    "beta": 1.4e9,  # Pa, bulk modulus of air-free oil
     "air_fraction": 1e-4,  # 1, entrained air volume fraction at p_atm
-    "p_cavitation": 0.3e5, # Pa, threshold of the cavitation flag
-    "C_pin": 1e-13,        # m^3/(s Pa), cylinder (piston) leakage
-    "R_11": 6.57e8,        # N s/m^5, supply hose resistance
-    "R_12": 6.57e8,        # N s/m^5, return hose resistance
-    "I_11": 3.75e7,        # kg/m^4, supply hose inertance
-    "I_12": 3.75e7,        # kg/m^4, return hose inertance
-    "C_11": 1.072e-12,     # m^5/N, supply hose capacitance
-    "C_12": 1.072e-12,     # m^5/N, return hose capacitance
-    "Q_N": 38e-3 / 60.0,   # m^3/s, rated flow (38 l/min)
-    "dp_N": 35e5,          # Pa, rated pressure drop per land
-    "i_N": 0.015,          # A, rated current (the current is clamped to +-i_N)
-    "K_0": 1.0e-9,         # m^3/(s sqrt(Pa)), leakage conductance of a closed orifice
-    "dp_reg": 1e4,         # Pa, regularisation of the orifice law
-    "F_c": 50.0,           # N, Coulomb friction
-    "F_s": 80.0,           # N, static friction
-    "v_s": 0.01,           # m/s, Stribeck velocity
-    "sigma": 300.0,        # N s/m, viscous friction
-    "v_th": 1e-3,          # m/s, tanh smoothing velocity
-    "k_stop": 1e8,         # N/m, end-stop stiffness
-    "c_stop": 1e5,         # N s/m, end-stop damping
+    "p_cavitation": 0.3e5,  # Pa, threshold of the cavitation flag
+    "C_pin": 1e-13,  # m^3/(s Pa), cylinder (piston) leakage
+    "R_11": 6.57e8,  # N s/m^5, supply hose resistance
+    "R_12": 6.57e8,  # N s/m^5, return hose resistance
+    "I_11": 3.75e7,  # kg/m^4, supply hose inertance
+    "I_12": 3.75e7,  # kg/m^4, return hose inertance
+    "C_11": 1.072e-12,  # m^5/N, supply hose capacitance
+    "C_12": 1.072e-12,  # m^5/N, return hose capacitance
+    "Q_N": 38e-3 / 60.0,  # m^3/s, rated flow (38 l/min)
+    "dp_N": 35e5,  # Pa, rated pressure drop per land
+    "i_N": 0.015,  # A, rated current (the current is clamped to +-i_N)
+    "K_0": 1.0e-9,  # m^3/(s sqrt(Pa)), leakage conductance of a closed orifice
+    "dp_reg": 1e4,  # Pa, regularisation of the orifice law
+    "F_c": 50.0,  # N, Coulomb friction
+    "F_s": 80.0,  # N, static friction
+    "v_s": 0.01,  # m/s, Stribeck velocity
+    "sigma": 300.0,  # N s/m, viscous friction
+    "v_th": 1e-3,  # m/s, tanh smoothing velocity
+    "k_stop": 1e8,  # N/m, end-stop stiffness
+    "c_stop": 1e5,  # N s/m, end-stop damping
 }
 
 #: Atmospheric pressure of the entrained-air law (where air_fraction is measured), Pa.
@@ -69,8 +69,12 @@ P_FLOOR = 1.0
 # --------------------------------------------------------------------------------------------
 
 
-def beta_eff(pressure, beta: float | Mapping[str, float], air_fraction: float | None = None,
-             p_floor: float = P_FLOOR):
+def beta_eff(
+    pressure,
+    beta: float | Mapping[str, float],
+    air_fraction: float | None = None,
+    p_floor: float = P_FLOOR,
+):
     """Effective bulk modulus of oil with entrained air (isothermal; plant.md "Entrained air
     and cavitation"):
 
@@ -93,8 +97,10 @@ def chamber_capacitances(x, p_1, p_2, p: Mapping[str, float]):
     (V_02 + A_2 (stroke - x)); x the piston position (0 = fully retracted)."""
     V1 = np.maximum(p["V_01"] + p["A_1"] * x, p["V_01"] / 10.0)
     V2 = np.maximum(p["V_02"] + p["A_2"] * (p["stroke"] - x), p["V_02"] / 10.0)
-    return (V1 / beta_eff(p_1, p["beta"], p["air_fraction"]),
-            V2 / beta_eff(p_2, p["beta"], p["air_fraction"]))
+    return (
+        V1 / beta_eff(p_1, p["beta"], p["air_fraction"]),
+        V2 / beta_eff(p_2, p["beta"], p["air_fraction"]),
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -121,7 +127,7 @@ def conductances(i_v, p: Mapping[str, float]):
     k0 = p["K_0"]
     kopen = K1(p) * np.abs(i) + k0
     pos = i >= 0.0
-    k_PA = np.where(pos, kopen, k0)[()]          # [()]: a float for a float current
+    k_PA = np.where(pos, kopen, k0)[()]  # [()]: a float for a float current
     k_PB = np.where(pos, k0, kopen)[()]
     return k_PA, k_PB, k_PA.copy(), k_PB.copy()
 
@@ -147,7 +153,7 @@ def orifice(dp, dp_reg: float | Mapping[str, float]):
 def orifice_slope(dp, dp_reg: float):
     """ds/d(dp) = (dp^2/2 + dp_reg^2) / (dp^2 + dp_reg^2)^(5/4) > 0."""
     q = dp * dp + dp_reg * dp_reg
-    return (0.5 * dp * dp + dp_reg * dp_reg) / q ** 1.25
+    return (0.5 * dp * dp + dp_reg * dp_reg) / q**1.25
 
 
 def sqrt_law_node(Q, ka, pa, kb, pb):
@@ -172,13 +178,14 @@ def sqrt_law_node(Q, ka, pa, kb, pb):
     kl2 = kl * kl
     Q2 = Q * Q
     dk = (kh2 - kl2) * gap
-    with np.errstate(all="ignore"):              # the branches not taken may be 0/0
+    with np.errstate(all="ignore"):  # the branches not taken may be 0/0
         sA = (Q2 - kl2 * gap) / (Q * kh + kl * np.sqrt(np.abs(Q2 + dk)))
         sC = (Q2 - kh2 * gap) / (kh * np.sqrt(np.abs(Q2 - dk)) - Q * kl)
         sB = (kl * np.sqrt(np.abs((kh2 + kl2) * gap - Q2)) - Q * kh) / (kh2 + kl2)
         sq = np.sqrt(gap)
-        return np.where(Q >= kl * sq, ph + sA * sA,
-                        np.where(Q <= -kh * sq, pl - sC * sC, ph - sB * sB))
+        return np.where(
+            Q >= kl * sq, ph + sA * sA, np.where(Q <= -kh * sq, pl - sC * sC, ph - sB * sB)
+        )
 
 
 def _bridge_node_safeguarded(Q, ka, pa, kb, pb, dp_reg: float, max_iter: int = 300):
@@ -239,8 +246,8 @@ def bridge_node_flows(Q, ka, pa, kb, pb, dp_reg: float, max_iter: int = 30):
             db2 = db * db
             qa = da2 + r2
             qb = db2 + r2
-            ta = ka * qa ** -0.25
-            tb = kb * qb ** -0.25
+            ta = ka * qa**-0.25
+            tb = kb * qb**-0.25
             fa = ta * da
             fb = tb * db
             df = ta * (1.0 - 0.5 * da2 / qa) + tb * (1.0 - 0.5 * db2 / qb)
@@ -251,7 +258,7 @@ def bridge_node_flows(Q, ka, pa, kb, pb, dp_reg: float, max_iter: int = 30):
             x = x - step
     if not converged:
         # A converged step means the root: |f| <= |step| max(df) and df <= (ka + kb)/sqrt(dp_reg).
-        bad = ~(np.abs(step) <= scale)                     # also catches NaN
+        bad = ~(np.abs(step) <= scale)  # also catches NaN
         x = x.copy()
         x[bad] = _bridge_node_safeguarded(Q[bad], ka[bad], pa[bad], kb[bad], pb[bad], dp_reg)
         fa = ka * orifice(x - pa, dp_reg)
@@ -271,7 +278,7 @@ def _solve_ports(p_1, p_2, Q_11, Q_12, valve, p: Mapping[str, float]):
     if np.shape(Q_11) != np.shape(Q_12):
         Q_11, Q_12 = np.broadcast_arrays(Q_11, Q_12)
     ka, kb = valve
-    Q = np.array([Q_11, Q_12], dtype=float)            # row 0 port P, row 1 return port T'
+    Q = np.array([Q_11, Q_12], dtype=float)  # row 0 port P, row 1 return port T'
     Q[1] = -Q[1]
     return bridge_node_flows(Q, ka, p_1, kb, p_2, p["dp_reg"])
 
@@ -299,7 +306,7 @@ def friction(v, p: Mapping[str, float], viscous=0.0):
     ``viscous``: an extra viscous coefficient from the mechanism, N s/m (the 1-dof beam's pin
     friction b_pin phi'(x)^2; 0 for a platform leg)."""
     v = np.asarray(v, dtype=float)
-    stribeck = p["F_c"] + (p["F_s"] - p["F_c"]) * np.exp(-(v / p["v_s"]) ** 2)
+    stribeck = p["F_c"] + (p["F_s"] - p["F_c"]) * np.exp(-((v / p["v_s"]) ** 2))
     return stribeck * np.tanh(v / p["v_th"]) + p["sigma"] * v + viscous * v
 
 
@@ -319,8 +326,7 @@ def end_stop_force(x, v, p: Mapping[str, float]):
 # --------------------------------------------------------------------------------------------
 
 
-def rates(x, v, p_1, p_2, p_C11, p_C12, Q_11, Q_12, valve, p: Mapping[str, float],
-          viscous=0.0):
+def rates(x, v, p_1, p_2, p_C11, p_C12, Q_11, Q_12, valve, p: Mapping[str, float], viscous=0.0):
     """Time derivatives of the actuator's six hydraulic states (arrays broadcast):
 
         dp_1/dt   = (q_PA - q_AT - C_pin (p_1 - p_2) - A_1 v) / C_1
@@ -352,7 +358,7 @@ def rates(x, v, p_1, p_2, p_C11, p_C12, Q_11, Q_12, valve, p: Mapping[str, float
     )
     force = A_1 * p_1 - A_2 * p_2 - friction(v, p, viscous)
     x = np.asarray(x)
-    if x.min() < 0.0 or x.max() > p["stroke"]:           # the stops act only outside
+    if x.min() < 0.0 or x.max() > p["stroke"]:  # the stops act only outside
         force = force + end_stop_force(x, v, p)
     return dstates, p_P, p_R, force
 
@@ -361,14 +367,14 @@ def rates(x, v, p_1, p_2, p_C11, p_C12, Q_11, Q_12, valve, p: Mapping[str, float
 # Static equilibrium carrying a force
 # --------------------------------------------------------------------------------------------
 
-_EQ_SCALE = np.array([1e5, 1e5, 1e-6, 1e-6, 1e-5])        # bar, bar, ml/s, ml/s, 10 uA
+_EQ_SCALE = np.array([1e5, 1e5, 1e-6, 1e-6, 1e-5])  # bar, bar, ml/s, ml/s, 10 uA
 _EQ_RES_SCALE = np.array([1e-9, 1e-9, 1e-9, 1e-9, 1e-3])  # m^3/s (flows), N (force)
 
 
 def _equilibrium_residual(z, force, p):
     p_1, p_2, Q_11, Q_12, i = z * _EQ_SCALE
-    p_P = p["p_s"] - p["R_11"] * Q_11          # dp_C11/dt = 0 and dQ_11/dt = 0
-    p_R = p["p_T"] + p["R_12"] * Q_12          # dp_C12/dt = 0 and dQ_12/dt = 0
+    p_P = p["p_s"] - p["R_11"] * Q_11  # dp_C11/dt = 0 and dQ_11/dt = 0
+    p_R = p["p_T"] + p["R_12"] * Q_12  # dp_C12/dt = 0 and dQ_12/dt = 0
     k_PA, k_PB, k_BT, k_AT = conductances(i, p)
     r = p["dp_reg"]
     q_PA = k_PA * orifice(p_P - p_1, r)
@@ -376,13 +382,16 @@ def _equilibrium_residual(z, force, p):
     q_BT = k_BT * orifice(p_2 - p_R, r)
     q_AT = k_AT * orifice(p_1 - p_R, r)
     leak = p["C_pin"] * (p_1 - p_2)
-    res = np.array([
-        q_PA + q_PB - Q_11,                       # port P
-        q_AT + q_BT - Q_12,                       # port T
-        q_PA - q_AT - leak,                       # chamber 1 at rest
-        q_PB - q_BT + leak,                       # chamber 2 at rest
-        p["A_1"] * p_1 - p["A_2"] * p_2 - force,  # force balance (no friction at rest)
-    ], dtype=float)
+    res = np.array(
+        [
+            q_PA + q_PB - Q_11,  # port P
+            q_AT + q_BT - Q_12,  # port T
+            q_PA - q_AT - leak,  # chamber 1 at rest
+            q_PB - q_BT + leak,  # chamber 2 at rest
+            p["A_1"] * p_1 - p["A_2"] * p_2 - force,  # force balance (no friction at rest)
+        ],
+        dtype=float,
+    )
     return res / _EQ_RES_SCALE
 
 
@@ -399,18 +408,29 @@ def static_equilibrium(force: float, p: Mapping[str, float]) -> dict[str, float]
     """
     p_mid = 0.5 * (p["p_s"] + p["p_T"])
     guess = np.array([(force + p["A_2"] * p_mid) / p["A_1"], p_mid, 2e-6, 2e-6, 0.0])
-    sol = root(_equilibrium_residual, guess / _EQ_SCALE, args=(float(force), p), method="hybr",
-               options={"xtol": 1e-15, "maxfev": 20000})
+    sol = root(
+        _equilibrium_residual,
+        guess / _EQ_SCALE,
+        args=(float(force), p),
+        method="hybr",
+        options={"xtol": 1e-15, "maxfev": 20000},
+    )
     z = sol.x
     res = _equilibrium_residual(z, force, p) * _EQ_RES_SCALE
     if not (np.all(np.abs(res[:4]) < 1e-18) and abs(res[4]) < 1e-6):
-        raise RuntimeError(f"actuator equilibrium did not converge ({sol.message}); "
-                           f"residual {res}")
+        raise RuntimeError(f"actuator equilibrium did not converge ({sol.message}); residual {res}")
     p_1, p_2, Q_11, Q_12, i_hold = z * _EQ_SCALE
     if abs(i_hold) > p["i_N"]:
         raise RuntimeError(f"force {force:.6g} N needs |i_hold| > i_N")
     return {
-        "p_1": p_1, "p_2": p_2, "Q_11": Q_11, "Q_12": Q_12, "Q": 0.5 * (Q_11 + Q_12),
-        "i_hold": i_hold, "p_C11": p["p_s"] - p["R_11"] * Q_11,
-        "p_C12": p["p_T"] + p["R_12"] * Q_12, "force": float(force), "residual": res,
+        "p_1": p_1,
+        "p_2": p_2,
+        "Q_11": Q_11,
+        "Q_12": Q_12,
+        "Q": 0.5 * (Q_11 + Q_12),
+        "i_hold": i_hold,
+        "p_C11": p["p_s"] - p["R_11"] * Q_11,
+        "p_C12": p["p_T"] + p["R_12"] * Q_12,
+        "force": float(force),
+        "residual": res,
     }

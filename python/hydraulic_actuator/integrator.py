@@ -23,9 +23,10 @@ from scipy.integrate import Radau
 
 def _collocation_batched(fun, t, y, h, Z0, scale, tol, LU_real, LU_complex, solve_lu):
     stages = getattr(fun, "stages", None)
-    if stages is None:                                  # not one of ours: scipy's own solve
-        return _radau.solve_collocation_system(fun, t, y, h, Z0, scale, tol,
-                                               LU_real, LU_complex, solve_lu)
+    if stages is None:  # not one of ours: scipy's own solve
+        return _radau.solve_collocation_system(
+            fun, t, y, h, Z0, scale, tol, LU_real, LU_complex, solve_lu
+        )
     M_real = _radau.MU_REAL / h
     M_complex = _radau.MU_COMPLEX / h
     W = _radau.TI.dot(Z0)
@@ -36,7 +37,7 @@ def _collocation_batched(fun, t, y, h, Z0, scale, tol, LU_real, LU_complex, solv
     rate = None
     k = 0
     for k in range(_radau.NEWTON_MAXITER):
-        F = stages(t, y[:, None] + Z.T).T                # (3, n): the three stages at once
+        F = stages(t, y[:, None] + Z.T).T  # (3, n): the three stages at once
         if not np.all(np.isfinite(F)):
             break
         f_real = F.T.dot(_radau.TI_REAL) - M_real * W[0]
@@ -49,12 +50,13 @@ def _collocation_batched(fun, t, y, h, Z0, scale, tol, LU_real, LU_complex, solv
         dW_norm = _radau.norm(dW / scale)
         if dW_norm_old is not None:
             rate = dW_norm / dW_norm_old
-        if (rate is not None and (rate >= 1 or rate ** (_radau.NEWTON_MAXITER - k)
-                                  / (1 - rate) * dW_norm > tol)):
+        if rate is not None and (
+            rate >= 1 or rate ** (_radau.NEWTON_MAXITER - k) / (1 - rate) * dW_norm > tol
+        ):
             break
         W += dW
         Z = _radau.T.dot(W)
-        if dW_norm == 0 or rate is not None and rate / (1 - rate) * dW_norm < tol:
+        if dW_norm == 0 or (rate is not None and rate / (1 - rate) * dW_norm < tol):
             converged = True
             break
         dW_norm_old = dW_norm
@@ -80,5 +82,10 @@ class BatchedRadau(Radau):
 
         self.fun.stages = stages
 
-    _step_impl = types.FunctionType(Radau._step_impl.__code__, _step_globals, "_step_impl",
-                                    Radau._step_impl.__defaults__, Radau._step_impl.__closure__)
+    _step_impl = types.FunctionType(
+        Radau._step_impl.__code__,
+        _step_globals,
+        "_step_impl",
+        Radau._step_impl.__defaults__,
+        Radau._step_impl.__closure__,
+    )

@@ -4,7 +4,7 @@ integration restarted at every grid point, as a co-simulation master drives an F
 
 from __future__ import annotations
 
-from typing import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -12,8 +12,12 @@ from scipy.integrate import solve_ivp
 from .integrator import BatchedRadau
 
 
-def merged_params(defaults: Mapping[str, float], params: Mapping[str, float] | None,
-                  overrides: Mapping[str, float], model: str) -> dict[str, float]:
+def merged_params(
+    defaults: Mapping[str, float],
+    params: Mapping[str, float] | None,
+    overrides: Mapping[str, float],
+    model: str,
+) -> dict[str, float]:
     """``defaults`` updated by ``params`` and then ``overrides``, as floats. A name that is not
     in ``defaults`` raises KeyError (naming the ``model``), so that a typo cannot silently fall
     back to a default."""
@@ -41,8 +45,8 @@ def zoh_inputs(current, t_grid: Sequence[float], shape: tuple[int, ...] = ()):
     if callable(current):
         return t, np.array([np.asarray(current(tk), dtype=float).reshape(shape) for tk in t])
     u = np.asarray(current, dtype=float)
-    if u.shape == shape:                                     # a constant
-        u = np.broadcast_to(u, (t.size,) + shape).copy()
+    if u.shape == shape:  # a constant
+        u = np.broadcast_to(u, (t.size, *shape)).copy()
     elif not shape:
         u = u.ravel()
     if u.shape[1:] != shape or u.ndim != 1 + len(shape):
@@ -54,9 +58,15 @@ def zoh_inputs(current, t_grid: Sequence[float], shape: tuple[int, ...] = ()):
     return t, u
 
 
-def zoh_integrate(fun: Callable, t: np.ndarray, y0: Sequence[float],
-                  step_args: Callable[[int], tuple], rtol: float, atol,
-                  method: str = "Radau"):
+def zoh_integrate(
+    fun: Callable,
+    t: np.ndarray,
+    y0: Sequence[float],
+    step_args: Callable[[int], tuple],
+    rtol: float,
+    atol,
+    method: str = "Radau",
+):
     """Integrate y' = fun(t, y, *step_args(k)) over every [t_k, t_{k+1}] of the grid ``t``
     with solve_ivp, restarted at every grid point (the held inputs jump there). Each
     interval's first step is the last full step of the one before (its final step is clipped
@@ -80,8 +90,17 @@ def zoh_integrate(fun: Callable, t: np.ndarray, y0: Sequence[float],
     for k in range(t.size - 1):
         span = t[k + 1] - t[k]
         first = None if h_next is None else min(h_next, span)
-        sol = solve_ivp(fun, (t[k], t[k + 1]), y, method=solver, rtol=rtol, atol=atol,
-                        args=step_args(k), first_step=first, vectorized=True)
+        sol = solve_ivp(
+            fun,
+            (t[k], t[k + 1]),
+            y,
+            method=solver,
+            rtol=rtol,
+            atol=atol,
+            args=step_args(k),
+            first_step=first,
+            vectorized=True,
+        )
         if not sol.success:
             raise RuntimeError(f"solve_ivp failed on [{t[k]}, {t[k + 1]}]: {sol.message}")
         y = sol.y[:, -1]
@@ -89,7 +108,7 @@ def zoh_integrate(fun: Callable, t: np.ndarray, y0: Sequence[float],
         for name in counts:
             counts[name] += getattr(sol, name)
         if sol.t.size >= 3:
-            h_next = sol.t[-2] - sol.t[-3]      # the last full step (the final one is clipped)
+            h_next = sol.t[-2] - sol.t[-3]  # the last full step (the final one is clipped)
         elif sol.t.size == 2:
             h_next = sol.t[-1] - sol.t[-2]
     return Y, counts

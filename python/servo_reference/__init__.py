@@ -9,8 +9,8 @@ mechanism and re-exports the actuator's functions named here.
 
 from .plant import (  # noqa: F401
     DEFAULT_PARAMS,
-    STATE_NAMES,
     K1,
+    STATE_NAMES,
     beta_eff,
     clamp_current,
     conductances,

@@ -17,7 +17,7 @@ This is a *reference*: it favours clarity and tight numerics over speed.
 from __future__ import annotations
 
 import math
-from typing import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -38,19 +38,19 @@ STATE_NAMES = ("p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12", "v_p", "x_p")
 
 #: Defaults of the beam mechanism, its pin friction, gravity and the initial position.
 MECHANISM_DEFAULTS: dict[str, float] = {
-    "r_1": 1.04,           # m, rod eye C = (r_1, -r_2) in beam coordinates
-    "r_2": 0.08,           # m
-    "r_3": 1.64,           # m, the load's distance along the beam
-    "L_0": 0.55,           # m, pin-to-pin length at x_p = 0
-    "J_beam": 11.93,       # kg m^2
-    "J_cyl": 61.15,        # kg m^2
-    "m_load": 60.0,        # kg
-    "m_p": 5.0,            # kg
+    "r_1": 1.04,  # m, rod eye C = (r_1, -r_2) in beam coordinates
+    "r_2": 0.08,  # m
+    "r_3": 1.64,  # m, the load's distance along the beam
+    "L_0": 0.55,  # m, pin-to-pin length at x_p = 0
+    "J_beam": 11.93,  # kg m^2
+    "J_cyl": 61.15,  # kg m^2
+    "m_load": 60.0,  # kg
+    "m_p": 5.0,  # kg
     "beam_moment": 10.91,  # kg m
-    "cyl_moment": 0.0,     # kg m
-    "b_pin": 1.44e-7,      # N m s, pin friction (b_pin phi'^2 v_p in F_fr)
-    "g": 9.81,             # m/s^2
-    "x_0": 0.10,           # m, initial piston position
+    "cyl_moment": 0.0,  # kg m
+    "b_pin": 1.44e-7,  # N m s, pin friction (b_pin phi'^2 v_p in F_fr)
+    "g": 9.81,  # m/s^2
+    "x_0": 0.10,  # m, initial piston position
 }
 
 #: Defaults of plant.md's parameter table (names exactly as in the contract): the actuator's
@@ -73,6 +73,7 @@ def params_with(params: Mapping[str, float] | None = None, **overrides: float) -
 # Mechanism (eq. 16, reconstruction of Fig. 3)
 # --------------------------------------------------------------------------------------------
 
+
 def _geometry(p: Mapping[str, float]):
     c = (p["r_1"], -p["r_2"])
     b = (p["r_1"], -p["r_2"] - (p["L_0"] + 0.5 * p["stroke"]))
@@ -91,13 +92,13 @@ def mechanism(x_p, p: Mapping[str, float]) -> dict:
     nc = math.hypot(cx, cy)
     bc = nb * nc
     L = p["L_0"] + x_p
-    u = (nb * nb + nc * nc - L * L) / (2.0 * bc)          # cos of the angle between b and C
-    w = np.sqrt(1.0 - u * u)                              # its sine (> 0 inside the stroke)
+    u = (nb * nb + nc * nc - L * L) / (2.0 * bc)  # cos of the angle between b and C
+    w = np.sqrt(1.0 - u * u)  # its sine (> 0 inside the stroke)
     phi = math.atan2(by, bx) - math.atan2(cy, cx) + np.arccos(u)
     # d(acos u)/dL = -u'/w with u' = -L/bc
     dphi = L / (bc * w)
     # w' = -u u'/w = u L /(bc w);  phi'' = (w - L w') / (bc w^2)
-    ddphi = (1.0 / w - L * L * u / (bc * w ** 3)) / bc
+    ddphi = (1.0 / w - L * L * u / (bc * w**3)) / bc
 
     cphi, sphi = np.cos(phi), np.sin(phi)
     Cx = cphi * cx - sphi * cy
@@ -111,26 +112,34 @@ def mechanism(x_p, p: Mapping[str, float]) -> dict:
     n2 = dx * dx + dy * dy
     num = dx * dy1 - dy * dx1
     dtheta = num / n2
-    dnum = dx * dy2 - dy * dx2                            # (dx' dy' - dy' dx' cancels)
+    dnum = dx * dy2 - dy * dx2  # (dx' dy' - dy' dx' cancels)
     dn2 = 2.0 * (dx * dx1 + dy * dy1)
     ddtheta = (dnum * n2 - num * dn2) / (n2 * n2)
 
     J_A = p["J_beam"] + p["m_load"] * p["r_3"] ** 2
     J_c = p["J_cyl"]
-    M = J_A * dphi ** 2 + J_c * dtheta ** 2 + p["m_p"]
+    M = J_A * dphi**2 + J_c * dtheta**2 + p["m_p"]
     V_over_v2 = J_A * dphi * ddphi + J_c * dtheta * ddtheta
-    G = p["g"] * ((p["beam_moment"] + p["m_load"] * p["r_3"]) * np.cos(phi) * dphi
-                  + p["cyl_moment"] * np.cos(theta) * dtheta)
+    G = p["g"] * (
+        (p["beam_moment"] + p["m_load"] * p["r_3"]) * np.cos(phi) * dphi
+        + p["cyl_moment"] * np.cos(theta) * dtheta
+    )
     return {
-        "phi": phi, "dphi": dphi, "ddphi": ddphi,
-        "theta": theta, "dtheta": dtheta, "ddtheta": ddtheta,
-        "M": M, "V_over_v2": V_over_v2, "G": G,
+        "phi": phi,
+        "dphi": dphi,
+        "ddphi": ddphi,
+        "theta": theta,
+        "dtheta": dtheta,
+        "ddtheta": ddtheta,
+        "M": M,
+        "V_over_v2": V_over_v2,
+        "G": G,
     }
 
 
 def _pin_viscous(dphi, p: Mapping[str, float]):
     """The beam pin's friction b_pin phi'^2 v_p, as an extra viscous coefficient on the piston."""
-    return p["b_pin"] * dphi ** 2
+    return p["b_pin"] * dphi**2
 
 
 def friction(v_p, dphi, p: Mapping[str, float]):
@@ -143,6 +152,7 @@ def friction(v_p, dphi, p: Mapping[str, float]):
 # Equations of motion
 # --------------------------------------------------------------------------------------------
 
+
 def _valve(i_v, p: Mapping[str, float]):
     """:func:`hydraulic_actuator.port_conductances` for a current (or one current per state
     column), shaped to broadcast against rows of states."""
@@ -154,8 +164,19 @@ def _evaluate(y: np.ndarray, valve, p: Mapping[str, float]):
     and the mechanism's quantities (arrays of m)."""
     p_1, p_2, p_C11, p_C12, Q_11, Q_12, v_p, x_p = y
     mech = mechanism(x_p, p)
-    hydraulic, p_P, p_R, force = act.rates(x_p, v_p, p_1, p_2, p_C11, p_C12, Q_11, Q_12, valve,
-                                           p, viscous=_pin_viscous(mech["dphi"], p))
+    hydraulic, p_P, p_R, force = act.rates(
+        x_p,
+        v_p,
+        p_1,
+        p_2,
+        p_C11,
+        p_C12,
+        Q_11,
+        Q_12,
+        valve,
+        p,
+        viscous=_pin_viscous(mech["dphi"], p),
+    )
     dy = np.empty(y.shape)
     dy[:6] = hydraulic
     dy[6] = (force - mech["V_over_v2"] * v_p * v_p - mech["G"]) / mech["M"]
@@ -187,11 +208,14 @@ def _algebraic(y: np.ndarray, i_v, p: Mapping[str, float]) -> dict[str, np.ndarr
     p_1, p_2, p_C11, p_C12, _, _, v_p, _ = y
     phi = extra["mech"]["phi"]
     return {
-        "p_P": extra["p_P"], "p_R": extra["p_R"],
+        "p_P": extra["p_P"],
+        "p_R": extra["p_R"],
         "F_p": p["A_1"] * p_1 - p["A_2"] * p_2,
         "F_fr": friction(v_p, extra["mech"]["dphi"], p),
-        "Q_s": (p["p_s"] - p_C11) / p["R_11"], "Q_T": (p_C12 - p["p_T"]) / p["R_12"],
-        "phi": phi, "y_tip": p["r_3"] * np.sin(phi),
+        "Q_s": (p["p_s"] - p_C11) / p["R_11"],
+        "Q_T": (p_C12 - p["p_T"]) / p["R_12"],
+        "phi": phi,
+        "y_tip": p["r_3"] * np.sin(phi),
     }
 
 
@@ -208,6 +232,7 @@ def outputs(y: Sequence[float], i_v: float, p: Mapping[str, float]) -> dict[str,
 # Initialisation: static equilibrium at x_0
 # --------------------------------------------------------------------------------------------
 
+
 def equilibrium(p: Mapping[str, float] | None = None, x_0: float | None = None) -> dict:
     """Static equilibrium at x_0 (default: the parameter x_0) with v_p = 0: the actuator's
     (:func:`hydraulic_actuator.static_equilibrium`) carrying the mechanism's gravity term
@@ -221,10 +246,20 @@ def equilibrium(p: Mapping[str, float] | None = None, x_0: float | None = None) 
     e = act.static_equilibrium(G, p)
     state = np.array([e["p_1"], e["p_2"], e["p_C11"], e["p_C12"], e["Q_11"], e["Q_12"], 0.0, x0])
     return {
-        "p_1": e["p_1"], "p_2": e["p_2"], "Q": e["Q"], "Q_11": e["Q_11"], "Q_12": e["Q_12"],
-        "i_hold": e["i_hold"], "p_C11": e["p_C11"], "p_C12": e["p_C12"],
-        "p_P": e["p_C11"], "p_R": e["p_C12"],
-        "x_0": x0, "G": G, "state": state, "residual": e["residual"],
+        "p_1": e["p_1"],
+        "p_2": e["p_2"],
+        "Q": e["Q"],
+        "Q_11": e["Q_11"],
+        "Q_12": e["Q_12"],
+        "i_hold": e["i_hold"],
+        "p_C11": e["p_C11"],
+        "p_C12": e["p_C12"],
+        "p_P": e["p_C11"],
+        "p_R": e["p_C12"],
+        "x_0": x0,
+        "G": G,
+        "state": state,
+        "residual": e["residual"],
     }
 
 
@@ -236,10 +271,16 @@ def initial_state(p: Mapping[str, float] | None = None) -> np.ndarray:
 # Simulation with a zero-order-hold current
 # --------------------------------------------------------------------------------------------
 
-def simulate(current: Callable[[float], float] | Sequence[float] | float,
-             t_grid: Sequence[float], params: Mapping[str, float] | None = None,
-             rtol: float = 1e-10, atol: float | Sequence[float] | None = None,
-             y0: Sequence[float] | None = None, method: str = "Radau") -> dict[str, np.ndarray]:
+
+def simulate(
+    current: Callable[[float], float] | Sequence[float] | float,
+    t_grid: Sequence[float],
+    params: Mapping[str, float] | None = None,
+    rtol: float = 1e-10,
+    atol: float | Sequence[float] | None = None,
+    y0: Sequence[float] | None = None,
+    method: str = "Radau",
+) -> dict[str, np.ndarray]:
     """Integrate the plant over the communication grid t_grid with a zero-order-hold current.
 
     ``current`` is either a function of time, sampled at each grid point, or the samples

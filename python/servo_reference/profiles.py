@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -54,11 +54,14 @@ def piecewise_linear(knots: Sequence[tuple[float, float]]):
 
 def comparison_profile(i_hold: float):
     """The plant test profile as a function of time, with "hold" replaced by i_hold."""
-    return piecewise_linear([(t, i_hold if v == "hold" else v * 1e-3)
-                             for t, v in TEST_PROFILE_KNOTS_MA])
+    return piecewise_linear(
+        [(t, i_hold if v == "hold" else v * 1e-3) for t, v in TEST_PROFILE_KNOTS_MA]
+    )
 
 
-def zoh_samples(current, stop_time: float = 1.0, step: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+def zoh_samples(
+    current, stop_time: float = 1.0, step: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray]:
     """Communication grid t_n = n*step over [0, stop_time] and the current sampled on it."""
     n = int(round(stop_time / step))
     t = np.arange(n + 1) * step
@@ -86,5 +89,6 @@ LOW_PRESSURE_KNOTS_MA: tuple[tuple[float, float | str], ...] = (
 
 def low_pressure_profile(i_hold: float):
     """The low-pressure profile as a function of time, with "hold" replaced by i_hold."""
-    return piecewise_linear([(t, i_hold if v == "hold" else v * 1e-3)
-                             for t, v in LOW_PRESSURE_KNOTS_MA])
+    return piecewise_linear(
+        [(t, i_hold if v == "hold" else v * 1e-3) for t, v in LOW_PRESSURE_KNOTS_MA]
+    )

@@ -27,8 +27,8 @@ from .hydraulics import (  # noqa: F401
 from .kinematics import (  # noqa: F401
     R_to_euler,
     base_joints,
-    euler_rates_to_omega,
     euler_acc_to_omega_dot,
+    euler_rates_to_omega,
     euler_to_quat,
     euler_to_R,
     forward_kinematics,

@@ -18,7 +18,7 @@ Frames and conventions
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -51,8 +51,7 @@ def base_joints(p: Mapping[str, float]) -> np.ndarray:
 def platform_joints(p: Mapping[str, float]) -> np.ndarray:
     """Platform joints b_k in the platform frame, shape (6, 3), z = -h_c."""
     ang = platform_joint_angles(p)
-    return np.column_stack([p["r_b"] * np.cos(ang), p["r_b"] * np.sin(ang),
-                            np.full(6, -p["h_c"])])
+    return np.column_stack([p["r_b"] * np.cos(ang), p["r_b"] * np.sin(ang), np.full(6, -p["h_c"])])
 
 
 def z_home(p: Mapping[str, float]) -> float:
@@ -111,12 +110,14 @@ def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product a (x) b of quaternions (w, x, y, z); broadcasts over trailing axes."""
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return np.array([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ])
+    return np.array(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ]
+    )
 
 
 def euler_to_quat(roll: float, pitch: float, yaw: float) -> np.ndarray:
@@ -134,11 +135,13 @@ def quat_to_R(q: np.ndarray) -> np.ndarray:
     """
     q = np.asarray(q, dtype=float)
     w, x, y, z = q / np.sqrt(np.sum(q * q, axis=0))
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def skew(w: np.ndarray) -> np.ndarray:
@@ -151,7 +154,7 @@ def rotation_vector_to_R(phi: np.ndarray) -> np.ndarray:
     K = skew(phi)
     if th < 1e-8:
         return np.eye(3) + K + 0.5 * K @ K
-    return np.eye(3) + math.sin(th) / th * K + (1 - math.cos(th)) / th ** 2 * K @ K
+    return np.eye(3) + math.sin(th) / th * K + (1 - math.cos(th)) / th**2 * K @ K
 
 
 def euler_rate_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
@@ -162,9 +165,7 @@ def euler_rate_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, -sy, 0.0],
-                     [sy * cp, cy, 0.0],
-                     [-sp, 0.0, 1.0]])
+    return np.array([[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]])
 
 
 def euler_rates_to_omega(angles: Sequence[float], rates: Sequence[float]) -> np.ndarray:
@@ -177,17 +178,22 @@ def omega_to_euler_rates(angles: Sequence[float], omega: Sequence[float]) -> np.
     return np.linalg.solve(euler_rate_matrix(*angles), np.asarray(omega, dtype=float))
 
 
-def euler_acc_to_omega_dot(angles: Sequence[float], rates: Sequence[float],
-                           accs: Sequence[float]) -> np.ndarray:
+def euler_acc_to_omega_dot(
+    angles: Sequence[float], rates: Sequence[float], accs: Sequence[float]
+) -> np.ndarray:
     """Angular acceleration (base frame) from Euler angles, rates and accelerations:
     omega_dot = E(angles) accs + dE/dt rates."""
     _, pitch, yaw = angles
-    rd, pd, yd = rates
+    _rd, pd, yd = rates
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    dE = np.array([[-sy * yd * cp - cy * sp * pd, -cy * yd, 0.0],
-                   [cy * yd * cp - sy * sp * pd, -sy * yd, 0.0],
-                   [-cp * pd, 0.0, 0.0]])
+    dE = np.array(
+        [
+            [-sy * yd * cp - cy * sp * pd, -cy * yd, 0.0],
+            [cy * yd * cp - sy * sp * pd, -sy * yd, 0.0],
+            [-cp * pd, 0.0, 0.0],
+        ]
+    )
     return euler_rate_matrix(*angles) @ np.asarray(accs, float) + dE @ np.asarray(rates, float)
 
 
@@ -204,8 +210,7 @@ def pose_to_frame(pose: Sequence[float], p: Mapping[str, float]) -> tuple[np.nda
 
 def frame_to_pose(pos: np.ndarray, R: np.ndarray, p: Mapping[str, float]) -> np.ndarray:
     """The pose (x, y, z, roll, pitch, yaw), displacement from home, of (position, R)."""
-    return np.concatenate([np.asarray(pos, float) - np.array([0.0, 0.0, z_home(p)]),
-                           R_to_euler(R)])
+    return np.concatenate([np.asarray(pos, float) - np.array([0.0, 0.0, z_home(p)]), R_to_euler(R)])
 
 
 # --------------------------------------------------------------------------------------------
@@ -269,8 +274,9 @@ def twist_from_pose_rates(pose: Sequence[float], pose_rates: Sequence[float]) ->
 # --------------------------------------------------------------------------------------------
 
 
-def workspace_violations(x_legs: np.ndarray, J: np.ndarray, p: Mapping[str, float],
-                         cond_max: float = 1e6) -> list[str]:
+def workspace_violations(
+    x_legs: np.ndarray, J: np.ndarray, p: Mapping[str, float], cond_max: float = 1e6
+) -> list[str]:
     """Reasons why a pose is outside the workspace (legs beyond the stroke, J near-singular)."""
     why = []
     for k, xk in enumerate(x_legs):
@@ -282,9 +288,13 @@ def workspace_violations(x_legs: np.ndarray, J: np.ndarray, p: Mapping[str, floa
     return why
 
 
-def forward_kinematics(x_legs: Sequence[float], p: Mapping[str, float],
-                       guess: Sequence[float] | None = None, tol: float = 1e-12,
-                       max_iter: int = 50) -> tuple[np.ndarray, dict]:
+def forward_kinematics(
+    x_legs: Sequence[float],
+    p: Mapping[str, float],
+    guess: Sequence[float] | None = None,
+    tol: float = 1e-12,
+    max_iter: int = 50,
+) -> tuple[np.ndarray, dict]:
     """The pose (displacement from home) whose piston displacements are ``x_legs``.
 
     Newton's method on x(p, R) = x_legs from the warm start ``guess`` (default home): each step
@@ -305,7 +315,7 @@ def forward_kinematics(x_legs: Sequence[float], p: Mapping[str, float],
         if converged_at is None and res <= tol:
             converged_at = it
         elif converged_at is not None:
-            break                                     # one polishing step has been taken
+            break  # one polishing step has been taken
         ds = np.linalg.solve(jacobian_of_legs(legs), err)
         pos = pos + ds[:3]
         R = rotation_vector_to_R(ds[3:]) @ R

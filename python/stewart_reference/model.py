@@ -25,34 +25,63 @@ and f_k = A_1 p_1 - A_2 p_2 - F_fr(x_dot_k) + F_stop(x_k, x_dot_k) as the leg fo
 from __future__ import annotations
 
 import time as _time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from hydraulic_actuator import actuator as act
 from hydraulic_actuator.simulation import zoh_inputs, zoh_integrate
 
-from .kinematics import (R_to_euler, base_joints, euler_to_quat, inverse_kinematics,
-                         jacobian_of_legs, legs_of_frame, platform_joints, quat_multiply,
-                         quat_to_R, workspace_violations, z_home)
+from .kinematics import (
+    R_to_euler,
+    base_joints,
+    euler_to_quat,
+    inverse_kinematics,
+    jacobian_of_legs,
+    legs_of_frame,
+    platform_joints,
+    quat_multiply,
+    quat_to_R,
+    workspace_violations,
+    z_home,
+)
 from .params import params_with
 
 N_LEGS = 6
 N_STATES = 13 + 6 * N_LEGS
 LEG_STATE_NAMES = ("p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12")
-RIGID_STATE_NAMES = ("x_abs", "y_abs", "z_abs", "q_w", "q_x", "q_y", "q_z",
-                     "v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z")
-STATE_NAMES = RIGID_STATE_NAMES + tuple(f"{name}[{k}]" for k in range(1, N_LEGS + 1)
-                                        for name in LEG_STATE_NAMES)
+RIGID_STATE_NAMES = (
+    "x_abs",
+    "y_abs",
+    "z_abs",
+    "q_w",
+    "q_x",
+    "q_y",
+    "q_z",
+    "v_x",
+    "v_y",
+    "v_z",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+)
+STATE_NAMES = RIGID_STATE_NAMES + tuple(
+    f"{name}[{k}]" for k in range(1, N_LEGS + 1) for name in LEG_STATE_NAMES
+)
 
 #: Magnitudes of the states for the absolute tolerances (atol = rtol * nominal): position 0.1 m,
 #: quaternion 1, velocities 0.1 m/s and 0.1 rad/s, pressures 10 bar, hose flows 1e-3 m^3/s
 #: (the order of the rated valve flow Q_N).
-STATE_NOMINAL = np.concatenate([
-    np.full(3, 0.1), np.ones(4), np.full(3, 0.1), np.full(3, 0.1),
-    np.tile([1e6, 1e6, 1e6, 1e6, 1e-3, 1e-3], N_LEGS),
-])
+STATE_NOMINAL = np.concatenate(
+    [
+        np.full(3, 0.1),
+        np.ones(4),
+        np.full(3, 0.1),
+        np.full(3, 0.1),
+        np.tile([1e6, 1e6, 1e6, 1e6, 1e-3, 1e-3], N_LEGS),
+    ]
+)
 
 
 def hydraulic_index(leg: int, name: str) -> int:
@@ -63,17 +92,23 @@ def hydraulic_index(leg: int, name: str) -> int:
 @dataclass
 class Plant:
     """Parameters prepared for fast right-hand-side evaluations (build with ``Plant.of``)."""
+
     p: dict
-    a: np.ndarray        # (6, 3) base joints
-    b: np.ndarray        # (6, 3) platform joints, platform frame
-    I_b: np.ndarray      # (3,) principal inertia
+    a: np.ndarray  # (6, 3) base joints
+    b: np.ndarray  # (6, 3) platform joints, platform frame
+    I_b: np.ndarray  # (3,) principal inertia
     z_home: float
 
     @classmethod
-    def of(cls, params: Mapping[str, float] | None = None) -> "Plant":
+    def of(cls, params: Mapping[str, float] | None = None) -> Plant:
         p = params_with(params)
-        return cls(p=p, a=base_joints(p), b=platform_joints(p),
-                   I_b=np.array([p["I_xx"], p["I_yy"], p["I_zz"]]), z_home=z_home(p))
+        return cls(
+            p=p,
+            a=base_joints(p),
+            b=platform_joints(p),
+            I_b=np.array([p["I_xx"], p["I_yy"], p["I_zz"]]),
+            z_home=z_home(p),
+        )
 
 
 def _as_plant(params) -> Plant:
@@ -87,8 +122,9 @@ def valve_arrays(i_v: Sequence[float], p: Mapping[str, float]) -> tuple[np.ndarr
     return act.port_conductances(np.asarray(i_v, dtype=float).reshape(N_LEGS, 1), p)
 
 
-def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
-              extra: bool = False):
+def _evaluate(
+    y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant, extra: bool = False
+):
     """dy/dt for states y of shape (49, m) and the valve conductances of :func:`valve_arrays`.
 
     Written component by component on (6, m) arrays (legs x states) so that one call costs
@@ -152,7 +188,7 @@ def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
     ay_ = ((r01 * tx + r11 * ty + r21 * tz) - (Ixx - Izz) * wbz * wbx) / Iyy
     az_ = ((r02 * tx + r12 * ty + r22 * tz) - (Iyy - Ixx) * wbx * wby) / Izz
     dy[0], dy[1], dy[2] = vx, vy, vz
-    dy[3] = -0.5 * (wx * qx + wy * qy + wz * qz)            # q_dot = 1/2 (0, w) (x) q
+    dy[3] = -0.5 * (wx * qx + wy * qy + wz * qz)  # q_dot = 1/2 (0, w) (x) q
     dy[4] = 0.5 * (qw * wx + wy * qz - wz * qy)
     dy[5] = 0.5 * (qw * wy + wz * qx - wx * qz)
     dy[6] = 0.5 * (qw * wz + wx * qy - wy * qx)
@@ -166,8 +202,17 @@ def _evaluate(y: np.ndarray, valve: tuple[np.ndarray, np.ndarray], plant: Plant,
     if not extra:
         return dy, None
     R = np.array([[r00, r01, r02], [r10, r11, r12], [r20, r21, r22]])
-    return dy, {"R": R, "x_leg": x_leg, "v_leg": xd, "force": f, "p_P": p_P, "p_R": p_R,
-                "n": np.array([nx, ny, nz]), "Rb": np.array([Rbx, Rby, Rbz]), "l": l}
+    return dy, {
+        "R": R,
+        "x_leg": x_leg,
+        "v_leg": xd,
+        "force": f,
+        "p_P": p_P,
+        "p_R": p_R,
+        "n": np.array([nx, ny, nz]),
+        "Rb": np.array([Rbx, Rby, Rbz]),
+        "l": l,
+    }
 
 
 def derivatives(t: float, y: np.ndarray, i_v: Sequence[float], params) -> np.ndarray:
@@ -196,9 +241,10 @@ def derivatives_reference(y: np.ndarray, i_v: Sequence[float], params) -> np.nda
     twist = y[7:13]
     xd = J @ twist
     H = y[13:].reshape(N_LEGS, 6)
-    rates, _, _, f = act.rates(legs["x"], xd, *H.T,
-                               act.port_conductances(np.asarray(i_v, dtype=float), p), p)
-    wrench = J.T @ f                                    # (sum f_k n_k, sum (R b_k) x f_k n_k)
+    rates, _, _, f = act.rates(
+        legs["x"], xd, *H.T, act.port_conductances(np.asarray(i_v, dtype=float), p), p
+    )
+    wrench = J.T @ f  # (sum f_k n_k, sum (R b_k) x f_k n_k)
     I_w = R @ np.diag(plant.I_b) @ R.T
     w = twist[3:]
     dy = np.empty(N_STATES)
@@ -221,15 +267,28 @@ def outputs(y: np.ndarray, i_v: Sequence[float], params) -> dict[str, np.ndarray
     H = y[13:].reshape(N_LEGS, 6)
     pc = plant.p["p_cavitation"]
     return {
-        "x": y[0], "y": y[1], "z": y[2] - plant.z_home,
-        "roll": rpy[0], "pitch": rpy[1], "yaw": rpy[2],
-        "v_x": y[7], "v_y": y[8], "v_z": y[9],
-        "omega_x": y[10], "omega_y": y[11], "omega_z": y[12],
-        "x_p": ex["x_leg"][:, 0], "v_p": ex["v_leg"][:, 0],
-        "p_1": H[:, 0].copy(), "p_2": H[:, 1].copy(), "F_leg": ex["force"][:, 0],
-        "p_P": ex["p_P"][:, 0], "p_R": ex["p_R"][:, 0],
+        "x": y[0],
+        "y": y[1],
+        "z": y[2] - plant.z_home,
+        "roll": rpy[0],
+        "pitch": rpy[1],
+        "yaw": rpy[2],
+        "v_x": y[7],
+        "v_y": y[8],
+        "v_z": y[9],
+        "omega_x": y[10],
+        "omega_y": y[11],
+        "omega_z": y[12],
+        "x_p": ex["x_leg"][:, 0],
+        "v_p": ex["v_leg"][:, 0],
+        "p_1": H[:, 0].copy(),
+        "p_2": H[:, 1].copy(),
+        "F_leg": ex["force"][:, 0],
+        "p_P": ex["p_P"][:, 0],
+        "p_R": ex["p_R"][:, 0],
         "cavitating": bool(np.any(H[:, :2] < pc)),
-        "q_norm": float(np.linalg.norm(y[3:7])), "R": R,
+        "q_norm": float(np.linalg.norm(y[3:7])),
+        "R": R,
     }
 
 
@@ -272,13 +331,28 @@ def equilibrium(params=None, pose: Sequence[float] | None = None) -> dict:
     y[0:3] = ik["pos"]
     y[3:7] = euler_to_quat(*pose[3:6])
     for k, e in enumerate(legs):
-        y[13 + 6 * k: 19 + 6 * k] = [e["p_1"], e["p_2"], e["p_C11"], e["p_C12"],
-                                     e["Q_11"], e["Q_12"]]
-    col = lambda name: np.array([e[name] for e in legs])            # noqa: E731
+        y[13 + 6 * k : 19 + 6 * k] = [
+            e["p_1"],
+            e["p_2"],
+            e["p_C11"],
+            e["p_C12"],
+            e["Q_11"],
+            e["Q_12"],
+        ]
+    col = lambda name: np.array([e[name] for e in legs])  # noqa: E731
     return {
-        "state": y, "pose": pose, "F_leg": f, "x_p": ik["x"], "J": J,
-        "cond_J": float(np.linalg.cond(J)), "p_1": col("p_1"), "p_2": col("p_2"),
-        "Q": col("Q"), "p_C11": col("p_C11"), "p_C12": col("p_C12"), "i_hold": col("i_hold"),
+        "state": y,
+        "pose": pose,
+        "F_leg": f,
+        "x_p": ik["x"],
+        "J": J,
+        "cond_J": float(np.linalg.cond(J)),
+        "p_1": col("p_1"),
+        "p_2": col("p_2"),
+        "Q": col("Q"),
+        "p_C11": col("p_C11"),
+        "p_C12": col("p_C12"),
+        "i_hold": col("i_hold"),
         "legs": legs,
     }
 
@@ -288,15 +362,32 @@ def equilibrium(params=None, pose: Sequence[float] | None = None) -> dict:
 # --------------------------------------------------------------------------------------------
 
 
-OUTPUT_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "v_x", "v_y", "v_z",
-                "omega_x", "omega_y", "omega_z")
+OUTPUT_NAMES = (
+    "x",
+    "y",
+    "z",
+    "roll",
+    "pitch",
+    "yaw",
+    "v_x",
+    "v_y",
+    "v_z",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+)
 LEG_OUTPUT_NAMES = ("x_p", "v_p", "p_1", "p_2", "F_leg")
 
 
-def simulate(currents: Callable[[float], Sequence[float]] | np.ndarray,
-             t_grid: Sequence[float], params=None, rtol: float = 1e-10,
-             atol: float | np.ndarray | None = None, y0: np.ndarray | None = None,
-             method: str = "Radau") -> dict:
+def simulate(
+    currents: Callable[[float], Sequence[float]] | np.ndarray,
+    t_grid: Sequence[float],
+    params=None,
+    rtol: float = 1e-10,
+    atol: float | np.ndarray | None = None,
+    y0: np.ndarray | None = None,
+    method: str = "Radau",
+) -> dict:
     """Integrate the platform over the communication grid with zero-order-hold currents.
 
     ``currents``: shape (len(t_grid) - 1, 6) or (len(t_grid), 6) (the last row is then unused),
@@ -332,8 +423,9 @@ def simulate(currents: Callable[[float], Sequence[float]] | np.ndarray,
     def fun(_t, yy, valve):
         return _evaluate(yy, valve, plant)[0]
 
-    Y, counts = zoh_integrate(fun, t, y, lambda j: (valve_arrays(u[j], plant.p),), rtol, atol,
-                              method)
+    Y, counts = zoh_integrate(
+        fun, t, y, lambda j: (valve_arrays(u[j], plant.p),), rtol, atol, method
+    )
     # outputs: all grid points in one batch; algebraic outputs do not depend on the current
     # except p_P, p_R (not returned here), so the row applied is immaterial for them.
     _, ex = _evaluate(Y.T.copy(), valve_arrays(u[0], plant.p), plant, extra=True)
@@ -368,7 +460,7 @@ def fmu_columns(result: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     out = {"time": result["time"]}
     for name in OUTPUT_NAMES:
         out[name] = result[name]
-    for name in LEG_OUTPUT_NAMES + ("i_v",):
+    for name in (*LEG_OUTPUT_NAMES, "i_v"):
         for k in range(N_LEGS):
             out[f"{name}[{k + 1}]"] = result[name][:, k]
     out["cavitating"] = result["cavitating"]

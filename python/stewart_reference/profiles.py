@@ -3,7 +3,7 @@ and a check that a run stayed physical."""
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -15,10 +15,15 @@ from .params import params_with
 DEFAULT_PHASES = tuple(2.0 * np.pi * k / 6.0 for k in range(6))
 
 
-def leg_current_profile(t_grid: Sequence[float], i_hold: Sequence[float],
-                        amplitude: float = 2e-3, frequency: float = 1.5,
-                        t_start: float = 0.02, ramp: float = 0.05,
-                        phases: Sequence[float] = DEFAULT_PHASES) -> np.ndarray:
+def leg_current_profile(
+    t_grid: Sequence[float],
+    i_hold: Sequence[float],
+    amplitude: float = 2e-3,
+    frequency: float = 1.5,
+    t_start: float = 0.02,
+    ramp: float = 0.05,
+    phases: Sequence[float] = DEFAULT_PHASES,
+) -> np.ndarray:
     """Currents of shape (len(t_grid), 6): every leg's hold current plus a sine,
 
         i_k(t) = i_hold[k] + amplitude * w(t) * sin(2 pi frequency (t - t_start) + phase_k),
@@ -30,17 +35,27 @@ def leg_current_profile(t_grid: Sequence[float], i_hold: Sequence[float],
     """
     t = np.asarray(t_grid, dtype=float)
     tau = t - t_start
-    w = np.where(tau <= 0.0, 0.0,
-                 np.where(tau >= ramp, 1.0, 0.5 - 0.5 * np.cos(np.pi * np.clip(tau, 0, ramp)
-                                                                / max(ramp, 1e-300))))
+    w = np.where(
+        tau <= 0.0,
+        0.0,
+        np.where(
+            tau >= ramp, 1.0, 0.5 - 0.5 * np.cos(np.pi * np.clip(tau, 0, ramp) / max(ramp, 1e-300))
+        ),
+    )
     phase = np.asarray(phases, dtype=float)[None, :]
-    return (np.asarray(i_hold, dtype=float)[None, :]
-            + amplitude * (w[:, None] * np.sin(2.0 * np.pi * frequency * tau[:, None] + phase)))
+    return np.asarray(i_hold, dtype=float)[None, :] + amplitude * (
+        w[:, None] * np.sin(2.0 * np.pi * frequency * tau[:, None] + phase)
+    )
 
 
-def check_run(result: Mapping[str, np.ndarray], params: Mapping[str, float] | None = None,
-              margin: float = 0.01, cond_max: float = 50.0, v_min: float = 0.01,
-              p_max: float | None = None) -> tuple[list[str], dict]:
+def check_run(
+    result: Mapping[str, np.ndarray],
+    params: Mapping[str, float] | None = None,
+    margin: float = 0.01,
+    cond_max: float = 50.0,
+    v_min: float = 0.01,
+    p_max: float | None = None,
+) -> tuple[list[str], dict]:
     """Check a :func:`simulate` result: (violations, summary).
 
     Violations: a leg closer than ``margin`` to either end of its stroke, a chamber pressure
@@ -56,11 +71,15 @@ def check_run(result: Mapping[str, np.ndarray], params: Mapping[str, float] | No
     for k in range(xp.shape[1]):
         lo, hi = xp[:, k].min(), xp[:, k].max()
         if lo < margin or hi > p["stroke"] - margin:
-            why.append(f"leg {k + 1}: x_p in [{lo:.4g}, {hi:.4g}] m, closer than {margin} m "
-                       f"to an end of the stroke")
+            why.append(
+                f"leg {k + 1}: x_p in [{lo:.4g}, {hi:.4g}] m, closer than {margin} m "
+                f"to an end of the stroke"
+            )
         if vp[:, k].max() < v_min or vp[:, k].min() > -v_min:
-            why.append(f"leg {k + 1} did not move both ways (v_p in [{vp[:, k].min():.3g}, "
-                       f"{vp[:, k].max():.3g}] m/s)")
+            why.append(
+                f"leg {k + 1} did not move both ways (v_p in [{vp[:, k].min():.3g}, "
+                f"{vp[:, k].max():.3g}] m/s)"
+            )
     if pr.min() < p["p_cavitation"]:
         why.append(f"a chamber pressure fell to {pr.min() / 1e5:.4g} bar (< p_cavitation)")
     if pr.max() > p_hi:
@@ -75,6 +94,7 @@ def check_run(result: Mapping[str, np.ndarray], params: Mapping[str, float] | No
         "v_p_range": (float(vp.min()), float(vp.max())),
         "p_range_bar": (float(pr.min() / 1e5), float(pr.max() / 1e5)),
         "cond_J_max": float(max(conds)),
-        "pose_min": poses.min(axis=0), "pose_max": poses.max(axis=0),
+        "pose_min": poses.min(axis=0),
+        "pose_max": poses.max(axis=0),
     }
     return why, summary

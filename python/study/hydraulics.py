@@ -35,12 +35,14 @@ def oil_column(plant_params: dict | None = None, with_friction: bool = False) ->
         yp, ym = y0.copy(), y0.copy()
         yp[k] += h
         ym[k] -= h
-        jac[:, k] = (sp.derivatives(0.0, yp, i_hold, p) - sp.derivatives(0.0, ym, i_hold, p)) / (2 * h)
+        jac[:, k] = (sp.derivatives(0.0, yp, i_hold, p) - sp.derivatives(0.0, ym, i_hold, p)) / (
+            2 * h
+        )
     ev = np.linalg.eigvals(jac)
     pairs = [z for z in ev if z.imag > 1e-9 * abs(z)]
     out = {"eigenvalues": ev, "omega_h": float("nan"), "zeta_h": float("nan")}
     if pairs:
-        z = min(pairs, key=lambda z: -z.real / abs(z))      # the most lightly damped pair
+        z = min(pairs, key=lambda z: -z.real / abs(z))  # the most lightly damped pair
         out["omega_h"] = float(abs(z))
         out["zeta_h"] = float(-z.real / abs(z))
     return out

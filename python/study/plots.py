@@ -12,14 +12,19 @@ from . import spec as specmod
 
 #: How a column is shown: (label, scale from SI, unit shown).
 DISPLAY = {
-    "e_peak": ("peak |e|", 1e3, "mm"), "e_rms": ("RMS e", 1e3, "mm"),
-    "e_end": ("|e| at the end", 1e3, "mm"), "t_settle": ("2 % settling time", 1.0, "s"),
+    "e_peak": ("peak |e|", 1e3, "mm"),
+    "e_rms": ("RMS e", 1e3, "mm"),
+    "e_end": ("|e| at the end", 1e3, "mm"),
+    "t_settle": ("2 % settling time", 1.0, "s"),
     "osc_amplitude": ("oscillation amplitude", 1e3, "mm"),
     "osc_frequency": ("oscillation frequency", 1.0, "Hz"),
-    "i_peak": ("peak |i_v|", 1e3, "mA"), "saturated_fraction": ("time saturated", 100.0, "%"),
-    "p_min": ("min chamber pressure", 1e-5, "bar"), "p_max": ("max chamber pressure", 1e-5, "bar"),
+    "i_peak": ("peak |i_v|", 1e3, "mA"),
+    "saturated_fraction": ("time saturated", 100.0, "%"),
+    "p_min": ("min chamber pressure", 1e-5, "bar"),
+    "p_max": ("max chamber pressure", 1e-5, "bar"),
     "cavitation_fraction": ("time cavitating", 100.0, "%"),
-    "oscillating": ("sustained oscillation", 1.0, ""), "failed": ("failed", 1.0, ""),
+    "oscillating": ("sustained oscillation", 1.0, ""),
+    "failed": ("failed", 1.0, ""),
     "cavitation": ("cavitation", 1.0, ""),
 }
 
@@ -44,6 +49,7 @@ def _values(table, col, scale=1.0):
 
 def draw(study: specmod.Study, table: list[dict], out: Path) -> list[Path]:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -67,12 +73,15 @@ def draw(study: specmod.Study, table: list[dict], out: Path) -> list[Path]:
                 ax.set_yscale("log")
             if x.size:
                 q = np.percentile(x, [50, 95, 99])
-                for v, name, style in zip(q, ("median", "95th percentile", "99th percentile"),
-                                          ("-", "--", ":")):
+                for v, name, style in zip(
+                    q, ("median", "95th percentile", "99th percentile"), ("-", "--", ":")
+                ):
                     ax.axvline(v, color="k", lw=1.0, ls=style, label=f"{name}: {v:.3g}")
                 ax.legend(fontsize=8)
             failed = sum(1 for r in table if r.get("failed"))
-            ax.set_title(p.get("title", f"{len(x)} cases" + (f", {failed} failed" if failed else "")))
+            ax.set_title(
+                p.get("title", f"{len(x)} cases" + (f", {failed} failed" if failed else ""))
+            )
         elif kind == "scatter":
             xl, xs = _label(study, p["x"])
             yl, ys = _label(study, p["y"])
@@ -106,7 +115,7 @@ def _heatmap(study, table, p, fig, ax):
         i, j = ys.index(row[yq]), xs.index(row[xq])
         v = row.get(p["z"])
         if "where" in p and not row.get(p["where"]):
-            v = None                       # blank: the condition does not hold
+            v = None  # blank: the condition does not hold
         grid[i, j] = float("nan") if v is None else float(v) * zs
         failed[i, j] = bool(row.get("failed"))
     X, Y = np.array(xs, float), np.array(ys, float)
@@ -119,7 +128,7 @@ def _heatmap(study, table, p, fig, ax):
         if levels is not None:
             levels = [math.log10(v * zs) if p.get("log_z") else v * zs for v in levels]
         cs = ax.contour(X, Y, Z, levels=levels or 6, colors="w", linewidths=0.8)
-        ax.clabel(cs, fontsize=7, fmt=(lambda v: f"{10 ** v:.3g}") if p.get("log_z") else "%.3g")
+        ax.clabel(cs, fontsize=7, fmt=(lambda v: f"{10**v:.3g}") if p.get("log_z") else "%.3g")
     if failed.any():
         fy, fx = np.nonzero(failed)
         ax.plot(X[fx], Y[fy], "rx", ms=5, label="failed")
@@ -141,8 +150,13 @@ def _kv_bound(study, ax, xq, yq, ys):
     """omega = ζ_h·ω_h/ζ over the y quantity (plant parameters of the scenario, the y
     quantity's plant targets set), i.e. K_v = 2·ζ·omega = 2·ζ_h·ω_h."""
     from .hydraulics import omega_bound
-    plant = dict(next(f for f in study.scenario["fmu"] if f["name"] == "plant").get("parameters", {}))
-    ctrl = dict(next(f for f in study.scenario["fmu"] if f["name"] == "controller").get("parameters", {}))
+
+    plant = dict(
+        next(f for f in study.scenario["fmu"] if f["name"] == "plant").get("parameters", {})
+    )
+    ctrl = dict(
+        next(f for f in study.scenario["fmu"] if f["name"] == "controller").get("parameters", {})
+    )
     yquant = next(q for q in study.quantities if q.name == yq)
     zeta = float(ctrl.get("zeta", 1.0))
     bounds = []
@@ -151,6 +165,10 @@ def _kv_bound(study, ax, xq, yq, ys):
         for (inst, par), base in zip(yquant.targets, yquant.bases):
             if inst == "plant":
                 params[par] = float(base) * y if yquant.relative else y
-        params = {k: v for k, v in params.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+        params = {
+            k: v
+            for k, v in params.items()
+            if isinstance(v, (int, float)) and not isinstance(v, bool)
+        }
         bounds.append(omega_bound(params, zeta))
     ax.plot(bounds, ys, "r-", lw=2, label=f"K_v = 2ζ_hω_h (ω = ζ_hω_h/ζ, ζ = {zeta:g})")

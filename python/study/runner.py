@@ -34,7 +34,17 @@ from pathlib import Path
 from . import spec as specmod
 from . import worker
 
-REPO = Path(__file__).resolve().parents[2]
+
+def _checkout() -> Path | None:
+    """The servo-fmus checkout this package runs from (an editable install, or PYTHONPATH set
+    to its python/ folder); None when the package is installed elsewhere."""
+    root = Path(__file__).resolve().parents[2]
+    return (
+        root if (root / "Cargo.toml").is_file() and (root / "python" / "study").is_dir() else None
+    )
+
+
+REPO = _checkout()
 
 
 class RunError(RuntimeError):
@@ -42,12 +52,16 @@ class RunError(RuntimeError):
 
 
 def find_cosim(explicit: str | None = None) -> Path:
-    """The ``cosim`` binary: ``explicit``, ``$COSIM``, or the checkout's release build."""
-    for candidate in (explicit, os.environ.get("COSIM"), REPO / "target" / "release" / "cosim"):
+    """The ``cosim`` binary: ``explicit``, ``$COSIM``, the checkout's release build, or
+    ``cosim`` on the PATH."""
+    build = REPO / "target" / "release" / "cosim" if REPO else None
+    for candidate in (explicit, os.environ.get("COSIM"), build, shutil.which("cosim")):
         if candidate and Path(candidate).is_file():
             return Path(candidate).resolve()
-    raise RunError("the cosim binary was not found: build it with `cargo build --release -p "
-                   "cosim` (target/release/cosim), or give --cosim PATH or $COSIM")
+    raise RunError(
+        "the cosim binary was not found: build it with `cargo build --release -p "
+        "cosim` (target/release/cosim), or give --cosim PATH or $COSIM"
+    )
 
 
 def base_scenario_text(study: specmod.Study) -> str:
@@ -81,10 +95,10 @@ class Outcome:
 
     table: list[dict]
     out: Path
-    ran: int = 0                   # cases run now (not read from parts)
+    ran: int = 0  # cases run now (not read from parts)
     failed: int = 0
-    wall: float = 0.0              # s, the execution (after set-up)
-    cosim_wall: float = 0.0        # s, summed over cases, as cosim measured them
+    wall: float = 0.0  # s, the execution (after set-up)
+    cosim_wall: float = 0.0  # s, summed over cases, as cosim measured them
     batches: int = 0
     pids: set = field(default_factory=set)
 
@@ -113,27 +127,46 @@ def _write_part(parts: Path, ids: list[int], rows: dict[int, dict]):
 
 
 def _batches(ids: list[int], size: int) -> list[list[int]]:
-    return [ids[k:k + size] for k in range(0, len(ids), size)]
+    return [ids[k : k + size] for k in range(0, len(ids), size)]
 
 
-def run(study: specmod.Study, out: Path, *, scheduler: str | None = None,
-        workers: int | None = None, serial: bool = False, resume: bool = False,
-        fresh: bool = False, batch_size: int | None = None, cosim: str | None = None,
-        progress: bool = True, on_batch=None, client=None) -> Outcome:
+def run(
+    study: specmod.Study,
+    out: Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    serial: bool = False,
+    resume: bool = False,
+    fresh: bool = False,
+    batch_size: int | None = None,
+    cosim: str | None = None,
+    progress: bool = True,
+    on_batch=None,
+    client=None,
+) -> Outcome:
     """Runs ``study`` into folder ``out`` (``parts/``, ``results.csv``, ``results.parquet``)."""
     out = Path(out)
     parts = out / "parts"
     manifest = _manifest(study)
     if parts.is_dir() and any(parts.glob("*.json")):
-        old = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").is_file() else {}
+        old = (
+            json.loads((out / "manifest.json").read_text())
+            if (out / "manifest.json").is_file()
+            else {}
+        )
         if fresh:
             shutil.rmtree(parts)
         elif not resume:
-            raise RunError(f"{out} holds results of an earlier run: --resume to go on with it, "
-                           f"--fresh to start again")
+            raise RunError(
+                f"{out} holds results of an earlier run: --resume to go on with it, "
+                f"--fresh to start again"
+            )
         elif old.get("digest") != manifest["digest"]:
-            raise RunError(f"{out}: the results there are of another study or of changed "
-                           f"files (study, scenario or FMUs): cannot --resume; use --fresh")
+            raise RunError(
+                f"{out}: the results there are of another study or of changed "
+                f"files (study, scenario or FMUs): cannot --resume; use --fresh"
+            )
     parts.mkdir(parents=True, exist_ok=True)
     (out / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     rows = _read_parts(parts)
@@ -148,8 +181,16 @@ def run(study: specmod.Study, out: Path, *, scheduler: str | None = None,
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=study.n_cases, initial=study.n_cases - len(todo), unit="case",
-                   desc=study.path.stem, file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+
+        bar = tqdm(
+            total=study.n_cases,
+            initial=study.n_cases - len(todo),
+            unit="case",
+            desc=study.path.stem,
+            file=sys.stderr,
+            dynamic_ncols=True,
+            smoothing=0.1,
+        )
     failed_before = sum(1 for r in rows.values() if r.get("failed"))
 
     def done(ids, result):
@@ -176,8 +217,9 @@ def run(study: specmod.Study, out: Path, *, scheduler: str | None = None,
                 done(ids, worker.run_batch(bundle, specmod.cases_toml(study, ids), ids, spec))
             outcome.wall = time.perf_counter() - began
         elif batches:
-            outcome.wall = _run_dask(study, batches, binary, spec, done, scheduler, n_workers,
-                                     client)
+            outcome.wall = _run_dask(
+                study, batches, binary, spec, done, scheduler, n_workers, client
+            )
     finally:
         if bar is not None:
             bar.close()
@@ -199,21 +241,33 @@ def _run_dask(study, batches, binary, spec, done, scheduler, n_workers, client) 
             if scheduler:
                 client = Client(scheduler)
             else:
-                cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
+                cluster = LocalCluster(
+                    n_workers=n_workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                )
                 own.append(cluster)
                 client = Client(cluster)
             own.insert(0, client)
-        client.register_plugin(worker.files_plugin(bundle),
-                               name=f"servo-study-{bundle['digest'][:20]}")
+        client.register_plugin(
+            worker.files_plugin(bundle), name=f"servo-study-{bundle['digest'][:20]}"
+        )
         ref = {"digest": bundle["digest"]}
         began = time.perf_counter()
         task = worker.task_function()
         futures = {}
         for ids in batches:
-            f = client.submit(task, ref, specmod.cases_toml(study, ids), ids, spec,
-                              retries=study.retries, pure=False,
-                              key=f"batch-{bundle['digest'][:10]}-{ids[0]}-{len(ids)}")
+            f = client.submit(
+                task,
+                ref,
+                specmod.cases_toml(study, ids),
+                ids,
+                spec,
+                retries=study.retries,
+                pure=False,
+                key=f"batch-{bundle['digest'][:10]}-{ids[0]}-{len(ids)}",
+            )
             futures[f] = ids
         for f in as_completed(futures):
             done(futures[f], f.result())
@@ -226,6 +280,7 @@ def _run_dask(study, batches, binary, spec, done, scheduler, n_workers, client) 
 # ------------------------------------------------------------------------------------------
 # The table
 # ------------------------------------------------------------------------------------------
+
 
 def assemble(study: specmod.Study, rows: dict[int, dict]) -> list[dict]:
     """One row per case, in case order: the index, the quantities' values, the metrics."""
@@ -262,9 +317,16 @@ def write_table(study: specmod.Study, table: list[dict], out: Path):
 
     import pyarrow as pa
     import pyarrow.parquet as pq
+
     units = {q.name: q.unit for q in study.quantities} | dict(specmod.METRIC_COLUMNS)
-    types = {"case": pa.int64(), "oscillating": pa.bool_(), "cavitation": pa.bool_(),
-             "failed": pa.bool_(), "failure_stage": pa.string(), "failure": pa.string()}
+    types = {
+        "case": pa.int64(),
+        "oscillating": pa.bool_(),
+        "cavitation": pa.bool_(),
+        "failed": pa.bool_(),
+        "failure_stage": pa.string(),
+        "failure": pa.string(),
+    }
     fields, arrays = [], []
     for c in cols:
         values = [row[c] for row in table]
@@ -281,7 +343,9 @@ def write_table(study: specmod.Study, table: list[dict], out: Path):
                 values = [float("nan") if v is None else float(v) for v in values]
         fields.append(pa.field(c, ty, metadata={"unit": units.get(c, "")}))
         arrays.append(pa.array(values, type=ty))
-    schema = pa.schema(fields, metadata={"study": study.path.name, "description": study.description})
+    schema = pa.schema(
+        fields, metadata={"study": study.path.name, "description": study.description}
+    )
     pq.write_table(pa.Table.from_arrays(arrays, schema=schema), out / "results.parquet.tmp")
     os.replace(out / "results.parquet.tmp", out / "results.parquet")
 

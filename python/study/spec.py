@@ -51,10 +51,10 @@ class Quantity:
     """One varied quantity: the parameters it sets and where its values come from."""
 
     name: str
-    targets: list[tuple[str, str]]                 # (instance, parameter)
+    targets: list[tuple[str, str]]  # (instance, parameter)
     unit: str = ""
-    values: list | None = None                     # a grid
-    distribution: str | None = None                # or a random draw
+    values: list | None = None  # a grid
+    distribution: str | None = None  # or a random draw
     args: dict[str, float] = field(default_factory=dict)
     relative: bool = False
     bases: list[Any] = field(default_factory=list)  # per target: the base value (relative)
@@ -71,7 +71,7 @@ class Study:
     text: str
     description: str
     scenario_path: Path
-    scenario: dict                                 # the base scenario, as tomllib reads it
+    scenario: dict  # the base scenario, as tomllib reads it
     seed: int | None
     samples: int
     quantities: list[Quantity]
@@ -81,7 +81,7 @@ class Study:
     plots: list[dict]
     batch_size: int | None
     retries: int
-    fmus: dict[str, Path]                          # instance -> archive
+    fmus: dict[str, Path]  # instance -> archive
 
     @property
     def grids(self) -> list[Quantity]:
@@ -158,6 +158,7 @@ def _draw(rng: np.random.Generator, q: Quantity) -> float:
 # Reading and checking
 # ------------------------------------------------------------------------------------------
 
+
 def _number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
@@ -172,8 +173,10 @@ class _Checker:
     def keys(self, table: dict, allowed: set[str], where: str):
         for k in table:
             if k not in allowed:
-                self.fail(f"{where}.{k}" if where else k,
-                          f"unknown key (expected one of {', '.join(sorted(allowed))})")
+                self.fail(
+                    f"{where}.{k}" if where else k,
+                    f"unknown key (expected one of {', '.join(sorted(allowed))})",
+                )
 
     def typed(self, table: dict, key: str, types, what: str, where: str, required=False):
         if key not in table:
@@ -183,8 +186,9 @@ class _Checker:
         v = table[key]
         ok = isinstance(v, types) and not (isinstance(v, bool) and bool not in _as_tuple(types))
         if not ok:
-            self.fail(f"{where}.{key}" if where else key,
-                      f"must be {what}, is {type(v).__name__} {v!r}")
+            self.fail(
+                f"{where}.{key}" if where else key, f"must be {what}, is {type(v).__name__} {v!r}"
+            )
         return v
 
 
@@ -194,6 +198,7 @@ def _as_tuple(t):
 
 def _model_variables(archive: Path) -> dict[str, Any]:
     from fmpy import read_model_description
+
     md = read_model_description(str(archive), validate=False)
     return {v.name: v for v in md.modelVariables}
 
@@ -223,11 +228,27 @@ def load(path: str | Path) -> Study:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise StudyError(f"{path}: {e}") from None
-    c.keys(raw, {"format", "description", "scenario", "seed", "samples", "experiment", "vary",
-                 "metrics", "plot", "run"}, "")
+    c.keys(
+        raw,
+        {
+            "format",
+            "description",
+            "scenario",
+            "seed",
+            "samples",
+            "experiment",
+            "vary",
+            "metrics",
+            "plot",
+            "run",
+        },
+        "",
+    )
     fmt = c.typed(raw, "format", int, "the study format version (an integer)", "", required=True)
     if fmt != FORMAT_VERSION:
-        c.fail("format", f"unsupported study format {fmt}: this study reads format = {FORMAT_VERSION}")
+        c.fail(
+            "format", f"unsupported study format {fmt}: this study reads format = {FORMAT_VERSION}"
+        )
     description = c.typed(raw, "description", str, "a string", "") or ""
     scen = c.typed(raw, "scenario", str, "the base scenario file (a string)", "", required=True)
     scenario_path = (path.parent / scen).resolve()
@@ -244,8 +265,10 @@ def load(path: str | Path) -> Study:
         fmus[f["name"]] = (scenario_path.parent / f["path"]).resolve()
     for name, archive in fmus.items():
         if not archive.is_file():
-            c.fail("scenario", f"FMU {name}: {archive} does not exist (build the FMUs: "
-                               f"scripts/build-fmus.sh)")
+            c.fail(
+                "scenario",
+                f"FMU {name}: {archive} does not exist (build the FMUs: scripts/build-fmus.sh)",
+            )
     variables = {name: _model_variables(a) for name, a in fmus.items()}
     params = {f["name"]: dict(f.get("parameters", {})) for f in scenario.get("fmu", [])}
 
@@ -254,15 +277,19 @@ def load(path: str | Path) -> Study:
             c.fail(key, f"{ref!r} is not instance.variable (e.g. plant.C_11)")
         inst, var = ref.split(".", 1)
         if inst not in variables:
-            c.fail(key, f"{ref}: no FMU instance {inst!r} in the scenario "
-                        f"(instances: {', '.join(variables)})")
+            c.fail(
+                key,
+                f"{ref}: no FMU instance {inst!r} in the scenario "
+                f"(instances: {', '.join(variables)})",
+            )
         v = variables[inst].get(var)
         if v is None:
-            c.fail(key, f"{ref}: unknown parameter: FMU {inst} ({fmus[inst].name}) has no "
-                        f"variable {var!r}")
+            c.fail(
+                key,
+                f"{ref}: unknown parameter: FMU {inst} ({fmus[inst].name}) has no variable {var!r}",
+            )
         if v.causality not in causalities:
-            c.fail(key, f"{ref}: is a {v.causality}, not a "
-                        f"{' or '.join(causalities)}")
+            c.fail(key, f"{ref}: is a {v.causality}, not a {' or '.join(causalities)}")
         return inst, var, v
 
     seed = c.typed(raw, "seed", int, "an integer", "")
@@ -282,8 +309,25 @@ def load(path: str | Path) -> Study:
         key = f"vary[{i}]"
         if not isinstance(t, dict):
             c.fail(key, "must be a table")
-        c.keys(t, {"name", "set", "unit", "values", "range", "distribution", "relative", "mean",
-                   "std", "low", "high", "median", "sigma"}, key)
+        c.keys(
+            t,
+            {
+                "name",
+                "set",
+                "unit",
+                "values",
+                "range",
+                "distribution",
+                "relative",
+                "mean",
+                "std",
+                "low",
+                "high",
+                "median",
+                "sigma",
+            },
+            key,
+        )
         name = c.typed(t, "name", str, "a string (the results column)", key, required=True)
         key = f"vary[{i}] ({name})"
         if not name.isidentifier():
@@ -294,9 +338,13 @@ def load(path: str | Path) -> Study:
         if isinstance(targets, str):
             targets = [targets]
         if not isinstance(targets, list) or not targets:
-            c.fail(f"{key}.set", "must name one or more parameters, e.g. [\"plant.C_11\"]")
-        q = Quantity(name=name, targets=[], unit=c.typed(t, "unit", str, "a string", key) or "",
-                     relative=bool(c.typed(t, "relative", bool, "true or false", key)))
+            c.fail(f"{key}.set", 'must name one or more parameters, e.g. ["plant.C_11"]')
+        q = Quantity(
+            name=name,
+            targets=[],
+            unit=c.typed(t, "unit", str, "a string", key) or "",
+            relative=bool(c.typed(t, "relative", bool, "true or false", key)),
+        )
         for ref in targets:
             inst, var, v = resolve(ref, f"{key}.set")
             q.targets.append((inst, var))
@@ -305,8 +353,11 @@ def load(path: str | Path) -> Study:
             q.bases.append(base)
         sources = [k for k in ("values", "range", "distribution") if k in t]
         if len(sources) != 1:
-            c.fail(key, "needs exactly one of values = [...], range = {...} or distribution = "
-                        f"\"...\" (has {', '.join(sources) or 'none'})")
+            c.fail(
+                key,
+                "needs exactly one of values = [...], range = {...} or distribution = "
+                f'"..." (has {", ".join(sources) or "none"})',
+            )
         if "values" in t:
             values = t["values"]
             if not isinstance(values, list):
@@ -322,7 +373,7 @@ def load(path: str | Path) -> Study:
             a = c.typed(r, "start", (int, float), "a number", f"{key}.range", required=True)
             b = c.typed(r, "stop", (int, float), "a number", f"{key}.range", required=True)
             n = c.typed(r, "num", int, "an integer ≥ 1", f"{key}.range", required=True)
-            spacing = c.typed(r, "spacing", str, "\"linear\" or \"log\"", f"{key}.range") or "linear"
+            spacing = c.typed(r, "spacing", str, '"linear" or "log"', f"{key}.range") or "linear"
             if n < 1:
                 c.fail(f"{key}.range.num", f"empty grid: num must be ≥ 1, is {n}")
             if spacing == "linear":
@@ -332,15 +383,22 @@ def load(path: str | Path) -> Study:
                     c.fail(f"{key}.range", "a log range needs start, stop > 0")
                 q.values = [float(x) for x in np.geomspace(a, b, n)]
             else:
-                c.fail(f"{key}.range.spacing", f"{spacing!r}: must be \"linear\" or \"log\"")
+                c.fail(f"{key}.range.spacing", f'{spacing!r}: must be "linear" or "log"')
         else:
             d = c.typed(t, "distribution", str, "a distribution name", key)
             if d not in DISTRIBUTIONS:
-                c.fail(f"{key}.distribution", f"unknown distribution {d!r} (known: "
-                       + ", ".join(f"{k} ({', '.join(v)})" for k, v in DISTRIBUTIONS.items()) + ")")
+                c.fail(
+                    f"{key}.distribution",
+                    f"unknown distribution {d!r} (known: "
+                    + ", ".join(f"{k} ({', '.join(v)})" for k, v in DISTRIBUTIONS.items())
+                    + ")",
+                )
             need = DISTRIBUTIONS[d]
-            extra = [k for k in ("mean", "std", "low", "high", "median", "sigma")
-                     if k in t and k not in need]
+            extra = [
+                k
+                for k in ("mean", "std", "low", "high", "median", "sigma")
+                if k in t and k not in need
+            ]
             if extra:
                 c.fail(f"{key}.{extra[0]}", f"not an argument of {d} (it takes {', '.join(need)})")
             args = {}
@@ -348,34 +406,48 @@ def load(path: str | Path) -> Study:
                 args[k] = float(c.typed(t, k, (int, float), "a number", key, required=True))
                 if not math.isfinite(args[k]):
                     c.fail(f"{key}.{k}", f"must be finite, is {args[k]}")
-            bad = ((d == "normal" and args["std"] <= 0) or (d == "lognormal" and (args["sigma"] <= 0 or args["median"] <= 0))
-                   or (d == "uniform" and not args["low"] < args["high"])
-                   or (d == "truncnormal" and (args["std"] <= 0 or not args["low"] < args["high"])))
+            bad = (
+                (d == "normal" and args["std"] <= 0)
+                or (d == "lognormal" and (args["sigma"] <= 0 or args["median"] <= 0))
+                or (d == "uniform" and not args["low"] < args["high"])
+                or (d == "truncnormal" and (args["std"] <= 0 or not args["low"] < args["high"]))
+            )
             if bad:
-                c.fail(f"{key}.distribution", f"{d} with {args}: std, sigma, median must be > 0 "
-                                              "and low < high")
+                c.fail(
+                    f"{key}.distribution",
+                    f"{d} with {args}: std, sigma, median must be > 0 and low < high",
+                )
             if d == "truncnormal":
                 lo, hi = ((args[k] - args["mean"]) / args["std"] for k in ("low", "high"))
                 mass = 0.5 * (math.erf(hi / math.sqrt(2)) - math.erf(lo / math.sqrt(2)))
                 if mass < 0.01:
-                    c.fail(f"{key}.distribution", f"truncnormal: [low, high] holds {mass:.2g} of "
-                                                  "the normal's mass (< 1 %)")
+                    c.fail(
+                        f"{key}.distribution",
+                        f"truncnormal: [low, high] holds {mass:.2g} of the normal's mass (< 1 %)",
+                    )
             q.distribution, q.args = d, args
         # Types: what each target accepts.
         for (inst, var), ty in zip(q.targets, q.types):
             ref = f"{inst}.{var}"
             if q.random or q.relative:
                 if ty != "Real":
-                    c.fail(f"{key}.set", f"{ref} is {ty}: random and relative quantities set "
-                                         "only Real parameters")
+                    c.fail(
+                        f"{key}.set",
+                        f"{ref} is {ty}: random and relative quantities set only Real parameters",
+                    )
             if q.relative:
                 b = q.bases[q.targets.index((inst, var))]
                 if not _number(b):
                     c.fail(f"{key}.relative", f"{ref} has no numeric base value")
             for v in q.values or []:
-                ok = {"Real": _number(v), "Integer": isinstance(v, int) and not isinstance(v, bool),
-                      "Boolean": isinstance(v, bool), "String": isinstance(v, str),
-                      "Enumeration": isinstance(v, str) or (isinstance(v, int) and not isinstance(v, bool))}.get(ty, False)
+                ok = {
+                    "Real": _number(v),
+                    "Integer": isinstance(v, int) and not isinstance(v, bool),
+                    "Boolean": isinstance(v, bool),
+                    "String": isinstance(v, str),
+                    "Enumeration": isinstance(v, str)
+                    or (isinstance(v, int) and not isinstance(v, bool)),
+                }.get(ty, False)
                 if not ok:
                     c.fail(f"{key}.values", f"{v!r} ({type(v).__name__}) cannot set {ref} ({ty})")
                 if ty == "Real" and not math.isfinite(float(v)):
@@ -403,13 +475,16 @@ def load(path: str | Path) -> Study:
         if not isinstance(refs, list):
             c.fail(f"metrics.{role}", "must be a list of instance.variable")
         for ref in refs:
-            resolve(ref, f"metrics.{role}", ("output", "input", "parameter", "local",
-                                              "calculatedParameter"))
+            resolve(
+                ref,
+                f"metrics.{role}",
+                ("output", "input", "parameter", "local", "calculatedParameter"),
+            )
             if ref not in record:
                 record.append(ref)
         spec[role] = list(refs)
     if not spec["error"]:
-        c.fail("metrics.error", "name the tracking error signal(s), e.g. [\"controller.e\"]")
+        c.fail("metrics.error", 'name the tracking error signal(s), e.g. ["controller.e"]')
     for k in METRIC_OPTIONS:
         if k in metrics:
             spec[k] = float(c.typed(metrics, k, (int, float), "a number", "metrics"))
@@ -422,20 +497,40 @@ def load(path: str | Path) -> Study:
     columns = {q.name for q in quantities} | set(METRIC_COLUMNS)
     for i, p in enumerate(plots):
         key = f"plot[{i}]"
-        c.keys(p, {"kind", "x", "y", "z", "file", "title", "log_x", "log_y", "log_z",
-                   "contours", "overlay", "bins", "where"}, key)
+        c.keys(
+            p,
+            {
+                "kind",
+                "x",
+                "y",
+                "z",
+                "file",
+                "title",
+                "log_x",
+                "log_y",
+                "log_z",
+                "contours",
+                "overlay",
+                "bins",
+                "where",
+            },
+            key,
+        )
         kind = c.typed(p, "kind", str, "heatmap, histogram or scatter", key, required=True)
         if kind not in PLOT_KINDS:
             c.fail(f"{key}.kind", f"{kind!r}: must be one of {', '.join(PLOT_KINDS)}")
         for axis in PLOT_KINDS[kind]:
             col = c.typed(p, axis, str, "a results column", key, required=True)
             if col not in columns:
-                c.fail(f"{key}.{axis}", f"{col!r} is no results column "
-                                        f"({', '.join(sorted(columns))})")
+                c.fail(
+                    f"{key}.{axis}", f"{col!r} is no results column ({', '.join(sorted(columns))})"
+                )
         c.typed(p, "file", str, "a file name", key, required=True)
         if "where" in p and p["where"] not in ("oscillating", "cavitation", "failed"):
-            c.fail(f"{key}.where", f"{p['where']!r}: must be a Boolean column (oscillating, "
-                                   "cavitation, failed)")
+            c.fail(
+                f"{key}.where",
+                f"{p['where']!r}: must be a Boolean column (oscillating, cavitation, failed)",
+            )
         if kind == "heatmap" and len(quantities) < 2:
             c.fail(key, "a heat map needs two grid quantities")
 
@@ -447,10 +542,23 @@ def load(path: str | Path) -> Study:
     retries = c.typed(run, "retries", int, "an integer ≥ 0", "run")
     retries = 3 if retries is None else retries
 
-    study = Study(path=path, text=text, description=description, scenario_path=scenario_path,
-                  scenario=scenario, seed=seed, samples=samples, quantities=quantities,
-                  experiment=dict(experiment), metrics=spec, record=record, plots=plots,
-                  batch_size=batch_size, retries=retries, fmus=fmus)
+    study = Study(
+        path=path,
+        text=text,
+        description=description,
+        scenario_path=scenario_path,
+        scenario=scenario,
+        seed=seed,
+        samples=samples,
+        quantities=quantities,
+        experiment=dict(experiment),
+        metrics=spec,
+        record=record,
+        plots=plots,
+        batch_size=batch_size,
+        retries=retries,
+        fmus=fmus,
+    )
     if study.n_cases < 1:
         c.fail("vary", "the study has no case")
     return study
@@ -458,17 +566,30 @@ def load(path: str | Path) -> Study:
 
 #: The results columns besides ``case`` and the quantities, with their units.
 METRIC_COLUMNS = {
-    "e_peak": "m", "e_rms": "m", "e_end": "m", "t_settle": "s",
-    "oscillating": "", "osc_amplitude": "m", "osc_frequency": "Hz",
-    "i_peak": "A", "saturated_fraction": "1",
-    "p_min": "Pa", "p_max": "Pa", "cavitation": "", "cavitation_fraction": "1",
-    "failed": "", "failure_stage": "", "t_failure": "s", "failure": "",
+    "e_peak": "m",
+    "e_rms": "m",
+    "e_end": "m",
+    "t_settle": "s",
+    "oscillating": "",
+    "osc_amplitude": "m",
+    "osc_frequency": "Hz",
+    "i_peak": "A",
+    "saturated_fraction": "1",
+    "p_min": "Pa",
+    "p_max": "Pa",
+    "cavitation": "",
+    "cavitation_fraction": "1",
+    "failed": "",
+    "failure_stage": "",
+    "t_failure": "s",
+    "failure": "",
 }
 
 
 # ------------------------------------------------------------------------------------------
 # TOML out: the cases file of `cosim batch`, and a case as a standalone scenario
 # ------------------------------------------------------------------------------------------
+
 
 def toml_value(v) -> str:
     """A TOML literal that reads back as the same value (floats: shortest round trip)."""
@@ -513,7 +634,7 @@ def case_scenario(study: Study, index: int | None, fmu_dir: Path | None = None) 
     absolute (or in ``fmu_dir``)."""
     s = study.scenario
     over: dict[str, dict[str, Any]] = {}
-    for ref, v in (study.overrides(index) if index is not None else []):
+    for ref, v in study.overrides(index) if index is not None else []:
         inst, par = ref.split(".", 1)
         over.setdefault(inst, {})[par] = v
     experiment = dict(s["experiment"])
@@ -530,8 +651,13 @@ def case_scenario(study: Study, index: int | None, fmu_dir: Path | None = None) 
         archive = study.fmus[name] if fmu_dir is None else fmu_dir / study.fmus[name].name
         params = dict(f.get("parameters", {}))
         params.update(over.get(name, {}))
-        out += ["", "[[fmu]]", f"name = {toml_value(name)}", f"path = {toml_value(str(archive))}",
-                "[fmu.parameters]"] + [f"{toml_key(k)} = {toml_value(v)}" for k, v in params.items()]
+        out += [
+            "",
+            "[[fmu]]",
+            f"name = {toml_value(name)}",
+            f"path = {toml_value(str(archive))}",
+            "[fmu.parameters]",
+        ] + [f"{toml_key(k)} = {toml_value(v)}" for k, v in params.items()]
     out += ["", "[record]", f"outputs = {toml_value(study.record)}"]
     return "\n".join(out) + "\n"
 
@@ -543,7 +669,8 @@ def describe(study: Study) -> str:
         tgt = " = ".join(f"{i}.{p}" for i, p in q.targets)
         rel = " × base" if q.relative else ""
         if q.random:
-            parts.append(f"{q.name}: {tgt} ~ {q.distribution}({', '.join(f'{k}={v:g}' for k, v in q.args.items())}){rel}")
+            args = ", ".join(f"{k}={v:g}" for k, v in q.args.items())
+            parts.append(f"{q.name}: {tgt} ~ {q.distribution}({args}){rel}")
         else:
             parts.append(f"{q.name}: {tgt} over {len(q.values)} values{rel}")
     return f"{study.n_cases} cases ({'; '.join(parts)})"
@@ -553,5 +680,13 @@ def all_indices(study: Study):
     return range(study.n_cases)
 
 
-__all__ = ["Study", "Quantity", "StudyError", "load", "cases_toml", "case_scenario",
-           "METRIC_COLUMNS", "FORMAT_VERSION"]
+__all__ = [
+    "FORMAT_VERSION",
+    "METRIC_COLUMNS",
+    "Quantity",
+    "Study",
+    "StudyError",
+    "case_scenario",
+    "cases_toml",
+    "load",
+]

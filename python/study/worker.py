@@ -82,8 +82,9 @@ def metrics(columns: dict[str, np.ndarray], spec: dict) -> dict:
         if o[0] > best[0] or best[3] == 0:
             best = o
     amp, freq, ratio, crossings = best
-    out["oscillating"] = bool(amp >= spec["oscillation_threshold"] and crossings >= 4
-                              and ratio >= 0.5)
+    out["oscillating"] = bool(
+        amp >= spec["oscillation_threshold"] and crossings >= 4 and ratio >= 0.5
+    )
     out["osc_amplitude"] = amp
     out["osc_frequency"] = freq
 
@@ -110,17 +111,37 @@ def metrics(columns: dict[str, np.ndarray], spec: dict) -> dict:
 
 
 def failed_row(stage: str, message: str, t_failure=None) -> dict:
-    row = {k: NAN for k in ("e_peak", "e_rms", "e_end", "t_settle", "osc_amplitude",
-                            "osc_frequency", "i_peak", "saturated_fraction", "p_min", "p_max",
-                            "cavitation_fraction")}
-    row.update(oscillating=None, cavitation=None, failed=True, failure_stage=stage,
-               t_failure=NAN if t_failure is None else float(t_failure), failure=message)
+    row = {
+        k: NAN
+        for k in (
+            "e_peak",
+            "e_rms",
+            "e_end",
+            "t_settle",
+            "osc_amplitude",
+            "osc_frequency",
+            "i_peak",
+            "saturated_fraction",
+            "p_min",
+            "p_max",
+            "cavitation_fraction",
+        )
+    }
+    row.update(
+        oscillating=None,
+        cavitation=None,
+        failed=True,
+        failure_stage=stage,
+        t_failure=NAN if t_failure is None else float(t_failure),
+        failure=message,
+    )
     return row
 
 
 # ------------------------------------------------------------------------------------------
 # The bundle and one batch
 # ------------------------------------------------------------------------------------------
+
 
 def materialize(bundle: dict) -> Path:
     """The folder holding the bundle's files on this machine: ``bundle["dir"]`` for a local
@@ -138,7 +159,7 @@ def materialize(bundle: dict) -> Path:
     (tmp / "ready").write_text("")
     try:
         os.rename(tmp, base)
-    except OSError:               # another worker process was first
+    except OSError:  # another worker process was first
         shutil.rmtree(tmp, ignore_errors=True)
     return base
 
@@ -183,20 +204,32 @@ def run_batch(bundle: dict, cases_text: str, ids: list[int], spec: dict) -> dict
             cases = work / f"cases{attempt}.toml"
             cases.write_text(text)
             prefix = work / f"out{attempt}"
-            proc = subprocess.run([str(home / "cosim"), "batch", str(home / "base.toml"),
-                                   "--cases", str(cases), "--out", str(prefix)],
-                                  capture_output=True, text=True)
+            proc = subprocess.run(
+                [
+                    str(home / "cosim"),
+                    "batch",
+                    str(home / "base.toml"),
+                    "--cases",
+                    str(cases),
+                    "--out",
+                    str(prefix),
+                ],
+                capture_output=True,
+                text=True,
+                check=False,
+            )
             header, records = _read_batch(prefix)
             if header is None:
-                raise RuntimeError(f"cosim batch failed (exit {proc.returncode}): "
-                                   f"{proc.stderr.strip()[-2000:]}")
+                raise RuntimeError(
+                    f"cosim batch failed (exit {proc.returncode}): {proc.stderr.strip()[-2000:]}"
+                )
             names = header["columns"]
             width = len(names)
             data = np.fromfile(prefix.with_name(prefix.name + ".f64"), dtype="<f8")
             for r in records:
                 cosim_wall += r.get("wall") or 0.0
                 if r["ok"]:
-                    block = data[r["offset"]:r["offset"] + r["rows"] * width]
+                    block = data[r["offset"] : r["offset"] + r["rows"] * width]
                     block = block.reshape(r["rows"], width)
                     cols = {n: block[:, j] for j, n in enumerate(names)}
                     rows[r["id"]] = metrics(cols, spec)
@@ -208,14 +241,23 @@ def run_batch(bundle: dict, cases_text: str, ids: list[int], spec: dict) -> dict
                 break
             # The process ended before these cases: the first one took it down.
             crashed = rest[0]
-            how = (f"signal {-proc.returncode}" if proc.returncode < 0
-                   else f"exit code {proc.returncode}")
-            rows[crashed] = failed_row("crash", f"cosim batch died ({how}) while running this "
-                                                f"case: {proc.stderr.strip()[-500:]}")
+            how = (
+                f"signal {-proc.returncode}"
+                if proc.returncode < 0
+                else f"exit code {proc.returncode}"
+            )
+            rows[crashed] = failed_row(
+                "crash",
+                f"cosim batch died ({how}) while running this case: {proc.stderr.strip()[-500:]}",
+            )
             todo = rest[1:]
             text = _subset(cases_text, todo)
-    return {"rows": rows, "cosim_wall": cosim_wall, "wall": time.perf_counter() - began,
-            "pid": os.getpid()}
+    return {
+        "rows": rows,
+        "cosim_wall": cosim_wall,
+        "wall": time.perf_counter() - began,
+        "pid": os.getpid(),
+    }
 
 
 def _subset(cases_text: str, ids: list[int]) -> str:
@@ -228,6 +270,7 @@ def _subset(cases_text: str, ids: list[int]) -> str:
 # ------------------------------------------------------------------------------------------
 # On a Dask worker
 # ------------------------------------------------------------------------------------------
+
 
 def remote_batch(ref: dict, cases_text: str, ids: list[int], spec: dict) -> dict:
     """A task: :func:`run_batch` on the bundle that :func:`files_plugin` wrote on this worker."""
@@ -243,8 +286,14 @@ def task_function():
     the module on the scheduler and the workers; as a function "of ``__main__``" it goes by
     value (cloudpickle), with the helpers of this module it calls (registered by value)."""
     import types
-    f = types.FunctionType(remote_batch.__code__, remote_batch.__globals__, "remote_batch",
-                           remote_batch.__defaults__, remote_batch.__closure__)
+
+    f = types.FunctionType(
+        remote_batch.__code__,
+        remote_batch.__globals__,
+        "remote_batch",
+        remote_batch.__defaults__,
+        remote_batch.__closure__,
+    )
     f.__module__ = "__main__"
     f.__qualname__ = "remote_batch_by_value"
     return f

@@ -14,7 +14,7 @@ import pytest
 
 PYTHON_DIR = Path(__file__).resolve().parents[1]
 REPO_ROOT = PYTHON_DIR.parent
-if str(PYTHON_DIR) not in sys.path:          # servo_reference, harness (also via pytest.ini)
+if str(PYTHON_DIR) not in sys.path:  # servo_reference, harness (also via pytest.ini)
     sys.path.insert(0, str(PYTHON_DIR))
 
 DIST_DIR = Path(os.environ.get("SERVO_FMU_DIR", REPO_ROOT / "dist"))
@@ -22,8 +22,12 @@ PLANT_FMU = DIST_DIR / "HydraulicServo.fmu"
 CONTROLLER_FMU = DIST_DIR / "JointSpaceController.fmu"
 STEWART_PLANT_FMU = DIST_DIR / "StewartPlatform.fmu"
 STEWART_CONTROLLER_FMU = DIST_DIR / "StewartController.fmu"
-ALL_FMUS = {"plant": PLANT_FMU, "controller": CONTROLLER_FMU, "stewart_plant": STEWART_PLANT_FMU,
-            "stewart_controller": STEWART_CONTROLLER_FMU}
+ALL_FMUS = {
+    "plant": PLANT_FMU,
+    "controller": CONTROLLER_FMU,
+    "stewart_plant": STEWART_PLANT_FMU,
+    "stewart_controller": STEWART_CONTROLLER_FMU,
+}
 
 
 def require_fmu(path: Path) -> Path:

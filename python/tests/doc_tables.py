@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from pathlib import Path
 
 from conftest import REPO_ROOT
 
@@ -18,8 +17,13 @@ DOCS = REPO_ROOT / "docs"
 
 #: The groups of docs/plant.md that make up the hydraulic actuator (the 1-dof cylinder and
 #: each leg of the Stewart platform).
-ACTUATOR_GROUPS = ("Supply and cylinder", "Oil and chambers", "Hoses", "Servovalve",
-                   "Friction and end stops")
+ACTUATOR_GROUPS = (
+    "Supply and cylinder",
+    "Oil and chambers",
+    "Hoses",
+    "Servovalve",
+    "Friction and end stops",
+)
 
 
 @dataclass
@@ -69,15 +73,24 @@ def parameter_rows(page: str) -> list[Row]:
                         assert len(cells) == len(header), f"docs/{page}:{number}: {cells}"
                         for name in (n.strip() for n in cells[0].split(",")):
                             u = cells[unit]
-                            rows.append(Row(name, group, None if u in ("", "—", "-") else u,
-                                            cells[default], f"docs/{page}:{number}"))
+                            rows.append(
+                                Row(
+                                    name,
+                                    group,
+                                    None if u in ("", "—", "-") else u,
+                                    cells[default],
+                                    f"docs/{page}:{number}",
+                                )
+                            )
                 continue
         i += 1
     assert rows, f"docs/{page} has no parameter table"
     return rows
 
 
-def defaults(rows: list[Row], groups: tuple[str, ...] | None = None) -> dict[str, tuple[float, Row]]:
+def defaults(
+    rows: list[Row], groups: tuple[str, ...] | None = None
+) -> dict[str, tuple[float, Row]]:
     """The numeric defaults of ``rows`` (those of ``groups`` only, if given), by name.
 
     The default cell's first word is the number; a name listed twice is an error."""
@@ -85,7 +98,9 @@ def defaults(rows: list[Row], groups: tuple[str, ...] | None = None) -> dict[str
     for row in rows:
         if groups is not None and row.group not in groups:
             continue
-        assert row.name not in out, f"{row.name} listed twice: {out[row.name][1].where}, {row.where}"
+        assert row.name not in out, (
+            f"{row.name} listed twice: {out[row.name][1].where}, {row.where}"
+        )
         out[row.name] = (float(row.default.split()[0]), row)
     return out
 

@@ -25,7 +25,9 @@ def test_atol_vector_is_used_and_changes_the_work():
     assert abs(tight["x_p_end"] - loose["x_p_end"]) < 1e-4
 
 
-@pytest.mark.parametrize("text", ["1,2,3", "1,1,1,1,1,1,1,0", "1,1,1,1,1,1,1,nan", "1,1,1,1,1,1,1,inf"])
+@pytest.mark.parametrize(
+    "text", ["1,2,3", "1,1,1,1,1,1,1,0", "1,1,1,1,1,1,1,nan", "1,1,1,1,1,1,1,inf"]
+)
 def test_bad_atol_is_refused(text):
     with pytest.raises(argparse.ArgumentTypeError):
         bench_scipy._atol_vector(text)
@@ -35,8 +37,24 @@ def test_closed_loop_bench_uses_the_fmu_tolerances():
     """bench_closed_loop's copy of the FMU's atol rule equals what the Rust bench prints."""
     # cargo run: rebuilt when stale, wherever CARGO_TARGET_DIR puts it (built already by the
     # Rust tests, so this is quick).
-    out = subprocess.run(["cargo", "run", "--quiet", "--release", "-p", "hydraulic-servo", "--example", "bench_plant",
-                          "--", "--print-atol"], cwd=REPO_ROOT, check=True, capture_output=True, text=True).stdout
+    out = subprocess.run(
+        [
+            "cargo",
+            "run",
+            "--quiet",
+            "--release",
+            "-p",
+            "hydraulic-servo",
+            "--example",
+            "bench_plant",
+            "--",
+            "--print-atol",
+        ],
+        cwd=REPO_ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     rust = np.array([float(v) for v in out.strip().split(",")])
     assert rust.shape == (8,)
     np.testing.assert_allclose(bench_closed_loop.fmu_atol(params_with(), 1e-6), rust, rtol=1e-15)

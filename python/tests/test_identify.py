@@ -23,7 +23,9 @@ def identify_binary():
     """target/release/identify (built by `cargo test --release --workspace`), else a build."""
     path = REPO_ROOT / "target" / "release" / "identify"
     if not path.is_file():
-        subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "identify"], cwd=REPO_ROOT, check=True)
+        subprocess.run(
+            ["cargo", "build", "--quiet", "--release", "-p", "identify"], cwd=REPO_ROOT, check=True
+        )
     return path
 
 
@@ -32,20 +34,33 @@ def run_rig(plant_fmu, start_values):
     t = np.linspace(0.0, 1.0, 1001)
     i_v = -1.67e-5 + 3e-3 * np.sin(2 * np.pi * 3.0 * t)
     signal = np.array(list(zip(t, i_v)), dtype=[("time", float), ("i_v", float)])
-    return simulate_fmu(str(plant_fmu), stop_time=1.0, output_interval=1e-3, input=signal,
-                        start_values=start_values, output=OUTPUTS)
+    return simulate_fmu(
+        str(plant_fmu),
+        stop_time=1.0,
+        output_interval=1e-3,
+        input=signal,
+        start_values=start_values,
+        output=OUTPUTS,
+    )
 
 
 def test_identified_json_is_valid_start_values_and_reproduces_the_rig(plant_fmu, tmp_path):
     measured = run_rig(plant_fmu, RIG)
     assert np.ptp(measured["v_p"]) > 0.05, "the profile must sweep the velocity"
     csv = tmp_path / "friction.csv"
-    rows = ["v [m/s],F [N],x_p [m]"] + [f"{float(v)!r},{float(f)!r},{float(x)!r}" for v, f, x in
-                                       zip(measured["v_p"], measured["F_fr"], measured["x_p"])]
+    rows = ["v [m/s],F [N],x_p [m]"] + [
+        f"{float(v)!r},{float(f)!r},{float(x)!r}"
+        for v, f, x in zip(measured["v_p"], measured["F_fr"], measured["x_p"])
+    ]
     csv.write_text("\n".join(rows) + "\n")
     out = tmp_path / "est"
-    done = subprocess.run([str(identify_binary()), "friction", str(csv), "--out", str(out)],
-                          capture_output=True, text=True, env={**os.environ})
+    done = subprocess.run(
+        [str(identify_binary()), "friction", str(csv), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env={**os.environ},
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     estimates = json.loads((out / "friction.json").read_text())
     for name, truth in RIG.items():
@@ -56,6 +71,9 @@ def test_identified_json_is_valid_start_values_and_reproduces_the_rig(plant_fmu,
     defaults = run_rig(plant_fmu, {})
     err = np.max(np.abs(again["x_p"] - measured["x_p"]))
     err_defaults = np.max(np.abs(defaults["x_p"] - measured["x_p"]))
-    print(f"x_p: identified {err:.2e} m, defaults {err_defaults:.2e} m, range {np.ptp(measured['x_p']):.3e} m")
+    print(
+        f"x_p: identified {err:.2e} m, defaults {err_defaults:.2e} m, "
+        f"range {np.ptp(measured['x_p']):.3e} m"
+    )
     assert err < 1e-3 * np.ptp(measured["x_p"]), (err, np.ptp(measured["x_p"]))
     assert err < 0.01 * err_defaults, (err, err_defaults)

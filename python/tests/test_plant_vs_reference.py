@@ -14,8 +14,8 @@ from harness import simulate_plant
 from servo_reference import equilibrium, params_with, simulate
 from servo_reference.profiles import comparison_profile, low_pressure_profile, zoh_samples
 
-X_TOL = 1e-6      # m
-P_TOL = 1e3       # Pa (0.01 bar)
+X_TOL = 1e-6  # m
+P_TOL = 1e3  # Pa (0.01 bar)
 
 
 @pytest.fixture(scope="module")
@@ -29,19 +29,25 @@ def reference():
 @pytest.fixture(scope="module")
 def fmu_run(plant_fmu, reference):
     _, t, u, _ = reference
-    return simulate_plant(plant_fmu, t, u, outputs=("x_p", "v_p", "p_1", "p_2", "F_fr", "Q_s", "Q_T"))
+    return simulate_plant(
+        plant_fmu, t, u, outputs=("x_p", "v_p", "p_1", "p_2", "F_fr", "Q_s", "Q_T")
+    )
 
 
 def worst(name, got, want, t):
     err = np.abs(got - want)
     k = int(np.argmax(err))
-    return f"{name}: max error {err[k]:.3e} at t = {t[k]:.3f} s (FMU {got[k]!r}, reference {want[k]!r})"
+    return (
+        f"{name}: max error {err[k]:.3e} at t = {t[k]:.3f} s "
+        f"(FMU {got[k]!r}, reference {want[k]!r})"
+    )
 
 
 def test_hold_current_and_initial_state(fmu_run, reference):
     eq, _, _, _ = reference
-    assert fmu_run["i_hold"] == pytest.approx(eq["i_hold"], rel=1e-4, abs=1e-10), \
+    assert fmu_run["i_hold"] == pytest.approx(eq["i_hold"], rel=1e-4, abs=1e-10), (
         f"i_hold: FMU {fmu_run['i_hold']!r} A, reference {eq['i_hold']!r} A"
+    )
     assert fmu_run["x_p"][0] == pytest.approx(eq["x_0"], abs=1e-12)
     assert fmu_run["v_p"][0] == pytest.approx(0.0, abs=1e-12)
     assert fmu_run["p_1"][0] == pytest.approx(eq["p_1"], abs=10.0)
@@ -66,7 +72,6 @@ def test_velocity_matches_the_reference(fmu_run, reference):
     assert np.all(np.abs(got - want) < 1e-3), worst("v_p", got, want, t)
 
 
-
 def test_hose_end_flows_and_friction_match_the_reference(fmu_run, reference):
     # Q_s, Q_T and F_fr (the measurements identification uses) from the reference's own
     # states and friction law. Bounds: the pressure bound through R (1000 Pa / R_11 is
@@ -84,6 +89,7 @@ def test_hose_end_flows_and_friction_match_the_reference(fmu_run, reference):
 # At the edge: chambers drained to a few mbar, carried by the entrained air
 # ------------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def low_pressure(plant_fmu):
     p = params_with()
@@ -97,9 +103,9 @@ def low_pressure(plant_fmu):
 def test_the_low_pressure_profile_drains_the_chambers_to_the_air(low_pressure):
     _, ref, _ = low_pressure
     low = np.minimum(ref["p_1"], ref["p_2"])
-    assert low.min() < 0.01e5, low.min()          # a few mbar absolute
-    assert np.sum(low < 1e5) > 100                # below 1 bar for over 100 points
-    assert low.min() > 0.0                        # and never below zero (the air law)
+    assert low.min() < 0.01e5, low.min()  # a few mbar absolute
+    assert np.sum(low < 1e5) > 100  # below 1 bar for over 100 points
+    assert low.min() > 0.0  # and never below zero (the air law)
     assert 0.09 < ref["x_p"].min() and ref["x_p"].max() < 0.2
 
 

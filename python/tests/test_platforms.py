@@ -25,8 +25,12 @@ def _archive(identifier: str):
     path = ALL_DIR / f"{identifier}.fmu"
     if not path.is_file():
         if os.environ.get("SERVO_FMUS_REQUIRE_PLATFORMS") == "1":
-            pytest.fail(f"{path} is missing (scripts/build-fmus.sh --all-platforms --out target/fmu-all)")
-        pytest.skip(f"{path} was not built (scripts/build-fmus.sh --all-platforms --out target/fmu-all)")
+            pytest.fail(
+                f"{path} is missing (scripts/build-fmus.sh --all-platforms --out target/fmu-all)"
+            )
+        pytest.skip(
+            f"{path} was not built (scripts/build-fmus.sh --all-platforms --out target/fmu-all)"
+        )
     return path
 
 

@@ -11,8 +11,16 @@ from PIL import Image, ImageChops
 
 import stewart_reference as sr
 from conftest import PYTHON_DIR
-from plot_stewart import (POSE, CsvError, Geometry, main, pick_instants, pose_text, read_columns,
-                          read_scenario)
+from plot_stewart import (
+    POSE,
+    CsvError,
+    Geometry,
+    main,
+    pick_instants,
+    pose_text,
+    read_columns,
+    read_scenario,
+)
 
 SCRIPT = str(PYTHON_DIR / "plot_stewart.py")
 
@@ -21,8 +29,14 @@ def synthetic_run(n=300, duration=1.5):
     """A smooth made-up motion (heave, roll, a little surge and pitch) with every column."""
     t = np.linspace(0.0, duration, n)
     s = np.sin(2 * np.pi * t / duration)
-    ref = {"x": 0.01 * s, "y": np.zeros(n), "z": 0.03 * s, "roll": np.radians(3.0) * s,
-           "pitch": np.radians(1.0) * s, "yaw": np.zeros(n)}
+    ref = {
+        "x": 0.01 * s,
+        "y": np.zeros(n),
+        "z": 0.03 * s,
+        "roll": np.radians(3.0) * s,
+        "pitch": np.radians(1.0) * s,
+        "yaw": np.zeros(n),
+    }
     data = {"time": t}
     data.update({c: ref[c] * (1 - 0.01 * np.cos(7 * t)) for c in POSE})
     for j, c in enumerate(POSE, start=1):
@@ -57,7 +71,7 @@ def without_forces_and_pistons(data):
 def check_png(path, min_w=800, min_h=600):
     assert path.is_file(), f"{path} not written"
     with Image.open(path) as im:
-        im.verify()                                   # a whole, uncorrupted PNG
+        im.verify()  # a whole, uncorrupted PNG
     with Image.open(path) as im:
         assert im.format == "PNG"
         w, h = im.size
@@ -77,7 +91,7 @@ def check_gif(path):
         assert im.n_frames > 1
         im.seek(0)
         first = im.convert("RGB")
-        im.seek(im.n_frames // 4)                     # a quarter period on: the platform moved
+        im.seek(im.n_frames // 4)  # a quarter period on: the platform moved
         later = im.convert("RGB")
         assert ImageChops.difference(first, later).getbbox() is not None
         n = im.n_frames
@@ -90,14 +104,30 @@ def test_command_line_with_every_column(tmp_path):
     csv = tmp_path / "run.csv"
     write_csv(csv, data, all_columns(data))
     out, drawing, gif = tmp_path / "run.png", tmp_path / "platform.png", tmp_path / "run.gif"
-    res = subprocess.run([sys.executable, SCRIPT, str(csv), str(out), "--drawing", str(drawing),
-                          "--gif", str(gif), "--fps", "10", "--title", "synthetic run"],
-                         capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            sys.executable,
+            SCRIPT,
+            str(csv),
+            str(out),
+            "--drawing",
+            str(drawing),
+            "--gif",
+            str(gif),
+            "--fps",
+            "10",
+            "--title",
+            "synthetic run",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert res.returncode == 0, res.stderr
-    check_png(out, min_h=1000)                        # four rows of panels
+    check_png(out, min_h=1000)  # four rows of panels
     check_png(drawing)
     frames = check_gif(gif)
-    assert frames == 13                               # 1.2 s at 10 frames per simulated second
+    assert frames == 13  # 1.2 s at 10 frames per simulated second
 
 
 def test_without_leg_forces_and_pistons(tmp_path):
@@ -107,13 +137,28 @@ def test_without_leg_forces_and_pistons(tmp_path):
     csv = tmp_path / "combined.csv"
     write_csv(csv, data, without_forces_and_pistons(data))
     out, drawing, gif = tmp_path / "c.png", tmp_path / "c_platform.png", tmp_path / "c.gif"
-    assert main([str(csv), str(out), "--drawing", str(drawing), "--gif", str(gif),
-                 "--fps", "10", "--instants", "0,0.25,0.75"]) == 0
+    assert (
+        main(
+            [
+                str(csv),
+                str(out),
+                "--drawing",
+                str(drawing),
+                "--gif",
+                str(gif),
+                "--fps",
+                "10",
+                "--instants",
+                "0,0.25,0.75",
+            ]
+        )
+        == 0
+    )
     check_png(out)
     check_png(drawing, min_w=600)
     check_gif(gif)
     with Image.open(out) as im:
-        assert im.size[1] < 1200                      # three rows, not four
+        assert im.size[1] < 1200  # three rows, not four
 
 
 def test_pose_only(tmp_path):
@@ -121,8 +166,10 @@ def test_pose_only(tmp_path):
     data = synthetic_run(n=100, duration=1.0)
     csv = tmp_path / "pose.csv"
     write_csv(csv, data, ["time", *POSE])
-    assert main([str(csv), str(tmp_path / "p.png"), "--drawing",
-                 str(tmp_path / "p_platform.png")]) == 0
+    assert (
+        main([str(csv), str(tmp_path / "p.png"), "--drawing", str(tmp_path / "p_platform.png")])
+        == 0
+    )
     check_png(tmp_path / "p.png")
     check_png(tmp_path / "p_platform.png")
 
@@ -132,8 +179,12 @@ def test_missing_pose_columns_fail_clearly(tmp_path):
     csv = tmp_path / "no_pose.csv"
     write_csv(csv, data, [c for c in data if c not in ("roll", "pitch", "yaw")])
     out = tmp_path / "never.png"
-    res = subprocess.run([sys.executable, SCRIPT, str(csv), str(out), "--gif",
-                          str(tmp_path / "never.gif")], capture_output=True, text=True)
+    res = subprocess.run(
+        [sys.executable, SCRIPT, str(csv), str(out), "--gif", str(tmp_path / "never.gif")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert res.returncode == 2
     assert "missing column(s) roll, pitch, yaw" in res.stderr
     assert "Traceback" not in res.stderr
@@ -155,12 +206,16 @@ def test_geometry_is_the_reference_models():
     p = sr.params_with()
     for pose in ([0, 0, 0, 0, 0, 0], [0.01, -0.02, 0.04, 0.05, -0.03, 0.02]):
         fr = geom.frame(pose)
-        np.testing.assert_allclose(fr["length"], 1e3 * sr.inverse_kinematics(pose, p)["l"],
-                                   rtol=1e-12)
-        np.testing.assert_allclose(fr["body_end"][:, :2] - geom.a[:, :2],
-                                   geom.body * (fr["B"] - geom.a)[:, :2] / fr["length"][:, None])
-    np.testing.assert_allclose(geom.frame(np.zeros(6))["length"] - geom.l_0,
-                               geom.stroke / 2, rtol=1e-12)
+        np.testing.assert_allclose(
+            fr["length"], 1e3 * sr.inverse_kinematics(pose, p)["l"], rtol=1e-12
+        )
+        np.testing.assert_allclose(
+            fr["body_end"][:, :2] - geom.a[:, :2],
+            geom.body * (fr["B"] - geom.a)[:, :2] / fr["length"][:, None],
+        )
+    np.testing.assert_allclose(
+        geom.frame(np.zeros(6))["length"] - geom.l_0, geom.stroke / 2, rtol=1e-12
+    )
 
 
 def test_instants_include_the_extremes():
@@ -179,18 +234,22 @@ def test_scenario_gives_title_and_geometry(tmp_path):
     not the drawing's. Format 2 is TOML (the platform found by its FMU); format 1 is not (a
     key and a table both named plant) and is read line by line."""
     toml = tmp_path / "s.toml"
-    toml.write_text('format = 2\ndescription = "a \\"test\\" run"  # note\n'
-                    '[[fmu]]\nname = "platform"\npath = "../dist/StewartPlatform.fmu"\n'
-                    'parameters = { r_a = 0.9, m_pl = 300 }   # m, kg\n'
-                    '[[fmu]]\nname = "controller"\npath = "../dist/StewartController.fmu"\n'
-                    '[fmu.parameters]\nl_0 = 2.0\n')
+    toml.write_text(
+        'format = 2\ndescription = "a \\"test\\" run"  # note\n'
+        '[[fmu]]\nname = "platform"\npath = "../dist/StewartPlatform.fmu"\n'
+        "parameters = { r_a = 0.9, m_pl = 300 }   # m, kg\n"
+        '[[fmu]]\nname = "controller"\npath = "../dist/StewartController.fmu"\n'
+        "[fmu.parameters]\nl_0 = 2.0\n"
+    )
     description, geometry = read_scenario(toml)
     assert description == 'a "test" run'
     assert geometry == {"r_a": 0.9}
     assert Geometry(geometry).r_a == 900.0
-    toml.write_text('format = 1\ndescription = "a \\"test\\" run"  # note\n'
-                    'plant = "../dist/StewartPlatform.fmu"\n[plant]\nr_a = 0.9   # m\n'
-                    'm_pl = 300\n[controller]\nl_0 = 2.0\n')
+    toml.write_text(
+        'format = 1\ndescription = "a \\"test\\" run"  # note\n'
+        'plant = "../dist/StewartPlatform.fmu"\n[plant]\nr_a = 0.9   # m\n'
+        "m_pl = 300\n[controller]\nl_0 = 2.0\n"
+    )
     assert read_scenario(toml) == ('a "test" run', {"r_a": 0.9})
     # The shipped showcase (format 2) keeps the default geometry.
     assert read_scenario(PYTHON_DIR.parent / "scenarios" / "stewart_showcase.toml")[1] == {}

@@ -40,8 +40,8 @@ SPEC_TABLE = [
 
 def central_diff(f, x, h):
     """Richardson-extrapolated central differences: (first, second) derivative, O(h^4)."""
-    d1 = lambda s: (f(x + s) - f(x - s)) / (2 * s)                     # noqa: E731
-    d2 = lambda s: (f(x + s) - 2 * f(x) + f(x - s)) / (s * s)          # noqa: E731
+    d1 = lambda s: (f(x + s) - f(x - s)) / (2 * s)  # noqa: E731
+    d2 = lambda s: (f(x + s) - 2 * f(x) + f(x - s)) / (s * s)  # noqa: E731
     return (4 * d1(h / 2) - d1(h)) / 3, (4 * d2(h / 2) - d2(h)) / 3
 
 
@@ -58,8 +58,10 @@ def test_defaults_match_the_parameter_table_of_plant_md():
     table = doc_tables.defaults(doc_tables.parameter_rows("plant.md"))
     assert set(table) - FMU_ONLY == set(DEFAULT_PARAMS), set(table) - FMU_ONLY ^ set(DEFAULT_PARAMS)
     for name, value in DEFAULT_PARAMS.items():
-        shown, row = table[name]
-        assert doc_tables.rounds_to(row.default, value), f"{row.where}: {name} = {row.default}, the model has {value!r}"
+        _shown, row = table[name]
+        assert doc_tables.rounds_to(row.default, value), (
+            f"{row.where}: {name} = {row.default}, the model has {value!r}"
+        )
     assert table["tolerance"][0] == 1e-6
 
 
@@ -80,6 +82,7 @@ def test_unknown_parameter_names_are_rejected():
 # Valve
 # ------------------------------------------------------------------------------------------
 
+
 def test_valve_gain_K1():
     assert K1(P) == pytest.approx(2.25687e-5, rel=2e-6)
     # and its definition: rated flow at rated current and rated drop per land
@@ -91,15 +94,15 @@ def test_conductance_table_and_clamp():
     assert conductances(5e-3, P) == pytest.approx((k1 * 5e-3 + k0, k0, k1 * 5e-3 + k0, k0))
     assert conductances(-5e-3, P) == pytest.approx((k0, k1 * 5e-3 + k0, k0, k1 * 5e-3 + k0))
     assert conductances(0.0, P) == pytest.approx((k0, k0, k0, k0))
-    assert conductances(20e-3, P) == pytest.approx(conductances(iN, P))     # clamp at +i_N
-    assert conductances(-1.0, P) == pytest.approx(conductances(-iN, P))     # and at -i_N
+    assert conductances(20e-3, P) == pytest.approx(conductances(iN, P))  # clamp at +i_N
+    assert conductances(-1.0, P) == pytest.approx(conductances(-iN, P))  # and at -i_N
 
 
 def test_orifice_law():
     r = P["dp_reg"]
     for dp in (1e2, 3e4, 5e6):
-        assert orifice(-dp, P) == -orifice(dp, P)                            # odd
-    assert orifice(1e9, P) == pytest.approx(math.sqrt(1e9), rel=1e-9)       # -> sqrt far from 0
+        assert orifice(-dp, P) == -orifice(dp, P)  # odd
+    assert orifice(1e9, P) == pytest.approx(math.sqrt(1e9), rel=1e-9)  # -> sqrt far from 0
     h = 1e-3
     assert (orifice(h, P) - orifice(-h, P)) / (2 * h) == pytest.approx(1 / math.sqrt(r), rel=1e-9)
     assert orifice(r, P) == pytest.approx(r / (2 * r * r) ** 0.25, rel=1e-15)
@@ -127,12 +130,13 @@ def test_port_pressure_is_the_papers_series_orifice_without_leakage():
     for Q in (1e-4, 2.5e-4, -1e-4):
         p_P, p_R = port_pressures(p_1, p_2, Q, Q, i, p)
         assert p_P == pytest.approx(p_1 + C_R1 * Q * abs(Q), rel=1e-9)
-        assert p_R == pytest.approx(p_2 - C_R1 * Q * abs(Q), rel=1e-9)       # B -> T
+        assert p_R == pytest.approx(p_2 - C_R1 * Q * abs(Q), rel=1e-9)  # B -> T
 
 
 # ------------------------------------------------------------------------------------------
 # Mechanism
 # ------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("row", SPEC_TABLE, ids=[f"x={r[0]}" for r in SPEC_TABLE])
 def test_mechanism_against_the_spec_table(row):
@@ -157,8 +161,9 @@ def test_kinematics_closes_the_cylinder_loop():
     c = np.array([r1, -r2])
     for x in np.linspace(0.0, stroke, 7):
         m = mechanism(x, P)
-        R = np.array([[math.cos(m["phi"]), -math.sin(m["phi"])],
-                      [math.sin(m["phi"]), math.cos(m["phi"])]])
+        R = np.array(
+            [[math.cos(m["phi"]), -math.sin(m["phi"])], [math.sin(m["phi"]), math.cos(m["phi"])]]
+        )
         d = R @ c - b
         assert np.hypot(*d) == pytest.approx(L0 + x, rel=1e-13)
         assert m["theta"] == pytest.approx(math.atan2(d[1], d[0]), abs=1e-14)
@@ -184,10 +189,14 @@ def test_V_is_half_dM_dx(x):
 def test_G_is_the_gradient_of_the_potential_energy():
     """G = dU/dx_p with U = g[(beam_moment + m_load r_3) sin phi + cyl_moment sin theta]."""
     p = params_with(cyl_moment=3.0)
+
     def U(x):
         m = mechanism(x, p)
-        return p["g"] * ((p["beam_moment"] + p["m_load"] * p["r_3"]) * math.sin(m["phi"])
-                         + p["cyl_moment"] * math.sin(m["theta"]))
+        return p["g"] * (
+            (p["beam_moment"] + p["m_load"] * p["r_3"]) * math.sin(m["phi"])
+            + p["cyl_moment"] * math.sin(m["theta"])
+        )
+
     for x in (0.02, 0.15, 0.28):
         assert mechanism(x, p)["G"] == pytest.approx(central_diff(U, x, 1e-3)[0], rel=1e-9)
 
@@ -198,16 +207,17 @@ def test_friction_and_end_stops():
     assert friction(-0.2, dphi, P) == pytest.approx(-friction(0.2, dphi, P))
     # Near v_th the Stribeck peak shows (F_s = 80 N), far out Coulomb + viscous
     assert friction(5e-3, dphi, P) > 70.0
-    assert friction(1.0, dphi, P) == pytest.approx(50 + 300 + P["b_pin"] * dphi ** 2, rel=1e-9)
+    assert friction(1.0, dphi, P) == pytest.approx(50 + 300 + P["b_pin"] * dphi**2, rel=1e-9)
     assert end_stop_force(0.15, 5.0, P) == 0.0
-    assert end_stop_force(-1e-3, 0.0, P) == pytest.approx(1e5)          # pushes back out
-    assert end_stop_force(0.301, 0.0, P) == pytest.approx(-1e5)         # pushes back in
-    assert end_stop_force(-1e-3, 2.0, P) == 0.0                         # leaving: no pull
+    assert end_stop_force(-1e-3, 0.0, P) == pytest.approx(1e5)  # pushes back out
+    assert end_stop_force(0.301, 0.0, P) == pytest.approx(-1e5)  # pushes back in
+    assert end_stop_force(-1e-3, 2.0, P) == 0.0  # leaving: no pull
 
 
 # ------------------------------------------------------------------------------------------
 # Initialisation
 # ------------------------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def eq():
@@ -258,12 +268,13 @@ def test_equilibrium_elsewhere_in_the_stroke():
 # Dynamics
 # ------------------------------------------------------------------------------------------
 
+
 def quasi_steady_velocity(i, x, p):
     """Independent algebraic solve: constant velocity v at position x and current i > 0
     (all pressures and flows steady, hoses static, no acceleration)."""
     k_PA, k_PB, k_BT, k_AT = conductances(i, p)
     m = mechanism(x, p)
-    s = lambda d: orifice(d, p)                                                  # noqa: E731
+    s = lambda d: orifice(d, p)  # noqa: E731
 
     def res(z):
         p1, p2, pP, pR = z[:4] * 1e5
@@ -276,8 +287,14 @@ def quasi_steady_velocity(i, x, p):
             (k_AT * s(p1 - pR) + k_BT * s(p2 - pR) - Q12) * 1e6,
             (k_PA * s(pP - p1) - k_AT * s(p1 - pR) - leak - p["A_1"] * v) * 1e6,
             (k_PB * s(pP - p2) - k_BT * s(p2 - pR) + leak + p["A_2"] * v) * 1e6,
-            (p["A_1"] * p1 - p["A_2"] * p2 - m["G"] - friction(v, m["dphi"], p)
-             - m["V_over_v2"] * v * v) / 100,
+            (
+                p["A_1"] * p1
+                - p["A_2"] * p2
+                - m["G"]
+                - friction(v, m["dphi"], p)
+                - m["V_over_v2"] * v * v
+            )
+            / 100,
         ]
 
     z = fsolve(res, [40, 15, 109, 2, 0.3], xtol=1e-13)
@@ -296,16 +313,18 @@ def test_constant_current_reaches_the_independent_steady_velocity(eq):
 
 def test_zero_order_hold_semantics():
     t = np.linspace(0, 0.03, 31)
-    step = lambda tk: 0.0 if tk < 0.01 - 1e-12 else 2e-3                   # noqa: E731
+    step = lambda tk: 0.0 if tk < 0.01 - 1e-12 else 2e-3  # noqa: E731
     u = np.array([step(tk) for tk in t])
     base = simulate(u, t, P, rtol=1e-8)
     same = simulate(step, t, P, rtol=1e-8)
     np.testing.assert_array_equal(base["x_p"], same["x_p"])
     # the last sample is never applied; a changed sample k acts only after t_k
-    last = u.copy(); last[-1] = -1e-2
+    last = u.copy()
+    last[-1] = -1e-2
     np.testing.assert_array_equal(simulate(last, t, P, rtol=1e-8)["p_1"], base["p_1"])
     k = 20
-    mid = u.copy(); mid[k] = -1e-2
+    mid = u.copy()
+    mid[k] = -1e-2
     r = simulate(mid, t, P, rtol=1e-8)
     np.testing.assert_array_equal(r["p_1"][: k + 1], base["p_1"][: k + 1])
     assert abs(r["p_1"][k + 1] - base["p_1"][k + 1]) > 1e3
@@ -327,13 +346,16 @@ def test_the_fmu_comparison_profile_stays_valid(eq):
 
 def test_beta_eff_follows_plant_md():
     from servo_reference import beta_eff
+
     # alpha = 0: the paper's constant beta, at any pressure.
     dry = params_with(air_fraction=0.0)
     for pr in (-100e5, 0.0, 1e5, 300e5):
         assert beta_eff(pr, dry) == dry["beta"]
     # With air: about beta at supply pressure, about p itself far below alpha*p_atm.
     wet = params_with(air_fraction=1e-2)
-    assert beta_eff(110e5, wet) == pytest.approx(wet["beta"] / (1 + 1e-2 * 1.01325e5 * wet["beta"] / 110e5**2), rel=1e-3)
+    assert beta_eff(110e5, wet) == pytest.approx(
+        wet["beta"] / (1 + 1e-2 * 1.01325e5 * wet["beta"] / 110e5**2), rel=1e-3
+    )
     for pr in (1.0, 3.0, 10.0):
         assert beta_eff(pr, wet) == pytest.approx(pr, rel=2 * pr / (1e-2 * 1.01325e5))
     # Guarded below p_floor = 1 Pa.

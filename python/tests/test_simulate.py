@@ -15,22 +15,48 @@ from servo_reference import DEFAULT_PARAMS, params_with, simulate
 PLANT_UNITS = {
     "i_v": ("A", "mA"),
     "x_p": ("m", "mm"),
-    "p_1": ("Pa", "bar"), "p_2": ("Pa", "bar"),
-    "p_C11": ("Pa", "bar"), "p_C12": ("Pa", "bar"),
-    "p_P": ("Pa", "bar"), "p_R": ("Pa", "bar"),
-    "Q_11": ("m3/s", "l/min"), "Q_12": ("m3/s", "l/min"),
-    "Q_s": ("m3/s", "l/min"), "Q_T": ("m3/s", "l/min"),
+    "p_1": ("Pa", "bar"),
+    "p_2": ("Pa", "bar"),
+    "p_C11": ("Pa", "bar"),
+    "p_C12": ("Pa", "bar"),
+    "p_P": ("Pa", "bar"),
+    "p_R": ("Pa", "bar"),
+    "Q_11": ("m3/s", "l/min"),
+    "Q_12": ("m3/s", "l/min"),
+    "Q_s": ("m3/s", "l/min"),
+    "Q_T": ("m3/s", "l/min"),
     "phi": ("rad", "deg"),
     "y_tip": ("m", "mm"),
     "i_hold": ("A", "mA"),
     # parameters of the same quantities
-    "p_s": ("Pa", "bar"), "p_T": ("Pa", "bar"), "Q_N": ("m3/s", "l/min"), "i_N": ("A", "mA"),
-    "x_0": ("m", "mm"), "stroke": ("m", "mm"),
+    "p_s": ("Pa", "bar"),
+    "p_T": ("Pa", "bar"),
+    "Q_N": ("m3/s", "l/min"),
+    "i_N": ("A", "mA"),
+    "x_0": ("m", "mm"),
+    "stroke": ("m", "mm"),
 }
 # FMI 2.0 display value = factor * value + offset
 DISPLAY_FACTORS = {"mA": 1e3, "mm": 1e3, "bar": 1e-5, "l/min": 6e4, "deg": 180 / math.pi}
-PLANT_OUTPUTS = ["x_p", "v_p", "p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12", "Q_s", "Q_T",
-                 "p_P", "p_R", "F_p", "F_fr", "phi", "y_tip", "cavitating"]
+PLANT_OUTPUTS = [
+    "x_p",
+    "v_p",
+    "p_1",
+    "p_2",
+    "p_C11",
+    "p_C12",
+    "Q_11",
+    "Q_12",
+    "Q_s",
+    "Q_T",
+    "p_P",
+    "p_R",
+    "F_p",
+    "F_fr",
+    "phi",
+    "y_tip",
+    "cavitating",
+]
 CONTROLLER_OUTPUTS = ["i_v", "x_ref", "v_ref", "a_ref", "e", "F_cmd", "saturated"]
 
 

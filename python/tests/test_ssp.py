@@ -35,32 +35,41 @@ import zipfile
 from ctypes import c_double, c_int64
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
-from lxml import etree
-
-import fmpy
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from lxml import etree
 
 from conftest import DIST_DIR, REPO_ROOT, require_fmu
 
 COSIM = REPO_ROOT / "target" / "release" / "cosim"
 SCHEMA = Path(fmpy.__file__).parent / "ssp" / "schema"
 SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-ARCHIVES = {"Fig8.ssp": ["HydraulicServo.fmu", "JointSpaceController.fmu"],
-            "StewartShowcase.ssp": ["StewartPlatform.fmu", "StewartController.fmu"]}
+ARCHIVES = {
+    "Fig8.ssp": ["HydraulicServo.fmu", "JointSpaceController.fmu"],
+    "StewartShowcase.ssp": ["StewartPlatform.fmu", "StewartController.fmu"],
+}
 # Recorded from both masters: (instance, variable).
-RECORDED = [("plant", "x_p"), ("plant", "v_p"), ("plant", "p_1"), ("plant", "p_2"),
-            ("controller", "i_v"), ("controller", "e")]
-STEP_NS = 1_000_000          # libcosim's step, in its nanoseconds
-STEPS = 1000                 # Fig. 8: 1 s
+RECORDED = [
+    ("plant", "x_p"),
+    ("plant", "v_p"),
+    ("plant", "p_1"),
+    ("plant", "p_2"),
+    ("controller", "i_v"),
+    ("controller", "e"),
+]
+STEP_NS = 1_000_000  # libcosim's step, in its nanoseconds
+STEPS = 1000  # Fig. 8: 1 s
 
 
 @pytest.fixture(scope="module")
 def schemas():
-    return (etree.XMLSchema(etree.parse(str(SCHEMA / "SystemStructureDescription.xsd"))),
-            etree.XMLSchema(etree.parse(str(SCHEMA / "SystemStructureParameterValues.xsd"))))
+    return (
+        etree.XMLSchema(etree.parse(str(SCHEMA / "SystemStructureDescription.xsd"))),
+        etree.XMLSchema(etree.parse(str(SCHEMA / "SystemStructureParameterValues.xsd"))),
+    )
 
 
 @pytest.mark.parametrize("archive", sorted(ARCHIVES))
@@ -71,7 +80,9 @@ def test_shipped_ssd_validates_against_the_ssp_1_0_xsd(archive, schemas):
         names = z.namelist()
         assert names == ["SystemStructure.ssd"] + [f"resources/{f}" for f in ARCHIVES[archive]]
         for fmu in ARCHIVES[archive]:
-            assert z.read(f"resources/{fmu}") == (DIST_DIR / fmu).read_bytes(), f"{fmu} is not dist/'s"
+            assert z.read(f"resources/{fmu}") == (DIST_DIR / fmu).read_bytes(), (
+                f"{fmu} is not dist/'s"
+            )
         doc = etree.fromstring(z.read("SystemStructure.ssd"))
     ssd_schema.assertValid(doc)
     # The inline parameter sets are `xs:any` (lax) for the SSD schema: validate them as SSV.
@@ -83,26 +94,35 @@ def test_shipped_ssd_validates_against_the_ssp_1_0_xsd(archive, schemas):
 
 def cosim_run(archive: Path, out: Path) -> np.ndarray:
     if not COSIM.is_file():
-        pytest.fail(f"{COSIM} not found: build it with cargo build --release -p cosim", pytrace=False)
-    subprocess.run([str(COSIM), "run", str(archive), "--qualified-names", "--out", str(out)],
-                   cwd=REPO_ROOT, check=True, capture_output=True)
+        pytest.fail(
+            f"{COSIM} not found: build it with cargo build --release -p cosim", pytrace=False
+        )
+    subprocess.run(
+        [str(COSIM), "run", str(archive), "--qualified-names", "--out", str(out)],
+        cwd=REPO_ROOT,
+        check=True,
+        capture_output=True,
+    )
     return np.genfromtxt(out, delimiter=",", names=True, deletechars="")
 
 
 def libcosim_run(archive: Path) -> dict[str, np.ndarray]:
     """Runs the archive in libcosim to its stop time (the step from its
     com.opensimulationplatform annotation) with a time-series observer on RECORDED."""
+    from libcosimpy._internal import libcosimc
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy._internal import libcosimc
 
     log_output_level(CosimLogLevel.WARNING)
     execution = CosimExecution.from_ssp_file(str(archive))
     index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {(name, v.name.decode()): v.reference
-            for name, i in index.items() for v in execution.slave_variables(i)}
+    refs = {
+        (name, v.name.decode()): v.reference
+        for name, i in index.items()
+        for v in execution.slave_variables(i)
+    }
     observer = CosimObserver.create_time_series(buffer_size=STEPS + 1)
     execution.add_observer(observer)
     for name, var in RECORDED:
@@ -126,8 +146,12 @@ def libcosim_run(archive: Path) -> dict[str, np.ndarray]:
 
 def open_fmu(path: Path, name: str, reals: dict[str, float]):
     md = read_model_description(str(path))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(path)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu.instantiate()
     for k, v in reals.items():
@@ -144,8 +168,11 @@ def jacobi_master(archive: Path) -> dict[str, np.ndarray]:
         doc = etree.fromstring(z.read("SystemStructure.ssd"))
     reals = {}
     for c in doc.iter("{http://ssp-standard.org/SSP1/SystemStructureDescription}Component"):
-        reals[c.get("name")] = {p.get("name"): float(p[0].get("value"))
-                                for p in c.iter(f"{{{SSV_NS}}}Parameter") if p[0].tag == f"{{{SSV_NS}}}Real"}
+        reals[c.get("name")] = {
+            p.get("name"): float(p[0].get("value"))
+            for p in c.iter(f"{{{SSV_NS}}}Parameter")
+            if p[0].tag == f"{{{SSV_NS}}}Real"
+        }
     plant, pv = open_fmu(DIST_DIR / "HydraulicServo.fmu", "plant", reals["plant"])
     ctrl, cv = open_fmu(DIST_DIR / "JointSpaceController.fmu", "controller", reals["controller"])
     for f in (plant, ctrl):
@@ -154,7 +181,7 @@ def jacobi_master(archive: Path) -> dict[str, np.ndarray]:
 
     def exchange():
         x_p, v_p = plant.getReal([pv["x_p"], pv["v_p"]])
-        i_v, = ctrl.getReal([cv["i_v"]])
+        (i_v,) = ctrl.getReal([cv["i_v"]])
         ctrl.setReal([cv["x_p"], cv["v_p"]], [x_p, v_p])
         plant.setReal([pv["i_v"]], [i_v])
 
@@ -186,7 +213,7 @@ def test_libcosim_runs_the_shipped_fig8_ssp(tmp_path, capfd):
     archive = require_fmu(DIST_DIR / "Fig8.ssp")
     lib = libcosim_run(archive)
     captured = capfd.readouterr()
-    warnings = captured.out + captured.err          # libcosim's log (Boost.Log, console sink)
+    warnings = captured.out + captured.err  # libcosim's log (Boost.Log, console sink)
     # The enumeration parameters are dropped (they equal the controller's defaults here).
     assert "variable with name reference will be ignored" in warnings, warnings
 
@@ -194,8 +221,10 @@ def test_libcosim_runs_the_shipped_fig8_ssp(tmp_path, capfd):
     jac = jacobi_master(archive)
     for name in jac:
         differ = np.nonzero(lib[name] != jac[name])[0]
-        assert differ.size == 0, (f"{name}: libcosim differs from the Jacobi master at {differ.size} "
-                                  f"points, first at step {differ[0]}")
+        assert differ.size == 0, (
+            f"{name}: libcosim differs from the Jacobi master at {differ.size} "
+            f"points, first at step {differ[0]}"
+        )
 
     # cosim on the same archive: the same grid, one step less delay in the loop.
     ours = cosim_run(archive, tmp_path / "fig8.csv")
@@ -232,7 +261,10 @@ VIOLATIONS = {
     "missing attribute": ('<ssd:Connector name="x_p" kind="output">', '<ssd:Connector name="x_p">'),
     "unknown attribute": ('<ssd:Component name="plant"', '<ssd:Component name="plant" fmu="yes"'),
     "out of order": ("    </ssd:Connections>\n", "    </ssd:Connections>\n    <ssd:Elements/>\n"),
-    "two values": ('<ssv:Real value="60"/></ssv:Parameter>', '<ssv:Real value="60"/><ssv:Real value="61"/></ssv:Parameter>'),
+    "two values": (
+        '<ssv:Real value="60"/></ssv:Parameter>',
+        '<ssv:Real value="60"/><ssv:Real value="61"/></ssv:Parameter>',
+    ),
     "bad kind": ('kind="output"', 'kind="out"'),
     "no System": None,
 }
@@ -246,7 +278,10 @@ def test_schema_violations_are_refused_by_the_xsd_and_by_cosim(case, schemas, tm
         entries = {n: z.read(n) for n in z.namelist()}
     text = entries["SystemStructure.ssd"].decode()
     if VIOLATIONS[case] is None:
-        start, end = text.index("  <ssd:System "), text.index("  </ssd:System>\n") + len("  </ssd:System>\n")
+        start, end = (
+            text.index("  <ssd:System "),
+            text.index("  </ssd:System>\n") + len("  </ssd:System>\n"),
+        )
         text = text[:start] + text[end:]
     else:
         old, new = VIOLATIONS[case]
@@ -254,14 +289,17 @@ def test_schema_violations_are_refused_by_the_xsd_and_by_cosim(case, schemas, tm
         text = text.replace(old, new, 1)
     doc = etree.fromstring(text.encode())
     valid = ssd_schema.validate(doc) and all(
-        ssv_schema.validate(etree.ElementTree(s)) for s in doc.iter(f"{{{SSV_NS}}}ParameterSet"))
+        ssv_schema.validate(etree.ElementTree(s)) for s in doc.iter(f"{{{SSV_NS}}}ParameterSet")
+    )
     assert not valid, f"{case}: the XSD accepts it"
     bad = tmp_path / "bad.ssp"
     with zipfile.ZipFile(bad, "w") as z:
         for name, data in entries.items():
             z.writestr(name, text if name == "SystemStructure.ssd" else data)
     if not COSIM.is_file():
-        pytest.fail(f"{COSIM} not found: build it with cargo build --release -p cosim", pytrace=False)
-    run = subprocess.run([str(COSIM), "run", str(bad)], capture_output=True, text=True)
+        pytest.fail(
+            f"{COSIM} not found: build it with cargo build --release -p cosim", pytrace=False
+        )
+    run = subprocess.run([str(COSIM), "run", str(bad)], capture_output=True, text=True, check=False)
     assert run.returncode == 1, run.stderr
     assert "schema violation (SSP 1.0)" in run.stderr, run.stderr

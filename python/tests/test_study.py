@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import PYTHON_DIR, REPO_ROOT, require_fmu, PLANT_FMU, CONTROLLER_FMU
+from conftest import CONTROLLER_FMU, PLANT_FMU, PYTHON_DIR, REPO_ROOT, require_fmu
 from study import runner, spec, worker
 
 COSIM = REPO_ROOT / "target" / "release" / "cosim"
@@ -90,8 +90,11 @@ def test_rows_equal_single_cosim_runs_to_the_bit(built, tmp_path):
         scen = tmp_path / f"case{i}.toml"
         scen.write_text(spec.case_scenario(study, i))
         csv_path = tmp_path / f"case{i}.csv"
-        subprocess.run([str(built), "run", str(scen), "--out", str(csv_path), "--qualified-names"],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [str(built), "run", str(scen), "--out", str(csv_path), "--qualified-names"],
+            check=True,
+            capture_output=True,
+        )
         with csv_path.open() as f:
             header = f.readline().strip().split(",")
         data = np.loadtxt(csv_path, delimiter=",", skiprows=1, dtype=float)
@@ -100,24 +103,36 @@ def test_rows_equal_single_cosim_runs_to_the_bit(built, tmp_path):
         single = worker.metrics(cols, study.metrics)
         row = o.table[i]
         for k, v in single.items():
-            assert (repr(v) == repr(row[k])), (i, k, v, row[k])
+            assert repr(v) == repr(row[k]), (i, k, v, row[k])
     # The trajectories themselves: one batch of the two cases against the CSV.
     bundle = runner.make_bundle(study, built, local=True)
     home = worker.materialize(bundle)
     cases = tmp_path / "cases.toml"
     cases.write_text(spec.cases_toml(study, [0, 4]))
-    subprocess.run([str(home / "cosim"), "batch", str(home / "base.toml"), "--cases", str(cases),
-                    "--out", str(tmp_path / "b")], check=True, capture_output=True)
+    subprocess.run(
+        [
+            str(home / "cosim"),
+            "batch",
+            str(home / "base.toml"),
+            "--cases",
+            str(cases),
+            "--out",
+            str(tmp_path / "b"),
+        ],
+        check=True,
+        capture_output=True,
+    )
     raw = np.fromfile(tmp_path / "b.f64", dtype="<f8")
     lines = (tmp_path / "b.jsonl").read_text().splitlines()
     width = len(json.loads(lines[0])["columns"])
     for line, i in zip(lines[1:], (0, 4)):
         r = json.loads(line)
-        block = raw[r["offset"]:r["offset"] + r["rows"] * width].reshape(r["rows"], width)
+        block = raw[r["offset"] : r["offset"] + r["rows"] * width].reshape(r["rows"], width)
         data = np.loadtxt(tmp_path / f"case{i}.csv", delimiter=",", skiprows=1)
         assert block.tobytes() == data.tobytes(), f"case {i}"
     # Parquet holds the same table.
     import pyarrow.parquet as pq
+
     t = pq.read_table(tmp_path / "out" / "results.parquet")
     assert t.column("case").to_pylist() == list(range(6))
     assert [repr(x) for x in t.column("e_peak").to_pylist()] == [repr(r["e_peak"]) for r in o.table]
@@ -125,7 +140,7 @@ def test_rows_equal_single_cosim_runs_to_the_bit(built, tmp_path):
 
 
 def test_serial_one_and_two_workers_give_identical_tables(built, tmp_path):
-    from distributed import Client, LocalCluster
+
     study = spec.load(write(tmp_path, SMALL))
     runner.run(study, tmp_path / "serial", serial=True, progress=False, batch_size=4)
     ref = csv_bytes(tmp_path / "serial")
@@ -134,8 +149,9 @@ def test_serial_one_and_two_workers_give_identical_tables(built, tmp_path):
         assert csv_bytes(tmp_path / f"w{n}") == ref, f"{n} workers"
         assert len(o.pids) <= n
     # Parquet too, byte for byte (Table.equals would call NaN unequal to itself).
-    assert (tmp_path / "w2" / "results.parquet").read_bytes() == \
-        (tmp_path / "serial" / "results.parquet").read_bytes()
+    assert (tmp_path / "w2" / "results.parquet").read_bytes() == (
+        tmp_path / "serial" / "results.parquet"
+    ).read_bytes()
 
 
 def test_external_scheduler_and_a_worker_without_the_checkout(built, tmp_path):
@@ -148,19 +164,51 @@ def test_external_scheduler_and_a_worker_without_the_checkout(built, tmp_path):
     sched_file = tmp_path / "scheduler.json"
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    procs = [subprocess.Popen([str(bindir / "dask"), "scheduler", "--host", "127.0.0.1",
-                               "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
-                              cwd=elsewhere, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    procs = [
+        subprocess.Popen(
+            [
+                str(bindir / "dask"),
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(sched_file),
+            ],
+            cwd=elsewhere,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         for _ in range(200):
             if sched_file.is_file() and sched_file.stat().st_size > 0:
                 break
             time.sleep(0.1)
         address = json.loads(sched_file.read_text())["address"]
-        procs.append(subprocess.Popen([str(bindir / "dask"), "worker", address, "--nthreads", "1",
-                                       "--nworkers", "1", "--no-dashboard"], cwd=elsewhere, env=env,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        procs.append(
+            subprocess.Popen(
+                [
+                    str(bindir / "dask"),
+                    "worker",
+                    address,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--no-dashboard",
+                ],
+                cwd=elsewhere,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         from distributed import Client
+
         with Client(address, timeout=30) as client:
             client.wait_for_workers(1, timeout=60)
             path = client.run(lambda: __import__("sys").path)
@@ -179,12 +227,18 @@ def test_external_scheduler_and_a_worker_without_the_checkout(built, tmp_path):
 
 def test_a_killed_worker_loses_no_case(built, tmp_path):
     from distributed import Client, LocalCluster
+
     text = SMALL.replace("samples = 3", "samples = 8").replace("stop = 0.2", "stop = 0.4")
     study = spec.load(write(tmp_path, text))
     runner.run(study, tmp_path / "serial", serial=True, progress=False)
     killed = []
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+
         def kill_one(outcome):
             if killed:
                 return
@@ -195,8 +249,15 @@ def test_a_killed_worker_loses_no_case(built, tmp_path):
             pid = pids[busy[0]]
             os.kill(pid, signal.SIGKILL)
             killed.append(pid)
-        o = runner.run(study, tmp_path / "killed", progress=False, batch_size=1,
-                       on_batch=kill_one, client=client)
+
+        o = runner.run(
+            study,
+            tmp_path / "killed",
+            progress=False,
+            batch_size=1,
+            on_batch=kill_one,
+            client=client,
+        )
     assert killed, "no worker was killed"
     assert len(o.table) == study.n_cases == 16
     assert not any(r["failed"] for r in o.table)
@@ -210,8 +271,20 @@ def test_interrupted_study_resumes_to_the_same_table(built, tmp_path):
     runner.run(study, tmp_path / "whole", serial=True, progress=False)
     out = tmp_path / "cut"
     env = dict(os.environ, PYTHONPATH=str(PYTHON_DIR))
-    cmd = [sys.executable, "-m", "study", "run", str(path), "--out", str(out), "--serial",
-           "--batch-size", "1", "--no-progress", "--no-plots"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "study",
+        "run",
+        str(path),
+        "--out",
+        str(out),
+        "--serial",
+        "--batch-size",
+        "1",
+        "--no-progress",
+        "--no-plots",
+    ]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     parts = out / "parts"
     deadline = time.time() + 60
@@ -222,45 +295,74 @@ def test_interrupted_study_resumes_to_the_same_table(built, tmp_path):
     n_parts = len(list(parts.glob("*.json")))
     assert 2 <= n_parts < study.n_cases, n_parts
     assert not (out / "results.csv").exists()
-    again = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    again = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     assert again.returncode == 1 and "--resume" in again.stderr, again.stderr
-    resumed = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True)
+    resumed = subprocess.run(
+        [*cmd, "--resume"], env=env, capture_output=True, text=True, check=False
+    )
     assert resumed.returncode == 0, resumed.stderr
     assert f"ran {study.n_cases - n_parts} now" in resumed.stderr, resumed.stderr
     assert csv_bytes(out) == csv_bytes(tmp_path / "whole")
     # A changed study is not resumed into the same folder.
     write(tmp_path, text.replace("seed = 11", "seed = 12"))
-    bad = subprocess.run(cmd + ["--resume"], env=env, capture_output=True, text=True)
+    bad = subprocess.run([*cmd, "--resume"], env=env, capture_output=True, text=True, check=False)
     assert bad.returncode == 1 and "another study" in bad.stderr, bad.stderr
 
 
 BAD = [
-    ('set = "controller.omega"', 'set = "controller.omgea"', "vary[0] (omega).set",
-     "unknown parameter"),
+    (
+        'set = "controller.omega"',
+        'set = "controller.omgea"',
+        "vary[0] (omega).set",
+        "unknown parameter",
+    ),
     ('set = "controller.omega"', 'set = "ctrl.omega"', "vary[0] (omega).set", "no FMU instance"),
     ('set = "controller.omega"', 'set = "plant.x_p"', "vary[0] (omega).set", "not a parameter"),
-    ('distribution = "normal"', 'distribution = "gauss"', "vary[1] (mass).distribution",
-     "unknown distribution"),
-    ('std = 0.1', 'std = -0.1', "vary[1] (mass).distribution", "must be > 0"),
-    ('std = 0.1', 'std = "wide"', "vary[1] (mass).std", "must be a number"),
-    ('mean = 1.0\nstd = 0.1', 'mean = 1.0\nstd = 0.1\nlow = 0.5', "vary[1] (mass).low",
-     "not an argument of normal"),
+    (
+        'distribution = "normal"',
+        'distribution = "gauss"',
+        "vary[1] (mass).distribution",
+        "unknown distribution",
+    ),
+    ("std = 0.1", "std = -0.1", "vary[1] (mass).distribution", "must be > 0"),
+    ("std = 0.1", 'std = "wide"', "vary[1] (mass).std", "must be a number"),
+    (
+        "mean = 1.0\nstd = 0.1",
+        "mean = 1.0\nstd = 0.1\nlow = 0.5",
+        "vary[1] (mass).low",
+        "not an argument of normal",
+    ),
     ("values = [8.0, 31.41592653589793]", "values = []", "vary[0] (omega).values", "empty grid"),
-    ("values = [8.0, 31.41592653589793]", 'values = [8.0, "fast"]', "vary[0] (omega).values",
-     "cannot set controller.omega (Real)"),
-    ("values = [8.0, 31.41592653589793]", "range = { start = 1, stop = 2, num = 0 }",
-     "vary[0] (omega).range.num", "empty grid"),
+    (
+        "values = [8.0, 31.41592653589793]",
+        'values = [8.0, "fast"]',
+        "vary[0] (omega).values",
+        "cannot set controller.omega (Real)",
+    ),
+    (
+        "values = [8.0, 31.41592653589793]",
+        "range = { start = 1, stop = 2, num = 0 }",
+        "vary[0] (omega).range.num",
+        "empty grid",
+    ),
     ("seed = 11", "seed = 1.5", "seed", "must be an integer"),
     ("seed = 11", "", "seed", "random quantities need a seed"),
     ("format = 1", "format = 9", "format", "unsupported study format 9"),
-    ('error = ["controller.e"]', 'error = ["controller.err"]', "metrics.error", "unknown parameter"),
-    ("stop = 0.2", "stop = 0.2\nstep = \"x\"", "experiment.step", "a number"),
+    (
+        'error = ["controller.e"]',
+        'error = ["controller.err"]',
+        "metrics.error",
+        "unknown parameter",
+    ),
+    ("stop = 0.2", 'stop = 0.2\nstep = "x"', "experiment.step", "a number"),
     ("[metrics]", "[metrics]\nfoo = 1", "metrics.foo", "unknown key"),
 ]
 
 
 @pytest.mark.parametrize("old,new,key,message", BAD, ids=[b[2] + ":" + b[3] for b in BAD])
-def test_bad_study_files_fail_before_any_run_naming_the_key(built, tmp_path, old, new, key, message):
+def test_bad_study_files_fail_before_any_run_naming_the_key(
+    built, tmp_path, old, new, key, message
+):
     assert old in SMALL
     path = write(tmp_path, SMALL.replace(old, new, 1))
     with pytest.raises(spec.StudyError) as e:
@@ -271,17 +373,31 @@ def test_bad_study_files_fail_before_any_run_naming_the_key(built, tmp_path, old
 
 def test_bad_study_file_through_the_command(built, tmp_path):
     path = write(tmp_path, SMALL.replace('set = "controller.omega"', 'set = "controller.omgea"'))
-    r = subprocess.run([sys.executable, "-m", "study", "run", str(path), "--out",
-                        str(tmp_path / "o"), "--serial"], env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "study", "run", str(path), "--out", str(tmp_path / "o"), "--serial"],
+        env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert r.returncode == 1
     assert "vary[0] (omega).set: controller.omgea: unknown parameter" in r.stderr, r.stderr
     assert not (tmp_path / "o").exists()
-    h = subprocess.run([sys.executable, "-m", "study", "--help"], env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
-                       capture_output=True, text=True)
+    h = subprocess.run(
+        [sys.executable, "-m", "study", "--help"],
+        env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert h.returncode == 0 and "study run" in h.stdout and "studies/README.md" in h.stdout
-    h = subprocess.run([sys.executable, "-m", "study", "run", "--help"], env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
-                       capture_output=True, text=True)
+    h = subprocess.run(
+        [sys.executable, "-m", "study", "run", "--help"],
+        env=dict(os.environ, PYTHONPATH=str(PYTHON_DIR)),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert "--scheduler" in h.stdout and "--resume" in h.stdout
 
 

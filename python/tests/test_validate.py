@@ -6,4 +6,5 @@ from fmpy.validation import validate_fmu
 def test_model_description_is_valid(any_fmu):
     problems = validate_fmu(str(any_fmu))
     assert problems == [], f"{any_fmu.name}: {len(problems)} problem(s):\n" + "\n".join(
-        f"  - {p}" for p in problems)
+        f"  - {p}" for p in problems
+    )
