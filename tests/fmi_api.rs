@@ -151,15 +151,21 @@ fn instantiate_refuses_wrong_guid_model_exchange_missing_name_and_callbacks() {
             &["GUID", &other_guid],
         );
 
+        // fmuType ModelExchange: an instance where the description declares <ModelExchange>,
+        // NULL with a reason where it does not.
         let (made, log) =
             raw_instantiate(&fmu, Some("me"), ffi::fmi2ModelExchange, Some(&guid), true);
-        assert!(!made, "{which:?}: fmuType ModelExchange must give NULL");
-        expect_logged(
-            &log,
-            Status::Error,
-            "fmi2Instantiate",
-            &["fmuType", "co-simulation"],
-        );
+        if fmu.model_description().model_exchange.is_some() {
+            assert!(made, "{which:?}: fmuType ModelExchange refused: {log:?}");
+        } else {
+            assert!(!made, "{which:?}: fmuType ModelExchange must give NULL");
+            expect_logged(
+                &log,
+                Status::Error,
+                "fmi2Instantiate",
+                &["fmuType", "co-simulation"],
+            );
+        }
 
         let (made, log) = raw_instantiate(&fmu, Some("bad type"), 7, Some(&guid), true);
         assert!(!made);

@@ -1,6 +1,7 @@
 //! The shipped binaries of every platform in `dist/*.fmu`, tested as binaries (issues 13, 17):
 //!
-//! * each library exports exactly the 34 fmi2 functions of FMI 2.0 co-simulation, whatever
+//! * each library exports exactly the 44 fmi2 functions of FMI 2.0 (common, Model Exchange
+//!   and co-simulation; an FMU without a Model Exchange face refuses fmi2ModelExchange), whatever
 //!   linker built it (ELF dynamic symbols, PE export table);
 //! * the Linux libraries (linux64, aarch64-linux) need at most glibc 2.17 and no libgcc_s;
 //!   the Windows DLLs import only DLLs of a stock Windows 10/11;
@@ -33,9 +34,9 @@ const FMUS: [&str; 4] = [
     "StewartController",
 ];
 
-/// The 34 functions of FMI 2.0 for co-simulation (fmi2Functions.h: the common functions and
-/// the co-simulation ones; no model-exchange functions).
-const FMI2_FUNCTIONS: [&str; 34] = [
+/// The 44 functions of FMI 2.0 (fmi2Functions.h: the common functions, the Model Exchange
+/// ones and the co-simulation ones).
+const FMI2_FUNCTIONS: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -61,6 +62,16 @@ const FMI2_FUNCTIONS: [&str; 34] = [
     "fmi2SerializeFMUstate",
     "fmi2DeSerializeFMUstate",
     "fmi2GetDirectionalDerivative",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
     "fmi2SetRealInputDerivatives",
     "fmi2GetRealOutputDerivatives",
     "fmi2DoStep",
@@ -275,7 +286,7 @@ fn every_library_exports_exactly_the_34_fmi2_functions() {
             assert_eq!(
                 exports,
                 expected_exports(),
-                "{id} {platform}: the exported symbols are not the 34 fmi2 functions"
+                "{id} {platform}: the exported symbols are not the 44 fmi2 functions"
             );
             checked.push(format!("{id}/{platform}"));
         }
@@ -284,7 +295,7 @@ fn every_library_exports_exactly_the_34_fmi2_functions() {
         checked.iter().filter(|c| c.ends_with("/linux64")).count() == 4,
         "every FMU has linux64"
     );
-    println!("exactly the 34 fmi2 functions: {}", checked.join(", "));
+    println!("exactly the 44 fmi2 functions: {}", checked.join(", "));
 }
 
 #[test]

@@ -52,8 +52,13 @@ pub struct Variable {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub kind: Kind,
-    /// For outputs: the names of the inputs it depends on directly (`Some(&[])`: none).
+    /// The Knowns it depends on directly (ModelStructure `dependencies`, `Some(&[])`: none):
+    /// for outputs and state derivatives, the inputs and (in Model Exchange) continuous
+    /// states it is a function of, by name.
     pub depends_on: Option<&'static [&'static str]>,
+    /// For a state derivative `der(x)`: the name of the continuous state `x` (the XML's
+    /// `derivative` attribute). The states of Model Exchange are these, in table order.
+    pub derivative_of: Option<&'static str>,
 }
 
 impl Variable {
@@ -78,6 +83,7 @@ impl Variable {
             initial,
             kind,
             depends_on: None,
+            derivative_of: None,
         }
     }
 
@@ -239,9 +245,17 @@ impl Variable {
         self
     }
 
-    /// The inputs an output depends on directly (ModelStructure `dependencies`).
-    pub const fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
-        self.depends_on = Some(inputs);
+    /// The Knowns (inputs, and continuous states in Model Exchange) an output or a state
+    /// derivative depends on directly (ModelStructure `dependencies`).
+    pub const fn depends_on(mut self, knowns: &'static [&'static str]) -> Self {
+        self.depends_on = Some(knowns);
+        self
+    }
+
+    /// Makes this variable the derivative of the continuous state `state` (a local
+    /// `der(state)`, FMI 2.0 §2.2.7 `derivative`).
+    pub const fn derivative_of(mut self, state: &'static str) -> Self {
+        self.derivative_of = Some(state);
         self
     }
 
@@ -291,6 +305,39 @@ pub struct ModelInfo {
     /// FMI 2.0 `variableNamingConvention="structured"` (array elements as `name[k]`);
     /// `false` is "flat".
     pub structured_names: bool,
+    /// The model has a Model Exchange face (`<ModelExchange>`, the [`crate::Model`]'s
+    /// continuous-time methods): its states are the variables that the `der(...)`
+    /// variables name ([`Variable::derivative_of`]).
+    pub model_exchange: bool,
+    /// Number of event indicators ([`crate::Model::event_indicators`]).
+    pub event_indicators: usize,
+}
+
+impl ModelInfo {
+    /// Value references of the continuous states, in the order of their derivatives.
+    pub fn state_references(&self) -> impl Iterator<Item = usize> + '_ {
+        self.variables.iter().filter_map(|d| {
+            let state = d.derivative_of?;
+            self.variables.iter().position(|v| v.name == state)
+        })
+    }
+
+    /// Value references of the state derivatives, in table order.
+    pub fn derivative_references(&self) -> impl Iterator<Item = usize> + '_ {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.derivative_of.is_some())
+            .map(|(vr, _)| vr)
+    }
+
+    /// Number of continuous states.
+    pub fn state_count(&self) -> usize {
+        self.variables
+            .iter()
+            .filter(|v| v.derivative_of.is_some())
+            .count()
+    }
 }
 
 /// Declares a variable table and an enum whose discriminants are the value references:

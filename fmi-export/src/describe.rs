@@ -43,8 +43,8 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
         .variables
         .iter()
         .enumerate()
-        .map(|(vr, v)| scalar_variable(vr as u32, v))
-        .collect::<Vec<_>>();
+        .map(|(vr, v)| scalar_variable(vr as u32, v, info.variables))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(md::ModelDescription {
         fmi_version: "2.0".into(),
         model_name: info.model_name.into(),
@@ -62,7 +62,15 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
             }
             .into(),
         ),
-        number_of_event_indicators: Some(0),
+        number_of_event_indicators: Some(info.event_indicators as u32),
+        model_exchange: info.model_exchange.then(|| md::ModelExchange {
+            model_identifier: info.model_identifier.into(),
+            completed_integrator_step_not_needed: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..Default::default()
+        }),
         co_simulation: Some(md::CoSimulation {
             model_identifier: info.model_identifier.into(),
             can_handle_variable_communication_step_size: true,
@@ -98,7 +106,23 @@ fn opt(s: &'static str) -> Option<String> {
     (!s.is_empty()).then(|| s.to_owned())
 }
 
-fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
+fn scalar_variable(
+    vr: u32,
+    v: &Variable,
+    variables: &[Variable],
+) -> Result<md::ScalarVariable, String> {
+    let derivative = match v.derivative_of {
+        Some(state) => Some(
+            variables
+                .iter()
+                .position(|s| s.name == state)
+                .map(|i| i as u32 + 1)
+                .ok_or_else(|| {
+                    format!("{} is the derivative of unknown variable {state}", v.name)
+                })?,
+        ),
+        None => None,
+    };
     let kind = match v.kind {
         Kind::Real {
             start,
@@ -118,7 +142,7 @@ fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
                 ..Default::default()
             },
             start,
-            derivative: None,
+            derivative,
             reinit: false,
         },
         Kind::Integer { start, min, max } => md::VariableKind::Integer {
@@ -145,7 +169,7 @@ fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
             start,
         },
     };
-    md::ScalarVariable {
+    Ok(md::ScalarVariable {
         name: v.name.into(),
         value_reference: vr,
         description: opt(v.description),
@@ -154,7 +178,7 @@ fn scalar_variable(vr: u32, v: &Variable) -> md::ScalarVariable {
         initial: v.initial,
         can_handle_multiple_set_per_time_instant: None,
         kind,
-    }
+    })
 }
 
 /// The units (with their display units) that the variables use, in catalogue order.
@@ -235,14 +259,18 @@ fn type_definitions(info: &ModelInfo) -> Vec<md::SimpleType> {
         .collect()
 }
 
-/// Outputs with their direct dependencies on inputs; InitialUnknowns: outputs and
-/// calculated parameters whose initial is approx or calculated (FMI 2.0 §2.2.8).
+/// Outputs and state derivatives with their direct dependencies; InitialUnknowns: outputs,
+/// state derivatives and calculated parameters whose initial is approx or calculated (FMI
+/// 2.0 §2.2.8).
 ///
-/// An initial unknown with declared input dependencies (`depends_on`) depends at
-/// initialisation on exactly those inputs and on the parameters, which are its Knowns there
-/// (initial exact); a calculated parameter depends on the parameters alone. So an importer
-/// sees no algebraic loop through an input that initialisation does not read. Without a
-/// declaration the dependencies stay unlisted (on every Known).
+/// An output's or derivative's declared dependencies (`depends_on`) are its Knowns in
+/// continuous-time and event mode: inputs and, for Model Exchange, continuous states (a
+/// co-simulation importer reads the inputs among them). At initialisation the Knowns are the
+/// inputs and the parameters (initial exact): an initial unknown with declared dependencies
+/// depends on exactly its declared inputs and the parameters; a calculated parameter on the
+/// parameters alone. So an importer sees no algebraic loop through an input that
+/// initialisation does not read. Without a declaration the dependencies stay unlisted (on
+/// every Known).
 fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String> {
     let index_of = |name: &str| {
         variables
@@ -250,19 +278,23 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
             .position(|v| v.name == name)
             .map(|i| i as u32 + 1)
     };
-    let inputs_of = |v: &Variable| -> Result<Option<Vec<u32>>, String> {
+    let knowns_of = |v: &Variable| -> Result<Option<Vec<u32>>, String> {
         v.depends_on
             .map(|names| {
-                names
+                let mut d = names
                     .iter()
                     .map(|n| {
                         index_of(n)
                             .ok_or_else(|| format!("{}: depends on unknown variable {n}", v.name))
                     })
-                    .collect::<Result<Vec<_>, _>>()
+                    .collect::<Result<Vec<_>, _>>()?;
+                d.sort_unstable();
+                d.dedup();
+                Ok(d)
             })
             .transpose()
     };
+    let is_input = |index: &u32| variables[*index as usize - 1].causality == Causality::Input;
     let parameters: Vec<u32> = variables
         .iter()
         .enumerate()
@@ -271,42 +303,44 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
         .collect();
     let dependent =
         |d: &Vec<u32>| (!d.is_empty()).then(|| vec![md::DependencyKind::Dependent; d.len()]);
+    let unknown = |index: u32, dependencies: Option<Vec<u32>>| md::Unknown {
+        index,
+        dependencies_kind: dependencies.as_ref().and_then(dependent),
+        dependencies,
+    };
     let mut outputs = Vec::new();
+    let mut derivatives = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in variables.iter().enumerate() {
         let index = i as u32 + 1;
-        let inputs = inputs_of(v)?;
+        let knowns = knowns_of(v)?;
+        let derivative = v.derivative_of.is_some();
         if v.causality == Causality::Output {
-            let dependencies_kind = inputs.as_ref().and_then(dependent);
-            outputs.push(md::Unknown {
-                index,
-                dependencies: inputs.clone(),
-                dependencies_kind,
-            });
+            outputs.push(unknown(index, knowns.clone()));
+        }
+        if derivative {
+            derivatives.push(unknown(index, knowns.clone()));
         }
         let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
-        let at_init = match v.causality {
-            Causality::Output => inputs.map(|mut d| {
+        let at_init = if v.causality == Causality::Output || derivative {
+            knowns.map(|d| {
+                let mut d: Vec<u32> = d.into_iter().filter(is_input).collect();
                 d.extend(&parameters);
                 d.sort_unstable();
-                d.dedup();
                 d
-            }),
-            Causality::CalculatedParameter => Some(parameters.clone()),
-            _ => continue,
+            })
+        } else if v.causality == Causality::CalculatedParameter {
+            Some(parameters.clone())
+        } else {
+            continue;
         };
         if calculated {
-            let dependencies_kind = at_init.as_ref().and_then(dependent);
-            initial_unknowns.push(md::Unknown {
-                index,
-                dependencies: at_init,
-                dependencies_kind,
-            });
+            initial_unknowns.push(unknown(index, at_init));
         }
     }
     Ok(md::ModelStructure {
         outputs,
-        derivatives: Vec::new(),
+        derivatives,
         initial_unknowns,
     })
 }

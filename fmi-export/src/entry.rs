@@ -26,7 +26,7 @@
 //!   callable for the life of the instance.
 
 use crate::ffi::*;
-use crate::instance::{Instance, Snapshot};
+use crate::instance::{Instance, Interface, Snapshot};
 use crate::logger::Logger;
 use crate::machine::Call;
 use crate::model::Model;
@@ -34,6 +34,9 @@ use std::collections::HashSet;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
+
+mod exchange;
+pub use exchange::*;
 
 /// Addresses of the live instances of every model in this library.
 static LIVE: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
@@ -185,12 +188,21 @@ pub unsafe fn instantiate<M: Model>(
             return refuse("instanceName is null or empty".into());
         };
         let _ = name;
-        if fmu_type != FMI2_CO_SIMULATION {
-            return refuse(format!(
-                "fmuType {fmu_type} is not supported: {} is a co-simulation FMU only",
-                info.model_identifier
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE if info.model_exchange => Interface::ModelExchange,
+            FMI2_MODEL_EXCHANGE => {
+                return refuse(format!(
+                    "fmuType fmi2ModelExchange is not supported: {} is a co-simulation FMU only",
+                    info.model_identifier
+                ))
+            }
+            other => {
+                return refuse(format!(
+                    "fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ))
+            }
+        };
         let own = match crate::describe::guid(info) {
             Ok(g) => g,
             Err(e) => return refuse(format!("the model's declarations are inconsistent: {e}")),
@@ -200,7 +212,7 @@ pub unsafe fn instantiate<M: Model>(
             Some(g) => return refuse(format!("GUID {g} does not match this binary's {own}: the modelDescription.xml belongs to another build")),
             None => return refuse("GUID is null".into()),
         }
-        let inst = Box::new(Instance::<M>::new(logger));
+        let inst = Box::new(Instance::<M>::with_interface(logger, interface));
         let p = Box::into_raw(inst);
         live_insert(p as usize);
         p as fmi2Component

@@ -58,6 +58,18 @@ pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) 
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
 pub type fmi2StepFinished = Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>;
 
+/// `fmi2EventInfo` (`fmi2NewDiscreteStates`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct fmi2EventInfo {
+    pub new_discrete_states_needed: fmi2Boolean,
+    pub terminate_simulation: fmi2Boolean,
+    pub nominals_of_continuous_states_changed: fmi2Boolean,
+    pub values_of_continuous_states_changed: fmi2Boolean,
+    pub next_event_time_defined: fmi2Boolean,
+    pub next_event_time: fmi2Real,
+}
+
 /// `fmi2CallbackFunctions`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]

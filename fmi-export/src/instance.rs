@@ -12,9 +12,34 @@ use model_description::{Causality, Initial, Variability};
 use std::collections::HashSet;
 use std::ffi::CString;
 
+mod exchange;
+
 /// The serialized-state format: magic and version (bump on any layout change).
 const STATE_MAGIC: &[u8; 4] = b"SFMU";
-const STATE_VERSION: u32 = 3;
+const STATE_VERSION: u32 = 4;
+
+/// The interface an instance was instantiated for (`fmi2Type`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+impl Interface {
+    fn code(self) -> u32 {
+        match self {
+            Interface::ModelExchange => 0,
+            Interface::CoSimulation => 1,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        }
+    }
+}
 
 /// Everything an FMU state restores.
 #[derive(Clone, Debug)]
@@ -38,6 +63,7 @@ pub struct Experiment {
 
 /// An FMU instance of model `M`.
 pub struct Instance<M: Model> {
+    interface: Interface,
     pub(crate) logger: Logger,
     categories: Vec<&'static str>,
     pub(crate) phase: Phase,
@@ -74,8 +100,13 @@ enum Saved {
 pub type Status = fmi2Status;
 
 impl<M: Model> Instance<M> {
-    /// A freshly instantiated FMU.
+    /// A freshly instantiated co-simulation FMU.
     pub fn new(logger: Logger) -> Self {
+        Self::with_interface(logger, Interface::CoSimulation)
+    }
+
+    /// A freshly instantiated FMU of the given interface.
+    pub fn with_interface(logger: Logger, interface: Interface) -> Self {
         let info = M::info();
         let store = Store::new(info.variables);
         let model = M::new(&store);
@@ -85,6 +116,7 @@ impl<M: Model> Instance<M> {
             .map(|c| c.0)
             .collect();
         Instance {
+            interface,
             logger,
             categories,
             phase: Phase::Instantiated,
@@ -103,6 +135,24 @@ impl<M: Model> Instance<M> {
             spare_model: None,
             spare_store: None,
         }
+    }
+
+    /// True when `phase` is a state of this instance's interface.
+    fn interface_has(&self, phase: Phase) -> bool {
+        let model_exchange = matches!(phase, Phase::EventMode | Phase::ContinuousTimeMode);
+        let co_simulation = matches!(
+            phase,
+            Phase::StepComplete | Phase::StepInProgress | Phase::StepFailed | Phase::StepCanceled
+        );
+        match self.interface {
+            Interface::ModelExchange => !co_simulation,
+            Interface::CoSimulation => !model_exchange,
+        }
+    }
+
+    /// The interface this instance was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// The variable table.
@@ -302,7 +352,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.refresh(F) {
             return s;
         }
-        self.phase = Phase::StepComplete;
+        self.phase = match self.interface {
+            Interface::CoSimulation => Phase::StepComplete,
+            // FMI 2.0 §3.2.3: initialization is left into event mode.
+            Interface::ModelExchange => Phase::EventMode,
+        };
         self.time = self.experiment.start_time;
         self.last_successful_time = self.time;
         fmi2Status::OK
@@ -420,10 +474,16 @@ impl<M: Model> Instance<M> {
             Phase::InitializationMode => {
                 not_constant && (input || v.initial == Some(Initial::Exact))
             }
-            Phase::StepComplete => {
+            Phase::StepComplete | Phase::EventMode => {
                 input
                     || (v.causality == Causality::Parameter
                         && v.variability == Variability::Tunable)
+            }
+            // Between events only continuous-time Real inputs change (FMI 2.0 §3.2.3).
+            Phase::ContinuousTimeMode => {
+                input
+                    && v.variability == Variability::Continuous
+                    && matches!(v.kind, Kind::Real { .. })
             }
             _ => false,
         }
@@ -881,6 +941,7 @@ impl<M: Model> Instance<M> {
         w.u32(STATE_VERSION);
         w.str(info.model_identifier);
         w.str(&crate::describe::guid(info).unwrap_or_default());
+        w.u32(self.interface.code());
         w.u32(s.phase.code());
         w.f64(s.time);
         w.f64(s.experiment.tolerance.unwrap_or(f64::NAN));
@@ -924,8 +985,17 @@ impl<M: Model> Instance<M> {
                 info.model_identifier
             ));
         }
+        let interface = r.u32()?;
+        if interface != self.interface.code() {
+            return Err(format!(
+                "the state was taken from an instance of the other interface, not {}",
+                self.interface.name()
+            ));
+        }
         let code = r.u32()?;
-        let phase = Phase::from_code(code).ok_or_else(|| format!("invalid state code {code}"))?;
+        let phase = Phase::from_code(code)
+            .filter(|p| self.interface_has(*p))
+            .ok_or_else(|| format!("invalid state code {code}"))?;
         let time = r.f64()?;
         let tolerance = Some(r.f64()?).filter(|t| !t.is_nan());
         let start_time = r.f64()?;

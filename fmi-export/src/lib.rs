@@ -1,4 +1,5 @@
-//! The FMI 2.0 co-simulation export layer shared by both FMUs.
+//! The FMI 2.0 export layer shared by the FMUs: co-simulation, and Model Exchange for the
+//! models that declare it (`ModelInfo::model_exchange`).
 //!
 //! Three layers, as in the reference implementations: [`export_fmu!`] emits one-line
 //! `extern "C"` stubs; [`entry`] turns raw pointers into checked slices, catches panics and
@@ -20,11 +21,12 @@ pub mod store;
 pub mod units;
 
 pub use decl::{BaseType, DefaultExperiment, EnumerationType, Kind, ModelInfo, Variable};
-pub use model::{Context, Model, OutputFailure, StepFailure};
+pub use model::{Context, DiscreteUpdate, Model, OutputFailure, StepFailure};
 pub use model_description::{Causality, Initial, Variability};
 pub use store::Store;
 
-/// Emits the FMI 2.0 co-simulation C API for the model type `$model`. Only with the crate
+/// Emits the FMI 2.0 C API (all 44 functions: the common ones, Model Exchange's and
+/// co-simulation's) for the model type `$model`. Only with the crate
 /// feature `export` of the crate that invokes it, so that two FMU crates can be linked
 /// into one Rust program (the packager) without clashing symbols.
 #[macro_export]
@@ -294,6 +296,74 @@ macro_rules! export_fmu {
                 v: *mut fmi2Boolean,
             ) -> fmi2Status {
                 e::get_boolean_status::<M>(c, k, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                e::enter_event_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                e::new_discrete_states::<M>(c, info)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                e::enter_continuous_time_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                e::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                e::set_time::<M>(c, t)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                e::set_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                e::get_derivatives::<M>(c, dx, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                e::get_event_indicators::<M>(c, z, ni)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                e::get_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                e::get_nominals_of_continuous_states::<M>(c, x, nx)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStringStatus(

@@ -1,5 +1,7 @@
-//! The co-simulation state machine of FMI 2.0 (§4.2.4, Fig. 10): which function may be
-//! called in which state. One bit per state, one mask per function.
+//! The state machines of FMI 2.0, co-simulation (§4.2.4, Fig. 10) and Model Exchange
+//! (§3.2.3, Fig. 6): which function may be called in which state. One bit per state, one
+//! mask per function; an instance is in the states of its own interface only, so a function
+//! of the other interface is refused by the same masks.
 
 /// The states of a co-simulation slave.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -13,6 +15,10 @@ pub enum Phase {
     Terminated = 1 << 6,
     Error = 1 << 7,
     Fatal = 1 << 8,
+    /// Model Exchange: discrete states may change (after initialization, at events).
+    EventMode = 1 << 9,
+    /// Model Exchange: between events, relations frozen, the importer integrates.
+    ContinuousTimeMode = 1 << 10,
 }
 
 impl Phase {
@@ -32,6 +38,8 @@ impl Phase {
             StepCanceled,
             Terminated,
             Error,
+            EventMode,
+            ContinuousTimeMode,
         ]
         .into_iter()
         .find(|p| p.code() == code)
@@ -49,6 +57,8 @@ impl Phase {
             Phase::Terminated => "terminated",
             Phase::Error => "error",
             Phase::Fatal => "fatal",
+            Phase::EventMode => "eventMode",
+            Phase::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 }
@@ -61,6 +71,8 @@ const SF: u32 = Phase::StepFailed as u32;
 const SCL: u32 = Phase::StepCanceled as u32;
 const T: u32 = Phase::Terminated as u32;
 const E: u32 = Phase::Error as u32;
+const EM: u32 = Phase::EventMode as u32;
+const CTM: u32 = Phase::ContinuousTimeMode as u32;
 
 /// The functions whose call is guarded, with the states that allow them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -84,29 +96,49 @@ pub enum Call {
     CancelStep,
     GetStatus,
     FreeInstance,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
 }
 
 impl Call {
     /// The states in which the standard allows this call.
     pub fn allowed(self) -> u32 {
         match self {
-            Call::SetDebugLogging => I | IM | SC | SIP | SF | SCL | T | E,
+            Call::SetDebugLogging => I | IM | EM | CTM | SC | SIP | SF | SCL | T | E,
             Call::SetupExperiment | Call::EnterInitializationMode => I,
             Call::ExitInitializationMode => IM,
-            Call::Terminate => SC | SF,
-            Call::Reset => I | IM | SC | SF | SCL | T | E,
+            Call::Terminate => EM | CTM | SC | SF,
+            Call::Reset => I | IM | EM | CTM | SC | SF | SCL | T | E,
             // Freeing must always be possible, or a host could not release a broken instance.
             Call::FreeInstance => u32::MAX,
-            Call::Get | Call::GetDirectionalDerivative => IM | SC | SF | SCL | T | E,
-            Call::Set | Call::SetRealInputDerivatives => I | IM | SC,
+            Call::Get | Call::GetDirectionalDerivative => IM | EM | CTM | SC | SF | SCL | T | E,
+            // Which variables may be set in which state: Instance::settable.
+            Call::Set => I | IM | EM | CTM | SC,
+            Call::SetRealInputDerivatives => I | IM | SC,
             Call::GetFmuState
             | Call::SetFmuState
             | Call::FreeFmuState
-            | Call::SerializeFmuState => I | IM | SC | SF | SCL | T | E,
+            | Call::SerializeFmuState => I | IM | EM | CTM | SC | SF | SCL | T | E,
             Call::GetRealOutputDerivatives => SC | SF | SCL | T | E,
             Call::DoStep => SC,
             Call::CancelStep => SIP,
             Call::GetStatus => SC | SIP | SF | T,
+            Call::SetTime => EM | CTM,
+            Call::SetContinuousStates => CTM,
+            Call::GetDerivatives => EM | CTM | T | E,
+            Call::GetEventIndicators | Call::GetContinuousStates => IM | EM | CTM | T | E,
+            Call::GetNominalsOfContinuousStates => I | EM | CTM | T | E,
+            Call::EnterEventMode => EM | CTM,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EM,
+            Call::CompletedIntegratorStep => CTM,
         }
     }
 
@@ -155,6 +187,37 @@ mod tests {
         assert!(Call::Get.allowed_in(Phase::Error));
         assert!(!Call::Set.allowed_in(Phase::Error));
         assert!(!Call::ExitInitializationMode.allowed_in(Phase::Error));
+    }
+
+    #[test]
+    fn model_exchange_calls_follow_figure_6() {
+        // States are set only between events; the event iteration only in event mode.
+        assert!(Call::SetContinuousStates.allowed_in(Phase::ContinuousTimeMode));
+        assert!(!Call::SetContinuousStates.allowed_in(Phase::EventMode));
+        assert!(Call::NewDiscreteStates.allowed_in(Phase::EventMode));
+        assert!(!Call::NewDiscreteStates.allowed_in(Phase::ContinuousTimeMode));
+        assert!(!Call::CompletedIntegratorStep.allowed_in(Phase::EventMode));
+        assert!(!Call::GetDerivatives.allowed_in(Phase::InitializationMode));
+        assert!(Call::GetContinuousStates.allowed_in(Phase::InitializationMode));
+        assert!(Call::GetNominalsOfContinuousStates.allowed_in(Phase::Instantiated));
+        // No Model Exchange call in a co-simulation state, no step in a Model Exchange one.
+        for c in [
+            Call::SetTime,
+            Call::SetContinuousStates,
+            Call::GetDerivatives,
+            Call::EnterEventMode,
+            Call::NewDiscreteStates,
+            Call::EnterContinuousTimeMode,
+            Call::CompletedIntegratorStep,
+        ] {
+            assert!(!c.allowed_in(Phase::StepComplete), "{c:?} in stepComplete");
+        }
+        for p in [Phase::EventMode, Phase::ContinuousTimeMode] {
+            assert!(!Call::DoStep.allowed_in(p));
+            assert!(!Call::SetRealInputDerivatives.allowed_in(p));
+            assert!(!Call::GetRealOutputDerivatives.allowed_in(p));
+            assert!(!Call::GetStatus.allowed_in(p));
+        }
     }
 
     #[test]

@@ -59,6 +59,64 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// A copy of `self` with the state read back from [`Model::write_state`]'s bytes.
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String>;
+
+    // ---- Model Exchange (FMI 2.0 §3), for models with `ModelInfo::model_exchange` ---------
+    //
+    // The continuous states are the variables the `der(...)` declarations name
+    // ([`ModelInfo::state_references`]), in that order; the instance checks every length,
+    // every value for finiteness and the call order before it calls these.
+
+    /// Writes the continuous states into `x`.
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Takes finite continuous states from the importer's integrator (trial states included).
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    /// The state derivatives at the current states, the inputs in `store` and `time`: a
+    /// function of those alone, whatever was evaluated before. `Err(Discard)` for a state
+    /// outside the model's domain (the importer then tries a smaller step).
+    fn derivatives(
+        &self,
+        _store: &Store,
+        _time: f64,
+        _dx: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        Err(OutputFailure::Refused(
+            "this model has no Model Exchange face".into(),
+        ))
+    }
+
+    /// The event indicators (`ModelInfo::event_indicators` of them): a state event where one
+    /// changes sign.
+    fn event_indicators(
+        &self,
+        _store: &Store,
+        _time: f64,
+        _z: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        Ok(())
+    }
+
+    /// Event mode (`fmi2NewDiscreteStates`): the discrete states from the continuous states,
+    /// inputs and time; what changed and the next time event.
+    fn update_discrete_states(
+        &mut self,
+        _store: &mut Store,
+        _ctx: &Context,
+        _time: f64,
+    ) -> Result<DiscreteUpdate, String> {
+        Ok(DiscreteUpdate::default())
+    }
+}
+
+/// What an event-mode update ([`Model::update_discrete_states`]) tells the importer
+/// (`fmi2EventInfo`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiscreteUpdate {
+    /// The continuous states jumped (the importer reads them again).
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if one is scheduled.
+    pub next_event_time: Option<f64>,
 }
 
 /// Why [`Model::update_outputs`] could not compute the outputs.

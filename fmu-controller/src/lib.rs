@@ -39,6 +39,8 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: false,
+        model_exchange: false,
+        event_indicators: 0,
     })
 }
 

@@ -1,13 +1,17 @@
 //! `HydraulicServo.fmu`: the 8-state electrohydraulic servo of `plant.md` (paper eqs. 1–8,
-//! 16, 17a–h) as an FMI 2.0 co-simulation unit. The physics lives in `servo-physics`, the
+//! 16, 17a–h) as an FMI 2.0 unit with two faces: Model Exchange (the importer integrates
+//! [`Plant::derivatives`]) and co-simulation (`fmi2DoStep` integrates the same derivatives
+//! with the project's Rosenbrock method). The physics lives in `servo-physics`, the
 //! integrator in `ode`, the FMI plumbing in `fmi-export`; this crate holds the variable
-//! table, the step and the state.
+//! table, the step, the event indicators and the state.
 
 pub mod condensed;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
+use fmi_export::{
+    Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
+};
 use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
@@ -15,7 +19,7 @@ use servo_physics::actuator::Actuator;
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 use std::sync::OnceLock;
-use variables::{PARAM_BASE, V};
+use variables::{EVENT_INDICATORS, PARAM_BASE, V};
 
 /// The plant FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -39,6 +43,8 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: false,
+        model_exchange: true,
+        event_indicators: EVENT_INDICATORS,
     })
 }
 
@@ -141,6 +147,9 @@ pub struct HydraulicServo {
     solver: Solver,
     /// The chambers' excursions beyond the model's validity at the last step's end.
     validity: Validity,
+    /// The discrete output `cavitating`: the state's flag at the last event (in Model
+    /// Exchange) or communication point (in co-simulation), held in between.
+    cavitating: bool,
 }
 
 impl HydraulicServo {
@@ -170,6 +179,7 @@ impl Model for HydraulicServo {
             ports: PortPressures::default(),
             solver: solver(tolerances(store.real(V::TOLERANCE), &params.actuator)),
             validity: Validity::default(),
+            cavitating: false,
         }
     }
 
@@ -206,17 +216,24 @@ impl Model for HydraulicServo {
         store.set_real(V::TOLERANCE_IN_USE, rtol);
         self.solver = solver(tolerances(rtol, &p.actuator));
         self.validity = Validity::default();
+        self.cavitating = self.at_x.cavitating;
         store.set_real(V::K_1, plant.k_1());
         store.set_real(V::I_HOLD, eq.i_hold);
         self.update_outputs(store, 0.0).map_err(|e| e.to_string())
     }
 
-    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), OutputFailure> {
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
         let x = &self.x;
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).
         let mut ports = self.ports;
         let (p_p, p_r) = self.plant.port_outputs(x, store.real(V::I_V), &mut ports);
+        // The variables der(x): exactly what fmi2GetDerivatives returns.
+        let mut dx = [0.0; N_STATES];
+        self.derivatives(store, time, &mut dx)?;
+        for (vr, d) in (V::DER_P_1 as usize..).zip(dx) {
+            store.set_real(vr, d);
+        }
         let out = &self.at_x;
         let states = [
             (V::P_1, plant::P_1),
@@ -239,7 +256,7 @@ impl Model for HydraulicServo {
         store.set_real(V::F_FR, out.f_fr);
         store.set_real(V::PHI, out.phi);
         store.set_real(V::Y_TIP, out.y_tip);
-        store.set_boolean(V::CAVITATING, out.cavitating);
+        store.set_boolean(V::CAVITATING, self.cavitating);
         Ok(())
     }
 
@@ -272,6 +289,7 @@ impl Model for HydraulicServo {
             self.at_x = self.plant.state_outputs(&x);
             self.ports = ports;
         }
+        self.cavitating = self.at_x.cavitating;
         self.report_cavitation(ctx, time);
         result.map_err(|e| StepFailure {
             t_reached: e.time(),
@@ -284,6 +302,7 @@ impl Model for HydraulicServo {
         w.f64s(&self.ports.to_words());
         w.bool(self.validity.cavitating);
         w.bool(self.validity.negative);
+        w.bool(self.cavitating);
         w.f64s(&self.solver.state().to_words());
     }
 
@@ -294,6 +313,7 @@ impl Model for HydraulicServo {
             cavitating: r.bool()?,
             negative: r.bool()?,
         };
+        let cavitating = r.bool()?;
         let solver_state = SolverState::from_words(r.f64s()?)?;
         // The port models' slopes may be anything: a non-finite prediction falls back to the
         // solver's own start.
@@ -319,7 +339,60 @@ impl Model for HydraulicServo {
             ports,
             solver,
             validity,
+            cavitating,
         })
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.x.as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x = State::from_column_slice(x);
+        self.at_x = self.plant.state_outputs(&self.x);
+    }
+
+    /// [`Plant::derivatives`] at the states and i_v. The port solve starts from the port
+    /// pressures of the last step or initialization (a fixed guess between calls, so the
+    /// result depends on the states and i_v alone) and converges to the same root from any.
+    fn derivatives(&self, store: &Store, _time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
+        let mut ports = self.ports;
+        let d = self
+            .plant
+            .derivatives(&self.x, store.real(V::I_V), &mut ports);
+        dx.copy_from_slice(d.as_slice());
+        Ok(())
+    }
+
+    /// The end stops (x_p = 0 and x_p = stroke: contact begins or ends) and the chambers'
+    /// cavitation (p_1, p_2 = p_cavitation: the `cavitating` flag changes).
+    fn event_indicators(
+        &self,
+        _store: &Store,
+        _time: f64,
+        z: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let a = &self.plant.params.actuator;
+        let indicators: [f64; EVENT_INDICATORS] = [
+            self.x[plant::X_P],
+            a.stroke - self.x[plant::X_P],
+            self.x[plant::P_1] - a.p_cavitation,
+            self.x[plant::P_2] - a.p_cavitation,
+        ];
+        z.copy_from_slice(&indicators);
+        Ok(())
+    }
+
+    /// The `cavitating` flag follows the chambers (logged as in co-simulation).
+    fn update_discrete_states(
+        &mut self,
+        _store: &mut Store,
+        ctx: &Context,
+        time: f64,
+    ) -> Result<DiscreteUpdate, String> {
+        self.cavitating = self.at_x.cavitating;
+        self.report_cavitation(ctx, time);
+        Ok(DiscreteUpdate::default())
     }
 }
 

@@ -25,6 +25,7 @@ fn slope_offsets(blob: &[u8]) -> Vec<usize> {
     r.u32().unwrap(); // version
     r.str().unwrap(); // model identifier
     r.str().unwrap(); // GUID
+    r.u32().unwrap(); // interface
     r.u32().unwrap(); // phase
     r.f64s::<5>().unwrap(); // time, tolerance, start, stop, last successful time
     r.bool().unwrap(); // dirty

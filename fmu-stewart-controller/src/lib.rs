@@ -36,6 +36,8 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: true,
+        model_exchange: false,
+        event_indicators: 0,
     })
 }
 

@@ -18,6 +18,7 @@ pub struct ModelDescription {
     pub generation_date_and_time: Option<String>,
     pub variable_naming_convention: Option<String>,
     pub number_of_event_indicators: Option<u32>,
+    pub model_exchange: Option<ModelExchange>,
     pub co_simulation: Option<CoSimulation>,
     pub unit_definitions: Vec<Unit>,
     pub type_definitions: Vec<SimpleType>,
@@ -25,6 +26,19 @@ pub struct ModelDescription {
     pub default_experiment: Option<DefaultExperiment>,
     pub model_variables: Vec<ScalarVariable>,
     pub model_structure: ModelStructure,
+}
+
+/// `<ModelExchange>` and its capability flags (FMI 2.0 §3.3.1). Flags default to false.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelExchange {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
 }
 
 /// `<CoSimulation>` and its capability flags (FMI 2.0 §4.3.1). Flags default to false.

@@ -1,8 +1,7 @@
 //! Reads an FMI 2.0 `modelDescription.xml` into a [`ModelDescription`].
 //!
 //! The document is first parsed into a small element tree (checking well-formedness), which is
-//! then mapped onto the data model. Elements the model does not hold (`ModelExchange`,
-//! `SourceFiles`, `Annotations`, `VendorAnnotations`, ...) and unknown attributes are ignored.
+//! then mapped onto the data model. Elements the model does not hold (`SourceFiles`, `Annotations`, `VendorAnnotations`, ...) and unknown attributes are ignored.
 //! Missing required attributes (per `fmi2ModelDescription.xsd`), unparseable values and
 //! unknown enumeration values (causality, variability, initial, dependenciesKind) are errors.
 
@@ -305,6 +304,9 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
         number_of_event_indicators: root.uint("numberOfEventIndicators")?,
         ..Default::default()
     };
+    if let Some(me) = root.child("ModelExchange") {
+        md.model_exchange = Some(read_model_exchange(me)?);
+    }
     if let Some(cs) = root.child("CoSimulation") {
         md.co_simulation = Some(read_co_simulation(cs)?);
     }
@@ -361,6 +363,19 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
         };
     }
     Ok(md)
+}
+
+fn read_model_exchange(e: &Element) -> Result<ModelExchange, ReadError> {
+    Ok(ModelExchange {
+        model_identifier: e.required("modelIdentifier")?.to_string(),
+        needs_execution_tool: e.flag("needsExecutionTool")?,
+        completed_integrator_step_not_needed: e.flag("completedIntegratorStepNotNeeded")?,
+        can_be_instantiated_only_once_per_process: e.flag("canBeInstantiatedOnlyOncePerProcess")?,
+        can_not_use_memory_management_functions: e.flag("canNotUseMemoryManagementFunctions")?,
+        can_get_and_set_fmu_state: e.flag("canGetAndSetFMUstate")?,
+        can_serialize_fmu_state: e.flag("canSerializeFMUstate")?,
+        provides_directional_derivative: e.flag("providesDirectionalDerivative")?,
+    })
 }
 
 fn read_co_simulation(e: &Element) -> Result<CoSimulation, ReadError> {

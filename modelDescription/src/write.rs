@@ -1,7 +1,7 @@
 //! Writes a [`ModelDescription`] as an FMI 2.0 `modelDescription.xml`.
 //!
-//! Element order follows the schema `fmi2ModelDescription.xsd` (FMI 2.0 §2.2): CoSimulation,
-//! UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment, ModelVariables,
+//! Element order follows the schema `fmi2ModelDescription.xsd` (FMI 2.0 §2.2): ModelExchange,
+//! CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment, ModelVariables,
 //! ModelStructure (Outputs, Derivatives, InitialUnknowns). List elements without entries and
 //! absent optional attributes are omitted; boolean capability flags are written only when true
 //! (their schema default is false). The output is deterministic.
@@ -131,6 +131,9 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
         .opt_s("variableNamingConvention", &md.variable_naming_convention)
         .opt_int("numberOfEventIndicators", md.number_of_event_indicators);
     with_children(w, "fmiModelDescription", &a, |w| {
+        if let Some(me) = &md.model_exchange {
+            write_model_exchange(w, me)?;
+        }
         if let Some(cs) = &md.co_simulation {
             write_co_simulation(w, cs)?;
         }
@@ -174,6 +177,31 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
         }
         write_model_structure(w, &md.model_structure)
     })
+}
+
+fn write_model_exchange(w: &mut XmlWriter, me: &ModelExchange) -> io::Result<()> {
+    let mut a = Attrs::default();
+    a.s("modelIdentifier", &me.model_identifier)
+        .flag("needsExecutionTool", me.needs_execution_tool)
+        .flag(
+            "completedIntegratorStepNotNeeded",
+            me.completed_integrator_step_not_needed,
+        )
+        .flag(
+            "canBeInstantiatedOnlyOncePerProcess",
+            me.can_be_instantiated_only_once_per_process,
+        )
+        .flag(
+            "canNotUseMemoryManagementFunctions",
+            me.can_not_use_memory_management_functions,
+        )
+        .flag("canGetAndSetFMUstate", me.can_get_and_set_fmu_state)
+        .flag("canSerializeFMUstate", me.can_serialize_fmu_state)
+        .flag(
+            "providesDirectionalDerivative",
+            me.provides_directional_derivative,
+        );
+    empty(w, "ModelExchange", &a)
 }
 
 fn write_co_simulation(w: &mut XmlWriter, cs: &CoSimulation) -> io::Result<()> {

@@ -74,6 +74,7 @@ fn writes_expected_attribute_spellings() {
     let xml = to_xml(&sample());
     for needle in [
         r#"<?xml version="1.0" encoding="UTF-8"?>"#,
+        r#"<ModelExchange modelIdentifier="HydraulicServo" completedIntegratorStepNotNeeded="true" canGetAndSetFMUstate="true"/>"#,
         r#"<CoSimulation modelIdentifier="HydraulicServo" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true"/>"#,
         r#"<Unit name="Pa">"#,
         r#"<BaseUnit kg="1" m="-1" s="-2"/>"#,
@@ -196,6 +197,7 @@ fn elements_and_root_attributes_follow_schema_order() {
     let xml = to_xml(&sample());
     let order = [
         "<fmiModelDescription",
+        "<ModelExchange",
         "<CoSimulation",
         "<UnitDefinitions>",
         "<TypeDefinitions>",
@@ -229,7 +231,7 @@ fn elements_and_root_attributes_follow_schema_order() {
         "variableNamingConvention=",
         "numberOfEventIndicators=",
     ];
-    let root_end = position(&xml, ">\n  <CoSimulation");
+    let root_end = position(&xml, ">\n  <ModelExchange");
     let root = &xml[position(&xml, "<fmiModelDescription")..root_end];
     let positions: Vec<usize> = root_attrs
         .iter()

@@ -1,6 +1,8 @@
 """A small fmpy co-simulation master for the two FMUs (FMI 2.0 co-simulation, FMU2Slave).
 
-- ``simulate_plant`` drives the plant alone with zero-order-hold current samples.
+- ``simulate_plant`` drives the plant alone with zero-order-hold current samples;
+  ``simulate_plant_me`` does the same through the plant's Model Exchange face, integrated by
+  fmpy's CVode with the current's steps as input events.
 - ``cosimulate`` couples plant and controller: plant x_p, v_p -> controller x_p, v_p;
   controller i_v -> plant i_v, on the grid t_n = n*h.
 
@@ -168,6 +170,59 @@ def simulate_plant(
     rec["i_v"] = u[: t.size]
     rec["i_hold"] = i_hold
     rec["K_1"] = K_1
+    return rec
+
+
+def zoh_signal(name: str, t_grid: Sequence[float], samples: Sequence[float]) -> np.ndarray:
+    """A zero-order hold as an fmpy input signal: sample k holds over [t_k, t_k+1), each
+    change a step (the time written twice), which fmpy's Model Exchange loop takes as an
+    input event (it sets continuous inputs only at output points and events)."""
+    t = np.asarray(t_grid, dtype=float)
+    u = np.asarray(samples, dtype=float)[: t.size]
+    rows = [(t[0], u[0])]
+    for k in range(1, t.size):
+        rows.append((t[k], u[k - 1]))
+        if k < u.size and u[k] != u[k - 1]:
+            rows.append((t[k], u[k]))
+    return np.array(rows, dtype=[("time", float), (name, float)])
+
+
+def simulate_plant_me(
+    plant_fmu: str | Path,
+    t_grid: Sequence[float],
+    current: Sequence[float],
+    rtol: float = 1e-6,
+    params: Mapping[str, object] | None = None,
+    outputs: Sequence[str] = ("x_p", "v_p", "p_1", "p_2"),
+) -> dict[str, np.ndarray]:
+    """The plant as Model Exchange under fmpy's CVode at relative tolerance ``rtol``, the
+    current held as in :func:`simulate_plant`. Returns the outputs at the grid points (after
+    any event there) and ``events``: the times of the events fmpy handled (input steps, state
+    events), with ``rows``, every row fmpy recorded."""
+    from fmpy import simulate_fmu
+
+    t = np.asarray(t_grid, dtype=float)
+    rows = simulate_fmu(
+        str(plant_fmu),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        start_time=t[0],
+        stop_time=t[-1],
+        output_interval=t[1] - t[0],
+        relative_tolerance=rtol,
+        start_values=dict(params or {}),
+        input=zoh_signal("i_v", t, current),
+        output=list(outputs),
+    )
+    times = rows["time"]
+    rec = {}
+    # The last row of each grid time (after an event there).
+    index = np.searchsorted(times, t, side="right") - 1
+    for name in outputs:
+        rec[name] = np.asarray(rows[name], dtype=float)[index]
+    rec["time"] = t
+    rec["events"] = times[np.r_[np.diff(times) == 0, False]]
+    rec["rows"] = rows
     return rec
 
 

@@ -65,3 +65,17 @@ def stewart_controller_fmu() -> Path:
 @pytest.fixture(params=list(ALL_FMUS))
 def any_fmu(request) -> Path:
     return require_fmu(ALL_FMUS[request.param])
+
+
+@pytest.fixture(scope="session")
+def plant_reference():
+    """The scipy reference model (Radau at rtol 1e-10) over the plant test profile, held on a
+    1 ms grid: (params, equilibrium, t, current samples, result). Computed once per session
+    (about a minute): the CS and ME comparisons share it."""
+    from servo_reference import equilibrium, params_with, simulate
+    from servo_reference.profiles import comparison_profile, zoh_samples
+
+    p = params_with()
+    eq = equilibrium(p)
+    t, u = zoh_samples(comparison_profile(eq["i_hold"]), stop_time=1.0, step=1e-3)
+    return p, eq, t, u, simulate(u, t, p, rtol=1e-10)

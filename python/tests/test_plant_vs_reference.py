@@ -12,18 +12,16 @@ import pytest
 
 from harness import simulate_plant
 from servo_reference import equilibrium, params_with, simulate
-from servo_reference.profiles import comparison_profile, low_pressure_profile, zoh_samples
+from servo_reference.profiles import low_pressure_profile, zoh_samples
 
 X_TOL = 1e-6  # m
 P_TOL = 1e3  # Pa (0.01 bar)
 
 
 @pytest.fixture(scope="module")
-def reference():
-    p = params_with()
-    eq = equilibrium(p)
-    t, u = zoh_samples(comparison_profile(eq["i_hold"]), stop_time=1.0, step=1e-3)
-    return eq, t, u, simulate(u, t, p, rtol=1e-10)
+def reference(plant_reference):
+    _, eq, t, u, ref = plant_reference
+    return eq, t, u, ref
 
 
 @pytest.fixture(scope="module")

@@ -266,6 +266,12 @@ pub fn sample() -> ModelDescription {
         generation_date_and_time: Some("2024-01-01T00:00:00Z".into()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(0),
+        model_exchange: Some(ModelExchange {
+            model_identifier: "HydraulicServo".into(),
+            completed_integrator_step_not_needed: true,
+            can_get_and_set_fmu_state: true,
+            ..Default::default()
+        }),
         co_simulation: Some(CoSimulation {
             model_identifier: "HydraulicServo".into(),
             can_handle_variable_communication_step_size: true,
