@@ -260,8 +260,8 @@ fn type_definitions(info: &ModelInfo) -> Vec<md::SimpleType> {
 }
 
 /// Outputs and state derivatives with their direct dependencies; InitialUnknowns: outputs,
-/// state derivatives and calculated parameters whose initial is approx or calculated (FMI
-/// 2.0 §2.2.8).
+/// continuous states, state derivatives and calculated parameters whose initial is approx or
+/// calculated (FMI 2.0 §2.2.8).
 ///
 /// An output's or derivative's declared dependencies (`depends_on`) are its Knowns in
 /// continuous-time and event mode: inputs and, for Model Exchange, continuous states (a
@@ -322,6 +322,7 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
             derivatives.push(unknown(index, knowns.clone()));
         }
         let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+        let state = variables.iter().any(|d| d.derivative_of == Some(v.name));
         let at_init = if v.causality == Causality::Output || derivative {
             knowns.map(|d| {
                 let mut d: Vec<u32> = d.into_iter().filter(is_input).collect();
@@ -329,7 +330,9 @@ fn model_structure(variables: &[Variable]) -> Result<md::ModelStructure, String>
                 d.sort_unstable();
                 d
             })
-        } else if v.causality == Causality::CalculatedParameter {
+        } else if v.causality == Causality::CalculatedParameter || state {
+            // A calculated parameter, or a continuous state that is not an output: computed
+            // at initialisation from the parameters.
             Some(parameters.clone())
         } else {
             continue;

@@ -109,7 +109,8 @@ impl<M: Model> Instance<M> {
     pub fn with_interface(logger: Logger, interface: Interface) -> Self {
         let info = M::info();
         let store = Store::new(info.variables);
-        let model = M::new(&store);
+        let mut model = M::new(&store);
+        model.use_interface(interface);
         let categories = CATEGORIES
             .iter()
             .chain(info.log_categories)
@@ -379,6 +380,7 @@ impl<M: Model> Instance<M> {
         }
         self.store = Store::new(Self::variables());
         self.model = M::new(&self.store);
+        self.model.use_interface(self.interface);
         self.phase = Phase::Instantiated;
         self.time = 0.0;
         self.experiment = Experiment {

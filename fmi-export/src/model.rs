@@ -3,6 +3,7 @@
 use crate::bytes::{ByteReader, ByteWriter};
 use crate::decl::ModelInfo;
 use crate::ffi::fmi2Status;
+use crate::instance::Interface;
 use crate::logger::{Category, Logger};
 use crate::store::Store;
 
@@ -15,6 +16,11 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// The model at `fmi2Instantiate` and `fmi2Reset`, from the start values in `store`.
     fn new(store: &Store) -> Self;
+
+    /// Called after [`Model::new`] with the interface the instance serves (the default
+    /// ignores it). A model whose discrete outputs follow its inputs at every communication
+    /// point in co-simulation holds them between events in Model Exchange.
+    fn use_interface(&mut self, _interface: Interface) {}
 
     /// Range rules for a Real about to be set at value reference `vr` (beyond the declared
     /// min/max, which the export layer checks). `Err` names the variable and the rule.

@@ -1,22 +1,28 @@
 //! `JointSpaceController.fmu`: the paper's model-based joint-space controller
-//! (`controller.md`; eqs. 9, 10, 14/15, 20/21) as an FMI 2.0 co-simulation unit. The law,
-//! the reference generator and the inverse kinematics live in `servo_physics::control`;
-//! this crate holds the variable table, the lazy output evaluation and the integral state.
+//! (`controller.md`; eqs. 9, 10, 14/15, 20/21) as an FMI 2.0 unit with two faces: Model
+//! Exchange (the importer integrates the error integral ż = e, the reference's corners are
+//! time events, the law's switches state events) and co-simulation (z advanced by forward
+//! Euler on the communication grid, as controller.md specifies). The law, the reference
+//! generator and the inverse kinematics live in `servo_physics::control`; this crate holds the
+//! variable table, the lazy output evaluation and the integral state.
 
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
+use fmi_export::instance::Interface;
+use fmi_export::{
+    Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
+};
 use law_fmu::FLOW_VELOCITY;
 use nalgebra::SVector;
 use servo_physics::control::{
-    advance_integral, evaluate_reference, to_joint, JointSpaceLaw, JointTrajectory, LawOutput,
-    Profile, ReferenceParams, Space, Trajectory,
+    advance_integral, evaluate_reference, next_corner, to_joint, JointSpaceLaw, JointTrajectory,
+    LawOutput, Profile, ReferenceParams, Space, Trajectory,
 };
 use servo_physics::mechanism::beam::Beam;
 use servo_physics::PlantParams;
 use std::sync::OnceLock;
-use variables::{LAW, REFERENCE, REFERENCE_SPACE, V};
+use variables::{EVENT_INDICATORS, LAW, REFERENCE, REFERENCE_SPACE, V};
 
 /// The controller FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -39,8 +45,8 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: false,
-        model_exchange: false,
-        event_indicators: 0,
+        model_exchange: true,
+        event_indicators: EVENT_INDICATORS,
     })
 }
 
@@ -97,6 +103,11 @@ pub struct JointSpaceController {
     z: f64,
     /// Inside a saturation episode (its warning has been logged).
     saturated: bool,
+    /// Model Exchange: the discrete output `saturated` is held between events
+    /// ([`JointSpaceController::held`]); in co-simulation it follows the inputs.
+    model_exchange: bool,
+    /// The `saturated` output at the last event (Model Exchange).
+    held: bool,
 }
 
 impl JointSpaceController {
@@ -148,7 +159,13 @@ impl Model for JointSpaceController {
             r_3: p.beam.r_3,
             z: 0.0,
             saturated: false,
+            model_exchange: false,
+            held: false,
         }
+    }
+
+    fn use_interface(&mut self, interface: Interface) {
+        self.model_exchange = interface == Interface::ModelExchange;
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
@@ -166,6 +183,7 @@ impl Model for JointSpaceController {
         self.r_3 = p.beam.r_3;
         self.z = 0.0;
         self.saturated = false;
+        self.held = false;
         // The end points must be reachable; a sine that leaves reach later is discarded at the
         // step where it does (the run may well end before).
         if profile(store).is_some() {
@@ -175,6 +193,7 @@ impl Model for JointSpaceController {
                     .map_err(|e| format!("{name} = {x} is not reachable: {e}"))?;
             }
         }
+        self.held = self.evaluate(store, t0)?.1.saturated();
         self.update_outputs(store, t0).map_err(|e| e.to_string())
     }
 
@@ -188,13 +207,19 @@ impl Model for JointSpaceController {
         store.set_real(V::A_REF, reference.a);
         store.set_real(V::E, out.e[0]);
         store.set_real(V::F_CMD, out.force[0]);
-        store.set_boolean(V::SATURATED, out.saturated());
+        let saturated = if self.model_exchange {
+            self.held
+        } else {
+            out.saturated()
+        };
+        store.set_boolean(V::SATURATED, saturated);
         store.set_real(V::Z, self.z);
+        store.set_real(V::DER_Z, out.e[0]);
         Ok(())
     }
 
-    /// z ← z + e(t)·h (forward Euler on the communication grid); a warning once per
-    /// saturation episode.
+    /// z ← z + e(t)·h: forward Euler of ż = e ([`Model::derivatives`]) on the communication
+    /// grid; a warning once per saturation episode.
     fn do_step(
         &mut self,
         store: &mut Store,
@@ -231,11 +256,13 @@ impl Model for JointSpaceController {
     fn write_state(&self, w: &mut ByteWriter) {
         w.f64(self.z);
         w.bool(self.saturated);
+        w.bool(self.held);
     }
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
         let z = r.f64()?;
         let saturated = r.bool()?;
+        let held = r.bool()?;
         if !z.is_finite() {
             return Err("the controller state holds a non-finite integral".into());
         }
@@ -245,6 +272,54 @@ impl Model for JointSpaceController {
             r_3: p.beam.r_3,
             z,
             saturated,
+            model_exchange: self.model_exchange,
+            held,
+        })
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x[0] = self.z;
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.z = x[0];
+    }
+
+    /// ż = e = x_ref(t) − x_p (controller.md "Flow velocity").
+    fn derivatives(&self, store: &Store, time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
+        dx[0] = self.evaluate(store, time)?.1.e[0];
+        Ok(())
+    }
+
+    /// The law's switches: the inversion's quadrant, force and current saturation.
+    fn event_indicators(
+        &self,
+        store: &Store,
+        time: f64,
+        z: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let (_, out) = self.evaluate(store, time)?;
+        out.switching(store.real(V::I_MAX), z);
+        Ok(())
+    }
+
+    /// `saturated` follows the law (a warning once per episode); the next time event is the
+    /// reference's next corner (the step, the quintic's start and end, the sine's start).
+    fn update_discrete_states(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        time: f64,
+    ) -> Result<DiscreteUpdate, String> {
+        let (_, out) = self.evaluate(store, time)?;
+        self.held = out.saturated();
+        let detail = format_args!("i_v = {:.3} mA", out.i_v[0] * 1e3);
+        law_fmu::warn_saturation(ctx, &mut self.saturated, self.held, time, detail);
+        let next_event_time =
+            profile(store).and_then(|p| next_corner(p, &reference_params(store), time));
+        Ok(DiscreteUpdate {
+            values_of_continuous_states_changed: false,
+            next_event_time,
         })
     }
 }

@@ -108,9 +108,17 @@ fmi_export::variables! {
         AMPLITUDE = tunable("amplitude", 0.05, "Amplitude of the sine (m, or rad in beam space)"),
         FREQUENCY = tunable("frequency", 1.0, "Frequency of the sine").unit("Hz").min(0.0),
         Z = Variable::real("z", Local, Continuous).initial(Some(fmi_export::Initial::Calculated)).unit("m.s")
-            .describe("Integral of the position error (corrected law)"),
+            .nominal(1e-4).describe("Integral of the position error (corrected law)"),
+        DER_Z = Variable::real("der(z)", Local, Continuous).unit("m").display_unit("mm")
+            .derivative_of("z").depends_on(&["x_p", "x_des"])
+            .describe("The position error e, the rate of z (Model Exchange: z = ∫e dt exactly)"),
     }
 }
+
+/// The law's switching functions for its one actuator ([`LawOutput::switching`]).
+///
+/// [`LawOutput::switching`]: servo_physics::control::LawOutput::switching
+pub const EVENT_INDICATORS: usize = 3;
 
 /// The law's variables.
 pub const LAW: law_fmu::LawVariables = law_fmu::law_variables!(V, PARAM_BASE);

@@ -309,3 +309,37 @@ fn degenerate_duration_stays_finite() {
         );
     }
 }
+
+#[test]
+fn corners_are_where_the_reference_or_its_derivatives_jump() {
+    use servo_physics::control::reference::{corners, next_corner};
+    let p = params();
+    let end = p.t_start + p.duration;
+    assert_eq!(corners(Profile::Hold, &p), [None, None]);
+    assert_eq!(corners(Profile::Step, &p), [Some(p.t_start), None]);
+    assert_eq!(corners(Profile::Sine, &p), [Some(p.t_start), None]);
+    assert_eq!(corners(Profile::Quintic, &p), [Some(p.t_start), Some(end)]);
+    // At each corner something jumps: the step's x, the sine's v, the quintic's jerk
+    // (its acceleration's slope), measured across the corner.
+    let h = 1e-7;
+    let jump = |profile, t: f64, f: &dyn Fn(Trajectory) -> f64| {
+        (f(evaluate(profile, &p, t + h)) - f(evaluate(profile, &p, t - h))).abs()
+    };
+    assert!(jump(Profile::Step, p.t_start, &|r| r.x) > 0.05);
+    assert!(jump(Profile::Sine, p.t_start, &|r| r.v) > 0.1);
+    let jerk = |t: f64| {
+        (evaluate(Profile::Quintic, &p, t + h).a - evaluate(Profile::Quintic, &p, t).a) / h
+    };
+    let before = |t: f64| {
+        (evaluate(Profile::Quintic, &p, t).a - evaluate(Profile::Quintic, &p, t - h).a) / h
+    };
+    for c in [p.t_start, end] {
+        assert!((jerk(c) - before(c)).abs() > 1.0, "no jerk jump at {c}");
+    }
+    // The next corner strictly after t.
+    assert_eq!(next_corner(Profile::Quintic, &p, 0.0), Some(p.t_start));
+    assert_eq!(next_corner(Profile::Quintic, &p, p.t_start), Some(end));
+    assert_eq!(next_corner(Profile::Quintic, &p, end), None);
+    assert_eq!(next_corner(Profile::Step, &p, p.t_start + 1.0), None);
+    assert_eq!(next_corner(Profile::Hold, &p, -1.0), None);
+}

@@ -122,6 +122,8 @@ pub struct Target {
     bool_outputs: Vec<u32>,
     categories: Vec<CString>,
     can_interpolate: bool,
+    /// The description declares `<ModelExchange>`: fmuType fmi2ModelExchange is valid.
+    model_exchange: bool,
     inputs: Vec<VrSignal>,
     recipes: Vec<Vec<(u32, Value)>>,
 }
@@ -221,6 +223,7 @@ impl Target {
                 .co_simulation
                 .as_ref()
                 .is_some_and(|c| c.can_interpolate_inputs),
+            model_exchange: md.model_exchange.is_some(),
             inputs: vec![],
             recipes: recipes
                 .iter()
@@ -862,7 +865,8 @@ impl<'t> Fuzzer<'t> {
             .by_function
             .entry(Call::Instantiate.c_name())
             .or_default() += 1;
-        let valid = !(77..=93).contains(&variant);
+        let model_exchange = (88..=89).contains(&variant);
+        let valid = !(77..=93).contains(&variant) || (model_exchange && self.t.model_exchange);
         self.note(format!("fmi2Instantiate variant {variant} -> {c:?}"));
         let log = callbacks.take_log();
         if c.is_null() {
@@ -889,6 +893,13 @@ impl<'t> Fuzzer<'t> {
         }
         if log.iter().any(|r| r.status != fmi_import::Status::Ok) {
             self.fail(format!("a valid fmi2Instantiate logged {log:?}"));
+        }
+        if model_exchange {
+            // A Model Exchange instance: made and freed (the call sequences below are those of
+            // co-simulation; Model Exchange sequences are not fuzzed yet).
+            // SAFETY: a live component of this library, freed once.
+            unsafe { (self.t.f.fmi2FreeInstance)(c) };
+            return;
         }
         self.stats.instantiations += 1;
         self.slots.push(Slot {
@@ -1983,13 +1994,15 @@ fn check_log(log: &[LogRecord], s: &Slot, function: &str, status: i32) -> Option
     }
 }
 
-/// The phase code in a serialized state ("SFMU", version, identifier, GUID, code: the
-/// header of `fmi-export`'s serialized states, unchanged since format 1), as a phase of [`Phase`].
+/// The phase code in a serialized state ("SFMU", version, identifier, GUID, interface code,
+/// phase code: the header of `fmi-export`'s serialized states since format 4), as a phase of
+/// [`Phase`].
 fn blob_phase(b: &[u8]) -> Option<Phase> {
     let u64_at = |k: usize| Some(u64::from_le_bytes(b.get(k..k + 8)?.try_into().ok()?) as usize);
     let id: usize = 8;
     let guid = id.checked_add(8)?.checked_add(u64_at(id)?)?;
-    let code = guid.checked_add(8)?.checked_add(u64_at(guid)?)?;
+    let interface = guid.checked_add(8)?.checked_add(u64_at(guid)?)?;
+    let code = interface.checked_add(4)?;
     let code = u32::from_le_bytes(b.get(code..code.checked_add(4)?)?.try_into().ok()?);
     match code {
         1 => Some(Phase::Instantiated),

@@ -62,6 +62,8 @@ pub struct Inversion {
     pub i_v: f64,
     /// `D ≤ D_min`: the force is beyond what the actuator can make; D_min was used.
     pub force_saturated: bool,
+    /// `D − D_min` (N): its sign change is where force saturation begins or ends.
+    pub margin: f64,
 }
 
 /// Inverts the valve's steady-state model (eqs. 11–14, 20, four quadrants): the current at
@@ -83,11 +85,13 @@ pub fn valve_current(
     };
     let d_min = D_MIN_FRACTION * p.p_s * p.A_1;
     let force_saturated = d.is_nan() || d <= d_min;
+    let margin = d - d_min;
     let d = if force_saturated { d_min } else { d };
     let lambda = if leakage_compensation { 1.0 } else { 0.0 };
     Inversion {
         i_v: (v_f * (s_3 / d).sqrt() - sign * p.K_0 * lambda) / k_1,
         force_saturated,
+        margin,
     }
 }
 
@@ -131,12 +135,28 @@ pub struct LawOutput<const N: usize> {
     pub force_saturated: bool,
     /// An actuator's current was clamped to ±i_max.
     pub current_saturated: bool,
+    /// The currents before the clamp, A.
+    pub i_unclamped: SVector<f64, N>,
+    /// Each inversion's `D − D_min` ([`Inversion::margin`]), N.
+    pub margins: SVector<f64, N>,
 }
 
 impl<const N: usize> LawOutput<N> {
     /// The `saturated` output: force or current saturation of any actuator.
     pub fn saturated(&self) -> bool {
         self.force_saturated || self.current_saturated
+    }
+
+    /// The law's switching functions, three per actuator (the event indicators of Model
+    /// Exchange): the flow velocity v_f (the inversion's quadrant), `D − D_min` (force
+    /// saturation) and `i_max − |i|` before the clamp (current saturation), actuator by
+    /// actuator. `z` holds `3·N` values.
+    pub fn switching(&self, i_max: f64, z: &mut [f64]) {
+        for (k, chunk) in z.chunks_exact_mut(3).take(N).enumerate() {
+            chunk[0] = self.v_f[k];
+            chunk[1] = self.margins[k];
+            chunk[2] = i_max.abs() - self.i_unclamped[k].abs();
+        }
     }
 }
 
@@ -197,6 +217,8 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
             v_f: SVector::zeros(),
             force_saturated: false,
             current_saturated: false,
+            i_unclamped: SVector::zeros(),
+            margins: SVector::zeros(),
         };
         for k in 0..N {
             // M·accel, row k, summed from its first term (no 0 + …: bit for bit the scalar law).
@@ -226,6 +248,8 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
             out.v_f[k] = v_f;
             out.force_saturated |= inversion.force_saturated;
             out.current_saturated |= clamped;
+            out.i_unclamped[k] = inversion.i_v;
+            out.margins[k] = inversion.margin;
         }
         Ok(out)
     }

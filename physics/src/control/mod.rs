@@ -12,4 +12,6 @@ pub use law::{
     advance_integral, valve_current, FlowVelocity, Gains, Inversion, JointSpaceLaw, LawOutput,
     LawSettings,
 };
-pub use reference::{evaluate as evaluate_reference, Profile, ReferenceParams, Trajectory};
+pub use reference::{
+    corners, evaluate as evaluate_reference, next_corner, Profile, ReferenceParams, Trajectory,
+};

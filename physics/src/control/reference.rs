@@ -150,6 +150,26 @@ pub fn evaluate(profile: Profile, p: &ReferenceParams, t: f64) -> Trajectory {
     }
 }
 
+/// The times where the reference or one of its first two derivatives jumps (the time events
+/// of Model Exchange): the step's and the sine's start, the quintic's start and end (where
+/// its jerk jumps). Hold has none.
+pub fn corners(profile: Profile, p: &ReferenceParams) -> [Option<f64>; 2] {
+    match profile {
+        Profile::Hold => [None, None],
+        Profile::Step | Profile::Sine => [Some(p.t_start), None],
+        Profile::Quintic => [Some(p.t_start), Some(p.t_start + p.duration)],
+    }
+}
+
+/// The first corner ([`corners`]) strictly after `t`.
+pub fn next_corner(profile: Profile, p: &ReferenceParams, t: f64) -> Option<f64> {
+    corners(profile, p)
+        .into_iter()
+        .flatten()
+        .filter(|&c| c > t)
+        .reduce(f64::min)
+}
+
 /// `x_start` before the start time, `x_end` from it on.
 fn step(p: &ReferenceParams, tau: f64) -> Trajectory {
     Trajectory::at_rest(if tau < 0.0 { p.x_start } else { p.x_end })

@@ -1,0 +1,74 @@
+"""JointSpaceController.fmu as Model Exchange, through fmpy's CVode: the error integral is the
+exact integral of e, the quintic's corners are time events at their exact times, saturation
+is a state event at |i| = i_max, and `saturated` changes only at events."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+
+from conftest import CONTROLLER_FMU, require_fmu
+
+X_P = 0.1  # the piston held at the quintic's start
+T_START, DURATION, X_END, I_MAX = 0.1, 0.5, 0.2, 0.015
+
+
+def quintic_integral(t):
+    """∫_0^t (x_ref − x_start) dt of the default quintic, in closed form."""
+    dx = X_END - X_P
+    s = np.clip((t - T_START) / DURATION, 0.0, 1.0)
+    inside = dx * DURATION * (2.5 * s**4 - 3.0 * s**5 + s**6)
+    after = dx * np.maximum(t - T_START - DURATION, 0.0)
+    return inside + after
+
+
+@pytest.fixture(scope="module")
+def run():
+    fmu = require_fmu(CONTROLLER_FMU)
+    return simulate_fmu(
+        str(fmu),
+        fmi_type="ModelExchange",
+        solver="CVode",
+        stop_time=1.0,
+        output_interval=1e-3,
+        relative_tolerance=1e-9,
+        start_values={"x_p": X_P},
+        output=["z", "e", "i_v", "saturated"],
+    )
+
+
+def test_one_state_and_three_indicators():
+    md = read_model_description(require_fmu(CONTROLLER_FMU))
+    assert md.modelExchange is not None
+    assert [d.variable.name for d in md.derivatives] == ["der(z)"]
+    assert md.derivatives[0].variable.derivative.name == "z"
+    assert md.numberOfEventIndicators == 3
+
+
+def test_the_integral_is_exact(run):
+    z, t = np.asarray(run["z"]), np.asarray(run["time"])
+    np.testing.assert_allclose(z, quintic_integral(t), rtol=0, atol=1e-8)
+    # The error itself is the reference minus the held piston.
+    assert run["e"][-1] == pytest.approx(X_END - X_P, abs=1e-15)
+
+
+def test_the_quintics_corners_are_time_events(run):
+    t = np.asarray(run["time"])
+    events = t[np.r_[np.diff(t) == 0, False]]
+    for corner in (T_START, T_START + DURATION):
+        assert np.any(np.isclose(events, corner, rtol=0, atol=1e-12)), (corner, events)
+
+
+def test_saturation_is_a_state_event(run):
+    t = np.asarray(run["time"])
+    flag = np.asarray(run["saturated"], dtype=bool)
+    i_v = np.asarray(run["i_v"])
+    changes = np.where(flag[1:] != flag[:-1])[0] + 1
+    assert changes.size >= 1, "the held piston should drive the current into its limit"
+    for k in changes:
+        assert t[k] == t[k - 1], f"saturated changed at {t[k]} outside an event"
+    # The first change: the current reaches the clamp there.
+    k = changes[0]
+    assert abs(abs(i_v[k]) - I_MAX) < 1e-9 * I_MAX, (t[k], i_v[k])
+    assert flag[-1] and abs(i_v[-1]) == pytest.approx(I_MAX)
