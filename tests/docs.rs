@@ -222,10 +222,14 @@ fn tables(page: &str) -> Vec<Table> {
 }
 
 /// The names a name cell stands for: a comma-separated list; `a[k]` is `a[1]` … `a[6]`,
-/// `a[2..4]` is `a[2]`, `a[3]`, `a[4]`.
+/// `a[2..4]` is `a[2]`, `a[3]`, `a[4]`, and `der(a[k])` is `der(a[1])` … `der(a[6])`.
 fn expand(cell: &str) -> Vec<String> {
     let mut out = Vec::new();
     for name in cell.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        if let Some(inner) = name.strip_prefix("der(").and_then(|n| n.strip_suffix(')')) {
+            out.extend(expand(inner).into_iter().map(|n| format!("der({n})")));
+            continue;
+        }
         let Some((base, index)) = name.strip_suffix(']').and_then(|n| n.split_once('[')) else {
             out.push(name.to_owned());
             continue;
@@ -588,6 +592,7 @@ fn the_table_checks_can_fail() {
     assert!(!real_default_matches("0", 1e-300));
     assert!(!real_default_matches("quintic", 4.0));
     assert_eq!(expand("x_p[k]").len(), 6);
+    assert_eq!(expand("der(z[k])")[5], "der(z[6])");
     assert_eq!(
         expand("pose_ref[4..6]"),
         ["pose_ref[4]", "pose_ref[5]", "pose_ref[6]"]

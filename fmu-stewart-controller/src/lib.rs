@@ -1,23 +1,32 @@
 //! `StewartController.fmu`: the paper's model-based joint-space controller for the
 //! electrohydraulic Stewart platform (`stewart.md` "Controller": eq. 14 for n = 6) as an FMI
-//! 2.0 co-simulation unit. The law is `servo_physics::control::JointSpaceLaw` on the platform
-//! mechanism — the same law as `JointSpaceController.fmu`, with six actuators; this crate
-//! holds the variable table, the task-space reference, the error integrals and the pose
-//! estimate that warm-starts the forward kinematics.
+//! 2.0 unit with a Model Exchange and a co-simulation face, as `JointSpaceController.fmu`: the
+//! six error integrals are its continuous states (ż_k = e_k), the reference's corners time
+//! events and the law's switches state events. The law is
+//! `servo_physics::control::JointSpaceLaw` on the platform mechanism — the same law as
+//! `JointSpaceController.fmu`, with six actuators; this crate holds the variable table, the
+//! task-space reference, the error integrals and the pose estimate that warm-starts the
+//! forward kinematics.
 
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
+use fmi_export::instance::Interface;
+use fmi_export::{
+    Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
+};
 use law_fmu::FLOW_VELOCITY;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use servo_physics::control::{
-    evaluate_reference, JointSpaceLaw, JointTrajectory, LawOutput, Profile, ReferenceParams,
+    evaluate_reference, next_corner, JointSpaceLaw, JointTrajectory, LawOutput, Profile,
+    ReferenceParams,
 };
 use servo_physics::mechanism::stewart::{Platform, Pose, TaskTrajectory, LEGS};
 use servo_physics::StewartParams;
 use std::sync::OnceLock;
-use variables::{vr, Array, COORDINATE_PARAMS, ESTIMATE, LAW, POSE_INPUTS, TASK_REFERENCE, V};
+use variables::{
+    vr, Array, COORDINATE_PARAMS, ESTIMATE, EVENT_INDICATORS, LAW, POSE_INPUTS, TASK_REFERENCE, V,
+};
 
 /// The controller FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -36,8 +45,8 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: true,
-        model_exchange: false,
-        event_indicators: 0,
+        model_exchange: true,
+        event_indicators: EVENT_INDICATORS,
     })
 }
 
@@ -138,6 +147,10 @@ pub struct StewartController {
     pose: Pose,
     /// Inside a saturation episode (its warning has been logged).
     saturated: bool,
+    /// Model Exchange: `saturated` is held between events ([`StewartController::held`]).
+    model_exchange: bool,
+    /// The `saturated` output at the last event (Model Exchange).
+    held: bool,
 }
 
 /// What one evaluation gives.
@@ -206,7 +219,13 @@ impl Model for StewartController {
             z: Vector6::zeros(),
             pose,
             saturated: false,
+            model_exchange: false,
+            held: false,
         }
+    }
+
+    fn use_interface(&mut self, interface: Interface) {
+        self.model_exchange = interface == Interface::ModelExchange;
     }
 
     fn check_real(&self, store: &Store, vr: usize, value: f64) -> Result<(), String> {
@@ -235,6 +254,11 @@ impl Model for StewartController {
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let home = Pose::home(platform.z_home);
         self.pose = platform.forward(&q, &home).unwrap_or(home);
+        self.held = self
+            .evaluate(store, t0)
+            .map_err(|e| e.to_string())?
+            .out
+            .saturated();
         self.update_outputs(store, t0).map_err(|e| e.to_string())
     }
 
@@ -254,8 +278,14 @@ impl Model for StewartController {
             store.set_real(vr(Array::XRef, k), reference.x[k]);
             store.set_real(vr(Array::FCmd, k), out.force[k]);
             store.set_real(vr(Array::Z, k), self.z[k]);
+            store.set_real(vr(Array::DerZ, k), out.e[k]);
         }
-        store.set_boolean(V::SATURATED, out.saturated());
+        let saturated = if self.model_exchange {
+            self.held
+        } else {
+            out.saturated()
+        };
+        store.set_boolean(V::SATURATED, saturated);
         for (v, value) in ESTIMATE
             .iter()
             .zip(pose.displacement(self.law.mechanism.z_home))
@@ -302,6 +332,7 @@ impl Model for StewartController {
         w.f64s(self.pose.p.as_slice());
         w.f64s(self.pose.r.as_slice());
         w.bool(self.saturated);
+        w.bool(self.held);
     }
 
     fn read_state(&self, store: &Store, r: &mut ByteReader) -> Result<Self, String> {
@@ -309,6 +340,7 @@ impl Model for StewartController {
         let p: [f64; 3] = r.f64s()?;
         let rot: [f64; 9] = r.f64s()?;
         let saturated = r.bool()?;
+        let held = r.bool()?;
         if !(z.iter().chain(&p).chain(&rot).all(|v| v.is_finite())) {
             return Err("the controller state holds a non-finite value".into());
         }
@@ -321,6 +353,59 @@ impl Model for StewartController {
             z: Vector6::from(z),
             pose,
             saturated,
+            model_exchange: self.model_exchange,
+            held,
+        })
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.z.as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.z = Vector6::from_column_slice(x);
+    }
+
+    /// ż_k = e_k. The forward kinematics starts from the estimate of the last event (or
+    /// communication point) and converges to the same pose from any start in the workspace.
+    fn derivatives(&self, store: &Store, time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
+        dx.copy_from_slice(self.evaluate(store, time)?.out.e.as_slice());
+        Ok(())
+    }
+
+    /// Each leg's switches: the inversion's quadrant, force and current saturation.
+    fn event_indicators(
+        &self,
+        store: &Store,
+        time: f64,
+        z: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        self.evaluate(store, time)?
+            .out
+            .switching(store.real(V::I_MAX), z);
+        Ok(())
+    }
+
+    /// `saturated` follows the law (a warning once per episode), the pose estimate becomes the
+    /// warm start; the next time event is the reference's next corner (the quintic's start
+    /// and end, the sine's start).
+    fn update_discrete_states(
+        &mut self,
+        store: &mut Store,
+        ctx: &Context,
+        time: f64,
+    ) -> Result<DiscreteUpdate, String> {
+        let evaluation = self.evaluate(store, time).map_err(|e| e.to_string())?;
+        self.held = evaluation.out.saturated();
+        self.pose = evaluation.pose;
+        let i = evaluation.out.i_v * 1e3;
+        let detail = format_args!("a leg is saturated (i_v = {:.3?} mA)", i.as_slice());
+        law_fmu::warn_saturation(ctx, &mut self.saturated, self.held, time, detail);
+        let next_event_time =
+            profile(store).and_then(|p| next_corner(p, &coordinate(store, 0), time));
+        Ok(DiscreteUpdate {
+            values_of_continuous_states_changed: false,
+            next_event_time,
         })
     }
 }

@@ -54,6 +54,19 @@ const E: [&str; 6] = names6!("e");
 const X_REF: [&str; 6] = names6!("x_ref");
 const F_CMD: [&str; 6] = names6!("F_cmd");
 const Z: [&str; 6] = names6!("z");
+const DER_Z: [&str; 6] = [
+    "der(z[1])",
+    "der(z[2])",
+    "der(z[3])",
+    "der(z[4])",
+    "der(z[5])",
+    "der(z[6])",
+];
+
+/// The law's switching functions, three per leg ([`LawOutput::switching`]).
+///
+/// [`LawOutput::switching`]: servo_physics::control::LawOutput::switching
+pub const EVENT_INDICATORS: usize = 3 * 6;
 const POSE_REF: [&str; 6] = names6!("pose_ref");
 
 /// The external pose inputs.
@@ -323,6 +336,8 @@ pub enum Array {
     Z,
     /// Outputs `pose_ref[c]`: the task reference x, y, z, roll, pitch, yaw.
     PoseRef,
+    /// Locals `der(z[k])`, the rates of the error integrals (Model Exchange).
+    DerZ,
 }
 
 /// Value reference of element `k` (0…5) of `array`.
@@ -331,7 +346,7 @@ pub const fn vr(array: Array, k: usize) -> usize {
 }
 
 /// Value reference of the first model parameter.
-pub const PARAM_BASE: usize = VARIABLES.len() + 8 * 6;
+pub const PARAM_BASE: usize = VARIABLES.len() + 9 * 6;
 
 /// Length of the whole table ([`all`]).
 pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
@@ -386,6 +401,7 @@ fn arrays() -> impl Iterator<Item = Variable> {
             Variable::real("", Local, Continuous)
                 .initial(Some(fmi_export::Initial::Calculated))
                 .unit("m.s")
+                .nominal(1e-4)
                 .describe("Integral of the leg error (corrected law)"),
         ),
     ];
@@ -402,11 +418,21 @@ fn arrays() -> impl Iterator<Item = Variable> {
     });
     let each =
         |(names, t): (&'static [&'static str; 6], Variable)| fmi_export::decl::elements(t, names);
+    // ż_k = e_k (Model Exchange): the dependencies of e[k].
+    let rates = (0..6).map(|k| {
+        Variable::real(DER_Z[k], Local, Continuous)
+            .unit("m")
+            .display_unit("mm")
+            .derivative_of(Z[k])
+            .depends_on(E_DEPENDS[k])
+            .describe("Rate of z[k], the leg error e[k]")
+    });
     legs.into_iter()
         .flat_map(each)
         .chain(errors)
         .chain(rest.into_iter().flat_map(each))
         .chain(pose_ref)
+        .chain(rates)
 }
 
 /// The whole table: the variables above, the arrays, then the model's parameters (fixed).

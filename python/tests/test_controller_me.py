@@ -72,3 +72,41 @@ def test_saturation_is_a_state_event(run):
     k = changes[0]
     assert abs(abs(i_v[k]) - I_MAX) < 1e-9 * I_MAX, (t[k], i_v[k])
     assert flag[-1] and abs(i_v[-1]) == pytest.approx(I_MAX)
+
+
+def test_stewart_controller_integrals_and_corners():
+    """StewartController.fmu as Model Exchange: six states z[k] with ż_k = e_k (against the
+    trapezoidal integral of the e[k] CVode reports), 18 indicators, a 20 mm heave quintic whose
+    start and end are time events."""
+    from conftest import STEWART_CONTROLLER_FMU
+
+    fmu = str(require_fmu(STEWART_CONTROLLER_FMU))
+    md = read_model_description(fmu)
+    assert [d.variable.name for d in md.derivatives] == [f"der(z[{k}])" for k in range(1, 7)]
+    assert md.numberOfEventIndicators == 18
+    legs = range(1, 7)
+    cs = simulate_fmu(
+        fmu, stop_time=0.002, output_interval=1e-3, output=[f"x_ref[{k}]" for k in legs]
+    )
+    start = {f"x_p[{k}]": float(cs[f"x_ref[{k}]"][0]) for k in legs}  # the legs at home
+    run = simulate_fmu(
+        fmu,
+        fmi_type="ModelExchange",
+        solver="CVode",
+        stop_time=1.0,
+        output_interval=1e-4,
+        relative_tolerance=1e-9,
+        start_values={**start, "z_end": 0.02},
+        output=[f"z[{k}]" for k in legs] + [f"e[{k}]" for k in legs],
+    )
+    t = np.asarray(run["time"])
+    events = t[np.r_[np.diff(t) == 0, False]]
+    for corner in (T_START, T_START + DURATION):
+        assert np.any(np.isclose(events, corner, rtol=0, atol=1e-12)), (corner, events)
+    keep = np.r_[np.diff(t) > 0, True]
+    for k in legs:
+        e, tt = np.asarray(run[f"e[{k}]"])[keep], t[keep]
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(tt))])
+        z = np.asarray(run[f"z[{k}]"])[keep]
+        assert z[-1] > 1e-3, "the legs lag the heave: the integrals grow"
+        np.testing.assert_allclose(z, integral, rtol=0, atol=1e-9)
