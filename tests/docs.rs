@@ -101,7 +101,10 @@ fn interface_sources(fmu: &str) -> Vec<(&'static str, Option<&'static str>)> {
     match fmu {
         "HydraulicServo" => vec![("plant.md", None)],
         "JointSpaceController" => vec![("controller.md", None)],
-        "StewartPlatform" => vec![("stewart.md", Some("Interface of StewartPlatform.fmu"))],
+        "StewartPlatform" => vec![
+            ("stewart.md", Some("Interface of StewartPlatform.fmu")),
+            ("stewart.md", Some("Model Exchange of StewartPlatform.fmu")),
+        ],
         "StewartController" => vec![("stewart.md", Some("Interface of StewartController.fmu"))],
         _ => panic!("unknown FMU {fmu}"),
     }

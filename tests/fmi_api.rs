@@ -2576,16 +2576,31 @@ fn stewart_model_descriptions_validate_and_match_the_interface_of_stewart_md() {
             !cs.can_be_instantiated_only_once_per_process && !cs.needs_execution_tool,
             "{id}"
         );
-        // Structured names: every array element is `name[k]`, k = 1…6, all six present.
+        // Structured names: every array element is `name[k]`, all elements present: k = 1…6
+        // for the legs' arrays, 1…3 for the position r and 1…4 for the quaternion q of the
+        // platform's rigid body; `der(name[k])` is the derivative of such an element.
         for v in md.model_variables.iter().filter(|v| v.name.contains('[')) {
-            let (base, rest) = v.name.split_once('[').unwrap();
+            let inner = v
+                .name
+                .strip_prefix("der(")
+                .and_then(|n| n.strip_suffix(')'));
+            let (base, rest) = inner.unwrap_or(&v.name).split_once('[').unwrap();
             let k: usize = rest
                 .strip_suffix(']')
                 .and_then(|k| k.parse().ok())
                 .unwrap_or_else(|| panic!("{id}: {}", v.name));
-            assert!((1..=6).contains(&k), "{id}: {}", v.name);
-            for other in legs(base) {
-                variable(md, &other);
+            let len = match (id, base) {
+                ("StewartPlatform", "r") => 3,
+                ("StewartPlatform", "q") => 4,
+                _ => 6,
+            };
+            assert!((1..=len).contains(&k), "{id}: {}", v.name);
+            for j in 1..=len {
+                let other = format!("{base}[{j}]");
+                match inner {
+                    Some(_) => variable(md, &format!("der({other})")),
+                    None => variable(md, &other),
+                };
             }
         }
         // The 1-dof mechanism's parameters are not the platform's.

@@ -1,25 +1,34 @@
 //! `StewartPlatform.fmu`: the 6-dof electrohydraulic Stewart–Gough platform of `stewart.md`
 //! (six hydraulic actuators of `plant.md`, one per leg, on a rigid platform) as an FMI 2.0
-//! co-simulation unit. The physics lives in `servo-physics` (`platform`), the integrator in
-//! `ode`, the FMI plumbing in `fmi-export`; this crate holds the variable table, the step,
-//! the state and the platform's structured linear algebra.
+//! unit with two faces: Model Exchange (the importer integrates the 49 states of
+//! [`states`], the quaternion's norm held by a restoring term) and co-simulation
+//! (`fmi2DoStep` integrates the same derivatives with the project's Rosenbrock method and
+//! renormalises the quaternion at each communication point). The physics lives in
+//! `servo-physics` (`platform`), the integrator in `ode`, the FMI plumbing in `fmi-export`;
+//! this crate holds the variable table, the step, the state and the platform's structured
+//! linear algebra.
 
 pub mod block_lu;
+pub mod states;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::{Context, DefaultExperiment, Model, ModelInfo, OutputFailure, StepFailure, Store};
+use fmi_export::{
+    Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
+};
 use nalgebra::{SMatrix, Vector6};
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
-use servo_physics::actuator::{PortPressures, N_HYDRAULIC, P_1, P_2};
+use servo_physics::actuator::{
+    PortPressures, N_HYDRAULIC, P_1, P_2, P_C11 as PC11, P_C12 as PC12, Q_11 as Q11, Q_12 as Q12,
+};
 use servo_physics::mechanism::stewart::LEGS;
 use servo_physics::platform::{
     leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT,
 };
 use servo_physics::{ParamSet, StewartParams};
 use std::sync::OnceLock;
-use variables::{vr, Array, PARAM_BASE, V};
+use variables::{vr, Array, DER_BASE, PARAM_BASE, V};
 
 /// The platform FMU's static description.
 pub fn info() -> &'static ModelInfo {
@@ -37,10 +46,13 @@ pub fn info() -> &'static ModelInfo {
         variables: variables::all(),
         log_categories: &[],
         structured_names: true,
-        model_exchange: false,
-        event_indicators: 0,
+        model_exchange: true,
+        event_indicators: EVENT_INDICATORS,
     })
 }
+
+/// Four per leg: its two end stops (x_p[k] = 0 and = stroke) and its chambers' cavitation.
+pub const EVENT_INDICATORS: usize = 4 * LEGS;
 
 /// The plant parameters held in a store.
 pub fn params_of(store: &Store) -> StewartParams {
@@ -144,6 +156,9 @@ pub struct StewartPlatform {
     solver: Solver,
     /// Each leg's excursions beyond the model's validity at the last step's end.
     validity: [Validity; LEGS],
+    /// The discrete output `cavitating` at the last event (Model Exchange) or communication
+    /// point (co-simulation), held in between.
+    cavitating: bool,
 }
 
 impl StewartPlatform {
@@ -188,6 +203,7 @@ impl Model for StewartPlatform {
             ports: [PortPressures::default(); LEGS],
             solver: solver(tolerances(store.real(V::TOLERANCE), &plant)),
             validity: [Validity::default(); LEGS],
+            cavitating: false,
         }
     }
 
@@ -218,6 +234,7 @@ impl Model for StewartPlatform {
         store.set_real(V::TOLERANCE_IN_USE, rtol);
         self.solver = solver(tolerances(rtol, &plant));
         self.validity = [Validity::default(); LEGS];
+        self.cavitating = self.at_x.cavitating;
         store.set_real(V::K_1, plant.actuator.k_1);
         store.set_real(V::Z_HOME, plant.platform.z_home);
         for k in 0..LEGS {
@@ -226,7 +243,7 @@ impl Model for StewartPlatform {
         self.update_outputs(store, 0.0).map_err(|e| e.to_string())
     }
 
-    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), OutputFailure> {
+    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
         let o = &self.at_x;
         let scalars = [
             (V::X, o.pose[0]),
@@ -256,7 +273,31 @@ impl Model for StewartPlatform {
                 store.set_real(vr(array, k), values[k]);
             }
         }
-        store.set_boolean(V::CAVITATING, o.cavitating);
+        store.set_boolean(V::CAVITATING, self.cavitating);
+        for k in 0..LEGS {
+            let h = leg(k);
+            let hoses = [
+                (Array::PC11, h + PC11),
+                (Array::PC12, h + PC12),
+                (Array::Q11, h + Q11),
+                (Array::Q12, h + Q12),
+            ];
+            for (array, i) in hoses {
+                store.set_real(vr(array, k), self.x[i]);
+            }
+        }
+        for (i, v) in [V::R_1, V::R_2, V::R_3, V::Q_1, V::Q_2, V::Q_3, V::Q_4]
+            .into_iter()
+            .enumerate()
+        {
+            store.set_real(v, self.x[POS + i]);
+        }
+        // The variables der(x): exactly what fmi2GetDerivatives returns.
+        let mut dx = [0.0; N_STATES];
+        self.derivatives(store, time, &mut dx)?;
+        for (i, d) in dx.into_iter().enumerate() {
+            store.set_real(DER_BASE + i, d);
+        }
         Ok(())
     }
 
@@ -294,6 +335,7 @@ impl Model for StewartPlatform {
             self.at_x = self.plant.outputs(&x);
             self.ports = ports;
         }
+        self.cavitating = self.at_x.cavitating;
         self.report_validity(ctx, time);
         result.map_err(|e| StepFailure {
             t_reached: e.time(),
@@ -310,6 +352,7 @@ impl Model for StewartPlatform {
             w.bool(v.cavitating);
             w.bool(v.negative);
         }
+        w.bool(self.cavitating);
         w.f64s(&self.solver.state().to_words());
     }
 
@@ -326,6 +369,7 @@ impl Model for StewartPlatform {
                 negative: r.bool()?,
             };
         }
+        let cavitating = r.bool()?;
         let solver_state = SolverState::from_words(r.f64s()?)?;
         if !(x.iter().all(|v| v.is_finite())
             && ports
@@ -351,7 +395,64 @@ impl Model for StewartPlatform {
             ports,
             solver,
             validity,
+            cavitating,
         })
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.x.as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x = State::from_column_slice(x);
+        self.at_x = self.plant.outputs(&self.x);
+    }
+
+    /// [`PlatformPlant::derivatives`] with the quaternion's norm-restoring term
+    /// ([`PlatformPlant::quaternion_restoring_rate`]); the port solves start from the port
+    /// pressures of the last step or initialization.
+    fn derivatives(&self, store: &Store, _time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
+        let (i_v, _) = currents(store);
+        let mut ports = self.ports;
+        let mut d = self.plant.derivatives(&self.x, &i_v, &mut ports);
+        let restore = PlatformPlant::quaternion_restoring_rate(&self.x);
+        for (i, r) in restore.iter().enumerate() {
+            d[QUAT + i] += r;
+        }
+        dx.copy_from_slice(d.as_slice());
+        Ok(())
+    }
+
+    /// Each leg's end stops (x_p[k] = 0, = stroke) and chambers (p = p_cavitation).
+    fn event_indicators(
+        &self,
+        _store: &Store,
+        _time: f64,
+        z: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let a = &self.plant.params.actuator;
+        for (k, chunk) in z.chunks_exact_mut(4).enumerate() {
+            let x_k = self.at_x.x_p[k];
+            chunk.copy_from_slice(&[
+                x_k,
+                a.stroke - x_k,
+                self.x[leg(k) + P_1] - a.p_cavitation,
+                self.x[leg(k) + P_2] - a.p_cavitation,
+            ]);
+        }
+        Ok(())
+    }
+
+    /// The `cavitating` flag follows the chambers (logged as in co-simulation).
+    fn update_discrete_states(
+        &mut self,
+        _store: &mut Store,
+        ctx: &Context,
+        time: f64,
+    ) -> Result<DiscreteUpdate, String> {
+        self.cavitating = self.at_x.cavitating;
+        self.report_validity(ctx, time);
+        Ok(DiscreteUpdate::default())
     }
 }
 

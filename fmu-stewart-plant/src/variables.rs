@@ -20,6 +20,40 @@ const fn output(
         .depends_on(&[])
 }
 
+/// An output that is also a continuous state (its own Known in Model Exchange), with its
+/// nominal size.
+const fn state_output(
+    name: &'static [&'static str; 1],
+    unit: &'static str,
+    display: &'static str,
+    nominal: f64,
+    description: &'static str,
+) -> Variable {
+    output(name[0], unit, display, description)
+        .depends_on(name)
+        .nominal(nominal)
+}
+
+/// A rigid-body state that is not an output (position, quaternion).
+const fn body_state(
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    nominal: f64,
+    description: &'static str,
+) -> Variable {
+    let v = Variable::real(name, Local, Continuous)
+        .initial(Some(fmi_export::Initial::Calculated))
+        .unit(unit)
+        .nominal(nominal)
+        .describe(description);
+    if display.is_empty() {
+        v
+    } else {
+        v.display_unit(display)
+    }
+}
+
 const fn pose_param(
     name: &'static str,
     unit: &'static str,
@@ -35,20 +69,29 @@ const fn pose_param(
 
 fmi_export::variables! {
     pub static VARIABLES: [Variable]; pub enum V {
-        X = output("x", "m", "mm", "Surge: centre of mass from its home position"),
-        Y = output("y", "m", "mm", "Sway: centre of mass from its home position"),
-        Z = output("z", "m", "mm", "Heave: centre of mass from its home position"),
-        ROLL = output("roll", "rad", "deg", "Roll (R = Rz(yaw)·Ry(pitch)·Rx(roll))"),
-        PITCH = output("pitch", "rad", "deg", "Pitch"),
-        YAW = output("yaw", "rad", "deg", "Yaw"),
-        V_X = output("v_x", "m/s", "mm/s", "Velocity of the centre of mass, base x"),
-        V_Y = output("v_y", "m/s", "mm/s", "Velocity of the centre of mass, base y"),
-        V_Z = output("v_z", "m/s", "mm/s", "Velocity of the centre of mass, base z"),
-        OMEGA_X = output("omega_x", "rad/s", "deg/s", "Angular velocity, base x"),
-        OMEGA_Y = output("omega_y", "rad/s", "deg/s", "Angular velocity, base y"),
-        OMEGA_Z = output("omega_z", "rad/s", "deg/s", "Angular velocity, base z"),
-        CAVITATING = Variable::boolean("cavitating", Output, Discrete).depends_on(&[])
+        X = output("x", "m", "mm", "Surge: centre of mass from its home position").depends_on(&crate::states::POSE),
+        Y = output("y", "m", "mm", "Sway: centre of mass from its home position").depends_on(&crate::states::POSE),
+        Z = output("z", "m", "mm", "Heave: centre of mass from its home position").depends_on(&crate::states::POSE),
+        ROLL = output("roll", "rad", "deg", "Roll (R = Rz(yaw)·Ry(pitch)·Rx(roll))").depends_on(&crate::states::POSE),
+        PITCH = output("pitch", "rad", "deg", "Pitch").depends_on(&crate::states::POSE),
+        YAW = output("yaw", "rad", "deg", "Yaw").depends_on(&crate::states::POSE),
+        V_X = state_output(&["v_x"], "m/s", "mm/s", 1e-3, "Velocity of the centre of mass, base x"),
+        V_Y = state_output(&["v_y"], "m/s", "mm/s", 1e-3, "Velocity of the centre of mass, base y"),
+        V_Z = state_output(&["v_z"], "m/s", "mm/s", 1e-3, "Velocity of the centre of mass, base z"),
+        OMEGA_X = state_output(&["omega_x"], "rad/s", "deg/s", 1e-2, "Angular velocity, base x"),
+        OMEGA_Y = state_output(&["omega_y"], "rad/s", "deg/s", 1e-2, "Angular velocity, base y"),
+        OMEGA_Z = state_output(&["omega_z"], "rad/s", "deg/s", 1e-2, "Angular velocity, base z"),
+        CAVITATING = Variable::boolean("cavitating", Output, Discrete).depends_on(&crate::states::CHAMBERS)
             .describe("True while a chamber of a leg is below p_cavitation (air comes out of solution)"),
+
+        // The rigid body's position and attitude states (Model Exchange).
+        R_1 = body_state("r[1]", "m", "mm", 1e-3, "Centre of mass position, base x (absolute)"),
+        R_2 = body_state("r[2]", "m", "mm", 1e-3, "Centre of mass position, base y (absolute)"),
+        R_3 = body_state("r[3]", "m", "mm", 1e-3, "Centre of mass position, base z (absolute, z_home at home)"),
+        Q_1 = body_state("q[1]", "1", "", 0.1, "Attitude quaternion, w (its norm is held at 1: stewart.md)"),
+        Q_2 = body_state("q[2]", "1", "", 0.1, "Attitude quaternion, x"),
+        Q_3 = body_state("q[3]", "1", "", 0.1, "Attitude quaternion, y"),
+        Q_4 = body_state("q[4]", "1", "", 0.1, "Attitude quaternion, z"),
 
         Z_HOME = Variable::real("z_home", CalculatedParameter, Fixed).unit("m").display_unit("mm")
             .describe("Height of the centre of mass above the base joint plane at home (every leg at mid-stroke)"),
@@ -85,6 +128,11 @@ pub enum Array {
     FLeg,
     /// Calculated parameters `i_hold[k]`.
     IHold,
+    /// Locals `p_C11[k]`, `p_C12[k]`, `Q_11[k]`, `Q_12[k]`: the legs' hose states.
+    PC11,
+    PC12,
+    Q11,
+    Q12,
 }
 
 /// The element names of each array.
@@ -102,14 +150,25 @@ pub const fn vr(array: Array, k: usize) -> usize {
 }
 
 /// Value reference of the first physical parameter.
-pub const PARAM_BASE: usize = VARIABLES.len() + 7 * 6;
+pub const PARAM_BASE: usize = VARIABLES.len() + 11 * 6;
+
+/// Value reference of the first state derivative (after the parameters).
+pub const DER_BASE: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
 
 /// Length of the whole table ([`all`]).
-pub const N_VARIABLES: usize = PARAM_BASE + <StewartParams as ParamSet>::LEN;
+pub const N_VARIABLES: usize = DER_BASE + servo_physics::platform::N_STATES;
 
 /// The arrays' declarations (one template per array).
 fn arrays() -> impl Iterator<Item = Variable> {
-    let templates: [(&'static [&'static str], Variable); 7] = [
+    let hose = |unit, display, nominal, description| {
+        Variable::real("", Local, Continuous)
+            .initial(Some(fmi_export::Initial::Calculated))
+            .unit(unit)
+            .display_unit(display)
+            .nominal(nominal)
+            .describe(description)
+    };
+    let templates: [(&'static [&'static str], Variable); 11] = [
         (
             &I_V,
             Variable::real("", Input, Continuous)
@@ -172,10 +231,50 @@ fn arrays() -> impl Iterator<Item = Variable> {
                     "Current that holds the leg in the static equilibrium at the initial pose",
                 ),
         ),
+        (
+            &crate::states::P_C11,
+            hose(
+                "Pa",
+                "bar",
+                1e5,
+                "Pressure at the middle of the leg's supply hose",
+            ),
+        ),
+        (
+            &crate::states::P_C12,
+            hose(
+                "Pa",
+                "bar",
+                1e5,
+                "Pressure at the middle of the leg's return hose",
+            ),
+        ),
+        (
+            &crate::states::Q_11,
+            hose(
+                "m3/s",
+                "l/min",
+                1e-4,
+                "Flow in the leg's supply hose, towards the valve",
+            ),
+        ),
+        (
+            &crate::states::Q_12,
+            hose(
+                "m3/s",
+                "l/min",
+                1e-4,
+                "Flow in the leg's return hose, towards the tank",
+            ),
+        ),
     ];
     templates
         .into_iter()
         .flat_map(|(names, t)| fmi_export::decl::elements(t, names))
+        .map(|v| match crate::states::output_knowns(v.name) {
+            Some(knowns) => v.depends_on(knowns),
+            None => v,
+        })
 }
 
 /// The whole table: the variables above, the arrays, then every physical parameter (fixed).
@@ -185,7 +284,9 @@ pub fn all() -> &'static [Variable] {
         let rows = servo_physics::param_table::declaration_rows::<StewartParams>();
         fmi_export::decl::table(
             VARIABLES,
-            arrays().chain(fmi_export::decl::parameters(rows, Fixed)),
+            arrays()
+                .chain(fmi_export::decl::parameters(rows, Fixed))
+                .chain(crate::states::derivatives()),
         )
     })
 }

@@ -173,18 +173,25 @@ def simulate_plant(
     return rec
 
 
-def zoh_signal(name: str, t_grid: Sequence[float], samples: Sequence[float]) -> np.ndarray:
+def zoh_signal(
+    names: str | Sequence[str], t_grid: Sequence[float], samples: Sequence
+) -> np.ndarray:
     """A zero-order hold as an fmpy input signal: sample k holds over [t_k, t_k+1), each
     change a step (the time written twice), which fmpy's Model Exchange loop takes as an
-    input event (it sets continuous inputs only at output points and events)."""
+    input event (it sets continuous inputs only at output points and events). ``names`` is one
+    input (``samples`` of shape (n,)) or several (``samples`` of shape (n, len(names)))."""
+    single = isinstance(names, str)
+    names = [names] if single else list(names)
     t = np.asarray(t_grid, dtype=float)
-    u = np.asarray(samples, dtype=float)[: t.size]
-    rows = [(t[0], u[0])]
+    u = np.asarray(samples, dtype=float)
+    u = u.reshape(-1, 1) if single else u
+    u = u[: t.size]
+    rows = [(t[0], *u[0])]
     for k in range(1, t.size):
-        rows.append((t[k], u[k - 1]))
-        if k < u.size and u[k] != u[k - 1]:
-            rows.append((t[k], u[k]))
-    return np.array(rows, dtype=[("time", float), (name, float)])
+        rows.append((t[k], *u[k - 1]))
+        if k < len(u) and np.any(u[k] != u[k - 1]):
+            rows.append((t[k], *u[k]))
+    return np.array(rows, dtype=[("time", float)] + [(n, float) for n in names])
 
 
 def simulate_plant_me(

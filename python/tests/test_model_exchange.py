@@ -64,9 +64,10 @@ def test_cvode_follows_the_reference_as_closely_as_the_cs_step(me_run, reference
 def test_me_and_cs_faces_agree(plant_fmu, me_run, reference):
     _, _, t, u, _ = reference
     cs = simulate_plant(plant_fmu, t, u, params={"tolerance": 1e-9})
-    assert np.abs(me_run["x_p"] - cs["x_p"]).max() < 2e-7
-    assert np.abs(me_run["p_1"] - cs["p_1"]).max() < 200.0
-    assert np.abs(me_run["p_2"] - cs["p_2"]).max() < 200.0
+    # Measured: 3.1e-9 m, 1.5 Pa, 7.3 Pa (CVode at 1e-8, Rodas4P at 1e-9).
+    assert np.abs(me_run["x_p"] - cs["x_p"]).max() < 3e-8
+    assert np.abs(me_run["p_1"] - cs["p_1"]).max() < 50.0
+    assert np.abs(me_run["p_2"] - cs["p_2"]).max() < 50.0
     # Every change of the held current was an input event for fmpy.
     steps = t[1:][np.diff(u) != 0]
     assert np.isin(np.round(steps, 9), np.round(me_run["events"], 9)).all()

@@ -26,6 +26,11 @@ pub type State = SVector<f64, N_STATES>;
 /// The rigid body's 13 states.
 pub type Body = SVector<f64, 13>;
 
+/// γ of [`PlatformPlant::quaternion_restoring_rate`], 1/s: the norm's drift decays at 2γ,
+/// well below the oil columns' real poles (1e4–1e5 1/s) so that it adds no stiffness beyond
+/// the model's own.
+pub const QUATERNION_RESTORE: f64 = 1e3;
+
 /// First index of the rigid body's states.
 pub const BODY: usize = LEGS * N_HYDRAULIC;
 /// Index of the centre of mass position (3, base frame, absolute, m).
@@ -277,6 +282,17 @@ impl PlatformPlant {
             forces,
             ports,
         })
+    }
+
+    /// The norm-restoring term `−γ·(|q|² − 1)·q` of the quaternion's rate (γ =
+    /// [`QUATERNION_RESTORE`]), for an integrator that is not this crate's: the kinematic rate
+    /// `½·q⊗ω` keeps |q| in exact arithmetic only, and the term pulls the drift of a numerical
+    /// solution back to |q| = 1 at the rate 2γ, while it is zero on the unit sphere, where
+    /// the physics lives. The co-simulation step renormalises at every communication point
+    /// instead ([`PlatformPlant::normalise`]).
+    pub fn quaternion_restoring_rate(x: &State) -> Vector4<f64> {
+        let q = x.fixed_rows::<4>(QUAT).into_owned();
+        q * (-QUATERNION_RESTORE * (q.norm_squared() - 1.0))
     }
 
     /// The quaternion of `x` scaled to unit norm (the physics does not change).
