@@ -1634,7 +1634,9 @@ fn directional_and_output_derivatives_are_not_provided() {
     for which in Which::ALL {
         let fmu = open(which, "derivatives");
         let cs = fmu.co_simulation().clone();
-        assert!(!cs.provides_directional_derivative);
+        if cs.provides_directional_derivative {
+            continue; // plant_directional_and_output_derivatives
+        }
         assert_eq!(cs.max_output_derivative_order, 0);
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = initialized(&fmu, "derivatives");
@@ -1653,6 +1655,66 @@ fn directional_and_output_derivatives_are_not_provided() {
         expect_error(&inst, s, "fmi2GetRealOutputDerivatives", &["not provided"]);
         assert_error_state(&inst, input, output);
     }
+}
+
+/// The plant's partial derivatives in co-simulation: x_p's rate is the output v_p (to
+/// rounding), x_p does not depend on i_v directly (its directional derivative is exactly 0),
+/// p_P does; a parameter is no Known, in any state the call is refused by name.
+#[test]
+fn plant_directional_and_output_derivatives() {
+    let fmu = open(Which::Plant, "derivatives");
+    let cs = fmu.co_simulation().clone();
+    assert!(cs.provides_directional_derivative);
+    assert_eq!(cs.max_output_derivative_order, 1);
+    let (i_v, x_p, v_p, p_pp) = (
+        vr(&fmu, "i_v"),
+        vr(&fmu, "x_p"),
+        vr(&fmu, "v_p"),
+        vr(&fmu, "p_P"),
+    );
+    let inst = initialized(&fmu, "derivatives");
+    assert_eq!(inst.set_real(&[i_v], &[4e-3]).unwrap(), Status::Ok);
+    steps(&inst, 0.0, 1e-3, 20);
+    let mut rate = [0.0];
+    let s = inst
+        .get_real_output_derivatives(&[x_p], &[1], &mut rate)
+        .unwrap();
+    assert_eq!(s, Status::Ok);
+    let mut v = [0.0];
+    assert_eq!(inst.get_real(&[v_p], &mut v).unwrap(), Status::Ok);
+    assert!(v[0] > 1e-3, "the piston should be moving: {v:?}");
+    assert!(
+        (rate[0] - v[0]).abs() <= 1e-15 * v[0].abs(),
+        "{rate:?} vs {v:?}"
+    );
+    let mut d = [0.0, 0.0];
+    let s = inst
+        .get_directional_derivative(&[x_p, p_pp], &[i_v], &[1.0], &mut d)
+        .unwrap();
+    assert_eq!(s, Status::Ok);
+    assert_eq!(d[0], 0.0);
+    assert!(d[1].is_finite() && d[1] != 0.0, "{d:?}");
+    let beta = vr(&fmu, "beta");
+    let s = inst
+        .get_directional_derivative(&[x_p], &[beta], &[1.0], &mut d[..1])
+        .unwrap();
+    expect_error(
+        &inst,
+        s,
+        "fmi2GetDirectionalDerivative",
+        &["beta", "neither a continuous state nor an input"],
+    );
+    reset_and_start(&inst);
+    steps(&inst, 0.0, 1e-3, 1);
+    let s = inst
+        .get_real_output_derivatives(&[x_p], &[2], &mut rate)
+        .unwrap();
+    expect_error(
+        &inst,
+        s,
+        "fmi2GetRealOutputDerivatives",
+        &["order 2", "maxOutputDerivativeOrder = 1"],
+    );
 }
 
 #[test]
@@ -2109,11 +2171,13 @@ fn every_fmi2_function_is_exported_and_answers() {
             Status::Ok,
         );
         let mut dz = [0.0];
+        let linear = fmu.co_simulation().provides_directional_derivative;
+        let provided = if linear { Status::Ok } else { Status::Error };
         call(
             "fmi2GetDirectionalDerivative",
             inst.get_directional_derivative(&[output], &[input], &[1.0], &mut dz)
                 .unwrap(),
-            Status::Error,
+            provided,
         );
         assert_eq!(inst.set_fmu_state(&state).unwrap(), Status::Ok);
         let mut dy = [0.0];
@@ -2121,7 +2185,7 @@ fn every_fmi2_function_is_exported_and_answers() {
             "fmi2GetRealOutputDerivatives",
             inst.get_real_output_derivatives(&[output], &[1], &mut dy)
                 .unwrap(),
-            Status::Error,
+            provided,
         );
         assert_eq!(inst.set_fmu_state(&state).unwrap(), Status::Ok);
         call("fmi2CancelStep", inst.cancel_step(), Status::Error);

@@ -311,6 +311,10 @@ pub struct ModelInfo {
     pub model_exchange: bool,
     /// Number of event indicators ([`crate::Model::event_indicators`]).
     pub event_indicators: usize,
+    /// The model gives its partial derivatives ([`crate::Model::directional_derivative`]):
+    /// `providesDirectionalDerivative` in both interfaces, and in co-simulation first-order
+    /// output derivatives (`maxOutputDerivativeOrder = 1`).
+    pub directional_derivatives: bool,
 }
 
 impl ModelInfo {

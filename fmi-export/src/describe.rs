@@ -69,6 +69,7 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
+            provides_directional_derivative: info.directional_derivatives,
             ..Default::default()
         }),
         co_simulation: Some(md::CoSimulation {
@@ -78,6 +79,8 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
+            provides_directional_derivative: info.directional_derivatives,
+            max_output_derivative_order: u32::from(info.directional_derivatives),
             ..Default::default()
         }),
         unit_definitions: unit_definitions(info.variables)?,

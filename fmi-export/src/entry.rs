@@ -547,16 +547,59 @@ pub unsafe fn set_real_input_derivatives<M: Model>(
 
 /// # Safety
 ///
-/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
-pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, |inst| inst.get_real_output_derivatives())
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `vr`,
+/// `order` and `value` are arrays of `n`.
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    order: *const fmi2Integer,
+    value: *mut f64,
+) -> fmi2Status {
+    with::<M>(c, |inst| {
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        let Some(vrs) = (unsafe { slice(vr, n) }) else {
+            return null(inst, F, "vr");
+        };
+        let Some(orders) = (unsafe { slice(order, n) }) else {
+            return null(inst, F, "order");
+        };
+        let Some(values) = (unsafe { slice_mut(value, n) }) else {
+            return null(inst, F, "value");
+        };
+        inst.get_real_output_derivatives(vrs, orders, values)
+    })
 }
 
 /// # Safety
 ///
-/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    with::<M>(c, |inst| inst.get_directional_derivative())
+/// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety);
+/// `unknown` and `dv_unknown` are arrays of `n_unknown`, `known` and `dv_known` of `n_known`.
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    unknown: *const fmi2ValueReference,
+    n_unknown: usize,
+    known: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> fmi2Status {
+    with::<M>(c, |inst| {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let Some(unknowns) = (unsafe { slice(unknown, n_unknown) }) else {
+            return null(inst, F, "vUnknown_ref");
+        };
+        let Some(knowns) = (unsafe { slice(known, n_known) }) else {
+            return null(inst, F, "vKnown_ref");
+        };
+        let Some(seed) = (unsafe { slice(dv_known, n_known) }) else {
+            return null(inst, F, "dvKnown");
+        };
+        let Some(out) = (unsafe { slice_mut(dv_unknown, n_unknown) }) else {
+            return null(inst, F, "dvUnknown");
+        };
+        inst.get_directional_derivative(unknowns, knowns, seed, out)
+    })
 }
 
 /// # Safety

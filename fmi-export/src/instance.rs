@@ -13,6 +13,7 @@ use std::collections::HashSet;
 use std::ffi::CString;
 
 mod exchange;
+mod linear;
 
 /// The serialized-state format: magic and version (bump on any layout change).
 const STATE_MAGIC: &[u8; 4] = b"SFMU";
@@ -769,30 +770,6 @@ impl<M: Model> Instance<M> {
             self.store.set_slope(*vr as usize, *value);
         }
         fmi2Status::OK
-    }
-
-    /// `fmi2GetRealOutputDerivatives`: not provided (`maxOutputDerivativeOrder = 0`).
-    pub fn get_real_output_derivatives(&mut self) -> Status {
-        const F: &str = "fmi2GetRealOutputDerivatives";
-        if let Err(s) = self.guard(Call::GetRealOutputDerivatives, F) {
-            return s;
-        }
-        self.error(
-            F,
-            "output derivatives are not provided (maxOutputDerivativeOrder = 0)",
-        )
-    }
-
-    /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative = false`).
-    pub fn get_directional_derivative(&mut self) -> Status {
-        const F: &str = "fmi2GetDirectionalDerivative";
-        if let Err(s) = self.guard(Call::GetDirectionalDerivative, F) {
-            return s;
-        }
-        self.error(
-            F,
-            "directional derivatives are not provided (providesDirectionalDerivative = false)",
-        )
     }
 
     // ---- stepping ------------------------------------------------------------------------

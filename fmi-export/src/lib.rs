@@ -223,14 +223,16 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
-                _u: *const fmi2ValueReference,
-                _nu: usize,
-                _z: *const fmi2ValueReference,
-                _nz: usize,
-                _dv: *const fmi2Real,
-                _dz: *mut fmi2Real,
+                unknown: *const fmi2ValueReference,
+                n_unknown: usize,
+                known: *const fmi2ValueReference,
+                n_known: usize,
+                dv_known: *const fmi2Real,
+                dv_unknown: *mut fmi2Real,
             ) -> fmi2Status {
-                e::get_directional_derivative::<M>(c)
+                e::get_directional_derivative::<M>(
+                    c, unknown, n_unknown, known, n_known, dv_known, dv_unknown,
+                )
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
@@ -245,12 +247,12 @@ macro_rules! export_fmu {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
                 c: fmi2Component,
-                _vr: *const fmi2ValueReference,
-                _n: usize,
-                _o: *const fmi2Integer,
-                _v: *mut fmi2Real,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                o: *const fmi2Integer,
+                v: *mut fmi2Real,
             ) -> fmi2Status {
-                e::get_real_output_derivatives::<M>(c)
+                e::get_real_output_derivatives::<M>(c, vr, n, o, v)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DoStep(

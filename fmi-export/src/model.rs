@@ -103,6 +103,25 @@ pub trait Model: Clone + Send + Sized + 'static {
         Ok(())
     }
 
+    /// `Σ_j ∂unknown_i/∂known_j · seed_j` into `out[i]` (fmi2GetDirectionalDerivative) at the
+    /// current values, for models with `ModelInfo::directional_derivatives`. `unknowns` are
+    /// value references of Real outputs or state derivatives, `knowns` of continuous states or
+    /// Real inputs (the instance checks both and the lengths).
+    fn directional_derivative(
+        &self,
+        _store: &Store,
+        _time: f64,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        Err(OutputFailure::Refused(
+            "directional derivatives are not provided (providesDirectionalDerivative = false)"
+                .into(),
+        ))
+    }
+
     /// Event mode (`fmi2NewDiscreteStates`): the discrete states from the continuous states,
     /// inputs and time; what changed and the next time event.
     fn update_discrete_states(

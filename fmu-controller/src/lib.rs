@@ -47,6 +47,7 @@ pub fn info() -> &'static ModelInfo {
         structured_names: false,
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
+        directional_derivatives: false,
     })
 }
 

@@ -16,6 +16,7 @@ use nalgebra::SMatrix;
 use ode::{Rosenbrock, SolverState, System, Tolerances};
 use servo_physics::actuator::validity::{Severity, Validity};
 use servo_physics::actuator::Actuator;
+use servo_physics::plant::jacobian::{Jacobian, Row, Sensitivities};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
 use std::sync::OnceLock;
@@ -45,6 +46,7 @@ pub fn info() -> &'static ModelInfo {
         structured_names: false,
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
+        directional_derivatives: true,
     })
 }
 
@@ -235,17 +237,7 @@ impl Model for HydraulicServo {
             store.set_real(vr, d);
         }
         let out = &self.at_x;
-        let states = [
-            (V::P_1, plant::P_1),
-            (V::P_2, plant::P_2),
-            (V::P_C11, plant::P_C11),
-            (V::P_C12, plant::P_C12),
-            (V::Q_11, plant::Q_11),
-            (V::Q_12, plant::Q_12),
-            (V::V_P, plant::V_P),
-            (V::X_P, plant::X_P),
-        ];
-        for (vr, i) in states {
+        for (vr, i) in STATES {
             store.set_real(vr, x[i]);
         }
         store.set_real(V::P_P, p_p);
@@ -383,6 +375,45 @@ impl Model for HydraulicServo {
         Ok(())
     }
 
+    /// From the analytic Jacobian ([`Plant::jacobian`]) and the outputs' and current's
+    /// derivatives ([`Plant::sensitivities`]), both from the same port start as
+    /// [`Model::derivatives`].
+    fn directional_derivative(
+        &self,
+        store: &Store,
+        _time: f64,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let i_v = store.real(V::I_V);
+        let mut j = Jacobian::zeros();
+        self.plant
+            .jacobian(&self.x, i_v, &mut self.ports.clone(), &mut j);
+        let s = self
+            .plant
+            .sensitivities(&self.x, i_v, &mut self.ports.clone());
+        let column = |vr: u32| match STATES.iter().position(|&(v, _)| v as u32 == vr) {
+            Some(k) => Ok(STATES[k].1),
+            None if vr == V::I_V as u32 => Ok(N_STATES),
+            None => Err(OutputFailure::Refused(format!(
+                "value reference {vr} is not a Known"
+            ))),
+        };
+        for (o, &vr) in out.iter_mut().zip(unknowns) {
+            let row = unknown_row(vr, &j, &s).ok_or_else(|| {
+                OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
+            })?;
+            let mut sum = 0.0;
+            for (&known, &d) in knowns.iter().zip(seed) {
+                sum += row[column(known)?] * d;
+            }
+            *o = sum;
+        }
+        Ok(())
+    }
+
     /// The `cavitating` flag follows the chambers (logged as in co-simulation).
     fn update_discrete_states(
         &mut self,
@@ -394,6 +425,53 @@ impl Model for HydraulicServo {
         self.report_cavitation(ctx, time);
         Ok(DiscreteUpdate::default())
     }
+}
+
+/// The state outputs and their index in the physics' state.
+const STATES: [(V, usize); N_STATES] = [
+    (V::P_1, plant::P_1),
+    (V::P_2, plant::P_2),
+    (V::P_C11, plant::P_C11),
+    (V::P_C12, plant::P_C12),
+    (V::Q_11, plant::Q_11),
+    (V::Q_12, plant::Q_12),
+    (V::V_P, plant::V_P),
+    (V::X_P, plant::X_P),
+];
+
+/// The partial derivatives of unknown `vr` with respect to the eight states and i_v: a state
+/// derivative's row of the Jacobian with its current column, a state output's unit row, or a
+/// non-state output's row of [`Sensitivities`]; `None` for a variable that is neither.
+fn unknown_row(vr: u32, j: &Jacobian, s: &Sensitivities) -> Option<Row> {
+    let der = V::DER_P_1 as u32;
+    if (der..der + N_STATES as u32).contains(&vr) {
+        let i = (vr - der) as usize;
+        let mut row = [0.0; N_STATES + 1];
+        for (c, r) in row.iter_mut().take(N_STATES).enumerate() {
+            *r = j[(i, c)];
+        }
+        row[N_STATES] = s.di[i];
+        return Some(row);
+    }
+    if let Some(&(_, i)) = STATES.iter().find(|(v, _)| *v as u32 == vr) {
+        let mut row = [0.0; N_STATES + 1];
+        row[i] = 1.0;
+        return Some(row);
+    }
+    let outputs = [
+        (V::P_P, &s.p_p),
+        (V::P_R, &s.p_r),
+        (V::F_P, &s.f_p),
+        (V::Q_S, &s.q_s),
+        (V::Q_T, &s.q_t),
+        (V::F_FR, &s.f_fr),
+        (V::PHI, &s.phi),
+        (V::Y_TIP, &s.y_tip),
+    ];
+    outputs
+        .iter()
+        .find(|(v, _)| *v as u32 == vr)
+        .map(|(_, row)| **row)
 }
 
 impl HydraulicServo {

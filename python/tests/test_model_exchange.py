@@ -11,7 +11,7 @@
 
 from __future__ import annotations
 
-from ctypes import byref, c_double, c_int
+from ctypes import byref, c_double, c_int, c_uint
 
 import numpy as np
 import pytest
@@ -357,3 +357,134 @@ def test_interfaces_do_not_mix(plant_fmu):
         assert status != fmi2OK
     finally:
         me.free()
+
+
+UNKNOWN_OUTPUTS = ("p_P", "p_R", "F_p", "Q_s", "Q_T", "F_fr", "phi", "y_tip", "x_p", "p_1")
+STATE_NAMES = ("p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12", "v_p", "x_p")
+SCALE = np.array([1e5, 1e5, 1e5, 1e5, 1e-4, 1e-4, 1e-3, 1e-3])
+
+
+def random_states(reference, n, seed=5):
+    """States along the reference trajectory with their currents, each moved a little."""
+    _, _, t, u, ref = reference
+    rng = np.random.default_rng(seed)
+    for k in rng.choice(np.arange(10, t.size - 1), size=n, replace=False):
+        y = np.array([ref[name][k] for name in STATE_NAMES])
+        yield y + 0.5 * SCALE * rng.standard_normal(8), u[k] + 1e-3 * rng.standard_normal()
+
+
+def test_directional_derivatives_equal_central_differences(model, reference):
+    """fmi2GetDirectionalDerivative (Model Exchange) of every derivative and of the outputs
+    with respect to each state and the current, against central differences of
+    fmi2GetDerivatives and fmi2GetReal (Richardson-extrapolated), to 1e-6 of each column's scale."""
+    model.initialise()
+    f = model.fmu
+    vr = model.vr
+    ders = [vr[f"der({n})"] for n in STATE_NAMES]
+    outs = [vr[n] for n in UNKNOWN_OUTPUTS]
+    knowns = [vr[n] for n in STATE_NAMES] + [vr["i_v"]]
+
+    def evaluate(y, i_v):
+        f.setReal([vr["i_v"]], [i_v])
+        model.set_states(y)
+        return np.concatenate([model.derivatives(), f.getReal(outs)])
+
+    for y, i_v in random_states(reference, 12):
+        x0 = np.r_[y, i_v]
+        for j, known in enumerate(knowns):
+            h = 1e-3 * (SCALE[j] if j < 8 else 1e-3)
+
+            def central(h, j=j, x0=x0):
+                up, down = x0.copy(), x0.copy()
+                up[j] += h
+                down[j] -= h
+                return (evaluate(up[:8], up[8]) - evaluate(down[:8], down[8])) / (2 * h)
+
+            fd = (4 * central(h / 2) - central(h)) / 3  # Richardson: O(h^4)
+            f.setReal([vr["i_v"]], [i_v])
+            model.set_states(y)
+            got = np.array(f.getDirectionalDerivative(ders + outs, [known], [1.0]))
+            # Each unknown's scale: its rate over its full range of the column's known.
+            scale = np.abs(fd) + 1e-6 * np.max(np.abs(fd)) + 1e-300
+            err = np.abs(got - fd) / scale
+            # Measured: worst 1.2e-7, median 4e-11 of the column's scale.
+            assert err.max() < 1e-6, (j, np.argmax(err), got, fd)
+        # A combination of knowns is the same combination of columns.
+        seeds = np.linspace(-1.0, 1.0, 9) * np.r_[SCALE, 1e-3]
+        combined = f.getDirectionalDerivative(ders, knowns, list(seeds))
+        columns = np.array([f.getDirectionalDerivative(ders, [k], [1.0]) for k in knowns]).T
+        np.testing.assert_allclose(combined, columns @ seeds, rtol=1e-12, atol=1e-9)
+
+
+def test_directional_derivatives_refuse_what_is_not_a_known_or_unknown(plant_fmu):
+    fresh = Fresh(plant_fmu)
+    md = read_model_description(plant_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for unknown, known in [
+        ([vr["der(x_p)"]], [vr["K_1"]]),  # a calculated parameter is no Known
+        ([vr["i_v"]], [vr["x_p"]]),  # an input is no unknown
+        ([vr["der(x_p)"]], [vr["beta"]]),  # a parameter
+    ]:
+        m = fresh("continuous")
+        try:
+            out = (c_double * 1)()
+            status = m.fmu.dll.fmi2GetDirectionalDerivative(
+                m.fmu.component,
+                (c_uint * 1)(*unknown),
+                1,
+                (c_uint * 1)(*known),
+                1,
+                (c_double * 1)(1.0),
+                out,
+            )
+            assert status == 3, (unknown, known)
+        finally:
+            m.free()
+
+
+def test_cs_output_derivatives_are_the_outputs_rates(plant_fmu, reference):
+    """Co-simulation: fmi2GetRealOutputDerivatives (order 1) against the slope of the outputs
+    over a short step, and fmi2GetDirectionalDerivative in CS agrees with ME's."""
+    _, _, t, u, _ = reference
+    md = read_model_description(plant_fmu)
+    assert md.coSimulation.maxOutputDerivativeOrder == 1
+    assert md.coSimulation.providesDirectionalDerivative
+    assert md.modelExchange.providesDirectionalDerivative
+    cs = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(plant_fmu),
+        modelIdentifier="HydraulicServo",
+        instanceName="cs-derivatives",
+    )
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    names = ("x_p", "v_p", "p_1", "p_P", "F_fr", "y_tip")
+    try:
+        cs.instantiate()
+        cs.setReal([vr["tolerance"]], [1e-10])
+        cs.setupExperiment(startTime=0.0)
+        cs.enterInitializationMode()
+        cs.exitInitializationMode()
+        for k in range(120):  # into the profile's motion
+            cs.setReal([vr["i_v"]], [u[k]])
+            cs.doStep(t[k], t[k + 1] - t[k])
+        k = 120
+        cs.setReal([vr["i_v"]], [u[k]])
+        refs = [vr[n] for n in names]
+        rate = np.array(cs.getRealOutputDerivatives(refs, [1] * len(refs)))
+        y0 = np.array(cs.getReal(refs))
+        state = cs.getFMUstate()
+        h = 1e-7
+        cs.doStep(t[k], h)
+        y1 = np.array(cs.getReal(refs))
+        cs.setFMUstate(state)
+        cs.doStep(t[k], 2 * h)
+        y2 = np.array(cs.getReal(refs))
+        slope = (4 * (y1 - y0) - (y2 - y0)) / (2 * h)  # one-sided, second order
+        np.testing.assert_allclose(rate, slope, rtol=1e-4, atol=1e-9 * np.abs(slope).max())
+        cs.setFMUstate(state)
+        cs.freeFMUstate(state)
+        d = cs.getDirectionalDerivative([vr["der(p_1)"]], [vr["i_v"]], [1.0])
+        assert np.isfinite(d).all() and d[0] != 0.0
+    finally:
+        cs.terminate()
+        cs.freeInstance()

@@ -124,6 +124,8 @@ pub struct Target {
     can_interpolate: bool,
     /// The description declares `<ModelExchange>`: fmuType fmi2ModelExchange is valid.
     model_exchange: bool,
+    /// `providesDirectionalDerivative` (and first-order output derivatives in co-simulation).
+    directional: bool,
     inputs: Vec<VrSignal>,
     recipes: Vec<Vec<(u32, Value)>>,
 }
@@ -224,6 +226,10 @@ impl Target {
                 .as_ref()
                 .is_some_and(|c| c.can_interpolate_inputs),
             model_exchange: md.model_exchange.is_some(),
+            directional: md
+                .co_simulation
+                .as_ref()
+                .is_some_and(|c| c.provides_directional_derivative),
             inputs: vec![],
             recipes: recipes
                 .iter()
@@ -1539,8 +1545,18 @@ impl<'t> Fuzzer<'t> {
                 )
             }
         };
-        // Neither is provided (providesDirectionalDerivative = false, maxOutputDerivativeOrder = 0).
-        self.settle(to, f, status, false, Some(ERROR));
+        if !self.t.directional {
+            // Neither is provided (providesDirectionalDerivative = false,
+            // maxOutputDerivativeOrder = 0).
+            self.settle(to, f, status, false, Some(ERROR));
+            return;
+        }
+        // Provided: random variables are mostly not unknowns and knowns (refused), null arrays
+        // of a non-zero length always are; what is answered is finite.
+        let certain = null_arrays && n > 0;
+        if self.settle(to, f, status, certain, None) == OK && !out.iter().all(|v| v.is_finite()) {
+            self.fail(format!("{} returned OK with {out:?}", f.c_name()));
+        }
     }
 
     fn input_derivatives(&mut self, rng: &mut Rng) {

@@ -8,12 +8,38 @@
 //! and likewise for p_T'. The chambers' `ṗ_j = n_j·beta_eff(p_j)/V_j(x)` add
 //! `n_j·beta_eff′(p_j)/V_j` on the diagonal and move with x where V_j is not floored.
 
-use super::valve::s_ds;
+use super::valve::{s_ds, Conductances};
 use super::{Actuator, Hydraulics, PortPressures, N_HYDRAULIC, P_1, P_2, P_C11, P_C12, Q_11, Q_12};
 use nalgebra::SMatrix;
 
 /// ∂ḣ/∂h, rows and columns in hydraulic state order.
 pub type HydraulicJacobian = SMatrix<f64, N_HYDRAULIC, N_HYDRAULIC>;
+
+/// How the valve's port pressures and the actuator's rates move with the Knowns that are not
+/// the integrator's states: `∂p_P`, `∂p_T'` with respect to p_1, p_2, the port's hose flow
+/// and the current, and `∂ḣ/∂i_v` (implicit differentiation of the port equations, as
+/// [`Actuator::jacobian`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PortSensitivities {
+    /// ∂p_P/∂p_1, ∂p_P/∂p_2, ∂p_P/∂Q_11, ∂p_P/∂i_v.
+    pub p_p: [f64; 4],
+    /// ∂p_T'/∂p_1, ∂p_T'/∂p_2, ∂p_T'/∂Q_12, ∂p_T'/∂i_v.
+    pub p_r: [f64; 4],
+    /// ∂ḣ/∂i_v, in hydraulic state order.
+    pub di: Hydraulics,
+}
+
+/// The valve bridge at its port solution: the orifice functions `s` (PA, PB, AT, BT), the
+/// conductance-weighted slopes `a_j = k_Pj·s'`, `b_j = k_jT·s'` and their sums per port.
+struct Bridge {
+    s: [f64; 4],
+    a_1: f64,
+    a_2: f64,
+    b_1: f64,
+    b_2: f64,
+    d_p: f64,
+    d_t: f64,
+}
 
 /// The derivatives of the actuator's hydraulic equations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,6 +53,74 @@ pub struct ActuatorJacobian {
 }
 
 impl Actuator {
+    /// Solves the ports at `h` (warm start and result in `ports`) and returns the
+    /// [`Bridge`] there: the orifice flows and their slopes with respect to their own pressure
+    /// drop.
+    fn bridge(&self, h: &Hydraulics, k: &Conductances, ports: &mut PortPressures) -> Bridge {
+        let r = self.params.dp_reg;
+        self.solve_ports(h, k, ports);
+        let (p_1, p_2) = (h[P_1], h[P_2]);
+        let (p_pp, p_tt) = (ports.p_p(), ports.p_r());
+        let (s_pa, ds_pa) = s_ds(p_pp - p_1, r);
+        let (s_pb, ds_pb) = s_ds(p_pp - p_2, r);
+        let (s_at, ds_at) = s_ds(p_1 - p_tt, r);
+        let (s_bt, ds_bt) = s_ds(p_2 - p_tt, r);
+        let (a_1, a_2) = (k.k_pa * ds_pa, k.k_pb * ds_pb);
+        let (b_1, b_2) = (k.k_at * ds_at, k.k_bt * ds_bt);
+        Bridge {
+            s: [s_pa, s_pb, s_at, s_bt],
+            a_1,
+            a_2,
+            b_1,
+            b_2,
+            d_p: a_1 + a_2,
+            d_t: b_1 + b_2,
+        }
+    }
+
+    /// [`PortSensitivities`] at `h` and `i_v` (A); `ports` as in [`Actuator::rates`]. The
+    /// valve's gain slopes [`Conductances::slopes`] make the current's column; at the rated
+    /// current and beyond it is zero (the valve is saturated).
+    pub fn port_sensitivities(
+        &self,
+        h: &Hydraulics,
+        x: f64,
+        i_v: f64,
+        ports: &mut PortPressures,
+    ) -> PortSensitivities {
+        let p = &self.params;
+        let k = self.conductances(i_v);
+        let dk = Conductances::slopes(self.k_1, p.i_N, i_v);
+        let (p_1, p_2) = (h[P_1], h[P_2]);
+        let Bridge {
+            s: [s_pa, s_pb, s_at, s_bt],
+            a_1,
+            a_2,
+            b_1,
+            b_2,
+            d_p,
+            d_t,
+        } = self.bridge(h, &k, ports);
+        // Q_11 = k_PA·s_PA + k_PB·s_PB at fixed Q_11: dk·s + d_p·dp_P = 0; likewise the return.
+        let pp_i = -(dk.k_pa * s_pa + dk.k_pb * s_pb) / d_p;
+        let pt_i = (dk.k_at * s_at + dk.k_bt * s_bt) / d_t;
+        let dq_pa = dk.k_pa * s_pa + a_1 * pp_i;
+        let dq_pb = dk.k_pb * s_pb + a_2 * pp_i;
+        let dq_at = dk.k_at * s_at - b_1 * pt_i;
+        let dq_bt = dk.k_bt * s_bt - b_2 * pt_i;
+        let (c_1, c_2) = self.chamber_capacitances(x, p_1, p_2);
+        let mut di = Hydraulics::zeros();
+        di[P_1] = (dq_pa - dq_at) / c_1;
+        di[P_2] = (dq_pb - dq_bt) / c_2;
+        di[Q_11] = -pp_i / p.I_11;
+        di[Q_12] = pt_i / p.I_12;
+        PortSensitivities {
+            p_p: [a_1 / d_p, a_2 / d_p, 1.0 / d_p, pp_i],
+            p_r: [b_1 / d_t, b_2 / d_t, -1.0 / d_t, pt_i],
+            di,
+        }
+    }
+
     /// The Jacobian of [`Actuator::rates`] at `h`, `x`, `v`, `i_v`; `ports` as there (warm
     /// start in, solution at `h` out).
     pub fn jacobian(
@@ -38,20 +132,17 @@ impl Actuator {
         ports: &mut PortPressures,
     ) -> ActuatorJacobian {
         let p = &self.params;
-        let r = p.dp_reg;
         let k = self.conductances(i_v);
-        self.solve_ports(h, &k, ports);
         let (p_1, p_2) = (h[P_1], h[P_2]);
-        let (p_pp, p_tt) = (ports.p_p(), ports.p_r());
-
-        // Orifice flows and their slopes with respect to their own pressure drop.
-        let (s_pa, ds_pa) = s_ds(p_pp - p_1, r);
-        let (s_pb, ds_pb) = s_ds(p_pp - p_2, r);
-        let (s_at, ds_at) = s_ds(p_1 - p_tt, r);
-        let (s_bt, ds_bt) = s_ds(p_2 - p_tt, r);
-        let (a_1, a_2) = (k.k_pa * ds_pa, k.k_pb * ds_pb);
-        let (b_1, b_2) = (k.k_at * ds_at, k.k_bt * ds_bt);
-        let (d_p, d_t) = (a_1 + a_2, b_1 + b_2);
+        let Bridge {
+            s: [s_pa, s_pb, s_at, s_bt],
+            a_1,
+            a_2,
+            b_1,
+            b_2,
+            d_p,
+            d_t,
+        } = self.bridge(h, &k, ports);
 
         // Implicit port sensitivities.
         let (pp_1, pp_2, pp_q) = (a_1 / d_p, a_2 / d_p, 1.0 / d_p);

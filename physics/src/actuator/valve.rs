@@ -169,6 +169,37 @@ impl Conductances {
     }
 }
 
+impl Conductances {
+    /// `∂k/∂i_v` of each conductance of [`Conductances::new`]: `±k_1` on the two opened
+    /// orifices inside `|i_v| < i_N` (one-sided, the `i_v ≥ 0` side, at zero), 0 elsewhere.
+    #[inline]
+    pub fn slopes(k_1: f64, i_n: f64, i_v: f64) -> Self {
+        let zero = Conductances {
+            k_pa: 0.0,
+            k_pb: 0.0,
+            k_bt: 0.0,
+            k_at: 0.0,
+        };
+        // Saturated, or a NaN current: no slope.
+        let inside = i_v.abs() < i_n.abs();
+        if !inside {
+            zero
+        } else if i_v >= 0.0 {
+            Conductances {
+                k_pa: k_1,
+                k_bt: k_1,
+                ..zero
+            }
+        } else {
+            Conductances {
+                k_pb: -k_1,
+                k_at: -k_1,
+                ..zero
+            }
+        }
+    }
+}
+
 /// Supply port pressure p_P: the root of `Q_11 = k_PA·s(p_P − p_1) + k_PB·s(p_P − p_2)`
 /// (`plant.md` "Servovalve"), warm-started at `guess`.
 ///

@@ -54,3 +54,74 @@ impl Plant {
         j[(X_P, V_P)] = 1.0;
     }
 }
+
+/// One quantity's derivatives with respect to the eight states (`plant.md` order) and, last,
+/// the current i_v.
+pub type Row = [f64; N_STATES + 1];
+
+/// The derivatives of the plant's non-state outputs ([`Plant::outputs`]) and the current's
+/// column of the equations of motion: with [`Plant::jacobian`], every partial derivative of
+/// the FMU's unknowns with respect to its Knowns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sensitivities {
+    /// ∂f/∂i_v: the valve's gain through both port solves (zero where the valve saturates).
+    pub di: State,
+    pub p_p: Row,
+    pub p_r: Row,
+    pub f_p: Row,
+    pub q_s: Row,
+    pub q_t: Row,
+    pub f_fr: Row,
+    pub phi: Row,
+    pub y_tip: Row,
+}
+
+impl Plant {
+    /// [`Sensitivities`] at `x` and `i_v`; `ports` as in [`Plant::derivatives`]. Analytic but
+    /// for the friction's slope along x_p (the pin damping b_pin·φ′² moves with φ″), taken by
+    /// one central difference of [`Beam::pose`](crate::mechanism::beam::Beam::pose) alone.
+    pub fn sensitivities(&self, x: &State, i_v: f64, ports: &mut PortPressures) -> Sensitivities {
+        use crate::actuator::{P_C11, P_C12, Q_11, Q_12};
+        let a = &self.params.actuator;
+        let (v_p, x_p) = (x[V_P], x[X_P]);
+        let s = self
+            .actuator
+            .port_sensitivities(&hydraulics(x), x_p, i_v, ports);
+        let mut di = State::zeros();
+        di.fixed_rows_mut::<N_HYDRAULIC>(0).copy_from(&s.di);
+        let row = |entries: &[(usize, f64)]| {
+            let mut r = [0.0; N_STATES + 1];
+            for &(i, v) in entries {
+                r[i] = v;
+            }
+            r
+        };
+        let current = N_STATES;
+        let (phi, _, dphi) = self.mech.pose(x_p);
+        let damping = |x_p: f64| self.mech.pin_damping(self.mech.pose(x_p).2);
+        let h = CBRT_EPS * x_p.abs().max(0.1 * a.stroke);
+        let fr = |x_p: f64| friction_force(a, v_p, damping(x_p));
+        let fr_dx = (fr(x_p + h) - fr(x_p - h)) / ((x_p + h) - (x_p - h));
+        Sensitivities {
+            di,
+            p_p: row(&[
+                (P_1, s.p_p[0]),
+                (P_2, s.p_p[1]),
+                (Q_11, s.p_p[2]),
+                (current, s.p_p[3]),
+            ]),
+            p_r: row(&[
+                (P_1, s.p_r[0]),
+                (P_2, s.p_r[1]),
+                (Q_12, s.p_r[2]),
+                (current, s.p_r[3]),
+            ]),
+            f_p: row(&[(P_1, a.A_1), (P_2, -a.A_2)]),
+            q_s: row(&[(P_C11, -1.0 / a.R_11)]),
+            q_t: row(&[(P_C12, 1.0 / a.R_12)]),
+            f_fr: row(&[(V_P, friction_slope(a, v_p, damping(x_p))), (X_P, fr_dx)]),
+            phi: row(&[(X_P, dphi)]),
+            y_tip: row(&[(X_P, self.params.beam.r_3 * phi.cos() * dphi)]),
+        }
+    }
+}
