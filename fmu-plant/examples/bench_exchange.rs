@@ -12,7 +12,7 @@
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use fmi_export::ffi::fmi2Status;
-use fmi_export::instance::{Instance, Interface};
+use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use hydraulic_servo::variables::{PARAM_BASE, V};
 use hydraulic_servo::HydraulicServo;
@@ -25,16 +25,7 @@ use std::time::Instant;
 const STATES: usize = 64;
 
 fn continuous_time() -> Instance<HydraulicServo> {
-    let mut inst = Instance::<HydraulicServo>::with_interface(
-        Logger::new(None, std::ptr::null_mut(), "bench", false),
-        Interface::ModelExchange,
-    );
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    inst.new_discrete_states().unwrap();
-    assert_eq!(inst.enter_continuous_time_mode(), fmi2Status::OK);
-    inst
+    Instance::continuous_time(Logger::new(None, std::ptr::null_mut(), "bench", false)).unwrap()
 }
 
 /// Moving states near the equilibrium x0 (deterministic).

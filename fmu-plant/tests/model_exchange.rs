@@ -6,29 +6,14 @@
 #![allow(clippy::expect_used)]
 
 use fmi_export::ffi::fmi2Status;
-use fmi_export::instance::{Instance, Interface};
+use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
 use servo_physics::plant::{Plant, PortPressures, State, N_STATES};
 use servo_physics::{ParamSet, PlantParams};
 use std::collections::BTreeSet;
-
-/// xorshift64*: reproducible draws in [0, 1) without a dependency.
-struct Draws(u64);
-
-impl Draws {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn between(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use test_support::Draws;
 
 /// A valid state near the plant's working range: pressures within the supply, flows of a few
 /// l/min, the piston inside the stroke.
@@ -113,15 +98,13 @@ fn derivative_dependencies_are_the_jacobians_structure() {
 
 #[test]
 fn the_model_exchange_face_evaluates_the_plant() {
-    let mut inst = Instance::<HydraulicServo>::with_interface(
-        Logger::new(None, std::ptr::null_mut(), "me", false),
-        Interface::ModelExchange,
-    );
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    assert!(inst.new_discrete_states().is_ok());
-    assert_eq!(inst.enter_continuous_time_mode(), fmi2Status::OK);
+    let mut inst = Instance::<HydraulicServo>::continuous_time(Logger::new(
+        None,
+        std::ptr::null_mut(),
+        "me",
+        false,
+    ))
+    .expect("continuous-time mode");
     let p = PlantParams::from_values(|i| {
         inst.store()
             .real(hydraulic_servo::variables::PARAM_BASE + i)

@@ -6,40 +6,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use fmi_export::ffi::fmi2Status;
-use fmi_export::instance::{Instance, Interface};
+use fmi_export::instance::Instance;
 use fmi_export::logger::Logger;
 use servo_physics::platform::{N_STATES, QUAT, QUATERNION_RESTORE};
 use std::collections::BTreeSet;
 use stewart_platform::variables::{vr, Array};
 use stewart_platform::StewartPlatform;
-
-/// xorshift64*: reproducible draws in [0, 1).
-struct Draws(u64);
-
-impl Draws {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn sym(&mut self) -> f64 {
-        2.0 * self.next() - 1.0
-    }
-}
+use test_support::Draws;
 
 fn continuous_time() -> Instance<StewartPlatform> {
-    let mut inst = Instance::<StewartPlatform>::with_interface(
-        Logger::new(None, std::ptr::null_mut(), "me", false),
-        Interface::ModelExchange,
-    );
-    assert_eq!(inst.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(inst.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(inst.exit_initialization_mode(), fmi2Status::OK);
-    assert!(inst.new_discrete_states().is_ok());
-    assert_eq!(inst.enter_continuous_time_mode(), fmi2Status::OK);
-    inst
+    Instance::continuous_time(Logger::new(None, std::ptr::null_mut(), "me", false)).unwrap()
 }
 
 /// Knowns as column indices: the 49 states, then the six currents (49 + k).

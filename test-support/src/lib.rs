@@ -216,3 +216,28 @@ macro_rules! install_counting_allocator {
         }
     };
 }
+
+/// Reproducible draws in [0, 1) without a dependency (xorshift64*), for tests that sample
+/// states.
+pub struct Draws(pub u64);
+
+impl Draws {
+    /// The next draw in [0, 1).
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A draw in [lo, hi).
+    pub fn between(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+
+    /// A draw in [−1, 1).
+    pub fn sym(&mut self) -> f64 {
+        self.between(-1.0, 1.0)
+    }
+}

@@ -9,6 +9,21 @@ use crate::machine::{Call, Phase};
 use crate::model::{Context, DiscreteUpdate, Model, OutputFailure};
 
 impl<M: Model> Instance<M> {
+    /// A Model Exchange instance initialized from its start values and in continuous-time mode
+    /// (the importer's first steps: fmi2SetupExperiment at 0, initialization, one event
+    /// iteration), for tests, benchmarks and tools that link the crate directly; `Err` with
+    /// the status of the first call that failed.
+    pub fn continuous_time(logger: crate::logger::Logger) -> Result<Self, Status> {
+        let mut inst = Self::with_interface(logger, super::Interface::ModelExchange);
+        let ok = |s: Status| if s == fmi2Status::OK { Ok(()) } else { Err(s) };
+        ok(inst.setup_experiment(None, 0.0, None))?;
+        ok(inst.enter_initialization_mode())?;
+        ok(inst.exit_initialization_mode())?;
+        inst.new_discrete_states()?;
+        ok(inst.enter_continuous_time_mode())?;
+        Ok(inst)
+    }
+
     /// An array argument of `n` elements where the model has `want`.
     fn check_length(
         &mut self,

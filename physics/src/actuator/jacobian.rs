@@ -92,15 +92,9 @@ impl Actuator {
         let k = self.conductances(i_v);
         let dk = Conductances::slopes(self.k_1, p.i_N, i_v);
         let (p_1, p_2) = (h[P_1], h[P_2]);
-        let Bridge {
-            s: [s_pa, s_pb, s_at, s_bt],
-            a_1,
-            a_2,
-            b_1,
-            b_2,
-            d_p,
-            d_t,
-        } = self.bridge(h, &k, ports);
+        let b = self.bridge(h, &k, ports);
+        let ([s_pa, s_pb, s_at, s_bt], a_1, a_2, b_1, b_2) = (b.s, b.a_1, b.a_2, b.b_1, b.b_2);
+        let (d_p, d_t) = (b.d_p, b.d_t);
         // Q_11 = k_PA·s_PA + k_PB·s_PB at fixed Q_11: dk·s + d_p·dp_P = 0; likewise the return.
         let pp_i = -(dk.k_pa * s_pa + dk.k_pb * s_pb) / d_p;
         let pt_i = (dk.k_at * s_at + dk.k_bt * s_bt) / d_t;
