@@ -40,6 +40,7 @@ pub mod analysis;
 pub mod batch;
 pub mod check;
 pub mod error;
+pub mod linearize;
 pub mod master;
 pub mod scenario;
 pub mod slave;

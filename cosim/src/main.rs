@@ -18,6 +18,7 @@ USAGE:
     cosim validate FMU...
     cosim batch SCENARIO --cases CASES.toml --out PREFIX
     cosim export-ssp SCENARIO.toml --out FILE.ssp [--fmu-dir DIR]
+    cosim linearize FMU [--at T] [--step S] [--set NAME=VALUE]... [--json FILE]
     cosim --help
 
 SCENARIO is a TOML scenario file (format: scenarios/README.md) or an SSP 1.0
@@ -57,6 +58,20 @@ COMMANDS:
             The same inputs give the same bytes. `cosim run FILE.ssp` gives the same
             CSV as `cosim run SCENARIO.toml`.
 
+    linearize
+            The state-space model of one FMU from its directional derivatives
+            (providesDirectionalDerivative): instantiated, the --set parameters applied,
+            initialized at t = 0 from its start values, advanced to --at T (default 0)
+            in steps of --step S (default 1e-3) with the inputs at their start values;
+            then A = d der/dx, B = d der/du, C = dy/dx, D = dy/du over the states of
+            its ModelStructure/Derivatives, its continuous Real inputs and its Real
+            outputs. Prints the eigenvalues of A (frequency, damping) and the least
+            damped oscillatory mode (omega_h, zeta_h) with the bound 2*zeta_h*omega_h of
+            a valve-controlled servo's velocity gain. --json FILE writes states, inputs,
+            outputs (names), time, x, u, A, B, C, D (row-major lists of rows) and
+            eigenvalues (re, im, frequency_hz, damping). --set NAME=VALUE: a number, true
+            or false, or an enumeration item.
+
 OPTIONS:
     --out FILE.csv       Where to write the result (check: optional copy of the result)
     --progress           Progress lines on stderr every 10 % (default: only when the run
@@ -91,6 +106,28 @@ struct Args {
     progress: bool,
     names: NameStyle,
     tolerances: Tolerances,
+    /// linearize: the operating point's time, the JSON file, the parameters.
+    at: f64,
+    json: Option<PathBuf>,
+    set: Vec<(String, cosim::Value)>,
+}
+
+/// `--set NAME=VALUE`: a number, a Boolean, or an enumeration item (or String).
+fn parse_set(text: &str) -> Result<(String, cosim::Value), String> {
+    let (name, value) = text
+        .split_once('=')
+        .filter(|(n, _)| !n.is_empty())
+        .ok_or_else(|| format!("--set needs NAME=VALUE, got {text:?}"))?;
+    let value = match value {
+        "true" => cosim::Value::Boolean(true),
+        "false" => cosim::Value::Boolean(false),
+        v => match v.parse::<f64>() {
+            Ok(x) if x.is_finite() => cosim::Value::Real(x),
+            Ok(_) => return Err(format!("--set {name}: {v} is not finite")),
+            Err(_) => cosim::Value::Enum(v.to_owned()),
+        },
+    };
+    Ok((name.to_owned(), value))
 }
 
 fn parse_number(flag: &str, text: &str) -> Result<f64, String> {
@@ -108,9 +145,18 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         return Ok(None);
     }
     let command = raw[0].clone();
-    if !["run", "check", "validate", "batch", "export-ssp"].contains(&command.as_str()) {
+    if ![
+        "run",
+        "check",
+        "validate",
+        "batch",
+        "export-ssp",
+        "linearize",
+    ]
+    .contains(&command.as_str())
+    {
         return Err(format!(
-            "unknown command {command:?} (run, check, validate, batch or export-ssp)"
+            "unknown command {command:?} (run, check, validate, batch, export-ssp or linearize)"
         ));
     }
     let mut scenario = None;
@@ -126,6 +172,9 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         progress: false,
         names: NameStyle::PlainWhenUnambiguous,
         tolerances: Tolerances::default(),
+        at: 0.0,
+        json: None,
+        set: Vec::new(),
     };
     if args.command == "validate" {
         for arg in raw.into_iter().skip(1) {
@@ -152,7 +201,16 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
                 .ok_or_else(|| format!("{flag} needs a value"))
         };
         match flag.as_str() {
-            "--out" => args.out = Some(PathBuf::from(value("--out")?)),
+            "--out" if args.command != "linearize" => {
+                args.out = Some(PathBuf::from(value("--out")?))
+            }
+            "--json" if args.command == "linearize" => {
+                args.json = Some(PathBuf::from(value("--json")?))
+            }
+            "--at" if args.command == "linearize" => {
+                args.at = parse_number("--at", &value("--at")?)?
+            }
+            "--set" if args.command == "linearize" => args.set.push(parse_set(&value("--set")?)?),
             "--cases" if args.command == "batch" => {
                 args.cases = Some(PathBuf::from(value("--cases")?))
             }
@@ -195,7 +253,11 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
             _ => return Err(format!("unexpected argument {arg:?}")),
         }
     }
-    args.scenario = scenario.ok_or("missing the SCENARIO file")?;
+    args.scenario = scenario.ok_or(if args.command == "linearize" {
+        "missing the FMU"
+    } else {
+        "missing the SCENARIO file"
+    })?;
     if args.command == "check" && args.reference.is_none() {
         return Err("check needs --reference REF.csv".into());
     }
@@ -205,7 +267,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
     if args.command == "export-ssp" && args.out.is_none() {
         return Err("export-ssp needs --out FILE.ssp".into());
     }
-    if args.step.is_some() && !cosim::ssp::is_ssp(&args.scenario) {
+    if args.step.is_some() && !cosim::ssp::is_ssp(&args.scenario) && args.command != "linearize" {
         return Err("--step is for .ssp files (a TOML scenario gives [experiment] step)".into());
     }
     Ok(Some(args))
@@ -311,6 +373,9 @@ fn run(args: &Args) -> Result<bool, String> {
     if args.command == "export-ssp" {
         return export_ssp(args).map(|()| true);
     }
+    if args.command == "linearize" {
+        return linearize(args).map(|()| true);
+    }
     let scenario = if cosim::ssp::is_ssp(&args.scenario) {
         cosim::ssp::load(&args.scenario, &cosim::ssp::Options { step: args.step })
     } else {
@@ -366,6 +431,20 @@ fn run(args: &Args) -> Result<bool, String> {
     );
     println!("{report}");
     Ok(report.passed())
+}
+
+/// `cosim linearize`: the report on stdout, the JSON to `--json`.
+fn linearize(args: &Args) -> Result<(), String> {
+    let step = args.step.unwrap_or(1e-3);
+    let s = cosim::linearize::linearize_fmu(&args.scenario, &args.set, args.at, step)
+        .map_err(|e| e.to_string())?;
+    print!("{}", cosim::linearize::report(&args.scenario, &s));
+    if let Some(path) = &args.json {
+        std::fs::write(path, s.to_json())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        eprintln!("cosim: wrote {}", path.display());
+    }
+    Ok(())
 }
 
 /// `cosim export-ssp`: the TOML scenario's system as an SSP archive named after the output

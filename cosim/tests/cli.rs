@@ -329,3 +329,96 @@ fn validate_is_strict_and_names_rule_and_severity() {
         text(&out.stdout)
     );
 }
+
+/// `cosim linearize`: the plant's state-space model and its report; an FMU without
+/// directional derivatives and malformed options refused with the reason.
+#[test]
+fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
+    require_fmus();
+    let scratch = Scratch::new("linearize");
+    let json = scratch.path().join("plant.json");
+    let out = cosim(&[
+        "linearize",
+        "dist/HydraulicServo.fmu",
+        "--set",
+        "F_c=0",
+        "--set",
+        "F_s=0",
+        "--at",
+        "0.01",
+        "--json",
+        s(&json),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("linearised at t = 0.01 s: 8 states, 1 inputs"),
+        "{report}"
+    );
+    assert!(
+        report.contains("ω_h = ") && report.contains("2·ζ_h·ω_h = "),
+        "{report}"
+    );
+    let body = std::fs::read_to_string(&json).unwrap();
+    for key in [
+        "\"states\"",
+        "\"inputs\"",
+        "\"outputs\"",
+        "\"time\"",
+        "\"x\"",
+        "\"u\"",
+        "\"A\"",
+        "\"B\"",
+        "\"C\"",
+        "\"D\"",
+        "\"eigenvalues\"",
+        "\"frequency_hz\"",
+        "\"damping\"",
+    ] {
+        assert!(body.contains(key), "{key} missing: {body}");
+    }
+    let out = cosim(&["linearize", "dist/JointSpaceController.fmu"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("provides no directional derivatives"),
+        "{}",
+        text(&out.stderr)
+    );
+    for args in [
+        &["linearize"][..],
+        &["linearize", "dist/HydraulicServo.fmu", "--set", "=1"],
+        &["linearize", "dist/HydraulicServo.fmu", "--at", "-1"],
+        &["linearize", "dist/HydraulicServo.fmu", "--out", "x.csv"],
+    ] {
+        let out = cosim(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+    let out = cosim(&["linearize", "dist/HydraulicServo.fmu", "--set", "nope=1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("nope"), "{}", text(&out.stderr));
+}
+
+#[test]
+fn eigenvalues_of_a_known_matrix() {
+    // A damped oscillator ẍ + 2ζωẋ + ω²x = 0 (ω = 10, ζ = 0.1) and a real pole at −3.
+    let a = vec![
+        vec![0.0, 1.0, 0.0],
+        vec![-100.0, -2.0, 0.0],
+        vec![0.0, 0.0, -3.0],
+    ];
+    let modes = cosim::linearize::eigenvalues(&a);
+    assert_eq!(modes.len(), 3);
+    assert!((modes[0].re + 3.0).abs() < 1e-12 && modes[0].im == 0.0);
+    for m in &modes[1..] {
+        assert!((m.re + 1.0).abs() < 1e-10, "{m:?}");
+        assert!((m.im.abs() - 99f64.sqrt()).abs() < 1e-10, "{m:?}");
+        assert!((m.damping - 0.1).abs() < 1e-12, "{m:?}");
+        assert!((m.frequency_hz - 10.0 / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    }
+    assert!(modes[1].im < 0.0 && modes[2].im > 0.0);
+}

@@ -1,0 +1,367 @@
+//! `cosim linearize`: the state-space model of one FMU at an operating point, from its
+//! directional derivatives (`fmi2GetDirectionalDerivative`), and the modes of its `A`.
+//!
+//! `ẋ ≈ A·δx + B·δu`, `y ≈ y₀ + C·δx + D·δu` with the states those the ModelStructure's
+//! `Derivatives` name (their `derivative` attribute), the inputs the continuous Real inputs and
+//! the outputs the Real outputs; `A`, `B`, `C`, `D` are taken column by column (one Known
+//! seeded at a time). The operating point is the FMU after initialization from its start
+//! values and the parameters given, optionally advanced to time `at` with the inputs held.
+
+use std::path::Path;
+
+use model_description::{Causality, ModelDescription, Variability, VariableKind};
+use nalgebra::DMatrix;
+
+use crate::error::{Error, Result};
+use crate::slave::Slave;
+use crate::value::Value;
+
+/// One eigenvalue of `A` with its frequency `|λ|/2π` (Hz) and damping `−Re λ/|λ|`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mode {
+    pub re: f64,
+    pub im: f64,
+    pub frequency_hz: f64,
+    pub damping: f64,
+}
+
+impl Mode {
+    fn of(re: f64, im: f64) -> Mode {
+        let magnitude = re.hypot(im);
+        Mode {
+            re,
+            im,
+            frequency_hz: magnitude / (2.0 * std::f64::consts::PI),
+            damping: if magnitude > 0.0 {
+                -re / magnitude
+            } else {
+                1.0
+            },
+        }
+    }
+}
+
+/// The linearised model at one operating point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace {
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+    pub time: f64,
+    pub x: Vec<f64>,
+    pub u: Vec<f64>,
+    /// Row-major: `a[i][j] = ∂ẋ_i/∂x_j`.
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    pub c: Vec<Vec<f64>>,
+    pub d: Vec<Vec<f64>>,
+    /// The eigenvalues of `A`, ordered by frequency (conjugates next to each other).
+    pub eigenvalues: Vec<Mode>,
+}
+
+impl StateSpace {
+    /// The most lightly damped oscillatory mode (the oil column of a hydraulic plant):
+    /// `(ω, ζ)`, `None` when every mode is real.
+    pub fn least_damped_pair(&self) -> Option<(f64, f64)> {
+        self.eigenvalues
+            .iter()
+            .filter(|m| m.im > 1e-9 * m.re.hypot(m.im))
+            .min_by(|p, q| p.damping.total_cmp(&q.damping))
+            .map(|m| (2.0 * std::f64::consts::PI * m.frequency_hz, m.damping))
+    }
+
+    /// The JSON of `cosim linearize --json` (format: the command's help).
+    pub fn to_json(&self) -> String {
+        let names = |v: &[String]| {
+            let quoted: Vec<String> = v.iter().map(|s| format!("\"{}\"", escape(s))).collect();
+            format!("[{}]", quoted.join(", "))
+        };
+        let numbers = |v: &[f64]| {
+            let s: Vec<String> = v.iter().map(|x| number(*x)).collect();
+            format!("[{}]", s.join(", "))
+        };
+        let matrix = |m: &[Vec<f64>]| {
+            let rows: Vec<String> = m.iter().map(|r| numbers(r)).collect();
+            format!("[{}]", rows.join(",\n    "))
+        };
+        let modes: Vec<String> = self
+            .eigenvalues
+            .iter()
+            .map(|m| {
+                format!(
+                    "{{\"re\": {}, \"im\": {}, \"frequency_hz\": {}, \"damping\": {}}}",
+                    number(m.re),
+                    number(m.im),
+                    number(m.frequency_hz),
+                    number(m.damping)
+                )
+            })
+            .collect();
+        format!(
+            "{{\n  \"states\": {},\n  \"inputs\": {},\n  \"outputs\": {},\n  \"time\": {},\n  \
+             \"x\": {},\n  \"u\": {},\n  \"A\": {},\n  \"B\": {},\n  \"C\": {},\n  \"D\": {},\n  \
+             \"eigenvalues\": [{}]\n}}\n",
+            names(&self.states),
+            names(&self.inputs),
+            names(&self.outputs),
+            number(self.time),
+            numbers(&self.x),
+            numbers(&self.u),
+            matrix(&self.a),
+            matrix(&self.b),
+            matrix(&self.c),
+            matrix(&self.d),
+            modes.join(",\n    ")
+        )
+    }
+}
+
+/// A JSON number (shortest round trip); JSON has no NaN or infinity, so those are `null`.
+fn number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:e}")
+    } else {
+        "null".into()
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('\\', "\\\\").replace('"', "\\\"")
+}
+
+/// The value references and names of the states, inputs and outputs, and of the state
+/// derivatives (in the Derivatives' order).
+struct Interface {
+    states: Vec<(u32, String)>,
+    derivatives: Vec<u32>,
+    inputs: Vec<(u32, String)>,
+    outputs: Vec<(u32, String)>,
+}
+
+fn interface(md: &ModelDescription, fmu: &str) -> Result<Interface> {
+    let var = |index: u32| md.model_variables.get((index as usize).wrapping_sub(1));
+    let mut states = Vec::new();
+    let mut derivatives = Vec::new();
+    for unknown in &md.model_structure.derivatives {
+        let der = var(unknown.index).ok_or_else(|| Error::Variable {
+            fmu: fmu.into(),
+            variable: format!("index {}", unknown.index),
+            message: "a Derivatives entry names no variable".into(),
+        })?;
+        let state = match &der.kind {
+            VariableKind::Real {
+                derivative: Some(s),
+                ..
+            } => var(*s),
+            _ => None,
+        }
+        .ok_or_else(|| Error::Variable {
+            fmu: fmu.into(),
+            variable: der.name.clone(),
+            message: "is listed under Derivatives but names no state (derivative attribute)".into(),
+        })?;
+        derivatives.push(der.value_reference);
+        states.push((state.value_reference, state.name.clone()));
+    }
+    let real = |v: &&model_description::ScalarVariable| matches!(v.kind, VariableKind::Real { .. });
+    let inputs = md
+        .model_variables
+        .iter()
+        .filter(real)
+        .filter(|v| v.causality == Causality::Input && v.variability == Variability::Continuous)
+        .map(|v| (v.value_reference, v.name.clone()))
+        .collect();
+    let outputs = md
+        .model_variables
+        .iter()
+        .filter(real)
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| (v.value_reference, v.name.clone()))
+        .collect();
+    Ok(Interface {
+        states,
+        derivatives,
+        inputs,
+        outputs,
+    })
+}
+
+/// Linearises the FMU in `archive`: instantiated, `parameters` set, initialized at t = 0,
+/// advanced to `at` with steps of `step` (the inputs at their start values), then every
+/// column of the Jacobian.
+pub fn linearize_fmu(
+    archive: &Path,
+    parameters: &[(String, Value)],
+    at: f64,
+    step: f64,
+) -> Result<StateSpace> {
+    let name = archive
+        .file_stem()
+        .map_or("fmu".into(), |s| s.to_string_lossy().into_owned());
+    let slave = Slave::open(&name, archive)?;
+    let md = slave.model_description().clone();
+    let label = slave.label().to_owned();
+    if !md
+        .co_simulation
+        .as_ref()
+        .is_some_and(|c| c.provides_directional_derivative)
+    {
+        return Err(Error::Experiment {
+            message: format!(
+                "{label} provides no directional derivatives (providesDirectionalDerivative = \
+                 false): it cannot be linearised from its own Jacobian"
+            ),
+        });
+    }
+    let io = interface(&md, &label)?;
+    if io.states.is_empty() {
+        return Err(Error::Experiment {
+            message: format!("{label} has no continuous states (no ModelStructure/Derivatives)"),
+        });
+    }
+    for (name, value) in parameters {
+        slave.set(name, value)?;
+    }
+    let inst = slave.instance();
+    slave.check(
+        inst.setup_experiment(None, 0.0, None),
+        || "fmi2SetupExperiment(start = 0)".into(),
+        None,
+        false,
+    )?;
+    slave.check(
+        inst.enter_initialization_mode(),
+        || "fmi2EnterInitializationMode".into(),
+        None,
+        false,
+    )?;
+    slave.check(
+        inst.exit_initialization_mode(),
+        || "fmi2ExitInitializationMode".into(),
+        None,
+        false,
+    )?;
+    let mut t = 0.0;
+    let n = (at / step).round() as u64;
+    for k in 0..n {
+        let h = if k + 1 == n { at - t } else { step };
+        slave.check(
+            inst.do_step(t, h, true),
+            || format!("fmi2DoStep(t = {t}, h = {h})"),
+            Some(t),
+            true,
+        )?;
+        t += h;
+    }
+    let read = |refs: &[(u32, String)]| -> Result<Vec<f64>> {
+        let vrs: Vec<u32> = refs.iter().map(|r| r.0).collect();
+        let mut values = vec![0.0; vrs.len()];
+        let status = inst
+            .get_real(&vrs, &mut values)
+            .map_err(|source| Error::Import {
+                fmu: label.clone(),
+                context: "fmi2GetReal".into(),
+                source: Box::new(source),
+            })?;
+        slave.check(status, || "fmi2GetReal".into(), Some(t), false)?;
+        Ok(values)
+    };
+    let (x, u) = (read(&io.states)?, read(&io.inputs)?);
+    let unknowns: Vec<u32> = io
+        .derivatives
+        .iter()
+        .copied()
+        .chain(io.outputs.iter().map(|o| o.0))
+        .collect();
+    let knowns: Vec<u32> = io.states.iter().chain(&io.inputs).map(|k| k.0).collect();
+    let (ns, nu, ny) = (io.states.len(), io.inputs.len(), io.outputs.len());
+    let mut columns = Vec::with_capacity(knowns.len());
+    for known in &knowns {
+        let mut column = vec![0.0; unknowns.len()];
+        let status = inst
+            .get_directional_derivative(&unknowns, &[*known], &[1.0], &mut column)
+            .map_err(|source| Error::Import {
+                fmu: label.clone(),
+                context: "fmi2GetDirectionalDerivative".into(),
+                source: Box::new(source),
+            })?;
+        slave.check(
+            status,
+            || format!("fmi2GetDirectionalDerivative(known vr {known})"),
+            Some(t),
+            false,
+        )?;
+        columns.push(column);
+    }
+    let block = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| -> Vec<Vec<f64>> {
+        rows.map(|i| cols.clone().map(|j| columns[j][i]).collect())
+            .collect()
+    };
+    let a = block(0..ns, 0..ns);
+    let names = |v: &[(u32, String)]| v.iter().map(|r| r.1.clone()).collect::<Vec<_>>();
+    Ok(StateSpace {
+        states: names(&io.states),
+        inputs: names(&io.inputs),
+        outputs: names(&io.outputs),
+        time: t,
+        x,
+        u,
+        eigenvalues: eigenvalues(&a),
+        b: block(0..ns, ns..ns + nu),
+        c: block(ns..ns + ny, 0..ns),
+        d: block(ns..ns + ny, ns..ns + nu),
+        a,
+    })
+}
+
+/// The eigenvalues of the square matrix `a` (rows), ordered by frequency, then by the sign of
+/// the imaginary part (each conjugate pair: negative first).
+pub fn eigenvalues(a: &[Vec<f64>]) -> Vec<Mode> {
+    let n = a.len();
+    let m = DMatrix::from_fn(n, n, |i, j| a[i][j]);
+    let mut modes: Vec<Mode> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| Mode::of(z.re, z.im))
+        .collect();
+    modes.sort_by(|p, q| {
+        p.frequency_hz
+            .total_cmp(&q.frequency_hz)
+            .then(p.im.total_cmp(&q.im))
+    });
+    modes
+}
+
+/// The text report: the operating point, the modes and the oscillatory mode's bound.
+pub fn report(archive: &Path, s: &StateSpace) -> String {
+    let mut out = format!(
+        "{}: linearised at t = {} s: {} states, {} inputs, {} outputs\n",
+        archive.display(),
+        s.time,
+        s.states.len(),
+        s.inputs.len(),
+        s.outputs.len()
+    );
+    out.push_str("eigenvalues of A (1/s), frequency |λ|/2π, damping −Re λ/|λ|:\n");
+    for m in &s.eigenvalues {
+        out.push_str(&format!(
+            "  {:>14.6e} {:>+14.6e}i   {:>11.4} Hz   ζ = {:.4}\n",
+            m.re, m.im, m.frequency_hz, m.damping
+        ));
+    }
+    match s.least_damped_pair() {
+        Some((omega, zeta)) => out.push_str(&format!(
+            "least damped oscillatory mode (the oil column of a hydraulic plant): ω_h = {omega:.4} \
+             rad/s ({:.3} Hz), ζ_h = {zeta:.5}; the valve-controlled servo's velocity gain \
+             bound 2·ζ_h·ω_h = {:.4} 1/s (a joint-space law with K_v = 2·zeta·omega above it \
+             does not settle on this plant)\n",
+            omega / (2.0 * std::f64::consts::PI),
+            2.0 * zeta * omega
+        )),
+        None => out.push_str(
+            "every mode is real (no oscillatory mode; at rest the friction's sign smoothing is a \
+             large viscous slope: linearise with F_c = F_s = 0 for the oil column)\n",
+        ),
+    }
+    out
+}

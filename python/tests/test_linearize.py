@@ -1,0 +1,81 @@
+"""`cosim linearize` of HydraulicServo.fmu (its directional derivatives) against the
+independent scipy model linearised by central differences at the same point: the matrix A,
+its eigenvalues and the oil-column mode (omega_h, zeta_h) that bounds the law's K_v."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import PLANT_FMU, REPO_ROOT, require_fmu
+from servo_reference import equilibrium, params_with
+from study.hydraulics import oil_column
+
+COSIM = REPO_ROOT / "target" / "release" / "cosim"
+
+
+@pytest.fixture(scope="module")
+def linearised(tmp_path_factory):
+    fmu = require_fmu(PLANT_FMU)
+    if not COSIM.is_file():
+        pytest.fail(f"{COSIM} missing: cargo build --release -p cosim", pytrace=False)
+    # The study's linearisation point: the hold current, Coulomb and Stribeck friction off.
+    i_hold = equilibrium(params_with(F_c=0.0, F_s=0.0))["i_hold"]
+    out = tmp_path_factory.mktemp("lin") / "plant.json"
+    r = subprocess.run(
+        [
+            str(COSIM),
+            "linearize",
+            str(fmu),
+            "--set",
+            "F_c=0",
+            "--set",
+            "F_s=0",
+            "--set",
+            f"i_v={float(i_hold)!r}",
+            "--json",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    return json.loads(out.read_text()), r.stdout
+
+
+def test_the_json_names_the_state_space(linearised):
+    s, _ = linearised
+    assert s["states"] == ["p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12", "v_p", "x_p"]
+    assert s["inputs"] == ["i_v"]
+    a, b, c, d = (np.array(s[k]) for k in "ABCD")
+    assert a.shape == (8, 8) and b.shape == (8, 1)
+    assert c.shape == (len(s["outputs"]), 8) and d.shape == (len(s["outputs"]), 1)
+    # x_p as an output is the state x_p: a unit row of C, no feedthrough; p_P feeds through.
+    k = s["outputs"].index("x_p")
+    assert list(c[k]) == [0.0] * 7 + [1.0] and d[k, 0] == 0.0
+    assert d[s["outputs"].index("p_P"), 0] != 0.0
+    # The eigenvalues are A's: their sum is its trace, their product its determinant.
+    ev = np.array([complex(m["re"], m["im"]) for m in s["eigenvalues"]])
+    assert ev.sum().real == pytest.approx(np.trace(a), rel=1e-9)
+
+
+def test_a_and_its_modes_equal_the_reference_models(linearised):
+    s, report = linearised
+    ref = oil_column()  # scipy central differences, the same point and friction
+    a = np.array(s["A"])
+    ev = np.array([complex(m["re"], m["im"]) for m in s["eigenvalues"]])
+    want = np.sort_complex(np.asarray(ref["eigenvalues"]))
+    got = np.sort_complex(ev)
+    np.testing.assert_allclose(got, want, rtol=1e-5)
+    pair = min((m for m in s["eigenvalues"] if m["im"] > 0), key=lambda m: m["damping"])
+    omega_h, zeta_h = 2 * np.pi * pair["frequency_hz"], pair["damping"]
+    assert omega_h == pytest.approx(ref["omega_h"], rel=1e-5)
+    assert zeta_h == pytest.approx(ref["zeta_h"], rel=1e-4)
+    # The report names the same mode and its bound.
+    assert f"ω_h = {omega_h:.4f} rad/s" in report
+    assert f"2·ζ_h·ω_h = {2 * zeta_h * omega_h:.4f} 1/s" in report
+    assert np.isfinite(a).all()
