@@ -112,12 +112,13 @@ fn variables(md: &ModelDescription) -> impl Iterator<Item = (usize, &ScalarVaria
 /// Runs every rule of this module and returns all problems found, of either [`Severity`]
 /// (empty: valid).
 pub fn validate(md: &ModelDescription) -> Vec<Problem> {
-    let checks: [fn(&ModelDescription) -> Vec<Problem>; 21] = [
+    let checks: [fn(&ModelDescription) -> Vec<Problem>; 22] = [
         check_fmi_version,
         check_guid,
         check_naming_convention,
         check_structured_names,
         check_co_simulation,
+        check_model_exchange,
         check_unique_names,
         check_unique_value_references,
         check_causality_variability,
@@ -278,6 +279,68 @@ pub fn check_co_simulation(md: &ModelDescription) -> Vec<Problem> {
         }
         Some(_) => Vec::new(),
     }
+}
+
+/// §3.3.1, §2.2.8, §3.1 for an FMU with `<ModelExchange>`: its modelIdentifier is a C
+/// identifier (as co-simulation's), every variable that is a state derivative (a
+/// `derivative` attribute) is listed in `<Derivatives>` (an importer integrates the states
+/// of that list and no others), and each state is a continuous Real.
+pub fn check_model_exchange(md: &ModelDescription) -> Vec<Problem> {
+    let Some(me) = &md.model_exchange else {
+        return Vec::new();
+    };
+    let mut problems = Vec::new();
+    if !is_c_identifier(&me.model_identifier) {
+        let message = format!(
+            "ModelExchange modelIdentifier \"{}\" is not a valid C identifier",
+            me.model_identifier
+        );
+        problems.push(if is_plain_file_name(&me.model_identifier) {
+            warn("3.3.1", message)
+        } else {
+            refuse("3.3.1", format!("{message} nor a plain file name"))
+        });
+    }
+    let listed: HashSet<u32> = md
+        .model_structure
+        .derivatives
+        .iter()
+        .map(|u| u.index)
+        .collect();
+    for (i, v) in variables(md) {
+        let VariableKind::Real {
+            derivative: Some(state),
+            ..
+        } = &v.kind
+        else {
+            continue;
+        };
+        if !listed.contains(&index_of(i)) {
+            problems.push(refuse(
+                "2.2.8",
+                format!(
+                    "{} is a state derivative (derivative = {state}) that ModelStructure/Derivatives \
+                     does not list: a Model Exchange importer would not integrate its state",
+                    label(i, v)
+                ),
+            ));
+        }
+        if let Some(s) = md.variable_by_index(*state) {
+            if s.variability != Variability::Continuous {
+                problems.push(refuse(
+                    "3.1",
+                    format!(
+                        "\"{}\", the state of {}, has variability {:?}: a continuous-time state \
+                         is continuous",
+                        s.name,
+                        label(i, v),
+                        s.variability
+                    ),
+                ));
+            }
+        }
+    }
+    problems
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -146,6 +146,72 @@ fn co_simulation_required_with_c_identifier() {
     }
 }
 
+/// The sample with a state: `der(x)`, the derivative of `x`, listed in Derivatives.
+fn with_state() -> ModelDescription {
+    let mut md = sample();
+    let x = md
+        .model_variables
+        .iter()
+        .position(|v| v.name == "x")
+        .unwrap() as u32
+        + 1;
+    let vr = md
+        .model_variables
+        .iter()
+        .map(|v| v.value_reference)
+        .max()
+        .unwrap()
+        + 1;
+    md.model_variables.push(ScalarVariable {
+        name: "der(x)".into(),
+        value_reference: vr,
+        description: None,
+        causality: C::Local,
+        variability: V::Continuous,
+        initial: None,
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes::default(),
+            start: None,
+            derivative: Some(x),
+            reinit: false,
+        },
+    });
+    let der = md.model_variables.len() as u32;
+    md.model_structure
+        .derivatives
+        .push(unknown(der, None, None));
+    md
+}
+
+#[test]
+fn model_exchange_lists_every_state_and_has_a_c_identifier() {
+    assert!(check_model_exchange(&with_state()).is_empty());
+    let mut md = sample();
+    md.model_exchange.as_mut().unwrap().model_identifier = "../HydraulicServo".into();
+    assert_refusal(
+        check_model_exchange,
+        &md,
+        &["ModelExchange", "plain file name"],
+    );
+    let mut md = with_state();
+    md.model_structure.derivatives.clear();
+    assert_refusal(check_model_exchange, &md, &["der(x)", "does not list"]);
+    let mut md = with_state();
+    var(&mut md, "x").variability = V::Discrete;
+    assert_refusal(
+        check_model_exchange,
+        &md,
+        &["\"x\"", "continuous-time state"],
+    );
+    // Without <ModelExchange> the rules do not apply.
+    let mut md = with_state();
+    md.model_exchange = None;
+    md.model_structure.derivatives.clear();
+    assert!(check_model_exchange(&md).is_empty());
+}
+
 #[test]
 fn variable_names_unique() {
     let mut md = sample();

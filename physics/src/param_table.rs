@@ -3,7 +3,27 @@
 //! from a [`ParamSet`], the actuator's table followed by its mechanism's, so names, units and
 //! defaults cannot drift apart between the plants and the controllers' models of them.
 
-use crate::params::ParamError;
+/// A refused parameter value: which parameter, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParamError {
+    /// The parameter's spec name.
+    pub name: &'static str,
+    /// What is wrong with its value.
+    pub reason: String,
+}
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "parameter `{}`: {}", self.name, self.reason)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// `Err` refusing parameter `name` for `reason`.
+pub(crate) fn refuse(name: &'static str, reason: String) -> Result<(), ParamError> {
+    Err(ParamError { name, reason })
+}
 
 /// One parameter of a parameter struct `P`.
 #[derive(Debug)]
@@ -83,7 +103,7 @@ pub fn check_ranges<P>(
         .map(|f| (f, (f.get)(p)))
         .find(|(_, v)| !v.is_finite())
     {
-        return crate::params::refuse(f.name, format!("must be finite, is {v}"));
+        return refuse(f.name, format!("must be finite, is {v}"));
     }
     for (names, ok, rule) in [
         (positive, (|v| v > 0.0) as fn(f64) -> bool, "> 0"),
@@ -209,7 +229,7 @@ macro_rules! two_part_params {
                     }
                 }
             }
-            fn validate(&self) -> Result<(), $crate::params::ParamError> {
+            fn validate(&self) -> Result<(), $crate::param_table::ParamError> {
                 <$ty>::validate(self)
             }
         }

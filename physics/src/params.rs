@@ -1,11 +1,13 @@
 //! The 1-dof servo's parameters (`plant.md` "Parameters"): the actuator's and the beam
-//! mechanism's, under the spec's names, and the error that refuses a value.
+//! mechanism's, under the spec's names; and the Stewart platform's. The error that refuses a
+//! value is [`ParamError`] of the parameter tables ([`crate::param_table`]).
 //!
 //! The controller carries its own copy of this struct (its model of the plant).
 
 use crate::actuator::params::{ActuatorParams, ACTUATOR_FIELDS};
 use crate::mechanism::beam::{BeamParams, BEAM_FIELDS};
 use crate::mechanism::stewart::{PlatformParams, PLATFORM_FIELDS};
+pub use crate::param_table::ParamError;
 
 /// Every physical parameter of `plant.md`: the cylinder's hydraulic actuator and the beam.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -42,28 +44,6 @@ impl StewartParams {
         self.actuator.validate()?;
         self.platform.validate(self.actuator.stroke)
     }
-}
-
-/// A refused parameter value: which parameter, and why.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ParamError {
-    /// The parameter's spec name.
-    pub name: &'static str,
-    /// What is wrong with its value.
-    pub reason: String,
-}
-
-impl std::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "parameter `{}`: {}", self.name, self.reason)
-    }
-}
-
-impl std::error::Error for ParamError {}
-
-/// `Err` refusing parameter `name` for `reason`.
-pub(crate) fn refuse(name: &'static str, reason: String) -> Result<(), ParamError> {
-    Err(ParamError { name, reason })
 }
 
 impl PlantParams {

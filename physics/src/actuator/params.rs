@@ -3,7 +3,7 @@
 //! 1-dof servo's cylinder and each leg of the Stewart platform; the controllers carry their
 //! own copy as their model of it.
 
-use crate::params::{refuse, ParamError};
+use crate::param_table::{refuse, ParamError};
 
 /// Every parameter of the actuator, SI units, absolute pressures.
 #[allow(non_snake_case)]

@@ -23,7 +23,7 @@
 //! stays finite for any finite x_p (and is meaningless there).
 
 use super::{JointSpace, Mechanism};
-use crate::params::{refuse, ParamError};
+use crate::param_table::{refuse, ParamError};
 use nalgebra::{SMatrix, SVector};
 
 /// The beam mechanism's parameters (`plant.md` "Parameters"), SI units.

@@ -23,7 +23,7 @@
 //! `ṫ = J⁻¹(ẍ − J̇t)`: `M(q) = J⁻ᵀM_xJ⁻¹`, `V = J⁻ᵀ(c − M_xJ⁻¹J̇t)`, `G = J⁻ᵀg_x`.
 
 use super::{JointSpace, JointTrajectory, Mechanism};
-use crate::params::{refuse, ParamError};
+use crate::param_table::{refuse, ParamError};
 use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
 
 /// Number of legs.
