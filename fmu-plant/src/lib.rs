@@ -19,6 +19,7 @@ use servo_physics::actuator::Actuator;
 use servo_physics::plant::jacobian::{Jacobian, Row, Sensitivities};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
+use std::cell::RefCell;
 use std::sync::OnceLock;
 use variables::{EVENT_INDICATORS, PARAM_BASE, V};
 
@@ -152,6 +153,18 @@ pub struct HydraulicServo {
     /// The discrete output `cavitating`: the state's flag at the last event (in Model
     /// Exchange) or communication point (in co-simulation), held in between.
     cavitating: bool,
+    /// The partial derivatives at the last point asked for ([`Linearization`]).
+    linear: RefCell<Option<Linearization>>,
+}
+
+/// The Jacobian and sensitivities at one point (the states' and the current's bits, and the
+/// port start they were solved from): an importer asks for them one column at a time, so
+/// they are computed once per point.
+#[derive(Clone, Debug)]
+struct Linearization {
+    key: ([u64; N_STATES], u64, [u64; PortPressures::WORDS]),
+    j: Jacobian,
+    s: Sensitivities,
 }
 
 impl HydraulicServo {
@@ -182,6 +195,7 @@ impl Model for HydraulicServo {
             solver: solver(tolerances(store.real(V::TOLERANCE), &params.actuator)),
             validity: Validity::default(),
             cavitating: false,
+            linear: RefCell::new(None),
         }
     }
 
@@ -332,6 +346,7 @@ impl Model for HydraulicServo {
             solver,
             validity,
             cavitating,
+            linear: RefCell::new(None),
         })
     }
 
@@ -388,12 +403,23 @@ impl Model for HydraulicServo {
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
         let i_v = store.real(V::I_V);
-        let mut j = Jacobian::zeros();
-        self.plant
-            .jacobian(&self.x, i_v, &mut self.ports.clone(), &mut j);
-        let s = self
-            .plant
-            .sensitivities(&self.x, i_v, &mut self.ports.clone());
+        let key = (
+            self.x.map(f64::to_bits).into(),
+            i_v.to_bits(),
+            self.ports.to_words().map(f64::to_bits),
+        );
+        let mut cache = self.linear.borrow_mut();
+        let at = match cache.take() {
+            Some(l) if l.key == key => l,
+            _ => {
+                // One port solve: the sensitivities start from the Jacobian's solution.
+                let (mut j, mut ports) = (Jacobian::zeros(), self.ports);
+                self.plant.jacobian(&self.x, i_v, &mut ports, &mut j);
+                let s = self.plant.sensitivities(&self.x, i_v, &mut ports);
+                Linearization { key, j, s }
+            }
+        };
+        let (j, s) = (&at.j, &at.s);
         let column = |vr: u32| match STATES.iter().position(|&(v, _)| v as u32 == vr) {
             Some(k) => Ok(STATES[k].1),
             None if vr == V::I_V as u32 => Ok(N_STATES),
@@ -402,7 +428,7 @@ impl Model for HydraulicServo {
             ))),
         };
         for (o, &vr) in out.iter_mut().zip(unknowns) {
-            let row = unknown_row(vr, &j, &s).ok_or_else(|| {
+            let row = unknown_row(vr, j, s).ok_or_else(|| {
                 OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
             })?;
             let mut sum = 0.0;
@@ -411,6 +437,7 @@ impl Model for HydraulicServo {
             }
             *o = sum;
         }
+        *cache = Some(at);
         Ok(())
     }
 
