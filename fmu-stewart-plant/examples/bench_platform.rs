@@ -151,6 +151,22 @@ fn main() {
     let rhs = time("one RHS", 20_000, &mut || {
         std::hint::black_box(plant.derivatives(std::hint::black_box(&x), &i, &mut p));
     });
+    // The same state through the Model Exchange face, as an importer's solver calls it.
+    let logger = Logger::new(None, std::ptr::null_mut(), "bench-me", false);
+    let mut me = Instance::<StewartPlatform>::continuous_time(logger).unwrap();
+    let i_vrs: Vec<u32> = (0..6).map(|k| vr(Array::IV, k) as u32).collect();
+    assert_eq!(me.set_real(&i_vrs, i.as_slice()), fmi2Status::OK);
+    let mut dx = [0.0; N_STATES];
+    let me_rhs = time(
+        "Model Exchange: fmi2SetContinuousStates + fmi2GetDerivatives",
+        20_000,
+        &mut || {
+            me.set_continuous_states(x.as_slice());
+            me.get_derivatives(&mut dx);
+            std::hint::black_box(&dx);
+        },
+    );
+    println!("    ({:.2}x one RHS)", me_rhs / rhs);
     let mut j = Jacobian::zeros();
     let jac = time("one Jacobian", 5_000, &mut || {
         plant.jacobian(std::hint::black_box(&x), &i, &mut p, &mut j);
