@@ -1,4 +1,5 @@
-//! Allocation-free, error-controlled stiff integrator for small fixed-size ODE systems.
+//! Allocation-free, error-controlled stiff integrator for small fixed-size ODE systems (and,
+//! with the same code, for systems whose size is known at run time only).
 //!
 //! Built for `fmi2DoStep` of the hydraulic-servo plant FMU: an 8-state model with lightly
 //! damped oil-column modes (100–220 Hz), fast real poles (1e4–1e5 1/s) near valve null and at
@@ -66,6 +67,16 @@
 //! No heap allocation happens anywhere (fixed-size `nalgebra` vectors and an in-crate
 //! fixed-size LU); a test with a counting global allocator checks this.
 //!
+//! # Fixed and run-time sizes
+//!
+//! The algorithm is written once over a `nalgebra` dimension `D` ([`RosenbrockOf`],
+//! [`SystemOf`], [`TolerancesOf`], [`FactorOf`]). A fixed-size system implements [`System`]
+//! and runs in a [`Rosenbrock`] (`D = Const<N>`: stack vectors, no allocation); a system whose
+//! size is known only at run time (the Model Exchange FMUs a master integrates as one ODE)
+//! implements `SystemOf<Dyn>` and runs in a [`DynRosenbrock`] (heap vectors, `nalgebra`'s LU).
+//! [`RosenbrockOf::step`] takes one accepted step at a time, for a caller that watches event
+//! indicators between steps.
+//!
 //! # Example
 //!
 //! ```
@@ -96,12 +107,13 @@
 
 use core::fmt;
 use core::marker::PhantomData;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, SMatrix, SVector, U1};
 
 mod lu;
 mod tableau;
 
-pub use lu::DenseLu;
+pub use lu::{DenseLu, DynLu};
 use tableau::{Tableau, RODAS4, RODAS4P, RODAS4P2};
 
 /// The ODE system `dx/dt = f(t, x)`.
@@ -127,40 +139,99 @@ pub trait System<const N: usize> {
     fn accepted(&mut self, _t: f64, _x: &SVector<f64, N>) {}
 }
 
+/// [`System`] over any `nalgebra` dimension `D`: every `System<N>` is a `SystemOf<Const<N>>`;
+/// implement it with `D = Dyn` for a system whose size is known at run time only (e.g. the
+/// Model Exchange FMUs a master integrates together). The methods mean what they mean in
+/// [`System`].
+pub trait SystemOf<D: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// See [`System::rhs`].
+    fn rhs(&mut self, t: f64, x: &OVector<f64, D>) -> OVector<f64, D>;
+    /// See [`System::jacobian`].
+    fn jacobian(&mut self, _t: f64, _x: &OVector<f64, D>, _j: &mut OMatrix<f64, D, D>) -> bool {
+        false
+    }
+    /// See [`System::autonomous`].
+    fn autonomous(&self) -> bool {
+        false
+    }
+    /// See [`System::accepted`].
+    #[inline]
+    fn accepted(&mut self, _t: f64, _x: &OVector<f64, D>) {}
+}
+
+impl<const N: usize, S: System<N>> SystemOf<Const<N>> for S {
+    #[inline]
+    fn rhs(&mut self, t: f64, x: &SVector<f64, N>) -> SVector<f64, N> {
+        System::rhs(self, t, x)
+    }
+    #[inline]
+    fn jacobian(&mut self, t: f64, x: &SVector<f64, N>, j: &mut SMatrix<f64, N, N>) -> bool {
+        System::jacobian(self, t, x, j)
+    }
+    #[inline]
+    fn autonomous(&self) -> bool {
+        System::autonomous(self)
+    }
+    #[inline]
+    fn accepted(&mut self, t: f64, x: &SVector<f64, N>) {
+        System::accepted(self, t, x)
+    }
+}
+
 /// Error tolerances: component `i` is controlled to `atol[i] + rtol·|x_i|`, or, below a
 /// positive knee `knee[i]`, to `atol[i]·|x_i|/knee[i] + rtol·|x_i|` (relative control of a
 /// quantity whose dynamics depend on its own size near zero).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tolerances<const N: usize> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct TolerancesOf<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// Relative tolerance (default 1e-6).
     pub rtol: f64,
     /// Absolute tolerance per component, in the component's unit.
-    pub atol: SVector<f64, N>,
+    pub atol: OVector<f64, D>,
     /// Per component, the size below which the absolute tolerance shrinks in proportion to
     /// the component (0: never).
-    pub knee: SVector<f64, N>,
+    pub knee: OVector<f64, D>,
 }
+
+/// [`TolerancesOf`] a fixed-size system.
+pub type Tolerances<const N: usize> = TolerancesOf<Const<N>>;
+
+impl<const N: usize> Copy for TolerancesOf<Const<N>> {}
 
 /// Smallest fraction of `atol` a knee leaves (keeps the scale positive at exactly 0).
 const KNEE_FLOOR: f64 = 1e-9;
 
-impl<const N: usize> Tolerances<N> {
-    /// Tolerances with a per-component absolute tolerance vector.
-    pub fn new(rtol: f64, atol: SVector<f64, N>) -> Self {
-        Self {
-            rtol,
-            atol,
-            knee: SVector::zeros(),
-        }
-    }
-
+impl<const N: usize> TolerancesOf<Const<N>> {
     /// The same absolute tolerance for every component.
     pub fn uniform(rtol: f64, atol: f64) -> Self {
         Self::new(rtol, SVector::repeat(atol))
     }
+}
+
+impl TolerancesOf<Dyn> {
+    /// The same absolute tolerance for each of `n` components.
+    pub fn uniform_dyn(n: usize, rtol: f64, atol: f64) -> Self {
+        Self::new(rtol, OVector::<f64, Dyn>::from_element(n, atol))
+    }
+}
+
+impl<D: Dim> TolerancesOf<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Tolerances with a per-component absolute tolerance vector.
+    pub fn new(rtol: f64, atol: OVector<f64, D>) -> Self {
+        let knee = OVector::zeros_generic(atol.shape_generic().0, U1);
+        Self { rtol, atol, knee }
+    }
 
     /// These tolerances with the knees `knee`.
-    pub fn with_knees(self, knee: SVector<f64, N>) -> Self {
+    pub fn with_knees(self, knee: OVector<f64, D>) -> Self {
         Self { knee, ..self }
     }
 
@@ -186,7 +257,7 @@ impl<const N: usize> Tolerances<N> {
     }
 }
 
-impl<const N: usize> Default for Tolerances<N> {
+impl<const N: usize> Default for TolerancesOf<Const<N>> {
     /// `rtol = 1e-6`, `atol = 1e-9` for every component (set `atol` per state in real use).
     fn default() -> Self {
         Self::uniform(1e-6, 1e-9)
@@ -367,6 +438,9 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
+/// A step's order-4 solution and error estimate, or why it failed (internal).
+type Stage<D> = Result<(OVector<f64, D>, OVector<f64, D>), Failure>;
+
 /// Why a step attempt failed (internal).
 #[derive(Clone, Copy, PartialEq)]
 enum Failure {
@@ -400,29 +474,88 @@ pub trait LinearSolver<const N: usize>: Sized {
     fn solve_in_place(&self, b: &mut SVector<f64, N>);
 }
 
-/// Rodas4P integrator for an `N`-state system, its linear algebra by `L`; see the crate
-/// documentation.
+/// [`LinearSolver`] over any dimension `D`, the trait the integrator uses: every
+/// `LinearSolver<N>` is a `FactorOf<Const<N>>`, and [`DynLu`] is the one for `D = Dyn`.
+pub trait FactorOf<D: Dim>: Sized
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// See [`LinearSolver::factor_iteration`].
+    fn factor_iteration(jac: &OMatrix<f64, D, D>, h_gamma: f64) -> Option<Self>;
+    /// See [`LinearSolver::refactor_iteration`].
+    #[inline]
+    fn refactor_iteration(slot: &mut Option<Self>, jac: &OMatrix<f64, D, D>, h_gamma: f64) -> bool {
+        *slot = Self::factor_iteration(jac, h_gamma);
+        slot.is_some()
+    }
+    /// See [`LinearSolver::solve_in_place`].
+    fn solve_in_place(&self, b: &mut OVector<f64, D>);
+}
+
+impl<const N: usize, L: LinearSolver<N>> FactorOf<Const<N>> for L {
+    #[inline]
+    fn factor_iteration(jac: &SMatrix<f64, N, N>, h_gamma: f64) -> Option<Self> {
+        LinearSolver::factor_iteration(jac, h_gamma)
+    }
+    #[inline]
+    fn refactor_iteration(slot: &mut Option<Self>, jac: &SMatrix<f64, N, N>, h_gamma: f64) -> bool {
+        LinearSolver::refactor_iteration(slot, jac, h_gamma)
+    }
+    #[inline]
+    fn solve_in_place(&self, b: &mut SVector<f64, N>) {
+        LinearSolver::solve_in_place(self, b)
+    }
+}
+
+/// Rodas4P integrator for a system of dimension `D`, its linear algebra by `L`; see the
+/// crate documentation.
 ///
 /// `Clone` copies everything, so a clone continues exactly like the original.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Rosenbrock<const N: usize, L = DenseLu<N>> {
-    tol: Tolerances<N>,
+pub struct RosenbrockOf<D: Dim, L>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    tol: TolerancesOf<D>,
     settings: Settings,
     state: SolverState,
     stats: Stats,
     solver: PhantomData<fn() -> L>,
 }
 
+/// The integrator of an `N`-state system (fixed size, allocation-free; dense LU unless `L`
+/// says otherwise).
+pub type Rosenbrock<const N: usize, L = DenseLu<N>> = RosenbrockOf<Const<N>, L>;
+
+/// The integrator of a system whose size is known at run time only ([`SystemOf`]`<Dyn>`).
+pub type DynRosenbrock = RosenbrockOf<Dyn, DynLu>;
+
 /// Point-dependent data of a step: `f`, `∂f/∂t` and the Jacobian at `(t, x)`.
-struct PointData<const N: usize> {
-    f0: SVector<f64, N>,
-    ft: SVector<f64, N>,
-    jac: SMatrix<f64, N, N>,
+struct PointData<D: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    f0: OVector<f64, D>,
+    ft: OVector<f64, D>,
+    jac: OMatrix<f64, D, D>,
+}
+
+impl<D: Dim> PointData<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn new(d: D) -> Self {
+        PointData {
+            f0: OVector::zeros_generic(d, U1),
+            ft: OVector::zeros_generic(d, U1),
+            jac: OMatrix::zeros_generic(d, d),
+        }
+    }
 }
 
 const SQRT_EPS: f64 = 1.490_116_119_384_765_6e-8; // sqrt(f64::EPSILON)
 
-impl<const N: usize> Rosenbrock<N> {
+impl<const N: usize> RosenbrockOf<Const<N>, DenseLu<N>> {
     /// A solver with the given tolerances and default [`Settings`] (dense LU).
     pub fn new(tol: Tolerances<N>) -> Self {
         Self::with_settings(tol, Settings::default())
@@ -434,9 +567,12 @@ impl<const N: usize> Rosenbrock<N> {
     }
 }
 
-impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
+impl<D: Dim, L: FactorOf<D>> RosenbrockOf<D, L>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
     /// A solver with the given tolerances and settings whose linear algebra is `L`.
-    pub fn with_solver(tol: Tolerances<N>, settings: Settings) -> Self {
+    pub fn with_solver(tol: TolerancesOf<D>, settings: Settings) -> Self {
         Self {
             tol,
             settings,
@@ -473,12 +609,12 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     }
 
     /// Current tolerances.
-    pub fn tolerances(&self) -> Tolerances<N> {
-        self.tol
+    pub fn tolerances(&self) -> TolerancesOf<D> {
+        self.tol.clone()
     }
 
     /// Replaces the tolerances (checked at the next `advance`).
-    pub fn set_tolerances(&mut self, tol: Tolerances<N>) {
+    pub fn set_tolerances(&mut self, tol: TolerancesOf<D>) {
         self.tol = tol;
     }
 
@@ -511,12 +647,36 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     ///
     /// The last step is shortened (or stretched by at most 5 %) to land on `t_end`; the step
     /// size the controller wanted is kept for the next call.
-    pub fn advance<S: System<N>>(
+    pub fn advance<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: &mut f64,
-        x: &mut SVector<f64, N>,
+        x: &mut OVector<f64, D>,
         t_end: f64,
+    ) -> Result<(), StepError> {
+        self.run(sys, t, x, t_end, false)
+    }
+
+    /// [`RosenbrockOf::advance`] that stops after the first accepted step: `*t` is then at
+    /// most `t_end` (exactly `t_end` when the step landed there). A master that watches event
+    /// indicators between steps calls this in a loop.
+    pub fn step<S: SystemOf<D>>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut OVector<f64, D>,
+        t_end: f64,
+    ) -> Result<(), StepError> {
+        self.run(sys, t, x, t_end, true)
+    }
+
+    fn run<S: SystemOf<D>>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut OVector<f64, D>,
+        t_end: f64,
+        one_step: bool,
     ) -> Result<(), StepError> {
         let t0 = *t;
         let valid_interval = t0.is_finite() && t_end.is_finite() && t_end >= t0;
@@ -532,16 +692,12 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 
         // f, ∂f/∂t and the Jacobian at the current accepted point, filled in place (no move of
         // an N×N matrix per attempt) and kept across rejections.
-        let mut pd = PointData {
-            f0: SVector::zeros(),
-            ft: SVector::zeros(),
-            jac: SMatrix::zeros(),
-        };
+        let mut pd = PointData::new(x.shape_generic().0);
         // The factorisation, refactored in place at every attempt.
         let mut lu: Option<L> = None;
         let mut have_point = false;
         // f at the current point when already known (evaluated when accepting a step).
-        let mut f_next: Option<SVector<f64, N>> = None;
+        let mut f_next: Option<OVector<f64, D>> = None;
         // A step size below the smallest admissible one (a restored state may hold anything
         // finite) counts as unknown and is estimated afresh; so is such a first-step proposal.
         let h_min = self.h_min(t0);
@@ -660,6 +816,8 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
                     last_rejected = false;
                     if last {
                         *t = t_end;
+                    }
+                    if last || one_step {
                         self.state.h = h;
                         return Ok(());
                     }
@@ -698,11 +856,11 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     /// Integrates from `*t` to `t_end` in `n` equal steps *without* error control (for
     /// convergence-order studies and verification). Fails if a step produces non-finite
     /// values or a singular matrix; `*t`/`*x` then hold the last completed step.
-    pub fn integrate_fixed<S: System<N>>(
+    pub fn integrate_fixed<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: &mut f64,
-        x: &mut SVector<f64, N>,
+        x: &mut OVector<f64, D>,
         t_end: f64,
         n: u32,
     ) -> Result<(), StepError> {
@@ -712,11 +870,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         }
         let tab = self.settings.method.tableau();
         let h = (t_end - t0) / f64::from(n);
-        let mut pd = PointData {
-            f0: SVector::zeros(),
-            ft: SVector::zeros(),
-            jac: SMatrix::zeros(),
-        };
+        let mut pd = PointData::new(x.shape_generic().0);
         for k in 1..=n {
             self.stats.rhs_evals += 1;
             let f0 = sys.rhs(*t, x);
@@ -772,38 +926,38 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     }
 
     /// RMS error norm weighted with `atol + rtol·max(|x|, |x_new|)` (HW I section II.4).
-    fn error_norm(&self, x: &SVector<f64, N>, x_new: &SVector<f64, N>, e: &SVector<f64, N>) -> f64 {
+    fn error_norm(&self, x: &OVector<f64, D>, x_new: &OVector<f64, D>, e: &OVector<f64, D>) -> f64 {
         let mut s = 0.0;
-        for i in 0..N {
+        for i in 0..x.len() {
             let sc = self.tol.scale(i, x[i].abs().max(x_new[i].abs()));
             let r = e[i] / sc;
             s += r * r;
         }
-        (s / N as f64).sqrt()
+        (s / x.len() as f64).sqrt()
     }
 
     /// `∂f/∂t` and `∂f/∂x` at `(t, x)` given `f0 = f(t, x)` (finite), written into `pd`;
     /// `None` if any is non-finite.
-    fn point_data<S: System<N>>(
+    fn point_data<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: f64,
-        x: &SVector<f64, N>,
-        f0: SVector<f64, N>,
-        pd: &mut PointData<N>,
+        x: &OVector<f64, D>,
+        f0: OVector<f64, D>,
+        pd: &mut PointData<D>,
     ) -> Option<()> {
         self.stats.jacobians += 1;
-        pd.f0 = f0;
-        pd.jac.as_mut_slice().fill(0.0);
-        let jac = &mut pd.jac;
+        let PointData { f0: f, ft, jac } = pd;
+        *f = f0;
+        jac.as_mut_slice().fill(0.0);
         if !(sys.jacobian(t, x, jac) && all_finite_slice(jac.as_slice())) {
-            self.fd_jacobian(sys, t, x, &f0, jac)?;
+            self.fd_jacobian(sys, t, x, f, jac)?;
         }
-        pd.ft = if sys.autonomous() {
-            SVector::zeros()
+        if sys.autonomous() {
+            ft.fill(0.0);
         } else {
-            self.fd_time_derivative(sys, t, x, &f0)?
-        };
+            *ft = self.fd_time_derivative(sys, t, x, f)?;
+        }
         Some(())
     }
 
@@ -815,17 +969,17 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     /// Forward differences are accurate to about `√ε` relative; with fast poles and
     /// `rtol ≲ 1e-8` that error shows up as extra steps (Rosenbrock methods need the exact
     /// Jacobian, HW II section IV.7), so supply [`System::jacobian`] for tight tolerances.
-    fn fd_jacobian<S: System<N>>(
+    fn fd_jacobian<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: f64,
-        x: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
-        jac: &mut SMatrix<f64, N, N>,
+        x: &OVector<f64, D>,
+        f0: &OVector<f64, D>,
+        jac: &mut OMatrix<f64, D, D>,
     ) -> Option<()> {
-        let tol = self.tol;
-        let mut xp = *x;
-        for j in 0..N {
+        let tol = &self.tol;
+        let mut xp = x.clone();
+        for j in 0..x.len() {
             let xj = x[j];
             let floor = if tol.rtol > 0.0 {
                 tol.atol[j] / tol.rtol
@@ -856,13 +1010,13 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 
     /// Forward (else backward) difference for `∂f/∂t`, increment `√(ε·max(1e-5, |t|))` as in
     /// `rodas.f`.
-    fn fd_time_derivative<S: System<N>>(
+    fn fd_time_derivative<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: f64,
-        x: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
-    ) -> Option<SVector<f64, N>> {
+        x: &OVector<f64, D>,
+        f0: &OVector<f64, D>,
+    ) -> Option<OVector<f64, D>> {
         let delta = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
         for sign in [1.0, -1.0] {
             let tp = t + sign * delta;
@@ -878,22 +1032,22 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
 
     /// Initial step size (HW I section II.4, algorithm with one explicit Euler probe), at most
     /// the interval and `h_max`.
-    fn initial_step<S: System<N>>(
+    fn initial_step<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         t: f64,
-        x: &SVector<f64, N>,
-        f0: &SVector<f64, N>,
+        x: &OVector<f64, D>,
+        f0: &OVector<f64, D>,
         interval: f64,
     ) -> f64 {
-        let tol = self.tol;
-        let norm = |v: &SVector<f64, N>| -> f64 {
+        let tol = &self.tol;
+        let norm = |v: &OVector<f64, D>| -> f64 {
             let mut s = 0.0;
-            for i in 0..N {
+            for i in 0..x.len() {
                 let r = v[i] / tol.scale(i, x[i].abs());
                 s += r * r;
             }
-            (s / N as f64).sqrt()
+            (s / x.len() as f64).sqrt()
         };
         let d0 = norm(x);
         let d1 = norm(f0);
@@ -930,25 +1084,26 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
     /// Returns the order-4 solution and the error estimate `u_6` (difference to the embedded
     /// order-3 solution); `Err` on a non-finite stage.
     #[allow(clippy::too_many_arguments)]
-    fn stages<S: System<N>>(
+    fn stages<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
         tab: &Tableau,
         t: f64,
-        x: &SVector<f64, N>,
-        pd: &PointData<N>,
+        x: &OVector<f64, D>,
+        pd: &PointData<D>,
         lu: &L,
         h: f64,
-    ) -> Result<(SVector<f64, N>, SVector<f64, N>), Failure> {
+    ) -> Stage<D> {
         let inv_h = 1.0 / h;
-        let mut u = [SVector::<f64, N>::zeros(); 6];
+        let d = x.shape_generic().0;
+        let mut u: [OVector<f64, D>; 6] = core::array::from_fn(|_| OVector::zeros_generic(d, U1));
         for i in 0..6 {
             let (done, rest) = u.split_at_mut(i);
             let mut rhs = if i == 0 {
-                pd.f0
+                pd.f0.clone()
             } else {
                 // Stage argument x + Σ_j a_ij u_j, then f + Σ_j (C_ij / h) u_j.
-                let mut g = *x;
+                let mut g = x.clone();
                 for (uj, &a) in done.iter().zip(&tab.a[i]) {
                     axpy(&mut g, a, uj);
                 }
@@ -969,7 +1124,7 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
             rest[0] = rhs;
         }
         // x_new = (stage-6 argument) + u_6; the stage-6 argument is the embedded solution.
-        let mut x_new = *x;
+        let mut x_new = x.clone();
         for (uj, &a) in u.iter().zip(&tab.a[5]) {
             axpy(&mut x_new, a, uj);
         }
@@ -977,14 +1132,18 @@ impl<const N: usize, L: LinearSolver<N>> Rosenbrock<N, L> {
         if !all_finite(&x_new) {
             return Err(Failure::NonFinite);
         }
-        Ok((x_new, u[5]))
+        let [.., e] = u;
+        Ok((x_new, e))
     }
 }
 
 /// `y ← y + a·x` over the slices (the same numbers as nalgebra's `axpy(a, x, 1)`, which runs
 /// its element iterators: several times the instructions for a long state).
 #[inline]
-fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
+fn axpy<D: Dim>(y: &mut OVector<f64, D>, a: f64, x: &OVector<f64, D>)
+where
+    DefaultAllocator: Allocator<D>,
+{
     for (yi, xi) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
         *yi += a * xi;
     }
@@ -993,16 +1152,17 @@ fn axpy<const N: usize>(y: &mut SVector<f64, N>, a: f64, x: &SVector<f64, N>) {
 /// `I/(hγ) − J`: the same numbers as nalgebra's `identity()/hγ − J` (up to the sign of
 /// zero entries, −0 for +0), with one division instead of N².
 #[inline]
-pub fn iteration_matrix<const N: usize>(
-    jac: &SMatrix<f64, N, N>,
-    h_gamma: f64,
-) -> SMatrix<f64, N, N> {
-    let mut m = SMatrix::<f64, N, N>::zeros();
+pub fn iteration_matrix<D: Dim>(jac: &OMatrix<f64, D, D>, h_gamma: f64) -> OMatrix<f64, D, D>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let (rows, cols) = jac.shape_generic();
+    let mut m = OMatrix::<f64, D, D>::zeros_generic(rows, cols);
     for (mi, ji) in m.as_mut_slice().iter_mut().zip(jac.as_slice()) {
         *mi = -ji;
     }
     let d = 1.0 / h_gamma;
-    for i in 0..N {
+    for i in 0..jac.nrows() {
         m[(i, i)] += d;
     }
     m
@@ -1027,7 +1187,10 @@ fn root4(x: f64) -> f64 {
 }
 
 #[inline]
-fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
+fn all_finite<D: Dim>(v: &OVector<f64, D>) -> bool
+where
+    DefaultAllocator: Allocator<D>,
+{
     all_finite_slice(v.as_slice())
 }
 

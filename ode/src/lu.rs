@@ -6,7 +6,7 @@
 //! sizes and would leak into every generic signature of this crate; this one works for any
 //! `const N` and never allocates.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, Dyn, SMatrix, SVector};
 
 /// `P·A = L·U`: unit lower `L` below the diagonal, `U` on and above it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,6 +130,27 @@ impl<const N: usize> crate::LinearSolver<N> for DenseLu<N> {
     #[inline]
     fn solve_in_place(&self, b: &mut SVector<f64, N>) {
         DenseLu::solve_in_place(self, b)
+    }
+}
+
+/// LU factorisation with partial pivoting of a matrix whose size is known at run time only
+/// (`nalgebra`'s, on the heap): the solver of [`crate::DynRosenbrock`].
+#[derive(Clone, Debug)]
+pub struct DynLu(nalgebra::linalg::LU<f64, Dyn, Dyn>);
+
+impl crate::FactorOf<Dyn> for DynLu {
+    /// `None` when the matrix is not finite or has a zero pivot.
+    fn factor_iteration(jac: &DMatrix<f64>, h_gamma: f64) -> Option<Self> {
+        let m = crate::iteration_matrix(jac, h_gamma);
+        if !m.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let lu = m.lu();
+        lu.is_invertible().then_some(DynLu(lu))
+    }
+    fn solve_in_place(&self, b: &mut DVector<f64>) {
+        // Invertible by construction, so the solve cannot fail.
+        let _ = self.0.solve_mut(b);
     }
 }
 
