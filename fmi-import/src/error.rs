@@ -45,6 +45,9 @@ pub enum ImportError {
     UnsupportedFmiVersion { path: PathBuf, fmi_version: String },
     /// The model description has no `<CoSimulation>` element.
     NotCoSimulation { path: PathBuf },
+    /// A Model Exchange call or instance on an FMU whose model description declares no
+    /// `<ModelExchange>` in the binary that was loaded.
+    NotModelExchange { model: String, reason: String },
     /// The `modelIdentifier` cannot be used as a file name.
     InvalidModelIdentifier { model_identifier: String },
     /// The shared library for this platform is not in the FMU.
@@ -131,6 +134,9 @@ impl fmt::Display for ImportError {
                 "{}: no <CoSimulation> element, this importer supports co-simulation FMUs only",
                 path.display()
             ),
+            NotModelExchange { model, reason } => {
+                write!(f, "{model}: Model Exchange is not available: {reason}")
+            }
             InvalidModelIdentifier { model_identifier } => write!(
                 f,
                 "modelIdentifier {model_identifier:?} is not usable as a file name"

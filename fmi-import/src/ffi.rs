@@ -194,24 +194,53 @@ pub type fmi2GetBooleanStatusTYPE =
 pub type fmi2GetStringStatusTYPE =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
 
-/// Declares [`Functions`] and its loader from one list, so the field set and the resolved
+/// `fmi2EventInfo` (§3.2.2): what `fmi2NewDiscreteStates` reports.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
+// Model Exchange (§3.2.3, fmi2FunctionTypes.h).
+pub type fmi2SetTimeTYPE = unsafe extern "C" fn(fmi2Component, fmi2Real) -> fmi2Status;
+pub type fmi2SetContinuousStatesTYPE =
+    unsafe extern "C" fn(fmi2Component, *const fmi2Real, usize) -> fmi2Status;
+pub type fmi2EnterEventModeTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+pub type fmi2NewDiscreteStatesTYPE =
+    unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status;
+pub type fmi2EnterContinuousTimeModeTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+pub type fmi2CompletedIntegratorStepTYPE = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    *mut fmi2Boolean,
+    *mut fmi2Boolean,
+) -> fmi2Status;
+pub type fmi2GetRealVectorTYPE =
+    unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status;
+
+/// Declares a function table and its loader from one list, so the field set and the resolved
 /// symbol names can never drift apart.
 macro_rules! functions {
-    ($($name:ident: $ty:ty,)*) => {
-        /// Every FMI 2.0 co-simulation function of a loaded FMU, as raw `extern "C"` pointers.
+    ($(#[$doc:meta])* $table:ident, $names:ident; $($name:ident: $ty:ty,)*) => {
+        $(#[$doc])*
         ///
         /// Calling them is `unsafe` and unchecked on purpose: tests use them to make
         /// deliberately wrong calls. The pointers are valid only while the [`crate::Fmu`]
         /// (or an [`crate::Instance`] of it) that handed them out is alive.
         #[derive(Clone, Copy, Debug)]
-        pub struct Functions {
+        pub struct $table {
             $(pub $name: $ty,)*
         }
 
-        /// The exported names of all functions in [`Functions`], in declaration order.
-        pub const FUNCTION_NAMES: &[&str] = &[$(stringify!($name),)*];
+        #[doc = concat!("The exported names of all functions in [`", stringify!($table), "`], in declaration order.")]
+        pub const $names: &[&str] = &[$(stringify!($name),)*];
 
-        impl Functions {
+        impl $table {
             /// Resolves every function by name; the error names the first missing symbol.
             ///
             /// # Safety
@@ -219,8 +248,8 @@ macro_rules! functions {
             /// have the FMI 2.0 signatures.
             pub(crate) unsafe fn load(
                 library: &libloading::Library,
-            ) -> Result<Functions, (&'static str, libloading::Error)> {
-                Ok(Functions {
+            ) -> Result<$table, (&'static str, libloading::Error)> {
+                Ok($table {
                     $($name: unsafe {
                         *library
                             .get::<$ty>(stringify!($name))
@@ -233,6 +262,9 @@ macro_rules! functions {
 }
 
 functions! {
+    /// The FMI 2.0 functions common to both interfaces and those of co-simulation, as raw
+    /// `extern "C"` pointers.
+    Functions, FUNCTION_NAMES;
     fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
     fmi2GetVersion: fmi2GetVersionTYPE,
     fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
@@ -267,6 +299,22 @@ functions! {
     fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
     fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
     fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+}
+
+functions! {
+    /// The ten FMI 2.0 Model Exchange functions (§3.2), resolved when the model description
+    /// declares `<ModelExchange>`.
+    ExchangeFunctions, EXCHANGE_FUNCTION_NAMES;
+    fmi2SetTime: fmi2SetTimeTYPE,
+    fmi2SetContinuousStates: fmi2SetContinuousStatesTYPE,
+    fmi2EnterEventMode: fmi2EnterEventModeTYPE,
+    fmi2NewDiscreteStates: fmi2NewDiscreteStatesTYPE,
+    fmi2EnterContinuousTimeMode: fmi2EnterContinuousTimeModeTYPE,
+    fmi2CompletedIntegratorStep: fmi2CompletedIntegratorStepTYPE,
+    fmi2GetDerivatives: fmi2GetRealVectorTYPE,
+    fmi2GetEventIndicators: fmi2GetRealVectorTYPE,
+    fmi2GetContinuousStates: fmi2GetRealVectorTYPE,
+    fmi2GetNominalsOfContinuousStates: fmi2GetRealVectorTYPE,
 }
 
 // The C shim (c/logger.c, compiled by build.rs).
@@ -314,5 +362,6 @@ mod tests {
     fn all_co_simulation_functions_are_listed() {
         assert_eq!(super::FUNCTION_NAMES.len(), 34);
         assert!(super::FUNCTION_NAMES.contains(&"fmi2GetStringStatus"));
+        assert_eq!(super::EXCHANGE_FUNCTION_NAMES.len(), 10);
     }
 }

@@ -8,7 +8,7 @@ use model_description::validate::Problem;
 use model_description::{CoSimulation, ModelDescription, ScalarVariable};
 
 use crate::error::io_error;
-use crate::ffi::Functions;
+use crate::ffi::{ExchangeFunctions, Functions};
 use crate::{unpack, ImportError};
 
 /// The `binaries/<platform>` folder name and library suffix for this build target (§2.3).
@@ -43,7 +43,20 @@ pub(crate) struct Shared {
     pub(crate) resource_uri: String,
     pub(crate) library_path: PathBuf,
     pub(crate) functions: Functions,
+    /// The Model Exchange functions, or why there are none.
+    pub(crate) exchange: Result<ExchangeFunctions, String>,
     _library: libloading::Library,
+}
+
+impl Shared {
+    pub(crate) fn exchange_functions(&self) -> Result<&ExchangeFunctions, ImportError> {
+        self.exchange
+            .as_ref()
+            .map_err(|reason| ImportError::NotModelExchange {
+                model: self.model_description.model_name.clone(),
+                reason: reason.clone(),
+            })
+    }
 }
 
 /// An unpacked FMI 2.0 co-simulation FMU with its shared library loaded and all FMI 2.0
@@ -148,6 +161,7 @@ impl Fmu {
                 source,
             }
         })?;
+        let exchange = load_exchange(&model_description, &library, id);
         let resource_uri = file_uri(&dir.join("resources"));
         Ok(Fmu {
             shared: Arc::new(Shared {
@@ -158,9 +172,17 @@ impl Fmu {
                 resource_uri,
                 library_path,
                 functions,
+                exchange,
                 _library: library,
             }),
         })
+    }
+
+    /// The Model Exchange functions (§3.2) when the description declares `<ModelExchange>`
+    /// with the co-simulation binary's `modelIdentifier` and the binary exports all ten;
+    /// otherwise the reason, as [`ImportError::NotModelExchange`].
+    pub fn exchange_functions(&self) -> Result<&ExchangeFunctions, ImportError> {
+        self.shared.exchange_functions()
     }
 
     /// The parsed `modelDescription.xml`.
@@ -278,4 +300,24 @@ mod tests {
         );
         assert_eq!(file_uri(Path::new("/x/ü%")), "file:///x/%C3%BC%25");
     }
+}
+
+/// The Model Exchange functions of `library` (the co-simulation binary `id`), or why not.
+fn load_exchange(
+    md: &ModelDescription,
+    library: &libloading::Library,
+    id: &str,
+) -> Result<ExchangeFunctions, String> {
+    let Some(me) = &md.model_exchange else {
+        return Err("the model description has no <ModelExchange> element".to_owned());
+    };
+    if me.model_identifier != id {
+        return Err(format!(
+            "its modelIdentifier {:?} differs from the co-simulation binary's {id:?} (one binary per FMU is supported)",
+            me.model_identifier
+        ));
+    }
+    // SAFETY: the symbols are FMI 2.0 Model Exchange functions with the standard's signatures.
+    unsafe { ExchangeFunctions::load(library) }
+        .map_err(|(symbol, e)| format!("the binary does not export {symbol}: {e}"))
 }

@@ -27,7 +27,7 @@ fn boolean(value: bool) -> fmi2Boolean {
     }
 }
 
-fn same_len(
+pub(crate) fn same_len(
     function: &'static str,
     argument: &'static str,
     argument_len: usize,
@@ -75,6 +75,43 @@ impl Fmu {
         visible: bool,
         logging_on: bool,
     ) -> Result<Instance, ImportError> {
+        self.instantiate_as(
+            ffi::fmi2CoSimulation,
+            instance_name,
+            guid,
+            visible,
+            logging_on,
+        )
+    }
+
+    /// `fmi2Instantiate` (§2.1.5) as a Model Exchange instance (§3.2) with the model
+    /// description's GUID; [`ImportError::NotModelExchange`] when the FMU offers none
+    /// ([`Fmu::exchange_functions`]).
+    pub fn instantiate_model_exchange(
+        &self,
+        instance_name: &str,
+        visible: bool,
+        logging_on: bool,
+    ) -> Result<Instance, ImportError> {
+        self.exchange_functions()?;
+        let guid = self.shared.model_description.guid.clone();
+        self.instantiate_as(
+            ffi::fmi2ModelExchange,
+            instance_name,
+            &guid,
+            visible,
+            logging_on,
+        )
+    }
+
+    fn instantiate_as(
+        &self,
+        kind: ffi::fmi2Type,
+        instance_name: &str,
+        guid: &str,
+        visible: bool,
+        logging_on: bool,
+    ) -> Result<Instance, ImportError> {
         let c_name = c_string(|| "instance name".to_owned(), instance_name)?;
         let c_guid = c_string(|| "GUID".to_owned(), guid)?;
         let c_uri = c_string(|| "resource URI".to_owned(), &self.shared.resource_uri)?;
@@ -84,7 +121,7 @@ impl Fmu {
         let component = unsafe {
             (self.shared.functions.fmi2Instantiate)(
                 c_name.as_ptr(),
-                ffi::fmi2CoSimulation,
+                kind,
                 c_guid.as_ptr(),
                 c_uri.as_ptr(),
                 callbacks.as_ptr(),
@@ -104,12 +141,14 @@ impl Fmu {
             callbacks,
             _arguments: [c_name, c_guid, c_uri],
             name: instance_name.to_owned(),
+            model_exchange: kind == ffi::fmi2ModelExchange,
             shared: Arc::clone(&self.shared),
         })
     }
 }
 
-/// One instantiated co-simulation slave; `fmi2FreeInstance` is called on drop.
+/// One instantiated FMU (a co-simulation slave, or a Model Exchange instance: see
+/// [`Fmu::instantiate_model_exchange`]); `fmi2FreeInstance` is called on drop.
 ///
 /// Not `Send`/`Sync`: FMI 2.0 does not require an FMU to be thread-safe.
 pub struct Instance {
@@ -119,6 +158,8 @@ pub struct Instance {
     /// The strings passed to fmi2Instantiate, kept in case the FMU holds on to them.
     _arguments: [CString; 3],
     name: String,
+    /// Instantiated as `fmi2ModelExchange`.
+    pub(crate) model_exchange: bool,
     /// Keeps the shared library loaded; dropped after the fields above.
     shared: Arc<Shared>,
 }
@@ -140,8 +181,22 @@ impl Drop for Instance {
 }
 
 impl Instance {
-    fn f(&self) -> &Functions {
+    pub(crate) fn f(&self) -> &Functions {
         &self.shared.functions
+    }
+
+    /// The model description of the FMU this is an instance of.
+    pub fn model_description(&self) -> &model_description::ModelDescription {
+        &self.shared.model_description
+    }
+
+    /// Whether this is a Model Exchange instance.
+    pub fn is_model_exchange(&self) -> bool {
+        self.model_exchange
+    }
+
+    pub(crate) fn fmu_exchange(&self) -> Result<&ffi::ExchangeFunctions, ImportError> {
+        self.shared.exchange_functions()
     }
 
     /// The `fmi2Component` for raw calls. It stays owned by this `Instance`.

@@ -28,6 +28,7 @@
 //! ```
 
 pub mod error;
+mod exchange;
 pub mod ffi;
 mod fmu;
 mod instance;
@@ -36,6 +37,7 @@ mod status;
 mod unpack;
 
 pub use error::ImportError;
+pub use exchange::{EventInfo, StepEnd};
 pub use fmu::{file_uri, Fmu, PLATFORM};
 pub use instance::{FmuState, Instance, MAX_SERIALIZED_STATE};
 pub use logging::{Callbacks, LogRecord, ECHO_ENV_VAR};

@@ -38,8 +38,12 @@ use std::fmt;
 use std::io::Write;
 use std::time::{Duration, Instant};
 
-use fmi_import::{ImportError, LogRecord};
+use fmi_import::LogRecord;
 use model_description::Causality;
+
+mod exchange;
+
+use exchange::{access_index, Op, Plan};
 
 use crate::error::{Error, Result};
 use crate::slave::{Access, Slave};
@@ -311,37 +315,6 @@ impl Recording {
     }
 }
 
-/// Where the values of a [`Op::Set`] come from in the exchange buffer of its type.
-#[derive(Debug)]
-enum Source {
-    /// `buffer[start..start + n]`, in order: the values one get read.
-    Slice(usize),
-    /// `buffer[i]` for each `i`, copied into the gather buffer first.
-    Gather(Vec<usize>),
-}
-
-/// One FMI call of the exchange. Precomputed by [`CoSimulation::new`]; `names` (the
-/// connections it carries) only goes into error messages.
-#[derive(Debug)]
-enum Op {
-    /// `fmi2Get*(slave, vrs)` into `buffer[offset..offset + vrs.len()]`.
-    Get {
-        slave: usize,
-        access: Access,
-        vrs: Vec<u32>,
-        offset: usize,
-        names: String,
-    },
-    /// `fmi2Set*(slave, vrs)` from `source`.
-    Set {
-        slave: usize,
-        access: Access,
-        vrs: Vec<u32>,
-        source: Source,
-        names: String,
-    },
-}
-
 /// Recorded variables of one slave and access, read with one call.
 #[derive(Debug)]
 struct Probe {
@@ -362,29 +335,6 @@ pub(crate) enum Culprit {
     Record(usize),
 }
 
-/// The links of one stage that one call gets from, or sets on, one slave (while planning).
-struct Group {
-    slave: usize,
-    access: Access,
-    vrs: Vec<u32>,
-    /// A get: its buffer offset; a set: the buffer slot of each value.
-    slots: Vec<usize>,
-    /// The links it carries.
-    members: Vec<usize>,
-}
-
-impl Group {
-    fn new(slave: usize, access: Access) -> Group {
-        Group {
-            slave,
-            access,
-            vrs: Vec::new(),
-            slots: Vec::new(),
-            members: Vec::new(),
-        }
-    }
-}
-
 /// One resolved connection.
 #[derive(Debug)]
 struct Link {
@@ -402,23 +352,12 @@ pub struct CoSimulation {
     slaves: Vec<Slave>,
     connections: Vec<Connection>,
     links: Vec<Link>,
-    ops: Vec<Op>,
+    /// The exchange of every connection at the communication points.
+    exchange: Plan,
     probes: Vec<Probe>,
     record: Vec<VarRef>,
-    /// Exchange buffer sizes per access (Real, Integer, Boolean, String), and of the
-    /// largest gather and probe per access.
-    sizes: [usize; 4],
-    gather: [usize; 4],
+    /// The largest probe per access (Real, Integer, Boolean, String).
     probe: [usize; 4],
-}
-
-fn access_index(access: Access) -> usize {
-    match access {
-        Access::Real => 0,
-        Access::Integer => 1,
-        Access::Boolean => 2,
-        Access::String => 3,
-    }
 }
 
 /// The inputs (0-based variable indices) output `output` (0-based) depends on directly, by
@@ -659,104 +598,7 @@ impl CoSimulation {
             }
         }
 
-        // The plan: per stage, one get per (source slave, access) in order of first
-        // appearance, then one set per (destination slave, access).
-        let mut ops = Vec::new();
-        let mut sizes = [0usize; 4];
-        let mut gather = [0usize; 4];
-        let last = links.iter().map(|l| l.stage).max().unwrap_or(0);
-        for stage in 0..=last {
-            let members: Vec<usize> = (0..links.len())
-                .filter(|&i| links[i].stage == stage)
-                .collect();
-            // Where each member's value lands in its buffer.
-            let mut slot = vec![0usize; links.len()];
-            let mut gets: Vec<Group> = Vec::new();
-            for &i in &members {
-                let l = &links[i];
-                let g = match gets
-                    .iter()
-                    .position(|g| g.slave == l.from.0 && g.access == l.access)
-                {
-                    Some(g) => g,
-                    None => {
-                        gets.push(Group::new(l.from.0, l.access));
-                        gets.len() - 1
-                    }
-                };
-                let get = &mut gets[g];
-                if !get.vrs.contains(&l.from.1) {
-                    get.vrs.push(l.from.1);
-                }
-                get.members.push(i);
-            }
-            for get in &mut gets {
-                let k = access_index(get.access);
-                let offset = sizes[k];
-                sizes[k] += get.vrs.len();
-                for &i in &get.members {
-                    let position = get
-                        .vrs
-                        .iter()
-                        .position(|&vr| vr == links[i].from.1)
-                        .unwrap_or(0);
-                    slot[i] = offset + position;
-                }
-                get.slots.push(offset);
-            }
-            let mut sets: Vec<Group> = Vec::new();
-            for &i in &members {
-                let l = &links[i];
-                let g = match sets
-                    .iter()
-                    .position(|g| g.slave == l.to.0 && g.access == l.access)
-                {
-                    Some(g) => g,
-                    None => {
-                        sets.push(Group::new(l.to.0, l.access));
-                        sets.len() - 1
-                    }
-                };
-                let set = &mut sets[g];
-                set.vrs.push(l.to.1);
-                set.slots.push(slot[i]);
-                set.members.push(i);
-            }
-            let names = |members: &[usize]| {
-                members
-                    .iter()
-                    .map(|&i| connections[i].to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            for g in gets {
-                let offset = g.slots.first().copied().unwrap_or(0);
-                ops.push(Op::Get {
-                    slave: g.slave,
-                    access: g.access,
-                    names: names(&g.members),
-                    vrs: g.vrs,
-                    offset,
-                });
-            }
-            for g in sets {
-                let contiguous = g.slots.windows(2).all(|w| w[1] == w[0] + 1);
-                let source = if contiguous {
-                    Source::Slice(g.slots.first().copied().unwrap_or(0))
-                } else {
-                    let k = access_index(g.access);
-                    gather[k] = gather[k].max(g.slots.len());
-                    Source::Gather(g.slots)
-                };
-                ops.push(Op::Set {
-                    slave: g.slave,
-                    access: g.access,
-                    names: names(&g.members),
-                    vrs: g.vrs,
-                    source,
-                });
-            }
-        }
+        let exchange = Plan::new(&links, connections, |_| true);
 
         let mut probes: Vec<Probe> = Vec::new();
         let mut probe = [0usize; 4];
@@ -802,11 +644,9 @@ impl CoSimulation {
             slaves,
             connections: connections.to_vec(),
             links,
-            ops,
+            exchange,
             probes,
             record: record.to_vec(),
-            sizes,
-            gather,
             probe,
         })
     }
@@ -842,7 +682,8 @@ impl CoSimulation {
 
     /// The FMI calls of one exchange, in order, e.g. `fmi2GetReal plant [0, 1]`.
     pub fn exchange_calls(&self) -> Vec<String> {
-        self.ops
+        self.exchange
+            .ops
             .iter()
             .map(|op| {
                 let (what, slave, access, vrs) = match op {
@@ -927,7 +768,8 @@ impl CoSimulation {
             .min(1 << 20);
         let mut time = Vec::with_capacity(rows);
         let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
-        let mut buffers = Buffers::new(self.sizes, self.gather, self.probe);
+        let mut buffers = self.exchange.buffers();
+        let mut probe_buffers = ProbeBuffers::new(self.probe);
         let mut reporter = ProgressReporter::new(options.progress, n_steps, stop);
         let calls = options.timing == Timing::PerCall;
         let mut clock = Clock {
@@ -938,8 +780,9 @@ impl CoSimulation {
         let began = clock.last;
         for n in 0..=n_steps {
             let t = experiment.time(n);
-            self.exchange(t, &mut buffers, &mut stats, calls)?;
-            self.sample(t, &mut buffers, &mut columns, &mut stats, calls)?;
+            self.exchange
+                .run(&self.slaves, t, &mut buffers, &mut stats, calls)?;
+            self.sample(t, &mut probe_buffers, &mut columns, &mut stats, calls)?;
             clock.lap(&mut stats.exchange);
             time.push(t);
             if n == n_steps {
@@ -997,120 +840,11 @@ impl CoSimulation {
         }
     }
 
-    /// The error of an importer failure in the exchange or the recording.
-    fn import_error(
-        &self,
-        slave: usize,
-        call: &str,
-        what: &str,
-        t: f64,
-        source: ImportError,
-    ) -> Error {
-        Error::Import {
-            fmu: self
-                .slaves
-                .get(slave)
-                .map_or_else(String::new, |s| s.label().to_owned()),
-            context: format!("{call} {what} at t = {t} s"),
-            source: Box::new(source),
-        }
-    }
-
-    /// Step 1 of the loop: the planned gets and sets, in order. Allocates nothing (but for
-    /// String connections: the importer copies strings).
-    fn exchange(&self, t: f64, b: &mut Buffers, stats: &mut RunStats, calls: bool) -> Result<()> {
-        for op in &self.ops {
-            match op {
-                Op::Get {
-                    slave,
-                    access,
-                    vrs,
-                    offset,
-                    names,
-                } => {
-                    let s = &self.slaves[*slave];
-                    let inst = s.instance();
-                    let range = *offset..*offset + vrs.len();
-                    let before = calls.then(Instant::now);
-                    let (call, result) = match access {
-                        Access::Real => ("fmi2GetReal", inst.get_real(vrs, &mut b.reals[range])),
-                        Access::Integer => (
-                            "fmi2GetInteger",
-                            inst.get_integer(vrs, &mut b.integers[range]),
-                        ),
-                        Access::Boolean => (
-                            "fmi2GetBoolean",
-                            inst.get_boolean(vrs, &mut b.booleans[range]),
-                        ),
-                        Access::String => {
-                            ("fmi2GetString", inst.get_string(vrs, &mut b.strings[range]))
-                        }
-                    };
-                    charge(stats, *slave, before);
-                    let status = result.map_err(|e| {
-                        self.import_error(*slave, call, &format!("for {names}"), t, e)
-                    })?;
-                    s.check(status, || format!("{call} ({names})"), Some(t), true)?;
-                }
-                Op::Set {
-                    slave,
-                    access,
-                    vrs,
-                    source,
-                    names,
-                } => {
-                    let s = &self.slaves[*slave];
-                    let inst = s.instance();
-                    let n = vrs.len();
-                    let before = calls.then(Instant::now);
-                    let (call, result) = match access {
-                        Access::Real => (
-                            "fmi2SetReal",
-                            inst.set_real(vrs, values(&b.reals, &mut b.gather_reals, source, n)),
-                        ),
-                        Access::Integer => (
-                            "fmi2SetInteger",
-                            inst.set_integer(
-                                vrs,
-                                values(&b.integers, &mut b.gather_integers, source, n),
-                            ),
-                        ),
-                        Access::Boolean => (
-                            "fmi2SetBoolean",
-                            inst.set_boolean(
-                                vrs,
-                                values(&b.booleans, &mut b.gather_booleans, source, n),
-                            ),
-                        ),
-                        Access::String => {
-                            let texts: Vec<&str> = match source {
-                                Source::Slice(start) => b.strings[*start..*start + n]
-                                    .iter()
-                                    .map(String::as_str)
-                                    .collect(),
-                                Source::Gather(slots) => {
-                                    slots.iter().map(|&i| b.strings[i].as_str()).collect()
-                                }
-                            };
-                            ("fmi2SetString", inst.set_string(vrs, &texts))
-                        }
-                    };
-                    charge(stats, *slave, before);
-                    let status = result.map_err(|e| {
-                        self.import_error(*slave, call, &format!("for {names}"), t, e)
-                    })?;
-                    s.check(status, || format!("{call} ({names})"), Some(t), true)?;
-                }
-            }
-        }
-        Ok(())
-    }
-
     /// Step 2 of the loop: read every recorded variable into `columns`.
     fn sample(
         &self,
         t: f64,
-        b: &mut Buffers,
+        b: &mut ProbeBuffers,
         columns: &mut [Vec<f64>],
         stats: &mut RunStats,
         calls: bool,
@@ -1121,22 +855,27 @@ impl CoSimulation {
             let n = p.vrs.len();
             let before = calls.then(Instant::now);
             let (call, result) = match p.access {
-                Access::Real => (
-                    "fmi2GetReal",
-                    inst.get_real(&p.vrs, &mut b.probe_reals[..n]),
-                ),
+                Access::Real => ("fmi2GetReal", inst.get_real(&p.vrs, &mut b.reals[..n])),
                 Access::Integer => (
                     "fmi2GetInteger",
-                    inst.get_integer(&p.vrs, &mut b.probe_integers[..n]),
+                    inst.get_integer(&p.vrs, &mut b.integers[..n]),
                 ),
                 Access::Boolean | Access::String => (
                     "fmi2GetBoolean",
-                    inst.get_boolean(&p.vrs, &mut b.probe_booleans[..n]),
+                    inst.get_boolean(&p.vrs, &mut b.booleans[..n]),
                 ),
             };
             charge(stats, p.slave, before);
-            let status = result
-                .map_err(|e| self.import_error(p.slave, call, "of the recorded variables", t, e))?;
+            let status = result.map_err(|e| {
+                exchange::import_error(
+                    &self.slaves,
+                    p.slave,
+                    call,
+                    "of the recorded variables",
+                    t,
+                    e,
+                )
+            })?;
             s.check(
                 status,
                 || format!("{call} (recorded variables)"),
@@ -1145,9 +884,9 @@ impl CoSimulation {
             )?;
             for (k, &c) in p.columns.iter().enumerate() {
                 let x = match p.access {
-                    Access::Real => b.probe_reals[k],
-                    Access::Integer => f64::from(b.probe_integers[k]),
-                    Access::Boolean | Access::String => f64::from(u8::from(b.probe_booleans[k])),
+                    Access::Real => b.reals[k],
+                    Access::Integer => f64::from(b.integers[k]),
+                    Access::Boolean | Access::String => f64::from(u8::from(b.booleans[k])),
                 };
                 if let Some(col) = columns.get_mut(c) {
                     col.push(x);
@@ -1166,48 +905,20 @@ fn charge(stats: &mut RunStats, slave: usize, before: Option<Instant>) {
     }
 }
 
-/// The values of a set: a slice of the buffer, or gathered from it.
-#[inline]
-fn values<'a, T: Copy>(buffer: &'a [T], gather: &'a mut [T], source: &Source, n: usize) -> &'a [T] {
-    match source {
-        Source::Slice(start) => &buffer[*start..*start + n],
-        Source::Gather(slots) => {
-            for (g, &i) in gather.iter_mut().zip(slots) {
-                *g = buffer[i];
-            }
-            &gather[..n]
-        }
-    }
-}
-
-/// The exchange and recording buffers, allocated once per run.
+/// The recording buffers, allocated once per run.
 #[derive(Debug)]
-struct Buffers {
+struct ProbeBuffers {
     reals: Vec<f64>,
     integers: Vec<i32>,
     booleans: Vec<bool>,
-    strings: Vec<String>,
-    gather_reals: Vec<f64>,
-    gather_integers: Vec<i32>,
-    gather_booleans: Vec<bool>,
-    probe_reals: Vec<f64>,
-    probe_integers: Vec<i32>,
-    probe_booleans: Vec<bool>,
 }
 
-impl Buffers {
-    fn new(sizes: [usize; 4], gather: [usize; 4], probe: [usize; 4]) -> Buffers {
-        Buffers {
-            reals: vec![0.0; sizes[0]],
-            integers: vec![0; sizes[1]],
-            booleans: vec![false; sizes[2]],
-            strings: vec![String::new(); sizes[3]],
-            gather_reals: vec![0.0; gather[0]],
-            gather_integers: vec![0; gather[1]],
-            gather_booleans: vec![false; gather[2]],
-            probe_reals: vec![0.0; probe[0]],
-            probe_integers: vec![0; probe[1]],
-            probe_booleans: vec![false; probe[2]],
+impl ProbeBuffers {
+    fn new(probe: [usize; 4]) -> ProbeBuffers {
+        ProbeBuffers {
+            reals: vec![0.0; probe[0]],
+            integers: vec![0; probe[1]],
+            booleans: vec![false; probe[2]],
         }
     }
 }
