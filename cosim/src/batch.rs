@@ -267,7 +267,7 @@ impl Batch {
                     known: Vec::new(),
                 })?;
                 next += 1;
-                loaded.instantiate(&c.name)
+                loaded.instantiate_as(&c.name, c.interface)
             })
             .map_err(setup)?;
         let options = RunOptions {

@@ -61,6 +61,6 @@ pub use system::{
 /// A [`System`] read from a scenario file ([`System::load`]; the format:
 /// `scenarios/README.md`).
 pub type Scenario = System;
-pub use slave::{LoadedFmu, Slave, TempDir, VarType, Variable};
+pub use slave::{Interface, LoadedFmu, Slave, TempDir, VarType, Variable};
 pub use table::Table;
 pub use value::Value;

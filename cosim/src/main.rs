@@ -299,6 +299,14 @@ fn summarize(result: &RunResult) {
         time.len(),
         if span > 0.0 { wall / span } else { 0.0 }
     );
+    if let Some(me) = &s.model_exchange {
+        let i = me.integrator;
+        let _ = writeln!(
+            err,
+            "cosim: Model Exchange: {} steps ({} rejected), {} derivative evaluations, {} Jacobians; events: {} state, {} time, {} step",
+            i.steps, i.rejected, i.rhs_evals, i.jacobians, me.state_events, me.time_events, me.step_events
+        );
+    }
 }
 
 /// The warnings the importer kept when it loaded the scenario's FMUs (breaches of FMI 2.0

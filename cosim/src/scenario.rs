@@ -39,6 +39,7 @@ use toml::Spanned;
 
 use crate::error::{io_error, Error, Result};
 use crate::master::{default_coupling, Connection, Experiment, VarRef, CONTROLLER, PLANT};
+use crate::slave::Interface;
 use crate::system::{Component, Located, Location, Parameter, System};
 use crate::Value;
 
@@ -175,6 +176,7 @@ struct ExperimentV2 {
 struct FmuV2 {
     name: Spanned<String>,
     path: String,
+    interface: Option<Spanned<String>>,
     #[serde(default)]
     parameters: Parameters,
 }
@@ -382,6 +384,25 @@ impl Reader<'_> {
         Ok(experiment)
     }
 
+    /// `interface = "cs" | "me"` of an `[[fmu]]` (default `"cs"`).
+    fn interface(&self, written: Option<&Spanned<String>>) -> Result<Interface> {
+        let Some(w) = written else {
+            return Ok(Interface::CoSimulation);
+        };
+        [Interface::CoSimulation, Interface::ModelExchange]
+            .into_iter()
+            .find(|i| i.short_name() == w.get_ref())
+            .ok_or_else(|| {
+                self.error(
+                    self.at(w),
+                    format!(
+                        "interface = {:?}: expected \"cs\" (co-simulation) or \"me\" (Model Exchange)",
+                        w.get_ref()
+                    ),
+                )
+            })
+    }
+
     fn v2(&self, text: &str) -> Result<System> {
         let file: FileV2 = self.toml(text)?;
         let dir = self.path.parent().unwrap_or(Path::new(""));
@@ -396,16 +417,18 @@ impl Reader<'_> {
             .map(|f| {
                 let at = self.at(&f);
                 let f = f.into_inner();
-                Component {
+                let interface = self.interface(f.interface.as_ref())?;
+                Ok(Component {
                     at: self.at(&f.name),
                     name: f.name.into_inner(),
                     fmu: dir.join(&f.path),
                     parameters: self.parameters(f.parameters),
                     connectors: Vec::new(),
+                    interface,
                 }
-                .with_table_at(at)
+                .with_table_at(at))
             })
-            .collect();
+            .collect::<Result<Vec<_>>>()?;
         let connections = file
             .connections
             .iter()
@@ -441,6 +464,7 @@ impl Reader<'_> {
             fmu: dir.join(path.get_ref()),
             parameters: self.parameters(parameters),
             connectors: Vec::new(),
+            interface: Interface::CoSimulation,
             at: self.at(path),
         };
         let components = vec![

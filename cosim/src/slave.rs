@@ -141,6 +141,27 @@ pub struct Variable {
     pub causality: Causality,
 }
 
+/// Which of an FMU's interfaces an instance uses (FMI 2.0 §3, §4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interface {
+    /// `fmi2CoSimulation`: the FMU steps itself (`fmi2DoStep`).
+    #[default]
+    CoSimulation,
+    /// `fmi2ModelExchange`: the master integrates the FMU's states with its other Model
+    /// Exchange FMUs as one ODE (see `master::continuous`).
+    ModelExchange,
+}
+
+impl Interface {
+    /// The name a scenario file uses (`"cs"`, `"me"`).
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "cs",
+            Interface::ModelExchange => "me",
+        }
+    }
+}
+
 /// An FMU opened from a `.fmu` archive into a temporary folder it owns (removed on drop),
 /// with its shared library loaded and one co-simulation instance.
 ///
@@ -231,6 +252,11 @@ impl LoadedFmu {
     /// A new instance named `name` (not visible, logging on, call tracing off): a
     /// [`Slave`] in the state `fmi2Instantiate` leaves, as [`Slave::open`] gives.
     pub fn instantiate(&self, name: &str) -> Result<Slave> {
+        self.instantiate_as(name, Interface::CoSimulation)
+    }
+
+    /// [`LoadedFmu::instantiate`] for the interface `interface`.
+    pub fn instantiate_as(&self, name: &str, interface: Interface) -> Result<Slave> {
         let label = label_of(name, &self.archive);
         let import = |context: &str| {
             let label = label.clone();
@@ -241,10 +267,11 @@ impl LoadedFmu {
                 source: Box::new(source),
             }
         };
-        let instance = self
-            .fmu
-            .instantiate(name, false, true)
-            .map_err(import("cannot instantiate"))?;
+        let instance = match interface {
+            Interface::CoSimulation => self.fmu.instantiate(name, false, true),
+            Interface::ModelExchange => self.fmu.instantiate_model_exchange(name, false, true),
+        }
+        .map_err(import("cannot instantiate"))?;
         let md = self.fmu.model_description();
         let declared: Vec<&str> = md.log_categories.iter().map(|c| c.name.as_str()).collect();
         let noisy: Vec<&str> = NOISY_CATEGORIES
@@ -294,6 +321,20 @@ impl Slave {
     /// `name` (not visible, logging on, call tracing off).
     pub fn open(name: &str, archive: &Path) -> Result<Slave> {
         LoadedFmu::load(name, archive)?.instantiate(name)
+    }
+
+    /// [`Slave::open`] for the interface `interface`.
+    pub fn open_as(name: &str, archive: &Path, interface: Interface) -> Result<Slave> {
+        LoadedFmu::load(name, archive)?.instantiate_as(name, interface)
+    }
+
+    /// The interface this instance uses.
+    pub fn interface(&self) -> Interface {
+        if self.instance.is_model_exchange() {
+            Interface::ModelExchange
+        } else {
+            Interface::CoSimulation
+        }
     }
 
     /// The loaded FMU this instance was made from (for further instances of it).

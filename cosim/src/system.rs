@@ -16,7 +16,7 @@ use model_description::Causality;
 
 use crate::error::{Error, Result};
 use crate::master::{CoSimulation, Connection, Culprit, Experiment, RunOptions, RunResult, VarRef};
-use crate::slave::{TempDir, VarType};
+use crate::slave::{Interface, TempDir, VarType};
 use crate::{Slave, Value};
 
 /// Where an item was written: 1-based line and column (0: not known, e.g. a default).
@@ -110,6 +110,8 @@ pub struct Component {
     pub parameters: Vec<Parameter>,
     /// The variables the front end declares (SSP connectors; none from a TOML file).
     pub connectors: Vec<Connector>,
+    /// Co-simulation (the default) or Model Exchange.
+    pub interface: Interface,
     pub at: Location,
 }
 
@@ -230,7 +232,7 @@ impl System {
     /// Opens every component's FMU (in order: the stepping order), sets its parameters and
     /// resolves connections and outputs. Errors name the file, line and column.
     pub fn instantiate(&self) -> Result<CoSimulation> {
-        self.instantiate_with(|c| Slave::open(&c.name, &c.fmu))
+        self.instantiate_with(|c| Slave::open_as(&c.name, &c.fmu, c.interface))
     }
 
     /// [`System::instantiate`] with the slaves made by `open` (called once per component,

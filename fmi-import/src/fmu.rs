@@ -288,20 +288,6 @@ pub fn file_uri(path: &Path) -> String {
     uri
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn file_uris() {
-        assert_eq!(
-            file_uri(Path::new("/tmp/a b/resources")),
-            "file:///tmp/a%20b/resources"
-        );
-        assert_eq!(file_uri(Path::new("/x/ü%")), "file:///x/%C3%BC%25");
-    }
-}
-
 /// The Model Exchange functions of `library` (the co-simulation binary `id`), or why not.
 fn load_exchange(
     md: &ModelDescription,
@@ -320,4 +306,18 @@ fn load_exchange(
     // SAFETY: the symbols are FMI 2.0 Model Exchange functions with the standard's signatures.
     unsafe { ExchangeFunctions::load(library) }
         .map_err(|(symbol, e)| format!("the binary does not export {symbol}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_uris() {
+        assert_eq!(
+            file_uri(Path::new("/tmp/a b/resources")),
+            "file:///tmp/a%20b/resources"
+        );
+        assert_eq!(file_uri(Path::new("/x/ü%")), "file:///x/%C3%BC%25");
+    }
 }

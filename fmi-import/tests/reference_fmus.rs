@@ -322,3 +322,62 @@ fn the_reference_fmus_open_from_archives() {
         assert_eq!(inst.terminate(), Status::Ok);
     }
 }
+
+#[test]
+fn model_exchange_calls_follow_the_state_machine_and_check_lengths() {
+    let (_tmp, fmu) = reference_fmu("BouncingBall");
+    assert!(fmu.exchange_functions().is_ok());
+    // A co-simulation instance refuses the ME calls by name, without calling the FMU.
+    let cs = fmu.instantiate("cs", false, false).unwrap();
+    let e = cs.set_time(0.0).unwrap_err().to_string();
+    assert!(e.contains("instantiated for co-simulation"), "{e}");
+
+    let me = fmu.instantiate_model_exchange("me", false, false).unwrap();
+    assert!(me.is_model_exchange());
+    assert_eq!(
+        (me.number_of_states(), me.number_of_event_indicators()),
+        (2, 1)
+    );
+    initialize(&me, 3.0);
+    // Event mode after initialization: the first event iteration, then continuous time.
+    let (status, info) = me.new_discrete_states().unwrap();
+    assert_eq!(status, Status::Ok);
+    assert!(!info.new_discrete_states_needed && info.next_event_time.is_none());
+    // Out of order: states can be set only in continuous-time mode.
+    assert_eq!(
+        me.set_continuous_states(&[1.0, 0.0]).unwrap(),
+        Status::Error
+    );
+    let me = fmu.instantiate_model_exchange("me2", false, false).unwrap();
+    initialize(&me, 3.0);
+    me.new_discrete_states().unwrap();
+    assert_eq!(me.enter_continuous_time_mode().unwrap(), Status::Ok);
+    let mut x = [f64::NAN; 2];
+    assert_eq!(me.get_continuous_states(&mut x).unwrap(), Status::Ok);
+    assert_eq!(x, [1.0, 0.0]);
+    // A wrong length is the importer's error, never a call.
+    let e = me.get_derivatives(&mut [0.0; 3]).unwrap_err().to_string();
+    assert!(e.contains("fmi2GetDerivatives") && e.contains('3'), "{e}");
+    // At h = 0.5 m falling at 2 m/s: der = (v, g), the indicator is h.
+    assert_eq!(me.set_time(0.1).unwrap(), Status::Ok);
+    assert_eq!(me.set_continuous_states(&[0.5, -2.0]).unwrap(), Status::Ok);
+    let (mut dx, mut z) = ([0.0; 2], [0.0; 1]);
+    assert_eq!(me.get_derivatives(&mut dx).unwrap(), Status::Ok);
+    assert_eq!(dx, [-2.0, -9.81]);
+    assert_eq!(me.get_event_indicators(&mut z).unwrap(), Status::Ok);
+    assert_eq!(z, [0.5]);
+    let end = me.completed_integrator_step(true).unwrap();
+    assert_eq!(end.status, Status::Ok);
+    assert!(!end.enter_event_mode && !end.terminate_simulation);
+    // Below the ground and falling: the event bounces the ball (states changed).
+    assert_eq!(
+        me.set_continuous_states(&[-1e-9, -2.0]).unwrap(),
+        Status::Ok
+    );
+    assert_eq!(me.enter_event_mode().unwrap(), Status::Ok);
+    let (_, info) = me.new_discrete_states().unwrap();
+    assert!(info.values_of_continuous_states_changed);
+    assert_eq!(me.enter_continuous_time_mode().unwrap(), Status::Ok);
+    me.get_continuous_states(&mut x).unwrap();
+    assert!(x[0] > 0.0 && (x[1] - 1.4).abs() < 1e-12, "{x:?}");
+}

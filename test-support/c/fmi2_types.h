@@ -15,6 +15,8 @@ typedef unsigned int fmi2ValueReference;
 typedef double fmi2Real;
 typedef int fmi2Integer;
 typedef int fmi2Boolean;
+#define fmi2True 1
+#define fmi2False 0
 typedef char fmi2Char;
 typedef const fmi2Char *fmi2String;
 typedef char fmi2Byte;
@@ -26,6 +28,14 @@ typedef enum {
     fmi2LastSuccessfulTime,
     fmi2Terminated
 } fmi2StatusKind;
+typedef struct {
+    fmi2Boolean newDiscreteStatesNeeded;
+    fmi2Boolean terminateSimulation;
+    fmi2Boolean nominalsOfContinuousStatesChanged;
+    fmi2Boolean valuesOfContinuousStatesChanged;
+    fmi2Boolean nextEventTimeDefined;
+    fmi2Real nextEventTime;
+} fmi2EventInfo;
 typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String,
                                    fmi2String, ...);
 typedef struct {

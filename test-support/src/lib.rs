@@ -131,13 +131,16 @@ pub fn reference_fmu(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf
         panic!("cannot copy {}: {e}", xml.display());
     }
     let library = bin.join(format!("{model}.{extension}"));
+    // A model whose description declares Model Exchange supplies its hooks (model.h).
+    let exchange = std::fs::read_to_string(&xml).is_ok_and(|x| x.contains("<ModelExchange"));
+    let defines: &[&str] = if exchange { &["MODEL_EXCHANGE"] } else { &[] };
     compile_c_library(
         &[
             sources.join("fmu_base.c"),
             sources.join(model).join("model.c"),
         ],
         std::slice::from_ref(&sources),
-        &[],
+        defines,
         &library,
     );
     library

@@ -41,7 +41,13 @@ use std::time::{Duration, Instant};
 use fmi_import::LogRecord;
 use model_description::Causality;
 
+mod continuous;
 mod exchange;
+
+use continuous::Continuous;
+pub use continuous::{
+    ContinuousStats, DEFAULT_TOLERANCE, EVENT_TIME_TOLERANCE, MAX_EVENT_ITERATIONS,
+};
 
 use exchange::{access_index, Op, Plan};
 
@@ -220,11 +226,14 @@ pub enum Timing {
 }
 
 /// Options of [`CoSimulation::run`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunOptions {
     pub progress: Progress,
     pub names: NameStyle,
     pub timing: Timing,
+    /// The relative tolerance of the Model Exchange integration (default
+    /// [`DEFAULT_TOLERANCE`]); co-simulation FMUs keep their own.
+    pub tolerance: Option<f64>,
 }
 
 /// A message an FMU logged during a run.
@@ -269,7 +278,11 @@ pub struct RunStats {
     /// The exchange of values and the recording at every communication point, all FMUs
     /// together, master included (zero with [`Timing::Off`]).
     pub exchange: Duration,
+    /// The integration of the Model Exchange FMUs, their calls included.
+    pub integration: Duration,
     pub per_slave: Vec<SlaveTiming>,
+    /// The counters of the Model Exchange integration (`None` without ME FMUs).
+    pub model_exchange: Option<ContinuousStats>,
 }
 
 /// The outcome of a run: the recorded table, the FMUs' messages and timings.
@@ -354,6 +367,9 @@ pub struct CoSimulation {
     links: Vec<Link>,
     /// The exchange of every connection at the communication points.
     exchange: Plan,
+    /// The exchange of the connections between Model Exchange FMUs, at every evaluation
+    /// of their derivatives.
+    inner_exchange: Plan,
     probes: Vec<Probe>,
     record: Vec<VarRef>,
     /// The largest probe per access (Real, Integer, Boolean, String).
@@ -599,6 +615,8 @@ impl CoSimulation {
         }
 
         let exchange = Plan::new(&links, connections, |_| true);
+        let me = |i: usize| slaves[i].instance().is_model_exchange();
+        let inner_exchange = Plan::new(&links, connections, |l| me(l.from.0) && me(l.to.0));
 
         let mut probes: Vec<Probe> = Vec::new();
         let mut probe = [0usize; 4];
@@ -645,6 +663,7 @@ impl CoSimulation {
             connections: connections.to_vec(),
             links,
             exchange,
+            inner_exchange,
             probes,
             record: record.to_vec(),
             probe,
@@ -722,7 +741,7 @@ impl CoSimulation {
 
     /// Initializes every slave and runs the loop described in the [module docs](self).
     /// Consumes the co-simulation: an FMU instance runs one experiment.
-    pub fn run(self, experiment: &Experiment, options: &RunOptions) -> Result<RunResult> {
+    pub fn run(mut self, experiment: &Experiment, options: &RunOptions) -> Result<RunResult> {
         let n_steps = experiment.steps()?;
         let Experiment { start, step, stop } = *experiment;
         let mut log = Vec::new();
@@ -754,10 +773,31 @@ impl CoSimulation {
             let status = s.instance().enter_initialization_mode();
             s.check(status, || "fmi2EnterInitializationMode".into(), None, false)?;
         }
+        // With Model Exchange FMUs, the inputs' values are also set in initialization mode,
+        // so that the FMUs initialize from them (an ME controller's `saturated` flag, held
+        // between events, would otherwise start from the inputs' start values). A pure
+        // co-simulation run keeps its results of before, when this exchange did not exist.
+        let mut buffers = self.exchange.buffers();
+        if self.slaves.iter().any(|s| s.instance().is_model_exchange()) {
+            self.exchange
+                .run(&self.slaves, start, &mut buffers, &mut stats, false)?;
+        }
         for s in &self.slaves {
             let status = s.instance().exit_initialization_mode();
             s.check(status, || "fmi2ExitInitializationMode".into(), None, false)?;
         }
+        let rtol = options.tolerance.unwrap_or(DEFAULT_TOLERANCE);
+        let inner = std::mem::take(&mut self.inner_exchange);
+        let mut inner_buffers = inner.buffers();
+        let mut continuous = Continuous::new(&self.slaves, inner, rtol);
+        if let Some(c) = &mut continuous {
+            c.initialize(&self.slaves, start, &mut inner_buffers, &mut stats)?;
+        }
+        let stepped: Vec<bool> = self
+            .slaves
+            .iter()
+            .map(|s| !s.instance().is_model_exchange())
+            .collect();
         self.drain_logs(start, &mut log);
         stats.initialization = began.elapsed();
 
@@ -768,7 +808,6 @@ impl CoSimulation {
             .min(1 << 20);
         let mut time = Vec::with_capacity(rows);
         let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
-        let mut buffers = self.exchange.buffers();
         let mut probe_buffers = ProbeBuffers::new(self.probe);
         let mut reporter = ProgressReporter::new(options.progress, n_steps, stop);
         let calls = options.timing == Timing::PerCall;
@@ -789,7 +828,13 @@ impl CoSimulation {
                 self.drain_logs(t, &mut log);
                 break;
             }
-            for (s, timing) in self.slaves.iter().zip(stats.per_slave.iter_mut()) {
+            for ((s, timing), _) in self
+                .slaves
+                .iter()
+                .zip(stats.per_slave.iter_mut())
+                .zip(&stepped)
+                .filter(|(_, &cs)| cs)
+            {
                 let status = s.instance().do_step(t, step, true);
                 clock.lap(&mut timing.do_step);
                 if !status.is_ok_or_warning() {
@@ -799,6 +844,16 @@ impl CoSimulation {
                         Some(t),
                         true,
                     ));
+                }
+            }
+            if let Some(c) = &mut continuous {
+                let t_next = experiment.time(n + 1);
+                let advanced = c.advance(&self.slaves, t, t_next, &mut inner_buffers, &mut stats);
+                clock.lap(&mut stats.integration);
+                stats.model_exchange = Some(c.stats);
+                if let Err(e) = advanced {
+                    self.drain_logs(t, &mut log);
+                    return Err(e);
                 }
             }
             stats.steps += 1;

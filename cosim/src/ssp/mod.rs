@@ -34,7 +34,7 @@
 //! nested systems, signal dictionaries, connectors and parameter bindings of the system
 //! itself, connection transformations, parameter mappings, `prefix`,
 //! `sourceBase="component"`, `ssv:Binary` and `ssc:Binary`, `inout` connectors, components
-//! of another `type` or `implementation="ModelExchange"`, sources outside the archive.
+//! of another `type`, sources outside the archive.
 //! Geometry, notes, units and enumeration definitions are read past.
 //!
 //! **Writing** ([`export`]): the SSD of a [`System`] (as the TOML reader built it) plus its
@@ -57,6 +57,7 @@ use std::sync::Arc;
 
 use crate::error::{io_error, Error, Result};
 use crate::master::{Connection, Experiment, VarRef};
+use crate::slave::Interface;
 use crate::slave::{TempDir, VarType};
 use crate::system::{
     Component, Connector, ConnectorKind, Located, Location, Parameter, System, Unpacked,
@@ -354,12 +355,19 @@ impl Reader<'_> {
                 &format!("components of type {ty:?} (cosim runs {FMU_TYPE:?})"),
             ));
         }
-        if node.attr("implementation") == Some("ModelExchange") {
-            return Err(self.unsupported(
-                node,
-                "implementation=\"ModelExchange\" (cosim runs co-simulation FMUs)",
-            ));
-        }
+        let interface = match node.attr("implementation") {
+            None | Some("any") | Some("CoSimulation") => Interface::CoSimulation,
+            Some("ModelExchange") => Interface::ModelExchange,
+            Some(other) => {
+                return Err(self.error(
+                    node.at,
+                    format!(
+                        "{}: implementation={other:?} is not one of SSP 1.0's any, CoSimulation, ModelExchange",
+                        node.tag()
+                    ),
+                ))
+            }
+        };
         let (fmu, _) = self.resource(node, node.attr("source").unwrap_or(""))?;
         let mut connectors: Vec<Connector> = Vec::new();
         for c in node
@@ -392,6 +400,7 @@ impl Reader<'_> {
             fmu,
             parameters,
             connectors,
+            interface,
             at: node.at,
         })
     }

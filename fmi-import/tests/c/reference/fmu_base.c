@@ -10,6 +10,7 @@
  * (and the getters) are allowed. FMU states, directional derivatives and input/output
  * derivatives are not supported (the model descriptions say so): they return fmi2Error.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,16 +25,21 @@ enum {
     INITIALIZATION = 1 << 1,
     STEP_COMPLETE = 1 << 2,
     TERMINATED = 1 << 3,
-    ERROR = 1 << 4
+    ERROR = 1 << 4,
+    /* Model Exchange (FMI 2.0 §3.2.3). */
+    EVENT_MODE = 1 << 5,
+    CONTINUOUS_TIME = 1 << 6
 };
-#define ANY_STATE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR)
+#define ANY_STATE                                                                          \
+    (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | TERMINATED | ERROR | EVENT_MODE |     \
+     CONTINUOUS_TIME)
 #define MASK_GET ANY_STATE
-#define MASK_SET (INSTANTIATED | INITIALIZATION | STEP_COMPLETE)
+#define MASK_SET (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME)
 #define MASK_SETUP INSTANTIATED
 #define MASK_ENTER_INIT INSTANTIATED
 #define MASK_EXIT_INIT INITIALIZATION
 #define MASK_DO_STEP STEP_COMPLETE
-#define MASK_TERMINATE STEP_COMPLETE
+#define MASK_TERMINATE (STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME)
 #define MASK_RESET ANY_STATE
 
 typedef struct {
@@ -43,6 +49,7 @@ typedef struct {
     int state;
     double time;
     void *model;
+    int model_exchange;
 } Inst;
 
 static const char *state_name(int state) {
@@ -51,6 +58,8 @@ static const char *state_name(int state) {
     case INITIALIZATION: return "initializationMode";
     case STEP_COMPLETE: return "stepComplete";
     case TERMINATED: return "terminated";
+    case EVENT_MODE: return "eventMode";
+    case CONTINUOUS_TIME: return "continuousTimeMode";
     default: return "error";
     }
 }
@@ -106,7 +115,8 @@ static fmi2Status model_result(Inst *inst, const char *function, fmi2ValueRefere
 }
 
 static ModelPhase phase(const Inst *inst) {
-    return inst->state == STEP_COMPLETE ? MODEL_STEPPING : MODEL_SETUP;
+    return inst->state & (STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME) ? MODEL_STEPPING
+                                                                         : MODEL_SETUP;
 }
 
 const char *fmi2GetTypesPlatform(void) { return "default"; }
@@ -119,9 +129,14 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     (void)resources;
     if (cb == NULL || cb->logger == NULL || cb->allocateMemory == NULL || cb->freeMemory == NULL)
         return NULL;
-    if (name == NULL || guid == NULL || type != fmi2CoSimulation) {
+#ifdef MODEL_EXCHANGE
+    int type_ok = type == fmi2CoSimulation || type == fmi2ModelExchange;
+#else
+    int type_ok = type == fmi2CoSimulation;
+#endif
+    if (name == NULL || guid == NULL || !type_ok) {
         cb->logger(cb->componentEnvironment, name ? name : "?", fmi2Error, "logAll",
-                   "fmi2Instantiate: this FMU is for co-simulation only and needs a name and a GUID");
+                   "fmi2Instantiate: this FMU does not offer that interface, or no name or GUID");
         return NULL;
     }
     if (strcmp(guid, MODEL_GUID) != 0) {
@@ -141,6 +156,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid,
     inst->logging = logging;
     inst->state = INSTANTIATED;
     inst->time = 0.0;
+    inst->model_exchange = type == fmi2ModelExchange;
     model_reset(inst->model);
     return inst;
 }
@@ -187,7 +203,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     GUARD(c, "fmi2ExitInitializationMode", MASK_EXIT_INIT);
-    inst->state = STEP_COMPLETE;
+    inst->state = inst->model_exchange ? EVENT_MODE : STEP_COMPLETE;
     return fmi2OK;
 }
 
@@ -428,3 +444,97 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     (void)value;
     return c == NULL ? fmi2Error : fmi2Discard;
 }
+
+#ifdef MODEL_EXCHANGE
+/* Model Exchange (FMI 2.0 §3.2): the model's states, derivatives, indicators and events
+ * under the state machine of §3.2.3. */
+
+#define MASK_STATES_GET (INITIALIZATION | EVENT_MODE | CONTINUOUS_TIME | TERMINATED | ERROR)
+
+#define CHECK_VECTOR(inst, function, v, n, expected)                                       \
+    do {                                                                                   \
+        if ((n) != (expected) || ((n) > 0 && (v) == NULL)) {                               \
+            LOG(inst, fmi2Error, "%s: %zu values for %zu", function, (size_t)(n),           \
+                (size_t)(expected));                                                       \
+            return fail(inst);                                                             \
+        }                                                                                  \
+    } while (0)
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) {
+    GUARD(c, "fmi2SetTime", EVENT_MODE | CONTINUOUS_TIME);
+    inst->time = t;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    GUARD(c, "fmi2SetContinuousStates", CONTINUOUS_TIME);
+    CHECK_VECTOR(inst, "fmi2SetContinuousStates", x, nx, MODEL_NX);
+    model_set_states(inst->model, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    GUARD(c, "fmi2GetContinuousStates", MASK_STATES_GET);
+    CHECK_VECTOR(inst, "fmi2GetContinuousStates", x, nx, MODEL_NX);
+    model_get_states(inst->model, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    GUARD(c, "fmi2GetNominalsOfContinuousStates", ANY_STATE & ~INSTANTIATED);
+    CHECK_VECTOR(inst, "fmi2GetNominalsOfContinuousStates", x, nx, MODEL_NX);
+    for (size_t i = 0; i < nx; i++) x[i] = 1.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
+    GUARD(c, "fmi2GetDerivatives", MASK_STATES_GET);
+    CHECK_VECTOR(inst, "fmi2GetDerivatives", dx, nx, MODEL_NX);
+    model_derivatives(inst->model, inst->time, dx);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
+    GUARD(c, "fmi2GetEventIndicators", MASK_STATES_GET);
+    CHECK_VECTOR(inst, "fmi2GetEventIndicators", z, nz, MODEL_NZ);
+    model_indicators(inst->model, inst->time, z);
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    GUARD(c, "fmi2EnterEventMode", EVENT_MODE | CONTINUOUS_TIME);
+    inst->state = EVENT_MODE;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    GUARD(c, "fmi2NewDiscreteStates", EVENT_MODE);
+    if (info == NULL) return fail(inst);
+    int changed = 0;
+    double next = INFINITY;
+    model_event(inst->model, inst->time, &changed, &next);
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
+    info->nextEventTimeDefined = isfinite(next) ? fmi2True : fmi2False;
+    info->nextEventTime = isfinite(next) ? next : 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    GUARD(c, "fmi2EnterContinuousTimeMode", EVENT_MODE);
+    inst->state = CONTINUOUS_TIME;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetPrior,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminate) {
+    GUARD(c, "fmi2CompletedIntegratorStep", CONTINUOUS_TIME);
+    (void)noSetPrior;
+    if (enterEventMode == NULL || terminate == NULL) return fail(inst);
+    *enterEventMode = fmi2False;
+    *terminate = fmi2False;
+    return fmi2OK;
+}
+#endif

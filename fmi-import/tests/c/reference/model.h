@@ -2,7 +2,8 @@
  * The model half of the reference-shaped test FMUs (after the Modelica Association's
  * Reference FMUs: one folder per model, everything shared written once in fmu_base.c).
  *
- * fmu_base.c implements every FMI 2.0 co-simulation entry point: the call-order state
+ * fmu_base.c implements every FMI 2.0 co-simulation entry point (and, with
+ * -DMODEL_EXCHANGE, the Model Exchange ones): the call-order state
  * machine, the GUID check, argument checks, logging, the time. A model (<Model>/model.c)
  * supplies its GUID, the size of its data, its start values, get/set by value reference and
  * its step. Get/set return a ModelStatus; the base turns anything but MODEL_OK into a logged
@@ -44,5 +45,19 @@ ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char 
 
 /* Advances the model from t to t + h. Returns NULL, or why the step failed. */
 const char *model_do_step(void *m, double t, double h);
+
+#ifdef MODEL_EXCHANGE
+/* Models compiled with -DMODEL_EXCHANGE also supply their continuous states (MODEL_NX of
+ * them, nominal 1) and event indicators (MODEL_NZ), and their discrete update at an event. */
+extern const size_t MODEL_NX;
+extern const size_t MODEL_NZ;
+void model_get_states(const void *m, double x[]);
+void model_set_states(void *m, const double x[]);
+void model_derivatives(const void *m, double t, double dx[]);
+void model_indicators(const void *m, double t, double z[]);
+/* The discrete update of an event at t: *changed = 1 when the states jumped; *next = the
+ * next time event (INFINITY: none). */
+void model_event(void *m, double t, int *changed, double *next);
+#endif
 
 #endif

@@ -1,14 +1,17 @@
 /*
- * BouncingBall, after the Modelica Association's Reference FMU of that name, for
- * co-simulation only: a ball falls from h = 1 m under the acceleration g and bounces with
+ * BouncingBall, after the Modelica Association's Reference FMU of that name: a ball falls from h = 1 m under the acceleration g and bounces with
  * the coefficient of restitution e. Each flight is integrated exactly inside fmi2DoStep; a
  * bounce (h reaches 0) is an event inside the step that resets the state, v := -e v. A ball
  * that leaves the ground slower than v_min rests there (h = v = der(v) = 0).
+ *
+ * In Model Exchange the states are h and v, the indicator is h (1 while resting), and the
+ * bounce is the discrete update at its zero.
  *
  * Real value references: 0 time, 1 h, 2 der(h), 3 v, 4 der(v), 5 g, 6 e, 7 v_min.
  * As in the Reference FMU, the model description lists the parameter g as a dependency of
  * der(v), which FMI 2.0 §2.2.8 does not allow (only inputs, states and time are Knowns).
  */
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 
@@ -127,3 +130,51 @@ const char *model_do_step(void *m, double t, double step) {
     }
     return NULL;
 }
+
+#ifdef MODEL_EXCHANGE
+const size_t MODEL_NX = 2;
+const size_t MODEL_NZ = 1;
+
+void model_get_states(const void *m, double x[]) {
+    const Data *d = m;
+    x[0] = d->h;
+    x[1] = d->v;
+}
+
+void model_set_states(void *m, const double x[]) {
+    Data *d = m;
+    d->h = x[0];
+    d->v = x[1];
+}
+
+void model_derivatives(const void *m, double t, double dx[]) {
+    const Data *d = m;
+    (void)t;
+    dx[0] = d->resting ? 0.0 : d->v;
+    dx[1] = d->resting ? 0.0 : d->g;
+}
+
+void model_indicators(const void *m, double t, double z[]) {
+    const Data *d = m;
+    (void)t;
+    z[0] = d->resting ? 1.0 : d->h;
+}
+
+void model_event(void *m, double t, int *changed, double *next) {
+    Data *d = m;
+    (void)t;
+    (void)next;
+    if (!d->resting && d->h <= 0.0 && d->v < 0.0) {
+        /* Just above the ground, so that the indicator does not start the next flight at
+         * its zero (which would be a second crossing as it leaves it). */
+        d->h = DBL_MIN;
+        d->v = -d->e * d->v;
+        if (d->v < d->v_min) {
+            d->h = 0.0;
+            d->v = 0.0;
+            d->resting = 1;
+        }
+        *changed = 1;
+    }
+}
+#endif

@@ -1,8 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="BouncingBall"
     guid="{1AE5E10D-9521-4DE3-80B9-D0EAAA7D5AF1}"
-    description="A bouncing ball, after the Reference FMU of the same name (co-simulation only)"
+    description="A bouncing ball, after the Reference FMU of the same name"
     variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="BouncingBall"/>
   <CoSimulation modelIdentifier="BouncingBall" canHandleVariableCommunicationStepSize="true"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>

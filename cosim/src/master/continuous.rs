@@ -1,0 +1,562 @@
+//! The Model Exchange FMUs of a system, integrated together as one ODE by the project's
+//! stiff integrator ([`ode::DynRosenbrock`], Rodas4P) between communication points.
+//!
+//! # One ODE
+//!
+//! The state vector is every ME FMU's continuous states, in stepping order. An evaluation
+//! of `f(t, x)` sets time and states on every ME FMU (`fmi2SetTime`,
+//! `fmi2SetContinuousStates`), runs the exchange of the connections *between* ME FMUs (the
+//! same stages along direct feedthrough as the communication-point exchange, so a
+//! controller's `i_v` reaches the plant within the evaluation: no communication delay) and
+//! reads `fmi2GetDerivatives`. Inputs from co-simulation FMUs are held over a communication
+//! step (zero-order hold, set by the exchange at the communication point). A derivative
+//! call that returns `fmi2Discard` (a trial state outside the model's domain) rejects the
+//! step and the integrator retries a shorter one; `fmi2Error`/`fmi2Fatal` stops the run.
+//! The Jacobian is formed by forward differences of `f` (the ode crate's, `n` evaluations
+//! per accepted step).
+//!
+//! Tolerances: `rtol` ([`RunOptions::tolerance`](super::RunOptions), default 1e-6) and per
+//! state `atol = rtol · nominal` from `fmi2GetNominalsOfContinuousStates`, as CVODE-based
+//! importers do.
+//!
+//! # Events (FMI 2.0 §3.1)
+//!
+//! After each accepted step, at the step's end point: `fmi2CompletedIntegratorStep` (a step
+//! event when it asks for event mode) and `fmi2GetEventIndicators`. An indicator whose
+//! domain (`z > 0` or `z ≤ 0`) changed is a state event: its time is located by bisection
+//! of the step, each trial point a single Rodas4P step from the step's start (the same
+//! order as the step itself), to [`EVENT_TIME_TOLERANCE`]; the event is handled at the
+//! trial point just past the crossing. Time events: integration stops exactly at the
+//! smallest `nextEventTime`. An event: `fmi2EnterEventMode` on every ME FMU, then rounds
+//! of `fmi2NewDiscreteStates` (with the ME exchange after each round, so changed discrete
+//! outputs reach the other FMUs) until none needs another (at most
+//! [`MAX_EVENT_ITERATIONS`]), `fmi2EnterContinuousTimeMode`, the states read back
+//! (`valuesOfContinuousStatesChanged`: a bouncing ball's velocity reset) and the
+//! integrator's step-size history forgotten.
+
+use nalgebra::{DVector, Dyn};
+use ode::{DynRosenbrock, Settings, SystemOf, TolerancesOf};
+
+use super::exchange::{Buffers, Plan};
+use super::RunStats;
+use crate::error::{Error, Result};
+use crate::slave::Slave;
+
+/// A state event's time is located to within this many seconds (relative to `max(1, |t|)`).
+pub const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+
+/// The largest number of `fmi2NewDiscreteStates` rounds of one event.
+pub const MAX_EVENT_ITERATIONS: usize = 100;
+
+/// The default relative tolerance.
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// One ME FMU's part of the ODE.
+#[derive(Debug)]
+struct Member {
+    slave: usize,
+    /// Its states are `x[states.0..states.0 + states.1]`.
+    states: (usize, usize),
+    /// Its indicators are `z[indicators.0..indicators.0 + indicators.1]`.
+    indicators: (usize, usize),
+    /// Its last `nextEventTime`.
+    next_event: Option<f64>,
+}
+
+/// Work counters of the ME integration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ContinuousStats {
+    /// The integrator's counters (steps, rejections, evaluations, Jacobians, LUs).
+    pub integrator: ode::Stats,
+    /// Events handled: state, time and step events (an event that is several at once
+    /// counts once, under the first in this order).
+    pub state_events: u64,
+    pub time_events: u64,
+    pub step_events: u64,
+}
+
+/// The ME FMUs of a system and their integrator.
+#[derive(Debug)]
+pub(super) struct Continuous {
+    members: Vec<Member>,
+    /// The exchange of the connections between ME FMUs.
+    plan: Plan,
+    rtol: f64,
+    solver: Option<DynRosenbrock>,
+    x: DVector<f64>,
+    z: Vec<f64>,
+    pub(super) stats: ContinuousStats,
+}
+
+/// The ODE as the integrator sees it: one evaluation sets every member's time and states,
+/// runs the ME exchange and reads the derivatives.
+struct Rhs<'a> {
+    slaves: &'a [Slave],
+    members: &'a [Member],
+    plan: &'a Plan,
+    buffers: &'a mut Buffers,
+    stats: &'a mut RunStats,
+    /// A hard failure (an FMU error): every later evaluation is NaN and the run stops.
+    failure: Option<Error>,
+}
+
+impl Rhs<'_> {
+    /// `fmi2SetTime` and `fmi2SetContinuousStates` on every member, then the exchange.
+    /// `Ok(false)`: an FMU discarded the point.
+    fn set_point(&mut self, t: f64, x: &DVector<f64>) -> Result<bool> {
+        let mut fine = true;
+        for m in self.members {
+            let s = &self.slaves[m.slave];
+            let inst = s.instance();
+            let status = inst
+                .set_time(t)
+                .map_err(|e| import(s, "fmi2SetTime", t, e))?;
+            s.check(status, || format!("fmi2SetTime({t})"), Some(t), false)?;
+            let range = m.states.0..m.states.0 + m.states.1;
+            let status = inst
+                .set_continuous_states(&x.as_slice()[range])
+                .map_err(|e| import(s, "fmi2SetContinuousStates", t, e))?;
+            if status == fmi_import::Status::Discard {
+                fine = false;
+            } else {
+                s.check(status, || "fmi2SetContinuousStates".into(), Some(t), false)?;
+            }
+        }
+        if fine {
+            self.plan
+                .run(self.slaves, t, self.buffers, self.stats, false)?;
+        }
+        Ok(fine)
+    }
+
+    /// `f(t, x)`; `None` when an FMU discarded the point.
+    fn derivatives(&mut self, t: f64, x: &DVector<f64>) -> Result<Option<DVector<f64>>> {
+        if !self.set_point(t, x)? {
+            return Ok(None);
+        }
+        let mut dx = DVector::zeros(x.len());
+        for m in self.members {
+            let s = &self.slaves[m.slave];
+            let range = m.states.0..m.states.0 + m.states.1;
+            let status = s
+                .instance()
+                .get_derivatives(&mut dx.as_mut_slice()[range])
+                .map_err(|e| import(s, "fmi2GetDerivatives", t, e))?;
+            if status == fmi_import::Status::Discard {
+                return Ok(None);
+            }
+            s.check(status, || "fmi2GetDerivatives".into(), Some(t), false)?;
+        }
+        Ok(Some(dx))
+    }
+}
+
+impl SystemOf<Dyn> for Rhs<'_> {
+    fn rhs(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64> {
+        let nan = || DVector::from_element(x.len(), f64::NAN);
+        if self.failure.is_some() {
+            return nan();
+        }
+        match self.derivatives(t, x) {
+            Ok(Some(dx)) => dx,
+            Ok(None) => nan(),
+            Err(e) => {
+                self.failure = Some(e);
+                nan()
+            }
+        }
+    }
+}
+
+fn import(s: &Slave, call: &str, t: f64, source: fmi_import::ImportError) -> Error {
+    Error::Import {
+        fmu: s.label().to_owned(),
+        context: format!("{call} at t = {t} s"),
+        source: Box::new(source),
+    }
+}
+
+/// Which indicators changed domain (`z > 0` against `z ≤ 0`) from `before` to `after`.
+fn crossed(before: &[f64], after: &[f64]) -> bool {
+    before
+        .iter()
+        .zip(after)
+        .any(|(a, b)| (*a > 0.0) != (*b > 0.0))
+}
+
+impl Continuous {
+    /// The ME members among `slaves` (none: `None`), with the plan of the connections
+    /// between them.
+    pub(super) fn new(slaves: &[Slave], plan: Plan, rtol: f64) -> Option<Continuous> {
+        let mut members = Vec::new();
+        let (mut n, mut n_z) = (0, 0);
+        for (i, s) in slaves.iter().enumerate() {
+            if !s.instance().is_model_exchange() {
+                continue;
+            }
+            let (nx, nz) = (
+                s.instance().number_of_states(),
+                s.instance().number_of_event_indicators(),
+            );
+            members.push(Member {
+                slave: i,
+                states: (n, nx),
+                indicators: (n_z, nz),
+                next_event: None,
+            });
+            n += nx;
+            n_z += nz;
+        }
+        (!members.is_empty()).then(|| Continuous {
+            members,
+            plan,
+            rtol,
+            solver: None,
+            x: DVector::zeros(n),
+            z: vec![0.0; n_z],
+            stats: ContinuousStats::default(),
+        })
+    }
+
+    /// After `fmi2ExitInitializationMode` (the members are in event mode): the event
+    /// iteration, continuous-time mode, the states, their nominals (the tolerances) and the
+    /// indicators at `t0`.
+    pub(super) fn initialize(
+        &mut self,
+        slaves: &[Slave],
+        t0: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        self.iterate_events(slaves, t0, buffers, stats)?;
+        let mut nominals = vec![1.0; self.x.len()];
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let range = m.states.0..m.states.0 + m.states.1;
+            let status = s
+                .instance()
+                .get_nominals_of_continuous_states(&mut nominals[range])
+                .map_err(|e| import(s, "fmi2GetNominalsOfContinuousStates", t0, e))?;
+            s.check(
+                status,
+                || "fmi2GetNominalsOfContinuousStates".into(),
+                Some(t0),
+                false,
+            )?;
+        }
+        let atol: Vec<f64> = nominals
+            .iter()
+            .map(|v| {
+                let v = v.abs();
+                self.rtol * if v.is_finite() && v > 0.0 { v } else { 1.0 }
+            })
+            .collect();
+        let tol = TolerancesOf::new(self.rtol, DVector::from_vec(atol));
+        self.solver = Some(DynRosenbrock::with_solver(tol, Settings::default()));
+        Ok(())
+    }
+
+    /// Event mode: rounds of `fmi2NewDiscreteStates` until none needs another, then
+    /// continuous-time mode; reads the states, the next time event and the indicators.
+    fn iterate_events(
+        &mut self,
+        slaves: &[Slave],
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        let mut round = 0;
+        loop {
+            round += 1;
+            let mut again = false;
+            for m in &mut self.members {
+                let s = &slaves[m.slave];
+                let (status, info) = s
+                    .instance()
+                    .new_discrete_states()
+                    .map_err(|e| import(s, "fmi2NewDiscreteStates", t, e))?;
+                s.check(status, || "fmi2NewDiscreteStates".into(), Some(t), false)?;
+                if info.terminate_simulation {
+                    return Err(s.failure(
+                        "fmi2NewDiscreteStates (terminateSimulation = true)".into(),
+                        status,
+                        Some(t),
+                        false,
+                    ));
+                }
+                again |= info.new_discrete_states_needed;
+                m.next_event = info.next_event_time;
+            }
+            self.plan.run(slaves, t, buffers, stats, false)?;
+            if !again {
+                break;
+            }
+            if round >= MAX_EVENT_ITERATIONS {
+                return Err(Error::Coupling {
+                    message: format!(
+                        "the event iteration at t = {t} s did not settle in {MAX_EVENT_ITERATIONS} rounds of fmi2NewDiscreteStates"
+                    ),
+                });
+            }
+        }
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let status = s
+                .instance()
+                .enter_continuous_time_mode()
+                .map_err(|e| import(s, "fmi2EnterContinuousTimeMode", t, e))?;
+            s.check(
+                status,
+                || "fmi2EnterContinuousTimeMode".into(),
+                Some(t),
+                false,
+            )?;
+        }
+        self.read_states(slaves, t)?;
+        self.z = self.indicators(slaves, t)?;
+        Ok(())
+    }
+
+    fn read_states(&mut self, slaves: &[Slave], t: f64) -> Result<()> {
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let range = m.states.0..m.states.0 + m.states.1;
+            let status = s
+                .instance()
+                .get_continuous_states(&mut self.x.as_mut_slice()[range])
+                .map_err(|e| import(s, "fmi2GetContinuousStates", t, e))?;
+            s.check(status, || "fmi2GetContinuousStates".into(), Some(t), false)?;
+        }
+        Ok(())
+    }
+
+    /// Every member's indicators at the point the FMUs hold.
+    fn indicators(&self, slaves: &[Slave], t: f64) -> Result<Vec<f64>> {
+        let mut z = vec![0.0; self.z.len()];
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let range = m.indicators.0..m.indicators.0 + m.indicators.1;
+            let status = s
+                .instance()
+                .get_event_indicators(&mut z[range])
+                .map_err(|e| import(s, "fmi2GetEventIndicators", t, e))?;
+            s.check(status, || "fmi2GetEventIndicators".into(), Some(t), false)?;
+        }
+        Ok(z)
+    }
+
+    fn next_time_event(&self) -> Option<f64> {
+        self.members
+            .iter()
+            .filter_map(|m| m.next_event)
+            .min_by(f64::total_cmp)
+    }
+
+    /// Integrates from `t0` to `t1` (a communication step), handling every event on the
+    /// way; the FMUs hold the state at `t1` on return.
+    pub(super) fn advance(
+        &mut self,
+        slaves: &[Slave],
+        t0: f64,
+        t1: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        let Some(mut solver) = self.solver.take() else {
+            return Err(Error::Coupling {
+                message: "the Model Exchange FMUs were not initialized".into(),
+            });
+        };
+        let result = self.advance_with(&mut solver, slaves, t0, t1, buffers, stats);
+        self.stats.integrator = solver.stats();
+        self.solver = Some(solver);
+        result
+    }
+
+    fn advance_with(
+        &mut self,
+        solver: &mut DynRosenbrock,
+        slaves: &[Slave],
+        t0: f64,
+        t1: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        let mut t = t0;
+        while t < t1 {
+            // Time events at or before t were handled (at initialization or as the last event).
+            let time_event = self.next_time_event().filter(|&te| te > t && te <= t1);
+            let t_stop = time_event.unwrap_or(t1);
+            let (t_prev, x_prev) = (t, self.x.clone());
+            if self.x.is_empty() {
+                // No continuous states (only discrete ones and time events): nothing to
+                // integrate.
+                t = t_stop;
+            } else if t_stop > t {
+                let mut rhs = Rhs {
+                    slaves,
+                    members: &self.members,
+                    plan: &self.plan,
+                    buffers,
+                    stats,
+                    failure: None,
+                };
+                let stepped = solver.step(&mut rhs, &mut t, &mut self.x, t_stop);
+                if let Some(e) = rhs.failure.take() {
+                    return Err(e);
+                }
+                stepped.map_err(|e| Error::Coupling {
+                    message: format!("integrating the Model Exchange FMUs: {e}"),
+                })?;
+            }
+            let mut point = self.accept(slaves, t, buffers, stats)?;
+            let event = if crossed(&self.z, &point.z) {
+                let (te, xe) = self.locate(solver, slaves, (t_prev, &x_prev), t, buffers, stats)?;
+                t = te;
+                self.x = xe;
+                point = self.accept(slaves, t, buffers, stats)?;
+                Some(&mut self.stats.state_events)
+            } else if time_event == Some(t) {
+                Some(&mut self.stats.time_events)
+            } else if point.step_event {
+                Some(&mut self.stats.step_events)
+            } else {
+                None
+            };
+            self.z = point.z;
+            if let Some(count) = event {
+                *count += 1;
+                self.handle_event(slaves, t, buffers, stats)?;
+                solver.reset();
+            }
+        }
+        Ok(())
+    }
+
+    /// At an accepted point: the FMUs set to it, `fmi2CompletedIntegratorStep`, the
+    /// indicators.
+    fn accept(
+        &self,
+        slaves: &[Slave],
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<Point> {
+        let mut rhs = Rhs {
+            slaves,
+            members: &self.members,
+            plan: &self.plan,
+            buffers,
+            stats,
+            failure: None,
+        };
+        if !rhs.set_point(t, &self.x)? {
+            return Err(Error::Coupling {
+                message: format!("a Model Exchange FMU discarded the accepted state at t = {t} s"),
+            });
+        }
+        let mut step_event = false;
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let end = s
+                .instance()
+                .completed_integrator_step(true)
+                .map_err(|e| import(s, "fmi2CompletedIntegratorStep", t, e))?;
+            s.check(
+                end.status,
+                || "fmi2CompletedIntegratorStep".into(),
+                Some(t),
+                false,
+            )?;
+            if end.terminate_simulation {
+                return Err(s.failure(
+                    "fmi2CompletedIntegratorStep (terminateSimulation = true)".into(),
+                    end.status,
+                    Some(t),
+                    false,
+                ));
+            }
+            step_event |= end.enter_event_mode;
+        }
+        Ok(Point {
+            z: self.indicators(slaves, t)?,
+            step_event,
+        })
+    }
+
+    /// The first crossing in `(start.0, t]`: bisection on time, each trial point one Rodas4P
+    /// step from `start`; returns the point just past the crossing.
+    fn locate(
+        &self,
+        solver: &DynRosenbrock,
+        slaves: &[Slave],
+        start: (f64, &DVector<f64>),
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<(f64, DVector<f64>)> {
+        let (mut a, mut b) = (start.0, t);
+        let mut xb = self.x.clone();
+        let tol = EVENT_TIME_TOLERANCE * t.abs().max(1.0);
+        let mut trial = solver.clone();
+        while b - a > tol {
+            let mid = 0.5 * (a + b);
+            if mid <= a || mid >= b {
+                break;
+            }
+            let (mut tm, mut xm) = (start.0, start.1.clone());
+            let mut rhs = Rhs {
+                slaves,
+                members: &self.members,
+                plan: &self.plan,
+                buffers,
+                stats,
+                failure: None,
+            };
+            let stepped = trial.integrate_fixed(&mut rhs, &mut tm, &mut xm, mid, 1);
+            if let Some(e) = rhs.failure.take() {
+                return Err(e);
+            }
+            stepped.map_err(|e| Error::Coupling {
+                message: format!("locating a state event near t = {t} s: {e}"),
+            })?;
+            if !rhs.set_point(mid, &xm)? {
+                return Err(Error::Coupling {
+                    message: format!("a Model Exchange FMU discarded the state at t = {mid} s while locating an event"),
+                });
+            }
+            let z = self.indicators(slaves, mid)?;
+            if crossed(&self.z, &z) {
+                (b, xb) = (mid, xm);
+            } else {
+                a = mid;
+            }
+        }
+        Ok((b, xb))
+    }
+
+    /// Event mode on every member, the event iteration, back to continuous time.
+    fn handle_event(
+        &mut self,
+        slaves: &[Slave],
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let status = s
+                .instance()
+                .enter_event_mode()
+                .map_err(|e| import(s, "fmi2EnterEventMode", t, e))?;
+            s.check(status, || "fmi2EnterEventMode".into(), Some(t), false)?;
+        }
+        self.iterate_events(slaves, t, buffers, stats)
+    }
+}
+
+/// What an accepted point reports.
+struct Point {
+    z: Vec<f64>,
+    step_event: bool,
+}

@@ -1,0 +1,90 @@
+/*
+ * Stair, after the Reference FMU of that name: the Integer output counter starts at 1 and
+ * goes up by one every second, at time events (Model Exchange: nextEventTime = the next
+ * whole second; co-simulation: counted in fmi2DoStep).
+ *
+ * Real value reference 0 time; Integer value reference 1 counter.
+ */
+#include <math.h>
+#include <stddef.h>
+
+#include "model.h"
+
+const char MODEL_GUID[] = "{BD403596-3166-4232-ABC2-132BDF73E644}";
+
+typedef struct {
+    int counter;
+    double next;
+} Data;
+
+const size_t MODEL_DATA_SIZE = sizeof(Data);
+
+void model_reset(void *m) {
+    Data *d = m;
+    d->counter = 1;
+    d->next = 1.0;
+}
+
+ModelStatus model_get_real(const void *m, double t, unsigned vr, double *value) {
+    (void)m;
+    if (vr != 0) return MODEL_UNKNOWN_VR;
+    *value = t;
+    return MODEL_OK;
+}
+ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value) {
+    (void)m, (void)phase, (void)value;
+    return vr == 0 ? MODEL_NOT_SETTABLE : MODEL_UNKNOWN_VR;
+}
+ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
+    const Data *d = m;
+    if (vr != 1) return MODEL_UNKNOWN_VR;
+    *value = d->counter;
+    return MODEL_OK;
+}
+ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
+    (void)m, (void)phase, (void)value;
+    return vr == 1 ? MODEL_NOT_SETTABLE : MODEL_UNKNOWN_VR;
+}
+ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
+    (void)m, (void)vr, (void)value;
+    return MODEL_UNKNOWN_VR;
+}
+ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
+    (void)m, (void)vr, (void)value;
+    return MODEL_UNKNOWN_VR;
+}
+ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
+    (void)m, (void)phase, (void)vr, (void)value;
+    return MODEL_UNKNOWN_VR;
+}
+ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
+    (void)m, (void)phase, (void)vr, (void)value;
+    return MODEL_UNKNOWN_VR;
+}
+
+/* Every whole second reached by t + h (to rounding) counts. */
+const char *model_do_step(void *m, double t, double h) {
+    Data *d = m;
+    while (d->next <= t + h + 1e-9 * h) {
+        d->counter++;
+        d->next += 1.0;
+    }
+    return NULL;
+}
+
+const size_t MODEL_NX = 0;
+const size_t MODEL_NZ = 0;
+
+void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
+void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
+void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
+void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
+void model_event(void *m, double t, int *changed, double *next) {
+    Data *d = m;
+    (void)changed;
+    if (t >= d->next) {
+        d->counter++;
+        d->next += 1.0;
+    }
+    *next = d->next;
+}
