@@ -131,14 +131,14 @@ fn escape(s: &str) -> String {
 
 /// The value references and names of the states, inputs and outputs, and of the state
 /// derivatives (in the Derivatives' order).
-struct Interface {
-    states: Vec<(u32, String)>,
-    derivatives: Vec<u32>,
+pub(crate) struct Interface {
+    pub(crate) states: Vec<(u32, String)>,
+    pub(crate) derivatives: Vec<u32>,
     inputs: Vec<(u32, String)>,
     outputs: Vec<(u32, String)>,
 }
 
-fn interface(md: &ModelDescription, fmu: &str) -> Result<Interface> {
+pub(crate) fn interface(md: &ModelDescription, fmu: &str) -> Result<Interface> {
     let var = |index: u32| md.model_variables.get((index as usize).wrapping_sub(1));
     let mut states = Vec::new();
     let mut derivatives = Vec::new();

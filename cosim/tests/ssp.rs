@@ -352,7 +352,8 @@ fn connectors_are_checked_against_the_fmus() {
 #[test]
 fn the_step_comes_from_an_annotation_or_the_option() {
     let f = Fixture::new("ssp-step");
-    let start = f.ssd.find("    <ssd:Annotations>").unwrap();
+    let experiment = f.ssd.find("<ssd:DefaultExperiment").unwrap();
+    let start = experiment + f.ssd[experiment..].find("    <ssd:Annotations>").unwrap();
     let end = f.ssd.find("  </ssd:DefaultExperiment>").unwrap();
     let bare = format!("{}{}", &f.ssd[..start], &f.ssd[end..]).replace(
         "startTime=\"0\" stopTime=\"1\">\n",
@@ -492,4 +493,52 @@ fn command_line() {
             "{args:?}"
         );
     }
+}
+
+#[test]
+fn the_system_carries_omsimulators_annotation_and_model_exchange_round_trips() {
+    let f = Fixture::new("ssp-oms");
+    // OMSimulator reads a system's kind from the first annotation on ssd:System only.
+    let system = f.ssd.find("<ssd:System ").unwrap();
+    let end = f.ssd.find("</ssd:System>").unwrap();
+    let annotations = &f.ssd[system..end];
+    let first = annotations.find("<ssc:Annotation ").unwrap();
+    assert!(
+        annotations[first..].starts_with("<ssc:Annotation type=\"org.openmodelica\">"),
+        "{annotations}"
+    );
+    assert!(
+        annotations.contains("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.001\"/>")
+    );
+    assert!(annotations.rfind("</ssd:Connections>") < annotations.find("<ssd:Annotations>"));
+
+    // Both FMUs as Model Exchange: written as implementation="ModelExchange", a strongly
+    // coupled system for OMSimulator, and read back as Model Exchange.
+    let dir = Scratch::new("ssp-me");
+    let text = std::fs::read_to_string(scenario_path("fig8.toml"))
+        .unwrap()
+        .replace("../dist/", &format!("{}/", repo().join("dist").display()))
+        .replace("name = \"plant\"", "name = \"plant\"\ninterface = \"me\"")
+        .replace(
+            "name = \"controller\"",
+            "name = \"controller\"\ninterface = \"me\"",
+        );
+    let toml = dir.path().join("fig8_me.toml");
+    std::fs::write(&toml, text).unwrap();
+    let out = dir.path().join("fig8_me.ssp");
+    ssp::export(&System::load(&toml).unwrap(), "Fig8ME", &out, None).unwrap();
+    let read = System::load(&out).unwrap();
+    assert!(read
+        .components
+        .iter()
+        .all(|c| c.interface == cosim::Interface::ModelExchange));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+    let mut ssd = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("SystemStructure.ssd").unwrap(), &mut ssd)
+        .unwrap();
+    assert_eq!(ssd.matches("implementation=\"ModelExchange\"").count(), 2);
+    assert!(
+        ssd.contains("<oms:VariableStepSolver description=\"cvode\""),
+        "{ssd}"
+    );
 }

@@ -160,6 +160,13 @@ where
     /// See [`System::accepted`].
     #[inline]
     fn accepted(&mut self, _t: f64, _x: &OVector<f64, D>) {}
+    /// Asked after [`SystemOf::accepted`]: `true` ends the [`RosenbrockOf::advance`] call at
+    /// this accepted point (it returns `Ok` with `*t` there, before `t_end`), for a caller
+    /// that watches event indicators. The default never stops.
+    #[inline]
+    fn stop(&mut self, _t: f64, _x: &OVector<f64, D>) -> bool {
+        false
+    }
 }
 
 impl<const N: usize, S: System<N>> SystemOf<Const<N>> for S {
@@ -643,7 +650,8 @@ where
     }
 
     /// Integrates from `*t` to `t_end` with error control. On `Ok`, `*t == t_end` exactly and
-    /// `*x` is the solution there. On `Err`, `*t`/`*x` are the last accepted point.
+    /// `*x` is the solution there (unless [`SystemOf::stop`] ended the call earlier, at an
+    /// accepted point). On `Err`, `*t`/`*x` are the last accepted point.
     ///
     /// The last step is shortened (or stretched by at most 5 %) to land on `t_end`; the step
     /// size the controller wanted is kept for the next call.
@@ -800,6 +808,7 @@ where
                     *t = t_new;
                     have_point = false;
                     sys.accepted(*t, x);
+                    let stop = one_step || sys.stop(*t, x);
                     let mut h_next = self.accept_step_size(h_try, err, last_rejected);
                     if h_try < h_nominal {
                         // A step shortened to land on t_end says little about the step size
@@ -817,7 +826,7 @@ where
                     if last {
                         *t = t_end;
                     }
-                    if last || one_step {
+                    if last || stop {
                         self.state.h = h;
                         return Ok(());
                     }

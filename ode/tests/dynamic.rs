@@ -88,3 +88,38 @@ fn one_step_mode_takes_one_accepted_step_per_call_and_lands() {
     assert!((x[0] - (-1.0f64).exp()).abs() < 1e-7, "{x}");
     assert!(x[1].abs() < 1e-12, "{x}");
 }
+
+/// The chain of `one_step_mode...` that asks to stop once past `t_stop`.
+struct StopAfter(Chain, f64);
+
+impl SystemOf<Dyn> for StopAfter {
+    fn rhs(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64> {
+        self.0.rhs(t, x)
+    }
+    fn jacobian(&mut self, t: f64, x: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+        self.0.jacobian(t, x, j)
+    }
+    fn stop(&mut self, t: f64, _x: &DVector<f64>) -> bool {
+        t > self.1
+    }
+}
+
+#[test]
+fn a_system_can_end_a_call_at_an_accepted_point() {
+    let a = DMatrix::from_row_slice(1, 1, &[-1.0]);
+    let mut sys = StopAfter(Chain(a), 0.3);
+    let mut s = DynRosenbrock::with_solver(
+        TolerancesOf::uniform_dyn(1, 1e-8, 1e-12),
+        Settings::default(),
+    );
+    let (mut t, mut x) = (0.0, DVector::from_vec(vec![1.0]));
+    s.advance(&mut sys, &mut t, &mut x, 1.0).unwrap();
+    // Stopped at the first accepted point past 0.3, not at 1.
+    assert!(t > 0.3 && t < 1.0, "{t}");
+    assert!((x[0] - (-t).exp()).abs() < 1e-7);
+    // The next call goes on from there to the end.
+    sys.1 = f64::INFINITY;
+    s.advance(&mut sys, &mut t, &mut x, 1.0).unwrap();
+    assert_eq!(t, 1.0);
+    assert!((x[0] - (-1.0f64).exp()).abs() < 1e-7);
+}

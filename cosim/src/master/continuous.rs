@@ -12,8 +12,12 @@
 //! step (zero-order hold, set by the exchange at the communication point). A derivative
 //! call that returns `fmi2Discard` (a trial state outside the model's domain) rejects the
 //! step and the integrator retries a shorter one; `fmi2Error`/`fmi2Fatal` stops the run.
-//! The Jacobian is formed by forward differences of `f` (the ode crate's, `n` evaluations
-//! per accepted step).
+//! The Jacobian: when every ME FMU provides directional derivatives, column by column from
+//! `fmi2GetDirectionalDerivative` through the connections (chain rule): first the connected
+//! outputs, stage by stage along direct feedthrough, then every FMU's derivatives from its
+//! seeded states and connected inputs (an FMU whose seeds are all zero is not called).
+//! Otherwise by forward differences of `f` (the ode crate's, `n` evaluations per accepted
+//! step).
 //!
 //! Tolerances: `rtol` ([`RunOptions::tolerance`](super::RunOptions), default 1e-6) and per
 //! state `atol = rtol · nominal` from `fmi2GetNominalsOfContinuousStates`, as CVODE-based
@@ -34,7 +38,7 @@
 //! (`valuesOfContinuousStatesChanged`: a bouncing ball's velocity reset) and the
 //! integrator's step-size history forgotten.
 
-use nalgebra::{DVector, Dyn};
+use nalgebra::{DMatrix, DVector, Dyn};
 use ode::{DynRosenbrock, Settings, SystemOf, TolerancesOf};
 
 use super::exchange::{Buffers, Plan};
@@ -75,12 +79,26 @@ pub struct ContinuousStats {
     pub step_events: u64,
 }
 
+/// The directional-derivative plan of the Jacobian.
+#[derive(Debug)]
+struct Directional {
+    /// Per member: its state and derivative value references, and the inputs driven by
+    /// other members (value reference, link index).
+    states: Vec<Vec<u32>>,
+    derivatives: Vec<Vec<u32>>,
+    inputs: Vec<Vec<(u32, usize)>>,
+    /// The links between members: (source member, output vr, stage).
+    links: Vec<(usize, u32, usize)>,
+    stages: usize,
+}
+
 /// The ME FMUs of a system and their integrator.
 #[derive(Debug)]
 pub(super) struct Continuous {
     members: Vec<Member>,
     /// The exchange of the connections between ME FMUs.
     plan: Plan,
+    directional: Option<Directional>,
     rtol: f64,
     solver: Option<DynRosenbrock>,
     x: DVector<f64>,
@@ -94,13 +112,72 @@ struct Rhs<'a> {
     slaves: &'a [Slave],
     members: &'a [Member],
     plan: &'a Plan,
+    directional: Option<&'a Directional>,
     buffers: &'a mut Buffers,
     stats: &'a mut RunStats,
     /// A hard failure (an FMU error): every later evaluation is NaN and the run stops.
     failure: Option<Error>,
+    /// While integrating: the event watch of the accepted points ([`SystemOf::stop`]).
+    watch: Option<Watch>,
+}
+
+/// What the integration saw at its accepted points.
+struct Watch {
+    /// The indicators at the last accepted point before a crossing (at the last one when
+    /// none was seen).
+    z: Vec<f64>,
+    /// The last accepted point and the one before it.
+    last: (f64, DVector<f64>),
+    prev: (f64, DVector<f64>),
+    /// An indicator changed its domain at `last`.
+    crossed: bool,
+    /// An FMU asked for event mode at `last`.
+    step_event: bool,
 }
 
 impl Rhs<'_> {
+    /// At an accepted point: the FMUs set to it, `fmi2CompletedIntegratorStep`, the `n_z`
+    /// indicators.
+    fn accept(&mut self, t: f64, x: &DVector<f64>, n_z: usize) -> Result<Point> {
+        if !self.set_point(t, x)? {
+            return Err(Error::Coupling {
+                message: format!("a Model Exchange FMU discarded the accepted state at t = {t} s"),
+            });
+        }
+        let mut step_event = false;
+        for m in self.members {
+            let s = &self.slaves[m.slave];
+            let end = s
+                .instance()
+                .completed_integrator_step(true)
+                .map_err(|e| import(s, "fmi2CompletedIntegratorStep", t, e))?;
+            s.check(
+                end.status,
+                || "fmi2CompletedIntegratorStep".into(),
+                Some(t),
+                false,
+            )?;
+            if end.terminate_simulation {
+                return Err(s.failure(
+                    "fmi2CompletedIntegratorStep (terminateSimulation = true)".into(),
+                    end.status,
+                    Some(t),
+                    false,
+                ));
+            }
+            step_event |= end.enter_event_mode;
+        }
+        Ok(Point {
+            z: self.indicators(t, n_z)?,
+            step_event,
+        })
+    }
+
+    /// Every member's `n_z` indicators at the point the FMUs hold.
+    fn indicators(&self, t: f64, n_z: usize) -> Result<Vec<f64>> {
+        indicators(self.slaves, self.members, n_z, t)
+    }
+
     /// `fmi2SetTime` and `fmi2SetContinuousStates` on every member, then the exchange.
     /// `Ok(false)`: an FMU discarded the point.
     fn set_point(&mut self, t: f64, x: &DVector<f64>) -> Result<bool> {
@@ -152,6 +229,54 @@ impl Rhs<'_> {
 }
 
 impl SystemOf<Dyn> for Rhs<'_> {
+    fn jacobian(&mut self, t: f64, x: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+        let Some(d) = self.directional else {
+            return false;
+        };
+        if self.failure.is_some() {
+            return false;
+        }
+        match self.set_point(t, x).and_then(|fine| {
+            if fine {
+                self.directional_jacobian(d, t, j)
+            } else {
+                Ok(false)
+            }
+        }) {
+            Ok(done) => done,
+            Err(e) => {
+                self.failure = Some(e);
+                false
+            }
+        }
+    }
+
+    /// After each accepted step: the point checked ([`Rhs::accept`]); stops at a crossing
+    /// or a step event.
+    fn stop(&mut self, t: f64, x: &DVector<f64>) -> bool {
+        let Some(mut watch) = self.watch.take() else {
+            return false;
+        };
+        let point = match self.accept(t, x, watch.z.len()) {
+            Ok(p) => p,
+            Err(e) => {
+                self.failure = Some(e);
+                return true;
+            }
+        };
+        watch.prev = std::mem::replace(&mut watch.last, (t, x.clone()));
+        let stop = if crossed(&watch.z, &point.z) {
+            watch.crossed = true;
+            true
+        } else {
+            watch.z = point.z;
+            watch.step_event = point.step_event;
+            point.step_event
+        };
+        self.watch = Some(watch);
+        stop
+    }
+
     fn rhs(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64> {
         let nan = || DVector::from_element(x.len(), f64::NAN);
         if self.failure.is_some() {
@@ -166,6 +291,110 @@ impl SystemOf<Dyn> for Rhs<'_> {
             }
         }
     }
+}
+
+impl Rhs<'_> {
+    /// `∂f/∂x` into `j` from directional derivatives at the point the FMUs hold; `Ok(false)`
+    /// when an FMU discarded a call (the integrator then forms it by differences).
+    fn directional_jacobian(&self, d: &Directional, t: f64, j: &mut DMatrix<f64>) -> Result<bool> {
+        let mut du = vec![0.0; d.links.len()];
+        let mut out = Vec::new();
+        for column in 0..j.ncols() {
+            du.iter_mut().for_each(|v| *v = 0.0);
+            for stage in 0..d.stages {
+                for (k, m) in self.members.iter().enumerate() {
+                    let outputs: Vec<u32> = d
+                        .links
+                        .iter()
+                        .filter(|l| l.0 == k && l.2 == stage)
+                        .map(|l| l.1)
+                        .collect();
+                    if outputs.is_empty() {
+                        continue;
+                    }
+                    out.resize(outputs.len(), 0.0);
+                    if !self.seeded(d, k, m, column, &du, &outputs, &mut out, t)? {
+                        return Ok(false);
+                    }
+                    for (li, l) in d.links.iter().enumerate() {
+                        if l.0 == k && l.2 == stage {
+                            let p = outputs.iter().position(|&vr| vr == l.1).unwrap_or(0);
+                            du[li] = out[p];
+                        }
+                    }
+                }
+            }
+            for (k, m) in self.members.iter().enumerate() {
+                out.resize(m.states.1, 0.0);
+                if !self.seeded(d, k, m, column, &du, &d.derivatives[k], &mut out, t)? {
+                    return Ok(false);
+                }
+                for (r, v) in out.iter().enumerate() {
+                    j[(m.states.0 + r, column)] = *v;
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    /// `fmi2GetDirectionalDerivative` of member `k`'s `unknowns` for the seed of state
+    /// `column` of the whole ODE and the connected inputs' `du`; zeros without a call when
+    /// every seed is zero. `Ok(false)`: the FMU discarded it.
+    #[allow(clippy::too_many_arguments)]
+    fn seeded(
+        &self,
+        d: &Directional,
+        k: usize,
+        m: &Member,
+        column: usize,
+        du: &[f64],
+        unknowns: &[u32],
+        out: &mut [f64],
+        t: f64,
+    ) -> Result<bool> {
+        let mut knowns = d.states[k].clone();
+        let mut seed: Vec<f64> = (0..m.states.1)
+            .map(|i| f64::from(u8::from(m.states.0 + i == column)))
+            .collect();
+        for &(vr, link) in &d.inputs[k] {
+            knowns.push(vr);
+            seed.push(du[link]);
+        }
+        if seed.iter().all(|v| *v == 0.0) {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            return Ok(true);
+        }
+        let s = &self.slaves[m.slave];
+        let status = s
+            .instance()
+            .get_directional_derivative(unknowns, &knowns, &seed, out)
+            .map_err(|e| import(s, "fmi2GetDirectionalDerivative", t, e))?;
+        if status == fmi_import::Status::Discard {
+            return Ok(false);
+        }
+        s.check(
+            status,
+            || "fmi2GetDirectionalDerivative".into(),
+            Some(t),
+            false,
+        )?;
+        Ok(true)
+    }
+}
+
+/// Every member's indicators (`n_z` in all) at the point the FMUs hold.
+fn indicators(slaves: &[Slave], members: &[Member], n_z: usize, t: f64) -> Result<Vec<f64>> {
+    let mut z = vec![0.0; n_z];
+    for m in members {
+        let s = &slaves[m.slave];
+        let range = m.indicators.0..m.indicators.0 + m.indicators.1;
+        let status = s
+            .instance()
+            .get_event_indicators(&mut z[range])
+            .map_err(|e| import(s, "fmi2GetEventIndicators", t, e))?;
+        s.check(status, || "fmi2GetEventIndicators".into(), Some(t), false)?;
+    }
+    Ok(z)
 }
 
 fn import(s: &Slave, call: &str, t: f64, source: fmi_import::ImportError) -> Error {
@@ -187,7 +416,12 @@ fn crossed(before: &[f64], after: &[f64]) -> bool {
 impl Continuous {
     /// The ME members among `slaves` (none: `None`), with the plan of the connections
     /// between them.
-    pub(super) fn new(slaves: &[Slave], plan: Plan, rtol: f64) -> Option<Continuous> {
+    pub(super) fn new(
+        slaves: &[Slave],
+        plan: Plan,
+        links: &[(usize, u32, usize, u32, usize)],
+        rtol: f64,
+    ) -> Result<Option<Continuous>> {
         let mut members = Vec::new();
         let (mut n, mut n_z) = (0, 0);
         for (i, s) in slaves.iter().enumerate() {
@@ -207,15 +441,62 @@ impl Continuous {
             n += nx;
             n_z += nz;
         }
-        (!members.is_empty()).then(|| Continuous {
+        if members.is_empty() {
+            return Ok(None);
+        }
+        let directional = Self::directional(slaves, &members, links)?;
+        Ok(Some(Continuous {
             members,
             plan,
+            directional,
             rtol,
             solver: None,
             x: DVector::zeros(n),
             z: vec![0.0; n_z],
             stats: ContinuousStats::default(),
-        })
+        }))
+    }
+
+    /// The directional-derivative plan when every member provides directional derivatives
+    /// (`<ModelExchange providesDirectionalDerivative="true">`), else `None`.
+    fn directional(
+        slaves: &[Slave],
+        members: &[Member],
+        links: &[(usize, u32, usize, u32, usize)],
+    ) -> Result<Option<Directional>> {
+        let provides = members.iter().all(|m| {
+            slaves[m.slave]
+                .model_description()
+                .model_exchange
+                .as_ref()
+                .is_some_and(|me| me.provides_directional_derivative)
+        });
+        if !provides {
+            return Ok(None);
+        }
+        let member_of = |slave: usize| members.iter().position(|m| m.slave == slave);
+        let mut d = Directional {
+            states: Vec::new(),
+            derivatives: Vec::new(),
+            inputs: vec![Vec::new(); members.len()],
+            links: Vec::new(),
+            stages: 0,
+        };
+        for m in members {
+            let s = &slaves[m.slave];
+            let i = crate::linearize::interface(s.model_description(), s.label())?;
+            d.states.push(i.states.iter().map(|(vr, _)| *vr).collect());
+            d.derivatives.push(i.derivatives);
+        }
+        for &(from, out_vr, to, in_vr, stage) in links {
+            let (Some(src), Some(dst)) = (member_of(from), member_of(to)) else {
+                continue;
+            };
+            d.inputs[dst].push((in_vr, d.links.len()));
+            d.links.push((src, out_vr, stage));
+            d.stages = d.stages.max(stage + 1);
+        }
+        Ok(Some(d))
     }
 
     /// After `fmi2ExitInitializationMode` (the members are in event mode): the event
@@ -313,7 +594,7 @@ impl Continuous {
             )?;
         }
         self.read_states(slaves, t)?;
-        self.z = self.indicators(slaves, t)?;
+        self.z = indicators(slaves, &self.members, self.z.len(), t)?;
         Ok(())
     }
 
@@ -328,21 +609,6 @@ impl Continuous {
             s.check(status, || "fmi2GetContinuousStates".into(), Some(t), false)?;
         }
         Ok(())
-    }
-
-    /// Every member's indicators at the point the FMUs hold.
-    fn indicators(&self, slaves: &[Slave], t: f64) -> Result<Vec<f64>> {
-        let mut z = vec![0.0; self.z.len()];
-        for m in &self.members {
-            let s = &slaves[m.slave];
-            let range = m.indicators.0..m.indicators.0 + m.indicators.1;
-            let status = s
-                .instance()
-                .get_event_indicators(&mut z[range])
-                .map_err(|e| import(s, "fmi2GetEventIndicators", t, e))?;
-            s.check(status, || "fmi2GetEventIndicators".into(), Some(t), false)?;
-        }
-        Ok(z)
     }
 
     fn next_time_event(&self) -> Option<f64> {
@@ -387,43 +653,55 @@ impl Continuous {
             // Time events at or before t were handled (at initialization or as the last event).
             let time_event = self.next_time_event().filter(|&te| te > t && te <= t1);
             let t_stop = time_event.unwrap_or(t1);
-            let (t_prev, x_prev) = (t, self.x.clone());
-            if self.x.is_empty() {
+            let mut rhs = self.rhs(slaves, buffers, stats);
+            rhs.watch = Some(Watch {
+                z: self.z.clone(),
+                last: (t, self.x.clone()),
+                prev: (t, self.x.clone()),
+                crossed: false,
+                step_event: false,
+            });
+            let mut x = self.x.clone();
+            if x.is_empty() {
                 // No continuous states (only discrete ones and time events): nothing to
-                // integrate.
+                // integrate; the end point is checked as an accepted one.
                 t = t_stop;
-            } else if t_stop > t {
-                let mut rhs = Rhs {
-                    slaves,
-                    members: &self.members,
-                    plan: &self.plan,
-                    buffers,
-                    stats,
-                    failure: None,
-                };
-                let stepped = solver.step(&mut rhs, &mut t, &mut self.x, t_stop);
+                rhs.stop(t, &x);
+            } else {
+                let advanced = solver.advance(&mut rhs, &mut t, &mut x, t_stop);
                 if let Some(e) = rhs.failure.take() {
                     return Err(e);
                 }
-                stepped.map_err(|e| Error::Coupling {
+                advanced.map_err(|e| Error::Coupling {
                     message: format!("integrating the Model Exchange FMUs: {e}"),
                 })?;
             }
-            let mut point = self.accept(slaves, t, buffers, stats)?;
-            let event = if crossed(&self.z, &point.z) {
-                let (te, xe) = self.locate(solver, slaves, (t_prev, &x_prev), t, buffers, stats)?;
+            if let Some(e) = rhs.failure.take() {
+                return Err(e);
+            }
+            let watch = rhs.watch.take();
+            self.x = x;
+            let Some(watch) = watch else {
+                break;
+            };
+            let event = if watch.crossed {
+                let (te, xe) = self.locate(solver, slaves, &watch, t, buffers, stats)?;
                 t = te;
                 self.x = xe;
-                point = self.accept(slaves, t, buffers, stats)?;
+                let n_z = self.z.len();
+                let x = self.x.clone();
+                self.z = self.rhs(slaves, buffers, stats).accept(t, &x, n_z)?.z;
                 Some(&mut self.stats.state_events)
-            } else if time_event == Some(t) {
-                Some(&mut self.stats.time_events)
-            } else if point.step_event {
-                Some(&mut self.stats.step_events)
             } else {
-                None
+                self.z = watch.z;
+                if watch.step_event {
+                    Some(&mut self.stats.step_events)
+                } else if time_event == Some(t) {
+                    Some(&mut self.stats.time_events)
+                } else {
+                    None
+                }
             };
-            self.z = point.z;
             if let Some(count) = event {
                 *count += 1;
                 self.handle_event(slaves, t, buffers, stats)?;
@@ -433,86 +711,49 @@ impl Continuous {
         Ok(())
     }
 
-    /// At an accepted point: the FMUs set to it, `fmi2CompletedIntegratorStep`, the
-    /// indicators.
-    fn accept(
-        &self,
-        slaves: &[Slave],
-        t: f64,
-        buffers: &mut Buffers,
-        stats: &mut RunStats,
-    ) -> Result<Point> {
-        let mut rhs = Rhs {
+    /// The ODE over `slaves` with the exchange buffers, watching nothing.
+    fn rhs<'a>(
+        &'a self,
+        slaves: &'a [Slave],
+        buffers: &'a mut Buffers,
+        stats: &'a mut RunStats,
+    ) -> Rhs<'a> {
+        Rhs {
             slaves,
             members: &self.members,
             plan: &self.plan,
+            directional: self.directional.as_ref(),
             buffers,
             stats,
             failure: None,
-        };
-        if !rhs.set_point(t, &self.x)? {
-            return Err(Error::Coupling {
-                message: format!("a Model Exchange FMU discarded the accepted state at t = {t} s"),
-            });
+            watch: None,
         }
-        let mut step_event = false;
-        for m in &self.members {
-            let s = &slaves[m.slave];
-            let end = s
-                .instance()
-                .completed_integrator_step(true)
-                .map_err(|e| import(s, "fmi2CompletedIntegratorStep", t, e))?;
-            s.check(
-                end.status,
-                || "fmi2CompletedIntegratorStep".into(),
-                Some(t),
-                false,
-            )?;
-            if end.terminate_simulation {
-                return Err(s.failure(
-                    "fmi2CompletedIntegratorStep (terminateSimulation = true)".into(),
-                    end.status,
-                    Some(t),
-                    false,
-                ));
-            }
-            step_event |= end.enter_event_mode;
-        }
-        Ok(Point {
-            z: self.indicators(slaves, t)?,
-            step_event,
-        })
     }
 
-    /// The first crossing in `(start.0, t]`: bisection on time, each trial point one Rodas4P
-    /// step from `start`; returns the point just past the crossing.
+    /// The first crossing after `watch.prev` (whose indicators are `watch.z`): bisection on
+    /// time up to `t`, where the crossing was seen, each trial point one Rodas4P step from
+    /// `watch.prev`; returns the point just past the crossing.
     fn locate(
         &self,
         solver: &DynRosenbrock,
         slaves: &[Slave],
-        start: (f64, &DVector<f64>),
+        watch: &Watch,
         t: f64,
         buffers: &mut Buffers,
         stats: &mut RunStats,
     ) -> Result<(f64, DVector<f64>)> {
+        let start = &watch.prev;
         let (mut a, mut b) = (start.0, t);
-        let mut xb = self.x.clone();
+        let mut xb = watch.last.1.clone();
         let tol = EVENT_TIME_TOLERANCE * t.abs().max(1.0);
         let mut trial = solver.clone();
+        let mut rhs = self.rhs(slaves, buffers, stats);
         while b - a > tol {
             let mid = 0.5 * (a + b);
             if mid <= a || mid >= b {
                 break;
             }
             let (mut tm, mut xm) = (start.0, start.1.clone());
-            let mut rhs = Rhs {
-                slaves,
-                members: &self.members,
-                plan: &self.plan,
-                buffers,
-                stats,
-                failure: None,
-            };
             let stepped = trial.integrate_fixed(&mut rhs, &mut tm, &mut xm, mid, 1);
             if let Some(e) = rhs.failure.take() {
                 return Err(e);
@@ -522,11 +763,13 @@ impl Continuous {
             })?;
             if !rhs.set_point(mid, &xm)? {
                 return Err(Error::Coupling {
-                    message: format!("a Model Exchange FMU discarded the state at t = {mid} s while locating an event"),
+                    message: format!(
+                        "a Model Exchange FMU discarded the state at t = {mid} s while locating an event"
+                    ),
                 });
             }
-            let z = self.indicators(slaves, mid)?;
-            if crossed(&self.z, &z) {
+            let z = rhs.indicators(mid, watch.z.len())?;
+            if crossed(&watch.z, &z) {
                 (b, xb) = (mid, xm);
             } else {
                 a = mid;

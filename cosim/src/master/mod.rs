@@ -789,7 +789,16 @@ impl CoSimulation {
         let rtol = options.tolerance.unwrap_or(DEFAULT_TOLERANCE);
         let inner = std::mem::take(&mut self.inner_exchange);
         let mut inner_buffers = inner.buffers();
-        let mut continuous = Continuous::new(&self.slaves, inner, rtol);
+        let inner_links: Vec<(usize, u32, usize, u32, usize)> = self
+            .links
+            .iter()
+            .filter(|l| {
+                let me = |i: usize| self.slaves[i].instance().is_model_exchange();
+                me(l.from.0) && me(l.to.0) && l.access == Access::Real
+            })
+            .map(|l| (l.from.0, l.from.1, l.to.0, l.to.1, l.stage))
+            .collect();
+        let mut continuous = Continuous::new(&self.slaves, inner, &inner_links, rtol)?;
         if let Some(c) = &mut continuous {
             c.initialize(&self.slaves, start, &mut inner_buffers, &mut stats)?;
         }

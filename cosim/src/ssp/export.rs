@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use model_description::{ModelDescription, SimpleTypeKind, VariableKind};
 
 use super::*;
+use crate::slave::Interface;
 
 /// The model description inside an `.fmu` archive.
 fn archive_model_description(bytes: &[u8], shown: &Path) -> Result<ModelDescription> {
@@ -152,8 +153,12 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
     let mut enumerations: Vec<(String, Vec<(String, i32)>)> = Vec::new();
     for part in &parts {
         let c = part.component;
+        let implementation = match c.interface {
+            Interface::CoSimulation => "",
+            Interface::ModelExchange => " implementation=\"ModelExchange\"",
+        };
         s.push_str(&format!(
-            "      <ssd:Component name=\"{}\" type=\"{FMU_TYPE}\" source=\"{}\">\n",
+            "      <ssd:Component name=\"{}\" type=\"{FMU_TYPE}\" source=\"{}\"{implementation}>\n",
             xml::escape(&c.name),
             xml::escape(&part.entry)
         ));
@@ -210,6 +215,7 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
         }
         s.push_str("    </ssd:Connections>\n");
     }
+    s.push_str(&openmodelica_annotation(system));
     s.push_str("  </ssd:System>\n");
     if !enumerations.is_empty() {
         s.push_str("  <ssd:Enumerations>\n");
@@ -355,4 +361,28 @@ fn write_zip(out: &Path, ssd: &str, files: &[(String, PathBuf, Vec<u8>)]) -> Res
     zip.finish().map_err(|e| fail(e.to_string()))?;
     std::fs::write(out, buffer.into_inner())
         .map_err(io_error(|| format!("cannot write {}", out.display())))
+}
+
+/// OMSimulator's annotation of the system (`ssc:Annotation type="org.openmodelica"`, the
+/// first one on `ssd:System`: OMSimulator reads the system's kind only from there): a
+/// weakly coupled system with a `FixedStepMaster` of the communication step, or, when every
+/// component is Model Exchange, a strongly coupled one solved by its `VariableStepSolver`
+/// (CVODE) with steps of at most the communication step and the default tolerance of cosim.
+fn openmodelica_annotation(system: &System) -> String {
+    let step = write_double(system.experiment.step);
+    let all_me = system
+        .components
+        .iter()
+        .all(|c| c.interface == Interface::ModelExchange);
+    let tolerance = write_double(crate::master::DEFAULT_TOLERANCE);
+    let information = if all_me {
+        format!(
+            "<oms:VariableStepSolver description=\"cvode\" absoluteTolerance=\"{tolerance}\" relativeTolerance=\"{tolerance}\" minimumStepSize=\"1e-12\" maximumStepSize=\"{step}\" initialStepSize=\"1e-6\"/>"
+        )
+    } else {
+        format!("<oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{step}\"/>")
+    };
+    format!(
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"{OMS_ANNOTATION}\">\n        <oms:Annotations xmlns:oms=\"{OMS_NS}\">\n          <oms:SimulationInformation>\n            {information}\n          </oms:SimulationInformation>\n        </oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>\n"
+    )
 }

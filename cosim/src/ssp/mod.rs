@@ -75,6 +75,11 @@ pub const COSIM_NS: &str = "urn:servo-fmus:cosim:ssp:1";
 pub const OSP_ANNOTATION: &str = "com.opensimulationplatform";
 /// The namespace of libcosim's annotation content (prefix `osp`).
 pub const OSP_NS: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+
+/// OMSimulator's annotation type and namespace, written on `ssd:System` by [`export`].
+pub const OMS_ANNOTATION: &str = "org.openmodelica";
+pub const OMS_NS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 /// The component type cosim runs.
 pub const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 
