@@ -12,9 +12,10 @@ const HELP: &str = "\
 cosim — fixed-step co-simulation of FMI 2.0 FMUs (HydraulicServo, JointSpaceController, ...)
 
 USAGE:
-    cosim run SCENARIO [--out FILE.csv] [--step S] [--progress] [--qualified-names]
+    cosim run SCENARIO [--out FILE.csv] [--step S] [--tolerance R] [--progress]
+                [--qualified-names]
     cosim check SCENARIO --reference REF.csv [--rtol R] [--atol A] [--atol-COLUMN A]...
-                [--out FILE.csv] [--step S] [--progress] [--qualified-names]
+                [--out FILE.csv] [--step S] [--tolerance R] [--progress] [--qualified-names]
     cosim validate FMU...
     cosim batch SCENARIO --cases CASES.toml --out PREFIX
     cosim export-ssp SCENARIO.toml --out FILE.ssp [--fmu-dir DIR]
@@ -80,6 +81,9 @@ OPTIONS:
                          plain variable name when no other recorded variable has it)
     --step S             The communication step (s) of an .ssp (SSP 1.0 has none; default:
                          the step of the file's cosim or libcosim annotation)
+    --tolerance R        The relative tolerance of the Model Exchange integration
+                         (FMUs with interface = \"me\"; default 1e-6; atol = R times each
+                         state's nominal); co-simulation FMUs keep their own
     --fmu-dir DIR        export-ssp: take each FMU from DIR by its file name instead of
                          the scenario's path (e.g. another build's folder)
     --reference REF.csv  The stored reference result (check)
@@ -102,6 +106,8 @@ struct Args {
     out: Option<PathBuf>,
     reference: Option<PathBuf>,
     step: Option<f64>,
+    /// `--tolerance` of run/check: the Model Exchange integration's relative tolerance.
+    tolerance: Option<f64>,
     fmu_dir: Option<PathBuf>,
     progress: bool,
     names: NameStyle,
@@ -168,6 +174,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         out: None,
         reference: None,
         step: None,
+        tolerance: None,
         fmu_dir: None,
         progress: false,
         names: NameStyle::PlainWhenUnambiguous,
@@ -225,6 +232,16 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
                     .filter(|x| x.is_finite() && *x > 0.0);
                 args.step =
                     Some(step.ok_or_else(|| format!("--step needs a number > 0, got {text:?}"))?);
+            }
+            "--tolerance" if ["run", "check"].contains(&args.command.as_str()) => {
+                let text = value("--tolerance")?;
+                let r = text
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite() && *x > 0.0 && *x < 1.0);
+                args.tolerance = Some(r.ok_or_else(|| {
+                    format!("--tolerance needs a number in (0, 1), got {text:?}")
+                })?);
             }
             "--progress" if !["export-ssp", "batch"].contains(&args.command.as_str()) => {
                 args.progress = true
@@ -397,6 +414,7 @@ fn run(args: &Args) -> Result<bool, String> {
             Progress::Auto
         },
         names: args.names,
+        tolerance: args.tolerance,
         ..RunOptions::default()
     };
     let sim = scenario.instantiate().map_err(|e| e.to_string())?;
