@@ -12,12 +12,14 @@
 //! step (zero-order hold, set by the exchange at the communication point). A derivative
 //! call that returns `fmi2Discard` (a trial state outside the model's domain) rejects the
 //! step and the integrator retries a shorter one; `fmi2Error`/`fmi2Fatal` stops the run.
-//! The Jacobian: when every ME FMU provides directional derivatives, column by column from
-//! `fmi2GetDirectionalDerivative` through the connections (chain rule): first the connected
+//! The Jacobian, column by column through the connections (chain rule): first the connected
 //! outputs, stage by stage along direct feedthrough, then every FMU's derivatives from its
-//! seeded states and connected inputs (an FMU whose seeds are all zero is not called).
-//! Otherwise by forward differences of `f` (the ode crate's, `n` evaluations per accepted
-//! step).
+//! seeded states and connected inputs (an FMU whose seeds are all zero is not called). Each
+//! FMU's part comes from `fmi2GetDirectionalDerivative` where it provides it, else from a
+//! central difference along the seed of that FMU alone (its states and connected inputs
+//! moved by `δ·seed` and back, `δ = ε^(1/3)·min_k max(|v_k|, typical_k)/|seed_k|` with the
+//! states' nominals and the inputs' `nominal` or 1 as typical sizes). Where an FMU discards
+//! a call, the whole Jacobian falls back to forward differences of `f` (the ode crate's).
 //!
 //! Tolerances: `rtol` ([`RunOptions::tolerance`](super::RunOptions), default 1e-6) and per
 //! state `atol = rtol · nominal` from `fmi2GetNominalsOfContinuousStates`, as CVODE-based
@@ -43,6 +45,8 @@ use ode::{DynRosenbrock, Settings, SystemOf, TolerancesOf};
 
 use super::exchange::{Buffers, Plan};
 use super::RunStats;
+use model_description::VariableKind;
+
 use crate::error::{Error, Result};
 use crate::slave::Slave;
 
@@ -87,6 +91,10 @@ struct Directional {
     states: Vec<Vec<u32>>,
     derivatives: Vec<Vec<u32>>,
     inputs: Vec<Vec<(u32, usize)>>,
+    /// Per member: it provides `fmi2GetDirectionalDerivative` (else: central differences).
+    provides: Vec<bool>,
+    /// Per member, the typical size of each known (states, then connected inputs).
+    typical: Vec<Vec<f64>>,
     /// The links between members: (source member, output vr, stage).
     links: Vec<(usize, u32, usize)>,
     stages: usize,
@@ -365,6 +373,9 @@ impl Rhs<'_> {
             return Ok(true);
         }
         let s = &self.slaves[m.slave];
+        if !d.provides[k] {
+            return self.central_difference(s, m, &d.typical[k], &knowns, &seed, unknowns, out, t);
+        }
         let status = s
             .instance()
             .get_directional_derivative(unknowns, &knowns, &seed, out)
@@ -378,6 +389,99 @@ impl Rhs<'_> {
             Some(t),
             false,
         )?;
+        Ok(true)
+    }
+}
+
+impl Rhs<'_> {
+    /// The directional derivative of `unknowns` of an FMU without
+    /// `fmi2GetDirectionalDerivative`: a central difference along `seed` over its states
+    /// (the first `m.states.1` knowns) and connected inputs, which are restored after.
+    /// `Ok(false)`: the FMU discarded a point.
+    #[allow(clippy::too_many_arguments)]
+    fn central_difference(
+        &self,
+        s: &Slave,
+        m: &Member,
+        typical: &[f64],
+        knowns: &[u32],
+        seed: &[f64],
+        unknowns: &[u32],
+        out: &mut [f64],
+        t: f64,
+    ) -> Result<bool> {
+        let inst = s.instance();
+        let n_x = m.states.1;
+        let mut v = vec![0.0; knowns.len()];
+        let (xs, us) = v.split_at_mut(n_x);
+        let status = inst
+            .get_continuous_states(xs)
+            .map_err(|e| import(s, "fmi2GetContinuousStates", t, e))?;
+        s.check(status, || "fmi2GetContinuousStates".into(), Some(t), false)?;
+        let status = inst
+            .get_real(&knowns[n_x..], us)
+            .map_err(|e| import(s, "fmi2GetReal", t, e))?;
+        s.check(status, || "fmi2GetReal (inputs)".into(), Some(t), false)?;
+        let delta = f64::EPSILON.cbrt()
+            * seed
+                .iter()
+                .zip(&v)
+                .zip(typical)
+                .filter(|((s, _), _)| **s != 0.0)
+                .map(|((s, v), n)| v.abs().max(*n) / s.abs())
+                .fold(f64::INFINITY, f64::min);
+        let mut plus = vec![0.0; out.len()];
+        let mut minus = vec![0.0; out.len()];
+        let moved = |sign: f64| -> Vec<f64> {
+            v.iter()
+                .zip(seed)
+                .map(|(v, s)| v + sign * delta * s)
+                .collect()
+        };
+        let mut fine = self.values_at(s, &moved(1.0), n_x, knowns, unknowns, &mut plus, t)?;
+        fine &= self.values_at(s, &moved(-1.0), n_x, knowns, unknowns, &mut minus, t)?;
+        // Back to the point (the evaluation of the ODE goes on from it).
+        let mut here = vec![0.0; out.len()];
+        fine &= self.values_at(s, &v, n_x, knowns, unknowns, &mut here, t)?;
+        for (o, (p, q)) in out.iter_mut().zip(plus.iter().zip(&minus)) {
+            *o = (p - q) / (2.0 * delta);
+        }
+        Ok(fine && out.iter().all(|v| v.is_finite()))
+    }
+
+    /// Sets an FMU's states and connected inputs to `v` and reads `unknowns` into `out`;
+    /// `Ok(false)` when the FMU discarded the point.
+    #[allow(clippy::too_many_arguments)]
+    fn values_at(
+        &self,
+        s: &Slave,
+        v: &[f64],
+        n_x: usize,
+        knowns: &[u32],
+        unknowns: &[u32],
+        out: &mut [f64],
+        t: f64,
+    ) -> Result<bool> {
+        let inst = s.instance();
+        let statuses = [
+            inst.set_continuous_states(&v[..n_x])
+                .map_err(|e| import(s, "fmi2SetContinuousStates", t, e))?,
+            inst.set_real(&knowns[n_x..], &v[n_x..])
+                .map_err(|e| import(s, "fmi2SetReal", t, e))?,
+            inst.get_real(unknowns, out)
+                .map_err(|e| import(s, "fmi2GetReal", t, e))?,
+        ];
+        if statuses.contains(&fmi_import::Status::Discard) {
+            return Ok(false);
+        }
+        for status in statuses {
+            s.check(
+                status,
+                || "fmi2SetContinuousStates/SetReal/GetReal (a central difference)".into(),
+                Some(t),
+                false,
+            )?;
+        }
         Ok(true)
     }
 }
@@ -464,21 +568,23 @@ impl Continuous {
         members: &[Member],
         links: &[(usize, u32, usize, u32, usize)],
     ) -> Result<Option<Directional>> {
-        let provides = members.iter().all(|m| {
-            slaves[m.slave]
-                .model_description()
-                .model_exchange
-                .as_ref()
-                .is_some_and(|me| me.provides_directional_derivative)
-        });
-        if !provides {
-            return Ok(None);
-        }
+        let provides = members
+            .iter()
+            .map(|m| {
+                slaves[m.slave]
+                    .model_description()
+                    .model_exchange
+                    .as_ref()
+                    .is_some_and(|me| me.provides_directional_derivative)
+            })
+            .collect();
         let member_of = |slave: usize| members.iter().position(|m| m.slave == slave);
         let mut d = Directional {
             states: Vec::new(),
             derivatives: Vec::new(),
             inputs: vec![Vec::new(); members.len()],
+            provides,
+            typical: vec![Vec::new(); members.len()],
             links: Vec::new(),
             stages: 0,
         };
@@ -495,6 +601,24 @@ impl Continuous {
             d.inputs[dst].push((in_vr, d.links.len()));
             d.links.push((src, out_vr, stage));
             d.stages = d.stages.max(stage + 1);
+        }
+        for (k, m) in members.iter().enumerate() {
+            let md = slaves[m.slave].model_description();
+            let nominal = |vr: u32| {
+                md.model_variables
+                    .iter()
+                    .find(|v| {
+                        v.value_reference == vr && matches!(v.kind, VariableKind::Real { .. })
+                    })
+                    .and_then(|v| match &v.kind {
+                        VariableKind::Real { attributes, .. } => attributes.nominal,
+                        _ => None,
+                    })
+                    .map_or(1.0, f64::abs)
+            };
+            d.typical[k] = vec![1.0; m.states.1];
+            let inputs: Vec<f64> = d.inputs[k].iter().map(|&(vr, _)| nominal(vr)).collect();
+            d.typical[k].extend(inputs);
         }
         Ok(Some(d))
     }
@@ -532,6 +656,14 @@ impl Continuous {
                 self.rtol * if v.is_finite() && v > 0.0 { v } else { 1.0 }
             })
             .collect();
+        if let Some(d) = &mut self.directional {
+            for (k, m) in self.members.iter().enumerate() {
+                for i in 0..m.states.1 {
+                    let v = nominals[m.states.0 + i].abs();
+                    d.typical[k][i] = if v.is_finite() && v > 0.0 { v } else { 1.0 };
+                }
+            }
+        }
         let tol = TolerancesOf::new(self.rtol, DVector::from_vec(atol));
         self.solver = Some(DynRosenbrock::with_solver(tol, Settings::default()));
         Ok(())
