@@ -349,6 +349,21 @@ pub fn report(archive: &Path, s: &StateSpace) -> String {
             m.re, m.im, m.frequency_hz, m.damping
         ));
     }
+    if s.inputs.is_empty() && s.outputs.is_empty() {
+        let unstable = s.eigenvalues.iter().filter(|m| m.re >= 0.0).count();
+        out.push_str(&if unstable == 0 {
+            "the closed loop is stable here: every eigenvalue has a negative real part\n".to_owned()
+        } else {
+            format!("the closed loop is not asymptotically stable here: {unstable} eigenvalues with Re ≥ 0\n")
+        });
+        if let Some((omega, zeta)) = s.least_damped_pair() {
+            out.push_str(&format!(
+                "least damped oscillatory mode of the closed loop: ω = {omega:.4} rad/s ({:.3} Hz), ζ = {zeta:.5}\n",
+                omega / (2.0 * std::f64::consts::PI)
+            ));
+        }
+        return out;
+    }
     match s.least_damped_pair() {
         Some((omega, zeta)) => out.push_str(&format!(
             "least damped oscillatory mode (the oil column of a hydraulic plant): ω_h = {omega:.4} \

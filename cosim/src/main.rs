@@ -20,6 +20,7 @@ USAGE:
     cosim batch SCENARIO --cases CASES.toml --out PREFIX
     cosim export-ssp SCENARIO.toml --out FILE.ssp [--fmu-dir DIR]
     cosim linearize FMU [--at T] [--step S] [--set NAME=VALUE]... [--json FILE]
+    cosim linearize SCENARIO [--at T] [--differences] [--json FILE]
     cosim --help
 
 SCENARIO is a TOML scenario file (format: scenarios/README.md) or an SSP 1.0
@@ -72,6 +73,12 @@ COMMANDS:
             outputs (names), time, x, u, A, B, C, D (row-major lists of rows) and
             eigenvalues (re, im, frequency_hz, damping). --set NAME=VALUE: a number, true
             or false, or an enumeration item.
+            With a SCENARIO (every FMU interface = \"me\"): the closed loop's A at the
+            communication point nearest --at T of its run (states instance.state, no
+            inputs or outputs), by the chain rule over each FMU's directional
+            derivatives (central differences for an FMU without them); --differences
+            forms it by central differences of the coupled derivatives instead. Prints
+            its eigenvalues and whether the loop is stable there.
 
 OPTIONS:
     --out FILE.csv       Where to write the result (check: optional copy of the result)
@@ -114,6 +121,8 @@ struct Args {
     tolerances: Tolerances,
     /// linearize: the operating point's time, the JSON file, the parameters.
     at: f64,
+    /// `--differences` of linearize: central differences instead of the chain rule.
+    differences: bool,
     json: Option<PathBuf>,
     set: Vec<(String, cosim::Value)>,
 }
@@ -180,6 +189,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         names: NameStyle::PlainWhenUnambiguous,
         tolerances: Tolerances::default(),
         at: 0.0,
+        differences: false,
         json: None,
         set: Vec::new(),
     };
@@ -214,6 +224,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
             "--json" if args.command == "linearize" => {
                 args.json = Some(PathBuf::from(value("--json")?))
             }
+            "--differences" if args.command == "linearize" => args.differences = true,
             "--at" if args.command == "linearize" => {
                 args.at = parse_number("--at", &value("--at")?)?
             }
@@ -461,9 +472,36 @@ fn run(args: &Args) -> Result<bool, String> {
 
 /// `cosim linearize`: the report on stdout, the JSON to `--json`.
 fn linearize(args: &Args) -> Result<(), String> {
-    let step = args.step.unwrap_or(1e-3);
-    let s = cosim::linearize::linearize_fmu(&args.scenario, &args.set, args.at, step)
+    let is_fmu = args
+        .scenario
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("fmu"));
+    let s = if is_fmu {
+        let step = args.step.unwrap_or(1e-3);
+        cosim::linearize::linearize_fmu(&args.scenario, &args.set, args.at, step)
+    } else {
+        let scenario = if cosim::ssp::is_ssp(&args.scenario) {
+            cosim::ssp::load(&args.scenario, &cosim::ssp::Options { step: args.step })
+        } else {
+            Scenario::load(&args.scenario)
+        }
         .map_err(|e| e.to_string())?;
+        let options = RunOptions {
+            progress: Progress::Never,
+            linearize_at: Some(args.at),
+            linearize_by_differences: args.differences,
+            ..RunOptions::default()
+        };
+        scenario
+            .run(&options)
+            .map(|r| r.linearization)
+            .and_then(|l| {
+                l.ok_or_else(|| cosim::Error::Experiment {
+                    message: "the run ended before the linearisation".into(),
+                })
+            })
+    }
+    .map_err(|e| e.to_string())?;
     print!("{}", cosim::linearize::report(&args.scenario, &s));
     if let Some(path) = &args.json {
         std::fs::write(path, s.to_json())

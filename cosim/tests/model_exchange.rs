@@ -265,3 +265,74 @@ fn fig8_as_one_model_exchange_system_has_no_communication_delay() {
     let me = fine.stats.model_exchange.unwrap();
     assert_eq!(me.time_events, 2, "{me:?}");
 }
+
+fn linearise(path: &Path, at: f64, by_differences: bool) -> cosim::linearize::StateSpace {
+    let options = RunOptions {
+        progress: Progress::Never,
+        linearize_at: Some(at),
+        linearize_by_differences: by_differences,
+        ..RunOptions::default()
+    };
+    Scenario::load(path)
+        .unwrap()
+        .run(&options)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .linearization
+        .unwrap()
+}
+
+#[test]
+fn the_closed_loop_linearisation_agrees_with_differences_and_is_stable() {
+    require_fmus();
+    let path = scenario_path("fig8_me.toml");
+    // Before the move (at rest) and during it.
+    for at in [0.05, 0.3] {
+        let chain = linearise(&path, at, false);
+        let differences = linearise(&path, at, true);
+        assert_eq!(chain.time, at);
+        assert_eq!(chain.states.len(), 9);
+        assert_eq!(chain.states[0], "plant.p_1");
+        assert_eq!(chain.states[8], "controller.z");
+        let scale = chain
+            .a
+            .iter()
+            .zip(&differences.a)
+            .flat_map(|(p, q)| p.iter().zip(q))
+            .map(|(p, _)| p.abs())
+            .fold(0.0, f64::max);
+        // Entry by entry, relative to the row's largest entry (rows differ by 1e10 in scale).
+        for (i, (p, q)) in chain.a.iter().zip(&differences.a).enumerate() {
+            let row = p
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()))
+                .max(1e-12 * scale);
+            for (j, (a, b)) in p.iter().zip(q).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-4 * row,
+                    "t = {at}: A[{i}][{j}] = {a:e} by the chain rule, {b:e} by differences"
+                );
+            }
+        }
+        // The paper's design closes a stable loop around the compliant oil column.
+        assert!(
+            chain.eigenvalues.iter().all(|m| m.re < 0.0),
+            "t = {at}: {:?}",
+            chain.eigenvalues
+        );
+        let trace: f64 = (0..9).map(|i| chain.a[i][i]).sum();
+        let sum: f64 = chain.eigenvalues.iter().map(|m| m.re).sum();
+        assert!((trace - sum).abs() < 1e-9 * trace.abs(), "{trace} vs {sum}");
+    }
+    // A co-simulation FMU has no states the master could perturb: refused.
+    let options = RunOptions {
+        progress: Progress::Never,
+        linearize_at: Some(0.05),
+        ..RunOptions::default()
+    };
+    let e = Scenario::load(&scenario_path("fig8.toml"))
+        .unwrap()
+        .run(&options)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("every FMU as Model Exchange"), "{e}");
+}

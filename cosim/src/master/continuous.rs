@@ -108,6 +108,8 @@ pub(super) struct Continuous {
     plan: Plan,
     directional: Option<Directional>,
     rtol: f64,
+    /// The states' nominals (from initialization).
+    nominals: Vec<f64>,
     solver: Option<DynRosenbrock>,
     x: DVector<f64>,
     z: Vec<f64>,
@@ -554,6 +556,7 @@ impl Continuous {
             plan,
             directional,
             rtol,
+            nominals: vec![1.0; n],
             solver: None,
             x: DVector::zeros(n),
             z: vec![0.0; n_z],
@@ -664,6 +667,16 @@ impl Continuous {
                 }
             }
         }
+        self.nominals = nominals
+            .iter()
+            .map(|v| {
+                if v.is_finite() && *v != 0.0 {
+                    v.abs()
+                } else {
+                    1.0
+                }
+            })
+            .collect();
         let tol = TolerancesOf::new(self.rtol, DVector::from_vec(atol));
         self.solver = Some(DynRosenbrock::with_solver(tol, Settings::default()));
         Ok(())
@@ -841,6 +854,78 @@ impl Continuous {
             }
         }
         Ok(())
+    }
+
+    /// The coupled system's state-space model at the current point `t`: `A = ∂f/∂x` by the
+    /// chain rule of the Jacobian (or, `differences`, by central differences of `f` along
+    /// each state, `δ_j = ε^(1/3)·max(|x_j|, nominal_j)`), states named `instance.state`.
+    pub(super) fn linearize(
+        &mut self,
+        slaves: &[Slave],
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+        differences: bool,
+    ) -> Result<crate::linearize::StateSpace> {
+        let n = self.x.len();
+        let x = self.x.clone();
+        let mut a = DMatrix::zeros(n, n);
+        let mut rhs = self.rhs(slaves, buffers, stats);
+        if differences {
+            let mut xp = x.clone();
+            for j in 0..n {
+                let delta = f64::EPSILON.cbrt() * x[j].abs().max(self.nominals[j]);
+                xp[j] = x[j] + delta;
+                let fp = rhs.rhs(t, &xp);
+                xp[j] = x[j] - delta;
+                let fm = rhs.rhs(t, &xp);
+                xp[j] = x[j];
+                a.set_column(j, &((fp - fm) / (2.0 * delta)));
+            }
+        } else {
+            let fine = rhs.set_point(t, &x)?
+                && match self.directional.as_ref() {
+                    Some(d) => rhs.directional_jacobian(d, t, &mut a)?,
+                    None => false,
+                };
+            if !fine {
+                return Err(Error::Coupling {
+                    message: format!("an FMU discarded a directional derivative at t = {t} s"),
+                });
+            }
+        }
+        if let Some(e) = rhs.failure.take() {
+            return Err(e);
+        }
+        if !rhs.set_point(t, &x)? || a.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Coupling {
+                message: format!("the Jacobian at t = {t} s is not finite"),
+            });
+        }
+        let mut states = Vec::with_capacity(n);
+        for m in &self.members {
+            let s = &slaves[m.slave];
+            let io = crate::linearize::interface(s.model_description(), s.label())?;
+            states.extend(
+                io.states
+                    .iter()
+                    .map(|(_, name)| format!("{}.{name}", s.name())),
+            );
+        }
+        let rows: Vec<Vec<f64>> = (0..n).map(|i| a.row(i).iter().copied().collect()).collect();
+        Ok(crate::linearize::StateSpace {
+            states,
+            inputs: Vec::new(),
+            outputs: Vec::new(),
+            time: t,
+            x: x.iter().copied().collect(),
+            u: Vec::new(),
+            eigenvalues: crate::linearize::eigenvalues(&rows),
+            b: vec![Vec::new(); n],
+            c: Vec::new(),
+            d: Vec::new(),
+            a: rows,
+        })
     }
 
     /// The ODE over `slaves` with the exchange buffers, watching nothing.

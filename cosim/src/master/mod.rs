@@ -234,6 +234,12 @@ pub struct RunOptions {
     /// The relative tolerance of the Model Exchange integration (default
     /// [`DEFAULT_TOLERANCE`]); co-simulation FMUs keep their own.
     pub tolerance: Option<f64>,
+    /// Stop at the communication point nearest this time and linearise the system there
+    /// ([`RunResult::linearization`]; every FMU must be Model Exchange).
+    pub linearize_at: Option<f64>,
+    /// Linearise by central differences of the coupled derivatives instead of the chain
+    /// rule over directional derivatives (a check of the latter).
+    pub linearize_by_differences: bool,
 }
 
 /// A message an FMU logged during a run.
@@ -291,6 +297,9 @@ pub struct RunResult {
     pub recording: Recording,
     pub log: Vec<LogEntry>,
     pub stats: RunStats,
+    /// The closed loop's state-space model at [`RunOptions::linearize_at`] (states
+    /// `instance.state`; no inputs or outputs: the system is closed).
+    pub linearization: Option<crate::linearize::StateSpace>,
 }
 
 /// The recorded variables: a [`Table`] (`time`, then one column per variable, headers per
@@ -826,6 +835,24 @@ impl CoSimulation {
         };
 
         let began = clock.last;
+        let mut linearization = None;
+        let linearize_n = match options.linearize_at {
+            None => None,
+            Some(at) => {
+                if stepped.iter().any(|cs| *cs) || continuous.is_none() {
+                    return Err(Error::Experiment {
+                        message: "linearising a scenario needs every FMU as Model Exchange (interface = \"me\"): a co-simulation FMU has no state the master can perturb".into(),
+                    });
+                }
+                let n = ((at - start) / step).round();
+                if !(n >= 0.0 && n <= n_steps as f64) {
+                    return Err(Error::Experiment {
+                        message: format!("--at {at} s is outside the run ({start} s to {stop} s)"),
+                    });
+                }
+                Some(n as u64)
+            }
+        };
         for n in 0..=n_steps {
             let t = experiment.time(n);
             self.exchange
@@ -833,6 +860,19 @@ impl CoSimulation {
             self.sample(t, &mut probe_buffers, &mut columns, &mut stats, calls)?;
             clock.lap(&mut stats.exchange);
             time.push(t);
+            if Some(n) == linearize_n {
+                if let Some(c) = &mut continuous {
+                    linearization = Some(c.linearize(
+                        &self.slaves,
+                        t,
+                        &mut inner_buffers,
+                        &mut stats,
+                        options.linearize_by_differences,
+                    )?);
+                }
+                self.drain_logs(t, &mut log);
+                break;
+            }
             if n == n_steps {
                 self.drain_logs(t, &mut log);
                 break;
@@ -891,6 +931,7 @@ impl CoSimulation {
             },
             log,
             stats,
+            linearization,
         })
     }
 
