@@ -18,8 +18,9 @@
 //! FMU's part comes from `fmi2GetDirectionalDerivative` where it provides it, else from a
 //! central difference along the seed of that FMU alone (its states and connected inputs
 //! moved by `δ·seed` and back, `δ = ε^(1/3)·min_k max(|v_k|, typical_k)/|seed_k|` with the
-//! states' nominals and the inputs' `nominal` or 1 as typical sizes). Where an FMU discards
-//! a call, the whole Jacobian falls back to forward differences of `f` (the ode crate's).
+//! states' nominals and the inputs' `nominal` or 1 as typical sizes). When no FMU provides
+//! directional derivatives, or where an FMU discards a call, the whole Jacobian is formed
+//! by forward differences of `f` (the ode crate's).
 //!
 //! Tolerances: `rtol` ([`RunOptions::tolerance`](super::RunOptions), default 1e-6) and per
 //! state `atol = rtol · nominal` from `fmi2GetNominalsOfContinuousStates`, as CVODE-based
@@ -580,7 +581,11 @@ impl Continuous {
                     .as_ref()
                     .is_some_and(|me| me.provides_directional_derivative)
             })
-            .collect();
+            .collect::<Vec<bool>>();
+        if !provides.contains(&true) {
+            // Differences through every FMU: those of the whole ODE are as good and cheaper.
+            return Ok(None);
+        }
         let member_of = |slave: usize| members.iter().position(|m| m.slave == slave);
         let mut d = Directional {
             states: Vec::new(),
@@ -870,6 +875,8 @@ impl Continuous {
         let n = self.x.len();
         let x = self.x.clone();
         let mut a = DMatrix::zeros(n, n);
+        // Without any directional derivatives the chain rule would be differences anyway.
+        let differences = differences || self.directional.is_none();
         let mut rhs = self.rhs(slaves, buffers, stats);
         if differences {
             let mut xp = x.clone();
