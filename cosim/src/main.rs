@@ -334,6 +334,12 @@ fn summarize(result: &RunResult) {
             "cosim: Model Exchange: {} steps ({} rejected), {} derivative evaluations, {} Jacobians; events: {} state, {} time, {} step",
             i.steps, i.rejected, i.rhs_evals, i.jacobians, me.state_events, me.time_events, me.step_events
         );
+        if let Some(t) = me.terminated {
+            let _ = writeln!(
+                err,
+                "cosim: an FMU ended the simulation at t = {t} s (terminateSimulation)"
+            );
+        }
     }
 }
 

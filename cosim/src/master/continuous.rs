@@ -73,7 +73,7 @@ struct Member {
 }
 
 /// Work counters of the ME integration.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContinuousStats {
     /// The integrator's counters (steps, rejections, evaluations, Jacobians, LUs).
     pub integrator: ode::Stats,
@@ -82,6 +82,9 @@ pub struct ContinuousStats {
     pub state_events: u64,
     pub time_events: u64,
     pub step_events: u64,
+    /// When an FMU asked to end the simulation (`terminateSimulation`): the time. The run
+    /// ends there, its last row at that time.
+    pub terminated: Option<f64>,
 }
 
 /// The directional-derivative plan of the Jacobian.
@@ -144,6 +147,8 @@ struct Watch {
     crossed: bool,
     /// An FMU asked for event mode at `last`.
     step_event: bool,
+    /// An FMU asked to end the simulation at `last`.
+    terminate: bool,
 }
 
 impl Rhs<'_> {
@@ -155,7 +160,7 @@ impl Rhs<'_> {
                 message: format!("a Model Exchange FMU discarded the accepted state at t = {t} s"),
             });
         }
-        let mut step_event = false;
+        let (mut step_event, mut terminate) = (false, false);
         for m in self.members {
             let s = &self.slaves[m.slave];
             let end = s
@@ -168,19 +173,13 @@ impl Rhs<'_> {
                 Some(t),
                 false,
             )?;
-            if end.terminate_simulation {
-                return Err(s.failure(
-                    "fmi2CompletedIntegratorStep (terminateSimulation = true)".into(),
-                    end.status,
-                    Some(t),
-                    false,
-                ));
-            }
+            terminate |= end.terminate_simulation;
             step_event |= end.enter_event_mode;
         }
         Ok(Point {
             z: self.indicators(t, n_z)?,
             step_event,
+            terminate,
         })
     }
 
@@ -276,7 +275,10 @@ impl SystemOf<Dyn> for Rhs<'_> {
             }
         };
         watch.prev = std::mem::replace(&mut watch.last, (t, x.clone()));
-        let stop = if crossed(&watch.z, &point.z) {
+        let stop = if point.terminate {
+            watch.terminate = true;
+            true
+        } else if crossed(&watch.z, &point.z) {
             watch.crossed = true;
             true
         } else {
@@ -708,17 +710,16 @@ impl Continuous {
                     .map_err(|e| import(s, "fmi2NewDiscreteStates", t, e))?;
                 s.check(status, || "fmi2NewDiscreteStates".into(), Some(t), false)?;
                 if info.terminate_simulation {
-                    return Err(s.failure(
-                        "fmi2NewDiscreteStates (terminateSimulation = true)".into(),
-                        status,
-                        Some(t),
-                        false,
-                    ));
+                    self.stats.terminated = Some(t);
                 }
                 again |= info.new_discrete_states_needed;
                 m.next_event = info.next_event_time;
             }
             self.plan.run(slaves, t, buffers, stats, false)?;
+            if self.stats.terminated.is_some() {
+                // The FMU ends the simulation: no continuous-time mode any more.
+                return Ok(());
+            }
             if !again {
                 break;
             }
@@ -769,7 +770,8 @@ impl Continuous {
     }
 
     /// Integrates from `t0` to `t1` (a communication step), handling every event on the
-    /// way; the FMUs hold the state at `t1` on return.
+    /// way; the FMUs hold the state at `t1` on return, or, when an FMU asked to end the
+    /// simulation, at that time (returned).
     pub(super) fn advance(
         &mut self,
         slaves: &[Slave],
@@ -777,7 +779,10 @@ impl Continuous {
         t1: f64,
         buffers: &mut Buffers,
         stats: &mut RunStats,
-    ) -> Result<()> {
+    ) -> Result<Option<f64>> {
+        if self.stats.terminated.is_some() {
+            return Ok(self.stats.terminated);
+        }
         let Some(mut solver) = self.solver.take() else {
             return Err(Error::Coupling {
                 message: "the Model Exchange FMUs were not initialized".into(),
@@ -786,7 +791,7 @@ impl Continuous {
         let result = self.advance_with(&mut solver, slaves, t0, t1, buffers, stats);
         self.stats.integrator = solver.stats();
         self.solver = Some(solver);
-        result
+        result.map(|()| self.stats.terminated)
     }
 
     fn advance_with(
@@ -810,6 +815,7 @@ impl Continuous {
                 prev: (t, self.x.clone()),
                 crossed: false,
                 step_event: false,
+                terminate: false,
             });
             let mut x = self.x.clone();
             if x.is_empty() {
@@ -834,6 +840,11 @@ impl Continuous {
             let Some(watch) = watch else {
                 break;
             };
+            if watch.terminate {
+                self.x = watch.last.1;
+                self.stats.terminated = Some(t);
+                return Ok(());
+            }
             let event = if watch.crossed {
                 let (te, xe) = self.locate(solver, slaves, &watch, t, buffers, stats)?;
                 t = te;
@@ -856,6 +867,9 @@ impl Continuous {
                 *count += 1;
                 self.handle_event(slaves, t, buffers, stats)?;
                 solver.reset();
+                if self.stats.terminated.is_some() {
+                    return Ok(());
+                }
             }
         }
         Ok(())
@@ -1026,4 +1040,5 @@ impl Continuous {
 struct Point {
     z: Vec<f64>,
     step_event: bool,
+    terminate: bool,
 }

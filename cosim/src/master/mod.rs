@@ -900,9 +900,21 @@ impl CoSimulation {
                 let advanced = c.advance(&self.slaves, t, t_next, &mut inner_buffers, &mut stats);
                 clock.lap(&mut stats.integration);
                 stats.model_exchange = Some(c.stats);
-                if let Err(e) = advanced {
-                    self.drain_logs(t, &mut log);
-                    return Err(e);
+                match advanced {
+                    Err(e) => {
+                        self.drain_logs(t, &mut log);
+                        return Err(e);
+                    }
+                    Ok(Some(te)) => {
+                        // An FMU ended the simulation: a last row at that time.
+                        self.exchange
+                            .run(&self.slaves, te, &mut buffers, &mut stats, calls)?;
+                        self.sample(te, &mut probe_buffers, &mut columns, &mut stats, calls)?;
+                        time.push(te);
+                        self.drain_logs(te, &mut log);
+                        break;
+                    }
+                    Ok(None) => {}
                 }
             }
             stats.steps += 1;
