@@ -177,6 +177,26 @@ fn stair_counts_at_exact_time_events() {
 }
 
 #[test]
+fn an_fmu_that_ends_the_simulation_ends_the_run_there() {
+    let dir = Scratch::new("me-terminate");
+    reference_fmu_archive(dir.path(), "Stair");
+    let text = single("Stair", "me", 0.3, 6.0, &["counter"]).replace(
+        "interface = \"me\"",
+        "interface = \"me\"\nparameters = { last = 4 }",
+    );
+    let r = run(&text, dir.path(), None);
+    // The counter reaches 4 at the time event t = 3 s: the run's last row is that event's.
+    let t = r.recording.time();
+    assert_eq!(*t.last().unwrap(), 3.0, "{t:?}");
+    assert_eq!(*column(&r, "m.counter").last().unwrap(), 4.0);
+    assert_eq!(r.stats.model_exchange.unwrap().terminated, Some(3.0));
+    // With a step that does not land on it: the last row is at the event's time.
+    let r = run(&text.replace("step = 0.3", "step = 0.4"), dir.path(), None);
+    assert_eq!(*r.recording.time().last().unwrap(), 3.0);
+    assert_eq!(r.recording.time().len(), 9, "0, 0.4, ..., 2.8 and 3");
+}
+
+#[test]
 fn an_fmu_without_model_exchange_is_refused_by_name() {
     let dir = Scratch::new("me-refused");
     reference_fmu_archive(dir.path(), "Feedthrough");

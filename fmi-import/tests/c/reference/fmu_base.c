@@ -510,11 +510,11 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     GUARD(c, "fmi2NewDiscreteStates", EVENT_MODE);
     if (info == NULL) return fail(inst);
-    int changed = 0;
+    int changed = 0, terminate = 0;
     double next = INFINITY;
-    model_event(inst->model, inst->time, &changed, &next);
+    model_event(inst->model, inst->time, &changed, &next, &terminate);
     info->newDiscreteStatesNeeded = fmi2False;
-    info->terminateSimulation = fmi2False;
+    info->terminateSimulation = terminate ? fmi2True : fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
     info->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
     info->nextEventTimeDefined = isfinite(next) ? fmi2True : fmi2False;

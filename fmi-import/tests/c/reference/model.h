@@ -56,8 +56,8 @@ void model_set_states(void *m, const double x[]);
 void model_derivatives(const void *m, double t, double dx[]);
 void model_indicators(const void *m, double t, double z[]);
 /* The discrete update of an event at t: *changed = 1 when the states jumped; *next = the
- * next time event (INFINITY: none). */
-void model_event(void *m, double t, int *changed, double *next);
+ * next time event (INFINITY: none); *terminate = 1 to end the simulation. */
+void model_event(void *m, double t, int *changed, double *next, int *terminate);
 #endif
 
 #endif

@@ -160,10 +160,11 @@ void model_indicators(const void *m, double t, double z[]) {
     z[0] = d->resting ? 1.0 : d->h;
 }
 
-void model_event(void *m, double t, int *changed, double *next) {
+void model_event(void *m, double t, int *changed, double *next, int *terminate) {
     Data *d = m;
     (void)t;
     (void)next;
+    (void)terminate;
     if (!d->resting && d->h <= 0.0 && d->v < 0.0) {
         /* Just above the ground, so that the indicator does not start the next flight at
          * its zero (which would be a second crossing as it leaves it). */

@@ -94,6 +94,6 @@ void model_derivatives(const void *m, double t, double dx[]) {
     dx[0] = -d->k * d->x;
 }
 void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-void model_event(void *m, double t, int *changed, double *next) {
-    (void)m, (void)t, (void)changed, (void)next;
+void model_event(void *m, double t, int *changed, double *next, int *terminate) {
+    (void)m, (void)t, (void)changed, (void)next, (void)terminate;
 }

@@ -3,7 +3,10 @@
  * goes up by one every second, at time events (Model Exchange: nextEventTime = the next
  * whole second; co-simulation: counted in fmi2DoStep).
  *
- * Real value reference 0 time; Integer value reference 1 counter.
+ * With the parameter last > 0 the model ends the simulation (terminateSimulation) at the
+ * event where the counter reaches it.
+ *
+ * Real value reference 0 time; Integer value references 1 counter, 2 last.
  */
 #include <math.h>
 #include <stddef.h>
@@ -13,7 +16,7 @@
 const char MODEL_GUID[] = "{BD403596-3166-4232-ABC2-132BDF73E644}";
 
 typedef struct {
-    int counter;
+    int counter, last;
     double next;
 } Data;
 
@@ -22,6 +25,7 @@ const size_t MODEL_DATA_SIZE = sizeof(Data);
 void model_reset(void *m) {
     Data *d = m;
     d->counter = 1;
+    d->last = 0;
     d->next = 1.0;
 }
 
@@ -37,13 +41,18 @@ ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value)
 }
 ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
     const Data *d = m;
-    if (vr != 1) return MODEL_UNKNOWN_VR;
-    *value = d->counter;
+    if (vr == 1) *value = d->counter;
+    else if (vr == 2) *value = d->last;
+    else return MODEL_UNKNOWN_VR;
     return MODEL_OK;
 }
 ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)value;
-    return vr == 1 ? MODEL_NOT_SETTABLE : MODEL_UNKNOWN_VR;
+    Data *d = m;
+    if (vr == 2 && phase == MODEL_SETUP) {
+        d->last = value;
+        return MODEL_OK;
+    }
+    return vr == 1 || vr == 2 ? MODEL_NOT_SETTABLE : MODEL_UNKNOWN_VR;
 }
 ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
     (void)m, (void)vr, (void)value;
@@ -79,7 +88,7 @@ void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
 void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
 void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
 void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-void model_event(void *m, double t, int *changed, double *next) {
+void model_event(void *m, double t, int *changed, double *next, int *terminate) {
     Data *d = m;
     (void)changed;
     if (t >= d->next) {
@@ -87,4 +96,5 @@ void model_event(void *m, double t, int *changed, double *next) {
         d->next += 1.0;
     }
     *next = d->next;
+    *terminate = d->last > 0 && d->counter >= d->last;
 }

@@ -16,6 +16,9 @@
     <ScalarVariable name="counter" valueReference="1" causality="output" variability="discrete" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="last" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="end the simulation when the counter reaches it (0: never)">
+      <Integer start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

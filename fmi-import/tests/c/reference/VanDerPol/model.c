@@ -124,6 +124,6 @@ void model_derivatives(const void *m, double t, double dx[]) {
     rhs(d->mu, x, dx);
 }
 void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-void model_event(void *m, double t, int *changed, double *next) {
-    (void)m, (void)t, (void)changed, (void)next;
+void model_event(void *m, double t, int *changed, double *next, int *terminate) {
+    (void)m, (void)t, (void)changed, (void)next, (void)terminate;
 }
