@@ -148,8 +148,17 @@ def _heatmap(study, table, p, fig, ax):
 
 def _kv_bound(study, ax, xq, yq, ys):
     """omega = ζ_h·ω_h/ζ over the y quantity (plant parameters of the scenario, the y
-    quantity's plant targets set), i.e. K_v = 2·ζ·omega = 2·ζ_h·ω_h."""
+    quantity's plant targets set), i.e. K_v = 2·ζ·omega = 2·ζ_h·ω_h: from the plant FMU's
+    own linearisation at each value (``cosim linearize``), beside the same bound from the
+    reference model (dashed); the reference's alone when cosim is not found."""
     from .hydraulics import omega_bound
+    from .runner import RunError, find_cosim
+
+    try:
+        cosim = find_cosim(None)
+    except RunError:
+        cosim = None
+    fmu = study.fmus.get("plant")
 
     plant = dict(
         next(f for f in study.scenario["fmu"] if f["name"] == "plant").get("parameters", {})
@@ -159,7 +168,7 @@ def _kv_bound(study, ax, xq, yq, ys):
     )
     yquant = next(q for q in study.quantities if q.name == yq)
     zeta = float(ctrl.get("zeta", 1.0))
-    bounds = []
+    bounds, from_fmu = [], []
     for y in ys:
         params = dict(plant)
         for (inst, par), base in zip(yquant.targets, yquant.bases):
@@ -171,4 +180,11 @@ def _kv_bound(study, ax, xq, yq, ys):
             if isinstance(v, (int, float)) and not isinstance(v, bool)
         }
         bounds.append(omega_bound(params, zeta))
-    ax.plot(bounds, ys, "r-", lw=2, label=f"K_v = 2ζ_hω_h (ω = ζ_hω_h/ζ, ζ = {zeta:g})")
+        if cosim is not None and fmu is not None:
+            from_fmu.append(omega_bound(params, zeta, fmu, cosim))
+    label = f"K_v = 2ζ_hω_h (ω = ζ_hω_h/ζ, ζ = {zeta:g})"
+    if from_fmu:
+        ax.plot(from_fmu, ys, "r-", lw=2, label=label + ", the FMU's linearisation")
+        ax.plot(bounds, ys, "k--", lw=1, label="the same from the reference model")
+    else:
+        ax.plot(bounds, ys, "r-", lw=2, label=label + ", the reference model")

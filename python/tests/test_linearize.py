@@ -12,7 +12,7 @@ import pytest
 
 from conftest import PLANT_FMU, REPO_ROOT, require_fmu
 from servo_reference import equilibrium, params_with
-from study.hydraulics import oil_column
+from study.hydraulics import oil_column, oil_column_fmu, omega_bound
 
 COSIM = REPO_ROOT / "target" / "release" / "cosim"
 
@@ -79,3 +79,22 @@ def test_a_and_its_modes_equal_the_reference_models(linearised):
     assert f"ω_h = {omega_h:.4f} rad/s" in report
     assert f"2·ζ_h·ω_h = {2 * zeta_h * omega_h:.4f} 1/s" in report
     assert np.isfinite(a).all()
+
+
+def test_the_study_bound_from_the_fmu_equals_the_reference_models_off_the_defaults():
+    fmu = require_fmu(PLANT_FMU)
+    # A stiffer and a softer hose than the default (the stability map's y axis), and a
+    # heavier load: the FMU's own linearisation at each operating point against the
+    # reference model's.
+    for params in (
+        {"C_11": 2e-12, "C_12": 2e-12},
+        {"C_11": 5e-11, "C_12": 5e-11},
+        {"m_load": 90.0},
+    ):
+        got = oil_column_fmu(params, fmu, COSIM)
+        want = oil_column(params)
+        assert got["omega_h"] == pytest.approx(want["omega_h"], rel=1e-5), params
+        assert got["zeta_h"] == pytest.approx(want["zeta_h"], rel=1e-4), params
+        assert omega_bound(params, 1.0, fmu, COSIM) == pytest.approx(
+            omega_bound(params, 1.0), rel=1e-4
+        )
