@@ -16,7 +16,9 @@ fn help_and_usage_errors() {
     assert!(out.status.success());
     let help = text(&out.stdout);
     assert!(
-        help.contains("cosim run SCENARIO [--out FILE.csv] [--step S] [--progress]"),
+        help.contains(
+            "cosim run SCENARIO [--out FILE.csv] [--step S] [--tolerance R] [--progress]"
+        ),
         "{help}"
     );
     assert!(
@@ -33,6 +35,9 @@ fn help_and_usage_errors() {
         &["run"],
         &["check", "scenarios/fig8.toml"],
         &["run", "x.toml", "--rtol", "1"],
+        &["run", "x.toml", "--tolerance", "2"],
+        &["run", "x.toml", "--tolerance", "nan"],
+        &["export-ssp", "x.toml", "--tolerance", "1e-6"],
         &["validate"],
         &["validate", "--strict", "dist/HydraulicServo.fmu"],
     ] {
