@@ -199,19 +199,13 @@ fn an_fmu_that_ends_the_simulation_ends_the_run_there() {
 #[test]
 fn an_fmu_without_model_exchange_is_refused_by_name() {
     let dir = Scratch::new("me-refused");
-    reference_fmu_archive(dir.path(), "Feedthrough");
+    let gain = common::block_fmu::gain_fmu(dir.path());
     let path = dir.path().join("scenario.toml");
-    std::fs::write(
-        &path,
-        single(
-            "Feedthrough",
-            "me",
-            0.1,
-            1.0,
-            &["Float64_continuous_output"],
-        ),
-    )
-    .unwrap();
+    let text = single("Gain", "me", 0.1, 1.0, &["y"]).replace(
+        "path = \"Gain.fmu\"",
+        &format!("path = {:?}", gain.display().to_string()),
+    );
+    std::fs::write(&path, text).unwrap();
     let e = Scenario::load(&path)
         .unwrap()
         .run(&RunOptions::default())
@@ -355,4 +349,58 @@ fn the_closed_loop_linearisation_agrees_with_differences_and_is_stable() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("every FMU as Model Exchange"), "{e}");
+}
+
+#[test]
+fn discrete_inputs_of_model_exchange_fmus_are_set_in_event_mode() {
+    let dir = Scratch::new("me-discrete");
+    reference_fmu_archive(dir.path(), "Stair");
+    reference_fmu_archive(dir.path(), "Feedthrough");
+    reference_fmu_archive(dir.path(), "BouncingBall");
+    // A co-simulation counter into an ME FMU's Integer input (event mode only, FMI 2.0
+    // §3.2.3: the C FMU refuses fmi2SetInteger in continuous-time mode), and an ME ball's
+    // height into its continuous Real input (inside every evaluation).
+    let text = r#"format = 2
+connections = [
+    { from = "stair.counter", to = "through.Int32_input" },
+    { from = "ball.h", to = "through.Float64_continuous_input" },
+]
+[experiment]
+step = 0.25
+stop = 3
+[[fmu]]
+name = "stair"
+path = "Stair.fmu"
+[[fmu]]
+name = "through"
+path = "Feedthrough.fmu"
+interface = "me"
+[[fmu]]
+name = "ball"
+path = "BouncingBall.fmu"
+interface = "me"
+[record]
+outputs = ["stair.counter", "through.Int32_output", "through.counter", "through.Float64_continuous_output", "ball.h"]
+"#;
+    let r = run(text, dir.path(), Some(1e-9));
+    let t = r.recording.time();
+    assert_eq!(
+        column(&r, "stair.counter"),
+        column(&r, "through.Int32_output")
+    );
+    // The ME Feedthrough's own counter: time events at every full second.
+    for (t, c) in t.iter().zip(column(&r, "through.counter")) {
+        assert_eq!(*c, 1.0 + (t + 1e-9).floor(), "t = {t}");
+    }
+    assert_eq!(
+        column(&r, "ball.h"),
+        column(&r, "through.Float64_continuous_output")
+    );
+    let me = r.stats.model_exchange.unwrap();
+    assert_eq!(
+        me.input_events,
+        t.len() as u64,
+        "one per communication point"
+    );
+    assert!(me.state_events >= 4, "{me:?}");
 }

@@ -82,6 +82,8 @@ pub struct ContinuousStats {
     pub state_events: u64,
     pub time_events: u64,
     pub step_events: u64,
+    /// Events at communication points that set discrete inputs.
+    pub input_events: u64,
     /// When an FMU asked to end the simulation (`terminateSimulation`): the time. The run
     /// ends there, its last row at that time.
     pub terminated: Option<f64>,
@@ -1024,6 +1026,36 @@ impl Continuous {
         buffers: &mut Buffers,
         stats: &mut RunStats,
     ) -> Result<()> {
+        self.enter_event_mode(slaves, t)?;
+        self.iterate_events(slaves, t, buffers, stats)
+    }
+
+    /// After [`Continuous::enter_event_mode`] and the exchange at a communication point that
+    /// set discrete inputs: the event iteration, back to continuous time, the integrator's
+    /// history forgotten.
+    pub(super) fn input_event(
+        &mut self,
+        slaves: &[Slave],
+        t: f64,
+        buffers: &mut Buffers,
+        stats: &mut RunStats,
+    ) -> Result<()> {
+        if self.stats.terminated.is_some() {
+            return Ok(());
+        }
+        self.stats.input_events += 1;
+        self.iterate_events(slaves, t, buffers, stats)?;
+        if let Some(s) = &mut self.solver {
+            s.reset();
+        }
+        Ok(())
+    }
+
+    /// `fmi2EnterEventMode` on every member.
+    pub(super) fn enter_event_mode(&mut self, slaves: &[Slave], t: f64) -> Result<()> {
+        if self.stats.terminated.is_some() {
+            return Ok(());
+        }
         for m in &self.members {
             let s = &slaves[m.slave];
             let status = s
@@ -1032,7 +1064,7 @@ impl Continuous {
                 .map_err(|e| import(s, "fmi2EnterEventMode", t, e))?;
             s.check(status, || "fmi2EnterEventMode".into(), Some(t), false)?;
         }
-        self.iterate_events(slaves, t, buffers, stats)
+        Ok(())
     }
 }
 

@@ -808,6 +808,13 @@ impl CoSimulation {
             .map(|l| (l.from.0, l.from.1, l.to.0, l.to.1, l.stage))
             .collect();
         let mut continuous = Continuous::new(&self.slaves, inner, &inner_links, rtol)?;
+        // A connection into an ME FMU's discrete input (Integer, Boolean, String, or a Real
+        // of discrete variability) may be set in event mode only (FMI 2.0 §3.2.3): each
+        // communication point's exchange is then an event of the ME FMUs.
+        let input_events = continuous.is_some()
+            && self.links.iter().any(|l| {
+                self.slaves[l.to.0].instance().is_model_exchange() && !self.continuous_input(l)
+            });
         if let Some(c) = &mut continuous {
             c.initialize(&self.slaves, start, &mut inner_buffers, &mut stats)?;
         }
@@ -855,8 +862,18 @@ impl CoSimulation {
         };
         for n in 0..=n_steps {
             let t = experiment.time(n);
+            if input_events {
+                if let Some(c) = &mut continuous {
+                    c.enter_event_mode(&self.slaves, t)?;
+                }
+            }
             self.exchange
                 .run(&self.slaves, t, &mut buffers, &mut stats, calls)?;
+            if input_events {
+                if let Some(c) = &mut continuous {
+                    c.input_event(&self.slaves, t, &mut inner_buffers, &mut stats)?;
+                }
+            }
             self.sample(t, &mut probe_buffers, &mut columns, &mut stats, calls)?;
             clock.lap(&mut stats.exchange);
             time.push(t);
@@ -921,6 +938,9 @@ impl CoSimulation {
             self.drain_logs(t, &mut log);
             reporter.step(n + 1, t + step, began);
         }
+        if let Some(c) = &continuous {
+            stats.model_exchange = Some(c.stats);
+        }
         stats.simulation = began.elapsed();
         for s in &self.slaves {
             let status = s.instance().terminate();
@@ -945,6 +965,20 @@ impl CoSimulation {
             stats,
             linearization,
         })
+    }
+
+    /// Whether the destination of `l` is a Real input of continuous variability.
+    fn continuous_input(&self, l: &Link) -> bool {
+        l.access == Access::Real
+            && self.slaves[l.to.0]
+                .model_description()
+                .model_variables
+                .iter()
+                .find(|v| {
+                    v.value_reference == l.to.1
+                        && matches!(v.kind, model_description::VariableKind::Real { .. })
+                })
+                .is_some_and(|v| v.variability == model_description::Variability::Continuous)
     }
 
     fn drain_logs(&self, t: f64, log: &mut Vec<LogEntry>) {

@@ -35,6 +35,8 @@ enum {
      CONTINUOUS_TIME)
 #define MASK_GET ANY_STATE
 #define MASK_SET (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME)
+/* Integer, Boolean and String variables are discrete: not set in continuous-time mode. */
+#define MASK_SET_DISCRETE (INSTANTIATED | INITIALIZATION | STEP_COMPLETE | EVENT_MODE)
 #define MASK_SETUP INSTANTIATED
 #define MASK_ENTER_INIT INSTANTIATED
 #define MASK_EXIT_INIT INITIALIZATION
@@ -277,7 +279,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer v[]) {
-    GUARD(c, "fmi2SetInteger", MASK_SET);
+    GUARD(c, "fmi2SetInteger", MASK_SET_DISCRETE);
     CHECK_ARRAYS(inst, "fmi2SetInteger", vr, nvr, v);
     for (size_t i = 0; i < nvr; i++) {
         ModelStatus s = model_set_integer(inst->model, phase(inst), vr[i], v[i]);
@@ -288,7 +290,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean v[]) {
-    GUARD(c, "fmi2SetBoolean", MASK_SET);
+    GUARD(c, "fmi2SetBoolean", MASK_SET_DISCRETE);
     CHECK_ARRAYS(inst, "fmi2SetBoolean", vr, nvr, v);
     for (size_t i = 0; i < nvr; i++) {
         ModelStatus s = model_set_boolean(inst->model, phase(inst), vr[i], v[i]);
@@ -299,7 +301,7 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String v[]) {
-    GUARD(c, "fmi2SetString", MASK_SET);
+    GUARD(c, "fmi2SetString", MASK_SET_DISCRETE);
     CHECK_ARRAYS(inst, "fmi2SetString", vr, nvr, v);
     for (size_t i = 0; i < nvr; i++) {
         if (v[i] == NULL) {

@@ -1,8 +1,9 @@
 /*
- * Feedthrough, after the Modelica Association's Reference FMUs "Feedthrough" and "Stair",
- * for co-simulation only: every output is its input (direct feedthrough, for Real, Integer,
+ * Feedthrough, after the Modelica Association's Reference FMUs "Feedthrough" and "Stair":
+ * every output is its input (direct feedthrough, for Real, Integer,
  * Boolean, String and Enumeration), parameters of every type, and `counter`, which steps by
- * one at every full second (an event inside fmi2DoStep, as in Stair).
+ * one at every full second (an event inside fmi2DoStep, as in Stair; a time event in Model
+ * Exchange, where the model has no continuous states).
  *
  * Value references (one space per base type; Enumeration shares Integer's):
  *   Real:    0 time, 1 Float64_fixed_parameter, 2 Float64_tunable_parameter,
@@ -163,3 +164,21 @@ const char *model_do_step(void *m, double t, double h) {
     d->counter += (int)(floor(t + h + eps) - floor(t + eps));
     return NULL;
 }
+
+#ifdef MODEL_EXCHANGE
+const size_t MODEL_NX = 0;
+const size_t MODEL_NZ = 0;
+
+void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
+void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
+void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
+void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
+
+/* The counter is 1 + floor(t): its next step is at t = counter. */
+void model_event(void *m, double t, int *changed, double *next, int *terminate) {
+    Data *d = m;
+    (void)changed, (void)terminate;
+    while (t >= d->counter) d->counter++;
+    *next = d->counter;
+}
+#endif

@@ -1,8 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="Feedthrough"
     guid="{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}"
-    description="Direct feedthrough of every type and a stair counter, after the Reference FMUs Feedthrough and Stair (co-simulation only)"
+    description="Direct feedthrough of every type and a stair counter, after the Reference FMUs Feedthrough and Stair"
     variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="Feedthrough"/>
   <CoSimulation modelIdentifier="Feedthrough" canHandleVariableCommunicationStepSize="true"/>
   <TypeDefinitions>
     <SimpleType name="Option">
