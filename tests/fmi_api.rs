@@ -1634,18 +1634,19 @@ fn directional_and_output_derivatives_are_not_provided() {
     for which in Which::ALL {
         let fmu = open(which, "derivatives");
         let cs = fmu.co_simulation().clone();
-        if cs.provides_directional_derivative {
+        if cs.max_output_derivative_order > 0 {
             continue; // plant_directional_and_output_derivatives
         }
-        assert_eq!(cs.max_output_derivative_order, 0);
         let (input, output) = (vr(&fmu, which.input()), vr(&fmu, which.output()));
         let inst = initialized(&fmu, "derivatives");
-        let mut dz = [0.0];
-        let s = inst
-            .get_directional_derivative(&[output], &[input], &[1.0], &mut dz)
-            .unwrap();
-        expect_error(&inst, s, "fmi2GetDirectionalDerivative", &["not provided"]);
-        assert_error_state(&inst, input, output);
+        if !cs.provides_directional_derivative {
+            let mut dz = [0.0];
+            let s = inst
+                .get_directional_derivative(&[output], &[input], &[1.0], &mut dz)
+                .unwrap();
+            expect_error(&inst, s, "fmi2GetDirectionalDerivative", &["not provided"]);
+            assert_error_state(&inst, input, output);
+        }
         reset_and_start(&inst);
         steps(&inst, 0.0, 1e-3, 1);
         let mut dy = [0.0];
@@ -2171,8 +2172,10 @@ fn every_fmi2_function_is_exported_and_answers() {
             Status::Ok,
         );
         let mut dz = [0.0];
-        let linear = fmu.co_simulation().provides_directional_derivative;
-        let provided = if linear { Status::Ok } else { Status::Error };
+        let cs = fmu.co_simulation();
+        let status_of = |yes: bool| if yes { Status::Ok } else { Status::Error };
+        let provided = status_of(cs.provides_directional_derivative);
+        let output_derivatives = status_of(cs.max_output_derivative_order > 0);
         call(
             "fmi2GetDirectionalDerivative",
             inst.get_directional_derivative(&[output], &[input], &[1.0], &mut dz)
@@ -2185,7 +2188,7 @@ fn every_fmi2_function_is_exported_and_answers() {
             "fmi2GetRealOutputDerivatives",
             inst.get_real_output_derivatives(&[output], &[1], &mut dy)
                 .unwrap(),
-            provided,
+            output_derivatives,
         );
         assert_eq!(inst.set_fmu_state(&state).unwrap(), Status::Ok);
         call("fmi2CancelStep", inst.cancel_step(), Status::Error);

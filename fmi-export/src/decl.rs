@@ -312,9 +312,12 @@ pub struct ModelInfo {
     /// Number of event indicators ([`crate::Model::event_indicators`]).
     pub event_indicators: usize,
     /// The model gives its partial derivatives ([`crate::Model::directional_derivative`]):
-    /// `providesDirectionalDerivative` in both interfaces, and in co-simulation first-order
-    /// output derivatives (`maxOutputDerivativeOrder = 1`).
+    /// `providesDirectionalDerivative` in both interfaces.
     pub directional_derivatives: bool,
+    /// In co-simulation, first-order output derivatives from the partial derivatives
+    /// (`maxOutputDerivativeOrder = 1`): `dy/dt = ∂y/∂x·ẋ + ∂y/∂u·u̇`, which holds for a model
+    /// whose outputs do not depend on time explicitly (not a controller's reference).
+    pub output_derivatives: bool,
 }
 
 impl ModelInfo {

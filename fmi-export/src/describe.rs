@@ -80,7 +80,9 @@ fn interface(info: &ModelInfo) -> Result<md::ModelDescription, String> {
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
             provides_directional_derivative: info.directional_derivatives,
-            max_output_derivative_order: u32::from(info.directional_derivatives),
+            max_output_derivative_order: u32::from(
+                info.directional_derivatives && info.output_derivatives,
+            ),
             ..Default::default()
         }),
         unit_definitions: unit_definitions(info.variables)?,

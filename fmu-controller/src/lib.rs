@@ -47,7 +47,8 @@ pub fn info() -> &'static ModelInfo {
         structured_names: false,
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
-        directional_derivatives: false,
+        directional_derivatives: true,
+        output_derivatives: false,
     })
 }
 
@@ -146,7 +147,21 @@ impl JointSpaceController {
     pub fn integral(&self) -> f64 {
         self.z
     }
+
+    /// `∂(x_ref, v_ref, a_ref)/∂(x_des, v_des, a_des)` of the joint reference: zero for the
+    /// generator's profiles, the identity for the external reference (joint space: the
+    /// inputs are the reference itself, whatever `reference_space` says).
+    fn reference_partials(store: &Store) -> [[f64; 3]; 3] {
+        if profile(store).is_some() {
+            [[0.0; 3]; 3]
+        } else {
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        }
+    }
 }
+
+/// The Knowns of the directional derivatives: the state z and the five Real inputs.
+const KNOWNS: [V; 6] = [V::Z, V::X_P, V::V_P, V::X_DES, V::V_DES, V::A_DES];
 
 impl Model for JointSpaceController {
     fn info() -> &'static ModelInfo {
@@ -289,6 +304,74 @@ impl Model for JointSpaceController {
     /// ż = e = x_ref(t) − x_p (controller.md "Flow velocity").
     fn derivatives(&self, store: &Store, time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
         dx[0] = self.evaluate(store, time)?.1.e[0];
+        Ok(())
+    }
+
+    /// From the law's partial derivatives ([`JointSpaceLaw::partials`]: analytic through the
+    /// law, the beam's own terms by one central difference) and the reference's
+    /// ([`JointSpaceController::reference_partials`]): every Real output and der(z) with
+    /// respect to z and the inputs.
+    fn directional_derivative(
+        &self,
+        store: &Store,
+        time: f64,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
+        let reference = self.reference(store, time)?;
+        let settings = LAW.settings(store);
+        let one = |v: f64| SVector::<f64, 1>::new(v);
+        let joint = JointTrajectory {
+            x: one(reference.x),
+            v: one(reference.v),
+            a: one(reference.a),
+        };
+        let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
+        let law = self
+            .law
+            .evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
+        let d = self
+            .law
+            .partials(&mut (), &settings, &q, &qd, &joint, &law)?;
+        let r = Self::reference_partials(store);
+        // A row over [z, x_p, v_p, x_des, v_des, a_des] from the law's blocks.
+        let through = |blocks: &[nalgebra::SMatrix<f64, 1, 1>; 6]| -> [f64; 6] {
+            let b = |w: usize| blocks[w][(0, 0)];
+            let des =
+                |c: usize| b(WRT_X_REF) * r[0][c] + b(WRT_V_REF) * r[1][c] + b(WRT_A_REF) * r[2][c];
+            [b(WRT_Z), b(WRT_Q), b(WRT_QD), des(0), des(1), des(2)]
+        };
+        let e = [0.0, -1.0, 0.0, r[0][0], r[0][1], r[0][2]];
+        let row = |vr: u32| -> Option<[f64; 6]> {
+            Some(match vr {
+                v if v == V::I_V as u32 => through(&d.di),
+                v if v == V::F_CMD as u32 => through(&d.df),
+                v if v == V::E as u32 || v == V::DER_Z as u32 => e,
+                v if v == V::X_REF as u32 => [0.0, 0.0, 0.0, r[0][0], r[0][1], r[0][2]],
+                v if v == V::V_REF as u32 => [0.0, 0.0, 0.0, r[1][0], r[1][1], r[1][2]],
+                v if v == V::A_REF as u32 => [0.0, 0.0, 0.0, r[2][0], r[2][1], r[2][2]],
+                _ => return None,
+            })
+        };
+        for (o, &vr) in out.iter_mut().zip(unknowns) {
+            let row = row(vr).ok_or_else(|| {
+                OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
+            })?;
+            let mut sum = 0.0;
+            for (&known, &s) in knowns.iter().zip(seed) {
+                let column = KNOWNS
+                    .iter()
+                    .position(|k| *k as u32 == known)
+                    .ok_or_else(|| {
+                        OutputFailure::Refused(format!("value reference {known} is not a Known"))
+                    })?;
+                sum += row[column] * s;
+            }
+            *o = sum;
+        }
         Ok(())
     }
 

@@ -48,6 +48,7 @@ pub fn info() -> &'static ModelInfo {
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
         directional_derivatives: true,
+        output_derivatives: true,
     })
 }
 

@@ -110,3 +110,95 @@ def test_stewart_controller_integrals_and_corners():
         z = np.asarray(run[f"z[{k}]"])[keep]
         assert z[-1] > 1e-3, "the legs lag the heave: the integrals grow"
         np.testing.assert_allclose(z, integral, rtol=0, atol=1e-9)
+
+
+CONTROLLER_UNKNOWNS = ("i_v", "x_ref", "v_ref", "a_ref", "e", "F_cmd", "der(z)")
+CONTROLLER_KNOWNS = ("z", "x_p", "v_p", "x_des", "v_des", "a_des")
+KNOWN_SIZE = {"z": 1e-4, "x_p": 0.1, "v_p": 0.01, "x_des": 0.1, "v_des": 0.01, "a_des": 1.0}
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        # The quintic, mid-move, both flow velocities (enumeration items 1, 2).
+        {"reference": 4, "flow_velocity": 2, "t": 0.3, "x_p": 0.13, "v_p": 0.15},
+        {"reference": 4, "flow_velocity": 1, "t": 0.3, "x_p": 0.13, "v_p": 0.15},
+        # The external reference (joint space, whatever reference_space says).
+        {"reference": 1, "x_des": 0.15, "v_des": 0.1, "a_des": 0.5, "x_p": 0.149, "v_p": 0.09},
+        {
+            "reference": 1,
+            "reference_space": 2,
+            "x_des": 0.1,
+            "v_des": 0.2,
+            "a_des": 1.0,
+            "x_p": 0.13,
+            "v_p": 0.05,
+        },
+    ],
+)
+def test_controller_directional_derivatives_equal_central_differences(case):
+    """fmi2GetDirectionalDerivative of every Real output and der(z) with respect to z and each
+    input, against Richardson-extrapolated central differences of fmi2GetReal, to 1e-6 of
+    each column's scale."""
+    import ctypes
+
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model
+
+    path = require_fmu(CONTROLLER_FMU)
+    md = read_model_description(path)
+    assert md.modelExchange.providesDirectionalDerivative
+    assert md.coSimulation.maxOutputDerivativeOrder == 0  # outputs depend on time explicitly
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    f = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=extract(path),
+        modelIdentifier=md.modelExchange.modelIdentifier,
+        instanceName="dd",
+    )
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    for name in ("reference", "flow_velocity", "reference_space"):
+        if name in case:
+            f.setInteger([vr[name]], [case[name]])
+    f.enterInitializationMode()
+    f.setReal([vr["x_p"]], [0.1])
+    f.exitInitializationMode()
+    while f.newDiscreteStates()[0]:
+        pass
+    f.enterContinuousTimeMode()
+    f.setTime(case.get("t", 0.2))
+    x0 = {
+        "z": 2e-5,
+        "x_p": case["x_p"],
+        "v_p": case["v_p"],
+        "x_des": case.get("x_des", 0.0),
+        "v_des": case.get("v_des", 0.0),
+        "a_des": case.get("a_des", 0.0),
+    }
+    unknowns = [vr[n] for n in CONTROLLER_UNKNOWNS]
+
+    def at(values):
+        f.setContinuousStates((ctypes.c_double * 1)(values["z"]), 1)
+        f.setReal(
+            [vr[n] for n in CONTROLLER_KNOWNS[1:]], [values[n] for n in CONTROLLER_KNOWNS[1:]]
+        )
+        return np.array(f.getReal(unknowns))
+
+    for known in CONTROLLER_KNOWNS:
+
+        def central(h, known=known):
+            up, down = dict(x0), dict(x0)
+            up[known] += h
+            down[known] -= h
+            return (at(up) - at(down)) / (2 * h)
+
+        h = 1e-4 * max(abs(x0[known]), KNOWN_SIZE[known])
+        fd = (4 * central(h / 2) - central(h)) / 3
+        at(x0)
+        got = np.array(f.getDirectionalDerivative(unknowns, [vr[known]], [1.0]))
+        scale = np.abs(fd) + 1e-6 * np.max(np.abs(fd)) + 1e-300
+        err = np.abs(got - fd) / scale
+        assert err.max() < 1e-6, (known, CONTROLLER_UNKNOWNS[int(np.argmax(err))], got, fd)
+    f.terminate()
+    f.freeInstance()

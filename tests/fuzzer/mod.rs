@@ -126,6 +126,8 @@ pub struct Target {
     model_exchange: bool,
     /// `providesDirectionalDerivative` (and first-order output derivatives in co-simulation).
     directional: bool,
+    /// `maxOutputDerivativeOrder` ≥ 1.
+    output_derivatives: bool,
     inputs: Vec<VrSignal>,
     recipes: Vec<Vec<(u32, Value)>>,
 }
@@ -230,6 +232,10 @@ impl Target {
                 .co_simulation
                 .as_ref()
                 .is_some_and(|c| c.provides_directional_derivative),
+            output_derivatives: md
+                .co_simulation
+                .as_ref()
+                .is_some_and(|c| c.max_output_derivative_order > 0),
             inputs: vec![],
             recipes: recipes
                 .iter()
@@ -1545,8 +1551,13 @@ impl<'t> Fuzzer<'t> {
                 )
             }
         };
-        if !self.t.directional {
-            // Neither is provided (providesDirectionalDerivative = false,
+        let provided = if f == Call::GetDirectionalDerivative {
+            self.t.directional
+        } else {
+            self.t.output_derivatives
+        };
+        if !provided {
+            // Not provided (providesDirectionalDerivative = false, or
             // maxOutputDerivativeOrder = 0).
             self.settle(to, f, status, false, Some(ERROR));
             return;

@@ -126,6 +126,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.linearisable(F) {
             return s;
         }
+        if !M::info().output_derivatives {
+            let why = "output derivatives are not provided (maxOutputDerivativeOrder = 0: the \
+                       outputs depend on time explicitly)";
+            return self.error(F, why);
+        }
         for (&vr, &order) in vrs.iter().zip(orders) {
             let v = match self.variable(F, vr, crate::decl::BaseType::Real) {
                 Ok(v) => v,

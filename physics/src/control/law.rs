@@ -21,7 +21,7 @@
 use crate::actuator::friction::friction_force;
 use crate::actuator::params::ActuatorParams;
 use crate::mechanism::{JointTrajectory, Mechanism};
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 /// `D_min = D_MIN_FRACTION·p_s·A_1`: the smallest force margin the inversion uses.
 pub const D_MIN_FRACTION: f64 = 1e-3;
@@ -252,5 +252,125 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
             out.margins[k] = inversion.margin;
         }
         Ok(out)
+    }
+}
+
+/// The law's partial derivatives at one point ([`JointSpaceLaw::partials`]): each block is
+/// `∂(per-actuator quantity)/∂(per-actuator known)`, N × N, row = quantity's actuator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawPartials<const N: usize> {
+    /// ∂i_v/∂q, ∂i_v/∂q̇, ∂i_v/∂z, ∂i_v/∂x_ref, ∂i_v/∂v_ref, ∂i_v/∂a_ref (zero rows where a
+    /// current is clamped).
+    pub di: [SMatrix<f64, N, N>; 6],
+    /// The same of the force demand F (∂F/∂z = 0).
+    pub df: [SMatrix<f64, N, N>; 6],
+}
+
+/// The blocks of [`LawPartials`]: with respect to q, q̇, z, x_ref, v_ref, a_ref.
+pub const WRT_Q: usize = 0;
+pub const WRT_QD: usize = 1;
+pub const WRT_Z: usize = 2;
+pub const WRT_X_REF: usize = 3;
+pub const WRT_V_REF: usize = 4;
+pub const WRT_A_REF: usize = 5;
+
+/// ∛ε: the relative increment of the mechanism's central differences.
+const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
+
+impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
+    /// The partial derivatives of the currents and force demands of [`JointSpaceLaw::evaluate`]
+    /// at the same point, for directional derivatives. Analytic through the law (eqs. 10, 14,
+    /// 15/21): `F = M·(a_ref + K_v·ė + K_p·e) + V + G + F_fr`, the flow velocity, the
+    /// inversion `i = (v_f·√(S_3/D) − sign·K_0·λ)/K_1` with `∂D/∂F = ∓1` (0 where D_min is
+    /// used), the clamp (0 where it acts). The mechanism's own dependence on q and q̇ (M, V,
+    /// G, the pin damping, with the acceleration held) is taken by one central difference of
+    /// the joint-space model per known, as the plant's Jacobian does. The point's quadrants
+    /// (sign of v_f) are those of `out`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn partials(
+        &self,
+        data: &mut M::Data,
+        settings: &LawSettings,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        reference: &JointTrajectory<N>,
+        out: &LawOutput<N>,
+    ) -> Result<LawPartials<N>, String> {
+        let Gains { k_p, k_v } = settings.gains;
+        let accel =
+            SVector::<f64, N>::from_fn(|k, _| reference.a[k] + k_v * out.e_dot[k] + k_p * out.e[k]);
+        let js = self.mechanism.joint_space(data, q, qd)?;
+        // The mechanism's part of F with the acceleration held.
+        let mut mech =
+            |q: &SVector<f64, N>, qd: &SVector<f64, N>| -> Result<SVector<f64, N>, String> {
+                let js = self.mechanism.joint_space(data, q, qd)?;
+                Ok(SVector::from_fn(|k, _| {
+                    (0..N).map(|j| js.m[(k, j)] * accel[j]).sum::<f64>()
+                        + js.v[k]
+                        + js.g[k]
+                        + friction_force(&self.actuator, qd[k], js.damping[k])
+                }))
+            };
+        let stroke = self.actuator.stroke;
+        let mut dmech_dq = SMatrix::<f64, N, N>::zeros();
+        let mut dmech_dqd = SMatrix::<f64, N, N>::zeros();
+        for j in 0..N {
+            let h = CBRT_EPS * q[j].abs().max(0.1 * stroke);
+            let (mut qp, mut qm) = (*q, *q);
+            qp[j] += h;
+            qm[j] -= h;
+            let d = (mech(&qp, qd)? - mech(&qm, qd)?) / (qp[j] - qm[j]);
+            dmech_dq.set_column(j, &d);
+            let h = CBRT_EPS * qd[j].abs().max(1e-3);
+            let (mut vp, mut vm) = (*qd, *qd);
+            vp[j] += h;
+            vm[j] -= h;
+            let d = (mech(q, &vp)? - mech(q, &vm)?) / (vp[j] - vm[j]);
+            dmech_dqd.set_column(j, &d);
+        }
+        let zero = SMatrix::<f64, N, N>::zeros();
+        let eye = SMatrix::<f64, N, N>::identity();
+        // F = M·accel + mech(q, q̇): accel = a_ref + K_v·(v_ref − q̇) + K_p·(x_ref − q).
+        let df = [
+            dmech_dq - js.m * k_p,
+            dmech_dqd - js.m * k_v,
+            zero,
+            js.m * k_p,
+            js.m * k_v,
+            js.m,
+        ];
+        // v_f: measured q̇, or v_ref + K_v·e + K_p·z.
+        let dvf = match settings.flow {
+            FlowVelocity::Measured => [zero, eye, zero, zero, zero, zero],
+            FlowVelocity::Corrected => [-eye * k_v, zero, eye * k_p, eye * k_v, eye, zero],
+        };
+        let p = &self.actuator;
+        let s_3 = p.A_1 * p.A_1 * p.A_1 + p.A_2 * p.A_2 * p.A_2;
+        let d_min = D_MIN_FRACTION * p.p_s * p.A_1;
+        let mut di = [zero; 6];
+        for k in 0..N {
+            let clamped =
+                !out.i_unclamped[k].is_finite() || out.i_unclamped[k].abs() > settings.i_max.abs();
+            if clamped {
+                continue;
+            }
+            let v_f = out.v_f[k];
+            let d = out.margins[k] + d_min;
+            let force_saturated = d.is_nan() || d <= d_min;
+            let d = if force_saturated { d_min } else { d };
+            let dd_df = match (force_saturated, v_f >= 0.0) {
+                (true, _) => 0.0,
+                (false, true) => -1.0,
+                (false, false) => 1.0,
+            };
+            let di_dvf = (s_3 / d).sqrt() / self.k_1;
+            let di_dd = -0.5 * v_f * s_3.sqrt() * d.powf(-1.5) / self.k_1;
+            for w in 0..6 {
+                for j in 0..N {
+                    di[w][(k, j)] = di_dvf * dvf[w][(k, j)] + di_dd * dd_df * df[w][(k, j)];
+                }
+            }
+        }
+        Ok(LawPartials { di, df })
     }
 }

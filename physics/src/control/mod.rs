@@ -10,7 +10,7 @@ pub use crate::mechanism::JointTrajectory;
 pub use kinematics::{joint_from_beam_angle, to_joint, Space};
 pub use law::{
     advance_integral, valve_current, FlowVelocity, Gains, Inversion, JointSpaceLaw, LawOutput,
-    LawSettings,
+    LawPartials, LawSettings, WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z,
 };
 pub use reference::{
     corners, evaluate as evaluate_reference, next_corner, Profile, ReferenceParams, Trajectory,
