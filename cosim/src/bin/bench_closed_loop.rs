@@ -1,5 +1,6 @@
 //! Benchmark: the Fig. 8 closed loop N times (wall time per simulated second, split per
-//! FMU), then the controller alone (`fmi2SetReal(x_p, v_p)` + `fmi2GetReal(i_v)` +
+//! FMU), the same loop with both FMUs as Model Exchange (integrated by cosim: its ratio to
+//! the co-simulation loop), then the controller alone (`fmi2SetReal(x_p, v_p)` + `fmi2GetReal(i_v)` +
 //! `fmi2DoStep`, ns per call). Prints figures; asserts nothing about time.
 //!
 //! `cargo run --release -p cosim --bin bench_closed_loop -- [SCENARIO] [-n N] [--calls M]`
@@ -105,6 +106,36 @@ fn bench() -> Result<(), String> {
         mean.as_secs_f64() / span,
         best.as_secs_f64() * 1e6 / steps.max(1.0)
     );
+
+    // The same loop with every FMU as Model Exchange: one ODE integrated by cosim, no
+    // communication delay. Same scenario, same run: the ratio is the figure.
+    let mut me = scenario.clone();
+    for c in &mut me.components {
+        c.interface = cosim::Interface::ModelExchange;
+    }
+    let mut me_best = Duration::MAX;
+    let mut counters = None;
+    for _ in 0..runs {
+        let result = me
+            .instantiate()
+            .and_then(|sim| sim.run(&me.experiment, &options))
+            .map_err(|e| e.to_string())?;
+        me_best = me_best.min(result.stats.simulation);
+        counters = result.stats.model_exchange;
+    }
+    if let Some(c) = counters {
+        let i = c.integrator;
+        println!(
+            "as Model Exchange: best {:.4} s wall per simulated s ({:.2}x the co-simulation loop's best); \
+             per simulated s {:.0} steps ({:.0} rejected), {:.0} derivative evaluations, {:.0} Jacobians",
+            me_best.as_secs_f64() / span,
+            me_best.as_secs_f64() / best.as_secs_f64(),
+            i.steps as f64 / span,
+            i.rejected as f64 / span,
+            i.rhs_evals as f64 / span,
+            i.jacobians as f64 / span,
+        );
+    }
 
     // The controller alone: the per-step work of the controller in the closed loop.
     let component = scenario
