@@ -374,8 +374,9 @@ pub fn report(archive: &Path, s: &StateSpace) -> String {
             2.0 * zeta * omega
         )),
         None => out.push_str(
-            "every mode is real (no oscillatory mode; at rest the friction's sign smoothing is a \
-             large viscous slope: linearise with F_c = F_s = 0 for the oil column)\n",
+            "every mode is real (no oscillatory mode; for a hydraulic plant at rest the \
+             friction's sign smoothing is a large viscous slope: linearise with F_c = F_s = 0 \
+             for the oil column)\n",
         ),
     }
     out

@@ -382,7 +382,24 @@ fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
     ] {
         assert!(body.contains(key), "{key} missing: {body}");
     }
-    let out = cosim(&["linearize", "dist/JointSpaceController.fmu"]);
+    // The controller: ż = e = x_ref − x_p, so A = 0 and B = ∂e/∂(x_p, v_p, x_des, ...) of the
+    // quintic reference (the generator, not the inputs x_des, drives x_ref).
+    let controller_json = scratch.path().join("controller.json");
+    let out = cosim(&[
+        "linearize",
+        "dist/JointSpaceController.fmu",
+        "--json",
+        s(&controller_json),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("1 states, 5 inputs, 6 outputs"));
+    let body = std::fs::read_to_string(&controller_json).unwrap();
+    assert!(body.contains("\"A\": [[0e0]]"), "{body}");
+    assert!(
+        body.contains("\"B\": [[-1e0, 0e0, 0e0, 0e0, 0e0]]"),
+        "{body}"
+    );
+    let out = cosim(&["linearize", "dist/StewartController.fmu"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         text(&out.stderr).contains("provides no directional derivatives"),
