@@ -418,12 +418,7 @@ fn run(args: &Args) -> Result<bool, String> {
     if args.command == "linearize" {
         return linearize(args).map(|()| true);
     }
-    let scenario = if cosim::ssp::is_ssp(&args.scenario) {
-        cosim::ssp::load(&args.scenario, &cosim::ssp::Options { step: args.step })
-    } else {
-        Scenario::load(&args.scenario)
-    }
-    .map_err(|e| e.to_string())?;
+    let scenario = load_scenario(args)?;
     let options = RunOptions {
         progress: if args.progress {
             Progress::Always
@@ -477,6 +472,17 @@ fn run(args: &Args) -> Result<bool, String> {
 }
 
 /// `cosim linearize`: the report on stdout, the JSON to `--json`.
+/// The scenario file or SSP archive of `args` (an archive's step from `--step` or its
+/// annotation).
+fn load_scenario(args: &Args) -> Result<Scenario, String> {
+    if cosim::ssp::is_ssp(&args.scenario) {
+        cosim::ssp::load(&args.scenario, &cosim::ssp::Options { step: args.step })
+    } else {
+        Scenario::load(&args.scenario)
+    }
+    .map_err(|e| e.to_string())
+}
+
 fn linearize(args: &Args) -> Result<(), String> {
     let is_fmu = args
         .scenario
@@ -486,12 +492,7 @@ fn linearize(args: &Args) -> Result<(), String> {
         let step = args.step.unwrap_or(1e-3);
         cosim::linearize::linearize_fmu(&args.scenario, &args.set, args.at, step)
     } else {
-        let scenario = if cosim::ssp::is_ssp(&args.scenario) {
-            cosim::ssp::load(&args.scenario, &cosim::ssp::Options { step: args.step })
-        } else {
-            Scenario::load(&args.scenario)
-        }
-        .map_err(|e| e.to_string())?;
+        let scenario = load_scenario(args)?;
         let options = RunOptions {
             progress: Progress::Never,
             linearize_at: Some(args.at),

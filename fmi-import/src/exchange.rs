@@ -81,24 +81,45 @@ impl Instance {
         }))
     }
 
+    /// One of the four `fmi2Get*(c, values[], n)` calls into `values`, whose length must be
+    /// `expected` (`reference` names it in the error).
+    fn get_vector(
+        &self,
+        function: &'static str,
+        call: ffi::fmi2GetRealVectorTYPE,
+        values: &mut [f64],
+        reference: &'static str,
+        expected: usize,
+    ) -> Result<Status, ImportError> {
+        crate::instance::same_len(function, "values", values.len(), reference, expected)?;
+        // SAFETY: `values` has room for `values.len()` values.
+        Ok(Status::from_raw(unsafe {
+            call(self.raw(), values.as_mut_ptr(), values.len())
+        }))
+    }
+
     /// `fmi2GetContinuousStates` (§3.2.2) into `x`.
     pub fn get_continuous_states(&self, x: &mut [f64]) -> Result<Status, ImportError> {
-        let f = self.me()?;
-        self.states_len("fmi2GetContinuousStates", x.len())?;
-        // SAFETY: `x` has room for `x.len()` values.
-        Ok(Status::from_raw(unsafe {
-            (f.fmi2GetContinuousStates)(self.raw(), x.as_mut_ptr(), x.len())
-        }))
+        let f = self.me()?.fmi2GetContinuousStates;
+        self.get_vector(
+            "fmi2GetContinuousStates",
+            f,
+            x,
+            "states",
+            self.number_of_states(),
+        )
     }
 
     /// `fmi2GetDerivatives` (§3.2.2) into `dx`.
     pub fn get_derivatives(&self, dx: &mut [f64]) -> Result<Status, ImportError> {
-        let f = self.me()?;
-        self.states_len("fmi2GetDerivatives", dx.len())?;
-        // SAFETY: `dx` has room for `dx.len()` values.
-        Ok(Status::from_raw(unsafe {
-            (f.fmi2GetDerivatives)(self.raw(), dx.as_mut_ptr(), dx.len())
-        }))
+        let f = self.me()?.fmi2GetDerivatives;
+        self.get_vector(
+            "fmi2GetDerivatives",
+            f,
+            dx,
+            "states",
+            self.number_of_states(),
+        )
     }
 
     /// `fmi2GetNominalsOfContinuousStates` (§3.2.2) into `nominals`.
@@ -106,28 +127,22 @@ impl Instance {
         &self,
         nominals: &mut [f64],
     ) -> Result<Status, ImportError> {
-        let f = self.me()?;
-        self.states_len("fmi2GetNominalsOfContinuousStates", nominals.len())?;
-        // SAFETY: `nominals` has room for its length.
-        Ok(Status::from_raw(unsafe {
-            (f.fmi2GetNominalsOfContinuousStates)(self.raw(), nominals.as_mut_ptr(), nominals.len())
-        }))
+        let f = self.me()?.fmi2GetNominalsOfContinuousStates;
+        let n = self.number_of_states();
+        self.get_vector(
+            "fmi2GetNominalsOfContinuousStates",
+            f,
+            nominals,
+            "states",
+            n,
+        )
     }
 
     /// `fmi2GetEventIndicators` (§3.2.2) into `z` (one per `numberOfEventIndicators`).
     pub fn get_event_indicators(&self, z: &mut [f64]) -> Result<Status, ImportError> {
-        let f = self.me()?;
-        crate::instance::same_len(
-            "fmi2GetEventIndicators",
-            "z",
-            z.len(),
-            "numberOfEventIndicators",
-            self.number_of_event_indicators(),
-        )?;
-        // SAFETY: `z` has room for `z.len()` values.
-        Ok(Status::from_raw(unsafe {
-            (f.fmi2GetEventIndicators)(self.raw(), z.as_mut_ptr(), z.len())
-        }))
+        let f = self.me()?.fmi2GetEventIndicators;
+        let n = self.number_of_event_indicators();
+        self.get_vector("fmi2GetEventIndicators", f, z, "numberOfEventIndicators", n)
     }
 
     /// `fmi2EnterEventMode` (§3.2.2).

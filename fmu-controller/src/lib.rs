@@ -95,6 +95,16 @@ fn reference_params(store: &Store) -> ReferenceParams {
     }
 }
 
+/// The arguments of the law at one instant.
+struct LawPoint {
+    reference: Trajectory,
+    settings: servo_physics::control::LawSettings,
+    joint: JointTrajectory<1>,
+    q: SVector<f64, 1>,
+    qd: SVector<f64, 1>,
+    z: SVector<f64, 1>,
+}
+
 /// The controller instance: its model of the plant and the error integral z.
 #[derive(Clone, Debug)]
 pub struct JointSpaceController {
@@ -126,21 +136,31 @@ impl JointSpaceController {
         to_joint(&self.law.mechanism, self.r_3, space(store), task)
     }
 
+    /// The law's arguments at time `t` with the inputs in `store`.
+    fn law_point(&self, store: &Store, t: f64) -> Result<LawPoint, String> {
+        let reference = self.reference(store, t)?;
+        let one = |v: f64| SVector::<f64, 1>::new(v);
+        Ok(LawPoint {
+            reference,
+            settings: LAW.settings(store),
+            joint: JointTrajectory {
+                x: one(reference.x),
+                v: one(reference.v),
+                a: one(reference.a),
+            },
+            q: one(store.real(V::X_P)),
+            qd: one(store.real(V::V_P)),
+            z: one(self.z),
+        })
+    }
+
     /// The law at time `t` with the inputs in `store`.
     fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput<1>), String> {
-        let reference = self.reference(store, t)?;
-        let settings = LAW.settings(store);
-        let one = |v: f64| SVector::<f64, 1>::new(v);
-        let joint = JointTrajectory {
-            x: one(reference.x),
-            v: one(reference.v),
-            a: one(reference.a),
-        };
-        let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
+        let p = self.law_point(store, t)?;
         let out = self
             .law
-            .evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
-        Ok((reference, out))
+            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
+        Ok((p.reference, out))
     }
 
     /// The error integral z.
@@ -321,21 +341,13 @@ impl Model for JointSpaceController {
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
         use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
-        let reference = self.reference(store, time)?;
-        let settings = LAW.settings(store);
-        let one = |v: f64| SVector::<f64, 1>::new(v);
-        let joint = JointTrajectory {
-            x: one(reference.x),
-            v: one(reference.v),
-            a: one(reference.a),
-        };
-        let (q, qd) = (one(store.real(V::X_P)), one(store.real(V::V_P)));
+        let p = self.law_point(store, time)?;
         let law = self
             .law
-            .evaluate(&mut (), &settings, &q, &qd, &joint, &one(self.z))?;
+            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
         let d = self
             .law
-            .partials(&mut (), &settings, &q, &qd, &joint, &law)?;
+            .partials(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &law)?;
         let r = Self::reference_partials(store);
         // A row over [z, x_p, v_p, x_des, v_des, a_des] from the law's blocks.
         let through = |blocks: &[nalgebra::SMatrix<f64, 1, 1>; 6]| -> [f64; 6] {

@@ -92,18 +92,29 @@ pub struct ContinuousStats {
 /// The directional-derivative plan of the Jacobian.
 #[derive(Debug)]
 struct Directional {
-    /// Per member: its state and derivative value references, and the inputs driven by
-    /// other members (value reference, link index).
-    states: Vec<Vec<u32>>,
+    /// Per member: its Knowns (the states' value references, then those of the inputs driven
+    /// by other members), the link driving each of those inputs, and its derivatives.
+    knowns: Vec<Vec<u32>>,
+    input_links: Vec<Vec<usize>>,
     derivatives: Vec<Vec<u32>>,
-    inputs: Vec<Vec<(u32, usize)>>,
     /// Per member: it provides `fmi2GetDirectionalDerivative` (else: central differences).
     provides: Vec<bool>,
     /// Per member, the typical size of each known (states, then connected inputs).
     typical: Vec<Vec<f64>>,
-    /// The links between members: (source member, output vr, stage).
-    links: Vec<(usize, u32, usize)>,
-    stages: usize,
+    /// The number of links between members.
+    links: usize,
+    /// The connected outputs, in exchange order: one call per (stage, source member).
+    outputs: Vec<OutputGroup>,
+}
+
+/// The outputs of one member in one exchange stage that drive other members' inputs.
+#[derive(Debug)]
+struct OutputGroup {
+    stage: usize,
+    member: usize,
+    vrs: Vec<u32>,
+    /// `(link, i)`: the link's value is `vrs[i]`'s.
+    links: Vec<(usize, usize)>,
 }
 
 /// The ME FMUs of a system and their integrator.
@@ -197,10 +208,7 @@ impl Rhs<'_> {
         for m in self.members {
             let s = &self.slaves[m.slave];
             let inst = s.instance();
-            let status = inst
-                .set_time(t)
-                .map_err(|e| import(s, "fmi2SetTime", t, e))?;
-            s.check(status, || format!("fmi2SetTime({t})"), Some(t), false)?;
+            checked(s, "fmi2SetTime", t, inst.set_time(t))?;
             let range = m.states.0..m.states.0 + m.states.1;
             let status = inst
                 .set_continuous_states(&x.as_slice()[range])
@@ -312,31 +320,18 @@ impl Rhs<'_> {
     /// `∂f/∂x` into `j` from directional derivatives at the point the FMUs hold; `Ok(false)`
     /// when an FMU discarded a call (the integrator then forms it by differences).
     fn directional_jacobian(&self, d: &Directional, t: f64, j: &mut DMatrix<f64>) -> Result<bool> {
-        let mut du = vec![0.0; d.links.len()];
+        let mut du = vec![0.0; d.links];
         let mut out = Vec::new();
         for column in 0..j.ncols() {
             du.iter_mut().for_each(|v| *v = 0.0);
-            for stage in 0..d.stages {
-                for (k, m) in self.members.iter().enumerate() {
-                    let outputs: Vec<u32> = d
-                        .links
-                        .iter()
-                        .filter(|l| l.0 == k && l.2 == stage)
-                        .map(|l| l.1)
-                        .collect();
-                    if outputs.is_empty() {
-                        continue;
-                    }
-                    out.resize(outputs.len(), 0.0);
-                    if !self.seeded(d, k, m, column, &du, &outputs, &mut out, t)? {
-                        return Ok(false);
-                    }
-                    for (li, l) in d.links.iter().enumerate() {
-                        if l.0 == k && l.2 == stage {
-                            let p = outputs.iter().position(|&vr| vr == l.1).unwrap_or(0);
-                            du[li] = out[p];
-                        }
-                    }
+            for g in &d.outputs {
+                out.resize(g.vrs.len(), 0.0);
+                let m = &self.members[g.member];
+                if !self.seeded(d, g.member, m, column, &du, &g.vrs, &mut out, t)? {
+                    return Ok(false);
+                }
+                for &(link, i) in &g.links {
+                    du[link] = out[i];
                 }
             }
             for (k, m) in self.members.iter().enumerate() {
@@ -367,25 +362,22 @@ impl Rhs<'_> {
         out: &mut [f64],
         t: f64,
     ) -> Result<bool> {
-        let mut knowns = d.states[k].clone();
-        let mut seed: Vec<f64> = (0..m.states.1)
+        let knowns = &d.knowns[k];
+        let seed: Vec<f64> = (0..m.states.1)
             .map(|i| f64::from(u8::from(m.states.0 + i == column)))
+            .chain(d.input_links[k].iter().map(|&link| du[link]))
             .collect();
-        for &(vr, link) in &d.inputs[k] {
-            knowns.push(vr);
-            seed.push(du[link]);
-        }
         if seed.iter().all(|v| *v == 0.0) {
             out.iter_mut().for_each(|v| *v = 0.0);
             return Ok(true);
         }
         let s = &self.slaves[m.slave];
         if !d.provides[k] {
-            return self.central_difference(s, m, &d.typical[k], &knowns, &seed, unknowns, out, t);
+            return self.central_difference(s, m, &d.typical[k], knowns, &seed, unknowns, out, t);
         }
         let status = s
             .instance()
-            .get_directional_derivative(unknowns, &knowns, &seed, out)
+            .get_directional_derivative(unknowns, knowns, &seed, out)
             .map_err(|e| import(s, "fmi2GetDirectionalDerivative", t, e))?;
         if status == fmi_import::Status::Discard {
             return Ok(false);
@@ -421,14 +413,13 @@ impl Rhs<'_> {
         let n_x = m.states.1;
         let mut v = vec![0.0; knowns.len()];
         let (xs, us) = v.split_at_mut(n_x);
-        let status = inst
-            .get_continuous_states(xs)
-            .map_err(|e| import(s, "fmi2GetContinuousStates", t, e))?;
-        s.check(status, || "fmi2GetContinuousStates".into(), Some(t), false)?;
-        let status = inst
-            .get_real(&knowns[n_x..], us)
-            .map_err(|e| import(s, "fmi2GetReal", t, e))?;
-        s.check(status, || "fmi2GetReal (inputs)".into(), Some(t), false)?;
+        checked(
+            s,
+            "fmi2GetContinuousStates",
+            t,
+            inst.get_continuous_states(xs),
+        )?;
+        checked(s, "fmi2GetReal", t, inst.get_real(&knowns[n_x..], us))?;
         let delta = f64::EPSILON.cbrt()
             * seed
                 .iter()
@@ -499,13 +490,26 @@ fn indicators(slaves: &[Slave], members: &[Member], n_z: usize, t: f64) -> Resul
     for m in members {
         let s = &slaves[m.slave];
         let range = m.indicators.0..m.indicators.0 + m.indicators.1;
-        let status = s
-            .instance()
-            .get_event_indicators(&mut z[range])
-            .map_err(|e| import(s, "fmi2GetEventIndicators", t, e))?;
-        s.check(status, || "fmi2GetEventIndicators".into(), Some(t), false)?;
+        checked(
+            s,
+            "fmi2GetEventIndicators",
+            t,
+            s.instance().get_event_indicators(&mut z[range]),
+        )?;
     }
     Ok(z)
+}
+
+/// The result of a member's FMI call `call` at `t`: an importer error named, any status but
+/// OK or Warning an error with the FMU's log.
+fn checked(
+    s: &Slave,
+    call: &str,
+    t: f64,
+    result: std::result::Result<fmi_import::Status, fmi_import::ImportError>,
+) -> Result<()> {
+    let status = result.map_err(|e| import(s, call, t, e))?;
+    s.check(status, || call.to_owned(), Some(t), false)
 }
 
 fn import(s: &Slave, call: &str, t: f64, source: fmi_import::ImportError) -> Error {
@@ -592,27 +596,53 @@ impl Continuous {
         }
         let member_of = |slave: usize| members.iter().position(|m| m.slave == slave);
         let mut d = Directional {
-            states: Vec::new(),
+            knowns: Vec::new(),
+            input_links: vec![Vec::new(); members.len()],
             derivatives: Vec::new(),
-            inputs: vec![Vec::new(); members.len()],
             provides,
             typical: vec![Vec::new(); members.len()],
-            links: Vec::new(),
-            stages: 0,
+            links: 0,
+            outputs: Vec::new(),
         };
         for m in members {
             let s = &slaves[m.slave];
             let i = crate::linearize::interface(s.model_description(), s.label())?;
-            d.states.push(i.states.iter().map(|(vr, _)| *vr).collect());
+            d.knowns.push(i.states.iter().map(|(vr, _)| *vr).collect());
             d.derivatives.push(i.derivatives);
         }
+        let mut inner: Vec<(usize, usize, u32, usize)> = Vec::new();
         for &(from, out_vr, to, in_vr, stage) in links {
             let (Some(src), Some(dst)) = (member_of(from), member_of(to)) else {
                 continue;
             };
-            d.inputs[dst].push((in_vr, d.links.len()));
-            d.links.push((src, out_vr, stage));
-            d.stages = d.stages.max(stage + 1);
+            d.knowns[dst].push(in_vr);
+            d.input_links[dst].push(d.links);
+            inner.push((stage, src, out_vr, d.links));
+            d.links += 1;
+        }
+        // One call per (stage, source member), stage by stage.
+        inner.sort_by_key(|&(stage, src, _, _)| (stage, src));
+        for (stage, src, vr, link) in inner.iter().copied() {
+            let same = matches!(d.outputs.last(), Some(g) if g.member == src && g.stage == stage);
+            if !same {
+                d.outputs.push(OutputGroup {
+                    stage,
+                    member: src,
+                    vrs: Vec::new(),
+                    links: Vec::new(),
+                });
+            }
+            let Some(group) = d.outputs.last_mut() else {
+                continue;
+            };
+            let i = match group.vrs.iter().position(|&v| v == vr) {
+                Some(i) => i,
+                None => {
+                    group.vrs.push(vr);
+                    group.vrs.len() - 1
+                }
+            };
+            group.links.push((link, i));
         }
         for (k, m) in members.iter().enumerate() {
             let md = slaves[m.slave].model_description();
@@ -629,7 +659,10 @@ impl Continuous {
                     .map_or(1.0, f64::abs)
             };
             d.typical[k] = vec![1.0; m.states.1];
-            let inputs: Vec<f64> = d.inputs[k].iter().map(|&(vr, _)| nominal(vr)).collect();
+            let inputs: Vec<f64> = d.knowns[k][m.states.1..]
+                .iter()
+                .map(|&vr| nominal(vr))
+                .collect();
             d.typical[k].extend(inputs);
         }
         Ok(Some(d))
@@ -650,15 +683,12 @@ impl Continuous {
         for m in &self.members {
             let s = &slaves[m.slave];
             let range = m.states.0..m.states.0 + m.states.1;
-            let status = s
-                .instance()
-                .get_nominals_of_continuous_states(&mut nominals[range])
-                .map_err(|e| import(s, "fmi2GetNominalsOfContinuousStates", t0, e))?;
-            s.check(
-                status,
-                || "fmi2GetNominalsOfContinuousStates".into(),
-                Some(t0),
-                false,
+            checked(
+                s,
+                "fmi2GetNominalsOfContinuousStates",
+                t0,
+                s.instance()
+                    .get_nominals_of_continuous_states(&mut nominals[range]),
             )?;
         }
         let atol: Vec<f64> = nominals
@@ -735,15 +765,11 @@ impl Continuous {
         }
         for m in &self.members {
             let s = &slaves[m.slave];
-            let status = s
-                .instance()
-                .enter_continuous_time_mode()
-                .map_err(|e| import(s, "fmi2EnterContinuousTimeMode", t, e))?;
-            s.check(
-                status,
-                || "fmi2EnterContinuousTimeMode".into(),
-                Some(t),
-                false,
+            checked(
+                s,
+                "fmi2EnterContinuousTimeMode",
+                t,
+                s.instance().enter_continuous_time_mode(),
             )?;
         }
         self.read_states(slaves, t)?;
@@ -755,11 +781,13 @@ impl Continuous {
         for m in &self.members {
             let s = &slaves[m.slave];
             let range = m.states.0..m.states.0 + m.states.1;
-            let status = s
-                .instance()
-                .get_continuous_states(&mut self.x.as_mut_slice()[range])
-                .map_err(|e| import(s, "fmi2GetContinuousStates", t, e))?;
-            s.check(status, || "fmi2GetContinuousStates".into(), Some(t), false)?;
+            checked(
+                s,
+                "fmi2GetContinuousStates",
+                t,
+                s.instance()
+                    .get_continuous_states(&mut self.x.as_mut_slice()[range]),
+            )?;
         }
         Ok(())
     }
@@ -1058,11 +1086,7 @@ impl Continuous {
         }
         for m in &self.members {
             let s = &slaves[m.slave];
-            let status = s
-                .instance()
-                .enter_event_mode()
-                .map_err(|e| import(s, "fmi2EnterEventMode", t, e))?;
-            s.check(status, || "fmi2EnterEventMode".into(), Some(t), false)?;
+            checked(s, "fmi2EnterEventMode", t, s.instance().enter_event_mode())?;
         }
         Ok(())
     }

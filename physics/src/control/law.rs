@@ -207,7 +207,7 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
         let e = reference.x - q;
         let e_dot = reference.v - qd;
         let js = self.mechanism.joint_space(data, q, qd)?;
-        let accel = SVector::<f64, N>::from_fn(|k, _| reference.a[k] + k_v * e_dot[k] + k_p * e[k]);
+        let accel = demanded_acceleration(&settings.gains, reference, &e, &e_dot);
         let i_max = settings.i_max.abs();
         let mut out = LawOutput {
             i_v: SVector::zeros(),
@@ -255,6 +255,16 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
     }
 }
 
+/// The joint acceleration the force demand asks for (eq. 9): `a_ref + K_v·ė + K_p·e`.
+fn demanded_acceleration<const N: usize>(
+    gains: &Gains,
+    reference: &JointTrajectory<N>,
+    e: &SVector<f64, N>,
+    e_dot: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    SVector::from_fn(|k, _| reference.a[k] + gains.k_v * e_dot[k] + gains.k_p * e[k])
+}
+
 /// The law's partial derivatives at one point ([`JointSpaceLaw::partials`]): each block is
 /// `∂(per-actuator quantity)/∂(per-actuator known)`, N × N, row = quantity's actuator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -297,8 +307,7 @@ impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
         out: &LawOutput<N>,
     ) -> Result<LawPartials<N>, String> {
         let Gains { k_p, k_v } = settings.gains;
-        let accel =
-            SVector::<f64, N>::from_fn(|k, _| reference.a[k] + k_v * out.e_dot[k] + k_p * out.e[k]);
+        let accel = demanded_acceleration(&settings.gains, reference, &out.e, &out.e_dot);
         let js = self.mechanism.joint_space(data, q, qd)?;
         // The mechanism's part of F with the acceleration held.
         let mut mech =

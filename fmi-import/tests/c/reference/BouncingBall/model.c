@@ -79,30 +79,6 @@ ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value)
     }
 }
 
-ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
 
 /* Flights and bounces from t to t + step. */
 const char *model_do_step(void *m, double t, double step) {

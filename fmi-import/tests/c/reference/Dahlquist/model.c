@@ -51,30 +51,6 @@ ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value)
     }
 }
 
-ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
 
 const char *model_do_step(void *m, double t, double h) {
     Data *d = m;
@@ -92,8 +68,4 @@ void model_derivatives(const void *m, double t, double dx[]) {
     const Data *d = m;
     (void)t;
     dx[0] = -d->k * d->x;
-}
-void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-void model_event(void *m, double t, int *changed, double *next, int *terminate) {
-    (void)m, (void)t, (void)changed, (void)next, (void)terminate;
 }

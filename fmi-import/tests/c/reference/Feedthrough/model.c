@@ -169,10 +169,6 @@ const char *model_do_step(void *m, double t, double h) {
 const size_t MODEL_NX = 0;
 const size_t MODEL_NZ = 0;
 
-void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
-void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
-void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
-void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
 
 /* The counter is 1 + floor(t): its next step is at t = counter. */
 void model_event(void *m, double t, int *changed, double *next, int *terminate) {

@@ -54,22 +54,6 @@ ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value)
     }
     return vr == 1 || vr == 2 ? MODEL_NOT_SETTABLE : MODEL_UNKNOWN_VR;
 }
-ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
 
 /* Every whole second reached by t + h (to rounding) counts. */
 const char *model_do_step(void *m, double t, double h) {
@@ -84,10 +68,6 @@ const char *model_do_step(void *m, double t, double h) {
 const size_t MODEL_NX = 0;
 const size_t MODEL_NZ = 0;
 
-void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
-void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
-void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
-void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
 void model_event(void *m, double t, int *changed, double *next, int *terminate) {
     Data *d = m;
     (void)changed;
