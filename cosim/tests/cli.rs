@@ -335,8 +335,8 @@ fn validate_is_strict_and_names_rule_and_severity() {
     );
 }
 
-/// `cosim linearize`: the plant's state-space model and its report; an FMU without
-/// directional derivatives and malformed options refused with the reason.
+/// `cosim linearize`: the plant's and the controllers' state-space models and the report; an
+/// FMU without directional derivatives and malformed options refused with the reason.
 #[test]
 fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
     require_fmus();
@@ -399,7 +399,13 @@ fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
         body.contains("\"B\": [[-1e0, 0e0, 0e0, 0e0, 0e0]]"),
         "{body}"
     );
+    // The platform's controller likewise: six integrals, ż_k = e_k.
     let out = cosim(&["linearize", "dist/StewartController.fmu"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("6 states, 30 inputs, 36 outputs"));
+    // An FMU without directional derivatives (the standard's Dahlquist).
+    let dahlquist = common::reference_fmu_archive(scratch.path(), "Dahlquist");
+    let out = cosim(&["linearize", s(&dahlquist)]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         text(&out.stderr).contains("provides no directional derivatives"),

@@ -17,6 +17,7 @@ pub mod instance;
 pub mod logger;
 pub mod machine;
 pub mod model;
+pub mod partials;
 pub mod store;
 pub mod units;
 

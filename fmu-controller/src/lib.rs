@@ -10,6 +10,7 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::instance::Interface;
+use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -120,6 +121,8 @@ pub struct JointSpaceController {
     model_exchange: bool,
     /// The `saturated` output at the last event (Model Exchange).
     held: bool,
+    /// The partial derivatives at the last point asked for (time, z and the inputs).
+    linear: AtPoint<7, [[f64; 6]; 6]>,
 }
 
 impl JointSpaceController {
@@ -163,6 +166,38 @@ impl JointSpaceController {
         Ok((p.reference, out))
     }
 
+    /// The partial derivatives of [`UNKNOWNS`] with respect to [`KNOWNS`] at time `t`: the
+    /// law's ([`JointSpaceLaw::partials`]: analytic through the law, the beam's own terms by
+    /// one central difference) through the reference's
+    /// ([`JointSpaceController::reference_partials`]).
+    fn partials(&self, store: &Store, time: f64) -> Result<[[f64; 6]; 6], OutputFailure> {
+        use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
+        let p = self.law_point(store, time)?;
+        let law = self
+            .law
+            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
+        let d = self
+            .law
+            .partials(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &law)?;
+        let r = Self::reference_partials(store);
+        // A row over [z, x_p, v_p, x_des, v_des, a_des] from the law's blocks.
+        let through = |blocks: &[nalgebra::SMatrix<f64, 1, 1>; 6]| -> [f64; 6] {
+            let b = |w: usize| blocks[w][(0, 0)];
+            let des =
+                |c: usize| b(WRT_X_REF) * r[0][c] + b(WRT_V_REF) * r[1][c] + b(WRT_A_REF) * r[2][c];
+            [b(WRT_Z), b(WRT_Q), b(WRT_QD), des(0), des(1), des(2)]
+        };
+        let e = [0.0, -1.0, 0.0, r[0][0], r[0][1], r[0][2]];
+        Ok([
+            through(&d.di),
+            through(&d.df),
+            e,
+            [0.0, 0.0, 0.0, r[0][0], r[0][1], r[0][2]],
+            [0.0, 0.0, 0.0, r[1][0], r[1][1], r[1][2]],
+            [0.0, 0.0, 0.0, r[2][0], r[2][1], r[2][2]],
+        ])
+    }
+
     /// The error integral z.
     pub fn integral(&self) -> f64 {
         self.z
@@ -183,6 +218,9 @@ impl JointSpaceController {
 /// The Knowns of the directional derivatives: the state z and the five Real inputs.
 const KNOWNS: [V; 6] = [V::Z, V::X_P, V::V_P, V::X_DES, V::V_DES, V::A_DES];
 
+/// The unknowns with partial derivatives, in row order (der(z) is e).
+const UNKNOWNS: [V; 6] = [V::I_V, V::F_CMD, V::E, V::X_REF, V::V_REF, V::A_REF];
+
 impl Model for JointSpaceController {
     fn info() -> &'static ModelInfo {
         info()
@@ -197,6 +235,7 @@ impl Model for JointSpaceController {
             saturated: false,
             model_exchange: false,
             held: false,
+            linear: AtPoint::default(),
         }
     }
 
@@ -310,6 +349,7 @@ impl Model for JointSpaceController {
             saturated,
             model_exchange: self.model_exchange,
             held,
+            linear: AtPoint::default(),
         })
     }
 
@@ -327,10 +367,7 @@ impl Model for JointSpaceController {
         Ok(())
     }
 
-    /// From the law's partial derivatives ([`JointSpaceLaw::partials`]: analytic through the
-    /// law, the beam's own terms by one central difference) and the reference's
-    /// ([`JointSpaceController::reference_partials`]): every Real output and der(z) with
-    /// respect to z and the inputs.
+    /// From [`JointSpaceController::partials`], computed once per point.
     fn directional_derivative(
         &self,
         store: &Store,
@@ -340,51 +377,21 @@ impl Model for JointSpaceController {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
-        use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
-        let p = self.law_point(store, time)?;
-        let law = self
-            .law
-            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
-        let d = self
-            .law
-            .partials(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &law)?;
-        let r = Self::reference_partials(store);
-        // A row over [z, x_p, v_p, x_des, v_des, a_des] from the law's blocks.
-        let through = |blocks: &[nalgebra::SMatrix<f64, 1, 1>; 6]| -> [f64; 6] {
-            let b = |w: usize| blocks[w][(0, 0)];
-            let des =
-                |c: usize| b(WRT_X_REF) * r[0][c] + b(WRT_V_REF) * r[1][c] + b(WRT_A_REF) * r[2][c];
-            [b(WRT_Z), b(WRT_Q), b(WRT_QD), des(0), des(1), des(2)]
-        };
-        let e = [0.0, -1.0, 0.0, r[0][0], r[0][1], r[0][2]];
-        let row = |vr: u32| -> Option<[f64; 6]> {
-            Some(match vr {
-                v if v == V::I_V as u32 => through(&d.di),
-                v if v == V::F_CMD as u32 => through(&d.df),
-                v if v == V::E as u32 || v == V::DER_Z as u32 => e,
-                v if v == V::X_REF as u32 => [0.0, 0.0, 0.0, r[0][0], r[0][1], r[0][2]],
-                v if v == V::V_REF as u32 => [0.0, 0.0, 0.0, r[1][0], r[1][1], r[1][2]],
-                v if v == V::A_REF as u32 => [0.0, 0.0, 0.0, r[2][0], r[2][1], r[2][2]],
-                _ => return None,
-            })
-        };
-        for (o, &vr) in out.iter_mut().zip(unknowns) {
-            let row = row(vr).ok_or_else(|| {
-                OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
-            })?;
-            let mut sum = 0.0;
-            for (&known, &s) in knowns.iter().zip(seed) {
-                let column = KNOWNS
-                    .iter()
-                    .position(|k| *k as u32 == known)
-                    .ok_or_else(|| {
-                        OutputFailure::Refused(format!("value reference {known} is not a Known"))
-                    })?;
-                sum += row[column] * s;
-            }
-            *o = sum;
-        }
-        Ok(())
+        let inputs = KNOWNS[1..].iter().map(|&v| store.real(v));
+        let point = key([time, self.z].into_iter().chain(inputs));
+        let compute = || self.partials(store, time);
+        let column = |vr: u32| KNOWNS.iter().position(|k| *k as u32 == vr);
+        self.linear.with(point, compute, |d| {
+            let row = |vr: u32| {
+                let vr = if vr == V::DER_Z as u32 {
+                    V::E as u32
+                } else {
+                    vr
+                };
+                UNKNOWNS.iter().position(|u| *u as u32 == vr).map(|r| d[r])
+            };
+            contract(unknowns, knowns, seed, out, row, column)
+        })
     }
 
     /// The law's switches: the inversion's quadrant, force and current saturation.

@@ -67,6 +67,10 @@ const fn tunable(name: &'static str, start: f64, description: &'static str) -> V
 
 const ALL_INPUTS: &[&str] = &["x_p", "v_p", "x_des", "v_des", "a_des"];
 
+/// The current and the saturation flag: every input and the error integral z (its flow
+/// velocity `v_ref + K_v·e + K_p·z`, a continuous state and so a Known in Model Exchange).
+const LAW_KNOWNS: &[&str] = &["x_p", "v_p", "x_des", "v_des", "a_des", "z"];
+
 fmi_export::variables! {
     pub static VARIABLES: [Variable]; pub enum V {
         X_P = input("x_p", "m", "mm", "Measured piston displacement"),
@@ -77,7 +81,7 @@ fmi_export::variables! {
         A_DES = Variable::real("a_des", Input, Continuous).start(0.0).unit("m/s2")
             .describe("External desired piston acceleration"),
 
-        I_V = Variable::real("i_v", Output, Continuous).unit("A").display_unit("mA").depends_on(ALL_INPUTS)
+        I_V = Variable::real("i_v", Output, Continuous).unit("A").display_unit("mA").depends_on(LAW_KNOWNS)
             .describe("Servovalve current command (eq. 14/20, four-quadrant)"),
         X_REF = Variable::real("x_ref", Output, Continuous).unit("m").display_unit("mm").depends_on(&["x_des"])
             .describe("Desired piston displacement (joint space)"),
@@ -89,7 +93,7 @@ fmi_export::variables! {
             .describe("Position error x_ref − x_p"),
         F_CMD = Variable::real("F_cmd", Output, Continuous).unit("N").depends_on(ALL_INPUTS)
             .describe("Force demand F of eq. (15)/(21)"),
-        SATURATED = Variable::boolean("saturated", Output, Discrete).depends_on(ALL_INPUTS)
+        SATURATED = Variable::boolean("saturated", Output, Discrete).depends_on(LAW_KNOWNS)
             .describe("True while the force demand exceeds the actuator's capability or |i_v| is clamped to i_max"),
 
         OMEGA = law_fmu::omega(),

@@ -9,6 +9,7 @@ pub mod condensed;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -19,7 +20,6 @@ use servo_physics::actuator::Actuator;
 use servo_physics::plant::jacobian::{Jacobian, Row, Sensitivities};
 use servo_physics::plant::{self, Plant, PortPressures, State, StateOutputs, N_STATES};
 use servo_physics::{ActuatorParams, ParamSet, PlantParams};
-use std::cell::RefCell;
 use std::sync::OnceLock;
 use variables::{EVENT_INDICATORS, PARAM_BASE, V};
 
@@ -154,18 +154,9 @@ pub struct HydraulicServo {
     /// The discrete output `cavitating`: the state's flag at the last event (in Model
     /// Exchange) or communication point (in co-simulation), held in between.
     cavitating: bool,
-    /// The partial derivatives at the last point asked for ([`Linearization`]).
-    linear: RefCell<Option<Linearization>>,
-}
-
-/// The Jacobian and sensitivities at one point (the states' and the current's bits, and the
-/// port start they were solved from): an importer asks for them one column at a time, so
-/// they are computed once per point.
-#[derive(Clone, Debug)]
-struct Linearization {
-    key: ([u64; N_STATES], u64, [u64; PortPressures::WORDS]),
-    j: Jacobian,
-    s: Sensitivities,
+    /// The Jacobian and sensitivities at the last point asked for: the states, the current
+    /// and the port start they were solved from.
+    linear: AtPoint<{ N_STATES + 1 + PortPressures::WORDS }, (Jacobian, Sensitivities)>,
 }
 
 impl HydraulicServo {
@@ -196,7 +187,7 @@ impl Model for HydraulicServo {
             solver: solver(tolerances(store.real(V::TOLERANCE), &params.actuator)),
             validity: Validity::default(),
             cavitating: false,
-            linear: RefCell::new(None),
+            linear: AtPoint::default(),
         }
     }
 
@@ -347,7 +338,7 @@ impl Model for HydraulicServo {
             solver,
             validity,
             cavitating,
-            linear: RefCell::new(None),
+            linear: AtPoint::default(),
         })
     }
 
@@ -404,42 +395,32 @@ impl Model for HydraulicServo {
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
         let i_v = store.real(V::I_V);
-        let key = (
-            self.x.map(f64::to_bits).into(),
-            i_v.to_bits(),
-            self.ports.to_words().map(f64::to_bits),
-        );
-        let mut cache = self.linear.borrow_mut();
-        let at = match cache.take() {
-            Some(l) if l.key == key => l,
-            _ => {
-                // One port solve: the sensitivities start from the Jacobian's solution.
-                let (mut j, mut ports) = (Jacobian::zeros(), self.ports);
-                self.plant.jacobian(&self.x, i_v, &mut ports, &mut j);
-                let s = self.plant.sensitivities(&self.x, i_v, &mut ports);
-                Linearization { key, j, s }
-            }
+        let point = key(self
+            .x
+            .iter()
+            .copied()
+            .chain([i_v])
+            .chain(self.ports.to_words()));
+        let compute = || {
+            // One port solve: the sensitivities start from the Jacobian's solution.
+            let (mut j, mut ports) = (Jacobian::zeros(), self.ports);
+            self.plant.jacobian(&self.x, i_v, &mut ports, &mut j);
+            Ok((j, self.plant.sensitivities(&self.x, i_v, &mut ports)))
         };
-        let (j, s) = (&at.j, &at.s);
         let column = |vr: u32| match STATES.iter().position(|&(v, _)| v as u32 == vr) {
-            Some(k) => Ok(STATES[k].1),
-            None if vr == V::I_V as u32 => Ok(N_STATES),
-            None => Err(OutputFailure::Refused(format!(
-                "value reference {vr} is not a Known"
-            ))),
+            Some(k) => Some(STATES[k].1),
+            None => (vr == V::I_V as u32).then_some(N_STATES),
         };
-        for (o, &vr) in out.iter_mut().zip(unknowns) {
-            let row = unknown_row(vr, j, s).ok_or_else(|| {
-                OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
-            })?;
-            let mut sum = 0.0;
-            for (&known, &d) in knowns.iter().zip(seed) {
-                sum += row[column(known)?] * d;
-            }
-            *o = sum;
-        }
-        *cache = Some(at);
-        Ok(())
+        self.linear.with(point, compute, |(j, s)| {
+            contract(
+                unknowns,
+                knowns,
+                seed,
+                out,
+                |vr| unknown_row(vr, j, s),
+                column,
+            )
+        })
     }
 
     /// The `cavitating` flag follows the chambers (logged as in co-simulation).

@@ -12,11 +12,12 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::instance::Interface;
+use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
 use law_fmu::FLOW_VELOCITY;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 use servo_physics::control::{
     evaluate_reference, next_corner, JointSpaceLaw, JointTrajectory, LawOutput, Profile,
     ReferenceParams,
@@ -47,7 +48,7 @@ pub fn info() -> &'static ModelInfo {
         structured_names: true,
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
-        directional_derivatives: false,
+        directional_derivatives: true,
         output_derivatives: false,
     })
 }
@@ -153,6 +154,56 @@ pub struct StewartController {
     model_exchange: bool,
     /// The `saturated` output at the last event (Model Exchange).
     held: bool,
+    /// The partial derivatives ([`StewartController::partials`]) at the last point asked
+    /// for: time, then the Knowns' values.
+    linear: AtPoint<{ 1 + KNOWNS }, Partials>,
+}
+
+/// The Knowns of the directional derivatives, in column order: z[k], x_p[k], v_p[k] (six
+/// each), then the 18 task inputs (pose, rates, accelerations: [`POSE_INPUTS`]).
+const KNOWNS: usize = 36;
+/// The unknowns with partial derivatives, in row order: i_v[k], F_cmd[k], e[k] (= der(z[k])),
+/// x_ref[k], pose_ref[c], the estimate (six each).
+const UNKNOWNS: usize = 36;
+const TASK: usize = 18;
+
+/// ∂unknowns/∂Knowns, rows and columns as [`UNKNOWNS`], [`KNOWNS`].
+type Partials = SMatrix<f64, UNKNOWNS, KNOWNS>;
+
+/// Column of Known `vr` ([`KNOWNS`]).
+fn known_column(vr: u32) -> Option<usize> {
+    let vr = vr as usize;
+    let arrays = [Array::Z, Array::XP, Array::VP];
+    if let Some(c) = (0..18).find(|&c| vr == variables::vr(arrays[c / 6], c % 6)) {
+        return Some(c);
+    }
+    POSE_INPUTS
+        .iter()
+        .flatten()
+        .position(|v| *v as usize == vr)
+        .map(|c| 18 + c)
+}
+
+/// Row of unknown `vr` ([`UNKNOWNS`]).
+fn unknown_row(vr: u32) -> Option<usize> {
+    let vr = vr as usize;
+    let arrays = [
+        Array::IV,
+        Array::FCmd,
+        Array::E,
+        Array::XRef,
+        Array::PoseRef,
+    ];
+    if let Some(r) = (0..30).find(|&r| vr == variables::vr(arrays[r / 6], r % 6)) {
+        return Some(r);
+    }
+    if let Some(k) = (0..6).find(|&k| vr == variables::vr(Array::DerZ, k)) {
+        return Some(12 + k);
+    }
+    ESTIMATE
+        .iter()
+        .position(|v| *v as usize == vr)
+        .map(|c| 30 + c)
 }
 
 /// What one evaluation gives.
@@ -196,6 +247,79 @@ impl StewartController {
         })
     }
 
+    /// The partial derivatives of every unknown with respect to every Known at time `t`
+    /// ([`UNKNOWNS`] × [`KNOWNS`]): the law's ([`JointSpaceLaw::partials`]: analytic through
+    /// the law and the inversions, the platform's joint-space model by central differences)
+    /// through the external reference's inverse kinematics
+    /// ([`Platform::joint_trajectory_partials`]; a generated reference depends on time
+    /// alone), and the estimate's as the inverse of [`Platform::pose_jacobian`].
+    fn partials(&self, store: &Store, t: f64) -> Result<Partials, OutputFailure> {
+        use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
+        let Evaluation {
+            task,
+            reference,
+            out,
+            mut pose,
+        } = self.evaluate(store, t)?;
+        let platform = &self.law.mechanism;
+        let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
+        let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
+        let estimate = pose.displacement(platform.z_home);
+        let law = self
+            .law
+            .partials(&mut pose, &LAW.settings(store), &q, &qd, &reference, &out)
+            .map_err(OutputFailure::Discard)?;
+        let r = match profile(store) {
+            Some(_) => SMatrix::<f64, TASK, TASK>::zeros(),
+            None => platform
+                .joint_trajectory_partials(&task)
+                .map_err(OutputFailure::Discard)?,
+        };
+        let (r_x, r_v, r_a) = (
+            r.fixed_rows::<6>(0).into_owned(),
+            r.fixed_rows::<6>(6).into_owned(),
+            r.fixed_rows::<6>(12).into_owned(),
+        );
+        let mut d = Partials::zeros();
+        for (row, blocks) in [(0, &law.di), (6, &law.df)] {
+            d.fixed_view_mut::<6, 6>(row, 0).copy_from(&blocks[WRT_Z]);
+            d.fixed_view_mut::<6, 6>(row, 6).copy_from(&blocks[WRT_Q]);
+            d.fixed_view_mut::<6, 6>(row, 12).copy_from(&blocks[WRT_QD]);
+            let task_columns =
+                blocks[WRT_X_REF] * r_x + blocks[WRT_V_REF] * r_v + blocks[WRT_A_REF] * r_a;
+            d.fixed_view_mut::<6, TASK>(row, 18)
+                .copy_from(&task_columns);
+        }
+        // e = x_ref − x_p; x_ref; the task reference (the external pose itself).
+        d.fixed_view_mut::<6, 6>(12, 6)
+            .copy_from(&-Matrix6::identity());
+        d.fixed_view_mut::<6, TASK>(12, 18).copy_from(&r_x);
+        d.fixed_view_mut::<6, TASK>(18, 18).copy_from(&r_x);
+        if profile(store).is_none() {
+            d.fixed_view_mut::<6, 6>(24, 18)
+                .copy_from(&Matrix6::identity());
+        }
+        let legs = platform.legs(&Pose::from_displacement(&estimate, platform.z_home));
+        let inverse = platform
+            .pose_jacobian(&legs, &estimate)
+            .try_inverse()
+            .ok_or_else(|| {
+                OutputFailure::Discard("the leg Jacobian of the estimate is singular".into())
+            })?;
+        d.fixed_view_mut::<6, 6>(30, 6).copy_from(&inverse);
+        Ok(d)
+    }
+
+    /// The values of the Knowns in column order ([`KNOWNS`]).
+    fn knowns(&self, store: &Store) -> [f64; KNOWNS] {
+        std::array::from_fn(|c| match c {
+            0..=5 => self.z[c],
+            6..=11 => store.real(vr(Array::XP, c - 6)),
+            12..=17 => store.real(vr(Array::VP, c - 12)),
+            _ => store.real(POSE_INPUTS[(c - 18) / 6][(c - 18) % 6]),
+        })
+    }
+
     /// The error integrals.
     pub fn integrals(&self) -> Vector6<f64> {
         self.z
@@ -223,6 +347,7 @@ impl Model for StewartController {
             saturated: false,
             model_exchange: false,
             held: false,
+            linear: AtPoint::default(),
         }
     }
 
@@ -357,6 +482,7 @@ impl Model for StewartController {
             saturated,
             model_exchange: self.model_exchange,
             held,
+            linear: AtPoint::default(),
         })
     }
 
@@ -373,6 +499,24 @@ impl Model for StewartController {
     fn derivatives(&self, store: &Store, time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
         dx.copy_from_slice(self.evaluate(store, time)?.out.e.as_slice());
         Ok(())
+    }
+
+    /// From [`StewartController::partials`], computed once per point.
+    fn directional_derivative(
+        &self,
+        store: &Store,
+        time: f64,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let point = key(std::iter::once(time).chain(self.knowns(store)));
+        let compute = || self.partials(store, time);
+        self.linear.with(point, compute, |d| {
+            let row = |vr| unknown_row(vr).map(|r| d.row(r).transpose());
+            contract(unknowns, knowns, seed, out, row, known_column)
+        })
     }
 
     /// Each leg's switches: the inversion's quadrant, force and current saturation.

@@ -113,6 +113,44 @@ const ALL_INPUTS: &[&str] = &[
     "v_p[6]",
 ];
 
+/// Leg k's current: every input and the leg's error integral z[k] (its flow velocity
+/// `v_ref + K_v·e + K_p·z`; a continuous state, so a Known in Model Exchange).
+const I_V_DEPENDS: [[&str; 31]; 6] = [
+    with_integral(0),
+    with_integral(1),
+    with_integral(2),
+    with_integral(3),
+    with_integral(4),
+    with_integral(5),
+];
+
+/// [`ALL_INPUTS`] and z[k].
+const fn with_integral(k: usize) -> [&'static str; 31] {
+    let mut out = [""; 31];
+    let mut i = 0;
+    while i < ALL_INPUTS.len() {
+        out[i] = ALL_INPUTS[i];
+        i += 1;
+    }
+    out[30] = Z[k];
+    out
+}
+
+/// The saturation flag: every input and every error integral.
+const SATURATED_DEPENDS: [&str; 36] = {
+    let mut out = [""; 36];
+    let mut i = 0;
+    while i < ALL_INPUTS.len() {
+        out[i] = ALL_INPUTS[i];
+        i += 1;
+    }
+    while i < 36 {
+        out[i] = Z[i - 30];
+        i += 1;
+    }
+    out
+};
+
 /// The estimate reads the measured displacements.
 const LEGS_IN: &[&str] = &["x_p[1]", "x_p[2]", "x_p[3]", "x_p[4]", "x_p[5]", "x_p[6]"];
 
@@ -208,7 +246,7 @@ fmi_export::variables! {
         DDPITCH_DES = Variable::real("ddpitch_des", Input, Continuous).start(0.0).unit("rad/s2").describe("Second derivative of pitch_des"),
         DDYAW_DES = Variable::real("ddyaw_des", Input, Continuous).start(0.0).unit("rad/s2").describe("Second derivative of yaw_des"),
 
-        SATURATED = Variable::boolean("saturated", Output, Discrete).depends_on(ALL_INPUTS)
+        SATURATED = Variable::boolean("saturated", Output, Discrete).depends_on(&SATURATED_DEPENDS)
             .describe("True while a leg's force demand exceeds what it can make or its |i_v| is clamped to i_max"),
         X_EST = estimate("x_est", "m", "mm", "Estimated surge (forward kinematics of x_p[k])"),
         Y_EST = estimate("y_est", "m", "mm", "Estimated sway"),
@@ -361,14 +399,6 @@ fn arrays() -> impl Iterator<Item = Variable> {
             &V_P,
             input("", "m/s", "mm/s", "Measured piston velocity of the leg"),
         ),
-        (
-            &I_V,
-            Variable::real("", Output, Continuous)
-                .unit("A")
-                .display_unit("mA")
-                .depends_on(ALL_INPUTS)
-                .describe("Servovalve current command of the leg (eq. 14, four-quadrant)"),
-        ),
     ];
     let errors = (0..6).map(|k| {
         Variable::real(E[k], Output, Continuous)
@@ -427,8 +457,16 @@ fn arrays() -> impl Iterator<Item = Variable> {
             .depends_on(E_DEPENDS[k])
             .describe("Rate of z[k], the leg error e[k]")
     });
+    let currents = (0..6).map(|k| {
+        Variable::real(I_V[k], Output, Continuous)
+            .unit("A")
+            .display_unit("mA")
+            .depends_on(&I_V_DEPENDS[k])
+            .describe("Servovalve current command of the leg (eq. 14, four-quadrant)")
+    });
     legs.into_iter()
         .flat_map(each)
+        .chain(currents)
         .chain(errors)
         .chain(rest.into_iter().flat_map(each))
         .chain(pose_ref)

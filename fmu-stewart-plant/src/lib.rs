@@ -9,10 +9,12 @@
 //! linear algebra.
 
 pub mod block_lu;
+pub mod partials;
 pub mod states;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -23,6 +25,7 @@ use servo_physics::actuator::{
     PortPressures, N_HYDRAULIC, P_1, P_2, P_C11 as PC11, P_C12 as PC12, Q_11 as Q11, Q_12 as Q12,
 };
 use servo_physics::mechanism::stewart::LEGS;
+use servo_physics::platform::jacobian::PlatformPartials;
 use servo_physics::platform::{
     leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT,
 };
@@ -48,8 +51,8 @@ pub fn info() -> &'static ModelInfo {
         structured_names: true,
         model_exchange: true,
         event_indicators: EVENT_INDICATORS,
-        directional_derivatives: false,
-        output_derivatives: false,
+        directional_derivatives: true,
+        output_derivatives: true,
     })
 }
 
@@ -161,6 +164,9 @@ pub struct StewartPlatform {
     /// The discrete output `cavitating` at the last event (Model Exchange) or communication
     /// point (co-simulation), held in between.
     cavitating: bool,
+    /// The partial derivatives at the last point asked for: the states, the currents and the
+    /// port starts they were solved from.
+    linear: AtPoint<{ N_STATES + LEGS + LEGS * PortPressures::WORDS }, PlatformPartials>,
 }
 
 impl StewartPlatform {
@@ -206,6 +212,7 @@ impl Model for StewartPlatform {
             solver: solver(tolerances(store.real(V::TOLERANCE), &plant)),
             validity: [Validity::default(); LEGS],
             cavitating: false,
+            linear: AtPoint::default(),
         }
     }
 
@@ -398,6 +405,7 @@ impl Model for StewartPlatform {
             solver,
             validity,
             cavitating,
+            linear: AtPoint::default(),
         })
     }
 
@@ -423,6 +431,33 @@ impl Model for StewartPlatform {
         }
         dx.copy_from_slice(d.as_slice());
         Ok(())
+    }
+
+    /// From the analytic partial derivatives ([`PlatformPlant::partials`], with the restoring
+    /// term of [`Model::derivatives`]), from the same port starts as the derivatives, computed
+    /// once per point.
+    fn directional_derivative(
+        &self,
+        store: &Store,
+        _time: f64,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), OutputFailure> {
+        let (i_v, _) = currents(store);
+        let ports = self.ports.iter().flat_map(|p| p.to_words());
+        let point = key(self.x.iter().chain(&i_v).copied().chain(ports));
+        let compute = || {
+            let mut ports = self.ports;
+            let p = self.plant.partials(&self.x, &i_v, &mut ports);
+            Ok(partials::with_restoring_term(p, &self.x))
+        };
+        let a = &self.plant.params.actuator;
+        self.linear.with(point, compute, |p| {
+            let row = |vr| partials::unknown_row(vr, p, a.A_1, a.A_2);
+            contract(unknowns, knowns, seed, out, row, partials::known_column)
+        })
     }
 
     /// Each leg's end stops (x_p[k] = 0, = stroke) and chambers (p = p_cavitation).

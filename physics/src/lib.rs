@@ -19,6 +19,11 @@ pub mod params;
 pub mod plant;
 pub mod platform;
 
+/// ∛ε: the relative increment of the central differences that the partial derivatives take
+/// where a term is not worth differentiating by hand (truncation and rounding error balanced
+/// near ε^⅔).
+pub const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
+
 pub use actuator::params::ActuatorParams;
 pub use mechanism::beam::BeamParams;
 pub use mechanism::stewart::PlatformParams;

@@ -357,3 +357,47 @@ fn the_joint_reference_is_the_inverse_kinematics_with_its_exact_derivatives() {
     let legs = plat.legs(&Pose::home(plat.z_home));
     assert!(!plat.near_singular(&plat.jacobian(&legs)));
 }
+
+/// The reference's partial derivatives: the legs' rows equal the analytic ∂x/∂d
+/// (`pose_jacobian`) at 50 random poses, v is linear in the rates (its rate columns are J·E
+/// applied to unit rates, so one trajectory moved along a rate moves v by exactly that
+/// column), and the forward kinematics' derivative is the inverse of `pose_jacobian`.
+#[test]
+fn the_reference_partials_agree_with_the_analytic_pose_jacobian() {
+    use servo_physics::mechanism::stewart::TaskTrajectory;
+    let (_, plat) = platform();
+    let mut rng = Rng(0x5eed_cafe);
+    for _ in 0..50 {
+        let task = TaskTrajectory {
+            pose: rng.pose().map(|c| 0.5 * c),
+            rate: [0.1, -0.05, 0.02, 0.2, -0.1, 0.3].map(|r| r * rng.next()),
+            accel: [1.0, 0.5, -0.5, 2.0, -1.0, 1.5].map(|a| a * rng.next()),
+        };
+        let d = plat.joint_trajectory_partials(&task).unwrap();
+        let legs = plat.legs(&Pose::from_displacement(&task.pose, plat.z_home));
+        let analytic = plat.pose_jacobian(&legs, &task.pose);
+        let rows = d.fixed_view::<6, 6>(0, 0);
+        assert!(
+            (rows - analytic).amax() < 1e-8 * analytic.amax(),
+            "{rows} vs {analytic}"
+        );
+        // x does not depend on the rates or accelerations, v not on the accelerations.
+        assert_eq!(d.fixed_view::<6, 12>(0, 6).amax(), 0.0);
+        assert!(d.fixed_view::<6, 6>(6, 12).amax() == 0.0);
+        // ∂v/∂rate: v = J·(ṗ, E·η̇) exactly.
+        let (e, _) = euler_rate_map([task.pose[3], task.pose[4], task.pose[5]], [0.0; 3]);
+        let mut block = nalgebra::Matrix6::identity();
+        block.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
+        let dv = plat.jacobian(&legs) * block;
+        let got = d.fixed_view::<6, 6>(6, 6);
+        assert!((got - dv).amax() < 1e-8 * dv.amax(), "{got} vs {dv}");
+        // Forward kinematics: a small change δq of the legs moves the pose by G⁻¹·δq.
+        let inverse = analytic.try_inverse().unwrap();
+        let dq = Vector6::from_fn(|k, _| 1e-6 * (k as f64 - 2.5));
+        let start = Pose::from_displacement(&task.pose, plat.z_home);
+        let moved = plat.forward(&(legs.x + dq), &start).unwrap();
+        let got = Vector6::from(moved.displacement(plat.z_home)) - Vector6::from(task.pose);
+        let want = inverse * dq;
+        assert!((got - want).amax() < 1e-4 * want.amax(), "{got} vs {want}");
+    }
+}

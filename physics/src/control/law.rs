@@ -284,8 +284,7 @@ pub const WRT_X_REF: usize = 3;
 pub const WRT_V_REF: usize = 4;
 pub const WRT_A_REF: usize = 5;
 
-/// ∛ε: the relative increment of the mechanism's central differences.
-const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
+use crate::CBRT_EPS;
 
 impl<const N: usize, M: Mechanism<N>> JointSpaceLaw<N, M> {
     /// The partial derivatives of the currents and force demands of [`JointSpaceLaw::evaluate`]

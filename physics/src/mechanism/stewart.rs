@@ -24,7 +24,7 @@
 
 use super::{JointSpace, JointTrajectory, Mechanism};
 use crate::param_table::{refuse, ParamError};
-use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector4, Vector6};
 
 /// Number of legs.
 pub const LEGS: usize = 6;
@@ -590,6 +590,23 @@ pub struct TaskTrajectory {
     pub accel: [f64; 6],
 }
 
+impl TaskTrajectory {
+    /// Coordinate `c` of the 18: the pose (0–5), the rates (6–11), the accelerations (12–17).
+    pub fn coordinate(&self, c: usize) -> f64 {
+        [&self.pose, &self.rate, &self.accel][c / 6][c % 6]
+    }
+
+    /// Coordinate `c`, as [`TaskTrajectory::coordinate`], to change.
+    pub fn coordinate_mut(&mut self, c: usize) -> &mut f64 {
+        let row = match c / 6 {
+            0 => &mut self.pose,
+            1 => &mut self.rate,
+            _ => &mut self.accel,
+        };
+        &mut row[c % 6]
+    }
+}
+
 /// Smallest Hadamard ratio `|det J|/Π|row_k|` (1 for orthogonal rows, 0 when singular) of a
 /// pose the controller accepts for a reference; 1e-6 corresponds to a condition number of
 /// roughly 1e5–1e6 for this matrix size.
@@ -640,6 +657,46 @@ impl Platform {
             v: j * t,
             a: j * tdot + self.jdot_t(&legs, &v, &omega),
         })
+    }
+
+    /// `∂(x, v, a)/∂(pose, rate, accel)` of [`Platform::joint_trajectory`] at `task`: rows the
+    /// legs' x, then v, then a; columns the task's pose, rates, accelerations (six each, as
+    /// [`TaskTrajectory::coordinate`] numbers them). One central difference per column
+    /// ([`CBRT_EPS`](crate::CBRT_EPS) of the coordinate, at least of 0.1 m or rad, 0.1 per s,
+    /// 1 per s²): v is linear in the rates and a in the accelerations, and x is checked against
+    /// the analytic [`Platform::pose_jacobian`] in the tests.
+    pub fn joint_trajectory_partials(
+        &self,
+        task: &TaskTrajectory,
+    ) -> Result<SMatrix<f64, 18, 18>, String> {
+        let stack = |j: &JointTrajectory<LEGS>| {
+            SVector::<f64, 18>::from_fn(|i, _| [j.x, j.v, j.a][i / LEGS][i % LEGS])
+        };
+        let mut d = SMatrix::<f64, 18, 18>::zeros();
+        for c in 0..18 {
+            let size = [0.1, 0.1, 1.0][c / 6];
+            let h = crate::CBRT_EPS * task.coordinate(c).abs().max(size);
+            let (mut plus, mut minus) = (*task, *task);
+            *plus.coordinate_mut(c) += h;
+            *minus.coordinate_mut(c) -= h;
+            let span = plus.coordinate(c) - minus.coordinate(c);
+            let column = (stack(&self.joint_trajectory(&plus)?)
+                - stack(&self.joint_trajectory(&minus)?))
+                / span;
+            d.set_column(c, &column);
+        }
+        Ok(d)
+    }
+
+    /// `∂x/∂d`: how the legs' displacements move with the pose's displacement from home
+    /// `d = (x, y, z, roll, pitch, yaw)` at `d` (legs `legs`), analytic: `J·diag(I, E(η))` with
+    /// J the leg Jacobian and E the Euler-rate map of [`euler_rate_map`] (ω = E·η̇). Its
+    /// inverse is the derivative of the forward kinematics.
+    pub fn pose_jacobian(&self, legs: &Legs, d: &[f64; 6]) -> Matrix6<f64> {
+        let (e, _) = euler_rate_map([d[3], d[4], d[5]], [0.0; 3]);
+        let mut m = Matrix6::identity();
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
+        self.jacobian(legs) * m
     }
 }
 

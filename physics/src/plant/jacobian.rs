@@ -15,8 +15,7 @@ use nalgebra::SMatrix;
 /// ∂f/∂x, rows and columns in `plant.md` state order.
 pub type Jacobian = SMatrix<f64, N_STATES, N_STATES>;
 
-/// ∛ε: relative increment of the one central difference (x_p column of the v_p row).
-const CBRT_EPS: f64 = 6.055_454_452_393_343e-6;
+use crate::CBRT_EPS;
 
 impl Plant {
     /// Writes ∂f/∂x at state `x` and current `i_v` into `j`. `ports` as in

@@ -19,8 +19,8 @@
 
 use super::{body, hydraulics, leg, Body, LegPorts, PlatformPlant, State, BODY, N_STATES};
 use crate::actuator::friction::{end_stop_slopes, friction_slope};
-use crate::actuator::{N_HYDRAULIC, P_1, P_2};
-use crate::mechanism::stewart::LEGS;
+use crate::actuator::{Hydraulics, N_HYDRAULIC, P_1, P_2};
+use crate::mechanism::stewart::{euler_rate_map, LEGS};
 use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
 
 /// ∂f/∂x, rows and columns in state order.
@@ -29,11 +29,82 @@ pub type Jacobian = SMatrix<f64, N_STATES, N_STATES>;
 /// The quaternion's first column among the body's 13.
 const Q: usize = 3;
 
+/// How the legs move with the rigid body at one state: rows leg by leg, columns the body's
+/// 13 states. Written by [`PlatformPlant::jacobian`]'s geometric part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegMotion {
+    /// ∂x_k/∂(body).
+    pub x: SMatrix<f64, LEGS, 13>,
+    /// ∂ẋ_k/∂(body).
+    pub xdot: SMatrix<f64, LEGS, 13>,
+    /// ∂f_k/∂(body) at fixed chamber pressures: the friction's and end stop's slopes through
+    /// the leg's motion (∂f_k/∂p_1 = A_1, ∂f_k/∂p_2 = −A_2 besides).
+    pub force: SMatrix<f64, LEGS, 13>,
+}
+
+/// The partial derivatives of the platform's rates and outputs (the Knowns: the 49 states
+/// and the six currents) at one state, for directional derivatives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlatformPartials {
+    /// ∂f/∂x of [`PlatformPlant::derivatives`].
+    pub j: Jacobian,
+    /// ∂ḣ_k/∂i_v[k]: each current moves its own leg's hydraulic rates only
+    /// ([`Actuator::port_sensitivities`](crate::actuator::Actuator::port_sensitivities)).
+    pub di: [Hydraulics; LEGS],
+    /// The legs' displacements, velocities and forces against the body.
+    pub legs: LegMotion,
+    /// ∂(x, y, z, roll, pitch, yaw)/∂(r, q) of [`PlatformOutputs::pose`](super::PlatformOutputs):
+    /// the identity for the position, `E(η)⁻¹·∂θ/∂q` for the Euler angles (E of
+    /// [`euler_rate_map`], ω = E·η̇).
+    pub pose: SMatrix<f64, 6, 7>,
+}
+
 impl PlatformPlant {
     /// Writes ∂f/∂x at state `x` and currents `i_v` into `j`, which must hold zeros on entry
     /// (as the integrator passes it: only the nonzero blocks are written); `ports` as in
     /// [`PlatformPlant::derivatives`].
     pub fn jacobian(&self, x: &State, i_v: &Vector6<f64>, ports: &mut LegPorts, j: &mut Jacobian) {
+        self.jacobian_with_motion(x, i_v, ports, j);
+    }
+
+    /// [`PlatformPlant::jacobian`] (into a zeroed `j`), the currents' columns, the legs'
+    /// motion and the pose's derivatives at `x`, `i_v`; `ports` as there.
+    pub fn partials(
+        &self,
+        x: &State,
+        i_v: &Vector6<f64>,
+        ports: &mut LegPorts,
+    ) -> PlatformPartials {
+        let mut j = Jacobian::zeros();
+        let legs = self.jacobian_with_motion(x, i_v, ports, &mut j);
+        let b = body(x);
+        let (lengths, _) = self.kinematics(&b);
+        let di = std::array::from_fn(|k| {
+            self.actuator
+                .port_sensitivities(&hydraulics(x, k), lengths.x[k], i_v[k], &mut ports[k])
+                .di
+        });
+        let eta = super::pose_of(&b).displacement(self.platform.z_home);
+        let (e, _) = euler_rate_map([eta[3], eta[4], eta[5]], [0.0; 3]);
+        let turn = e
+            .try_inverse()
+            .unwrap_or_else(|| Matrix3::from_element(f64::NAN))
+            * attitude_of_quaternion(&b);
+        let mut pose = SMatrix::<f64, 6, 7>::zeros();
+        pose.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        pose.fixed_view_mut::<3, 4>(3, Q).copy_from(&turn);
+        PlatformPartials { j, di, legs, pose }
+    }
+
+    /// [`PlatformPlant::jacobian`], returning the legs' motion it is built from.
+    fn jacobian_with_motion(
+        &self,
+        x: &State,
+        i_v: &Vector6<f64>,
+        ports: &mut LegPorts,
+        j: &mut Jacobian,
+    ) -> LegMotion {
         let a = &self.params.actuator;
         let b = body(x);
         let (legs, xdot) = self.kinematics(&b);
@@ -73,10 +144,12 @@ impl PlatformPlant {
                 _ => 0.0,
             })
         };
+        let mut d_force = SMatrix::<f64, LEGS, 13>::zeros();
         for k in 0..LEGS {
             let u = unit(k);
             // The force's own dependence on the body through x_k and ẋ_k.
             let slope = d_x.row(k) * df_dx[k] + d_xdot.row(k) * df_dv[k];
+            d_force.set_row(k, &slope);
             d_body += u * slope;
             // The chamber pressures push the body.
             j.fixed_view_mut::<13, 1>(BODY, leg(k) + P_1)
@@ -89,6 +162,11 @@ impl PlatformPlant {
                 .copy_from(&rows);
         }
         j.fixed_view_mut::<13, 13>(BODY, BODY).copy_from(&d_body);
+        LegMotion {
+            x: d_x,
+            xdot: d_xdot,
+            force: d_force,
+        }
     }
 }
 

@@ -17,7 +17,7 @@ use crate::mechanism::stewart::{
     COND_MAX, LEGS,
 };
 use crate::params::{ParamError, StewartParams};
-use nalgebra::{SVector, Vector3, Vector4, Vector6};
+use nalgebra::{Matrix4, SVector, Vector3, Vector4, Vector6};
 
 /// Number of states: 6 × 6 hydraulic, 3 position, 4 quaternion, 3 velocity, 3 angular velocity.
 pub const N_STATES: usize = LEGS * N_HYDRAULIC + 13;
@@ -293,6 +293,13 @@ impl PlatformPlant {
     pub fn quaternion_restoring_rate(x: &State) -> Vector4<f64> {
         let q = x.fixed_rows::<4>(QUAT).into_owned();
         q * (-QUATERNION_RESTORE * (q.norm_squared() - 1.0))
+    }
+
+    /// `∂/∂q` of [`PlatformPlant::quaternion_restoring_rate`]: `−γ·(2·q·qᵀ + (|q|² − 1)·I)`.
+    pub fn quaternion_restoring_jacobian(x: &State) -> Matrix4<f64> {
+        let q = x.fixed_rows::<4>(QUAT).into_owned();
+        (q * q.transpose() * 2.0 + Matrix4::identity() * (q.norm_squared() - 1.0))
+            * -QUATERNION_RESTORE
     }
 
     /// The quaternion of `x` scaled to unit norm (the physics does not change).

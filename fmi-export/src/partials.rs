@@ -1,0 +1,117 @@
+//! Helpers for a model's partial derivatives ([`Model::directional_derivative`]): a value
+//! computed at one point and kept until the point changes (importers ask for directional
+//! derivatives one at a time: one column of a Jacobian, one output row, so a model computes
+//! its partial derivatives once per point of its Knowns), and the contraction of an
+//! unknown's row with the seed.
+//!
+//! [`Model::directional_derivative`]: crate::Model::directional_derivative
+
+use crate::model::OutputFailure;
+use std::cell::RefCell;
+use std::ops::Index;
+
+/// `out[i] = Σ_j row(unknowns[i])[column(knowns[j])]·seed[j]`; an unknown without a row or a
+/// Known without a column is refused by value reference.
+pub fn contract<R: Index<usize, Output = f64>>(
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+    row: impl Fn(u32) -> Option<R>,
+    column: impl Fn(u32) -> Option<usize>,
+) -> Result<(), OutputFailure> {
+    for (o, &vr) in out.iter_mut().zip(unknowns) {
+        let r = row(vr).ok_or_else(|| {
+            OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
+        })?;
+        let mut sum = 0.0;
+        for (&known, &s) in knowns.iter().zip(seed) {
+            let c = column(known).ok_or_else(|| {
+                OutputFailure::Refused(format!("value reference {known} is not a Known"))
+            })?;
+            sum += r[c] * s;
+        }
+        *o = sum;
+    }
+    Ok(())
+}
+
+/// The bits of `values`, the key of a point (`NaN`s with their payloads, `-0.0` apart from
+/// `0.0`: the same bits, the same point).
+pub fn key<const N: usize>(values: impl IntoIterator<Item = f64>) -> [u64; N] {
+    let mut key = [0; N];
+    for (k, v) in key.iter_mut().zip(values) {
+        *k = v.to_bits();
+    }
+    key
+}
+
+/// A value of type `T` at the point whose [`key`] has `N` words.
+#[derive(Clone, Debug)]
+pub struct AtPoint<const N: usize, T> {
+    cell: RefCell<Option<([u64; N], T)>>,
+}
+
+impl<const N: usize, T> Default for AtPoint<N, T> {
+    fn default() -> Self {
+        AtPoint {
+            cell: RefCell::new(None),
+        }
+    }
+}
+
+impl<const N: usize, T> AtPoint<N, T> {
+    /// `read` of the value at `point`: the kept one when the point is the last one asked for,
+    /// else `compute`d (and kept unless it fails).
+    pub fn with<R, E>(
+        &self,
+        point: [u64; N],
+        compute: impl FnOnce() -> Result<T, E>,
+        read: impl FnOnce(&T) -> Result<R, E>,
+    ) -> Result<R, E> {
+        let mut cell = self.cell.borrow_mut();
+        let value = match cell.take() {
+            Some((at, value)) if at == point => value,
+            _ => compute()?,
+        };
+        let result = read(&value);
+        *cell = Some((point, value));
+        result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn computes_once_per_point_and_again_when_the_point_changes() {
+        let memo = AtPoint::<2, f64>::default();
+        let mut computed = 0;
+        let mut at = |x: f64, y: f64| {
+            memo.with(
+                key([x, y]),
+                || {
+                    computed += 1;
+                    Ok::<_, ()>(x * y)
+                },
+                |v| Ok(*v),
+            )
+        };
+        assert_eq!(at(2.0, 3.0), Ok(6.0));
+        assert_eq!(at(2.0, 3.0), Ok(6.0));
+        assert_eq!(at(2.0, 4.0), Ok(8.0));
+        assert_eq!(at(-0.0, 4.0), Ok(-0.0));
+        assert_eq!(at(0.0, 4.0), Ok(0.0));
+        assert_eq!(computed, 4);
+    }
+
+    #[test]
+    fn a_failed_computation_keeps_nothing() {
+        let memo = AtPoint::<1, f64>::default();
+        let failed: Result<f64, &str> = memo.with(key([1.0]), || Err("no"), |v| Ok(*v));
+        assert_eq!(failed, Err("no"));
+        let again: Result<f64, &str> = memo.with(key([1.0]), || Ok(5.0), |v| Ok(*v));
+        assert_eq!(again, Ok(5.0));
+    }
+}
