@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use model_description::{Causality, ModelDescription, Variability, VariableKind};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
 use crate::slave::Slave;
@@ -57,6 +57,9 @@ pub struct StateSpace {
     pub d: Vec<Vec<f64>>,
     /// The eigenvalues of `A`, ordered by frequency (conjugates next to each other).
     pub eigenvalues: Vec<Mode>,
+    /// The states' nominal sizes (their `nominal` attributes, 1 where none is declared): the
+    /// scales of the mode shapes.
+    pub nominals: Vec<f64>,
 }
 
 impl StateSpace {
@@ -68,6 +71,17 @@ impl StateSpace {
             .filter(|m| m.im > 1e-9 * m.re.hypot(m.im))
             .min_by(|p, q| p.damping.total_cmp(&q.damping))
             .map(|m| (2.0 * std::f64::consts::PI * m.frequency_hz, m.damping))
+    }
+
+    /// The shape of the least damped oscillatory mode ([`mode_shape`] over the nominals),
+    /// aligned with `states`.
+    pub fn least_damped_shape(&self) -> Option<Vec<f64>> {
+        let m = self
+            .eigenvalues
+            .iter()
+            .filter(|m| m.im > 1e-9 * m.re.hypot(m.im))
+            .min_by(|p, q| p.damping.total_cmp(&q.damping))?;
+        mode_shape(&self.a, &self.nominals, m.re, m.im)
     }
 
     /// The JSON of `cosim linearize --json` (format: the command's help).
@@ -100,7 +114,7 @@ impl StateSpace {
         format!(
             "{{\n  \"states\": {},\n  \"inputs\": {},\n  \"outputs\": {},\n  \"time\": {},\n  \
              \"x\": {},\n  \"u\": {},\n  \"A\": {},\n  \"B\": {},\n  \"C\": {},\n  \"D\": {},\n  \
-             \"eigenvalues\": [{}]\n}}\n",
+             \"eigenvalues\": [{}],\n  \"least_damped_shape\": {}\n}}\n",
             names(&self.states),
             names(&self.inputs),
             names(&self.outputs),
@@ -111,7 +125,9 @@ impl StateSpace {
             matrix(&self.b),
             matrix(&self.c),
             matrix(&self.d),
-            modes.join(",\n    ")
+            modes.join(",\n    "),
+            self.least_damped_shape()
+                .map_or("null".to_owned(), |shape| numbers(&shape))
         )
     }
 }
@@ -307,6 +323,7 @@ pub fn linearize_fmu(
         x,
         u,
         eigenvalues: eigenvalues(&a),
+        nominals: io.states.iter().map(|(vr, _)| nominal(&md, *vr)).collect(),
         b: block(0..ns, ns..ns + nu),
         c: block(ns..ns + ny, 0..ns),
         d: block(ns..ns + ny, ns..ns + nu),
@@ -314,11 +331,28 @@ pub fn linearize_fmu(
     })
 }
 
+/// The `nominal` attribute of the Real variable with value reference `vr` (1 where none is
+/// declared, as the standard's default).
+pub(crate) fn nominal(md: &ModelDescription, vr: u32) -> f64 {
+    md.model_variables
+        .iter()
+        .find(|v| v.value_reference == vr && matches!(v.kind, VariableKind::Real { .. }))
+        .and_then(|v| match &v.kind {
+            VariableKind::Real { attributes, .. } => attributes.nominal,
+            _ => None,
+        })
+        .unwrap_or(1.0)
+}
+
 /// The eigenvalues of the square matrix `a` (rows), ordered by frequency, then by the sign of
-/// the imaginary part (each conjugate pair: negative first).
+/// the imaginary part (each conjugate pair: negative first). The matrix is balanced first
+/// ([`balance`]): a hydraulic system's A spans twenty orders of magnitude (Pa/s per m³/s
+/// beside 1/s per rad), where an unbalanced Schur decomposition finds unstable eigenvalues
+/// that are not there.
 pub fn eigenvalues(a: &[Vec<f64>]) -> Vec<Mode> {
     let n = a.len();
-    let m = DMatrix::from_fn(n, n, |i, j| a[i][j]);
+    let mut m = DMatrix::from_fn(n, n, |i, j| a[i][j]);
+    balance(&mut m);
     let mut modes: Vec<Mode> = m
         .complex_eigenvalues()
         .iter()
@@ -330,6 +364,100 @@ pub fn eigenvalues(a: &[Vec<f64>]) -> Vec<Mode> {
             .then(p.im.total_cmp(&q.im))
     });
     modes
+}
+
+/// Balances `m` in place by a diagonal similarity `D⁻¹·m·D` of powers of two (exact, so the
+/// eigenvalues are unchanged; an eigenvector v of the result is `D·v` of the original): each
+/// state's row and column brought to comparable norms, as Parlett and Reinsch's algorithm
+/// (LAPACK's `gebal` without the permutations). Returns D's diagonal.
+pub fn balance(m: &mut DMatrix<f64>) -> DVector<f64> {
+    let n = m.nrows();
+    let mut d = DVector::from_element(n, 1.0);
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&k| k != i).map(|k| m[(k, i)].abs()).sum();
+            let r: f64 = (0..n).filter(|&k| k != i).map(|k| m[(i, k)].abs()).sum();
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut cf, mut rf) = (c, r);
+            while cf < rf / 2.0 {
+                (f, cf, rf) = (f * 2.0, cf * 2.0, rf / 2.0);
+            }
+            while cf >= rf * 2.0 {
+                (f, cf, rf) = (f / 2.0, cf / 2.0, rf * 2.0);
+            }
+            if cf + rf < 0.95 * (c + r) {
+                changed = true;
+                d[i] *= f;
+                for k in 0..n {
+                    m[(i, k)] /= f;
+                    m[(k, i)] *= f;
+                }
+            }
+        }
+    }
+    d
+}
+
+/// The shape of the mode `λ = re + i·im` of `a` (rows): each state's share of
+/// `Σ|v_k/s_k|²` for the eigenvector v and the states' scales `s` (their nominals), from
+/// inverse iteration on the balanced matrix; `None` when the shifted matrix cannot be
+/// factored.
+pub fn mode_shape(a: &[Vec<f64>], scales: &[f64], re: f64, im: f64) -> Option<Vec<f64>> {
+    use nalgebra::Complex;
+    let n = a.len();
+    let mut b = DMatrix::from_fn(n, n, |i, j| a[i][j]);
+    let d = balance(&mut b);
+    // Shifted off the eigenvalue by 1e-9 of its size, so that the factor is regular.
+    let shift = 1e-9 * (re.hypot(im) + 1.0);
+    let lambda = Complex::new(re + shift, im + shift);
+    let m = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(b[(i, j)], 0.0)
+            - if i == j {
+                lambda
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+    });
+    let lu = m.lu();
+    let mut v = DVector::from_element(n, Complex::new(1.0, 0.0));
+    for _ in 0..3 {
+        v = lu.solve(&v)?;
+        let norm = v.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v /= Complex::new(norm, 0.0);
+    }
+    let weights: Vec<f64> = (0..n)
+        .map(|k| (v[k].norm() * d[k] / scales[k].abs().max(f64::MIN_POSITIVE)).powi(2))
+        .collect();
+    let total: f64 = weights.iter().sum();
+    (total.is_finite() && total > 0.0).then(|| weights.iter().map(|w| w / total).collect())
+}
+
+/// The states that carry the least damped mode (a share of 5 % or more, largest first, at
+/// most eight), or nothing when its shape is not found.
+fn shape_line(s: &StateSpace) -> String {
+    let Some(shape) = s.least_damped_shape() else {
+        return String::new();
+    };
+    let mut carriers: Vec<(usize, f64)> = shape.into_iter().enumerate().collect();
+    carriers.sort_by(|p, q| q.1.total_cmp(&p.1));
+    let named: Vec<String> = carriers
+        .iter()
+        .take(8)
+        .filter(|(_, share)| *share >= 0.05)
+        .map(|(i, share)| format!("{} {:.0} %", s.states[*i], 100.0 * share))
+        .collect();
+    format!(
+        "its shape (share of |v_k/nominal_k|²): {}\n",
+        named.join(", ")
+    )
 }
 
 /// The text report: the operating point, the modes and the oscillatory mode's bound.
@@ -361,18 +489,21 @@ pub fn report(archive: &Path, s: &StateSpace) -> String {
                 "least damped oscillatory mode of the closed loop: ω = {omega:.4} rad/s ({:.3} Hz), ζ = {zeta:.5}\n",
                 omega / (2.0 * std::f64::consts::PI)
             ));
+            out.push_str(&shape_line(s));
         }
         return out;
     }
     match s.least_damped_pair() {
-        Some((omega, zeta)) => out.push_str(&format!(
+        Some((omega, zeta)) => out.push_str(
+            &(format!(
             "least damped oscillatory mode (the oil column of a hydraulic plant): ω_h = {omega:.4} \
              rad/s ({:.3} Hz), ζ_h = {zeta:.5}; the valve-controlled servo's velocity gain \
              bound 2·ζ_h·ω_h = {:.4} 1/s (a joint-space law with K_v = 2·zeta·omega above it \
              does not settle on this plant)\n",
             omega / (2.0 * std::f64::consts::PI),
             2.0 * zeta * omega
-        )),
+        ) + &shape_line(s)),
+        ),
         None => out.push_str(
             "every mode is real (no oscillatory mode; for a hydraulic plant at rest the \
              friction's sign smoothing is a large viscous slope: linearise with F_c = F_s = 0 \
@@ -380,4 +511,66 @@ pub fn report(archive: &Path, s: &StateSpace) -> String {
         ),
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A matrix with known eigenvalues (`Q·T·Qᵀ`, T block triangular with the pairs
+    /// `a ± b·i` and reals, Q a Householder reflection), scaled by `D·(·)·D⁻¹` over twenty
+    /// orders of magnitude as a hydraulic A is: its eigenvalues come back to 1e-9 of the
+    /// largest, every one stable.
+    #[test]
+    fn eigenvalues_of_a_badly_scaled_matrix_are_found_after_balancing() {
+        let pairs = [
+            (-20.3, 302.5),
+            (-5.6, 376.7),
+            (-629.4, 772.4),
+            (-1.5e4, 3.9e4),
+        ];
+        let reals = [-0.3, -2.1, -1.3e3, -2.8e4];
+        let n = 2 * pairs.len() + reals.len();
+        let mut t = DMatrix::<f64>::zeros(n, n);
+        for (p, &(a, b)) in pairs.iter().enumerate() {
+            let i = 2 * p;
+            t[(i, i)] = a;
+            t[(i + 1, i + 1)] = a;
+            t[(i, i + 1)] = b;
+            t[(i + 1, i)] = -b;
+        }
+        for (r, &l) in reals.iter().enumerate() {
+            let i = 2 * pairs.len() + r;
+            t[(i, i)] = l;
+        }
+        for i in 0..n {
+            for j in i + 2..n {
+                t[(i, j)] = 10.0 * ((i * 7 + j * 3) % 5) as f64 - 20.0;
+            }
+        }
+        let v = DVector::from_fn(n, |i, _| 1.0 + i as f64);
+        let q = DMatrix::identity(n, n) - (&v * v.transpose()) * (2.0 / v.norm_squared());
+        let d = DVector::from_fn(n, |i, _| 10f64.powi(-6 + (i as i32 * 17) % 18));
+        let b = &q * t * q.transpose();
+        let a: Vec<Vec<f64>> = (0..n)
+            .map(|i| (0..n).map(|j| d[i] * b[(i, j)] / d[j]).collect())
+            .collect();
+        let modes = eigenvalues(&a);
+        assert!(modes.iter().all(|m| m.re < 0.0), "{modes:?}");
+        let mut want: Vec<(f64, f64)> = pairs
+            .iter()
+            .flat_map(|&(a, b)| [(a, -b), (a, b)])
+            .chain(reals.iter().map(|&l| (l, 0.0)))
+            .collect();
+        want.sort_by(|p, q| {
+            p.0.hypot(p.1)
+                .total_cmp(&q.0.hypot(q.1))
+                .then(p.1.total_cmp(&q.1))
+        });
+        let largest = 2.8e4_f64.hypot(3.9e4);
+        for (m, w) in modes.iter().zip(&want) {
+            let err = (m.re - w.0).hypot(m.im - w.1);
+            assert!(err < 1e-9 * largest, "{m:?} vs {w:?}");
+        }
+    }
 }

@@ -71,7 +71,9 @@ COMMANDS:
             damped oscillatory mode (omega_h, zeta_h) with the bound 2*zeta_h*omega_h of
             a valve-controlled servo's velocity gain. --json FILE writes states, inputs,
             outputs (names), time, x, u, A, B, C, D (row-major lists of rows) and
-            eigenvalues (re, im, frequency_hz, damping). --set NAME=VALUE: a number, true
+            eigenvalues (re, im, frequency_hz, damping), least_damped_shape (each state's
+            share of the least damped mode, |v_k/nominal_k|^2 summing to 1, or null; the
+            report names the states above 5 %). --set NAME=VALUE: a number, true
             or false, or an enumeration item.
             With a SCENARIO (every FMU interface = \"me\"): the closed loop's A at the
             communication point nearest --at T of its run (states instance.state, no

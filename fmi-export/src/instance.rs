@@ -84,6 +84,40 @@ pub struct Instance<M: Model> {
     spare_model: Option<M>,
     /// The values before the computation under way (likewise).
     spare_store: Option<Store>,
+    /// The continuous states, derivatives and Knowns of the variable table.
+    pub(crate) structure: Structure,
+}
+
+/// The model's continuous-time structure, read from its variable table once per instance
+/// (the table names each state by name: finding it per call is a search of the table).
+pub(crate) struct Structure {
+    /// Value references of the continuous states, in the order of their derivatives.
+    pub(crate) states: Vec<usize>,
+    /// Value references of the state derivatives, in table order.
+    pub(crate) derivatives: Vec<usize>,
+    /// Per value reference: a Known of the partial derivatives (a continuous state or a
+    /// continuous Real input).
+    pub(crate) known: Vec<bool>,
+}
+
+impl Structure {
+    fn of(info: &crate::ModelInfo) -> Self {
+        let states: Vec<usize> = info.state_references().collect();
+        let known = (0..info.variables.len())
+            .map(|vr| {
+                let v = &info.variables[vr];
+                let input = v.causality == model_description::Causality::Input
+                    && v.variability == model_description::Variability::Continuous
+                    && matches!(v.kind, crate::decl::Kind::Real { .. });
+                input || states.contains(&vr)
+            })
+            .collect();
+        Structure {
+            derivatives: info.derivative_references().collect(),
+            states,
+            known,
+        }
+    }
 }
 
 /// What the rollback copy holds when the outputs are computed.
@@ -136,6 +170,7 @@ impl<M: Model> Instance<M> {
             string_buffer: Vec::new(),
             spare_model: None,
             spare_store: None,
+            structure: Structure::of(info),
         }
     }
 

@@ -10,8 +10,8 @@ use crate::model::OutputFailure;
 use std::cell::RefCell;
 use std::ops::Index;
 
-/// `out[i] = Σ_j row(unknowns[i])[column(knowns[j])]·seed[j]`; an unknown without a row or a
-/// Known without a column is refused by value reference.
+/// `out[i] = Σ_j row(unknowns[i])[column(knowns[j])]·seed[j]` (the zero seeds skipped); an
+/// unknown without a row or a Known without a column is refused by value reference.
 pub fn contract<R: Index<usize, Output = f64>>(
     unknowns: &[u32],
     knowns: &[u32],
@@ -20,16 +20,19 @@ pub fn contract<R: Index<usize, Output = f64>>(
     row: impl Fn(u32) -> Option<R>,
     column: impl Fn(u32) -> Option<usize>,
 ) -> Result<(), OutputFailure> {
+    if let Some(&known) = knowns.iter().find(|&&k| column(k).is_none()) {
+        let why = format!("value reference {known} is not a Known");
+        return Err(OutputFailure::Refused(why));
+    }
     for (o, &vr) in out.iter_mut().zip(unknowns) {
         let r = row(vr).ok_or_else(|| {
             OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
         })?;
         let mut sum = 0.0;
         for (&known, &s) in knowns.iter().zip(seed) {
-            let c = column(known).ok_or_else(|| {
-                OutputFailure::Refused(format!("value reference {known} is not a Known"))
-            })?;
-            sum += r[c] * s;
+            if s != 0.0 {
+                sum += r[column(known).unwrap_or_default()] * s;
+            }
         }
         *o = sum;
     }

@@ -28,17 +28,21 @@ pub fn state_references() -> &'static [usize; N_STATES] {
     })
 }
 
-/// Column of Known `vr`.
+/// Column of Known `vr` (a table by value reference: the directional derivatives look every
+/// Known up for every unknown).
 pub fn known_column(vr: u32) -> Option<usize> {
-    let vr = vr as usize;
-    state_references()
-        .iter()
-        .position(|&s| s == vr)
-        .or_else(|| {
-            (0..LEGS)
-                .find(|&k| variables::vr(Array::IV, k) == vr)
-                .map(|k| N_STATES + k)
-        })
+    static COLUMNS: OnceLock<Vec<Option<usize>>> = OnceLock::new();
+    let columns = COLUMNS.get_or_init(|| {
+        let mut columns = vec![None; crate::variables::N_VARIABLES];
+        for (c, &s) in state_references().iter().enumerate() {
+            columns[s] = Some(c);
+        }
+        for k in 0..LEGS {
+            columns[variables::vr(Array::IV, k)] = Some(N_STATES + k);
+        }
+        columns
+    });
+    columns.get(vr as usize).copied().flatten()
 }
 
 /// [`PlatformPlant::partials`] at `x`, with the Model Exchange rate's norm-restoring term
@@ -67,7 +71,7 @@ pub fn unknown_row(vr: u32, p: &PlatformPartials, a_1: f64, a_2: f64) -> Option<
         }
         return Some(row);
     }
-    if let Some(i) = state_references().iter().position(|&s| s == vr) {
+    if let Some(i) = known_column(vr as u32).filter(|&c| c < N_STATES) {
         row[i] = 1.0;
         return Some(row);
     }

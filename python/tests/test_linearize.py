@@ -98,3 +98,62 @@ def test_the_study_bound_from_the_fmu_equals_the_reference_models_off_the_defaul
         assert omega_bound(params, 1.0, fmu, COSIM) == pytest.approx(
             omega_bound(params, 1.0), rel=1e-4
         )
+
+
+HYDRAULIC = ("p_1", "p_2", "p_C11", "p_C12", "Q_11", "Q_12")
+
+
+def stewart_modes(at: float, tmp_path) -> dict:
+    """`cosim linearize` of the Stewart showcase as one ME system at time `at`."""
+    out = tmp_path / f"stewart_{at}.json"
+    scenario = REPO_ROOT / "scenarios" / "stewart_showcase_me.toml"
+    r = subprocess.run(
+        [str(COSIM), "linearize", str(scenario), "--at", str(at), "--json", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    return json.loads(out.read_text()) | {"report": r.stdout}
+
+
+def leg_shares(shape, states):
+    """Each leg's share of a mode shape (its six hydraulic states)."""
+    return [
+        sum(
+            w
+            for w, n in zip(shape, states)
+            if n.startswith("plant.") and n[6:].split("[")[0] in HYDRAULIC and n.endswith(f"[{k}]")
+        )
+        for k in range(1, 7)
+    ]
+
+
+def test_the_stewart_showcases_60_hz_mode_is_the_slow_legs_oil_columns(tmp_path):
+    """stewart.md's showcase holds a 60 Hz oscillation in legs 1 and 6. The closed loop's
+    linearisation (the FMUs' directional derivatives) at t = 0.3 s has its least damped mode
+    there: 60 Hz, ζ below 0.03, carried by legs 1 and 6. The plant alone with the currents
+    held (A's platform block) has the same mode to within 0.003 of its damping: the legs'
+    own oil columns (legs 1 and 6 move slowest, their valves are nearly closed), not the law."""
+    require_fmu(PLANT_FMU)
+    s = stewart_modes(0.3, tmp_path)
+    a, states = np.array(s["A"]), s["states"]
+    assert a.shape == (55, 55)
+    modes = [(m["frequency_hz"], m["damping"]) for m in s["eigenvalues"] if m["im"] > 0]
+    f, zeta = min(modes, key=lambda m: m[1])
+    assert 55.0 < f < 65.0 and 0.0 < zeta < 0.03, (f, zeta)
+    assert "the closed loop is stable here" in s["report"]
+    shares = leg_shares(s["least_damped_shape"], states)
+    assert shares[0] + shares[5] > 0.6 and max(shares[1:5]) < 0.15, shares
+    assert "plant.p_1[1]" in s["report"].split("its shape")[1]
+    # The plant alone (currents held): the same mode, in numpy's own eigen decomposition.
+    plant = [i for i, n in enumerate(states) if n.startswith("plant.")]
+    w = np.linalg.eigvals(a[np.ix_(plant, plant)])
+    near = w[np.argmin(np.abs(np.abs(w) / (2 * np.pi) - f))]
+    assert abs(abs(near) / (2 * np.pi) - f) < 0.5
+    assert abs(-near.real / abs(near) - zeta) < 3e-3, (near, zeta)
+    # numpy agrees with cosim on every eigenvalue (balanced Schur in both).
+    ours = np.array([complex(m["re"], m["im"]) for m in s["eigenvalues"]])
+    theirs = np.linalg.eigvals(a)
+    for lam in theirs:
+        assert np.min(np.abs(ours - lam)) < 1e-6 * abs(lam) + 1e-6, lam

@@ -972,6 +972,7 @@ impl Continuous {
             x: x.iter().copied().collect(),
             u: Vec::new(),
             eigenvalues: crate::linearize::eigenvalues(&rows),
+            nominals: self.nominals.to_vec(),
             b: vec![Vec::new(); n],
             c: Vec::new(),
             d: Vec::new(),

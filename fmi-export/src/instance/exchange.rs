@@ -72,12 +72,12 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::SetContinuousStates, F) {
             return s;
         }
-        let info = M::info();
-        if let Err(s) = self.check_length(F, "x", x.len(), info.state_count()) {
+        if let Err(s) = self.check_length(F, "x", x.len(), self.structure.states.len()) {
             return s;
         }
-        if let Some((vr, value)) = info.state_references().zip(x).find(|(_, v)| !v.is_finite()) {
-            let name = info.variables[vr].name;
+        let states = self.structure.states.iter();
+        if let Some((&vr, value)) = states.zip(x).find(|(_, v)| !v.is_finite()) {
+            let name = M::info().variables[vr].name;
             return self.error(F, &format!("{name} = {value} is not finite"));
         }
         self.model.set_continuous_states(x);
@@ -93,8 +93,8 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::GetDerivatives, F) {
             return s;
         }
-        let info = M::info();
-        if let Err(s) = self.check_length(F, "derivatives", dx.len(), info.state_count()) {
+        let n = self.structure.states.len();
+        if let Err(s) = self.check_length(F, "derivatives", dx.len(), n) {
             return s;
         }
         match self.model.derivatives(&self.store, self.time, dx) {
@@ -102,12 +102,9 @@ impl<M: Model> Instance<M> {
             Err(OutputFailure::Discard(why)) => return self.discard(F, &why),
             Err(OutputFailure::Refused(why)) => return self.error(F, &why),
         }
-        let bad = info
-            .derivative_references()
-            .zip(dx.iter())
-            .find(|(_, d)| !d.is_finite());
-        if let Some((vr, value)) = bad {
-            let name = info.variables[vr].name;
+        let derivatives = self.structure.derivatives.iter();
+        if let Some((&vr, value)) = derivatives.zip(dx.iter()).find(|(_, d)| !d.is_finite()) {
+            let name = M::info().variables[vr].name;
             let why = format!(
                 "{name} = {value} at t = {}: the state is outside the model's domain",
                 self.time
@@ -147,7 +144,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.guard(Call::GetContinuousStates, F) {
             return s;
         }
-        if let Err(s) = self.check_length(F, "x", x.len(), M::info().state_count()) {
+        if let Err(s) = self.check_length(F, "x", x.len(), self.structure.states.len()) {
             return s;
         }
         if let Err(s) = self.initial_state_ready(F) {
@@ -165,10 +162,12 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let info = M::info();
-        if let Err(s) = self.check_length(F, "x_nominal", nominals.len(), info.state_count()) {
+        if let Err(s) =
+            self.check_length(F, "x_nominal", nominals.len(), self.structure.states.len())
+        {
             return s;
         }
-        for (vr, out) in info.state_references().zip(nominals.iter_mut()) {
+        for (&vr, out) in self.structure.states.iter().zip(nominals.iter_mut()) {
             *out = match info.variables[vr].kind {
                 Kind::Real {
                     nominal: Some(n), ..

@@ -7,7 +7,7 @@ use crate::decl::{Kind, Variable};
 use crate::ffi::fmi2Status;
 use crate::machine::{Call, Phase};
 use crate::model::{Model, OutputFailure};
-use model_description::{Causality, Variability};
+use model_description::Causality;
 
 /// The most knowns a first-order output derivative seeds (the states and Real inputs) without
 /// allocating.
@@ -43,9 +43,7 @@ impl<M: Model> Instance<M> {
     /// `vr` names a continuous state or a continuous Real input (a Known).
     fn check_known(&mut self, function: &str, vr: u32) -> Result<(), Status> {
         let v: &Variable = self.variable(function, vr, crate::decl::BaseType::Real)?;
-        let state = M::info().state_references().any(|s| s == vr as usize);
-        let input = v.causality == Causality::Input && v.variability == Variability::Continuous;
-        if state || input {
+        if self.structure.known[vr as usize] {
             Ok(())
         } else {
             let why = format!("{} is neither a continuous state nor an input", v.name);
@@ -148,11 +146,12 @@ impl<M: Model> Instance<M> {
         let inputs = info.variables.iter().enumerate().filter(|(_, v)| {
             v.causality == Causality::Input && matches!(v.kind, Kind::Real { .. })
         });
-        let n_states = info.state_count();
+        let n_states = self.structure.states.len();
         let mut knowns = [0u32; MAX_KNOWNS];
         let mut seed = [0.0; MAX_KNOWNS];
         let mut n = 0;
-        for vr in info.state_references().chain(inputs.map(|(vr, _)| vr)) {
+        let states = self.structure.states.iter().copied();
+        for vr in states.chain(inputs.map(|(vr, _)| vr)) {
             if n == MAX_KNOWNS {
                 return self.error(
                     F,
