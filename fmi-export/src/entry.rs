@@ -30,7 +30,6 @@ use crate::instance::{Instance, Interface, Snapshot};
 use crate::logger::Logger;
 use crate::machine::Call;
 use crate::model::Model;
-use std::collections::HashSet;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
@@ -38,29 +37,41 @@ use std::sync::Mutex;
 mod exchange;
 pub use exchange::*;
 
-/// Addresses of the live instances of every model in this library.
-static LIVE: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
+/// Addresses of the live instances of every model in this library, sorted (a binary search
+/// per FMI call: a handful of instances, looked up on every call, where hashing each address
+/// cost more than the search).
+static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
 fn live_insert(p: usize) {
-    if let Ok(mut g) = LIVE.lock() {
-        g.get_or_insert_with(HashSet::new).insert(p);
+    if let Ok(mut live) = LIVE.lock() {
+        if let Err(at) = live.binary_search(&p) {
+            live.insert(at, p);
+        }
     }
 }
 
-/// Removes `p`; the set's memory is freed with its last instance, so a library unloaded
+/// Removes `p`; the list's memory is freed with its last instance, so a library unloaded
 /// without live instances leaves nothing allocated.
 fn live_remove(p: usize) -> bool {
-    let Ok(mut g) = LIVE.lock() else { return false };
-    let removed = g.as_mut().is_some_and(|set| set.remove(&p));
-    if g.as_ref().is_some_and(HashSet::is_empty) {
-        *g = None;
+    let Ok(mut live) = LIVE.lock() else {
+        return false;
+    };
+    let removed = match live.binary_search(&p) {
+        Ok(at) => {
+            live.remove(at);
+            true
+        }
+        Err(_) => false,
+    };
+    if live.is_empty() {
+        *live = Vec::new();
     }
     removed
 }
 
 fn is_live(p: usize) -> bool {
     LIVE.lock()
-        .map(|g| g.as_ref().is_some_and(|s| s.contains(&p)))
+        .map(|live| live.binary_search(&p).is_ok())
         .unwrap_or(false)
 }
 

@@ -86,6 +86,10 @@ pub struct Instance<M: Model> {
     spare_store: Option<Store>,
     /// The continuous states, derivatives and Knowns of the variable table.
     pub(crate) structure: Structure,
+    /// In continuous-time mode: the store holds the states last set by
+    /// `fmi2SetContinuousStates`, so reading them (and inputs, parameters) needs no
+    /// recomputation of the outputs ([`Structure::held`]).
+    pub(crate) states_in_store: bool,
 }
 
 /// The model's continuous-time structure, read from its variable table once per instance
@@ -98,6 +102,10 @@ pub(crate) struct Structure {
     /// Per value reference: a Known of the partial derivatives (a continuous state or a
     /// continuous Real input).
     pub(crate) known: Vec<bool>,
+    /// Per value reference: its value in the store is current without the outputs being
+    /// recomputed once the states are there: a continuous state, an input (what was set), a
+    /// parameter or constant (fixed after initialization, calculated ones included).
+    pub(crate) held: Vec<bool>,
 }
 
 impl Structure {
@@ -112,10 +120,20 @@ impl Structure {
                 input || states.contains(&vr)
             })
             .collect();
+        let held = (0..info.variables.len())
+            .map(|vr| {
+                let v = &info.variables[vr];
+                use model_description::{Causality as C, Variability as V};
+                states.contains(&vr)
+                    || v.causality == C::Input
+                    || matches!(v.variability, V::Constant | V::Fixed | V::Tunable)
+            })
+            .collect();
         Structure {
             derivatives: info.derivative_references().collect(),
             states,
             known,
+            held,
         }
     }
 }
@@ -171,6 +189,7 @@ impl<M: Model> Instance<M> {
             spare_model: None,
             spare_store: None,
             structure: Structure::of(info),
+            states_in_store: false,
         }
     }
 
@@ -541,10 +560,15 @@ impl<M: Model> Instance<M> {
         Err(self.error(function, &why))
     }
 
-    fn before_get(&mut self, function: &str) -> Result<(), Status> {
+    /// The getters' guard, with the outputs recomputed first when `refresh` ([`Self::refresh`]).
+    fn before_get(&mut self, function: &str, refresh: bool) -> Result<(), Status> {
         self.guard(Call::Get, function)?;
         self.string_buffer.clear();
-        self.refresh(function)
+        if refresh {
+            self.refresh(function)
+        } else {
+            Ok(())
+        }
     }
 
     /// The getters' common part: guard, lazy refresh, then each value reference checked for
@@ -557,7 +581,12 @@ impl<M: Model> Instance<M> {
         values: &mut [T],
         read: impl Fn(&Store, usize) -> T,
     ) -> Status {
-        if let Err(s) = self.before_get(function) {
+        let held = self.phase == Phase::ContinuousTimeMode
+            && self.states_in_store
+            && vrs
+                .iter()
+                .all(|&vr| self.structure.held.get(vr as usize) == Some(&true));
+        if let Err(s) = self.before_get(function, !held) {
             return s;
         }
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
@@ -605,7 +634,7 @@ impl<M: Model> Instance<M> {
     /// `fmi2GetString`: the strings stay valid until the next call on this instance.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&[CString], Status> {
         const F: &str = "fmi2GetString";
-        self.before_get(F)?;
+        self.before_get(F, true)?;
         for vr in vrs {
             self.variable(F, *vr, crate::decl::BaseType::String)?;
             let s = CString::new(self.store.string(*vr as usize)).unwrap_or_default();
@@ -643,6 +672,17 @@ impl<M: Model> Instance<M> {
         values: &[T],
         set: impl Fn(&mut Store),
     ) -> Status {
+        let parameters = vrs.iter().any(|&vr| {
+            Self::variables()
+                .get(vr as usize)
+                .is_some_and(|v| v.causality == Causality::Parameter)
+        });
+        let set = |store: &mut Store| {
+            set(store);
+            if parameters {
+                store.parameters_changed();
+            }
+        };
         if self.phase != Phase::StepComplete {
             set(&mut self.store);
             self.dirty = true;
@@ -938,6 +978,7 @@ impl<M: Model> Instance<M> {
 
     /// Restores a snapshot.
     pub fn restore(&mut self, s: &Snapshot<M>) {
+        self.states_in_store = false;
         self.phase = s.phase;
         self.time = s.time;
         self.experiment = s.experiment;

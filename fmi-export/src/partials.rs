@@ -7,31 +7,34 @@
 //! [`Model::directional_derivative`]: crate::Model::directional_derivative
 
 use crate::model::OutputFailure;
+use crate::store::Store;
 use std::cell::RefCell;
 use std::ops::Index;
 
-/// `out[i] = Σ_j row(unknowns[i])[column(knowns[j])]·seed[j]` (the zero seeds skipped); an
-/// unknown without a row or a Known without a column is refused by value reference.
-pub fn contract<R: Index<usize, Output = f64>>(
+/// `out[i] = Σ_j entry(unknown(unknowns[i]), column(knowns[j]))·seed[j]`, the zero seeds
+/// skipped (an importer seeds one Known at a time, a master its states' and inputs' few): an
+/// unknown the model does not know or a Known without a column is refused by value reference.
+pub fn contract<U>(
     unknowns: &[u32],
     knowns: &[u32],
     seed: &[f64],
     out: &mut [f64],
-    row: impl Fn(u32) -> Option<R>,
+    unknown: impl Fn(u32) -> Option<U>,
     column: impl Fn(u32) -> Option<usize>,
+    entry: impl Fn(&U, usize) -> f64,
 ) -> Result<(), OutputFailure> {
     if let Some(&known) = knowns.iter().find(|&&k| column(k).is_none()) {
         let why = format!("value reference {known} is not a Known");
         return Err(OutputFailure::Refused(why));
     }
     for (o, &vr) in out.iter_mut().zip(unknowns) {
-        let r = row(vr).ok_or_else(|| {
+        let u = unknown(vr).ok_or_else(|| {
             OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
         })?;
         let mut sum = 0.0;
         for (&known, &s) in knowns.iter().zip(seed) {
             if s != 0.0 {
-                sum += r[column(known).unwrap_or_default()] * s;
+                sum += entry(&u, column(known).unwrap_or_default()) * s;
             }
         }
         *o = sum;
@@ -39,18 +42,33 @@ pub fn contract<R: Index<usize, Output = f64>>(
     Ok(())
 }
 
-/// The bits of `values`, the key of a point (`NaN`s with their payloads, `-0.0` apart from
-/// `0.0`: the same bits, the same point).
-pub fn key<const N: usize>(values: impl IntoIterator<Item = f64>) -> [u64; N] {
+/// [`contract`] over rows that index by column (`row(vr)[column]`).
+pub fn contract_rows<R: Index<usize, Output = f64>>(
+    unknowns: &[u32],
+    knowns: &[u32],
+    seed: &[f64],
+    out: &mut [f64],
+    row: impl Fn(u32) -> Option<R>,
+    column: impl Fn(u32) -> Option<usize>,
+) -> Result<(), OutputFailure> {
+    contract(unknowns, knowns, seed, out, row, column, |r, c| r[c])
+}
+
+/// The key of a point: the number of the parameter values in `store`
+/// ([`Store::parameter_revision`]), then the bits of `values` (`NaN`s with their payloads,
+/// `-0.0` apart from `0.0`: the same bits, the same point). `N` is one more than the values.
+pub fn key<const N: usize>(store: &Store, values: impl IntoIterator<Item = f64>) -> [u64; N] {
     let mut key = [0; N];
-    for (k, v) in key.iter_mut().zip(values) {
+    key[0] = store.parameter_revision();
+    for (k, v) in key.iter_mut().skip(1).zip(values) {
         *k = v.to_bits();
     }
     key
 }
 
-/// A value of type `T` at the point whose [`key`] has `N` words.
-#[derive(Clone, Debug)]
+/// A value of type `T` at the point whose [`key`] has `N` words. A copy starts empty (what
+/// is kept is not part of a model's state, and a model is copied before every step).
+#[derive(Debug)]
 pub struct AtPoint<const N: usize, T> {
     cell: RefCell<Option<([u64; N], T)>>,
 }
@@ -63,9 +81,16 @@ impl<const N: usize, T> Default for AtPoint<N, T> {
     }
 }
 
+impl<const N: usize, T> Clone for AtPoint<N, T> {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
 impl<const N: usize, T> AtPoint<N, T> {
     /// `read` of the value at `point`: the kept one when the point is the last one asked for,
-    /// else `compute`d (and kept unless it fails).
+    /// else `compute`d and kept (a failed computation keeps nothing). The value stays where
+    /// it is between calls (a Jacobian is not moved per call).
     pub fn with<R, E>(
         &self,
         point: [u64; N],
@@ -73,13 +98,14 @@ impl<const N: usize, T> AtPoint<N, T> {
         read: impl FnOnce(&T) -> Result<R, E>,
     ) -> Result<R, E> {
         let mut cell = self.cell.borrow_mut();
-        let value = match cell.take() {
-            Some((at, value)) if at == point => value,
-            _ => compute()?,
-        };
-        let result = read(&value);
-        *cell = Some((point, value));
-        result
+        if let Some((at, value)) = &*cell {
+            if *at == point {
+                return read(value);
+            }
+        }
+        let value = compute()?;
+        let (_, value) = cell.insert((point, value));
+        read(value)
     }
 }
 
@@ -89,11 +115,12 @@ mod tests {
 
     #[test]
     fn computes_once_per_point_and_again_when_the_point_changes() {
-        let memo = AtPoint::<2, f64>::default();
+        let memo = AtPoint::<3, f64>::default();
+        let store = Store::new(&[]);
         let mut computed = 0;
         let mut at = |x: f64, y: f64| {
             memo.with(
-                key([x, y]),
+                key(&store, [x, y]),
                 || {
                     computed += 1;
                     Ok::<_, ()>(x * y)
@@ -111,10 +138,36 @@ mod tests {
 
     #[test]
     fn a_failed_computation_keeps_nothing() {
-        let memo = AtPoint::<1, f64>::default();
-        let failed: Result<f64, &str> = memo.with(key([1.0]), || Err("no"), |v| Ok(*v));
+        let memo = AtPoint::<2, f64>::default();
+        let store = Store::new(&[]);
+        let failed: Result<f64, &str> = memo.with(key(&store, [1.0]), || Err("no"), |v| Ok(*v));
         assert_eq!(failed, Err("no"));
-        let again: Result<f64, &str> = memo.with(key([1.0]), || Ok(5.0), |v| Ok(*v));
+        let again: Result<f64, &str> = memo.with(key(&store, [1.0]), || Ok(5.0), |v| Ok(*v));
         assert_eq!(again, Ok(5.0));
+    }
+
+    #[test]
+    fn a_parameter_change_is_another_point() {
+        let memo = AtPoint::<2, f64>::default();
+        let mut store = Store::new(&[]);
+        let mut computed = 0;
+        let mut at = |store: &Store| {
+            memo.with(
+                key(store, [1.0]),
+                || {
+                    computed += 1;
+                    Ok::<_, ()>(1.0)
+                },
+                |v| Ok(*v),
+            )
+        };
+        at(&store).unwrap();
+        at(&store).unwrap();
+        let before = store.clone();
+        store.parameters_changed();
+        at(&store).unwrap();
+        // A restored copy names its own values.
+        at(&before).unwrap();
+        assert_eq!(computed, 3);
     }
 }

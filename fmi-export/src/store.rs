@@ -17,6 +17,18 @@ pub struct Store {
     /// Counts changes of `strings`, so that a copy skips them when they are the same (the
     /// rollback copy taken before every step and every set in stepComplete).
     strings_generation: u64,
+    /// Names the parameter values held: a new number, never used before in this process,
+    /// whenever the importer sets a parameter ([`Store::parameters_changed`]), so that a
+    /// model's values kept per point ([`crate::partials::AtPoint`]) can include it in their
+    /// key (a restored FMU state brings back its own number with its own values).
+    parameter_revision: u64,
+}
+
+/// The source of [`Store::parameter_revision`]'s numbers.
+static REVISIONS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+fn new_revision() -> u64 {
+    REVISIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl PartialEq for Store {
@@ -39,6 +51,7 @@ impl Clone for Store {
             strings: self.strings.clone(),
             slopes: self.slopes.clone(),
             strings_generation: self.strings_generation,
+            parameter_revision: self.parameter_revision,
         }
     }
 
@@ -55,6 +68,7 @@ impl Clone for Store {
             self.strings_generation = source.strings_generation;
         }
         self.slopes.clone_from(&source.slopes);
+        self.parameter_revision = source.parameter_revision;
     }
 }
 
@@ -69,6 +83,7 @@ impl Store {
             strings: vec![String::new(); n],
             slopes: vec![0.0; n],
             strings_generation: 0,
+            parameter_revision: new_revision(),
         };
         for (vr, v) in variables.iter().enumerate() {
             match v.kind {
@@ -80,6 +95,17 @@ impl Store {
             }
         }
         store
+    }
+
+    /// The number of the parameter values held (see the field's description): equal
+    /// numbers, equal parameters.
+    pub fn parameter_revision(&self) -> u64 {
+        self.parameter_revision
+    }
+
+    /// Records that a parameter was set: the values get a new [`Store::parameter_revision`].
+    pub fn parameters_changed(&mut self) {
+        self.parameter_revision = new_revision();
     }
 
     /// The Real at `vr` (0 for a value reference that is not a Real).

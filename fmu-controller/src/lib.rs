@@ -10,7 +10,7 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::instance::Interface;
-use fmi_export::partials::{contract, key, AtPoint};
+use fmi_export::partials::{contract_rows, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -122,7 +122,9 @@ pub struct JointSpaceController {
     /// The `saturated` output at the last event (Model Exchange).
     held: bool,
     /// The partial derivatives at the last point asked for (time, z and the inputs).
-    linear: AtPoint<7, [[f64; 6]; 6]>,
+    linear: AtPoint<8, [[f64; 6]; 6]>,
+    /// The law at the last point evaluated.
+    evaluated: AtPoint<8, (Trajectory, LawOutput<1>)>,
 }
 
 impl JointSpaceController {
@@ -158,12 +160,24 @@ impl JointSpaceController {
     }
 
     /// The law at time `t` with the inputs in `store`.
+    /// Computed once per point (time, z, the inputs and the parameters): the outputs, the
+    /// derivative and the event indicators of one point share it.
     fn evaluate(&self, store: &Store, t: f64) -> Result<(Trajectory, LawOutput<1>), String> {
-        let p = self.law_point(store, t)?;
-        let out = self
-            .law
-            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
-        Ok((p.reference, out))
+        let compute = || {
+            let p = self.law_point(store, t)?;
+            let out = self
+                .law
+                .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
+            Ok((p.reference, out))
+        };
+        self.evaluated
+            .with(self.point(store, t), compute, |v| Ok(*v))
+    }
+
+    /// The key of the point at time `t`: time, z and the inputs ([`KNOWNS`]).
+    fn point(&self, store: &Store, t: f64) -> [u64; 8] {
+        let inputs = KNOWNS[1..].iter().map(|&v| store.real(v));
+        key(store, [t, self.z].into_iter().chain(inputs))
     }
 
     /// The partial derivatives of [`UNKNOWNS`] with respect to [`KNOWNS`] at time `t`: the
@@ -236,6 +250,7 @@ impl Model for JointSpaceController {
             model_exchange: false,
             held: false,
             linear: AtPoint::default(),
+            evaluated: AtPoint::default(),
         }
     }
 
@@ -350,6 +365,7 @@ impl Model for JointSpaceController {
             model_exchange: self.model_exchange,
             held,
             linear: AtPoint::default(),
+            evaluated: AtPoint::default(),
         })
     }
 
@@ -377,8 +393,7 @@ impl Model for JointSpaceController {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
-        let inputs = KNOWNS[1..].iter().map(|&v| store.real(v));
-        let point = key([time, self.z].into_iter().chain(inputs));
+        let point = self.point(store, time);
         let compute = || self.partials(store, time);
         let column = |vr: u32| KNOWNS.iter().position(|k| *k as u32 == vr);
         self.linear.with(point, compute, |d| {
@@ -390,7 +405,7 @@ impl Model for JointSpaceController {
                 };
                 UNKNOWNS.iter().position(|u| *u as u32 == vr).map(|r| d[r])
             };
-            contract(unknowns, knowns, seed, out, row, column)
+            contract_rows(unknowns, knowns, seed, out, row, column)
         })
     }
 

@@ -9,7 +9,7 @@ pub mod condensed;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
-use fmi_export::partials::{contract, key, AtPoint};
+use fmi_export::partials::{contract_rows, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -156,7 +156,7 @@ pub struct HydraulicServo {
     cavitating: bool,
     /// The Jacobian and sensitivities at the last point asked for: the states, the current
     /// and the port start they were solved from.
-    linear: AtPoint<{ N_STATES + 1 + PortPressures::WORDS }, (Jacobian, Sensitivities)>,
+    linear: AtPoint<{ 1 + N_STATES + 1 + PortPressures::WORDS }, (Jacobian, Sensitivities)>,
 }
 
 impl HydraulicServo {
@@ -395,12 +395,13 @@ impl Model for HydraulicServo {
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
         let i_v = store.real(V::I_V);
-        let point = key(self
+        let values = self
             .x
             .iter()
             .copied()
             .chain([i_v])
-            .chain(self.ports.to_words()));
+            .chain(self.ports.to_words());
+        let point = key(store, values);
         let compute = || {
             // One port solve: the sensitivities start from the Jacobian's solution.
             let (mut j, mut ports) = (Jacobian::zeros(), self.ports);
@@ -412,7 +413,7 @@ impl Model for HydraulicServo {
             None => (vr == V::I_V as u32).then_some(N_STATES),
         };
         self.linear.with(point, compute, |(j, s)| {
-            contract(
+            contract_rows(
                 unknowns,
                 knowns,
                 seed,

@@ -12,7 +12,7 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::instance::Interface;
-use fmi_export::partials::{contract, key, AtPoint};
+use fmi_export::partials::{contract_rows, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -156,7 +156,9 @@ pub struct StewartController {
     held: bool,
     /// The partial derivatives ([`StewartController::partials`]) at the last point asked
     /// for: time, then the Knowns' values.
-    linear: AtPoint<{ 1 + KNOWNS }, Partials>,
+    linear: AtPoint<{ 2 + KNOWNS }, Partials>,
+    /// The law at the last point evaluated.
+    evaluated: AtPoint<{ 2 + KNOWNS }, Evaluation>,
 }
 
 /// The Knowns of the directional derivatives, in column order: z[k], x_p[k], v_p[k] (six
@@ -207,6 +209,7 @@ fn unknown_row(vr: u32) -> Option<usize> {
 }
 
 /// What one evaluation gives.
+#[derive(Clone, Copy, Debug)]
 struct Evaluation {
     task: TaskTrajectory,
     reference: JointTrajectory<LEGS>,
@@ -218,7 +221,16 @@ impl StewartController {
     /// The law at time `t` with the inputs in `store`, forward kinematics warm-started from the
     /// last estimate. A reference out of reach is refused; legs whose forward kinematics does
     /// not converge, or whose Jacobian is near-singular, are a discard (`stewart.md`).
+    /// Computed once per point (time, the integrals, the inputs and the parameters): the
+    /// outputs, derivatives and event indicators of one point share it.
     fn evaluate(&self, store: &Store, t: f64) -> Result<Evaluation, OutputFailure> {
+        let point = key(store, std::iter::once(t).chain(self.knowns(store)));
+        self.evaluated
+            .with(point, || self.evaluate_afresh(store, t), |e| Ok(*e))
+    }
+
+    /// [`StewartController::evaluate`] without the kept value.
+    fn evaluate_afresh(&self, store: &Store, t: f64) -> Result<Evaluation, OutputFailure> {
         let task = task(store, t);
         let reference = self
             .law
@@ -348,6 +360,7 @@ impl Model for StewartController {
             model_exchange: false,
             held: false,
             linear: AtPoint::default(),
+            evaluated: AtPoint::default(),
         }
     }
 
@@ -483,6 +496,7 @@ impl Model for StewartController {
             model_exchange: self.model_exchange,
             held,
             linear: AtPoint::default(),
+            evaluated: AtPoint::default(),
         })
     }
 
@@ -511,11 +525,11 @@ impl Model for StewartController {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), OutputFailure> {
-        let point = key(std::iter::once(time).chain(self.knowns(store)));
+        let point = key(store, std::iter::once(time).chain(self.knowns(store)));
         let compute = || self.partials(store, time);
         self.linear.with(point, compute, |d| {
             let row = |vr| unknown_row(vr).map(|r| d.row(r).transpose());
-            contract(unknowns, knowns, seed, out, row, known_column)
+            contract_rows(unknowns, knowns, seed, out, row, known_column)
         })
     }
 

@@ -166,7 +166,7 @@ pub struct StewartPlatform {
     cavitating: bool,
     /// The partial derivatives at the last point asked for: the states, the currents and the
     /// port starts they were solved from.
-    linear: AtPoint<{ N_STATES + LEGS + LEGS * PortPressures::WORDS }, PlatformPartials>,
+    linear: AtPoint<{ 1 + N_STATES + LEGS + LEGS * PortPressures::WORDS }, PlatformPartials>,
 }
 
 impl StewartPlatform {
@@ -447,7 +447,7 @@ impl Model for StewartPlatform {
     ) -> Result<(), OutputFailure> {
         let (i_v, _) = currents(store);
         let ports = self.ports.iter().flat_map(|p| p.to_words());
-        let point = key(self.x.iter().chain(&i_v).copied().chain(ports));
+        let point = key(store, self.x.iter().chain(&i_v).copied().chain(ports));
         let compute = || {
             let mut ports = self.ports;
             let p = self.plant.partials(&self.x, &i_v, &mut ports);
@@ -455,8 +455,9 @@ impl Model for StewartPlatform {
         };
         let a = &self.plant.params.actuator;
         self.linear.with(point, compute, |p| {
-            let row = |vr| partials::unknown_row(vr, p, a.A_1, a.A_2);
-            contract(unknowns, knowns, seed, out, row, partials::known_column)
+            let entry = |u: &partials::Unknown, c| partials::entry(u, c, p, a.A_1, a.A_2);
+            let (unknown, column) = (partials::unknown, partials::known_column);
+            contract(unknowns, knowns, seed, out, unknown, column, entry)
         })
     }
 

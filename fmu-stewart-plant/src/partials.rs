@@ -13,9 +13,6 @@ use std::sync::OnceLock;
 /// Columns: the states, then i_v[1] … i_v[6].
 pub const KNOWNS: usize = N_STATES + LEGS;
 
-/// An unknown's partial derivatives over the Knowns.
-pub type Row = [f64; KNOWNS];
-
 /// The value references of the continuous states, in the physics' order.
 pub fn state_references() -> &'static [usize; N_STATES] {
     static STATES: OnceLock<[usize; N_STATES]> = OnceLock::new();
@@ -55,49 +52,70 @@ pub fn with_restoring_term(mut p: PlatformPartials, x: &State) -> PlatformPartia
     p
 }
 
-/// The row of unknown `vr`: a state derivative's row of the Jacobian with its leg's current
-/// column, a state output's unit row, or the pose's, a leg's displacement, velocity or force
-/// row; `None` for a variable that is neither.
-pub fn unknown_row(vr: u32, p: &PlatformPartials, a_1: f64, a_2: f64) -> Option<Row> {
-    let vr = vr as usize;
-    let mut row = [0.0; KNOWNS];
-    if (DER_BASE..DER_BASE + N_STATES).contains(&vr) {
-        let i = vr - DER_BASE;
-        for (c, r) in row.iter_mut().take(N_STATES).enumerate() {
-            *r = p.j[(i, c)];
+/// An unknown of the directional derivatives, as its partial derivatives are found in
+/// [`PlatformPartials`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unknown {
+    /// der(x_i): row i of the Jacobian, with its leg's current column.
+    Rate(usize),
+    /// A state as an output (x_i itself).
+    State(usize),
+    /// The pose output c (x, y, z, roll, pitch, yaw).
+    Pose(usize),
+    /// x_p[k], v_p[k] or F_leg[k].
+    Leg(Array, usize),
+}
+
+/// The unknown of value reference `vr` (a table by value reference), `None` for a variable
+/// that is neither a state derivative nor a Real output.
+pub fn unknown(vr: u32) -> Option<Unknown> {
+    static UNKNOWNS: OnceLock<Vec<Option<Unknown>>> = OnceLock::new();
+    let table = UNKNOWNS.get_or_init(|| {
+        let mut table = vec![None; crate::variables::N_VARIABLES];
+        for (i, slot) in table.iter_mut().skip(DER_BASE).take(N_STATES).enumerate() {
+            *slot = Some(Unknown::Rate(i));
         }
-        if i < BODY {
-            row[N_STATES + i / N_HYDRAULIC] = p.di[i / N_HYDRAULIC][i % N_HYDRAULIC];
+        for (i, &s) in state_references().iter().enumerate() {
+            table[s] = Some(Unknown::State(i));
         }
-        return Some(row);
-    }
-    if let Some(i) = known_column(vr as u32).filter(|&c| c < N_STATES) {
-        row[i] = 1.0;
-        return Some(row);
-    }
-    let pose = [V::X, V::Y, V::Z, V::ROLL, V::PITCH, V::YAW];
-    if let Some(c) = pose.iter().position(|v| *v as usize == vr) {
-        for j in 0..7 {
-            row[BODY + j] = p.pose[(c, j)];
+        let pose = [V::X, V::Y, V::Z, V::ROLL, V::PITCH, V::YAW];
+        for (c, v) in pose.into_iter().enumerate() {
+            table[v as usize] = Some(Unknown::Pose(c));
         }
-        return Some(row);
-    }
-    let per_leg = [
-        (Array::XP, &p.legs.x),
-        (Array::VP, &p.legs.xdot),
-        (Array::FLeg, &p.legs.force),
-    ];
-    for (array, rows) in per_leg {
-        if let Some(k) = (0..LEGS).find(|&k| variables::vr(array, k) == vr) {
-            for j in 0..13 {
-                row[BODY + j] = rows[(k, j)];
+        for array in [Array::XP, Array::VP, Array::FLeg] {
+            for k in 0..LEGS {
+                table[variables::vr(array, k)] = Some(Unknown::Leg(array, k));
             }
-            if array == Array::FLeg {
-                row[leg(k) + P_1] = a_1;
-                row[leg(k) + P_2] = -a_2;
+        }
+        table
+    });
+    table.get(vr as usize).copied().flatten()
+}
+
+/// `∂u/∂(Known c)` from the partial derivatives `p`; `a_1`, `a_2` the piston areas (a leg
+/// force's chamber columns).
+pub fn entry(u: &Unknown, c: usize, p: &PlatformPartials, a_1: f64, a_2: f64) -> f64 {
+    match *u {
+        Unknown::Rate(i) if c < N_STATES => p.j[(i, c)],
+        Unknown::Rate(i) if i < BODY && c - N_STATES == i / N_HYDRAULIC => {
+            p.di[i / N_HYDRAULIC][i % N_HYDRAULIC]
+        }
+        Unknown::Rate(_) => 0.0,
+        Unknown::State(i) => f64::from(u8::from(c == i)),
+        Unknown::Pose(row) if (BODY..BODY + 7).contains(&c) => p.pose[(row, c - BODY)],
+        Unknown::Pose(_) => 0.0,
+        Unknown::Leg(array, k) => {
+            let rows = match array {
+                Array::XP => &p.legs.x,
+                Array::VP => &p.legs.xdot,
+                _ => &p.legs.force,
+            };
+            match c {
+                c if (BODY..BODY + 13).contains(&c) => rows[(k, c - BODY)],
+                c if array == Array::FLeg && c == leg(k) + P_1 => a_1,
+                c if array == Array::FLeg && c == leg(k) + P_2 => -a_2,
+                _ => 0.0,
             }
-            return Some(row);
         }
     }
-    None
 }

@@ -1,6 +1,7 @@
-//! What the libFuzzer targets share: the fuzz engine of `tests/fuzzer/mod.rs` (included, not
-//! copied), fed with libFuzzer's bytes through its `ByteSource`, and the FMI 2.0 function
-//! table of the FMU that a target links in.
+//! What the libFuzzer targets share: the fuzz engines of `tests/fuzzer/mod.rs` (co-simulation)
+//! and `tests/fuzzer/exchange.rs` (Model Exchange), included, not copied, fed with libFuzzer's
+//! bytes through their `ByteSource`, and the FMI 2.0 function tables of the FMU that a target
+//! links in.
 //!
 //! Each target links one FMU crate with its `fmi2*` symbols, so that the FMU's code is
 //! compiled by cargo-fuzz with coverage instrumentation (a library loaded from `dist/` would
@@ -50,12 +51,96 @@ pub fn run(data: &[u8], setup: impl FnOnce() -> (&'static fmi_export::ModelInfo,
     });
 }
 
+thread_local! {
+    /// The Model Exchange engine, made on the first input.
+    static EXCHANGE: RefCell<Option<fuzzer::exchange::Exchange<'static>>> =
+        const { RefCell::new(None) };
+}
+
+/// Runs one Model Exchange sequence of calls chosen by `data` on the FMU that `setup`
+/// describes (its declarations, its linked functions and its linked Model Exchange functions;
+/// called once).
+pub fn run_exchange(
+    data: &[u8],
+    setup: impl FnOnce() -> (
+        &'static fmi_export::ModelInfo,
+        ffi::Functions,
+        ffi::ExchangeFunctions,
+    ),
+) {
+    EXCHANGE.with(|cell| {
+        let mut cell = cell.borrow_mut();
+        let engine = cell.get_or_insert_with(|| {
+            let (info, functions, exchange) = setup();
+            let md = fmi_export::describe::model_description(info).unwrap();
+            let (functions, exchange) = (
+                Box::leak(Box::new(functions)),
+                Box::leak(Box::new(exchange)),
+            );
+            fuzzer::exchange::Exchange::new(
+                functions,
+                exchange,
+                &md,
+                "file:///nonexistent/resources",
+            )
+        });
+        let mut source = ByteSource { data, pos: 0 };
+        engine.sequence(&mut source, "libFuzzer input", max_calls());
+    });
+}
+
 /// `FUZZ_CALLS`, the most random calls per input (as in tests/fuzz_api.rs); 60 by default.
 fn max_calls() -> usize {
     std::env::var("FUZZ_CALLS")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(60)
+}
+
+/// The [`ffi::ExchangeFunctions`] of the Model Exchange `fmi2*` symbols linked into the
+/// calling binary (a macro, as [`linked_functions!`]).
+#[macro_export]
+macro_rules! linked_exchange_functions {
+    () => {{
+        use $crate::ffi::*;
+        extern "C" {
+            fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status;
+            fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                n: usize,
+            ) -> fmi2Status;
+            fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status;
+            fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status;
+            fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status;
+            fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_set_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status;
+            fn fmi2GetDerivatives(c: fmi2Component, dx: *mut fmi2Real, n: usize) -> fmi2Status;
+            fn fmi2GetEventIndicators(c: fmi2Component, z: *mut fmi2Real, n: usize) -> fmi2Status;
+            fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status;
+            fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                n: usize,
+            ) -> fmi2Status;
+        }
+        ExchangeFunctions {
+            fmi2SetTime,
+            fmi2SetContinuousStates,
+            fmi2EnterEventMode,
+            fmi2NewDiscreteStates,
+            fmi2EnterContinuousTimeMode,
+            fmi2CompletedIntegratorStep,
+            fmi2GetDerivatives,
+            fmi2GetEventIndicators,
+            fmi2GetContinuousStates,
+            fmi2GetNominalsOfContinuousStates,
+        }
+    }};
 }
 
 /// The [`ffi::Functions`] of the `fmi2*` symbols linked into the calling binary. A macro, so

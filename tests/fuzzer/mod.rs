@@ -24,6 +24,8 @@ use std::ptr::{null, null_mut};
 use fmi_import::{ffi, Callbacks, Fmu, LogRecord};
 use model_description::{Causality, ModelDescription, VariableKind};
 
+pub mod exchange;
+
 // ---- where the choices come from ------------------------------------------------------------
 
 /// A stream of random words: a PRNG for the test suite, the fuzz input for libFuzzer.

@@ -316,18 +316,31 @@ impl SystemOf<Dyn> for Rhs<'_> {
     }
 }
 
+/// The seed of one Jacobian column for one member: the column (a state of the whole ODE), the
+/// connected inputs' directional derivatives so far, and the buffer the seed is built in.
+struct Seeded<'a> {
+    column: usize,
+    du: &'a [f64],
+    seed: &'a mut Vec<f64>,
+}
+
 impl Rhs<'_> {
     /// `∂f/∂x` into `j` from directional derivatives at the point the FMUs hold; `Ok(false)`
     /// when an FMU discarded a call (the integrator then forms it by differences).
     fn directional_jacobian(&self, d: &Directional, t: f64, j: &mut DMatrix<f64>) -> Result<bool> {
         let mut du = vec![0.0; d.links];
-        let mut out = Vec::new();
+        let (mut out, mut seed) = (Vec::new(), Vec::new());
         for column in 0..j.ncols() {
             du.iter_mut().for_each(|v| *v = 0.0);
             for g in &d.outputs {
                 out.resize(g.vrs.len(), 0.0);
                 let m = &self.members[g.member];
-                if !self.seeded(d, g.member, m, column, &du, &g.vrs, &mut out, t)? {
+                let seeded = Seeded {
+                    column,
+                    du: &du,
+                    seed: &mut seed,
+                };
+                if !self.seeded(d, g.member, m, seeded, &g.vrs, &mut out, t)? {
                     return Ok(false);
                 }
                 for &(link, i) in &g.links {
@@ -336,7 +349,12 @@ impl Rhs<'_> {
             }
             for (k, m) in self.members.iter().enumerate() {
                 out.resize(m.states.1, 0.0);
-                if !self.seeded(d, k, m, column, &du, &d.derivatives[k], &mut out, t)? {
+                let seeded = Seeded {
+                    column,
+                    du: &du,
+                    seed: &mut seed,
+                };
+                if !self.seeded(d, k, m, seeded, &d.derivatives[k], &mut out, t)? {
                     return Ok(false);
                 }
                 for (r, v) in out.iter().enumerate() {
@@ -348,36 +366,36 @@ impl Rhs<'_> {
     }
 
     /// `fmi2GetDirectionalDerivative` of member `k`'s `unknowns` for the seed of state
-    /// `column` of the whole ODE and the connected inputs' `du`; zeros without a call when
-    /// every seed is zero. `Ok(false)`: the FMU discarded it.
+    /// `column` of the whole ODE and the connected inputs' `du` (in `at`); zeros without a
+    /// call when every seed is zero. `Ok(false)`: the FMU discarded it.
     #[allow(clippy::too_many_arguments)]
     fn seeded(
         &self,
         d: &Directional,
         k: usize,
         m: &Member,
-        column: usize,
-        du: &[f64],
+        at: Seeded<'_>,
         unknowns: &[u32],
         out: &mut [f64],
         t: f64,
     ) -> Result<bool> {
         let knowns = &d.knowns[k];
-        let seed: Vec<f64> = (0..m.states.1)
-            .map(|i| f64::from(u8::from(m.states.0 + i == column)))
-            .chain(d.input_links[k].iter().map(|&link| du[link]))
-            .collect();
+        let seed = at.seed;
+        seed.clear();
+        seed.extend((0..m.states.1).map(|i| f64::from(u8::from(m.states.0 + i == at.column))));
+        seed.extend(d.input_links[k].iter().map(|&link| at.du[link]));
+        let seed = &seed[..];
         if seed.iter().all(|v| *v == 0.0) {
             out.iter_mut().for_each(|v| *v = 0.0);
             return Ok(true);
         }
         let s = &self.slaves[m.slave];
         if !d.provides[k] {
-            return self.central_difference(s, m, &d.typical[k], knowns, &seed, unknowns, out, t);
+            return self.central_difference(s, m, &d.typical[k], knowns, seed, unknowns, out, t);
         }
         let status = s
             .instance()
-            .get_directional_derivative(unknowns, knowns, &seed, out)
+            .get_directional_derivative(unknowns, knowns, seed, out)
             .map_err(|e| import(s, "fmi2GetDirectionalDerivative", t, e))?;
         if status == fmi_import::Status::Discard {
             return Ok(false);

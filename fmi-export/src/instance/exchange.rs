@@ -81,6 +81,10 @@ impl<M: Model> Instance<M> {
             return self.error(F, &format!("{name} = {value} is not finite"));
         }
         self.model.set_continuous_states(x);
+        for (&vr, &value) in self.structure.states.iter().zip(x) {
+            self.store.set_real(vr, value);
+        }
+        self.states_in_store = true;
         self.dirty = true;
         fmi2Status::OK
     }
@@ -211,6 +215,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.phase = Phase::ContinuousTimeMode;
+        self.states_in_store = false;
         fmi2Status::OK
     }
 
