@@ -300,3 +300,39 @@ def test_listed_dependencies_hold_every_nonzero_partial_derivative(name):
             assert seen[u] == deps[u], (u, sorted(deps[u] - seen[u]))
     finally:
         m.free()
+
+
+def test_a_tunable_parameter_changes_the_kept_partials_and_law():
+    """The controllers keep their law and partial derivatives per point; a tunable parameter
+    set in event mode (omega) makes the same time, state and inputs another point: the
+    current and its partial derivative follow the new gain, as a fresh instance with that
+    omega gives them."""
+    path = require_fmu(CONTROLLER_FMU)
+
+    def at_point(m):
+        f = m.fmu
+        f.setTime(0.3)
+        m.set_states([2e-5])
+        f.setReal([m.vr["x_p"], m.vr["v_p"]], [0.101, 0.01])
+        i_v = f.getReal([m.vr["i_v"]])[0]
+        d = f.getDirectionalDerivative([m.vr["i_v"]], [m.vr["x_p"]], [1.0])[0]
+        return i_v, d
+
+    m = Exchange(path, integers={"reference": 1}, name="tunable")
+    fresh = Exchange(path, integers={"reference": 1}, reals={"omega": 20.0}, name="fresh")
+    try:
+        m.fmu.setReal([m.vr["x_des"]], [0.1])
+        fresh.fmu.setReal([fresh.vr["x_des"]], [0.1])
+        before = at_point(m)
+        m.fmu.enterEventMode()
+        m.fmu.setReal([m.vr["omega"]], [20.0])
+        info = fmi2EventInfo()
+        m.fmu.fmi2NewDiscreteStates(m.fmu.component, ctypes.byref(info))
+        m.fmu.enterContinuousTimeMode()
+        after = at_point(m)
+        want = at_point(fresh)
+        assert after != before
+        assert after == want, (after, want)
+    finally:
+        m.free()
+        fresh.free()
