@@ -30,6 +30,7 @@ use servo_physics::platform::{
     leg, LegPorts, PlatformOutputs, PlatformPlant, State, BODY, N_STATES, POS, QUAT,
 };
 use servo_physics::{ParamSet, StewartParams};
+use std::cell::OnceCell;
 use std::sync::OnceLock;
 use variables::{vr, Array, DER_BASE, PARAM_BASE, V};
 
@@ -155,8 +156,9 @@ impl System<N_STATES> for Step<'_> {
 pub struct StewartPlatform {
     plant: PlatformPlant,
     x: State,
-    /// The outputs, computed whenever `x` changes (they depend on it alone).
-    at_x: PlatformOutputs,
+    /// The outputs at `x`, computed when first read after `x` changed (they depend on it
+    /// alone; a solver's trial states need only the derivatives).
+    at_x: OnceCell<PlatformOutputs>,
     ports: LegPorts,
     solver: Solver,
     /// Each leg's excursions beyond the model's validity at the last step's end.
@@ -184,6 +186,11 @@ impl StewartPlatform {
     pub fn plant(&self) -> &PlatformPlant {
         &self.plant
     }
+
+    /// The outputs at the current state.
+    fn outputs(&self) -> &PlatformOutputs {
+        self.at_x.get_or_init(|| self.plant.outputs(&self.x))
+    }
 }
 
 /// The currents and their slopes in `store`.
@@ -207,7 +214,7 @@ impl Model for StewartPlatform {
         StewartPlatform {
             plant,
             x,
-            at_x: plant.outputs(&x),
+            at_x: OnceCell::new(),
             ports: [PortPressures::default(); LEGS],
             solver: solver(tolerances(store.real(V::TOLERANCE), &plant)),
             validity: [Validity::default(); LEGS],
@@ -237,13 +244,13 @@ impl Model for StewartPlatform {
         })?;
         self.plant = plant;
         self.x = eq.state;
-        self.at_x = plant.outputs(&self.x);
+        self.at_x = OnceCell::new();
         self.ports = eq.ports;
         let rtol = ctx.tolerance_in_use(store.real(V::TOLERANCE));
         store.set_real(V::TOLERANCE_IN_USE, rtol);
         self.solver = solver(tolerances(rtol, &plant));
         self.validity = [Validity::default(); LEGS];
-        self.cavitating = self.at_x.cavitating;
+        self.cavitating = self.outputs().cavitating;
         store.set_real(V::K_1, plant.actuator.k_1);
         store.set_real(V::Z_HOME, plant.platform.z_home);
         for k in 0..LEGS {
@@ -253,7 +260,7 @@ impl Model for StewartPlatform {
     }
 
     fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
-        let o = &self.at_x;
+        let o = self.outputs();
         let scalars = [
             (V::X, o.pose[0]),
             (V::Y, o.pose[1]),
@@ -341,10 +348,10 @@ impl Model for StewartPlatform {
         if x.iter().all(|v| v.is_finite()) {
             PlatformPlant::normalise(&mut x);
             self.x = x;
-            self.at_x = self.plant.outputs(&x);
+            self.at_x = OnceCell::new();
             self.ports = ports;
         }
-        self.cavitating = self.at_x.cavitating;
+        self.cavitating = self.outputs().cavitating;
         self.report_validity(ctx, time);
         result.map_err(|e| StepFailure {
             t_reached: e.time(),
@@ -400,7 +407,7 @@ impl Model for StewartPlatform {
         Ok(StewartPlatform {
             plant,
             x,
-            at_x: plant.outputs(&x),
+            at_x: OnceCell::new(),
             ports,
             solver,
             validity,
@@ -415,7 +422,7 @@ impl Model for StewartPlatform {
 
     fn set_continuous_states(&mut self, x: &[f64]) {
         self.x = State::from_column_slice(x);
-        self.at_x = self.plant.outputs(&self.x);
+        self.at_x = OnceCell::new();
     }
 
     /// [`PlatformPlant::derivatives`] with the quaternion's norm-restoring term
@@ -470,7 +477,7 @@ impl Model for StewartPlatform {
     ) -> Result<(), OutputFailure> {
         let a = &self.plant.params.actuator;
         for (k, chunk) in z.chunks_exact_mut(4).enumerate() {
-            let x_k = self.at_x.x_p[k];
+            let x_k = self.outputs().x_p[k];
             chunk.copy_from_slice(&[
                 x_k,
                 a.stroke - x_k,
@@ -488,7 +495,7 @@ impl Model for StewartPlatform {
         ctx: &Context,
         time: f64,
     ) -> Result<DiscreteUpdate, String> {
-        self.cavitating = self.at_x.cavitating;
+        self.cavitating = self.outputs().cavitating;
         self.report_validity(ctx, time);
         Ok(DiscreteUpdate::default())
     }
