@@ -440,6 +440,133 @@ pub fn mode_shape(a: &[Vec<f64>], scales: &[f64], re: f64, im: f64) -> Option<Ve
     (total.is_finite() && total > 0.0).then(|| weights.iter().map(|w| w / total).collect())
 }
 
+/// The frequency response `G(jω) = C·(jω·I − A)⁻¹·B + D` of `s` at `omega` (rad/s): rows the
+/// outputs, columns the inputs; `None` where `jω·I − A` is singular (ω an eigenvalue).
+pub fn frequency_response(s: &StateSpace, omega: f64) -> Option<DMatrix<nalgebra::Complex<f64>>> {
+    use nalgebra::Complex;
+    let (n, nu, ny) = (s.states.len(), s.inputs.len(), s.outputs.len());
+    let c = |re: f64| Complex::new(re, 0.0);
+    let m = DMatrix::from_fn(n, n, |i, j| {
+        c(-s.a[i][j])
+            + if i == j {
+                Complex::new(0.0, omega)
+            } else {
+                c(0.0)
+            }
+    });
+    let b = DMatrix::from_fn(n, nu, |i, j| c(s.b[i][j]));
+    let x = m.lu().solve(&b)?;
+    Some(DMatrix::from_fn(ny, nu, |i, j| {
+        (0..n)
+            .map(|k| c(s.c[i][k]) * x[(k, j)])
+            .sum::<Complex<f64>>()
+            + c(s.d[i][j])
+    }))
+}
+
+/// The frequencies of a Bode plot of `s`, Hz: 300 log-spaced from a tenth of its slowest
+/// mode (at least 0.01 Hz) to ten times its fastest oscillatory one (at most 100 kHz).
+fn bode_frequencies(s: &StateSpace) -> Vec<f64> {
+    let moving = s.eigenvalues.iter().filter(|m| m.frequency_hz > 0.0);
+    let slowest = moving
+        .clone()
+        .map(|m| m.frequency_hz)
+        .fold(f64::INFINITY, f64::min);
+    let fastest = s
+        .eigenvalues
+        .iter()
+        .filter(|m| m.im.abs() > 0.0)
+        .map(|m| m.frequency_hz)
+        .fold(0.0, f64::max);
+    let lo = (0.1 * slowest).clamp(0.01, 1e3);
+    let hi = (10.0 * fastest.max(slowest)).clamp(10.0 * lo, 1e5);
+    (0..300)
+        .map(|k| lo * (hi / lo).powf(f64::from(k) / 299.0))
+        .collect()
+}
+
+/// `cosim linearize FMU --bode FILE.png`: for each input, the magnitude (dB) and phase
+/// (degrees, unwrapped along the frequency) of the outputs that are states (all outputs
+/// when none is), against log₁₀ of the frequency.
+pub fn bode(s: &StateSpace, path: &Path) -> Result<()> {
+    use servo_figures::{axis_label, Panel, Series, Style, BLUE, GREEN, ORANGE, RED};
+    let failed = |reason: String| Error::Experiment {
+        message: format!("{}: cannot draw the Bode plot: {reason}", path.display()),
+    };
+    if s.inputs.is_empty() || s.outputs.is_empty() {
+        return Err(failed(
+            "a Bode plot needs inputs and outputs (an FMU, not a coupled scenario)".into(),
+        ));
+    }
+    let mut chosen: Vec<usize> = (0..s.outputs.len())
+        .filter(|&i| s.states.contains(&s.outputs[i]))
+        .collect();
+    if chosen.is_empty() {
+        chosen = (0..s.outputs.len()).collect();
+    }
+    let f = bode_frequencies(s);
+    let responses: Vec<DMatrix<nalgebra::Complex<f64>>> = f
+        .iter()
+        .map(|&f| frequency_response(s, 2.0 * std::f64::consts::PI * f))
+        .collect::<Option<_>>()
+        .ok_or_else(|| failed("jω·I − A is singular at a plotted frequency".into()))?;
+    let x: Vec<f64> = f.iter().map(|f| f.log10()).collect();
+    let colours = [
+        BLUE,
+        ORANGE,
+        GREEN,
+        RED,
+        [148, 103, 189],
+        [140, 86, 75],
+        [227, 119, 194],
+        [127, 127, 127],
+    ];
+    let mut panels = Vec::new();
+    for (j, input) in s.inputs.iter().enumerate() {
+        let (mut magnitude, mut phase) = (Vec::new(), Vec::new());
+        for (n, &i) in chosen.iter().enumerate() {
+            let label = format!("{} / {input}", s.outputs[i]);
+            let colour = colours[n % colours.len()];
+            let db = responses
+                .iter()
+                .map(|g| 20.0 * g[(i, j)].norm().log10())
+                .collect();
+            let mut unwrapped: Vec<f64> = Vec::with_capacity(f.len());
+            for g in &responses {
+                let p = g[(i, j)].arg().to_degrees();
+                let p = match unwrapped.last() {
+                    Some(&prev) => p + 360.0 * ((prev - p) / 360.0).round(),
+                    None => p,
+                };
+                unwrapped.push(p);
+            }
+            let series = |label: String, y: Vec<f64>| Series {
+                label,
+                x: x.clone(),
+                y,
+                color: colour,
+                style: Style::Line,
+            };
+            magnitude.push(series(label.clone(), db));
+            phase.push(series(label, unwrapped));
+        }
+        let x_label = axis_label("log₁₀ f", "Hz");
+        panels.push(Panel {
+            title: format!("Magnitude of the response to {input} at t = {} s", s.time),
+            x_label: x_label.clone(),
+            y_label: axis_label("|G|", "dB"),
+            series: magnitude,
+        });
+        panels.push(Panel {
+            title: format!("Phase of the response to {input}"),
+            x_label,
+            y_label: axis_label("∠G", "°"),
+            series: phase,
+        });
+    }
+    servo_figures::draw(&panels, 900, 300, path).map_err(failed)
+}
+
 /// The states that carry the least damped mode (a share of 5 % or more, largest first, at
 /// most eight), or nothing when its shape is not found.
 fn shape_line(s: &StateSpace) -> String {
@@ -516,6 +643,37 @@ pub fn report(archive: &Path, s: &StateSpace) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The first-order lag `ẋ = −2x + 2u`, `y = x`: `G(jω) = 2/(jω + 2)`, 1 at rest, 1/√2 and
+    /// −45° at ω = 2, and its Bode plot is a PNG.
+    #[test]
+    fn the_frequency_response_of_a_first_order_lag() {
+        let s = StateSpace {
+            states: vec!["x".into()],
+            inputs: vec!["u".into()],
+            outputs: vec!["x".into()],
+            time: 0.0,
+            x: vec![0.0],
+            u: vec![0.0],
+            a: vec![vec![-2.0]],
+            b: vec![vec![2.0]],
+            c: vec![vec![1.0]],
+            d: vec![vec![0.0]],
+            eigenvalues: eigenvalues(&[vec![-2.0]]),
+            nominals: vec![1.0],
+        };
+        let at = |w: f64| frequency_response(&s, w).unwrap()[(0, 0)];
+        assert!((at(0.0).re - 1.0).abs() < 1e-15 && at(0.0).im.abs() < 1e-15);
+        assert!((at(2.0).norm() - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-15);
+        assert!((at(2.0).arg().to_degrees() + 45.0).abs() < 1e-12);
+        let dir = std::env::temp_dir().join(format!("cosim-bode-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let png = dir.join("lag.png");
+        bode(&s, &png).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// A matrix with known eigenvalues (`Q·T·Qᵀ`, T block triangular with the pairs
     /// `a ± b·i` and reals, Q a Householder reflection), scaled by `D·(·)·D⁻¹` over twenty

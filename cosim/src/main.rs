@@ -19,7 +19,7 @@ USAGE:
     cosim validate FMU...
     cosim batch SCENARIO --cases CASES.toml --out PREFIX
     cosim export-ssp SCENARIO.toml --out FILE.ssp [--fmu-dir DIR]
-    cosim linearize FMU [--at T] [--step S] [--set NAME=VALUE]... [--json FILE]
+    cosim linearize FMU [--at T] [--step S] [--set NAME=VALUE]... [--json FILE] [--bode FILE.png]
     cosim linearize SCENARIO [--at T] [--differences] [--json FILE]
     cosim --help
 
@@ -73,7 +73,10 @@ COMMANDS:
             outputs (names), time, x, u, A, B, C, D (row-major lists of rows) and
             eigenvalues (re, im, frequency_hz, damping), least_damped_shape (each state's
             share of the least damped mode, |v_k/nominal_k|^2 summing to 1, or null; the
-            report names the states above 5 %). --set NAME=VALUE: a number, true
+            report names the states above 5 %). --bode FILE.png draws, per input, the
+            magnitude (dB) and phase of the outputs that are states (all outputs if none
+            is) from a tenth of the slowest mode to ten times the fastest oscillatory one.
+            --set NAME=VALUE: a number, true
             or false, or an enumeration item.
             With a SCENARIO (every FMU interface = \"me\"): the closed loop's A at the
             communication point nearest --at T of its run (states instance.state, no
@@ -126,6 +129,8 @@ struct Args {
     /// `--differences` of linearize: central differences instead of the chain rule.
     differences: bool,
     json: Option<PathBuf>,
+    /// `--bode FILE.png` of linearize (an FMU).
+    bode: Option<PathBuf>,
     set: Vec<(String, cosim::Value)>,
 }
 
@@ -193,6 +198,7 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
         at: 0.0,
         differences: false,
         json: None,
+        bode: None,
         set: Vec::new(),
     };
     if args.command == "validate" {
@@ -225,6 +231,9 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
             }
             "--json" if args.command == "linearize" => {
                 args.json = Some(PathBuf::from(value("--json")?))
+            }
+            "--bode" if args.command == "linearize" => {
+                args.bode = Some(PathBuf::from(value("--bode")?))
             }
             "--differences" if args.command == "linearize" => args.differences = true,
             "--at" if args.command == "linearize" => {
@@ -296,6 +305,16 @@ fn parse_args(raw: Vec<String>) -> Result<Option<Args>, String> {
     }
     if args.command == "export-ssp" && args.out.is_none() {
         return Err("export-ssp needs --out FILE.ssp".into());
+    }
+    let fmu = args
+        .scenario
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("fmu"));
+    if args.bode.is_some() && !fmu {
+        return Err(
+            "--bode draws an FMU's input-output response (a scenario's closed loop has no inputs)"
+                .into(),
+        );
     }
     if args.step.is_some() && !cosim::ssp::is_ssp(&args.scenario) && args.command != "linearize" {
         return Err("--step is for .ssp files (a TOML scenario gives [experiment] step)".into());
@@ -512,6 +531,10 @@ fn linearize(args: &Args) -> Result<(), String> {
     }
     .map_err(|e| e.to_string())?;
     print!("{}", cosim::linearize::report(&args.scenario, &s));
+    if let Some(path) = &args.bode {
+        cosim::linearize::bode(&s, path).map_err(|e| e.to_string())?;
+        eprintln!("cosim: wrote {}", path.display());
+    }
     if let Some(path) = &args.json {
         std::fs::write(path, s.to_json())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;

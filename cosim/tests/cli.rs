@@ -342,6 +342,7 @@ fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
     require_fmus();
     let scratch = Scratch::new("linearize");
     let json = scratch.path().join("plant.json");
+    let bode = scratch.path().join("plant_bode.png");
     let out = cosim(&[
         "linearize",
         "dist/HydraulicServo.fmu",
@@ -353,8 +354,12 @@ fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
         "0.01",
         "--json",
         s(&json),
+        "--bode",
+        s(&bode),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
+    let png = std::fs::read(&bode).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "the Bode plot is a PNG");
     let report = text(&out.stdout);
     assert!(
         report.contains("linearised at t = 0.01 s: 8 states, 1 inputs"),
@@ -417,6 +422,7 @@ fn linearize_reports_the_modes_and_refuses_what_it_cannot() {
         &["linearize", "dist/HydraulicServo.fmu", "--set", "=1"],
         &["linearize", "dist/HydraulicServo.fmu", "--at", "-1"],
         &["linearize", "dist/HydraulicServo.fmu", "--out", "x.csv"],
+        &["linearize", "scenarios/fig8_me.toml", "--bode", "x.png"],
     ] {
         let out = cosim(args);
         assert_eq!(

@@ -7,8 +7,7 @@
 //!   Savitzky–Golay smoothing and differentiation.
 //! * [`csv`], [`units`]: measurement files with units in the header.
 //! * [`output`]: estimates as FMU parameters (the plant's scenario entry in TOML, fmpy JSON).
-//! * [`plot`]: the PNG of the fit against the data (plotters, with the DejaVu Sans font in
-//!   `fonts/`).
+//! * [`plot`]: the PNG of the fit against the data (the project's figures, `servo-figures`).
 
 pub mod csv;
 pub mod diff;
