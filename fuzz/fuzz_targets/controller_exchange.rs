@@ -1,16 +1,5 @@
 //! libFuzzer target: JointSpaceController's Model Exchange face through its C API, driven by the engine of
-//! tests/fuzzer/exchange.rs.
+//! tests/fuzzer/exchange.rs (the FMU crate linked in with its fmi2* symbols).
 #![no_main]
 
-// Links the FMU's fmi2* symbols into this binary.
-extern crate joint_space_controller;
-
-libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    servo_fuzz::run_exchange(data, || {
-        (
-            joint_space_controller::info(),
-            servo_fuzz::linked_functions!(),
-            servo_fuzz::linked_exchange_functions!(),
-        )
-    });
-});
+servo_fuzz::exchange_target!(joint_space_controller);

@@ -17,6 +17,7 @@ use std::cell::RefCell;
 
 pub use fmi_import::ffi;
 use fuzzer::{ByteSource, Fuzzer, Target};
+pub use libfuzzer_sys;
 
 thread_local! {
     /// The engine, made on the first input. libFuzzer calls the target on one thread.
@@ -95,6 +96,36 @@ fn max_calls() -> usize {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(60)
+}
+
+/// The libFuzzer target of the FMU crate `$fmu` (linked into the calling binary with its
+/// `fmi2*` symbols): one co-simulation sequence ([`run`]) per input.
+#[macro_export]
+macro_rules! target {
+    ($fmu:ident) => {
+        extern crate $fmu;
+        $crate::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+            $crate::run(data, || ($fmu::info(), $crate::linked_functions!()));
+        });
+    };
+}
+
+/// The Model Exchange libFuzzer target of the FMU crate `$fmu`: one sequence of
+/// [`run_exchange`] per input.
+#[macro_export]
+macro_rules! exchange_target {
+    ($fmu:ident) => {
+        extern crate $fmu;
+        $crate::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+            $crate::run_exchange(data, || {
+                (
+                    $fmu::info(),
+                    $crate::linked_functions!(),
+                    $crate::linked_exchange_functions!(),
+                )
+            });
+        });
+    };
 }
 
 /// The [`ffi::ExchangeFunctions`] of the Model Exchange `fmi2*` symbols linked into the
