@@ -102,6 +102,9 @@ pub(crate) struct Structure {
     /// Per value reference: a Known of the partial derivatives (a continuous state or a
     /// continuous Real input).
     pub(crate) known: Vec<bool>,
+    /// Per value reference: an unknown of the partial derivatives (a Real output or a state
+    /// derivative).
+    pub(crate) unknown: Vec<bool>,
     /// Per value reference: its value in the store is current without the outputs being
     /// recomputed once the states are there: a continuous state, an input (what was set), a
     /// parameter or constant (fixed after initialization, calculated ones included).
@@ -129,10 +132,20 @@ impl Structure {
                     || matches!(v.variability, V::Constant | V::Fixed | V::Tunable)
             })
             .collect();
+        let unknown = info
+            .variables
+            .iter()
+            .map(|v| {
+                matches!(v.kind, crate::decl::Kind::Real { .. })
+                    && (v.causality == model_description::Causality::Output
+                        || v.derivative_of.is_some())
+            })
+            .collect();
         Structure {
             derivatives: info.derivative_references().collect(),
             states,
             known,
+            unknown,
             held,
         }
     }

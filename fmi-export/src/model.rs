@@ -122,6 +122,11 @@ pub trait Model: Clone + Send + Sized + 'static {
         ))
     }
 
+    /// `fmi2CompletedIntegratorStep`: the importer's integrator accepted a step at the current
+    /// states. A model may refresh here what warm-starts its internal iterations (their
+    /// results do not change: they converge to the same values from any start).
+    fn completed_integrator_step(&mut self, _store: &Store, _time: f64) {}
+
     /// Event mode (`fmi2NewDiscreteStates`): the discrete states from the continuous states,
     /// inputs and time; what changed and the next time event.
     fn update_discrete_states(

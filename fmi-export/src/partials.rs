@@ -23,21 +23,33 @@ pub fn contract<U>(
     column: impl Fn(u32) -> Option<usize>,
     entry: impl Fn(&U, usize) -> f64,
 ) -> Result<(), OutputFailure> {
-    if let Some(&known) = knowns.iter().find(|&&k| column(k).is_none()) {
-        let why = format!("value reference {known} is not a Known");
-        return Err(OutputFailure::Refused(why));
+    // The nonzero seeds by column, found once (on the stack for up to 64 of them).
+    const ON_STACK: usize = 64;
+    let mut near = [(0usize, 0.0f64); ON_STACK];
+    let (mut n, mut far) = (0, Vec::new());
+    for (&known, &s) in knowns.iter().zip(seed) {
+        let c = column(known).ok_or_else(|| {
+            OutputFailure::Refused(format!("value reference {known} is not a Known"))
+        })?;
+        if s == 0.0 {
+            continue;
+        }
+        if n < ON_STACK {
+            near[n] = (c, s);
+            n += 1;
+        } else {
+            far.push((c, s));
+        }
     }
     for (o, &vr) in out.iter_mut().zip(unknowns) {
         let u = unknown(vr).ok_or_else(|| {
             OutputFailure::Refused(format!("value reference {vr} is not an unknown"))
         })?;
-        let mut sum = 0.0;
-        for (&known, &s) in knowns.iter().zip(seed) {
-            if s != 0.0 {
-                sum += entry(&u, column(known).unwrap_or_default()) * s;
-            }
-        }
-        *o = sum;
+        *o = near[..n]
+            .iter()
+            .chain(&far)
+            .map(|&(c, s)| entry(&u, c) * s)
+            .sum();
     }
     Ok(())
 }

@@ -352,8 +352,9 @@ impl Model for HydraulicServo {
     }
 
     /// [`Plant::derivatives`] at the states and i_v. The port solve starts from the port
-    /// pressures of the last step or initialization (a fixed guess between calls, so the
-    /// result depends on the states and i_v alone) and converges to the same root from any.
+    /// pressures of the last step (co-simulation), accepted integrator step (Model Exchange)
+    /// or initialization: a fixed guess between steps, so within a step the result depends on
+    /// the states and i_v alone, and it converges to the same root from any guess.
     fn derivatives(&self, store: &Store, _time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
         let mut ports = self.ports;
         let d = self
@@ -422,6 +423,18 @@ impl Model for HydraulicServo {
                 column,
             )
         })
+    }
+
+    /// The port pressures at the accepted state become the start of the next steps' port
+    /// solves (as after a co-simulation step).
+    fn completed_integrator_step(&mut self, store: &Store, _time: f64) {
+        let mut ports = self.ports;
+        let d = self
+            .plant
+            .derivatives(&self.x, store.real(V::I_V), &mut ports);
+        if d.iter().all(|v| v.is_finite()) {
+            self.ports = ports;
+        }
     }
 
     /// The `cavitating` flag follows the chambers (logged as in co-simulation).

@@ -172,40 +172,48 @@ const TASK: usize = 18;
 /// ∂unknowns/∂Knowns, rows and columns as [`UNKNOWNS`], [`KNOWNS`].
 type Partials = SMatrix<f64, UNKNOWNS, KNOWNS>;
 
+/// Column of Known `vr` ([`KNOWNS`]) and row of unknown `vr` ([`UNKNOWNS`]), from one table
+/// by value reference (every directional derivative looks each of them up).
+fn lookup(vr: u32) -> (Option<usize>, Option<usize>) {
+    static TABLE: OnceLock<Vec<(Option<usize>, Option<usize>)>> = OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        let mut table = vec![(None, None); variables::N_VARIABLES];
+        let columns = [Array::Z, Array::XP, Array::VP];
+        for c in 0..18 {
+            table[variables::vr(columns[c / 6], c % 6)].0 = Some(c);
+        }
+        for (c, v) in POSE_INPUTS.iter().flatten().enumerate() {
+            table[*v as usize].0 = Some(18 + c);
+        }
+        let rows = [
+            Array::IV,
+            Array::FCmd,
+            Array::E,
+            Array::XRef,
+            Array::PoseRef,
+        ];
+        for r in 0..30 {
+            table[variables::vr(rows[r / 6], r % 6)].1 = Some(r);
+        }
+        for k in 0..6 {
+            table[variables::vr(Array::DerZ, k)].1 = Some(12 + k);
+        }
+        for (c, v) in ESTIMATE.iter().enumerate() {
+            table[*v as usize].1 = Some(30 + c);
+        }
+        table
+    });
+    table.get(vr as usize).copied().unwrap_or((None, None))
+}
+
 /// Column of Known `vr` ([`KNOWNS`]).
 fn known_column(vr: u32) -> Option<usize> {
-    let vr = vr as usize;
-    let arrays = [Array::Z, Array::XP, Array::VP];
-    if let Some(c) = (0..18).find(|&c| vr == variables::vr(arrays[c / 6], c % 6)) {
-        return Some(c);
-    }
-    POSE_INPUTS
-        .iter()
-        .flatten()
-        .position(|v| *v as usize == vr)
-        .map(|c| 18 + c)
+    lookup(vr).0
 }
 
 /// Row of unknown `vr` ([`UNKNOWNS`]).
 fn unknown_row(vr: u32) -> Option<usize> {
-    let vr = vr as usize;
-    let arrays = [
-        Array::IV,
-        Array::FCmd,
-        Array::E,
-        Array::XRef,
-        Array::PoseRef,
-    ];
-    if let Some(r) = (0..30).find(|&r| vr == variables::vr(arrays[r / 6], r % 6)) {
-        return Some(r);
-    }
-    if let Some(k) = (0..6).find(|&k| vr == variables::vr(Array::DerZ, k)) {
-        return Some(12 + k);
-    }
-    ESTIMATE
-        .iter()
-        .position(|v| *v as usize == vr)
-        .map(|c| 30 + c)
+    lookup(vr).1
 }
 
 /// What one evaluation gives.

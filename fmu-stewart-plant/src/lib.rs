@@ -427,7 +427,7 @@ impl Model for StewartPlatform {
 
     /// [`PlatformPlant::derivatives`] with the quaternion's norm-restoring term
     /// ([`PlatformPlant::quaternion_restoring_rate`]); the port solves start from the port
-    /// pressures of the last step or initialization.
+    /// pressures of the last step, accepted integrator step or initialization.
     fn derivatives(&self, store: &Store, _time: f64, dx: &mut [f64]) -> Result<(), OutputFailure> {
         let (i_v, _) = currents(store);
         let mut ports = self.ports;
@@ -486,6 +486,17 @@ impl Model for StewartPlatform {
             ]);
         }
         Ok(())
+    }
+
+    /// The legs' port pressures at the accepted state become the start of the next steps'
+    /// port solves (as after a co-simulation step).
+    fn completed_integrator_step(&mut self, store: &Store, _time: f64) {
+        let (i_v, _) = currents(store);
+        let mut ports = self.ports;
+        let d = self.plant.derivatives(&self.x, &i_v, &mut ports);
+        if d.iter().all(|v| v.is_finite()) {
+            self.ports = ports;
+        }
     }
 
     /// The `cavitating` flag follows the chambers (logged as in co-simulation).

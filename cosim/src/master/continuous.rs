@@ -317,11 +317,19 @@ impl SystemOf<Dyn> for Rhs<'_> {
 }
 
 /// The seed of one Jacobian column for one member: the column (a state of the whole ODE), the
-/// connected inputs' directional derivatives so far, and the buffer the seed is built in.
+/// connected inputs' directional derivatives so far, and the buffers the seed is built in.
 struct Seeded<'a> {
     column: usize,
     du: &'a [f64],
-    seed: &'a mut Vec<f64>,
+    buffers: &'a mut SeedBuffers,
+}
+
+/// A member's seed over all its Knowns, and its nonzero part (what the FMU is asked for).
+#[derive(Default)]
+struct SeedBuffers {
+    seed: Vec<f64>,
+    knowns: Vec<u32>,
+    values: Vec<f64>,
 }
 
 impl Rhs<'_> {
@@ -329,7 +337,7 @@ impl Rhs<'_> {
     /// when an FMU discarded a call (the integrator then forms it by differences).
     fn directional_jacobian(&self, d: &Directional, t: f64, j: &mut DMatrix<f64>) -> Result<bool> {
         let mut du = vec![0.0; d.links];
-        let (mut out, mut seed) = (Vec::new(), Vec::new());
+        let (mut out, mut buffers) = (Vec::new(), SeedBuffers::default());
         for column in 0..j.ncols() {
             du.iter_mut().for_each(|v| *v = 0.0);
             for g in &d.outputs {
@@ -338,7 +346,7 @@ impl Rhs<'_> {
                 let seeded = Seeded {
                     column,
                     du: &du,
-                    seed: &mut seed,
+                    buffers: &mut buffers,
                 };
                 if !self.seeded(d, g.member, m, seeded, &g.vrs, &mut out, t)? {
                     return Ok(false);
@@ -352,7 +360,7 @@ impl Rhs<'_> {
                 let seeded = Seeded {
                     column,
                     du: &du,
-                    seed: &mut seed,
+                    buffers: &mut buffers,
                 };
                 if !self.seeded(d, k, m, seeded, &d.derivatives[k], &mut out, t)? {
                     return Ok(false);
@@ -380,22 +388,33 @@ impl Rhs<'_> {
         t: f64,
     ) -> Result<bool> {
         let knowns = &d.knowns[k];
-        let seed = at.seed;
-        seed.clear();
-        seed.extend((0..m.states.1).map(|i| f64::from(u8::from(m.states.0 + i == at.column))));
-        seed.extend(d.input_links[k].iter().map(|&link| at.du[link]));
-        let seed = &seed[..];
-        if seed.iter().all(|v| *v == 0.0) {
+        let b = at.buffers;
+        b.seed.clear();
+        b.seed
+            .extend((0..m.states.1).map(|i| f64::from(u8::from(m.states.0 + i == at.column))));
+        b.seed
+            .extend(d.input_links[k].iter().map(|&link| at.du[link]));
+        if b.seed.iter().all(|v| *v == 0.0) {
             out.iter_mut().for_each(|v| *v = 0.0);
             return Ok(true);
         }
         let s = &self.slaves[m.slave];
         if !d.provides[k] {
+            let seed = &b.seed;
             return self.central_difference(s, m, &d.typical[k], knowns, seed, unknowns, out, t);
+        }
+        // Only the Knowns seeded: the FMU checks and contracts what it is given.
+        b.knowns.clear();
+        b.values.clear();
+        for (&known, &v) in knowns.iter().zip(&b.seed) {
+            if v != 0.0 {
+                b.knowns.push(known);
+                b.values.push(v);
+            }
         }
         let status = s
             .instance()
-            .get_directional_derivative(unknowns, knowns, seed, out)
+            .get_directional_derivative(unknowns, &b.knowns, &b.values, out)
             .map_err(|e| import(s, "fmi2GetDirectionalDerivative", t, e))?;
         if status == fmi_import::Status::Discard {
             return Ok(false);

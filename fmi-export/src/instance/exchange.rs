@@ -220,9 +220,11 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2CompletedIntegratorStep`: `(enterEventMode, terminateSimulation)`; the models have
-    /// no step events (`completedIntegratorStepNotNeeded`), so both are false.
+    /// no step events (`completedIntegratorStepNotNeeded`), so both are false. The model hears
+    /// of the accepted step ([`Model::completed_integrator_step`]).
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
         self.guard(Call::CompletedIntegratorStep, "fmi2CompletedIntegratorStep")?;
+        self.model.completed_integrator_step(&self.store, self.time);
         Ok((false, false))
     }
 }

@@ -15,6 +15,8 @@ const MAX_KNOWNS: usize = 64;
 
 impl<M: Model> Instance<M> {
     /// Refused unless the model provides its partial derivatives, outside initialization mode.
+    /// The outputs are not recomputed first: the partial derivatives are of the states and
+    /// inputs, which the model reads itself.
     fn linearisable(&mut self, function: &str) -> Result<(), Status> {
         if !M::info().directional_derivatives {
             let why =
@@ -26,11 +28,14 @@ impl<M: Model> Instance<M> {
                        with respect to the initialization's Knowns";
             return Err(self.error(function, why));
         }
-        self.refresh(function)
+        Ok(())
     }
 
     /// `vr` names a Real output or a state derivative (an unknown of the ModelStructure).
     fn check_unknown(&mut self, function: &str, vr: u32) -> Result<(), Status> {
+        if self.structure.unknown.get(vr as usize) == Some(&true) {
+            return Ok(());
+        }
         let v = self.variable(function, vr, crate::decl::BaseType::Real)?;
         if v.causality == Causality::Output || v.derivative_of.is_some() {
             Ok(())
@@ -42,13 +47,12 @@ impl<M: Model> Instance<M> {
 
     /// `vr` names a continuous state or a continuous Real input (a Known).
     fn check_known(&mut self, function: &str, vr: u32) -> Result<(), Status> {
-        let v: &Variable = self.variable(function, vr, crate::decl::BaseType::Real)?;
-        if self.structure.known[vr as usize] {
-            Ok(())
-        } else {
-            let why = format!("{} is neither a continuous state nor an input", v.name);
-            Err(self.error(function, &why))
+        if self.structure.known.get(vr as usize) == Some(&true) {
+            return Ok(());
         }
+        let v: &Variable = self.variable(function, vr, crate::decl::BaseType::Real)?;
+        let why = format!("{} is neither a continuous state nor an input", v.name);
+        Err(self.error(function, &why))
     }
 
     /// The model's contraction, its failures mapped to the standard's statuses and a result
