@@ -221,6 +221,9 @@ pub enum Timing {
     /// Also every `fmi2Get*`/`fmi2Set*` call, per FMU ([`SlaveTiming::get_set`]): two clock
     /// readings per call more (about 30 ns each here), for benchmarks.
     PerCall,
+    /// As `PerCall`, and the wall time of every `fmi2DoStep` of every FMU kept
+    /// ([`SlaveTiming::steps`]): for the distribution a real-time user needs (worst steps).
+    PerStep,
     /// Only the loop as a whole ([`RunStats::simulation`]).
     Off,
 }
@@ -268,8 +271,10 @@ pub struct SlaveTiming {
     /// In `fmi2DoStep` (zero with [`Timing::Off`]).
     pub do_step: Duration,
     /// In `fmi2Get*`/`fmi2Set*` of the connections and the recording (only measured with
-    /// [`Timing::PerCall`]).
+    /// [`Timing::PerCall`] and [`Timing::PerStep`]).
     pub get_set: Duration,
+    /// Each `fmi2DoStep`'s wall time, in order (only with [`Timing::PerStep`]).
+    pub steps: Vec<Duration>,
 }
 
 /// Where the wall time of a run went.
@@ -760,6 +765,13 @@ impl CoSimulation {
                 .iter()
                 .map(|s| SlaveTiming {
                     slave: s.name().to_owned(),
+                    // Reserved up front: a reallocation inside the loop would be timed as
+                    // the next call's.
+                    steps: if options.timing == Timing::PerStep {
+                        Vec::with_capacity(usize::try_from(n_steps).unwrap_or(0).min(1 << 24))
+                    } else {
+                        Vec::new()
+                    },
                     ..SlaveTiming::default()
                 })
                 .collect(),
@@ -835,7 +847,8 @@ impl CoSimulation {
         let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
         let mut probe_buffers = ProbeBuffers::new(self.probe);
         let mut reporter = ProgressReporter::new(options.progress, n_steps, stop);
-        let calls = options.timing == Timing::PerCall;
+        let calls = matches!(options.timing, Timing::PerCall | Timing::PerStep);
+        let per_step = options.timing == Timing::PerStep;
         let mut clock = Clock {
             on: options.timing != Timing::Off,
             last: Instant::now(),
@@ -902,7 +915,11 @@ impl CoSimulation {
                 .filter(|(_, &cs)| cs)
             {
                 let status = s.instance().do_step(t, step, true);
+                let before = timing.do_step;
                 clock.lap(&mut timing.do_step);
+                if per_step {
+                    timing.steps.push(timing.do_step - before);
+                }
                 if !status.is_ok_or_warning() {
                     return Err(s.failure(
                         format!("fmi2DoStep(t = {t}, h = {step})"),

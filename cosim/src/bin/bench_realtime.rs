@@ -1,0 +1,98 @@
+//! The real-time figure (figures; asserts nothing about time): the distribution of each FMU's
+//! `fmi2DoStep` wall time at the scenario's 1 ms communication step over 60 simulated seconds
+//! of the Fig. 8 loop (scenarios/fig8.toml: the move, then the hold) and of the Stewart
+//! showcase (scenarios/stewart_showcase.toml: the sines), run by the Rust master on the
+//! archives in dist/: median, p99, p99.99 and the worst, with the times of the five worst
+//! steps (what a hardware-in-the-loop deadline has to hold).
+//!
+//! `cargo run --release -p cosim --bin bench_realtime -- [--stop SECONDS]`
+
+use std::path::Path;
+use std::time::Duration;
+
+use cosim::{Progress, RunOptions, Scenario, Timing};
+
+fn main() -> std::process::ExitCode {
+    match bench() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("bench_realtime: {message}");
+            std::process::ExitCode::from(1)
+        }
+    }
+}
+
+/// The value below which a fraction `q` of the sorted `v` lies (nearest rank).
+fn quantile(sorted: &[Duration], q: f64) -> Duration {
+    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+fn micros(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e6
+}
+
+fn bench() -> Result<(), String> {
+    let mut stop = 60.0;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--stop" => {
+                stop = args
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|v: &f64| *v > 0.0)
+                    .ok_or("--stop needs a positive number of seconds")?
+            }
+            other => return Err(format!("unknown argument {other:?} (--stop SECONDS)")),
+        }
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    for file in ["fig8.toml", "stewart_showcase.toml"] {
+        let path = root.join("scenarios").join(file);
+        let mut scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
+        scenario.experiment.stop = stop;
+        let options = RunOptions {
+            progress: Progress::Never,
+            timing: Timing::PerStep,
+            ..RunOptions::default()
+        };
+        let sim = scenario.instantiate().map_err(|e| e.to_string())?;
+        let result = sim
+            .run(&scenario.experiment, &options)
+            .map_err(|e| e.to_string())?;
+        let h = scenario.experiment.step;
+        println!(
+            "{file}: {stop} s simulated at a {} ms step, {} communication steps, loop {:.3} s",
+            h * 1e3,
+            result.stats.steps,
+            result.stats.simulation.as_secs_f64()
+        );
+        for timing in &result.stats.per_slave {
+            if timing.steps.is_empty() {
+                continue;
+            }
+            let mut sorted = timing.steps.clone();
+            sorted.sort();
+            let mut worst: Vec<(usize, Duration)> =
+                timing.steps.iter().copied().enumerate().collect();
+            worst.sort_by_key(|w| std::cmp::Reverse(w.1));
+            let at: Vec<String> = worst
+                .iter()
+                .take(5)
+                .map(|(k, d)| format!("{:.1} µs at t = {:.3} s", micros(*d), *k as f64 * h))
+                .collect();
+            println!(
+                "  {:<10} fmi2DoStep median {:7.2} µs, p99 {:7.2} µs, p99.99 {:7.2} µs, max {:7.2} µs ({:.1}% of the step); worst: {}",
+                timing.slave,
+                micros(quantile(&sorted, 0.5)),
+                micros(quantile(&sorted, 0.99)),
+                micros(quantile(&sorted, 0.9999)),
+                micros(sorted[sorted.len() - 1]),
+                100.0 * sorted[sorted.len() - 1].as_secs_f64() / h,
+                at.join(", ")
+            );
+        }
+    }
+    Ok(())
+}
