@@ -396,17 +396,15 @@ pub fn draw(
     panel_height: u32,
     path: &Path,
 ) -> std::result::Result<(), String> {
-    let failed = |reason: String| reason;
     let pixels = render(panels, width, panel_height)?;
     let height = panel_height * panels.len().max(1) as u32;
-    let file = std::fs::File::create(path).map_err(|e| failed(e.to_string()))?;
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc.write_header().map_err(|e| failed(e.to_string()))?;
-    w.write_image_data(&pixels)
-        .map_err(|e| failed(e.to_string()))?;
-    w.finish().map_err(|e| failed(e.to_string()))
+    let mut w = enc.write_header().map_err(|e| e.to_string())?;
+    w.write_image_data(&pixels).map_err(|e| e.to_string())?;
+    w.finish().map_err(|e| e.to_string())
 }
 
 /// Text sizes (pixels) and the panel layout around the plotting area.

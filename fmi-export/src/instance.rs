@@ -113,34 +113,18 @@ pub(crate) struct Structure {
 
 impl Structure {
     fn of(info: &crate::ModelInfo) -> Self {
+        use model_description::{Causality as C, Variability as V};
         let states: Vec<usize> = info.state_references().collect();
-        let known = (0..info.variables.len())
-            .map(|vr| {
-                let v = &info.variables[vr];
-                let input = v.causality == model_description::Causality::Input
-                    && v.variability == model_description::Variability::Continuous
-                    && matches!(v.kind, crate::decl::Kind::Real { .. });
-                input || states.contains(&vr)
-            })
-            .collect();
-        let held = (0..info.variables.len())
-            .map(|vr| {
-                let v = &info.variables[vr];
-                use model_description::{Causality as C, Variability as V};
-                states.contains(&vr)
-                    || v.causality == C::Input
-                    || matches!(v.variability, V::Constant | V::Fixed | V::Tunable)
-            })
-            .collect();
-        let unknown = info
-            .variables
-            .iter()
-            .map(|v| {
-                matches!(v.kind, crate::decl::Kind::Real { .. })
-                    && (v.causality == model_description::Causality::Output
-                        || v.derivative_of.is_some())
-            })
-            .collect();
+        let (mut known, mut unknown, mut held) = (Vec::new(), Vec::new(), Vec::new());
+        for (vr, v) in info.variables.iter().enumerate() {
+            let (real, state) = (matches!(v.kind, Kind::Real { .. }), states.contains(&vr));
+            let input = v.causality == C::Input;
+            known.push(state || (real && input && v.variability == V::Continuous));
+            unknown.push(real && (v.causality == C::Output || v.derivative_of.is_some()));
+            held.push(
+                state || input || matches!(v.variability, V::Constant | V::Fixed | V::Tunable),
+            );
+        }
         Structure {
             derivatives: info.derivative_references().collect(),
             states,

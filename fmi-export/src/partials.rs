@@ -109,7 +109,11 @@ impl<const N: usize, T> AtPoint<N, T> {
         compute: impl FnOnce() -> Result<T, E>,
         read: impl FnOnce(&T) -> Result<R, E>,
     ) -> Result<R, E> {
-        let mut cell = self.cell.borrow_mut();
+        // A nested call (a computation asking for its own point) computes afresh, keeping
+        // nothing, instead of a second borrow that would panic.
+        let Ok(mut cell) = self.cell.try_borrow_mut() else {
+            return read(&compute()?);
+        };
         if let Some((at, value)) = &*cell {
             if *at == point {
                 return read(value);

@@ -187,9 +187,7 @@ impl JointSpaceController {
     fn partials(&self, store: &Store, time: f64) -> Result<[[f64; 6]; 6], OutputFailure> {
         use servo_physics::control::{WRT_A_REF, WRT_Q, WRT_QD, WRT_V_REF, WRT_X_REF, WRT_Z};
         let p = self.law_point(store, time)?;
-        let law = self
-            .law
-            .evaluate(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &p.z)?;
+        let (_, law) = self.evaluate(store, time)?;
         let d = self
             .law
             .partials(&mut (), &p.settings, &p.q, &p.qd, &p.joint, &law)?;

@@ -429,10 +429,10 @@ impl Model for HydraulicServo {
     /// solves (as after a co-simulation step).
     fn completed_integrator_step(&mut self, store: &Store, _time: f64) {
         let mut ports = self.ports;
-        let d = self
+        let (p_p, p_r) = self
             .plant
-            .derivatives(&self.x, store.real(V::I_V), &mut ports);
-        if d.iter().all(|v| v.is_finite()) {
+            .port_outputs(&self.x, store.real(V::I_V), &mut ports);
+        if p_p.is_finite() && p_r.is_finite() {
             self.ports = ports;
         }
     }

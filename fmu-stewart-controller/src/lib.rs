@@ -12,7 +12,7 @@ pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
 use fmi_export::instance::Interface;
-use fmi_export::partials::{contract_rows, key, AtPoint};
+use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
 };
@@ -536,8 +536,16 @@ impl Model for StewartController {
         let point = key(store, std::iter::once(time).chain(self.knowns(store)));
         let compute = || self.partials(store, time);
         self.linear.with(point, compute, |d| {
-            let row = |vr| unknown_row(vr).map(|r| d.row(r).transpose());
-            contract_rows(unknowns, knowns, seed, out, row, known_column)
+            let entry = |&r: &usize, c| d[(r, c)];
+            contract(
+                unknowns,
+                knowns,
+                seed,
+                out,
+                unknown_row,
+                known_column,
+                entry,
+            )
         })
     }
 

@@ -493,8 +493,11 @@ impl Model for StewartPlatform {
     fn completed_integrator_step(&mut self, store: &Store, _time: f64) {
         let (i_v, _) = currents(store);
         let mut ports = self.ports;
-        let d = self.plant.derivatives(&self.x, &i_v, &mut ports);
-        if d.iter().all(|v| v.is_finite()) {
+        self.plant.solve_ports(&self.x, &i_v, &mut ports);
+        if ports
+            .iter()
+            .all(|p| p.p_p().is_finite() && p.p_r().is_finite())
+        {
             self.ports = ports;
         }
     }

@@ -10,9 +10,6 @@ use servo_physics::platform::jacobian::PlatformPartials;
 use servo_physics::platform::{leg, PlatformPlant, State, BODY, N_STATES, QUAT};
 use std::sync::OnceLock;
 
-/// Columns: the states, then i_v[1] … i_v[6].
-pub const KNOWNS: usize = N_STATES + LEGS;
-
 /// The value references of the continuous states, in the physics' order.
 pub fn state_references() -> &'static [usize; N_STATES] {
     static STATES: OnceLock<[usize; N_STATES]> = OnceLock::new();

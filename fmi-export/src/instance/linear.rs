@@ -37,12 +37,8 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         let v = self.variable(function, vr, crate::decl::BaseType::Real)?;
-        if v.causality == Causality::Output || v.derivative_of.is_some() {
-            Ok(())
-        } else {
-            let why = format!("{} is neither an output nor a state derivative", v.name);
-            Err(self.error(function, &why))
-        }
+        let why = format!("{} is neither an output nor a state derivative", v.name);
+        Err(self.error(function, &why))
     }
 
     /// `vr` names a continuous state or a continuous Real input (a Known).

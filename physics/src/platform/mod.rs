@@ -203,6 +203,16 @@ impl PlatformPlant {
         dx
     }
 
+    /// Solves each leg's valve ports at state `x` and currents `i_v` (warm start and result in
+    /// `ports`, as in [`PlatformPlant::derivatives`]) without the rates.
+    pub fn solve_ports(&self, x: &State, i_v: &Vector6<f64>, ports: &mut LegPorts) {
+        for k in 0..LEGS {
+            let k_v = self.actuator.conductances(i_v[k]);
+            self.actuator
+                .solve_ports(&hydraulics(x, k), &k_v, &mut ports[k]);
+        }
+    }
+
     /// The outputs at state `x`.
     pub fn outputs(&self, x: &State) -> PlatformOutputs {
         let b = body(x);
