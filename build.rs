@@ -1,4 +1,4 @@
-//! Generates each FMU's `modelDescription.xml` and `documentation/index.html` from its
+//! Generates each FMU's `modelDescription.xml` (FMI 2.0 and FMI 3.0) and `documentation/index.html` from its
 //! variable declarations, and refuses to build when a description breaks a rule of the
 //! FMI 2.0 standard. The packager (`src/main.rs`) embeds the results.
 
@@ -26,6 +26,13 @@ fn generate(out: &Path, info: &ModelInfo, equations: &str) -> Result<(), String>
     std::fs::write(
         dir.join("index.html"),
         fmi_export::doc::index_html(&d, equations),
+    )
+    .map_err(|e| e.to_string())?;
+    let d3 = fmi_export::fmi3::describe::model_description(info)
+        .map_err(|e| format!("{}: FMI 3.0 description: {e}", info.model_identifier))?;
+    std::fs::write(
+        dir.join("modelDescription3.xml"),
+        model_description::fmi3::write::to_xml(&d3),
     )
     .map_err(|e| e.to_string())?;
     Ok(())

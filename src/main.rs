@@ -1,5 +1,6 @@
 //! `package-fmus`: writes `dist/HydraulicServo.fmu`, `dist/JointSpaceController.fmu`,
-//! `dist/StewartPlatform.fmu` and `dist/StewartController.fmu` from
+//! `dist/StewartPlatform.fmu` and `dist/StewartController.fmu`, and their FMI 3.0 editions
+//! `dist/fmi3/<Name>.fmu` (the same binaries under FMI 3.0's platform tuples), from
 //! the release libraries of each platform and the model descriptions that `build.rs`
 //! generated from the variable declarations. The same inputs give byte-identical archives
 //! (fixed timestamps and permissions, fixed entry order: the model description, the binaries
@@ -16,6 +17,8 @@ struct Fmu {
     identifier: &'static str,
     library: &'static str,
     model_description: &'static str,
+    /// The FMI 3.0 edition's description (the same binaries serve both versions).
+    model_description3: &'static str,
     documentation: &'static str,
 }
 
@@ -30,6 +33,12 @@ macro_rules! fmu {
                 "/",
                 $id,
                 "/modelDescription.xml"
+            )),
+            model_description3: include_str!(concat!(
+                env!("OUT_DIR"),
+                "/",
+                $id,
+                "/modelDescription3.xml"
             )),
             documentation: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/index.html")),
         }
@@ -48,6 +57,8 @@ const FMUS: [Fmu; 4] = [
 /// extension the standard requires there.
 struct Platform {
     folder: &'static str,
+    /// The FMI 3.0 platform tuple (FMI 3.0 §2.5.1.1).
+    folder3: &'static str,
     cargo_file: &'static str,
     extension: &'static str,
 }
@@ -59,26 +70,31 @@ struct Platform {
 const PLATFORMS: [Platform; 5] = [
     Platform {
         folder: "linux64",
+        folder3: "x86_64-linux",
         cargo_file: "lib{}.so",
         extension: "so",
     },
     Platform {
         folder: "win64",
+        folder3: "x86_64-windows",
         cargo_file: "{}.dll",
         extension: "dll",
     },
     Platform {
         folder: "aarch64-linux",
+        folder3: "aarch64-linux",
         cargo_file: "lib{}.so",
         extension: "so",
     },
     Platform {
         folder: "darwin64",
+        folder3: "x86_64-darwin",
         cargo_file: "lib{}.dylib",
         extension: "dylib",
     },
     Platform {
         folder: "aarch64-darwin",
+        folder3: "aarch64-darwin",
         cargo_file: "lib{}.dylib",
         extension: "dylib",
     },
@@ -87,7 +103,7 @@ const PLATFORMS: [Platform; 5] = [
 const USAGE: &str = "usage: package-fmus [--out DIR] [--lib-dir DIR] [--platform NAME=DIR]...
 
 Writes DIR/HydraulicServo.fmu, DIR/JointSpaceController.fmu, DIR/StewartPlatform.fmu and
-DIR/StewartController.fmu (default DIR: dist).
+DIR/StewartController.fmu (default DIR: dist), and their FMI 3.0 editions in DIR/fmi3/.
 --platform NAME=DIR   take the libraries of binaries/NAME from DIR (NAME: linux64, win64,
                       aarch64-linux, darwin64 or aarch64-darwin; DIR holds cargo's
                       lib<crate>.so, <crate>.dll or lib<crate>.dylib files).
@@ -98,7 +114,19 @@ Without either, the platforms and folders of the last `scripts/build-fmus.sh` in
 without that file, linux64 from the folder of this binary (target/release after
 `cargo build --release`).";
 
-fn package(fmu: &Fmu, libs: &[(&Platform, PathBuf)], out: &Path) -> Result<PathBuf, String> {
+/// The FMI version of an archive: which description and platform folder names it takes.
+#[derive(Clone, Copy, PartialEq)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+fn package(
+    fmu: &Fmu,
+    version: Version,
+    libs: &[(&Platform, PathBuf)],
+    out: &Path,
+) -> Result<PathBuf, String> {
     let mut binaries = Vec::with_capacity(libs.len());
     for (platform, dir) in libs {
         let lib_path = dir.join(platform.cargo_file.replace("{}", fmu.library));
@@ -108,10 +136,14 @@ fn package(fmu: &Fmu, libs: &[(&Platform, PathBuf)], out: &Path) -> Result<PathB
                 lib_path.display()
             )
         })?;
+        let folder = match version {
+            Version::Fmi2 => platform.folder,
+            Version::Fmi3 => platform.folder3,
+        };
         binaries.push((
             format!(
-                "binaries/{}/{}.{}",
-                platform.folder, fmu.identifier, platform.extension
+                "binaries/{folder}/{}.{}",
+                fmu.identifier, platform.extension
             ),
             binary,
         ));
@@ -123,10 +155,12 @@ fn package(fmu: &Fmu, libs: &[(&Platform, PathBuf)], out: &Path) -> Result<PathB
         .compression_method(CompressionMethod::Deflated)
         .last_modified_time(DateTime::default())
         .unix_permissions(0o644);
-    let mut entries: Vec<(String, &[u8])> = vec![(
-        "modelDescription.xml".into(),
-        fmu.model_description.as_bytes(),
-    )];
+    let description = match version {
+        Version::Fmi2 => fmu.model_description,
+        Version::Fmi3 => fmu.model_description3,
+    };
+    let mut entries: Vec<(String, &[u8])> =
+        vec![("modelDescription.xml".into(), description.as_bytes())];
     entries.extend(
         binaries
             .iter()
@@ -219,9 +253,13 @@ fn run(args: &[String]) -> Result<(), String> {
         .collect();
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let names: Vec<&str> = libs.iter().map(|(p, _)| p.folder).collect();
+    let out3 = out.join("fmi3");
+    std::fs::create_dir_all(&out3).map_err(|e| format!("{}: {e}", out3.display()))?;
     for fmu in &FMUS {
-        let path = package(fmu, &libs, &out)?;
+        let path = package(fmu, Version::Fmi2, &libs, &out)?;
         println!("wrote {} ({})", path.display(), names.join(", "));
+        let path = package(fmu, Version::Fmi3, &libs, &out3)?;
+        println!("wrote {} (FMI 3.0)", path.display());
     }
     Ok(())
 }

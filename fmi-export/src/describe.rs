@@ -24,6 +24,12 @@ fn guid_of(d: &md::ModelDescription) -> String {
     let mut d = d.clone();
     d.guid.clear();
     d.generation_date_and_time = None;
+    token_of(&d)
+}
+
+/// A GUID-formatted hash of a description's every field (FMI 2.0's GUID, FMI 3.0's
+/// instantiation token): it changes whenever anything in the description does.
+pub fn token_of(d: &impl std::fmt::Debug) -> String {
     let text = format!("{d:?}");
     let a = fnv1a64(text.as_bytes(), 0);
     let b = fnv1a64(text.as_bytes(), 0x9e37_79b9_7f4a_7c15);

@@ -42,8 +42,8 @@ pub use exchange::*;
 /// cost more than the search).
 static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
 
-fn live_insert(p: usize) {
-    if let Ok(mut live) = LIVE.lock() {
+pub(crate) fn live_insert(registry: &Mutex<Vec<usize>>, p: usize) {
+    if let Ok(mut live) = registry.lock() {
         if let Err(at) = live.binary_search(&p) {
             live.insert(at, p);
         }
@@ -52,8 +52,8 @@ fn live_insert(p: usize) {
 
 /// Removes `p`; the list's memory is freed with its last instance, so a library unloaded
 /// without live instances leaves nothing allocated.
-fn live_remove(p: usize) -> bool {
-    let Ok(mut live) = LIVE.lock() else {
+pub(crate) fn live_remove(registry: &Mutex<Vec<usize>>, p: usize) -> bool {
+    let Ok(mut live) = registry.lock() else {
         return false;
     };
     let removed = match live.binary_search(&p) {
@@ -69,8 +69,9 @@ fn live_remove(p: usize) -> bool {
     removed
 }
 
-fn is_live(p: usize) -> bool {
-    LIVE.lock()
+pub(crate) fn is_live(registry: &Mutex<Vec<usize>>, p: usize) -> bool {
+    registry
+        .lock()
         .map(|live| live.binary_search(&p).is_ok())
         .unwrap_or(false)
 }
@@ -81,12 +82,20 @@ unsafe fn with<M: Model>(
     c: fmi2Component,
     f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
-    if c.is_null() || !is_live(c as usize) {
+    if c.is_null() || !is_live(&LIVE, c as usize) {
         return fmi2Status::Error;
     }
     // SAFETY: `c` is a live instance created by `instantiate::<M>` (checked above); the
     // standard forbids concurrent calls on one instance.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
+    guarded(inst, f)
+}
+
+/// Runs `f` on `inst`; a panic inside is caught, logged and turned into `fmi2Error`.
+pub(crate) fn guarded<T: AsMut<Instance<M>>, M: Model>(
+    inst: &mut T,
+    f: impl FnOnce(&mut T) -> fmi2Status,
+) -> fmi2Status {
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(status) => status,
         Err(payload) => {
@@ -95,7 +104,7 @@ unsafe fn with<M: Model>(
                 .map(|s| (*s).to_owned())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown".into());
-            inst.error(
+            inst.as_mut().error(
                 "internal error",
                 &format!("a panic was caught at the FMI boundary: {what}"),
             )
@@ -104,7 +113,7 @@ unsafe fn with<M: Model>(
 }
 
 /// A slice from a C array; `None` when `ptr` is null with `n > 0`.
-unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if ptr.is_null() {
@@ -115,7 +124,7 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if ptr.is_null() {
@@ -126,7 +135,7 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     }
 }
 
-unsafe fn string<'a>(p: fmi2String) -> Option<&'a str> {
+pub(crate) unsafe fn string<'a>(p: fmi2String) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
@@ -135,7 +144,7 @@ unsafe fn string<'a>(p: fmi2String) -> Option<&'a str> {
     }
 }
 
-fn null(inst: &mut Instance<impl Model>, function: &str, what: &str) -> fmi2Status {
+pub(crate) fn null(inst: &mut Instance<impl Model>, function: &str, what: &str) -> fmi2Status {
     inst.error(function, &format!("{what} is a null pointer"))
 }
 
@@ -225,7 +234,7 @@ pub unsafe fn instantiate<M: Model>(
         }
         let inst = Box::new(Instance::<M>::with_interface(logger, interface));
         let p = Box::into_raw(inst);
-        live_insert(p as usize);
+        live_insert(&LIVE, p as usize);
         p as fmi2Component
     });
     made.unwrap_or(std::ptr::null_mut())
@@ -238,18 +247,23 @@ pub unsafe fn instantiate<M: Model>(
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety). A second
 /// free of `c` is refused like any pointer that is not live.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if c.is_null() || !live_remove(c as usize) {
+    if c.is_null() || !live_remove(&LIVE, c as usize) {
         return;
     }
     let _ = catch_unwind(|| {
         // SAFETY: `c` was live (now removed), created by Box::into_raw in `instantiate`.
         let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        for s in &inst.states {
-            // SAFETY: every registered state came from Box::into_raw of a Snapshot<M>.
-            drop(unsafe { Box::from_raw(*s as *mut Snapshot<M>) });
-        }
+        free_states(&inst);
         drop(inst);
     });
+}
+
+/// Frees every FMU state `inst` handed out.
+pub(crate) fn free_states<M: Model>(inst: &Instance<M>) {
+    for s in &inst.states {
+        // SAFETY: every registered state came from Box::into_raw of a Snapshot<M>.
+        drop(unsafe { Box::from_raw(*s as *mut Snapshot<M>) });
+    }
 }
 
 /// # Safety
@@ -786,37 +800,61 @@ fn own_state<'a, M: Model>(
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `state`
 /// is an out-pointer.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2GetFMUstate";
-        if let Err(s) = inst.guard(Call::GetFmuState, F) {
-            return s;
-        }
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        let snapshot = inst.snapshot();
-        store_state(inst, F, state, snapshot)
+    with::<M>(c, |inst| unsafe {
+        get_fmu_state_on(inst, "fmi2GetFMUstate", state)
     })
+}
+
+/// The body of `fmi2GetFMUstate` for either version's front end (`function`: the name in messages).
+///
+/// # Safety
+///
+/// As for `get_fmu_state`.
+pub(crate) unsafe fn get_fmu_state_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::GetFmuState, function) {
+        return s;
+    }
+    if state.is_null() {
+        return null(inst, function, "FMUstate");
+    }
+    let snapshot = inst.snapshot();
+    store_state(inst, function, state, snapshot)
 }
 
 /// # Safety
 ///
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety).
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2SetFMUstate";
-        if let Err(s) = inst.guard(Call::SetFmuState, F) {
-            return s;
-        }
-        match own_state(inst, F, state) {
-            Ok(s) => {
-                let s = s.clone();
-                inst.restore(&s);
-                fmi2Status::OK
-            }
-            Err(s) => s,
-        }
+    with::<M>(c, |inst| unsafe {
+        set_fmu_state_on(inst, "fmi2SetFMUstate", state)
     })
+}
+
+/// The body of `fmi2SetFMUstate` for either version's front end (`function`: the function's name).
+///
+/// # Safety
+///
+/// As for `set_fmu_state`.
+pub(crate) unsafe fn set_fmu_state_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::SetFmuState, function) {
+        return s;
+    }
+    match own_state(inst, function, state) {
+        Ok(s) => {
+            let s = s.clone();
+            inst.restore(&s);
+            fmi2Status::OK
+        }
+        Err(s) => s,
+    }
 }
 
 /// # Safety
@@ -824,26 +862,41 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety); `state`
 /// is an out-pointer.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2FreeFMUstate";
-        if let Err(s) = inst.guard(Call::FreeFmuState, F) {
-            return s;
-        }
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        let p = unsafe { *state };
-        if p.is_null() {
-            return fmi2Status::OK;
-        }
-        if !inst.states.remove(&(p as usize)) {
-            return inst.error(F, "FMUstate is not a state of this instance (or was freed)");
-        }
-        // SAFETY: it was registered, so it is a Box<Snapshot<M>> we allocated.
-        drop(unsafe { Box::from_raw(p as *mut Snapshot<M>) });
-        unsafe { *state = std::ptr::null_mut() };
-        fmi2Status::OK
+    with::<M>(c, |inst| unsafe {
+        free_fmu_state_on(inst, "fmi2FreeFMUstate", state)
     })
+}
+
+/// The body of `fmi2FreeFMUstate` for either version's front end (`function`: the function's name).
+///
+/// # Safety
+///
+/// As for `free_fmu_state`.
+pub(crate) unsafe fn free_fmu_state_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::FreeFmuState, function) {
+        return s;
+    }
+    if state.is_null() {
+        return null(inst, function, "FMUstate");
+    }
+    let p = unsafe { *state };
+    if p.is_null() {
+        return fmi2Status::OK;
+    }
+    if !inst.states.remove(&(p as usize)) {
+        return inst.error(
+            function,
+            "FMUstate is not a state of this instance (or was freed)",
+        );
+    }
+    // SAFETY: it was registered, so it is a Box<Snapshot<M>> we allocated.
+    drop(unsafe { Box::from_raw(p as *mut Snapshot<M>) });
+    unsafe { *state = std::ptr::null_mut() };
+    fmi2Status::OK
 }
 
 /// # Safety
@@ -855,23 +908,36 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2SerializedFMUstateSize";
-        if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
-            return s;
-        }
-        if size.is_null() {
-            return null(inst, F, "size");
-        }
-        match own_state(inst, F, state) {
-            Ok(s) => {
-                let n = inst.serialize(s).len();
-                unsafe { *size = n };
-                fmi2Status::OK
-            }
-            Err(s) => s,
-        }
+    with::<M>(c, |inst| unsafe {
+        serialized_fmu_state_size_on(inst, "fmi2SerializedFMUstateSize", state, size)
     })
+}
+
+/// The body of `fmi2SerializedFMUstateSize` for either version's front end (`function`: the function's name).
+///
+/// # Safety
+///
+/// As for `serialized_fmu_state_size`.
+pub(crate) unsafe fn serialized_fmu_state_size_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::SerializeFmuState, function) {
+        return s;
+    }
+    if size.is_null() {
+        return null(inst, function, "size");
+    }
+    match own_state(inst, function, state) {
+        Ok(s) => {
+            let n = inst.serialize(s).len();
+            unsafe { *size = n };
+            fmi2Status::OK
+        }
+        Err(s) => s,
+    }
 }
 
 /// # Safety
@@ -884,30 +950,44 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2SerializeFMUstate";
-        if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
-            return s;
-        }
-        let data = match own_state(inst, F, state) {
-            Ok(s) => inst.serialize(s),
-            Err(s) => return s,
-        };
-        if size < data.len() {
-            return inst.error(
-                F,
-                &format!(
-                    "size {size} is smaller than the serialized state ({} bytes)",
-                    data.len()
-                ),
-            );
-        }
-        let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
-            return null(inst, F, "serializedState");
-        };
-        out.copy_from_slice(&data);
-        fmi2Status::OK
+    with::<M>(c, |inst| unsafe {
+        serialize_fmu_state_on(inst, "fmi2SerializeFMUstate", state, bytes, size)
     })
+}
+
+/// The body of `fmi2SerializeFMUstate` for either version's front end (`function`: the function's name).
+///
+/// # Safety
+///
+/// As for `serialize_fmu_state`.
+pub(crate) unsafe fn serialize_fmu_state_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::SerializeFmuState, function) {
+        return s;
+    }
+    let data = match own_state(inst, function, state) {
+        Ok(s) => inst.serialize(s),
+        Err(s) => return s,
+    };
+    if size < data.len() {
+        return inst.error(
+            function,
+            &format!(
+                "size {size} is smaller than the serialized state ({} bytes)",
+                data.len()
+            ),
+        );
+    }
+    let Some(out) = (unsafe { slice_mut(bytes as *mut u8, data.len()) }) else {
+        return null(inst, function, "serializedState");
+    };
+    out.copy_from_slice(&data);
+    fmi2Status::OK
 }
 
 /// # Safety
@@ -920,20 +1000,34 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with::<M>(c, |inst| {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if let Err(s) = inst.guard(Call::SerializeFmuState, F) {
-            return s;
-        }
-        if state.is_null() {
-            return null(inst, F, "FMUstate");
-        }
-        let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
-            return null(inst, F, "serializedState");
-        };
-        match inst.deserialize(data) {
-            Ok(snapshot) => store_state(inst, F, state, snapshot),
-            Err(message) => inst.error(F, &message),
-        }
+    with::<M>(c, |inst| unsafe {
+        deserialize_fmu_state_on(inst, "fmi2DeSerializeFMUstate", bytes, size, state)
     })
+}
+
+/// The body of `fmi2DeSerializeFMUstate` for either version's front end (`function`: the function's name).
+///
+/// # Safety
+///
+/// As for `deserialize_fmu_state`.
+pub(crate) unsafe fn deserialize_fmu_state_on<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    if let Err(s) = inst.guard(Call::SerializeFmuState, function) {
+        return s;
+    }
+    if state.is_null() {
+        return null(inst, function, "FMUstate");
+    }
+    let Some(data) = (unsafe { slice(bytes as *const u8, size) }) else {
+        return null(inst, function, "serializedState");
+    };
+    match inst.deserialize(data) {
+        Ok(snapshot) => store_state(inst, function, state, snapshot),
+        Err(message) => inst.error(function, &message),
+    }
 }

@@ -90,6 +90,12 @@ pub struct Instance<M: Model> {
     /// `fmi2SetContinuousStates`, so reading them (and inputs, parameters) needs no
     /// recomputation of the outputs ([`Structure::held`]).
     pub(crate) states_in_store: bool,
+    /// Made by an FMI 3.0 front end: messages name FMI 3.0's states.
+    pub(crate) fmi3: bool,
+    /// The FMI function under way when a front end calls several methods for one function
+    /// (`fmi3EnterInitializationMode` is `fmi2SetupExperiment` and
+    /// `fmi2EnterInitializationMode`): messages name it instead of the method's own.
+    pub(crate) calling: Option<&'static str>,
 }
 
 /// The model's continuous-time structure, read from its variable table once per instance
@@ -187,6 +193,8 @@ impl<M: Model> Instance<M> {
             spare_store: None,
             structure: Structure::of(info),
             states_in_store: false,
+            fmi3: false,
+            calling: None,
         }
     }
 
@@ -223,6 +231,29 @@ impl<M: Model> Instance<M> {
         self.phase
     }
 
+    /// The instance's time (the communication point reached, or Model Exchange's time).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The end of the last completed step (`fmi2LastSuccessfulTime`).
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// The event indicators read as values (FMI 3.0 names them by a variable): in every
+    /// state a getter is allowed in, from the current values.
+    pub fn event_indicator_values(&mut self, function: &str, z: &mut [f64]) -> Status {
+        if let Err(s) = self.before_get(function, true) {
+            return s;
+        }
+        match self.model.event_indicators(&self.store, self.time, z) {
+            Ok(()) => fmi2Status::OK,
+            Err(OutputFailure::Discard(why)) => self.discard(function, &why),
+            Err(OutputFailure::Refused(why)) => self.error(function, &why),
+        }
+    }
+
     /// True when calls are traced (`logCalls`), so callers can skip formatting otherwise.
     pub fn tracing(&self) -> bool {
         self.logger
@@ -242,6 +273,7 @@ impl<M: Model> Instance<M> {
         if self.phase != Phase::Fatal {
             self.phase = Phase::Error;
         }
+        let function = self.calling.unwrap_or(function);
         let c = Category::Error as usize;
         self.logger.log(
             fmi2Status::Error,
@@ -306,6 +338,7 @@ impl<M: Model> Instance<M> {
     /// Logs `message` under `logStatusDiscard` and returns `fmi2Discard` (the phase is the
     /// caller's business).
     fn discard(&self, function: &str, message: &str) -> Status {
+        let function = self.calling.unwrap_or(function);
         let c = Category::Discard as usize;
         self.logger.log(
             fmi2Status::Discard,
@@ -321,7 +354,11 @@ impl<M: Model> Instance<M> {
         if call.allowed_in(self.phase) {
             Ok(())
         } else {
-            let phase = self.phase.name();
+            let phase = if self.fmi3 {
+                self.phase.name3()
+            } else {
+                self.phase.name()
+            };
             Err(self.error(
                 function,
                 &format!("illegal call sequence: not allowed in state {phase}"),
@@ -1173,4 +1210,10 @@ fn check_integer_bounds<M: Model>(v: &Variable, x: i32) -> Result<(), String> {
         _ => {}
     }
     Ok(())
+}
+
+impl<M: Model> AsMut<Instance<M>> for Instance<M> {
+    fn as_mut(&mut self) -> &mut Instance<M> {
+        self
+    }
 }

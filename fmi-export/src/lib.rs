@@ -1,5 +1,5 @@
-//! The FMI 2.0 export layer shared by the FMUs: co-simulation, and Model Exchange for the
-//! models that declare it (`ModelInfo::model_exchange`).
+//! The FMI export layer shared by the FMUs: FMI 2.0 and FMI 3.0 ([`fmi3`]) in one binary,
+//! co-simulation, and Model Exchange for the models that declare it (`ModelInfo::model_exchange`).
 //!
 //! Three layers, as in the reference implementations: [`export_fmu!`] emits one-line
 //! `extern "C"` stubs; [`entry`] turns raw pointers into checked slices, catches panics and
@@ -13,6 +13,7 @@ pub mod describe;
 pub mod doc;
 pub mod entry;
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logger;
 pub mod machine;
@@ -377,5 +378,6 @@ macro_rules! export_fmu {
                 e::get_string_status::<M>(c, k, v)
             }
         }
+        $crate::export_fmi3!($model);
     };
 }

@@ -1,8 +1,25 @@
-//! Logging through the host's `fmi2CallbackLogger` (FMI 2.0 §2.1.5), with the category
-//! filter of `fmi2SetDebugLogging`.
+//! Logging through the host's `fmi2CallbackLogger` (FMI 2.0 §2.1.5) or `fmi3LogMessageCallback`
+//! (FMI 3.0 §2.3.5), with the category filter of `fmi2SetDebugLogging`/`fmi3SetDebugLogging`.
 
 use crate::ffi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::fmi3::ffi::fmi3LogMessageCallback;
 use std::ffi::{c_char, CString};
+
+/// The host's callback, of the version the instance was made with.
+#[derive(Clone, Copy, Debug)]
+pub enum Callback {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(fmi3LogMessageCallback),
+}
+
+impl Callback {
+    fn is_some(&self) -> bool {
+        match self {
+            Callback::Fmi2(c) => c.is_some(),
+            Callback::Fmi3(c) => c.is_some(),
+        }
+    }
+}
 
 /// Log categories every FMU of this project declares (`<LogCategories>`), in order.
 pub const CATEGORIES: &[(&str, &str)] = &[
@@ -53,7 +70,7 @@ impl Category {
 /// The host's logger, the instance name it is told and the enabled categories.
 #[derive(Clone, Debug)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     logging_on: bool,
@@ -67,6 +84,21 @@ impl Logger {
     /// A logger for one instance; `logging_on` is `fmi2Instantiate`'s argument.
     pub fn new(
         callback: fmi2CallbackLogger,
+        environment: fmi2ComponentEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Self::with_callback(
+            Callback::Fmi2(callback),
+            environment,
+            instance_name,
+            logging_on,
+        )
+    }
+
+    /// A logger calling back through either version's function.
+    pub fn with_callback(
+        callback: Callback,
         environment: fmi2ComponentEnvironment,
         instance_name: &str,
         logging_on: bool,
@@ -123,26 +155,33 @@ impl Logger {
 
     /// Sends `message` to the host (as the argument of a `"%s"` format).
     pub fn log(&self, status: fmi2Status, category: usize, category_name: &str, message: &str) {
-        let Some(callback) = self.callback else {
-            return;
-        };
-        if !self.enabled(status, category) {
+        if !self.callback.is_some() || !self.enabled(status, category) {
             return;
         }
         let category = CString::new(category_name.replace('\0', "")).unwrap_or_default();
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        let format = c"%s";
         // SAFETY: the host gave this callback for this instance; every pointer we pass is a
         // valid NUL-terminated string that outlives the call.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                format.as_ptr() as *const c_char,
-                message.as_ptr(),
-            );
+        match self.callback {
+            Callback::Fmi2(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    status,
+                    category.as_ptr(),
+                    c"%s".as_ptr() as *const c_char,
+                    message.as_ptr(),
+                );
+            },
+            Callback::Fmi3(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    crate::fmi3::ffi::fmi3Status::from(status),
+                    category.as_ptr(),
+                    message.as_ptr(),
+                );
+            },
+            _ => {}
         }
     }
 

@@ -45,6 +45,20 @@ impl Phase {
         .find(|p| p.code() == code)
     }
 
+    /// The name FMI 3.0 uses (§3.2, §4.2: Step Mode, Step Discarded).
+    pub fn name3(self) -> &'static str {
+        match self {
+            Phase::StepComplete => "Step Mode",
+            Phase::StepFailed => "Step Discarded",
+            Phase::Instantiated => "Instantiated",
+            Phase::InitializationMode => "Initialization Mode",
+            Phase::Terminated => "Terminated",
+            Phase::EventMode => "Event Mode",
+            Phase::ContinuousTimeMode => "Continuous-Time Mode",
+            other => other.name(),
+        }
+    }
+
     /// The name the standard uses.
     pub fn name(self) -> &'static str {
         match self {

@@ -13,7 +13,7 @@ use quick_xml::Writer;
 
 use crate::model::*;
 
-type XmlWriter = Writer<Vec<u8>>;
+pub(crate) type XmlWriter = Writer<Vec<u8>>;
 
 /// Serializes `md` as an indented FMI 2.0 model description, starting with
 /// `<?xml version="1.0" encoding="UTF-8"?>`.
@@ -44,7 +44,7 @@ pub fn format_real(x: f64) -> String {
     }
 }
 
-fn bool_str(b: bool) -> &'static str {
+pub(crate) fn bool_str(b: bool) -> &'static str {
     if b {
         "true"
     } else {
@@ -54,43 +54,47 @@ fn bool_str(b: bool) -> &'static str {
 
 /// Attributes of one element, collected in schema order, then written in one go.
 #[derive(Default)]
-struct Attrs(Vec<(&'static str, String)>);
+pub(crate) struct Attrs(Vec<(&'static str, String)>);
 
 impl Attrs {
-    fn s(&mut self, key: &'static str, value: &str) -> &mut Self {
+    pub(crate) fn s(&mut self, key: &'static str, value: &str) -> &mut Self {
         self.0.push((key, value.to_string()));
         self
     }
-    fn opt_s(&mut self, key: &'static str, value: &Option<String>) -> &mut Self {
+    pub(crate) fn opt_s(&mut self, key: &'static str, value: &Option<String>) -> &mut Self {
         if let Some(v) = value {
             self.s(key, v);
         }
         self
     }
-    fn real(&mut self, key: &'static str, value: f64) -> &mut Self {
+    pub(crate) fn real(&mut self, key: &'static str, value: f64) -> &mut Self {
         self.0.push((key, format_real(value)));
         self
     }
-    fn opt_real(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
+    pub(crate) fn opt_real(&mut self, key: &'static str, value: Option<f64>) -> &mut Self {
         if let Some(v) = value {
             self.real(key, v);
         }
         self
     }
-    fn opt_int<T: ToString>(&mut self, key: &'static str, value: Option<T>) -> &mut Self {
+    pub(crate) fn opt_int<T: ToString>(
+        &mut self,
+        key: &'static str,
+        value: Option<T>,
+    ) -> &mut Self {
         if let Some(v) = value {
             self.0.push((key, v.to_string()));
         }
         self
     }
-    fn opt_bool(&mut self, key: &'static str, value: Option<bool>) -> &mut Self {
+    pub(crate) fn opt_bool(&mut self, key: &'static str, value: Option<bool>) -> &mut Self {
         if let Some(v) = value {
             self.s(key, bool_str(v));
         }
         self
     }
     /// A capability flag: written only when true (schema default false).
-    fn flag(&mut self, key: &'static str, value: bool) -> &mut Self {
+    pub(crate) fn flag(&mut self, key: &'static str, value: bool) -> &mut Self {
         if value {
             self.s(key, "true");
         }
@@ -98,14 +102,19 @@ impl Attrs {
     }
 }
 
-fn empty(w: &mut XmlWriter, name: &str, attrs: &Attrs) -> io::Result<()> {
+pub(crate) fn empty(w: &mut XmlWriter, name: &str, attrs: &Attrs) -> io::Result<()> {
     w.create_element(name)
         .with_attributes(attrs.0.iter().map(|(k, v)| (*k, v.as_str())))
         .write_empty()?;
     Ok(())
 }
 
-fn with_children<F>(w: &mut XmlWriter, name: &str, attrs: &Attrs, children: F) -> io::Result<()>
+pub(crate) fn with_children<F>(
+    w: &mut XmlWriter,
+    name: &str,
+    attrs: &Attrs,
+    children: F,
+) -> io::Result<()>
 where
     F: FnOnce(&mut XmlWriter) -> io::Result<()>,
 {
@@ -237,7 +246,7 @@ fn write_co_simulation(w: &mut XmlWriter, cs: &CoSimulation) -> io::Result<()> {
     empty(w, "CoSimulation", &a)
 }
 
-fn write_unit(w: &mut XmlWriter, u: &Unit) -> io::Result<()> {
+pub(crate) fn write_unit(w: &mut XmlWriter, u: &Unit) -> io::Result<()> {
     let mut a = Attrs::default();
     a.s("name", &u.name);
     if u.base_unit.is_none() && u.display_units.is_empty() {
@@ -284,7 +293,7 @@ fn write_factor_offset(a: &mut Attrs, factor: f64, offset: f64) {
     }
 }
 
-fn real_attributes(a: &mut Attrs, r: &RealAttributes) {
+pub(crate) fn real_attributes(a: &mut Attrs, r: &RealAttributes) {
     a.opt_s("quantity", &r.quantity)
         .opt_s("unit", &r.unit)
         .opt_s("displayUnit", &r.display_unit)
