@@ -1,7 +1,8 @@
 //! The shipped binaries of every platform in `dist/*.fmu`, tested as binaries (issues 13, 17):
 //!
 //! * each library exports exactly the 44 fmi2 functions of FMI 2.0 (common, Model Exchange
-//!   and co-simulation; an FMU without a Model Exchange face refuses fmi2ModelExchange), whatever
+//!   and co-simulation; an FMU without a Model Exchange face refuses fmi2ModelExchange) and the
+//!   75 fmi3 functions of FMI 3.0 (the FMI 3.0 archives hold the same libraries), whatever
 //!   linker built it (ELF dynamic symbols, PE export table);
 //! * the Linux libraries (linux64, aarch64-linux) need at most glibc 2.17 and no libgcc_s;
 //!   the Windows DLLs import only DLLs of a stock Windows 10/11;
@@ -265,12 +266,96 @@ fn pe_exports_and_imports(dll: &Path) -> (BTreeSet<String>, Vec<String>) {
     (exports, imports)
 }
 
+/// Every function of FMI 3.0's `fmi3Functions.h`: the same libraries serve the FMI 3.0
+/// archives (`dist/fmi3/`).
+const FMI3_FUNCTIONS: [&str; 75] = [
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
+];
+
 fn expected_exports() -> BTreeSet<String> {
-    FMI2_FUNCTIONS.iter().map(|s| s.to_string()).collect()
+    FMI2_FUNCTIONS
+        .iter()
+        .chain(&FMI3_FUNCTIONS)
+        .map(|s| s.to_string())
+        .collect()
 }
 
 #[test]
-fn every_library_exports_exactly_the_34_fmi2_functions() {
+fn every_library_exports_exactly_the_fmi2_and_fmi3_functions() {
     let dir = TempDir::new("platform-exports");
     let mut checked = Vec::new();
     for id in FMUS {
@@ -286,7 +371,7 @@ fn every_library_exports_exactly_the_34_fmi2_functions() {
             assert_eq!(
                 exports,
                 expected_exports(),
-                "{id} {platform}: the exported symbols are not the 44 fmi2 functions"
+                "{id} {platform}: the exported symbols are not the 44 fmi2 and 75 fmi3 functions"
             );
             checked.push(format!("{id}/{platform}"));
         }
@@ -295,7 +380,10 @@ fn every_library_exports_exactly_the_34_fmi2_functions() {
         checked.iter().filter(|c| c.ends_with("/linux64")).count() == 4,
         "every FMU has linux64"
     );
-    println!("exactly the 44 fmi2 functions: {}", checked.join(", "));
+    println!(
+        "exactly the 44 fmi2 and 75 fmi3 functions: {}",
+        checked.join(", ")
+    );
 }
 
 #[test]

@@ -76,7 +76,7 @@ fn interface(info: &ModelInfo) -> Result<md3::ModelDescription, String> {
             .log_categories
             .into_iter()
             .map(|mut c| {
-                c.description = c.description.map(|d| d.replace("fmi2", "fmi3"));
+                c.description = c.description.as_deref().map(fmi3_text);
                 c
             })
             .collect(),
@@ -190,13 +190,19 @@ fn variable(
     Ok(md3::Variable {
         name: v.name.clone(),
         value_reference: v.value_reference,
-        description: first.description.clone(),
+        description: first.description.as_deref().map(fmi3_text),
         causality: first.causality,
         variability: first.variability,
         initial: first.initial,
         kind,
         dimensions: v.dimension.map(|n| vec![n as u64]).unwrap_or_default(),
     })
+}
+
+/// A description naming FMI 2.0's functions, in FMI 3.0's words.
+fn fmi3_text(text: &str) -> String {
+    text.replace("fmi2SetupExperiment", "fmi3EnterInitializationMode")
+        .replace("fmi2", "fmi3")
 }
 
 /// Every element's start, or none when an element has none.
