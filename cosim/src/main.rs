@@ -9,7 +9,7 @@ use cosim::{CoSimulation, NameStyle, Progress, RunOptions, RunResult, Scenario, 
 use model_description::validate::Severity;
 
 const HELP: &str = "\
-cosim — fixed-step co-simulation of FMI 2.0 FMUs (HydraulicServo, JointSpaceController, ...)
+cosim — fixed-step co-simulation of FMI 2.0 and FMI 3.0 FMUs (HydraulicServo, JointSpaceController, ...)
 
 USAGE:
     cosim run SCENARIO [--out FILE.csv] [--step S] [--tolerance R] [--progress]

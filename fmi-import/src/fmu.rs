@@ -45,8 +45,35 @@ pub(crate) struct Shared {
     pub(crate) functions: Functions,
     /// The Model Exchange functions, or why there are none.
     pub(crate) exchange: Result<ExchangeFunctions, String>,
+    /// An FMI 3.0 FMU: its functions and flattened variables (`functions` and `exchange` are
+    /// then the bridge's, [`crate::fmi3`]).
+    pub(crate) fmi3: Option<Fmi3>,
     _library: libloading::Library,
 }
+
+/// What the FMI 3.0 bridge needs of a loaded FMI 3.0 FMU.
+pub(crate) struct Fmi3 {
+    pub(crate) functions: crate::fmi3::Functions3,
+    pub(crate) exchange: Option<crate::fmi3::Exchange3>,
+    pub(crate) flat: Arc<crate::fmi3::flat::Flat>,
+    /// `binaries/../resources/` as a native path (FMI 3.0 §2.3.1).
+    pub(crate) resource_path: String,
+}
+
+/// FMI 3.0's platform tuple for this build target (FMI 3.0 §2.5.1.1).
+pub const PLATFORM3: &str = if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    "aarch64-linux"
+} else if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+    "x86_64-linux"
+} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+    "aarch64-darwin"
+} else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
+    "x86_64-darwin"
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    "x86_64-windows"
+} else {
+    "unsupported"
+};
 
 impl Shared {
     pub(crate) fn exchange_functions(&self) -> Result<&ExchangeFunctions, ImportError> {
@@ -100,6 +127,9 @@ impl Fmu {
         let md_path = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md_path)
             .map_err(io_error(|| format!("cannot read {}", md_path.display())))?;
+        if is_fmi3(&xml) {
+            return Fmu::from_dir3(dir, &md_path, &xml);
+        }
         let model_description =
             model_description::read::from_xml(&xml).map_err(|e| ImportError::ModelDescription {
                 path: md_path.clone(),
@@ -115,44 +145,8 @@ impl Fmu {
             return Err(ImportError::NotCoSimulation { path: md_path });
         };
         let id = &co_simulation.model_identifier;
-        if !model_description::validate::is_plain_file_name(id) {
-            return Err(ImportError::InvalidModelIdentifier {
-                model_identifier: id.clone(),
-            });
-        }
-        // Well-formed is not enough: a description whose names, value references or indices
-        // are ambiguous or out of range would make every later lookup unreliable. The other
-        // breaches of the standard the ecosystem tolerates: they are kept as warnings.
-        let (refusals, warnings): (Vec<Problem>, Vec<Problem>) =
-            model_description::validate::validate(&model_description)
-                .into_iter()
-                .partition(Problem::is_refusal);
-        if !refusals.is_empty() {
-            let list: Vec<String> = refusals.iter().map(ToString::to_string).collect();
-            return Err(ImportError::ModelDescription {
-                path: md_path,
-                message: format!(
-                    "it violates the FMI 2.0 rules that make running it unsafe: {}",
-                    list.join("; ")
-                ),
-            });
-        }
-        let (platform, extension) = PLATFORM;
-        let library_path = dir
-            .join("binaries")
-            .join(platform)
-            .join(format!("{id}.{extension}"));
-        if !library_path.is_file() {
-            return Err(ImportError::MissingBinary { path: library_path });
-        }
-        // SAFETY: loading a library runs its initialisers; an FMU's binary is trusted code
-        // by the nature of co-simulation.
-        let library = unsafe { libloading::Library::new(&library_path) }.map_err(|source| {
-            ImportError::LoadLibrary {
-                path: library_path.clone(),
-                source,
-            }
-        })?;
+        let warnings = checked(&model_description, id, &md_path)?;
+        let (library_path, library) = load_library(&dir, PLATFORM.0, id)?;
         // SAFETY: the symbols are FMI 2.0 functions with the standard's signatures.
         let functions = unsafe { Functions::load(&library) }.map_err(|(symbol, source)| {
             ImportError::MissingSymbol {
@@ -173,9 +167,118 @@ impl Fmu {
                 library_path,
                 functions,
                 exchange,
+                fmi3: None,
                 _library: library,
             }),
         })
+    }
+
+    /// [`Fmu::from_dir`] for an FMI 3.0 FMU: the description flattened, the binary of
+    /// `binaries/<platform tuple>`, the fmi3 functions resolved and bridged.
+    fn from_dir3(dir: PathBuf, md_path: &Path, xml: &str) -> Result<Fmu, ImportError> {
+        let refuse = |message: String| ImportError::ModelDescription {
+            path: md_path.to_path_buf(),
+            message,
+        };
+        let d3 = model_description::fmi3::read::from_xml(xml).map_err(|e| refuse(e.to_string()))?;
+        let clocks: Vec<&str> = d3
+            .model_variables
+            .iter()
+            .filter(|v| v.kind == model_description::fmi3::VariableKind::Clock)
+            .map(|v| v.name.as_str())
+            .collect();
+        if !clocks.is_empty() {
+            return Err(refuse(format!(
+                "it has clocks ({}): clocked partitions and Scheduled Execution (FMI 3.0 §2.4.7.8, §5) are not supported by this importer",
+                clocks.join(", ")
+            )));
+        }
+        if d3.co_simulation.is_none() && d3.model_exchange.is_none() {
+            return Err(refuse(
+                "it declares neither <CoSimulation> nor <ModelExchange> (Scheduled Execution, FMI 3.0 §5, is not supported by this importer)".into(),
+            ));
+        }
+        let flat = crate::fmi3::flat::flatten(&d3).map_err(refuse)?;
+        let model_description = flat.description.clone();
+        let Some(co_simulation) = model_description.co_simulation.clone().or_else(|| {
+            // A Model Exchange-only FMU: the importer still needs its identifier.
+            model_description
+                .model_exchange
+                .as_ref()
+                .map(|me| CoSimulation {
+                    model_identifier: me.model_identifier.clone(),
+                    ..Default::default()
+                })
+        }) else {
+            return Err(ImportError::NotCoSimulation {
+                path: md_path.to_path_buf(),
+            });
+        };
+        let id = &co_simulation.model_identifier;
+        // The flattened view under the FMI 2.0 rules: what makes running it unsafe refuses.
+        let warnings = checked(&model_description, id, md_path)?;
+        let (library_path, library) = load_library(&dir, PLATFORM3, id)?;
+        // SAFETY: the symbols are FMI 3.0 functions with the standard's signatures.
+        let functions3 =
+            unsafe { crate::fmi3::Functions3::load(&library) }.map_err(|(symbol, source)| {
+                ImportError::MissingSymbol {
+                    path: library_path.clone(),
+                    symbol,
+                    source,
+                }
+            })?;
+        let (exchange3, exchange) = if model_description.model_exchange.is_some() {
+            // SAFETY: as above.
+            match unsafe { crate::fmi3::Exchange3::load(&library) } {
+                Ok(me) => (Some(me), Ok(crate::fmi3::bridge::exchange_functions())),
+                Err((symbol, e)) => (None, Err(format!("the binary lacks {symbol}: {e}"))),
+            }
+        } else {
+            (
+                None,
+                Err("the model description declares no <ModelExchange>".into()),
+            )
+        };
+        let resources = dir.join("resources");
+        let mut resource_path = resources.display().to_string();
+        resource_path.push(std::path::MAIN_SEPARATOR);
+        Ok(Fmu {
+            shared: Arc::new(Shared {
+                resource_uri: file_uri(&resources),
+                dir,
+                model_description,
+                warnings,
+                co_simulation,
+                library_path,
+                functions: crate::fmi3::bridge::functions(),
+                exchange,
+                fmi3: Some(Fmi3 {
+                    functions: functions3,
+                    exchange: exchange3,
+                    flat: Arc::new(flat),
+                    resource_path,
+                }),
+                _library: library,
+            }),
+        })
+    }
+
+    /// The FMI version of the archive's description: `"2.0"` or `"3.0"`.
+    pub fn fmi_version(&self) -> &str {
+        if self.shared.fmi3.is_some() {
+            "3.0"
+        } else {
+            &self.shared.model_description.fmi_version
+        }
+    }
+
+    /// The variables of an FMI 3.0 FMU left out of the flattened view (Binary and Clock
+    /// variables); empty for FMI 2.0.
+    pub fn omitted_variables(&self) -> &[String] {
+        self.shared
+            .fmi3
+            .as_ref()
+            .map_or(&[], |f| f.flat.omitted.as_slice())
     }
 
     /// The Model Exchange functions (§3.2) when the description declares `<ModelExchange>`
@@ -237,8 +340,12 @@ impl Fmu {
             })
     }
 
-    /// `fmi2GetVersion()` (§2.1.4), e.g. `"2.0"`.
+    /// `fmi2GetVersion()` (§2.1.4), e.g. `"2.0"`; an FMI 3.0 FMU's `fmi3GetVersion()`.
     pub fn version(&self) -> String {
+        if let Some(f3) = &self.shared.fmi3 {
+            // SAFETY: no arguments; a static string.
+            return unsafe { c_text((f3.functions.fmi3GetVersion)()) };
+        }
         // SAFETY: no arguments; the result is null or a static NUL-terminated string.
         unsafe { c_text((self.shared.functions.fmi2GetVersion)()) }
     }
@@ -248,6 +355,77 @@ impl Fmu {
         // SAFETY: as for `version`.
         unsafe { c_text((self.shared.functions.fmi2GetTypesPlatform)()) }
     }
+}
+
+/// The model identifier checked, then the FMI 2.0 rules: a breach that makes running the FMU
+/// unsafe refuses it, the others are returned as warnings.
+fn checked(
+    model_description: &ModelDescription,
+    id: &str,
+    md_path: &Path,
+) -> Result<Vec<Problem>, ImportError> {
+    if !model_description::validate::is_plain_file_name(id) {
+        return Err(ImportError::InvalidModelIdentifier {
+            model_identifier: id.to_owned(),
+        });
+    }
+    // Well-formed is not enough: a description whose names, value references or indices
+    // are ambiguous or out of range would make every later lookup unreliable. The other
+    // breaches of the standard the ecosystem tolerates: they are kept as warnings.
+    let (refusals, warnings): (Vec<Problem>, Vec<Problem>) =
+        model_description::validate::validate(model_description)
+            .into_iter()
+            .partition(Problem::is_refusal);
+    if !refusals.is_empty() {
+        let list: Vec<String> = refusals.iter().map(ToString::to_string).collect();
+        return Err(ImportError::ModelDescription {
+            path: md_path.to_path_buf(),
+            message: format!(
+                "it violates the FMI 2.0 rules that make running it unsafe: {}",
+                list.join("; ")
+            ),
+        });
+    }
+    Ok(warnings)
+}
+
+/// Loads `binaries/<folder>/<id>.<extension>`.
+fn load_library(
+    dir: &Path,
+    folder: &str,
+    id: &str,
+) -> Result<(PathBuf, libloading::Library), ImportError> {
+    let library_path = dir
+        .join("binaries")
+        .join(folder)
+        .join(format!("{id}.{}", PLATFORM.1));
+    if !library_path.is_file() {
+        return Err(ImportError::MissingBinary { path: library_path });
+    }
+    // SAFETY: loading a library runs its initialisers; an FMU's binary is trusted code by
+    // the nature of co-simulation.
+    let library = unsafe { libloading::Library::new(&library_path) }.map_err(|source| {
+        ImportError::LoadLibrary {
+            path: library_path.clone(),
+            source,
+        }
+    })?;
+    Ok((library_path, library))
+}
+
+/// Whether `xml` declares `fmiVersion="3.…"` on its root element (read before parsing it
+/// as either version).
+fn is_fmi3(xml: &str) -> bool {
+    let Some(root) = xml.find("<fmiModelDescription") else {
+        return false;
+    };
+    let head = &xml[root..];
+    let head = &head[..head.find('>').unwrap_or(head.len())];
+    head.split("fmiVersion")
+        .nth(1)
+        .and_then(|rest| rest.trim_start().strip_prefix('='))
+        .map(|rest| rest.trim_start().trim_start_matches(['"', '\'']))
+        .is_some_and(|v| v.starts_with('3'))
 }
 
 /// Copies a C string; null becomes `""`.

@@ -116,18 +116,33 @@ impl Fmu {
         let c_guid = c_string(|| "GUID".to_owned(), guid)?;
         let c_uri = c_string(|| "resource URI".to_owned(), &self.shared.resource_uri)?;
         let callbacks = Callbacks::new();
-        // SAFETY: all strings are NUL-terminated; `callbacks` (and the store its environment
-        // points to) is moved into the instance and outlives fmi2FreeInstance.
-        let component = unsafe {
-            (self.shared.functions.fmi2Instantiate)(
-                c_name.as_ptr(),
-                kind,
-                c_guid.as_ptr(),
-                c_uri.as_ptr(),
-                callbacks.as_ptr(),
-                boolean(visible),
-                boolean(logging_on),
-            )
+        let component = match &self.shared.fmi3 {
+            // SAFETY: as below; the bridge keeps the callbacks' pointers, which outlive it.
+            Some(f3) => unsafe {
+                crate::fmi3::bridge::instantiate(
+                    f3,
+                    kind,
+                    &c_name,
+                    &c_guid,
+                    callbacks.as_ptr(),
+                    visible,
+                    logging_on,
+                )
+            },
+            // SAFETY: all strings are NUL-terminated; `callbacks` (and the store its
+            // environment points to) is moved into the instance and outlives
+            // fmi2FreeInstance.
+            None => unsafe {
+                (self.shared.functions.fmi2Instantiate)(
+                    c_name.as_ptr(),
+                    kind,
+                    c_guid.as_ptr(),
+                    c_uri.as_ptr(),
+                    callbacks.as_ptr(),
+                    boolean(visible),
+                    boolean(logging_on),
+                )
+            },
         };
         if component.is_null() {
             return Err(ImportError::InstantiateFailed {

@@ -1,4 +1,6 @@
-//! A small, safe importer for FMI 2.0 co-simulation FMUs (FMI 2.0.x, chapters 2 and 4).
+//! A small, safe importer for FMI 2.0 co-simulation and Model Exchange FMUs (FMI 2.0.x,
+//! chapters 2 to 4), and for FMI 3.0 FMUs through the same API (their arrays flattened into
+//! elements, their functions bridged: `fmi3`).
 //!
 //! * [`unpack`]: extract an `.fmu` archive without letting it write outside the destination
 //!   or exhaust the disk.
@@ -29,7 +31,9 @@
 
 pub mod error;
 mod exchange;
+#[macro_use]
 pub mod ffi;
+pub mod fmi3;
 mod fmu;
 mod instance;
 mod logging;

@@ -76,13 +76,22 @@ fn model_exchange_only_and_wrong_versions_are_refused() {
     );
     assert!(error.to_string().contains("<CoSimulation>"), "{error}");
 
+    // An FMI 2.0 document labelled 3.0 is read as FMI 3.0 and lacks its token; an unknown
+    // version is refused by name.
     fs::write(
         tmp.path().join("modelDescription.xml"),
         xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""),
     )
     .unwrap();
     let error = Fmu::from_dir(tmp.path()).unwrap_err();
-    assert!(error.to_string().contains("\"3.0\""), "{error}");
+    assert!(error.to_string().contains("instantiationToken"), "{error}");
+    fs::write(
+        tmp.path().join("modelDescription.xml"),
+        xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"4.0\""),
+    )
+    .unwrap();
+    let error = Fmu::from_dir(tmp.path()).unwrap_err();
+    assert!(error.to_string().contains("\"4.0\""), "{error}");
 
     fs::write(
         tmp.path().join("modelDescription.xml"),

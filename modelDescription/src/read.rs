@@ -89,11 +89,11 @@ pub fn from_xml(xml: &str) -> Result<ModelDescription, ReadError> {
 // Element tree
 // ---------------------------------------------------------------------------------------------
 
-struct Element {
-    name: String,
-    attrs: Vec<(String, String)>,
-    children: Vec<Element>,
-    pos: u64,
+pub(crate) struct Element {
+    pub(crate) name: String,
+    pub(crate) attrs: Vec<(String, String)>,
+    pub(crate) children: Vec<Element>,
+    pub(crate) pos: u64,
 }
 
 fn xml_error(position: u64, msg: impl fmt::Display) -> ReadError {
@@ -120,7 +120,7 @@ fn element_from(start: &BytesStart, pos: u64, version: XmlVersion) -> Result<Ele
     })
 }
 
-fn parse_tree(xml: &str) -> Result<Element, ReadError> {
+pub(crate) fn parse_tree(xml: &str) -> Result<Element, ReadError> {
     let mut reader = Reader::from_str(xml);
     reader.config_mut().check_end_names = true;
     let mut version = XmlVersion::Implicit1_0;
@@ -179,29 +179,32 @@ fn parse_tree(xml: &str) -> Result<Element, ReadError> {
 
 impl Element {
     /// `ScalarVariable "x"` or `<Unit>` style label for messages.
-    fn label(&self) -> String {
+    pub(crate) fn label(&self) -> String {
         match self.attr("name") {
             Some(n) => format!("<{} name=\"{n}\">", self.name),
             None => format!("<{}>", self.name),
         }
     }
 
-    fn attr(&self, key: &str) -> Option<&str> {
+    pub(crate) fn attr(&self, key: &str) -> Option<&str> {
         self.attrs
             .iter()
             .find(|(k, _)| k == key)
             .map(|(_, v)| v.as_str())
     }
 
-    fn child(&self, name: &str) -> Option<&Element> {
+    pub(crate) fn child(&self, name: &str) -> Option<&Element> {
         self.children.iter().find(|c| c.name == name)
     }
 
-    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+    pub(crate) fn children_named<'a>(
+        &'a self,
+        name: &'a str,
+    ) -> impl Iterator<Item = &'a Element> + 'a {
         self.children.iter().filter(move |c| c.name == name)
     }
 
-    fn required(&self, key: &str) -> Result<&str, ReadError> {
+    pub(crate) fn required(&self, key: &str) -> Result<&str, ReadError> {
         self.attr(key).ok_or_else(|| ReadError {
             position: self.pos,
             kind: ReadErrorKind::MissingAttribute {
@@ -211,7 +214,7 @@ impl Element {
         })
     }
 
-    fn invalid(&self, key: &str, value: &str, expected: &str) -> ReadError {
+    pub(crate) fn invalid(&self, key: &str, value: &str, expected: &str) -> ReadError {
         ReadError {
             position: self.pos,
             kind: ReadErrorKind::InvalidValue {
@@ -223,12 +226,12 @@ impl Element {
         }
     }
 
-    fn string(&self, key: &str) -> Option<String> {
+    pub(crate) fn string(&self, key: &str) -> Option<String> {
         self.attr(key).map(str::to_string)
     }
 
     /// Parses an optional attribute with `parse`; `expected` describes the schema type.
-    fn parsed<T>(
+    pub(crate) fn parsed<T>(
         &self,
         key: &str,
         expected: &str,
@@ -242,19 +245,19 @@ impl Element {
         }
     }
 
-    fn real(&self, key: &str) -> Result<Option<f64>, ReadError> {
+    pub(crate) fn real(&self, key: &str) -> Result<Option<f64>, ReadError> {
         self.parsed(key, "an xs:double", parse_real)
     }
 
-    fn int(&self, key: &str) -> Result<Option<i32>, ReadError> {
+    pub(crate) fn int(&self, key: &str) -> Result<Option<i32>, ReadError> {
         self.parsed(key, "an xs:int", |s| s.parse().ok())
     }
 
-    fn uint(&self, key: &str) -> Result<Option<u32>, ReadError> {
+    pub(crate) fn uint(&self, key: &str) -> Result<Option<u32>, ReadError> {
         self.parsed(key, "an xs:unsignedInt", |s| s.parse().ok())
     }
 
-    fn boolean(&self, key: &str) -> Result<Option<bool>, ReadError> {
+    pub(crate) fn boolean(&self, key: &str) -> Result<Option<bool>, ReadError> {
         self.parsed(key, "true, false, 1 or 0", |s| match s {
             "true" | "1" => Some(true),
             "false" | "0" => Some(false),
@@ -262,13 +265,13 @@ impl Element {
         })
     }
 
-    fn flag(&self, key: &str) -> Result<bool, ReadError> {
+    pub(crate) fn flag(&self, key: &str) -> Result<bool, ReadError> {
         Ok(self.boolean(key)?.unwrap_or(false))
     }
 }
 
 /// `xs:double`: decimal or exponent notation, `INF`, `-INF`, `NaN`.
-fn parse_real(s: &str) -> Option<f64> {
+pub(crate) fn parse_real(s: &str) -> Option<f64> {
     match s {
         "INF" | "+INF" => Some(f64::INFINITY),
         "-INF" => Some(f64::NEG_INFINITY),
@@ -322,25 +325,8 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
             .map(read_simple_type)
             .collect::<Result<_, _>>()?;
     }
-    if let Some(cats) = root.child("LogCategories") {
-        md.log_categories = cats
-            .children_named("Category")
-            .map(|c| {
-                Ok(LogCategory {
-                    name: c.required("name")?.to_string(),
-                    description: c.string("description"),
-                })
-            })
-            .collect::<Result<_, ReadError>>()?;
-    }
-    if let Some(de) = root.child("DefaultExperiment") {
-        md.default_experiment = Some(DefaultExperiment {
-            start_time: de.real("startTime")?,
-            stop_time: de.real("stopTime")?,
-            tolerance: de.real("tolerance")?,
-            step_size: de.real("stepSize")?,
-        });
-    }
+    md.log_categories = read_log_categories(root)?;
+    md.default_experiment = read_default_experiment(root)?;
     // ModelVariables and ModelStructure are required by the schema, but their absence is read
     // as empty (the writer omits an empty ModelVariables); `validate` judges the content.
     if let Some(vars) = root.child("ModelVariables") {
@@ -363,6 +349,37 @@ fn read_model_description(root: &Element) -> Result<ModelDescription, ReadError>
         };
     }
     Ok(md)
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and FMI 3.0).
+pub(crate) fn read_log_categories(root: &Element) -> Result<Vec<LogCategory>, ReadError> {
+    let Some(cats) = root.child("LogCategories") else {
+        return Ok(Vec::new());
+    };
+    cats.children_named("Category")
+        .map(|c| {
+            Ok(LogCategory {
+                name: c.required("name")?.to_string(),
+                description: c.string("description"),
+            })
+        })
+        .collect()
+}
+
+/// `<DefaultExperiment>` (the same in FMI 2.0 and FMI 3.0).
+pub(crate) fn read_default_experiment(
+    root: &Element,
+) -> Result<Option<DefaultExperiment>, ReadError> {
+    root.child("DefaultExperiment")
+        .map(|de| {
+            Ok(DefaultExperiment {
+                start_time: de.real("startTime")?,
+                stop_time: de.real("stopTime")?,
+                tolerance: de.real("tolerance")?,
+                step_size: de.real("stepSize")?,
+            })
+        })
+        .transpose()
 }
 
 fn read_model_exchange(e: &Element) -> Result<ModelExchange, ReadError> {
@@ -395,7 +412,7 @@ fn read_co_simulation(e: &Element) -> Result<CoSimulation, ReadError> {
     })
 }
 
-fn read_unit(e: &Element) -> Result<Unit, ReadError> {
+pub(crate) fn read_unit(e: &Element) -> Result<Unit, ReadError> {
     let base_unit = match e.child("BaseUnit") {
         None => None,
         Some(b) => {
@@ -431,7 +448,7 @@ fn read_unit(e: &Element) -> Result<Unit, ReadError> {
     })
 }
 
-fn read_real_attributes(e: &Element) -> Result<RealAttributes, ReadError> {
+pub(crate) fn read_real_attributes(e: &Element) -> Result<RealAttributes, ReadError> {
     Ok(RealAttributes {
         quantity: e.string("quantity"),
         unit: e.string("unit"),
@@ -569,7 +586,7 @@ fn read_variable(e: &Element) -> Result<ScalarVariable, ReadError> {
     })
 }
 
-fn missing(e: &Element, key: &str) -> ReadError {
+pub(crate) fn missing(e: &Element, key: &str) -> ReadError {
     ReadError {
         position: e.pos,
         kind: ReadErrorKind::MissingAttribute {

@@ -108,6 +108,7 @@ fn variable(
                     derivative: None,
                 },
                 dimensions: Vec::new(),
+                aliases: Vec::new(),
             })
         }
         Holds::EventIndicators => {
@@ -127,6 +128,7 @@ fn variable(
                     derivative: None,
                 },
                 dimensions: vec![info.event_indicators as u64],
+                aliases: Vec::new(),
             })
         }
     };
@@ -196,6 +198,7 @@ fn variable(
         initial: first.initial,
         kind,
         dimensions: v.dimension.map(|n| vec![n as u64]).unwrap_or_default(),
+        aliases: Vec::new(),
     })
 }
 

@@ -6,6 +6,7 @@
 //! Value references name everything: `derivative`, ModelStructure entries and their
 //! dependencies refer to variables by value reference, not by index as in FMI 2.0.
 
+pub mod read;
 pub mod write;
 
 pub use crate::model::{
@@ -81,6 +82,8 @@ pub struct Variable {
     pub initial: Option<Initial>,
     pub kind: VariableKind,
     pub dimensions: Vec<u64>,
+    /// The names of its `<Alias>` elements (read, not written).
+    pub aliases: Vec<String>,
 }
 
 /// The variable's element name and its type-specific attributes.
@@ -107,6 +110,70 @@ pub enum VariableKind {
         declared_type: String,
         start: Vec<i64>,
     },
+    /// The types the project's FMUs do not use but other FMUs do (read, not written).
+    Float32 {
+        start: Vec<f64>,
+        derivative: Option<u32>,
+    },
+    /// Int8, UInt8, Int16, UInt16, UInt32, Int64, UInt64 (values as `i128`: every one fits).
+    Integer {
+        ty: IntType,
+        start: Vec<i128>,
+    },
+    Binary {
+        start: Vec<Vec<u8>>,
+    },
+    Clock,
+}
+
+/// The integer types besides Int32.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IntType {
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    UInt32,
+    Int64,
+    UInt64,
+}
+
+impl IntType {
+    pub const ALL: [IntType; 7] = [
+        IntType::Int8,
+        IntType::UInt8,
+        IntType::Int16,
+        IntType::UInt16,
+        IntType::UInt32,
+        IntType::Int64,
+        IntType::UInt64,
+    ];
+
+    /// The element name.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntType::Int8 => "Int8",
+            IntType::UInt8 => "UInt8",
+            IntType::Int16 => "Int16",
+            IntType::UInt16 => "UInt16",
+            IntType::UInt32 => "UInt32",
+            IntType::Int64 => "Int64",
+            IntType::UInt64 => "UInt64",
+        }
+    }
+
+    /// The range of the type.
+    pub fn range(self) -> (i128, i128) {
+        match self {
+            IntType::Int8 => (i8::MIN.into(), i8::MAX.into()),
+            IntType::UInt8 => (0, u8::MAX.into()),
+            IntType::Int16 => (i16::MIN.into(), i16::MAX.into()),
+            IntType::UInt16 => (0, u16::MAX.into()),
+            IntType::UInt32 => (0, u32::MAX.into()),
+            IntType::Int64 => (i64::MIN.into(), i64::MAX.into()),
+            IntType::UInt64 => (0, u64::MAX.into()),
+        }
+    }
 }
 
 impl VariableKind {
@@ -118,6 +185,20 @@ impl VariableKind {
             VariableKind::Boolean { .. } => "Boolean",
             VariableKind::String { .. } => "String",
             VariableKind::Enumeration { .. } => "Enumeration",
+            VariableKind::Float32 { .. } => "Float32",
+            VariableKind::Integer { ty, .. } => ty.name(),
+            VariableKind::Binary { .. } => "Binary",
+            VariableKind::Clock => "Clock",
+        }
+    }
+
+    /// The `derivative` attribute of a Float variable.
+    pub fn derivative(&self) -> Option<u32> {
+        match self {
+            VariableKind::Float64 { derivative, .. } | VariableKind::Float32 { derivative, .. } => {
+                *derivative
+            }
+            _ => None,
         }
     }
 }

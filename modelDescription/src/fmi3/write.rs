@@ -176,6 +176,14 @@ fn write_variable(w: &mut XmlWriter, v: &Variable) -> io::Result<()> {
             a.s("declaredType", declared_type)
                 .opt_s("start", &list(start, i64::to_string));
         }
+        VariableKind::Float32 { start, derivative } => {
+            a.opt_s("start", &list(start, |x| format_real(*x)))
+                .opt_int("derivative", *derivative);
+        }
+        VariableKind::Integer { start, .. } => {
+            a.opt_s("start", &list(start, i128::to_string));
+        }
+        VariableKind::Binary { .. } | VariableKind::Clock => {}
     }
     let name = v.kind.type_name();
     if v.dimensions.is_empty() && strings.is_empty() {
@@ -242,6 +250,7 @@ mod tests {
             initial: None,
             kind,
             dimensions,
+            aliases: Vec::new(),
         }
     }
 

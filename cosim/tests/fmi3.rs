@@ -1,0 +1,168 @@
+//! FMI 3.0 FMUs in the master: the project's FMI 3.0 archives (`dist/fmi3/`) loaded through
+//! fmi-import's FMI 3.0 bridge (arrays flattened into their elements `i_v[1]` …), in the same
+//! scenarios as the FMI 2.0 archives: Fig. 8 with the FMI 2.0 plant and the FMI 3.0 controller,
+//! and the Stewart loop with both FMI 3.0, give the stored references to the bit; the Stewart
+//! showcase as Model Exchange agrees with its FMI 2.0 run to 1.1e-8 of a column's size
+//! (FMI 3.0 orders the platform's states array by array, FMI 2.0 leg by leg: the master's
+//! sums run in another order, and its adaptive steps follow the rounding).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use common::{cosim, fmu, repo, s, scenario_path, text, Scratch};
+use cosim::Table;
+use std::path::{Path, PathBuf};
+
+/// `scenarios/<name>` with the archives named in `swap` taken from `dist/fmi3/`, written
+/// into `dir` (the FMU paths made absolute).
+fn with_fmi3(dir: &Path, name: &str, swap: &[&str]) -> PathBuf {
+    with_fmi3_edited(dir, name, swap, |t| t)
+}
+
+/// [`with_fmi3`] with the scenario's text edited by `edit` first.
+fn with_fmi3_edited(
+    dir: &Path,
+    name: &str,
+    swap: &[&str],
+    edit: impl Fn(String) -> String,
+) -> PathBuf {
+    let mut text = edit(std::fs::read_to_string(scenario_path(name)).unwrap());
+    for archive in [
+        "HydraulicServo",
+        "JointSpaceController",
+        "StewartPlatform",
+        "StewartController",
+    ] {
+        let from = format!("\"../dist/{archive}.fmu\"");
+        let to = if swap.contains(&archive) {
+            fmu(&format!("fmi3/{archive}.fmu"))
+        } else {
+            repo().join("dist").join(format!("{archive}.fmu"))
+        };
+        text = text.replace(&from, &format!("{:?}", to.display().to_string()));
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn check(scenario: &Path, reference: &str) -> String {
+    let reference = repo().join("scenarios/reference").join(reference);
+    let out = cosim(&["check", s(scenario), "--reference", s(&reference)]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", text(&out.stderr));
+    assert!(stdout.contains(", 0 failed, 0 problems"), "{stdout}");
+    stdout
+}
+
+#[test]
+fn fig8_with_the_fmi3_controller_is_the_reference_to_the_bit() {
+    let dir = Scratch::new("fmi3-fig8");
+    let scenario = with_fmi3(dir.path(), "fig8.toml", &["JointSpaceController"]);
+    let stdout = check(&scenario, "fig8.csv");
+    assert!(stdout.contains("PASS i_v          identical"), "{stdout}");
+}
+
+#[test]
+fn the_stewart_loop_in_fmi3_is_the_reference_to_the_bit() {
+    let dir = Scratch::new("fmi3-stewart");
+    let scenario = with_fmi3(
+        dir.path(),
+        "stewart_combined.toml",
+        &["StewartPlatform", "StewartController"],
+    );
+    let stdout = check(&scenario, "stewart_combined.csv");
+    assert!(
+        stdout.contains("PASS p_1[6]") && stdout.contains("identical"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn the_stewart_showcase_as_fmi3_model_exchange_agrees_with_fmi2() {
+    let dir = Scratch::new("fmi3-stewart-me");
+    let runs: Vec<Table> = [&[][..], &["StewartPlatform", "StewartController"][..]]
+        .iter()
+        .enumerate()
+        .map(|(i, swap)| {
+            // 0.3 s of the showcase (the sines start at 0.1 s).
+            let scenario = with_fmi3_edited(dir.path(), "stewart_showcase_me.toml", swap, |t| {
+                t.replacen("\nstop = 4.1", "\nstop = 0.3", 1)
+            });
+            let csv = dir.path().join(format!("run{i}.csv"));
+            let out = cosim(&["run", s(&scenario), "--out", s(&csv)]);
+            assert!(out.status.success(), "{}", text(&out.stderr));
+            Table::load_csv(&csv).unwrap()
+        })
+        .collect();
+    assert_eq!(runs[0].headers, runs[1].headers);
+    let mut worst: f64 = 0.0;
+    for name in &runs[0].headers {
+        let (a, b) = (runs[0].column(name).unwrap(), runs[1].column(name).unwrap());
+        assert_eq!(a.len(), b.len());
+        let scale = a.iter().fold(1e-30f64, |m, x| m.max(x.abs()));
+        for (x, y) in a.iter().zip(b) {
+            worst = worst.max((x - y).abs() / scale);
+        }
+    }
+    // Rounding-level differences in the error estimates move the adaptive steps: the two
+    // runs agree to well within the integrator's relative tolerance (1e-6).
+    assert!(worst < 1e-7, "worst relative difference {worst:e}");
+    println!("Stewart showcase ME, FMI 3.0 against FMI 2.0: worst {worst:.1e} of a column's size");
+}
+
+#[test]
+fn the_importer_flattens_arrays_and_sets_elements() {
+    use fmi_import::{Fmu, Status};
+    let dir = Scratch::new("fmi3-import");
+    let platform = Fmu::open(&fmu("fmi3/StewartPlatform.fmu"), dir.path()).unwrap();
+    assert_eq!(platform.fmi_version(), "3.0");
+    assert!(platform.version().starts_with("3."));
+    let md = platform.model_description();
+    let names: Vec<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    for n in [
+        "i_v[1]",
+        "i_v[6]",
+        "x_p[3]",
+        "der(p_1[2])",
+        "time",
+        "event_indicators[24]",
+    ] {
+        assert!(names.contains(&n), "{n} not in {names:?}");
+    }
+    let fmi2 = Fmu::open(&fmu("StewartPlatform.fmu"), &dir.path().join("2")).unwrap();
+    assert_eq!(
+        md.model_structure.derivatives.len(),
+        fmi2.model_description().model_structure.derivatives.len()
+    );
+    // One element of the current array set, the others kept at their start (0): leg 4 moves.
+    let slave = platform.instantiate("p", false, true).unwrap();
+    assert_eq!(slave.setup_experiment(None, 0.0, None), Status::Ok);
+    assert_eq!(slave.enter_initialization_mode(), Status::Ok);
+    assert_eq!(slave.exit_initialization_mode(), Status::Ok);
+    let (iv4, _) = platform.value_reference("i_v[4]").unwrap();
+    assert_eq!(slave.set_real(&[iv4], &[5e-3]).unwrap(), Status::Ok);
+    for n in 0..20 {
+        assert_eq!(slave.do_step(f64::from(n) * 1e-3, 1e-3, true), Status::Ok);
+    }
+    let vrs: Vec<u32> = (1..=6)
+        .map(|k| platform.value_reference(&format!("v_p[{k}]")).unwrap().0)
+        .collect();
+    let mut v = [0.0; 6];
+    assert_eq!(slave.get_real(&vrs, &mut v).unwrap(), Status::Ok);
+    let fastest = v.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    assert!(v[3].abs() == fastest && fastest > 1e-4, "{v:?}");
+    let mut i = [0.0; 1];
+    assert_eq!(slave.get_real(&[iv4], &mut i).unwrap(), Status::Ok);
+    assert_eq!(i[0], 5e-3);
+    // An FMU state taken and restored through the bridge.
+    let state = slave.get_fmu_state().unwrap();
+    let bytes = slave.serialize_fmu_state(&state).unwrap();
+    assert!(!bytes.is_empty());
+    assert_eq!(slave.do_step(0.02, 1e-3, true), Status::Ok);
+    assert_eq!(slave.set_fmu_state(&state).unwrap(), Status::Ok);
+    // A wrong type is refused with the FMU's (or the bridge's) reason in the log.
+    let mut k = [0];
+    assert!(slave.get_integer(&[iv4], &mut k).unwrap() != Status::Ok);
+    assert!(!slave.take_log().is_empty());
+}
