@@ -263,6 +263,15 @@ impl Fmu {
         })
     }
 
+    /// The raw FMI 3.0 function pointers of an FMI 3.0 FMU (its Model Exchange ones when it
+    /// has them), for benchmarks and deliberate misuse in tests; `None` for FMI 2.0.
+    pub fn raw3(&self) -> Option<(&crate::fmi3::Functions3, Option<&crate::fmi3::Exchange3>)> {
+        self.shared
+            .fmi3
+            .as_ref()
+            .map(|f| (&f.functions, f.exchange.as_ref()))
+    }
+
     /// The FMI version of the archive's description: `"2.0"` or `"3.0"`.
     pub fn fmi_version(&self) -> &str {
         if self.shared.fmi3.is_some() {
