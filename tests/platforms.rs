@@ -6,8 +6,9 @@
 //!   linker built it (ELF dynamic symbols, PE export table);
 //! * the Linux libraries (linux64, aarch64-linux) need at most glibc 2.17 and no libgcc_s;
 //!   the Windows DLLs import only DLLs of a stock Windows 10/11;
-//! * the FMUs run: the Fig. 8 closed loop and the Stewart loop with the project's own master
-//!   `cosim`, built for each platform by the same route as the libraries
+//! * the FMUs run: the Fig. 8 closed loop and the Stewart loop, from the FMI 2.0 archives and
+//!   from the FMI 3.0 editions, with the project's own master `cosim`, built for each platform
+//!   by the same route as the libraries
 //!   (`scripts/build-masters.sh`): linux64 under Debian 11's glibc 2.31, win64 under Wine,
 //!   aarch64-linux under qemu; each is compared with the native run on this machine;
 //! * the zig-linked linux64 libraries give the Fig. 8 loop bit for bit as the natively
@@ -485,6 +486,22 @@ fn scenario(name: &str, fmus: &Path, stop: Option<&str>, dir: &Path) -> PathBuf 
 const LOOPS: [(&str, Option<&str>); 2] =
     [("fig8.toml", None), ("stewart_showcase.toml", Some("1.0"))];
 
+/// The loops with the archives they run on: the FMI 2.0 ones, then the FMI 3.0 editions
+/// (the same binaries, driven through their fmi3 functions): (label, folder, scenario,
+/// stop time).
+fn runs() -> Vec<(&'static str, PathBuf, &'static str, Option<&'static str>)> {
+    let mut runs: Vec<_> = LOOPS
+        .iter()
+        .map(|(name, stop)| ("FMI 2.0", fmu_dir(), *name, *stop))
+        .collect();
+    runs.extend(
+        LOOPS
+            .iter()
+            .map(|(name, stop)| ("FMI 3.0", fmu_dir().join("fmi3"), *name, *stop)),
+    );
+    runs
+}
+
 /// `cosim run SCENARIO --out CSV` through `launcher` (e.g. the old loader, qemu, wine);
 /// returns the CSV text and the master's stderr.
 fn cosim(
@@ -694,8 +711,8 @@ fn win64_fmus_run_under_wine_and_agree_with_linux64() {
         );
     }
     let tmp = TempDir::new("platform-wine");
-    for (name, stop) in LOOPS {
-        let s = scenario(name, &fmu_dir(), stop, tmp.path());
+    for (version, fmus, name, stop) in runs() {
+        let s = scenario(name, &fmus, stop, tmp.path());
         let linux = cosim(
             &[],
             &native_master(),
@@ -719,7 +736,7 @@ fn win64_fmus_run_under_wine_and_agree_with_linux64() {
             worst <= 1e-9,
             "{name} under Wine: worst {worst:e} of the column scale in {column}\n{stderr}"
         );
-        println!("{name}, win64 under Wine vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
+        println!("{name} ({version}), win64 under Wine vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
     }
 }
 
@@ -819,8 +836,8 @@ fn aarch64_fmus_run_under_qemu_and_agree_with_linux64() {
         );
     }
     let tmp = TempDir::new("platform-qemu");
-    for (name, stop) in LOOPS {
-        let s = scenario(name, &fmu_dir(), stop, tmp.path());
+    for (version, fmus, name, stop) in runs() {
+        let s = scenario(name, &fmus, stop, tmp.path());
         let linux = cosim(
             &[],
             &native_master(),
@@ -841,7 +858,7 @@ fn aarch64_fmus_run_under_qemu_and_agree_with_linux64() {
             worst <= 1e-9,
             "{name} on aarch64: worst {worst:e} of the column scale in {column}\n{stderr}"
         );
-        println!("{name}, aarch64-linux under qemu vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
+        println!("{name} ({version}), aarch64-linux under qemu vs linux64: {differ} of {n} values differ, worst {worst:.1e} of its column's scale ({column})");
     }
 }
 

@@ -2,7 +2,8 @@
 //! about time): the plant's and the platform's co-simulation cycle (set the currents,
 //! `DoStep` 1 ms, get the outputs) and Model Exchange evaluation (set the states, get the
 //! derivatives), called through each version's C functions of the archives in `dist/` and
-//! `dist/fmi3/`, interleaved, the best of `-n` passes. The two faces' results are compared
+//! `dist/fmi3/`, interleaved (each pass alternating which version goes first), the best of
+//! `-n` passes. The two faces' results are compared
 //! to the bit on the way.
 //!
 //! `cargo run --release -p cosim --bin bench_fmi3 -- [-n PASSES]`
@@ -294,13 +295,24 @@ fn signals(faces: &Faces, arrays: bool) -> Result<Signals, String> {
     })
 }
 
+/// The versions in the order pass `pass` runs them (alternating).
+fn order(pass: u32) -> [usize; 2] {
+    if pass.is_multiple_of(2) {
+        [0, 1]
+    } else {
+        [1, 0]
+    }
+}
+
 /// Seconds per co-simulation cycle of each version, the best of `passes`; the outputs of the
 /// two must agree to the bit.
 fn cycles(faces: &Faces, s: &Signals, passes: u32, steps: usize) -> Result<[f64; 2], String> {
     let mut best = [f64::INFINITY; 2];
     let mut last = [Vec::new(), Vec::new()];
-    for _ in 0..passes {
-        for v in 0..2 {
+    for pass in 0..passes {
+        // Alternate which version runs first: the second instance of a pass is measurably
+        // slower (by up to 10 %) whichever version it is.
+        for v in order(pass) {
             let inst = Inst::new(faces, v == 1, false)?;
             let mut u = vec![0.0; s.n_in];
             let mut y = vec![0.0; s.n_out];
@@ -334,8 +346,8 @@ fn cycles(faces: &Faces, s: &Signals, passes: u32, steps: usize) -> Result<[f64;
 /// Seconds per Model Exchange evaluation of each version at states around the initial ones.
 fn evaluations(faces: &Faces, n: usize, passes: u32) -> Result<[f64; 2], String> {
     let mut best = [f64::INFINITY; 2];
-    for _ in 0..passes {
-        for (v, best) in best.iter_mut().enumerate() {
+    for pass in 0..passes {
+        for v in order(pass) {
             let inst = Inst::new(faces, v == 1, true)?;
             let mut x0 = vec![0.0; n];
             inst.states(&mut x0);
@@ -354,7 +366,7 @@ fn evaluations(faces: &Faces, n: usize, passes: u32) -> Result<[f64; 2], String>
                     inst.derivatives(x, &mut dx);
                 }
             }
-            *best = best.min(start.elapsed().as_secs_f64() / (reps * xs.len()) as f64);
+            best[v] = best[v].min(start.elapsed().as_secs_f64() / (reps * xs.len()) as f64);
         }
     }
     Ok(best)
