@@ -1,6 +1,6 @@
 //! Generates each FMU's `modelDescription.xml` (FMI 2.0 and FMI 3.0) and `documentation/index.html` from its
 //! variable declarations, and refuses to build when a description breaks a rule of the
-//! FMI 2.0 standard. The packager (`src/main.rs`) embeds the results.
+//! FMI 2.0 or FMI 3.0 standard. The packager (`src/main.rs`) embeds the results.
 
 use fmi_export::ModelInfo;
 use std::path::Path;
@@ -30,6 +30,15 @@ fn generate(out: &Path, info: &ModelInfo, equations: &str) -> Result<(), String>
     .map_err(|e| e.to_string())?;
     let d3 = fmi_export::fmi3::describe::model_description(info)
         .map_err(|e| format!("{}: FMI 3.0 description: {e}", info.model_identifier))?;
+    let problems = model_description::fmi3::validate::validate(&d3);
+    if !problems.is_empty() {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        return Err(format!(
+            "{}: the FMI 3.0 model description breaks FMI 3.0 rules:\n  {}",
+            info.model_identifier,
+            list.join("\n  ")
+        ));
+    }
     std::fs::write(
         dir.join("modelDescription3.xml"),
         model_description::fmi3::write::to_xml(&d3),

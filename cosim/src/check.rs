@@ -276,6 +276,17 @@ pub fn validate_fmu(fmu: &Path) -> Result<Vec<Problem>> {
         context: format!("FMU {label}: cannot read its modelDescription.xml"),
         source,
     })?;
+    if model_description::read::declared_version(&xml).is_some_and(|v| v.starts_with('3')) {
+        let md = model_description::fmi3::read::from_xml(&xml).map_err(|e| Error::Import {
+            fmu: label.clone(),
+            context: "cannot read the FMI 3.0 model description".into(),
+            source: Box::new(ImportError::ModelDescription {
+                path: Path::new(&label).join("modelDescription.xml"),
+                message: e.to_string(),
+            }),
+        })?;
+        return Ok(model_description::fmi3::validate::validate(&md));
+    }
     let md = model_description::read::from_xml(&xml).map_err(|e| Error::Import {
         fmu: label.clone(),
         context: "cannot read the model description".into(),

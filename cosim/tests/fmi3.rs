@@ -166,3 +166,47 @@ fn the_importer_flattens_arrays_and_sets_elements() {
     assert!(slave.get_integer(&[iv4], &mut k).unwrap() != Status::Ok);
     assert!(!slave.take_log().is_empty());
 }
+
+#[test]
+fn validate_checks_fmi3_archives_by_the_fmi3_rules() {
+    let archives: Vec<PathBuf> = [
+        "HydraulicServo",
+        "JointSpaceController",
+        "StewartPlatform",
+        "StewartController",
+    ]
+    .iter()
+    .map(|n| fmu(&format!("fmi3/{n}.fmu")))
+    .collect();
+    let args: Vec<&str> = std::iter::once("validate")
+        .chain(archives.iter().map(|p| s(p)))
+        .collect();
+    let out = cosim(&args);
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    assert_eq!(text(&out.stdout).matches(": no problems").count(), 4);
+    // A description whose output lost its <Output> entry and whose derivative names nothing.
+    let dir = Scratch::new("fmi3-validate");
+    let unpacked = dir.path().join("plant");
+    fmi_import::unpack(&archives[0], &unpacked).unwrap();
+    let md = unpacked.join("modelDescription.xml");
+    let xml = std::fs::read_to_string(&md).unwrap();
+    let first_output = xml.find("<Output ").unwrap();
+    let end = first_output + xml[first_output..].find("/>").unwrap() + 2;
+    let broken = format!("{}{}", &xml[..first_output], &xml[end..]).replacen(
+        "derivative=\"",
+        "derivative=\"9999",
+        1,
+    );
+    std::fs::write(&md, broken).unwrap();
+    let out = cosim(&["validate", s(&unpacked)]);
+    let stdout = text(&out.stdout);
+    assert!(!out.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("an output without an <Output> entry (FMI 3.0 §2.4.8)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("is not a value reference of a variable (FMI 3.0 §2.4.7.4)"),
+        "{stdout}"
+    );
+}

@@ -127,7 +127,7 @@ impl Fmu {
         let md_path = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md_path)
             .map_err(io_error(|| format!("cannot read {}", md_path.display())))?;
-        if is_fmi3(&xml) {
+        if model_description::read::declared_version(&xml).is_some_and(|v| v.starts_with('3')) {
             return Fmu::from_dir3(dir, &md_path, &xml);
         }
         let model_description =
@@ -215,8 +215,21 @@ impl Fmu {
             });
         };
         let id = &co_simulation.model_identifier;
-        // The flattened view under the FMI 2.0 rules: what makes running it unsafe refuses.
-        let warnings = checked(&model_description, id, md_path)?;
+        // The FMI 3.0 rules on the description, and the flattened view's refusals under the
+        // FMI 2.0 rules (its lookups must be unambiguous too): breaches that make running it
+        // unsafe refuse it, the FMI 3.0 rules' others are the warnings.
+        checked(&model_description, id, md_path)?;
+        let (refusals, warnings): (Vec<Problem>, Vec<Problem>) =
+            model_description::fmi3::validate::validate(&d3)
+                .into_iter()
+                .partition(Problem::is_refusal);
+        if !refusals.is_empty() {
+            let list: Vec<String> = refusals.iter().map(ToString::to_string).collect();
+            return Err(refuse(format!(
+                "it violates the FMI 3.0 rules that make running it unsafe: {}",
+                list.join("; ")
+            )));
+        }
         let (library_path, library) = load_library(&dir, PLATFORM3, id)?;
         // SAFETY: the symbols are FMI 3.0 functions with the standard's signatures.
         let functions3 =
@@ -420,21 +433,6 @@ fn load_library(
         }
     })?;
     Ok((library_path, library))
-}
-
-/// Whether `xml` declares `fmiVersion="3.…"` on its root element (read before parsing it
-/// as either version).
-fn is_fmi3(xml: &str) -> bool {
-    let Some(root) = xml.find("<fmiModelDescription") else {
-        return false;
-    };
-    let head = &xml[root..];
-    let head = &head[..head.find('>').unwrap_or(head.len())];
-    head.split("fmiVersion")
-        .nth(1)
-        .and_then(|rest| rest.trim_start().strip_prefix('='))
-        .map(|rest| rest.trim_start().trim_start_matches(['"', '\'']))
-        .is_some_and(|v| v.starts_with('3'))
 }
 
 /// Copies a C string; null becomes `""`.

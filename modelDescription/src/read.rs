@@ -73,6 +73,23 @@ impl fmt::Display for ReadError {
 
 impl std::error::Error for ReadError {}
 
+/// The `fmiVersion` of the root element of `xml`, read without parsing the document (to pick
+/// the FMI 2.0 or the FMI 3.0 reader).
+pub fn declared_version(xml: &str) -> Option<&str> {
+    let root = xml.find("<fmiModelDescription")?;
+    let head = &xml[root..];
+    let head = &head[..head.find('>').unwrap_or(head.len())];
+    let rest = head
+        .split("fmiVersion")
+        .nth(1)?
+        .trim_start()
+        .strip_prefix('=')?;
+    let rest = rest.trim_start();
+    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = &rest[1..];
+    Some(&value[..value.find(quote)?])
+}
+
 /// Parses an FMI 2.0 model description.
 pub fn from_xml(xml: &str) -> Result<ModelDescription, ReadError> {
     let root = parse_tree(xml)?;
@@ -641,6 +658,17 @@ fn read_unknown(e: &Element) -> Result<Unknown, ReadError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_declared_version_is_read_without_parsing() {
+        let xml = r#"<?xml version="1.0"?><fmiModelDescription modelName="M" fmiVersion = '3.0'>"#;
+        assert_eq!(declared_version(xml), Some("3.0"));
+        assert_eq!(
+            declared_version("<fmiModelDescription fmiVersion=\"2.0\"/>"),
+            Some("2.0")
+        );
+        assert_eq!(declared_version("<other/>"), None);
+    }
 
     fn wrap(body: &str) -> String {
         format!(

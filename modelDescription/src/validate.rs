@@ -64,6 +64,8 @@ impl fmt::Display for Severity {
 /// standard's section the rule comes from, `severity` what an importer does about it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {
+    /// The standard cited: "FMI 2.0" or "FMI 3.0".
+    pub standard: &'static str,
     pub section: &'static str,
     pub severity: Severity,
     pub message: String,
@@ -78,13 +80,14 @@ impl Problem {
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} (FMI 2.0 §{})", self.message, self.section)
+        write!(f, "{} ({} §{})", self.message, self.standard, self.section)
     }
 }
 
 /// A breach the importer tolerates (the FMU loads; the problem is kept as a warning).
 fn warn(section: &'static str, message: String) -> Problem {
     Problem {
+        standard: "FMI 2.0",
         section,
         severity: Severity::Warn,
         message,
@@ -94,6 +97,7 @@ fn warn(section: &'static str, message: String) -> Problem {
 /// A breach that makes loading the FMU unsafe or meaningless (the importer refuses it).
 fn refuse(section: &'static str, message: String) -> Problem {
     Problem {
+        standard: "FMI 2.0",
         section,
         severity: Severity::Refuse,
         message,

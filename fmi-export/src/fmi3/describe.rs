@@ -48,6 +48,7 @@ fn interface(info: &ModelInfo) -> Result<md3::ModelDescription, String> {
             provides_directional_derivatives: me.provides_directional_derivative,
             provides_adjoint_derivatives: me.provides_directional_derivative,
         }),
+        scheduled_execution: false,
         co_simulation: d2.co_simulation.map(|cs| md3::CoSimulation {
             model_identifier: cs.model_identifier,
             can_get_and_set_fmu_state: cs.can_get_and_set_fmu_state,

@@ -7,6 +7,7 @@
 //! dependencies refer to variables by value reference, not by index as in FMI 2.0.
 
 pub mod read;
+pub mod validate;
 pub mod write;
 
 pub use crate::model::{
@@ -29,6 +30,9 @@ pub struct ModelDescription {
     pub variable_naming_convention: Option<String>,
     pub model_exchange: Option<ModelExchange>,
     pub co_simulation: Option<CoSimulation>,
+    /// A `<ScheduledExecution>` element is present (read, not written: the project's FMUs
+    /// do not offer it).
+    pub scheduled_execution: bool,
     pub unit_definitions: Vec<Unit>,
     pub type_definitions: Vec<EnumerationType>,
     pub log_categories: Vec<LogCategory>,

@@ -62,6 +62,7 @@ pub fn from_xml(xml: &str) -> Result<ModelDescription, ReadError> {
             has_event_mode: e.flag("hasEventMode")?,
         });
     }
+    md.scheduled_execution = root.child("ScheduledExecution").is_some();
     if let Some(u) = root.child("UnitDefinitions") {
         md.unit_definitions = u
             .children_named("Unit")
