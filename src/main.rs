@@ -3,8 +3,9 @@
 //! `dist/fmi3/<Name>.fmu` (the same binaries under FMI 3.0's platform tuples), from
 //! the release libraries of each platform and the model descriptions that `build.rs`
 //! generated from the variable declarations. The same inputs give byte-identical archives
-//! (fixed timestamps and permissions, fixed entry order: the model description, the binaries
-//! in the order of [`PLATFORMS`], the documentation).
+//! (fixed timestamps and permissions, fixed entry order: the model description, the block
+//! icon drawn from `servo_figures::icon`, the binaries in the order of [`PLATFORMS`], the
+//! documentation).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,6 +16,8 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 /// `<name>.dll` on Windows) and the generated files.
 struct Fmu {
     identifier: &'static str,
+    /// The block icon importers draw (`model.png`, `terminalsAndIcons/icon.png`).
+    icon: servo_figures::icon::Icon,
     library: &'static str,
     model_description: &'static str,
     /// The FMI 3.0 edition's description (the same binaries serve both versions).
@@ -24,9 +27,10 @@ struct Fmu {
 
 /// One entry of [`FMUS`]: identifier, library file, generated files.
 macro_rules! fmu {
-    ($id:literal, $lib:literal) => {
+    ($id:literal, $lib:literal, $icon:ident) => {
         Fmu {
             identifier: $id,
+            icon: servo_figures::icon::Icon::$icon,
             library: $lib,
             model_description: include_str!(concat!(
                 env!("OUT_DIR"),
@@ -46,10 +50,10 @@ macro_rules! fmu {
 }
 
 const FMUS: [Fmu; 4] = [
-    fmu!("HydraulicServo", "hydraulic_servo"),
-    fmu!("JointSpaceController", "joint_space_controller"),
-    fmu!("StewartPlatform", "stewart_platform"),
-    fmu!("StewartController", "stewart_controller"),
+    fmu!("HydraulicServo", "hydraulic_servo", Servo),
+    fmu!("JointSpaceController", "joint_space_controller", Law),
+    fmu!("StewartPlatform", "stewart_platform", Platform),
+    fmu!("StewartController", "stewart_controller", PlatformLaw),
 ];
 
 /// One `binaries/<folder>` of the archives: the FMI 2.0 platform folder name, the library
@@ -159,8 +163,16 @@ fn package(
         Version::Fmi2 => fmu.model_description,
         Version::Fmi3 => fmu.model_description3,
     };
-    let mut entries: Vec<(String, &[u8])> =
-        vec![("modelDescription.xml".into(), description.as_bytes())];
+    let icon = servo_figures::icon::icon(fmu.icon)
+        .map_err(|e| format!("{}: drawing the icon: {e}", fmu.identifier))?;
+    let icon_entry = match version {
+        Version::Fmi2 => "model.png",
+        Version::Fmi3 => "terminalsAndIcons/icon.png",
+    };
+    let mut entries: Vec<(String, &[u8])> = vec![
+        ("modelDescription.xml".into(), description.as_bytes()),
+        (icon_entry.into(), icon.as_slice()),
+    ];
     entries.extend(
         binaries
             .iter()

@@ -2204,7 +2204,7 @@ fn every_fmi2_function_is_exported_and_answers() {
 }
 
 #[test]
-fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
+fn packaging_is_reproducible_and_archives_hold_exactly_their_files() {
     let out = [TempDir::new("package-a"), TempDir::new("package-b")];
     for dir in &out {
         let result = std::process::Command::new(env!("CARGO_BIN_EXE_package-fmus"))
@@ -2230,6 +2230,23 @@ fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
             "{name}: differs from dist/ (re-run scripts/build-fmus.sh)"
         );
 
+        // The FMI 3.0 edition: reproducible too, the same binary and icon under FMI 3.0's
+        // names.
+        let a3 = std::fs::read(out[0].path().join("fmi3").join(&name)).unwrap();
+        let b3 = std::fs::read(out[1].path().join("fmi3").join(&name)).unwrap();
+        assert!(a3 == b3, "fmi3/{name}: two packaging runs differ");
+        let mut zip3 = zip::ZipArchive::new(std::io::Cursor::new(a3)).unwrap();
+        let mut names3: Vec<String> = zip3.file_names().map(|n| n.unwrap().into_owned()).collect();
+        names3.sort();
+        let mut expected3 = vec![
+            "documentation/index.html".to_owned(),
+            "modelDescription.xml".to_owned(),
+            format!("binaries/x86_64-linux/{id}.so"),
+            "terminalsAndIcons/icon.png".to_owned(),
+        ];
+        expected3.sort();
+        assert_eq!(names3, expected3);
+
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
         let mut names: Vec<String> = zip.file_names().map(|n| n.unwrap().into_owned()).collect();
         names.sort();
@@ -2237,10 +2254,34 @@ fn packaging_is_reproducible_and_archives_hold_exactly_the_three_files() {
         let mut expected = vec![
             "documentation/index.html".to_owned(),
             "modelDescription.xml".to_owned(),
-            so,
+            "model.png".to_owned(),
+            so.clone(),
         ];
         expected.sort();
         assert_eq!(names, expected);
+        let read = |zip: &mut zip::ZipArchive<std::io::Cursor<Vec<u8>>>, entry: &str| {
+            let mut bytes = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(entry).unwrap(), &mut bytes).unwrap();
+            bytes
+        };
+        let icon = read(&mut zip, "model.png");
+        assert_eq!(
+            &icon[..8],
+            b"\x89PNG\r\n\x1a\n",
+            "{id}: model.png is not a PNG"
+        );
+        // IHDR: 256 × 256.
+        assert_eq!(&icon[16..24], &[0, 0, 1, 0, 0, 0, 1, 0], "{id}: icon size");
+        assert_eq!(
+            icon,
+            read(&mut zip3, "terminalsAndIcons/icon.png"),
+            "{id}: icons differ"
+        );
+        assert_eq!(
+            read(&mut zip, &so),
+            read(&mut zip3, &format!("binaries/x86_64-linux/{id}.so")),
+            "{id}: the FMI 3.0 archive holds another binary"
+        );
 
         let mut html = String::new();
         std::io::Read::read_to_string(

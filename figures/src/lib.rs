@@ -14,6 +14,8 @@
 //! text itself, each glyph at its own pixel bounds, with the same advance widths and box height
 //! plotters lays out with.
 
+pub mod icon;
+
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -398,13 +400,26 @@ pub fn draw(
 ) -> std::result::Result<(), String> {
     let pixels = render(panels, width, panel_height)?;
     let height = panel_height * panels.len().max(1) as u32;
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc.write_header().map_err(|e| e.to_string())?;
-    w.write_image_data(&pixels).map_err(|e| e.to_string())?;
-    w.finish().map_err(|e| e.to_string())
+    let bytes = png_bytes(&pixels, width, height)?;
+    std::fs::write(path, bytes).map_err(|e| e.to_string())
+}
+
+/// An RGB buffer (`3·width·height` bytes) as an 8-bit RGB PNG.
+pub(crate) fn png_bytes(
+    pixels: &[u8],
+    width: u32,
+    height: u32,
+) -> std::result::Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(pixels).map_err(|e| e.to_string())?;
+        w.finish().map_err(|e| e.to_string())?;
+    }
+    Ok(out)
 }
 
 /// Text sizes (pixels) and the panel layout around the plotting area.
