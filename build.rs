@@ -44,6 +44,11 @@ fn generate(out: &Path, info: &ModelInfo, equations: &str) -> Result<(), String>
         model_description::fmi3::write::to_xml(&d3),
     )
     .map_err(|e| e.to_string())?;
+    std::fs::write(
+        dir.join("index3.html"),
+        fmi_export::doc::index_html3(&d3, equations),
+    )
+    .map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -20,9 +20,11 @@ struct Fmu {
     icon: servo_figures::icon::Icon,
     library: &'static str,
     model_description: &'static str,
-    /// The FMI 3.0 edition's description (the same binaries serve both versions).
+    /// The FMI 3.0 edition's description and documentation (the same binaries serve both
+    /// versions).
     model_description3: &'static str,
     documentation: &'static str,
+    documentation3: &'static str,
 }
 
 /// One entry of [`FMUS`]: identifier, library file, generated files.
@@ -45,6 +47,7 @@ macro_rules! fmu {
                 "/modelDescription3.xml"
             )),
             documentation: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/index.html")),
+            documentation3: include_str!(concat!(env!("OUT_DIR"), "/", $id, "/index3.html")),
         }
     };
 }
@@ -178,10 +181,11 @@ fn package(
             .iter()
             .map(|(name, bytes)| (name.clone(), bytes.as_slice())),
     );
-    entries.push((
-        "documentation/index.html".into(),
-        fmu.documentation.as_bytes(),
-    ));
+    let documentation = match version {
+        Version::Fmi2 => fmu.documentation,
+        Version::Fmi3 => fmu.documentation3,
+    };
+    entries.push(("documentation/index.html".into(), documentation.as_bytes()));
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options)
             .map_err(|e| format!("{}: {name}: {e}", path.display()))?;

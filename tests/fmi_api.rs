@@ -2282,6 +2282,30 @@ fn packaging_is_reproducible_and_archives_hold_exactly_their_files() {
             read(&mut zip3, &format!("binaries/x86_64-linux/{id}.so")),
             "{id}: the FMI 3.0 archive holds another binary"
         );
+        // The FMI 3.0 archive's page documents the FMI 3.0 variables: each with its value
+        // reference, an array with its size.
+        let html3 = String::from_utf8(read(&mut zip3, "documentation/index.html")).unwrap();
+        let md3 = model_description::fmi3::read::from_xml(
+            &String::from_utf8(read(&mut zip3, "modelDescription.xml")).unwrap(),
+        )
+        .unwrap();
+        assert!(html3.contains("FMI 3.0, "), "{id}");
+        for v in &md3.model_variables {
+            let size = v.dimensions.first().map_or(String::new(), u64::to_string);
+            let row = format!(
+                "<tr><td><code>{}</code></td><td>{}</td>",
+                v.name
+                    .replace('&', "&amp;")
+                    .replace('<', "&lt;")
+                    .replace('>', "&gt;"),
+                v.value_reference
+            );
+            let line = html3
+                .lines()
+                .find(|l| l.starts_with(&row))
+                .unwrap_or_else(|| panic!("{id}: the FMI 3.0 page does not list {}", v.name));
+            assert!(line.contains(&format!("<td>{size}</td>")), "{id}: {line}");
+        }
 
         let mut html = String::new();
         std::io::Read::read_to_string(

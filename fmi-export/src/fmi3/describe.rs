@@ -193,7 +193,7 @@ fn variable(
     Ok(md3::Variable {
         name: v.name.clone(),
         value_reference: v.value_reference,
-        description: first.description.as_deref().map(fmi3_text),
+        description: array_description(&scalars).map(|d| fmi3_text(&d)),
         causality: first.causality,
         variability: first.variability,
         initial: first.initial,
@@ -201,6 +201,21 @@ fn variable(
         dimensions: v.dimension.map(|n| vec![n as u64]).unwrap_or_default(),
         aliases: Vec::new(),
     })
+}
+
+/// The elements' description, or, where they differ (the position's r[1] … r[3]), each one
+/// after its index: "[1] …; [2] …".
+fn array_description(scalars: &[&md::ScalarVariable]) -> Option<String> {
+    let first = scalars.first()?.description.clone();
+    if scalars.iter().all(|s| s.description == first) {
+        return first;
+    }
+    let parts: Vec<String> = scalars
+        .iter()
+        .enumerate()
+        .map(|(k, s)| format!("[{}] {}", k + 1, s.description.as_deref().unwrap_or("")))
+        .collect();
+    Some(parts.join("; "))
 }
 
 /// A description naming FMI 2.0's functions, in FMI 3.0's words.
