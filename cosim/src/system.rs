@@ -254,7 +254,59 @@ impl System {
             slaves.push(slave);
         }
         let slave = |name: &str| slaves.iter().find(|s| s.name() == name);
+        // A connection or record entry naming a whole array (its elements `x[1]` … `x[n]`,
+        // an FMI 3.0 array or FMI 2.0 structured names) stands for its elements.
+        let elements = |r: &VarRef| -> Option<usize> {
+            let s = slave(&r.slave)?;
+            if s.declaration(&r.variable).is_ok() {
+                return None;
+            }
+            let n = (1..)
+                .take_while(|k| s.declaration(&format!("{}[{k}]", r.variable)).is_ok())
+                .count();
+            (n > 0).then_some(n)
+        };
+        let element = |r: &VarRef, k: usize| VarRef {
+            slave: r.slave.clone(),
+            variable: format!("{}[{k}]", r.variable),
+        };
+        let mut connections: Vec<Located<Connection>> = Vec::with_capacity(self.connections.len());
         for c in &self.connections {
+            match (elements(&c.value.from), elements(&c.value.to)) {
+                (Some(n), Some(m)) if n == m => {
+                    for k in 1..=n {
+                        connections.push(Located {
+                            value: Connection {
+                                from: element(&c.value.from, k),
+                                to: element(&c.value.to, k),
+                            },
+                            at: c.at,
+                        });
+                    }
+                }
+                (Some(n), Some(m)) => {
+                    return Err(self.error_at(
+                        c.at,
+                        format!(
+                            "connection {}: the arrays have {n} and {m} elements",
+                            c.value
+                        ),
+                    ))
+                }
+                _ => connections.push(c.clone()),
+            }
+        }
+        let mut outputs: Vec<Located<VarRef>> = Vec::with_capacity(self.outputs.len());
+        for o in &self.outputs {
+            match elements(&o.value) {
+                Some(n) => outputs.extend((1..=n).map(|k| Located {
+                    value: element(&o.value, k),
+                    at: o.at,
+                })),
+                None => outputs.push(o.clone()),
+            }
+        }
+        for c in &connections {
             let context = format!("in connection {}", c.value);
             for r in [&c.value.from, &c.value.to] {
                 if let Some(s) = slave(&r.slave) {
@@ -263,22 +315,21 @@ impl System {
                 }
             }
         }
-        for o in &self.outputs {
+        for o in &outputs {
             if let Some(s) = slave(&o.value.slave) {
                 s.variable_for(&o.value.variable, "in the record list")
                     .map_err(self.at(o.at))?;
             }
         }
-        let connections: Vec<Connection> =
-            self.connections.iter().map(|c| c.value.clone()).collect();
-        let outputs: Vec<VarRef> = self.outputs.iter().map(|o| o.value.clone()).collect();
+        let plain: Vec<Connection> = connections.iter().map(|c| c.value.clone()).collect();
+        let recorded: Vec<VarRef> = outputs.iter().map(|o| o.value.clone()).collect();
         // Connection errors (causality, types, an input driven twice, an algebraic loop)
         // name the connection's line.
-        CoSimulation::build(slaves, &connections, &outputs).map_err(|b| {
+        CoSimulation::build(slaves, &plain, &recorded).map_err(|b| {
             let (culprit, e) = *b;
             let at = match culprit {
-                Culprit::Connection(i) => self.connections.get(i).map(|c| c.at),
-                Culprit::Record(i) => self.outputs.get(i).map(|o| o.at),
+                Culprit::Connection(i) => connections.get(i).map(|c| c.at),
+                Culprit::Record(i) => outputs.get(i).map(|o| o.at),
                 Culprit::None => None,
             };
             self.at(at.unwrap_or_default())(e)

@@ -111,6 +111,31 @@ fn the_stewart_showcase_as_fmi3_model_exchange_agrees_with_fmi2() {
     println!("Stewart showcase ME, FMI 3.0 against FMI 2.0: worst {worst:.1e} of a column's size");
 }
 
+/// The shipped FMI 3.0 scenario connects and records the legs as whole arrays.
+#[test]
+fn whole_array_connections_give_the_element_wise_reference() {
+    let stdout = check(&scenario_path("stewart_fmi3.toml"), "stewart_combined.csv");
+    assert!(
+        stdout.contains("PASS i_v[6]") && stdout.contains("38 columns"),
+        "{stdout}"
+    );
+    // Arrays of different sizes cannot be connected whole.
+    let dir = Scratch::new("fmi3-arrays");
+    let scenario = std::fs::read_to_string(scenario_path("stewart_fmi3.toml"))
+        .unwrap()
+        .replace("\"plant.v_p\", to", "\"plant.r\", to")
+        .replace(
+            "\"../dist/",
+            &format!("\"{}/", repo().join("dist").display()),
+        );
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let out = cosim(&["run", s(&path), "--out", s(&dir.path().join("x.csv"))]);
+    let stderr = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("bad.toml:9:"), "{stderr}");
+}
+
 #[test]
 fn the_importer_flattens_arrays_and_sets_elements() {
     use fmi_import::{Fmu, Status};
