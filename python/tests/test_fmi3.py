@@ -373,3 +373,25 @@ def test_controllers_identical_to_fmi2(key, fmi_type):
         assert np.array_equal(runs[0][name], flat3[name]), name
         compared += 1
     assert compared > 3
+
+
+def test_platform_model_exchange_agrees_with_fmi2_under_cvode():
+    """The platform's 49 states as FMI 3.0 orders them (array by array) against FMI 2.0's
+    (leg by leg): CVode's sums run in another order, so the runs agree to its tolerance, not
+    to the bit (2e-12 m of a 1.2e-4 m settling, where this was written)."""
+    runs = [
+        simulate_fmu(
+            str(path),
+            fmi_type="ModelExchange",
+            solver="CVode",
+            relative_tolerance=1e-8,
+            stop_time=0.05,
+            output_interval=1e-3,
+            output=["z", "roll"],
+        )
+        for path in (require_fmu(STEWART_PLANT_FMU), fmi3("stewart_plant"))
+    ]
+    assert len(runs[0]) == len(runs[1])
+    scale = np.max(np.abs(runs[0]["z"]))
+    assert scale > 1e-5  # it settles under its load
+    assert np.max(np.abs(runs[0]["z"] - runs[1]["z"])) <= 1e-6 * scale
