@@ -254,57 +254,23 @@ impl System {
             slaves.push(slave);
         }
         let slave = |name: &str| slaves.iter().find(|s| s.name() == name);
-        // A connection or record entry naming a whole array (its elements `x[1]` … `x[n]`,
-        // an FMI 3.0 array or FMI 2.0 structured names) stands for its elements.
-        let elements = |r: &VarRef| -> Option<usize> {
-            let s = slave(&r.slave)?;
-            if s.declaration(&r.variable).is_ok() {
-                return None;
-            }
-            let n = (1..)
-                .take_while(|k| s.declaration(&format!("{}[{k}]", r.variable)).is_ok())
-                .count();
-            (n > 0).then_some(n)
-        };
-        let element = |r: &VarRef, k: usize| VarRef {
-            slave: r.slave.clone(),
-            variable: format!("{}[{k}]", r.variable),
-        };
+        let has = |r: &VarRef| slave(&r.slave).is_some_and(|s| s.declaration(&r.variable).is_ok());
         let mut connections: Vec<Located<Connection>> = Vec::with_capacity(self.connections.len());
         for c in &self.connections {
-            match (elements(&c.value.from), elements(&c.value.to)) {
-                (Some(n), Some(m)) if n == m => {
-                    for k in 1..=n {
-                        connections.push(Located {
-                            value: Connection {
-                                from: element(&c.value.from, k),
-                                to: element(&c.value.to, k),
-                            },
-                            at: c.at,
-                        });
-                    }
-                }
-                (Some(n), Some(m)) => {
-                    return Err(self.error_at(
-                        c.at,
-                        format!(
-                            "connection {}: the arrays have {n} and {m} elements",
-                            c.value
-                        ),
-                    ))
-                }
-                _ => connections.push(c.clone()),
-            }
+            let expanded = expand_connection(&c.value, has).map_err(|m| self.error_at(c.at, m))?;
+            connections.extend(
+                expanded
+                    .into_iter()
+                    .map(|value| Located { value, at: c.at }),
+            );
         }
         let mut outputs: Vec<Located<VarRef>> = Vec::with_capacity(self.outputs.len());
         for o in &self.outputs {
-            match elements(&o.value) {
-                Some(n) => outputs.extend((1..=n).map(|k| Located {
-                    value: element(&o.value, k),
-                    at: o.at,
-                })),
-                None => outputs.push(o.clone()),
-            }
+            outputs.extend(
+                expand_reference(&o.value, has)
+                    .into_iter()
+                    .map(|value| Located { value, at: o.at }),
+            );
         }
         for c in &connections {
             let context = format!("in connection {}", c.value);
@@ -334,6 +300,24 @@ impl System {
             };
             self.at(at.unwrap_or_default())(e)
         })
+    }
+
+    /// The connections with whole arrays expanded into their elements ([`expand_connection`]),
+    /// for an FMU set known by `has`; errors name the scenario line.
+    pub fn expanded_connections(
+        &self,
+        has: impl Fn(&VarRef) -> bool,
+    ) -> Result<Vec<Located<Connection>>> {
+        let mut out = Vec::with_capacity(self.connections.len());
+        for c in &self.connections {
+            let expanded = expand_connection(&c.value, &has).map_err(|m| self.error_at(c.at, m))?;
+            out.extend(
+                expanded
+                    .into_iter()
+                    .map(|value| Located { value, at: c.at }),
+            );
+        }
+        Ok(out)
     }
 
     /// A declared connector against the FMU's variable of that name.
@@ -382,4 +366,46 @@ impl System {
     pub fn folder(&self) -> &Path {
         self.path.parent().unwrap_or(Path::new(""))
     }
+}
+
+/// The elements `x[1]` … `x[n]` a reference to a whole array `x` stands for (an FMI 3.0 array
+/// or FMI 2.0 structured names), where `has` knows the variables; the reference itself when
+/// it names a variable or no array.
+pub fn expand_reference(r: &VarRef, has: impl Fn(&VarRef) -> bool) -> Vec<VarRef> {
+    if has(r) {
+        return vec![r.clone()];
+    }
+    let element = |k: usize| VarRef {
+        slave: r.slave.clone(),
+        variable: format!("{}[{k}]", r.variable),
+    };
+    let n = (1..).take_while(|k| has(&element(*k))).count();
+    if n == 0 {
+        return vec![r.clone()];
+    }
+    (1..=n).map(element).collect()
+}
+
+/// A connection of two whole arrays as the connections of their elements, pairwise; `Err`
+/// when their sizes differ.
+pub fn expand_connection(
+    c: &Connection,
+    has: impl Fn(&VarRef) -> bool,
+) -> std::result::Result<Vec<Connection>, String> {
+    let (from, to) = (
+        expand_reference(&c.from, &has),
+        expand_reference(&c.to, &has),
+    );
+    if from.len() != to.len() {
+        return Err(format!(
+            "connection {c}: the arrays have {} and {} elements",
+            from.len(),
+            to.len()
+        ));
+    }
+    Ok(from
+        .into_iter()
+        .zip(to)
+        .map(|(from, to)| Connection { from, to })
+        .collect())
 }

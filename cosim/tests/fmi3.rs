@@ -235,3 +235,25 @@ fn validate_checks_fmi3_archives_by_the_fmi3_rules() {
         "{stdout}"
     );
 }
+
+/// An SSP archive of FMI 3.0 FMUs connected as whole arrays: the export writes the elements'
+/// connectors, and the archive runs to the scenario's CSV, to the bit.
+#[test]
+fn an_ssp_of_fmi3_fmus_runs_as_its_scenario() {
+    let dir = Scratch::new("fmi3-ssp");
+    let (ssp, from_ssp, from_toml) = (
+        dir.path().join("s.ssp"),
+        dir.path().join("ssp.csv"),
+        dir.path().join("toml.csv"),
+    );
+    let scenario = scenario_path("stewart_fmi3.toml");
+    for args in [
+        vec!["export-ssp", s(&scenario), "--out", s(&ssp)],
+        vec!["run", s(&ssp), "--out", s(&from_ssp)],
+        vec!["run", s(&scenario), "--out", s(&from_toml)],
+    ] {
+        let out = cosim(&args);
+        assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
+    }
+    assert!(std::fs::read(&from_ssp).unwrap() == std::fs::read(&from_toml).unwrap());
+}

@@ -435,6 +435,17 @@ fn load_library(
     Ok((library_path, library))
 }
 
+/// The FMI 2.0 view of a model description's text: an FMI 2.0 description as read, an
+/// FMI 3.0 one flattened (its arrays' elements as scalars, as [`Fmu`] shows it).
+pub fn description_view(xml: &str) -> Result<ModelDescription, String> {
+    if model_description::read::declared_version(xml).is_some_and(|v| v.starts_with('3')) {
+        let d3 = model_description::fmi3::read::from_xml(xml).map_err(|e| e.to_string())?;
+        Ok(crate::fmi3::flat::flatten(&d3)?.description)
+    } else {
+        model_description::read::from_xml(xml).map_err(|e| e.to_string())
+    }
+}
+
 /// Copies a C string; null becomes `""`.
 ///
 /// # Safety

@@ -42,7 +42,7 @@ mod unpack;
 
 pub use error::ImportError;
 pub use exchange::{EventInfo, StepEnd};
-pub use fmu::{file_uri, Fmu, PLATFORM};
+pub use fmu::{description_view, file_uri, Fmu, PLATFORM, PLATFORM3};
 pub use instance::{FmuState, Instance, MAX_SERIALIZED_STATE};
 pub use logging::{Callbacks, LogRecord, ECHO_ENV_VAR};
 pub use model_description::validate::{Problem, Severity};

@@ -23,7 +23,7 @@ fn archive_model_description(bytes: &[u8], shown: &Path) -> Result<ModelDescript
     entry
         .read_to_string(&mut text)
         .map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
-    model_description::read::from_xml(&text).map_err(|e| fail(e.to_string()))
+    fmi_import::description_view(&text).map_err(fail)
 }
 
 /// One component being written.
@@ -104,7 +104,14 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
             connectors: Vec::new(),
         });
     }
-    for conn in &system.connections {
+    let has = |r: &crate::VarRef| {
+        parts
+            .iter()
+            .find(|p| p.component.name == r.slave)
+            .is_some_and(|p| p.kind(&r.variable).is_some())
+    };
+    let connections = system.expanded_connections(has)?;
+    for conn in &connections {
         for (r, kind) in [
             (&conn.value.from, ConnectorKind::Output),
             (&conn.value.to, ConnectorKind::Input),
@@ -201,9 +208,9 @@ pub fn export(system: &System, name: &str, out: &Path, fmu_dir: Option<&Path>) -
         s.push_str("      </ssd:Component>\n");
     }
     s.push_str("    </ssd:Elements>\n");
-    if !system.connections.is_empty() {
+    if !connections.is_empty() {
         s.push_str("    <ssd:Connections>\n");
-        for c in &system.connections {
+        for c in &connections {
             let (f, t) = (&c.value.from, &c.value.to);
             s.push_str(&format!(
                 "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>\n",
