@@ -23,18 +23,20 @@ use fuzzer::{Source, SplitMix64};
 use model_description::fmi3 as md3;
 use test_support::TempDir;
 
-const OK: i32 = 0;
-const ERROR: i32 = 3;
+use fmi_import::fmi3::fmi3Status;
+
+const OK: fmi3Status = fmi3Status::OK;
+const ERROR: fmi3Status = fmi3Status::Error;
 
 /// The messages an instance logged.
 #[derive(Default)]
 struct Log {
-    messages: RefCell<Vec<(i32, String)>>,
+    messages: RefCell<Vec<(fmi3Status, String)>>,
 }
 
 unsafe extern "C" fn log_sink(
     env: *mut c_void,
-    status: i32,
+    status: fmi3Status,
     _category: *const c_char,
     message: *const c_char,
 ) {
@@ -160,15 +162,15 @@ struct Sequence<'a, S: Source> {
 
 impl<S: Source> Sequence<'_, S> {
     /// Records a call's status and checks the standard's rules on it.
-    fn check(&mut self, function: &'static str, status: i32, logged_before: usize) {
+    fn check(&mut self, function: &'static str, status: fmi3Status, logged_before: usize) {
         self.stats.calls += 1;
         *self.stats.by_function.entry(function).or_default() += 1;
         assert!(
-            (0..=4).contains(&status),
-            "{}: {function} returned {status}",
+            (0..=4).contains(&status.0),
+            "{}: {function} returned {status:?}",
             self.label
         );
-        self.stats.by_status[status as usize] += 1;
+        self.stats.by_status[status.0 as usize] += 1;
         if status == ERROR {
             let messages = self.log.messages.borrow();
             assert!(

@@ -962,7 +962,7 @@ impl<M: Model> Instance<M> {
     pub fn real_status(&mut self, kind: i32) -> Result<f64, Status> {
         const F: &str = "fmi2GetRealStatus";
         self.guard(Call::GetStatus, F)?;
-        if kind == crate::ffi::FMI2_LAST_SUCCESSFUL_TIME {
+        if kind == crate::ffi::fmi2LastSuccessfulTime {
             Ok(self.last_successful_time)
         } else {
             Err(self.discard(F, &format!("status kind {kind} is not available as a Real")))
@@ -973,7 +973,7 @@ impl<M: Model> Instance<M> {
     pub fn boolean_status(&mut self, kind: i32) -> Result<bool, Status> {
         const F: &str = "fmi2GetBooleanStatus";
         self.guard(Call::GetStatus, F)?;
-        if kind == crate::ffi::FMI2_TERMINATED {
+        if kind == crate::ffi::fmi2Terminated {
             Ok(self.phase == Phase::StepFailed)
         } else {
             Err(self.discard(

@@ -62,7 +62,7 @@ impl Category {
             fmi2Status::Discard => Category::Discard,
             fmi2Status::Error => Category::Error,
             fmi2Status::Fatal => Category::Fatal,
-            fmi2Status::OK | fmi2Status::Pending => Category::Events,
+            _ => Category::Events,
         }
     }
 }

@@ -665,7 +665,7 @@ impl Instance {
     /// `fmi2GetStatus` (§4.2.3): (call status, value). The value is meaningful only if the
     /// call status is OK/Warning; otherwise it is `Status::Unknown(-1)` unless the FMU wrote it.
     pub fn get_status(&self, kind: StatusKind) -> (Status, Status) {
-        let mut value: ffi::fmi2Status = -1;
+        let mut value = ffi::fmi2Status(-1);
         // SAFETY: a valid out-pointer.
         let s = unsafe { (self.f().fmi2GetStatus)(self.component, kind.to_raw(), &mut value) };
         (Status::from_raw(s), Status::from_raw(value))

@@ -163,7 +163,7 @@ unsafe extern "C" fn fmi_import_log_sink(
     let record = LogRecord {
         // SAFETY: by this function's contract.
         instance_name: unsafe { text(instance_name) },
-        status: Status::from_raw(status),
+        status: Status::from_raw(ffi::fmi2Status(status)),
         // SAFETY: by this function's contract.
         category: unsafe { text(category) },
         message,

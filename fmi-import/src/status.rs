@@ -28,7 +28,7 @@ impl Status {
             ffi::fmi2Error => Status::Error,
             ffi::fmi2Fatal => Status::Fatal,
             ffi::fmi2Pending => Status::Pending,
-            other => Status::Unknown(other),
+            other => Status::Unknown(other.0),
         }
     }
 
@@ -41,7 +41,7 @@ impl Status {
             Status::Error => ffi::fmi2Error,
             Status::Fatal => ffi::fmi2Fatal,
             Status::Pending => ffi::fmi2Pending,
-            Status::Unknown(code) => code,
+            Status::Unknown(code) => ffi::fmi2Status(code),
         }
     }
 
@@ -83,10 +83,11 @@ mod tests {
     #[test]
     fn raw_round_trip() {
         for code in -1..8 {
-            assert_eq!(Status::from_raw(code).to_raw(), code);
+            let raw = ffi::fmi2Status(code);
+            assert_eq!(Status::from_raw(raw).to_raw(), raw);
         }
-        assert_eq!(Status::from_raw(3), Status::Error);
-        assert_eq!(Status::from_raw(6), Status::Unknown(6));
+        assert_eq!(Status::from_raw(ffi::fmi2Status(3)), Status::Error);
+        assert_eq!(Status::from_raw(ffi::fmi2Status(6)), Status::Unknown(6));
         assert!(Status::Ok.is_ok_or_warning());
         assert!(Status::Warning.is_ok_or_warning());
         assert!(!Status::Discard.is_ok_or_warning());

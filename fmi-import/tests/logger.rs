@@ -121,7 +121,7 @@ fn null_strings_and_status_codes_are_recorded() {
         fmi_import_logger(
             store.component_environment(),
             std::ptr::null(),
-            42,
+            fmi_import::ffi::fmi2Status(42),
             std::ptr::null(),
             std::ptr::null::<c_char>(),
         );

@@ -9,7 +9,7 @@
 //! Run with `cargo test --release -p hydraulic-servo --test accuracy -- --nocapture` to see
 //! the measured maxima.
 
-use fmi_export::ffi::{fmi2Status, FMI2_LAST_SUCCESSFUL_TIME};
+use fmi_export::ffi::{fmi2Status, fmi2LastSuccessfulTime};
 use fmi_export::instance::Instance;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
@@ -127,7 +127,7 @@ fn simulate(
             "doStep at t = {t}, h = {h}"
         );
         let reached = inst
-            .real_status(FMI2_LAST_SUCCESSFUL_TIME)
+            .real_status(fmi2LastSuccessfulTime)
             .unwrap_or(f64::NAN);
         let next = (k + 1) as f64 * h;
         assert!(

@@ -5,7 +5,7 @@
 //! the live-instance check and the panic guard.
 
 use fmi_export::entry;
-use fmi_export::ffi::{fmi2CallbackFunctions, fmi2Status, FMI2_CO_SIMULATION, FMI2_FALSE};
+use fmi_export::ffi::{fmi2CallbackFunctions, fmi2Status, fmi2CoSimulation, fmi2False};
 use fmi_export::instance::Instance;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
@@ -92,10 +92,10 @@ fn a_master_cycle_does_not_allocate() {
 fn the_c_boundary_does_not_allocate() {
     let callbacks = fmi2CallbackFunctions {
         logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
     };
     let guid = CString::new(fmi_export::describe::guid(hydraulic_servo::info()).expect("guid"))
         .expect("cstr");
@@ -104,16 +104,16 @@ fn the_c_boundary_does_not_allocate() {
     unsafe {
         let c = entry::instantiate::<HydraulicServo>(
             name.as_ptr(),
-            FMI2_CO_SIMULATION,
+            fmi2CoSimulation,
             guid.as_ptr(),
             std::ptr::null(),
             &callbacks,
-            FMI2_FALSE,
-            FMI2_FALSE,
+            fmi2False,
+            fmi2False,
         );
         assert!(!c.is_null(), "fmi2Instantiate refused");
         assert_eq!(
-            entry::setup_experiment::<HydraulicServo>(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+            entry::setup_experiment::<HydraulicServo>(c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
             fmi2Status::OK
         );
         assert_eq!(
@@ -134,7 +134,7 @@ fn the_c_boundary_does_not_allocate() {
             let u = [current(t)];
             ok &=
                 entry::set_real::<HydraulicServo>(c, vr.as_ptr(), 1, u.as_ptr()) == fmi2Status::OK;
-            ok &= entry::do_step::<HydraulicServo>(c, t, h, FMI2_FALSE) == fmi2Status::OK;
+            ok &= entry::do_step::<HydraulicServo>(c, t, h, fmi2False) == fmi2Status::OK;
             ok &= entry::get_real::<HydraulicServo>(c, out.as_ptr(), 3, y.as_mut_ptr())
                 == fmi2Status::OK;
         };

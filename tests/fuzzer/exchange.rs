@@ -160,10 +160,17 @@ impl Exchange<'_> {
     }
 
     /// The checks after every call; the instance's phase after it.
-    fn settle(&mut self, inst: &mut Instance, call: Call, status: i32, wrong: bool, next: Phase) {
+    fn settle(
+        &mut self,
+        inst: &mut Instance,
+        call: Call,
+        status: ffi::fmi2Status,
+        wrong: bool,
+        next: Phase,
+    ) {
         self.calls += 1;
-        assert!((0..=4).contains(&status), "{call:?} returned {status}");
-        self.by_status[status as usize] += 1;
+        assert!((0..=4).contains(&status.0), "{call:?} returned {status}");
+        self.by_status[status.0 as usize] += 1;
         let log: Vec<LogRecord> = inst.callbacks.take_log();
         let legal = call.allowed(inst.phase);
         if !legal || wrong {
@@ -420,7 +427,9 @@ impl Exchange<'_> {
     /// bits of states, derivatives and indicators at each.
     fn legal_run(&self, c: fmi2Component, log: &Callbacks) -> Vec<u64> {
         let (f, me) = (self.f, self.me);
-        let must = |st: i32, what: &str| assert_eq!(st, ffi::fmi2OK, "{what}: {:?}", log.log());
+        let must = |st: ffi::fmi2Status, what: &str| {
+            assert_eq!(st, ffi::fmi2OK, "{what}: {:?}", log.log())
+        };
         let mut out = Vec::new();
         // SAFETY: a live instance; every array has the length passed.
         unsafe {

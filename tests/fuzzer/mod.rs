@@ -509,9 +509,9 @@ pub struct Fuzzer<'t> {
     progress: usize,
 }
 
-const ERROR: i32 = ffi::fmi2Error;
-const OK: i32 = ffi::fmi2OK;
-const DISCARD: i32 = ffi::fmi2Discard;
+const ERROR: ffi::fmi2Status = ffi::fmi2Error;
+const OK: ffi::fmi2Status = ffi::fmi2OK;
+const DISCARD: ffi::fmi2Status = ffi::fmi2Discard;
 const LEGAL_STEPS: usize = 12;
 const LEGAL_H: f64 = 1e-3;
 /// The calls of one legal run.
@@ -615,7 +615,14 @@ impl<'t> Fuzzer<'t> {
     /// The common checks after a call (see the module doc); moves a slot to the error state on
     /// fmi2Error. `certain`: the arguments are certainly wrong. `exact`: the status the
     /// standard prescribes here when the call is allowed and the arguments are fine.
-    fn settle(&mut self, to: To, f: Call, status: i32, certain: bool, exact: Option<i32>) -> i32 {
+    fn settle(
+        &mut self,
+        to: To,
+        f: Call,
+        status: ffi::fmi2Status,
+        certain: bool,
+        exact: Option<ffi::fmi2Status>,
+    ) -> ffi::fmi2Status {
         self.stats.calls += 1;
         *self.stats.by_function.entry(f.c_name()).or_default() += 1;
         let phase = to.slot.map(|i| self.slots[i].phase);
@@ -625,13 +632,13 @@ impl<'t> Fuzzer<'t> {
             f.c_name(),
             to.slot
         ));
-        if !(0..=4).contains(&status) {
+        if !(0..=4).contains(&status.0) {
             self.fail(format!(
                 "{} returned {status}, not an fmi2Status",
                 f.c_name()
             ));
         }
-        self.stats.by_status[status as usize] += 1;
+        self.stats.by_status[status.0 as usize] += 1;
         let Some(i) = to.slot else {
             if status != ERROR {
                 self.fail(format!(
@@ -1469,7 +1476,8 @@ impl<'t> Fuzzer<'t> {
         let kind = rng.pick(&[0, 1, 2, 3, 2, 3, 7, -1]);
         let null_value = rng.percent(5);
         let fs = &self.t.f;
-        let (mut status_v, mut real_v, mut int_v, mut str_v) = (-1, f64::NAN, -1, null::<c_char>());
+        let (mut status_v, mut real_v, mut int_v, mut str_v) =
+            (ffi::fmi2Status(-1), f64::NAN, -1, null::<c_char>());
         // SAFETY: out-pointers are NULL or valid.
         let status = unsafe {
             match f {
@@ -1933,7 +1941,9 @@ impl<'t> Fuzzer<'t> {
 fn legal_run(target: &Target, c: ffi::fmi2Component, callbacks: &Callbacks) -> Vec<u64> {
     let f = &target.f;
     let mut out = vec![];
-    let must = |s: i32, what: &str| assert_eq!(s, OK, "legal run: {what}: {:?}", callbacks.log());
+    let must = |s: ffi::fmi2Status, what: &str| {
+        assert_eq!(s, OK, "legal run: {what}: {:?}", callbacks.log())
+    };
     // SAFETY: `c` is a live instance; every array has the length passed.
     unsafe {
         must(
@@ -1984,12 +1994,17 @@ fn legal_run(target: &Target, c: ffi::fmi2Component, callbacks: &Callbacks) -> V
 /// The status of a well-formed get in `phase`, where it is certain: in initialization mode
 /// a get computes the initial state, and in the error state the outputs of values that were
 /// never accepted by an initialization, either of which may fail.
-fn get_status(phase: Phase) -> Option<i32> {
+fn get_status(phase: Phase) -> Option<ffi::fmi2Status> {
     (!matches!(phase, Phase::InitializationMode | Phase::Error)).then_some(OK)
 }
 
 /// What is wrong with the log of a call that returned `status` on slot `s`, if anything.
-fn check_log(log: &[LogRecord], s: &Slot, function: &str, status: i32) -> Option<String> {
+fn check_log(
+    log: &[LogRecord],
+    s: &Slot,
+    function: &str,
+    status: ffi::fmi2Status,
+) -> Option<String> {
     use fmi_import::Status;
     if let Some(r) = log.iter().find(|r| r.instance_name != s.name) {
         return Some(format!(

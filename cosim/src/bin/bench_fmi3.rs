@@ -78,11 +78,12 @@ enum Inst {
     V3(Functions3, Exchange3, fmi3Instance),
 }
 
-fn ok(s: i32, what: &str) -> Result<(), String> {
+fn ok(s: impl Into<fmi_import::ffi::fmi2Status>, what: &str) -> Result<(), String> {
+    let s = s.into();
     if s == fmi2OK {
         Ok(())
     } else {
-        Err(format!("{what} returned {s}"))
+        Err(format!("{what} returned {s:?}"))
     }
 }
 
@@ -228,7 +229,9 @@ impl Inst {
         unsafe {
             match self {
                 Inst::V2(_, m, c, _) => (m.fmi2GetContinuousStates)(*c, x.as_mut_ptr(), x.len()),
-                Inst::V3(_, m, c) => (m.fmi3GetContinuousStates)(*c, x.as_mut_ptr(), x.len()),
+                Inst::V3(_, m, c) => {
+                    (m.fmi3GetContinuousStates)(*c, x.as_mut_ptr(), x.len()).into()
+                }
             };
         }
     }

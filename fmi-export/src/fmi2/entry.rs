@@ -161,6 +161,7 @@ pub fn get_version() -> *const c_char {
 
 /// `fmi2Instantiate`: checks the type, the GUID and the callbacks; NULL on refusal (logged
 /// through the callback when there is one).
+#[allow(non_upper_case_globals)] // fmi2Type's C names in the match
 ///
 /// # Safety
 ///
@@ -186,10 +187,10 @@ pub unsafe fn instantiate<M: Model>(
         let logger = Logger::new(
             callbacks.and_then(|c| c.logger),
             callbacks
-                .map(|c| c.component_environment)
+                .map(|c| c.componentEnvironment)
                 .unwrap_or(std::ptr::null_mut()),
             name.unwrap_or("?"),
-            logging_on != FMI2_FALSE,
+            logging_on != fmi2False,
         );
         let refuse = |why: String| {
             logger.log(
@@ -209,9 +210,9 @@ pub unsafe fn instantiate<M: Model>(
         };
         let _ = name;
         let interface = match fmu_type {
-            FMI2_CO_SIMULATION => Interface::CoSimulation,
-            FMI2_MODEL_EXCHANGE if info.model_exchange => Interface::ModelExchange,
-            FMI2_MODEL_EXCHANGE => {
+            fmi2CoSimulation => Interface::CoSimulation,
+            fmi2ModelExchange if info.model_exchange => Interface::ModelExchange,
+            fmi2ModelExchange => {
                 return refuse(format!(
                     "fmuType fmi2ModelExchange is not supported: {} is a co-simulation FMU only",
                     info.model_identifier
@@ -288,7 +289,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                 None => return null(inst, F, "a category name"),
             }
         }
-        inst.set_debug_logging(on != FMI2_FALSE, &names)
+        inst.set_debug_logging(on != fmi2False, &names)
     })
 }
 
@@ -307,8 +308,8 @@ pub unsafe fn setup_experiment<M: Model>(
         if inst.tracing() {
             inst.trace(&format!("fmi2SetupExperiment(toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time})"));
         }
-        let tol = (tolerance_defined != FMI2_FALSE).then_some(tolerance);
-        let stop = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
+        let tol = (tolerance_defined != fmi2False).then_some(tolerance);
+        let stop = (stop_time_defined != fmi2False).then_some(stop_time);
         inst.setup_experiment(tol, start_time, stop)
     })
 }
@@ -510,7 +511,7 @@ pub unsafe fn set_boolean<M: Model>(
         let Some(values) = (unsafe { slice(value, n) }) else {
             return null(inst, F, "value");
         };
-        let values: Vec<bool> = values.iter().map(|v| *v != FMI2_FALSE).collect();
+        let values: Vec<bool> = values.iter().map(|v| *v != fmi2False).collect();
         inst.set_boolean(vrs, &values)
     })
 }

@@ -148,7 +148,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
 /// Forwards an FMI 3.0 message to the importer's FMI 2.0 logger.
 unsafe extern "C" fn log3(
     env: *mut c_void,
-    status: i32,
+    status: super::fmi3Status,
     category: *const c_char,
     message: *const c_char,
 ) {
@@ -174,7 +174,7 @@ unsafe extern "C" fn log3(
         logger(
             bridge.environment,
             bridge.name.as_ptr(),
-            status,
+            status.into(),
             category,
             c"%s".as_ptr(),
             message,
@@ -285,7 +285,7 @@ unsafe extern "C" fn set_debug_logging(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            (b.f.fmi3SetDebugLogging)(b.instance, u8::from(on != 0), n, categories)
+            (b.f.fmi3SetDebugLogging)(b.instance, u8::from(on != 0), n, categories).into()
         })
     }
 }
@@ -325,6 +325,7 @@ unsafe extern "C" fn enter_initialization_mode(c: fmi2Component) -> fmi2Status {
                 u8::from(sd),
                 stop,
             )
+            .into()
         })
     }
 }
@@ -332,7 +333,7 @@ unsafe extern "C" fn enter_initialization_mode(c: fmi2Component) -> fmi2Status {
 macro_rules! plain {
     ($name:ident, $f:ident) => {
         unsafe extern "C" fn $name(c: fmi2Component) -> fmi2Status {
-            unsafe { with(c, |b| (b.f.$f)(b.instance)) }
+            unsafe { with(c, |b| (b.f.$f)(b.instance).into()) }
         }
     };
 }
@@ -426,6 +427,7 @@ unsafe extern "C" fn get_real(
                             x.as_mut_ptr(),
                             x.len(),
                         )
+                        .into()
                     },
                     Some,
                 )
@@ -434,11 +436,12 @@ unsafe extern "C" fn get_real(
                 for (e, o) in elements.iter().zip(out.iter_mut()) {
                     let mut s = vec![0.0f64; e.size];
                     let status = if e.access == Access::Float64 {
-                        (b.f.fmi3GetFloat64)(b.instance, &e.vr3, 1, s.as_mut_ptr(), e.size)
+                        (b.f.fmi3GetFloat64)(b.instance, &e.vr3, 1, s.as_mut_ptr(), e.size).into()
                     } else {
                         let mut f = vec![0.0f32; e.size];
                         let status =
-                            (b.f.fmi3GetFloat32)(b.instance, &e.vr3, 1, f.as_mut_ptr(), e.size);
+                            (b.f.fmi3GetFloat32)(b.instance, &e.vr3, 1, f.as_mut_ptr(), e.size)
+                                .into();
                         for (d, x) in s.iter_mut().zip(f) {
                             *d = f64::from(x);
                         }
@@ -479,7 +482,7 @@ unsafe extern "C" fn set_real(
                         );
                     }
                     let x = *v as f32;
-                    let status = (b.f.fmi3SetFloat32)(b.instance, &e.vr3, 1, &x, 1);
+                    let status = (b.f.fmi3SetFloat32)(b.instance, &e.vr3, 1, &x, 1).into();
                     if status > fmi2Warning {
                         return status;
                     }
@@ -501,6 +504,7 @@ unsafe extern "C" fn set_real(
                     |v| v,
                     |v, x| {
                         (b.f.fmi3SetFloat64)(b.instance, v.as_ptr(), v.len(), x.as_ptr(), x.len())
+                            .into()
                     },
                 )
             };
@@ -528,7 +532,7 @@ fn read_integers(b: &Bridge, e: &Element) -> Result<Vec<i128>, fmi2Status> {
         ($f:ident, $t:ty) => {{
             let mut v = vec![<$t>::default(); e.size];
             // SAFETY: `v` holds the variable's `size` values.
-            let s = unsafe { (b.f.$f)(b.instance, &e.vr3, 1, v.as_mut_ptr(), e.size) };
+            let s = unsafe { (b.f.$f)(b.instance, &e.vr3, 1, v.as_mut_ptr(), e.size).into() };
             (s, v.into_iter().map(i128::from).collect::<Vec<i128>>())
         }};
     }
@@ -567,7 +571,7 @@ fn write_integers(b: &Bridge, e: &Element, values: &[i128]) -> fmi2Status {
                 }
             }
             // SAFETY: `v` holds the variable's values.
-            unsafe { (b.f.$f)(b.instance, &e.vr3, 1, v.as_ptr(), v.len()) }
+            unsafe { (b.f.$f)(b.instance, &e.vr3, 1, v.as_ptr(), v.len()).into() }
         }};
     }
     use model_description::fmi3::IntType as T;
@@ -663,6 +667,7 @@ unsafe extern "C" fn get_boolean(
                 slice_mut(value, n),
                 |v, x: &mut [u8]| {
                     (b.f.fmi3GetBoolean)(b.instance, v.as_ptr(), v.len(), x.as_mut_ptr(), x.len())
+                        .into()
                 },
                 |x| Some(fmi2Boolean::from(x != 0)),
             )
@@ -697,6 +702,7 @@ unsafe extern "C" fn set_boolean(
                 bytes.as_ptr(),
                 bytes.len(),
             )
+            .into()
         })
     }
 }
@@ -716,7 +722,8 @@ unsafe extern "C" fn get_string(
             let out = slice_mut(value, n);
             for (e, o) in elements.iter().zip(out.iter_mut()) {
                 let mut v = vec![std::ptr::null::<c_char>(); e.size];
-                let status = (b.f.fmi3GetString)(b.instance, &e.vr3, 1, v.as_mut_ptr(), e.size);
+                let status =
+                    (b.f.fmi3GetString)(b.instance, &e.vr3, 1, v.as_mut_ptr(), e.size).into();
                 if status > fmi2Warning {
                     return status;
                 }
@@ -746,13 +753,13 @@ unsafe extern "C" fn set_string(
                 );
             }
             let vrs: Vec<u32> = elements.iter().map(|e| e.vr3).collect();
-            (b.f.fmi3SetString)(b.instance, vrs.as_ptr(), vrs.len(), value, n)
+            (b.f.fmi3SetString)(b.instance, vrs.as_ptr(), vrs.len(), value, n).into()
         })
     }
 }
 
 unsafe extern "C" fn get_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { with(c, |b| (b.f.fmi3GetFMUState)(b.instance, s)) }
+    unsafe { with(c, |b| (b.f.fmi3GetFMUState)(b.instance, s).into()) }
 }
 
 unsafe extern "C" fn set_fmu_state(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
@@ -760,13 +767,13 @@ unsafe extern "C" fn set_fmu_state(c: fmi2Component, s: fmi2FMUstate) -> fmi2Sta
         with(c, |b| {
             // The array values set before belong to the state left behind.
             b.arrays.borrow_mut().clear();
-            (b.f.fmi3SetFMUState)(b.instance, s)
+            (b.f.fmi3SetFMUState)(b.instance, s).into()
         })
     }
 }
 
 unsafe extern "C" fn free_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { with(c, |b| (b.f.fmi3FreeFMUState)(b.instance, s)) }
+    unsafe { with(c, |b| (b.f.fmi3FreeFMUState)(b.instance, s).into()) }
 }
 
 unsafe extern "C" fn serialized_size(
@@ -774,7 +781,11 @@ unsafe extern "C" fn serialized_size(
     s: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    unsafe { with(c, |b| (b.f.fmi3SerializedFMUStateSize)(b.instance, s, size)) }
+    unsafe {
+        with(c, |b| {
+            (b.f.fmi3SerializedFMUStateSize)(b.instance, s, size).into()
+        })
+    }
 }
 
 unsafe extern "C" fn serialize(
@@ -785,7 +796,7 @@ unsafe extern "C" fn serialize(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            (b.f.fmi3SerializeFMUState)(b.instance, s, bytes.cast(), size)
+            (b.f.fmi3SerializeFMUState)(b.instance, s, bytes.cast(), size).into()
         })
     }
 }
@@ -798,7 +809,7 @@ unsafe extern "C" fn deserialize(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            (b.f.fmi3DeserializeFMUState)(b.instance, bytes.cast(), size, s)
+            (b.f.fmi3DeserializeFMUState)(b.instance, bytes.cast(), size, s).into()
         })
     }
 }
@@ -842,7 +853,8 @@ unsafe extern "C" fn directional_derivative(
                 nk,
                 sens.as_mut_ptr(),
                 nu,
-            );
+            )
+            .into();
             if status <= fmi2Warning {
                 let uat = offsets(&uv, &u);
                 for (e, o) in u.iter().zip(slice_mut(dv_unknown, n_unknown)) {
@@ -895,7 +907,8 @@ unsafe extern "C" fn get_real_output_derivatives(
                     o,
                     v.as_mut_ptr(),
                     e.size,
-                );
+                )
+                .into();
                 if status > fmi2Warning {
                     return status;
                 }
@@ -924,7 +937,8 @@ unsafe extern "C" fn do_step(
                 &mut term,
                 &mut early,
                 &mut last,
-            );
+            )
+            .into();
             b.last_successful_time
                 .set(if status <= fmi2Warning && early == 0 {
                     t + h
@@ -1046,7 +1060,8 @@ fn exchange(b: &Bridge, function: &str) -> Result<Exchange3, fmi2Status> {
 unsafe extern "C" fn set_time(c: fmi2Component, t: f64) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            exchange(b, "fmi2SetTime").map_or_else(|s| s, |me| (me.fmi3SetTime)(b.instance, t))
+            exchange(b, "fmi2SetTime")
+                .map_or_else(|s| s, |me| (me.fmi3SetTime)(b.instance, t).into())
         })
     }
 }
@@ -1058,14 +1073,16 @@ unsafe extern "C" fn set_continuous_states(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            exchange(b, "fmi2SetContinuousStates")
-                .map_or_else(|s| s, |me| (me.fmi3SetContinuousStates)(b.instance, x, n))
+            exchange(b, "fmi2SetContinuousStates").map_or_else(
+                |s| s,
+                |me| (me.fmi3SetContinuousStates)(b.instance, x, n).into(),
+            )
         })
     }
 }
 
 unsafe extern "C" fn enter_event_mode(c: fmi2Component) -> fmi2Status {
-    unsafe { with(c, |b| (b.f.fmi3EnterEventMode)(b.instance)) }
+    unsafe { with(c, |b| (b.f.fmi3EnterEventMode)(b.instance).into()) }
 }
 
 unsafe extern "C" fn new_discrete_states(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
@@ -1084,7 +1101,8 @@ unsafe extern "C" fn new_discrete_states(c: fmi2Component, info: *mut fmi2EventI
                 &mut values,
                 &mut defined,
                 &mut next,
-            );
+            )
+            .into();
             *info = fmi2EventInfo {
                 newDiscreteStatesNeeded: need.into(),
                 terminateSimulation: term.into(),
@@ -1101,8 +1119,10 @@ unsafe extern "C" fn new_discrete_states(c: fmi2Component, info: *mut fmi2EventI
 unsafe extern "C" fn enter_continuous_time_mode(c: fmi2Component) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            exchange(b, "fmi2EnterContinuousTimeMode")
-                .map_or_else(|s| s, |me| (me.fmi3EnterContinuousTimeMode)(b.instance))
+            exchange(b, "fmi2EnterContinuousTimeMode").map_or_else(
+                |s| s,
+                |me| (me.fmi3EnterContinuousTimeMode)(b.instance).into(),
+            )
         })
     }
 }
@@ -1125,7 +1145,8 @@ unsafe extern "C" fn completed_integrator_step(
                 u8::from(no_prior != 0),
                 &mut event,
                 &mut term,
-            );
+            )
+            .into();
             if !enter_event_mode.is_null() {
                 *enter_event_mode = event.into();
             }
@@ -1142,7 +1163,8 @@ macro_rules! vector {
         unsafe extern "C" fn $name(c: fmi2Component, x: *mut f64, n: usize) -> fmi2Status {
             unsafe {
                 with(c, |b| {
-                    exchange(b, stringify!($f)).map_or_else(|s| s, |me| (me.$f)(b.instance, x, n))
+                    exchange(b, stringify!($f))
+                        .map_or_else(|s| s, |me| (me.$f)(b.instance, x, n).into())
                 })
             }
         }

@@ -30,7 +30,7 @@ unsafe fn with_out<M: Model>(
 /// Writes `value` through a non-null out-pointer.
 unsafe fn put(ptr: *mut fmi2Boolean, value: bool) {
     if !ptr.is_null() {
-        unsafe { *ptr = if value { FMI2_TRUE } else { FMI2_FALSE } };
+        unsafe { *ptr = if value { fmi2True } else { fmi2False } };
     }
 }
 
@@ -143,18 +143,18 @@ pub unsafe fn new_discrete_states<M: Model>(
         }
         match inst.new_discrete_states() {
             Ok(update) => {
-                let b = |v: bool| if v { FMI2_TRUE } else { FMI2_FALSE };
+                let b = |v: bool| if v { fmi2True } else { fmi2False };
                 // SAFETY: non-null, and valid for one fmi2EventInfo by the caller contract.
                 unsafe {
                     *info = fmi2EventInfo {
-                        new_discrete_states_needed: FMI2_FALSE,
-                        terminate_simulation: FMI2_FALSE,
-                        nominals_of_continuous_states_changed: FMI2_FALSE,
-                        values_of_continuous_states_changed: b(
+                        newDiscreteStatesNeeded: fmi2False,
+                        terminateSimulation: fmi2False,
+                        nominalsOfContinuousStatesChanged: fmi2False,
+                        valuesOfContinuousStatesChanged: b(
                             update.values_of_continuous_states_changed
                         ),
-                        next_event_time_defined: b(update.next_event_time.is_some()),
-                        next_event_time: update.next_event_time.unwrap_or(0.0),
+                        nextEventTimeDefined: b(update.next_event_time.is_some()),
+                        nextEventTime: update.next_event_time.unwrap_or(0.0),
                     }
                 };
                 fmi2Status::OK
