@@ -9,7 +9,7 @@
 //! Run with `cargo test --release -p hydraulic-servo --test accuracy -- --nocapture` to see
 //! the measured maxima.
 
-use fmi_export::ffi::{fmi2Status, fmi2LastSuccessfulTime};
+use fmi_export::ffi::{fmi2LastSuccessfulTime, fmi2Status};
 use fmi_export::instance::Instance;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
@@ -126,9 +126,7 @@ fn simulate(
             fmi2Status::OK,
             "doStep at t = {t}, h = {h}"
         );
-        let reached = inst
-            .real_status(fmi2LastSuccessfulTime)
-            .unwrap_or(f64::NAN);
+        let reached = inst.real_status(fmi2LastSuccessfulTime).unwrap_or(f64::NAN);
         let next = (k + 1) as f64 * h;
         assert!(
             (reached - next).abs() <= 1e-12 * next,

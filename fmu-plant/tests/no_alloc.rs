@@ -5,7 +5,7 @@
 //! the live-instance check and the panic guard.
 
 use fmi_export::entry;
-use fmi_export::ffi::{fmi2CallbackFunctions, fmi2Status, fmi2CoSimulation, fmi2False};
+use fmi_export::ffi::{fmi2CallbackFunctions, fmi2CoSimulation, fmi2False, fmi2Status};
 use fmi_export::instance::Instance;
 use hydraulic_servo::variables::V;
 use hydraulic_servo::HydraulicServo;
