@@ -160,23 +160,8 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
                     .try_for_each(|t| write_simple_type(w, t))
             })?;
         }
-        if !md.log_categories.is_empty() {
-            with_children(w, "LogCategories", &Attrs::default(), |w| {
-                md.log_categories.iter().try_for_each(|c| {
-                    let mut a = Attrs::default();
-                    a.s("name", &c.name).opt_s("description", &c.description);
-                    empty(w, "Category", &a)
-                })
-            })?;
-        }
-        if let Some(de) = &md.default_experiment {
-            let mut a = Attrs::default();
-            a.opt_real("startTime", de.start_time)
-                .opt_real("stopTime", de.stop_time)
-                .opt_real("tolerance", de.tolerance)
-                .opt_real("stepSize", de.step_size);
-            empty(w, "DefaultExperiment", &a)?;
-        }
+        write_log_categories(w, &md.log_categories)?;
+        write_default_experiment(w, md.default_experiment.as_ref())?;
         if !md.model_variables.is_empty() {
             with_children(w, "ModelVariables", &Attrs::default(), |w| {
                 md.model_variables
@@ -186,6 +171,39 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
         }
         write_model_structure(w, &md.model_structure)
     })
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and FMI 3.0), omitted when empty.
+pub(crate) fn write_log_categories(
+    w: &mut XmlWriter,
+    categories: &[LogCategory],
+) -> io::Result<()> {
+    if categories.is_empty() {
+        return Ok(());
+    }
+    with_children(w, "LogCategories", &Attrs::default(), |w| {
+        categories.iter().try_for_each(|c| {
+            let mut a = Attrs::default();
+            a.s("name", &c.name).opt_s("description", &c.description);
+            empty(w, "Category", &a)
+        })
+    })
+}
+
+/// `<DefaultExperiment>` (the same in FMI 2.0 and FMI 3.0), when there is one.
+pub(crate) fn write_default_experiment(
+    w: &mut XmlWriter,
+    experiment: Option<&DefaultExperiment>,
+) -> io::Result<()> {
+    let Some(de) = experiment else {
+        return Ok(());
+    };
+    let mut a = Attrs::default();
+    a.opt_real("startTime", de.start_time)
+        .opt_real("stopTime", de.stop_time)
+        .opt_real("tolerance", de.tolerance)
+        .opt_real("stepSize", de.step_size);
+    empty(w, "DefaultExperiment", &a)
 }
 
 fn write_model_exchange(w: &mut XmlWriter, me: &ModelExchange) -> io::Result<()> {

@@ -162,6 +162,25 @@ impl<M: Model> Instance3<M> {
         Ok(std::mem::take(&mut self.rows))
     }
 
+    /// `call` on the instance with the rows of `vrs` (of type `ty`, `n` values in all).
+    fn on_rows(
+        &mut self,
+        function: &'static str,
+        vrs: &[u32],
+        ty: Type3,
+        n: usize,
+        call: impl FnOnce(&mut Instance<M>, &[u32]) -> Status,
+    ) -> Status {
+        match self.rows_of(function, vrs, ty, n) {
+            Ok(rows) => {
+                let status = call(&mut self.inner, &rows);
+                self.rows = rows;
+                status
+            }
+            Err(s) => s,
+        }
+    }
+
     /// `fmi3GetInt32` (Integer variables) and `fmi3GetInt64` (Enumerations).
     pub fn get_integer(
         &mut self,
@@ -170,14 +189,8 @@ impl<M: Model> Instance3<M> {
         vrs: &[u32],
         values: &mut [i32],
     ) -> Status {
-        match self.rows_of(function, vrs, ty, values.len()) {
-            Ok(rows) => {
-                let status = self.inner.get_integer(&rows, values);
-                self.rows = rows;
-                status
-            }
-            Err(s) => s,
-        }
+        let n = values.len();
+        self.on_rows(function, vrs, ty, n, |i, rows| i.get_integer(rows, values))
     }
 
     /// `fmi3SetInt32` and `fmi3SetInt64`.
@@ -188,14 +201,8 @@ impl<M: Model> Instance3<M> {
         vrs: &[u32],
         values: &[i32],
     ) -> Status {
-        match self.rows_of(function, vrs, ty, values.len()) {
-            Ok(rows) => {
-                let status = self.inner.set_integer(&rows, values);
-                self.rows = rows;
-                status
-            }
-            Err(s) => s,
-        }
+        let n = values.len();
+        self.on_rows(function, vrs, ty, n, |i, rows| i.set_integer(rows, values))
     }
 
     /// `fmi3GetBoolean`.
@@ -205,26 +212,18 @@ impl<M: Model> Instance3<M> {
         vrs: &[u32],
         values: &mut [bool],
     ) -> Status {
-        match self.rows_of(function, vrs, Type3::Boolean, values.len()) {
-            Ok(rows) => {
-                let status = self.inner.get_boolean(&rows, values);
-                self.rows = rows;
-                status
-            }
-            Err(s) => s,
-        }
+        let n = values.len();
+        self.on_rows(function, vrs, Type3::Boolean, n, |i, rows| {
+            i.get_boolean(rows, values)
+        })
     }
 
     /// `fmi3SetBoolean`.
     pub fn set_boolean(&mut self, function: &'static str, vrs: &[u32], values: &[bool]) -> Status {
-        match self.rows_of(function, vrs, Type3::Boolean, values.len()) {
-            Ok(rows) => {
-                let status = self.inner.set_boolean(&rows, values);
-                self.rows = rows;
-                status
-            }
-            Err(s) => s,
-        }
+        let n = values.len();
+        self.on_rows(function, vrs, Type3::Boolean, n, |i, rows| {
+            i.set_boolean(rows, values)
+        })
     }
 
     /// `fmi3GetString`: the strings stay valid until the next call on this instance.
@@ -241,14 +240,10 @@ impl<M: Model> Instance3<M> {
 
     /// `fmi3SetString`.
     pub fn set_string(&mut self, function: &'static str, vrs: &[u32], values: &[&str]) -> Status {
-        match self.rows_of(function, vrs, Type3::String, values.len()) {
-            Ok(rows) => {
-                let status = self.inner.set_string(&rows, values);
-                self.rows = rows;
-                status
-            }
-            Err(s) => s,
-        }
+        let n = values.len();
+        self.on_rows(function, vrs, Type3::String, n, |i, rows| {
+            i.set_string(rows, values)
+        })
     }
 
     /// A get or set of a type no variable has (Float32, the 8-, 16- and unsigned integers,

@@ -171,10 +171,7 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3SetClock(c: fmi3Instance, vr: Vr, nvr: usize, _v: *const fmi3Clock) -> fmi3Status {
                 e::no_such_type::<M>(c, "fmi3SetClock", Call::Set, vr, nvr, "Clock")
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(c: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3GetNumberOfVariableDependencies", "per-element dependencies are not provided (providesPerElementDependencies = false): the ModelStructure lists each variable's")
-            }
+            $crate::export_fmi3!(@refuse fmi3GetNumberOfVariableDependencies(_vr: fmi3ValueReference, _n: *mut usize), "per-element dependencies are not provided (providesPerElementDependencies = false): the ModelStructure lists each variable's");
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetVariableDependencies(
                 c: fmi3Instance,
@@ -239,50 +236,17 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 e::partial_derivative::<M>(c, true, unknowns, n_unknowns, knowns, n_knowns, seed, n_seed, sensitivity, n_sensitivity)
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3EnterConfigurationMode", "this FMU has no structural parameters")
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3ExitConfigurationMode", "this FMU has no structural parameters")
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalDecimal(c: fmi3Instance, _vr: Vr, _n: usize, _i: *mut f64, _q: *mut fmi3IntervalQualifier) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3GetIntervalDecimal", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalFraction(c: fmi3Instance, _vr: Vr, _n: usize, _i: *mut u64, _r: *mut u64, _q: *mut fmi3IntervalQualifier) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3GetIntervalFraction", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftDecimal(c: fmi3Instance, _vr: Vr, _n: usize, _s: *mut f64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3GetShiftDecimal", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftFraction(c: fmi3Instance, _vr: Vr, _n: usize, _s: *mut u64, _r: *mut u64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3GetShiftFraction", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalDecimal(c: fmi3Instance, _vr: Vr, _n: usize, _i: *const f64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3SetIntervalDecimal", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalFraction(c: fmi3Instance, _vr: Vr, _n: usize, _i: *const u64, _r: *const u64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3SetIntervalFraction", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftDecimal(c: fmi3Instance, _vr: Vr, _n: usize, _s: *const f64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3SetShiftDecimal", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftFraction(c: fmi3Instance, _vr: Vr, _n: usize, _s: *const u64, _r: *const u64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3SetShiftFraction", NO_CLOCKS)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3EvaluateDiscreteStates", "not provided (providesEvaluateDiscreteStates = false)")
-            }
+            $crate::export_fmi3!(@refuse fmi3EnterConfigurationMode(), "this FMU has no structural parameters");
+            $crate::export_fmi3!(@refuse fmi3ExitConfigurationMode(), "this FMU has no structural parameters");
+            $crate::export_fmi3!(@refuse fmi3GetIntervalDecimal(_vr: Vr, _n: usize, _i: *mut f64, _q: *mut fmi3IntervalQualifier), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3GetIntervalFraction(_vr: Vr, _n: usize, _i: *mut u64, _r: *mut u64, _q: *mut fmi3IntervalQualifier), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3GetShiftDecimal(_vr: Vr, _n: usize, _s: *mut f64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3GetShiftFraction(_vr: Vr, _n: usize, _s: *mut u64, _r: *mut u64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3SetIntervalDecimal(_vr: Vr, _n: usize, _i: *const f64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3SetIntervalFraction(_vr: Vr, _n: usize, _i: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3SetShiftDecimal(_vr: Vr, _n: usize, _s: *const f64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3SetShiftFraction(_vr: Vr, _n: usize, _s: *const u64, _r: *const u64), NO_CLOCKS);
+            $crate::export_fmi3!(@refuse fmi3EvaluateDiscreteStates(), "not provided (providesEvaluateDiscreteStates = false)");
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
                 c: fmi3Instance,
@@ -335,10 +299,7 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, n: *mut usize) -> fmi3Status {
                 e::get_number_of::<M>(c, true, n)
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3EnterStepMode", "this FMU has no event mode in Co-Simulation (hasEventMode = false): it is in Step Mode from fmi3ExitInitializationMode on")
-            }
+            $crate::export_fmi3!(@refuse fmi3EnterStepMode(), "this FMU has no event mode in Co-Simulation (hasEventMode = false): it is in Step Mode from fmi3ExitInitializationMode on");
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetOutputDerivatives(c: fmi3Instance, vr: Vr, nvr: usize, orders: *const i32, v: *mut f64, n: usize) -> fmi3Status {
                 e::get_output_derivatives::<M>(c, vr, nvr, orders, v, n)
@@ -356,10 +317,13 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 e::do_step::<M>(c, t, h, no_prior, event, term, early, last)
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ActivateModelPartition(c: fmi3Instance, _clock: fmi3ValueReference, _t: f64) -> fmi3Status {
-                e::unsupported::<M>(c, "fmi3ActivateModelPartition", "Scheduled Execution is not supported")
-            }
+            $crate::export_fmi3!(@refuse fmi3ActivateModelPartition(_clock: fmi3ValueReference, _t: f64), "Scheduled Execution is not supported");
+        }
+    };
+    (@refuse $name:ident ($($arg:ident: $t:ty),*), $why:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: fmi3Instance, $($arg: $t),*) -> fmi3Status {
+            e::unsupported::<M>(c, stringify!($name), $why)
         }
     };
     (@none $ty:ident, $get:ident, $set:ident, $rust:ty) => {

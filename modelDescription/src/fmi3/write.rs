@@ -94,23 +94,8 @@ fn write_document(w: &mut XmlWriter, md: &ModelDescription) -> io::Result<()> {
                     .try_for_each(|t| write_enumeration_type(w, t))
             })?;
         }
-        if !md.log_categories.is_empty() {
-            with_children(w, "LogCategories", &Attrs::default(), |w| {
-                md.log_categories.iter().try_for_each(|c| {
-                    let mut a = Attrs::default();
-                    a.s("name", &c.name).opt_s("description", &c.description);
-                    empty(w, "Category", &a)
-                })
-            })?;
-        }
-        if let Some(de) = &md.default_experiment {
-            let mut a = Attrs::default();
-            a.opt_real("startTime", de.start_time)
-                .opt_real("stopTime", de.stop_time)
-                .opt_real("tolerance", de.tolerance)
-                .opt_real("stepSize", de.step_size);
-            empty(w, "DefaultExperiment", &a)?;
-        }
+        crate::write::write_log_categories(w, &md.log_categories)?;
+        crate::write::write_default_experiment(w, md.default_experiment.as_ref())?;
         with_children(w, "ModelVariables", &Attrs::default(), |w| {
             md.model_variables
                 .iter()
