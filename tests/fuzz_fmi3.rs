@@ -50,7 +50,8 @@ unsafe extern "C" fn log_sink(
 /// An FMI 3.0 archive loaded, with its variables.
 struct Model {
     which: Which,
-    fmu: Fmu,
+    /// Keeps the library loaded: the raw tables are valid while it lives.
+    _fmu: Fmu,
     f: Functions3,
     me: Exchange3,
     token: CString,
@@ -71,7 +72,7 @@ impl Model {
             f: *f,
             me: *me.unwrap(),
             token: CString::new(md.instantiation_token.clone()).unwrap(),
-            fmu,
+            _fmu: fmu,
             md,
             _dir: dir,
         }
@@ -622,7 +623,6 @@ fn fuzz(which: Which, sequences: u64) -> Stats {
             }
             (m.f.fmi3FreeInstance)(c);
         }
-        let _ = &m.fmu;
         stats.sequences += 1;
     }
     println!(

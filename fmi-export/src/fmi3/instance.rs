@@ -106,24 +106,26 @@ impl<M: Model> Instance3<M> {
         values: &mut [f64],
     ) -> Status {
         let info = M::info();
+        let (layout, inner) = (&self.layout, &mut self.inner);
         let mut at = 0;
         for vr in vrs {
-            let Some(v) = self.layout.get(*vr) else {
-                return self.error(function, &format!("no variable has value reference {vr}"));
+            // `expand` checked every value reference and the sizes.
+            let Some(v) = layout.get(*vr) else {
+                return inner.error(function, &format!("no variable has value reference {vr}"));
             };
             let n = v.size(info);
             let out = &mut values[at..at + n];
             at += n;
-            let status = match v.holds.clone() {
-                Holds::Table(rows) => self.inner.get_real(&rows, out),
-                Holds::Time => match self.inner.guard(Call::Get, function) {
+            let status = match &v.holds {
+                Holds::Table(rows) => inner.get_real(rows, out),
+                Holds::Time => match inner.guard(Call::Get, function) {
                     Ok(()) => {
-                        out[0] = self.inner.time();
+                        out[0] = inner.time();
                         fmi2Status::OK
                     }
                     Err(s) => s,
                 },
-                Holds::EventIndicators => self.inner.event_indicator_values(function, out),
+                Holds::EventIndicators => inner.event_indicator_values(function, out),
             };
             if status != fmi2Status::OK {
                 return status;
@@ -234,8 +236,7 @@ impl<M: Model> Instance3<M> {
         n: usize,
     ) -> Result<&[CString], Status> {
         let rows = self.rows_of(function, vrs, Type3::String, n)?;
-        let result = self.inner.get_string(&rows);
-        result
+        self.inner.get_string(&rows)
     }
 
     /// `fmi3SetString`.

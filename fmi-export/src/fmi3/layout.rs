@@ -91,8 +91,6 @@ pub struct Layout {
     /// (the state-derivative variables in description order, element by element); `None`
     /// when the two orders agree.
     pub state_order: Option<Vec<usize>>,
-    /// Value reference of `time`.
-    pub time: u32,
 }
 
 /// `a[k]` → (`a`, k) for the last bracket of a name (`der(a[k])` → (`der(a)`, k)).
@@ -229,7 +227,6 @@ impl Layout {
             by_vr,
             owner,
             state_order: None,
-            time,
         };
         layout.state_order = layout.permutation(info)?;
         Ok(layout)

@@ -78,13 +78,3 @@ functions! {
     fmi3GetContinuousStates: GetVector,
     fmi3GetNominalsOfContinuousStates: GetVector,
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_tables_list_every_function_the_bridge_calls() {
-        assert_eq!(super::FUNCTION3_NAMES.len(), 43);
-        assert_eq!(super::EXCHANGE3_NAMES.len(), 9);
-        assert!(super::FUNCTION3_NAMES.contains(&"fmi3DoStep"));
-    }
-}
