@@ -82,6 +82,9 @@ pub enum VarType {
     Integer,
     Boolean,
     String,
+    /// An FMI 3.0 Binary variable, read and written as a String of hexadecimal digits (two
+    /// per byte; [`fmi_import::fmi3::BINARY_TYPE`]).
+    Binary,
     /// An enumeration of the named `<SimpleType>` (read and written as Integer).
     Enumeration(String),
 }
@@ -93,6 +96,7 @@ impl VarType {
             VariableKind::Real { .. } => VarType::Real,
             VariableKind::Integer { .. } => VarType::Integer,
             VariableKind::Boolean { .. } => VarType::Boolean,
+            _ if fmi_import::fmi3::is_binary(kind) => VarType::Binary,
             VariableKind::String { .. } => VarType::String,
             VariableKind::Enumeration { declared_type, .. } => {
                 VarType::Enumeration(declared_type.clone())
@@ -100,13 +104,14 @@ impl VarType {
         }
     }
 
-    /// "Real", "Integer", "Boolean", "String" or "Enumeration (Name)".
+    /// "Real", "Integer", "Boolean", "String", "Binary" or "Enumeration (Name)".
     pub fn describe(&self) -> String {
         match self {
             VarType::Real => "Real".into(),
             VarType::Integer => "Integer".into(),
             VarType::Boolean => "Boolean".into(),
             VarType::String => "String".into(),
+            VarType::Binary => "Binary".into(),
             VarType::Enumeration(t) => format!("Enumeration ({t})"),
         }
     }
@@ -127,7 +132,7 @@ impl Access {
             VarType::Real => Access::Real,
             VarType::Integer | VarType::Enumeration(_) => Access::Integer,
             VarType::Boolean => Access::Boolean,
-            VarType::String => Access::String,
+            VarType::String | VarType::Binary => Access::String,
         }
     }
 }
@@ -512,7 +517,7 @@ impl Slave {
             (VarType::Boolean, Value::Boolean(b)) => {
                 ("fmi2SetBoolean", self.instance.set_boolean(&vr, &[*b]))
             }
-            (VarType::String, Value::Enum(text)) => (
+            (VarType::String | VarType::Binary, Value::Enum(text)) => (
                 "fmi2SetString",
                 self.instance.set_string(&vr, &[text.as_str()]),
             ),

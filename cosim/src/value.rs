@@ -11,6 +11,7 @@ use std::fmt;
 /// | Boolean | `Boolean` |
 /// | Enumeration | `Enum(item name)`, resolved through the model description's `<TypeDefinitions>`, or `Integer` (the item's value, checked against the items) |
 /// | String | `Enum(text)`: a scenario's strings name enumeration items or are a String's value |
+/// | Binary (FMI 3.0) | `Enum(hexadecimal digits)`, two per byte (`"ff00a5"`) |
 ///
 /// Anything else (e.g. a `Real` on an Enumeration, a `Boolean` on a Real) is a type error
 /// naming the FMU and the variable.

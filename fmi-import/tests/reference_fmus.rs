@@ -381,3 +381,108 @@ fn model_exchange_calls_follow_the_state_machine_and_check_lengths() {
     me.get_continuous_states(&mut x).unwrap();
     assert!(x[0] > 0.0 && (x[1] - 1.4).abs() < 1e-12, "{x:?}");
 }
+
+/// The FMI 3.0 face of Feedthrough (`modelDescription3.xml`, `fmu_base3.c`) through the same
+/// `Instance` API: Float32 beside Float64 in one call, the integer types, Binary values as
+/// hexadecimal text both ways, and the FMU's own refusals passed on with its message.
+#[test]
+fn feedthrough_in_fmi3_passes_float32_integers_and_binary_through_the_fmi2_api() {
+    let tmp = TempDir::new("reference3-Feedthrough");
+    common::build_reference_fmu3(tmp.path(), "Feedthrough");
+    let fmu = Fmu::from_dir(tmp.path()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(fmu.fmi_version(), "3.0");
+    assert_eq!(fmu.warnings(), &[], "a valid description");
+    assert_eq!(
+        fmu.omitted_variables(),
+        &[] as &[String],
+        "nothing left out"
+    );
+    let v = |name: &str| vr(&fmu, name);
+    let inst = fmu.instantiate("feedthrough3", false, true).unwrap();
+    initialize(&inst, 1.0);
+
+    // One fmi2SetReal over a Float64 and a Float32 input (each to its own fmi3Set function).
+    let inputs = [v("Float64_continuous_input"), v("Float32_continuous_input")];
+    assert_eq!(
+        inst.set_real(&inputs, &[0.1, 0.1]).unwrap(),
+        Status::Ok,
+        "{}",
+        log_text(&inst)
+    );
+    let mut out = [0.0; 2];
+    let outputs = [
+        v("Float64_continuous_output"),
+        v("Float32_continuous_output"),
+    ];
+    assert_eq!(inst.get_real(&outputs, &mut out).unwrap(), Status::Ok);
+    assert_eq!(out, [0.1, f64::from(0.1f32)]);
+
+    let ints = [v("UInt8_input"), v("Int16_input"), v("UInt32_input")];
+    assert_eq!(
+        inst.set_integer(&ints, &[255, -2, 65536]).unwrap(),
+        Status::Ok
+    );
+    let mut got = [0; 3];
+    let int_outputs = [v("UInt8_output"), v("Int16_output"), v("UInt32_output")];
+    assert_eq!(
+        inst.get_integer(&int_outputs, &mut got).unwrap(),
+        Status::Ok
+    );
+    assert_eq!(got, [255, -2, 65536]);
+
+    // Binary: its start value, then a new value, read back as lowercase hexadecimal.
+    let (b_in, b_out, size) = (
+        v("Binary_input"),
+        v("Binary_output"),
+        v("Binary_input_size"),
+    );
+    let mut text = vec![String::new(); 2];
+    assert_eq!(
+        inst.get_string(&[b_in, b_out], &mut text).unwrap(),
+        Status::Ok
+    );
+    assert_eq!(text, ["ff00a5", "ff00a5"]);
+    // A String and a Binary in one fmi2SetString call.
+    let string_in = v("String_input");
+    assert_eq!(
+        inst.set_string(&[string_in, b_in], &["text", "DEADBEEF00"])
+            .unwrap(),
+        Status::Ok,
+        "{}",
+        log_text(&inst)
+    );
+    assert_eq!(
+        inst.get_string(&[b_out, v("String_output")], &mut text)
+            .unwrap(),
+        Status::Ok
+    );
+    assert_eq!(text, ["deadbeef00", "text"]);
+    let mut n = [0];
+    assert_eq!(inst.get_integer(&[size], &mut n).unwrap(), Status::Ok);
+    assert_eq!(n, [5]);
+    // Not hexadecimal: refused by the importer before the FMU sees it, the value kept.
+    assert_eq!(inst.set_string(&[b_in], &["abc"]).unwrap(), Status::Error);
+    assert!(
+        log_text(&inst).contains("Binary variable: its value must be hexadecimal digits"),
+        "{}",
+        log_text(&inst)
+    );
+    assert_eq!(inst.get_integer(&[size], &mut n).unwrap(), Status::Ok);
+    assert_eq!(n, [5], "the refused value changed nothing");
+
+    // The FMU's own refusal of a fixed parameter in step mode, with its FMI 3.0 message.
+    let fixed = fmu.instantiate("fixed3", false, false).unwrap();
+    initialize(&fixed, 1.0);
+    assert_eq!(
+        fixed
+            .set_real(&[v("Float64_fixed_parameter")], &[1.0])
+            .unwrap(),
+        Status::Error
+    );
+    assert!(
+        log_text(&fixed)
+            .contains("fmi3SetFloat64: value reference 1 cannot be set in state StepMode"),
+        "{}",
+        log_text(&fixed)
+    );
+}

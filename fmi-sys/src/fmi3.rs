@@ -120,6 +120,16 @@ getter_setter_types! {
     GetString, SetString: *const c_char;
 }
 
+pub type GetBinary =
+    unsafe extern "C" fn(fmi3Instance, Vr, usize, *mut usize, *mut fmi3Binary, usize) -> fmi3Status;
+pub type SetBinary = unsafe extern "C" fn(
+    fmi3Instance,
+    Vr,
+    usize,
+    *const usize,
+    *const fmi3Binary,
+    usize,
+) -> fmi3Status;
 pub type InstantiateME = unsafe extern "C" fn(
     *const c_char,
     *const c_char,

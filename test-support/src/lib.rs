@@ -105,6 +105,10 @@ pub fn compile_c_library(
 /// Association's Reference FMUs: one folder each under `fmi-import/tests/c/reference/`.
 pub const REFERENCE_MODELS: [&str; 2] = ["BouncingBall", "Feedthrough"];
 
+/// The models of [`REFERENCE_MODELS`]' folders that also have an FMI 3.0 description
+/// (`modelDescription3.xml`, compiled with `fmu_base3.c`).
+pub const REFERENCE_MODELS3: [&str; 4] = ["BouncingBall", "Dahlquist", "Feedthrough", "StateSpace"];
+
 /// `fmi-import/tests/c/reference`: the shared `fmu_base.c` and one folder per model.
 pub fn reference_sources() -> PathBuf {
     repo()
@@ -114,19 +118,66 @@ pub fn reference_sources() -> PathBuf {
         .join("reference")
 }
 
-/// Writes the unpacked FMU `model` (one of [`REFERENCE_MODELS`]) into `dir`: its
-/// `modelDescription.xml` and `binaries/<platform>/<model>.<extension>` compiled from
+/// Writes the unpacked FMI 2.0 FMU `model` (a folder of [`reference_sources`]) into `dir`:
+/// its `modelDescription.xml` and `binaries/<platform>/<model>.<extension>` compiled from
 /// `fmu_base.c` and the model's `model.c`. `platform` is the importer's
 /// `(folder, extension)`, e.g. `fmi_import::PLATFORM`. Returns the library path.
-#[allow(clippy::panic)]
 pub fn reference_fmu(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf {
+    build_reference_fmu(model, dir, platform, "modelDescription.xml", "fmu_base.c")
+}
+
+/// [`reference_fmu`] for the model's FMI 3.0 face (one of [`REFERENCE_MODELS3`]): its
+/// `modelDescription3.xml` as the archive's `modelDescription.xml`, the library compiled from
+/// `fmu_base3.c`; `platform` is an FMI 3.0 tuple, e.g. `(fmi_import::PLATFORM3, fmi_import::PLATFORM.1)`.
+pub fn reference_fmu3(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf {
+    build_reference_fmu(model, dir, platform, "modelDescription3.xml", "fmu_base3.c")
+}
+
+/// Packs the unpacked FMU `unpacked` (its `modelDescription.xml` and `library`, a path
+/// inside it) as the archive `archive`. Panics (it is for tests) when a file cannot be read or
+/// written.
+#[allow(clippy::panic)]
+pub fn pack_fmu(unpacked: &Path, library: &Path, archive: &Path) {
+    use std::io::Write;
+    let fail =
+        |what: &dyn std::fmt::Display| -> ! { panic!("packing {}: {what}", archive.display()) };
+    let file = std::fs::File::create(archive).unwrap_or_else(|e| fail(&e));
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default();
+    let entry = library
+        .strip_prefix(unpacked)
+        .unwrap_or_else(|e| fail(&e))
+        .to_string_lossy()
+        .replace('\\', "/");
+    for (name, path) in [
+        (
+            "modelDescription.xml".to_owned(),
+            unpacked.join("modelDescription.xml"),
+        ),
+        (entry, library.to_path_buf()),
+    ] {
+        let data = std::fs::read(&path).unwrap_or_else(|e| fail(&e));
+        zip.start_file(name, options).unwrap_or_else(|e| fail(&e));
+        zip.write_all(&data).unwrap_or_else(|e| fail(&e));
+    }
+    zip.finish().unwrap_or_else(|e| fail(&e));
+}
+
+#[allow(clippy::panic)]
+fn build_reference_fmu(
+    model: &str,
+    dir: &Path,
+    platform: (&str, &str),
+    description: &str,
+    base: &str,
+) -> PathBuf {
     let sources = reference_sources();
     let (folder, extension) = platform;
     let bin = dir.join("binaries").join(folder);
     if let Err(e) = std::fs::create_dir_all(&bin) {
         panic!("cannot create {}: {e}", bin.display());
     }
-    let xml = sources.join(model).join("modelDescription.xml");
+    let xml = sources.join(model).join(description);
     if let Err(e) = std::fs::copy(&xml, dir.join("modelDescription.xml")) {
         panic!("cannot copy {}: {e}", xml.display());
     }
@@ -135,10 +186,7 @@ pub fn reference_fmu(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf
     let exchange = std::fs::read_to_string(&xml).is_ok_and(|x| x.contains("<ModelExchange"));
     let defines: &[&str] = if exchange { &["MODEL_EXCHANGE"] } else { &[] };
     compile_c_library(
-        &[
-            sources.join("fmu_base.c"),
-            sources.join(model).join("model.c"),
-        ],
+        &[sources.join(base), sources.join(model).join("model.c")],
         std::slice::from_ref(&sources),
         defines,
         &library,

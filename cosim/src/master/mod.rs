@@ -648,7 +648,7 @@ impl CoSimulation {
                 return Err(Error::Variable {
                     fmu: slaves[si].label().to_owned(),
                     variable: v.name,
-                    message: "String variables cannot be recorded".into(),
+                    message: format!("{} variables cannot be recorded", v.ty.describe()),
                 });
             }
             match probes

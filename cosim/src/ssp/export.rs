@@ -51,6 +51,7 @@ fn type_element(kind: &VariableKind) -> String {
         VariableKind::Real { .. } => "<ssc:Real/>".into(),
         VariableKind::Integer { .. } => "<ssc:Integer/>".into(),
         VariableKind::Boolean { .. } => "<ssc:Boolean/>".into(),
+        _ if fmi_import::fmi3::is_binary(kind) => "<ssc:Binary/>".into(),
         VariableKind::String { .. } => "<ssc:String/>".into(),
         VariableKind::Enumeration { declared_type, .. } => {
             format!("<ssc:Enumeration name=\"{}\"/>", xml::escape(declared_type))
@@ -308,6 +309,9 @@ fn parameter_value(
         }
         (VariableKind::Boolean { .. }, Value::Boolean(b)) => {
             (value("Boolean", b.to_string()), None)
+        }
+        (VariableKind::String { .. }, Value::Enum(t)) if fmi_import::fmi3::is_binary(kind) => {
+            (value("Binary", t.clone()), None)
         }
         (VariableKind::String { .. }, Value::Enum(t)) => (value("String", t.clone()), None),
         (VariableKind::Enumeration { declared_type, .. }, Value::Enum(item)) => {

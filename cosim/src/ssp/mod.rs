@@ -33,7 +33,7 @@
 //! causality, a connector the FMU does not have). And what cosim does not implement:
 //! nested systems, signal dictionaries, connectors and parameter bindings of the system
 //! itself, connection transformations, parameter mappings, `prefix`,
-//! `sourceBase="component"`, `ssv:Binary` and `ssc:Binary`, `inout` connectors, components
+//! `sourceBase="component"`, `inout` connectors, components
 //! of another `type`, sources outside the archive.
 //! Geometry, notes, units and enumeration definitions are read past.
 //!
@@ -219,6 +219,7 @@ fn type_name(ty: &VarType) -> String {
         VarType::Integer => "ssc:Integer".into(),
         VarType::Boolean => "ssc:Boolean".into(),
         VarType::String => "ssc:String".into(),
+        VarType::Binary => "ssc:Binary".into(),
         VarType::Enumeration(name) => format!("ssc:Enumeration ({name})"),
     }
 }
@@ -436,11 +437,7 @@ impl Reader<'_> {
                 "Enumeration" => Some(VarType::Enumeration(
                     c.attr("name").unwrap_or("").to_owned(),
                 )),
-                "Binary" => {
-                    return Err(
-                        self.unsupported(c, "Binary connectors (FMI 2.0 has no Binary type)")
-                    )
-                }
+                "Binary" => Some(VarType::Binary),
                 _ => continue,
             };
         }
@@ -566,7 +563,15 @@ impl Reader<'_> {
                     Value::Boolean(xs_boolean(raw).ok_or_else(|| invalid("an xs:boolean"))?)
                 }
                 "String" | "Enumeration" => Value::Enum(raw.to_owned()),
-                _ => return Err(self.unsupported(v, "Binary parameters")),
+                // xs:hexBinary, passed on as the hexadecimal text a Binary variable takes.
+                "Binary" => {
+                    let hex = raw.trim();
+                    if !hex.len().is_multiple_of(2) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+                        return Err(invalid("an xs:hexBinary"));
+                    }
+                    Value::Enum(hex.to_owned())
+                }
+                _ => return Err(self.unsupported(v, "this parameter type")),
             };
             if let Some(Connector { ty: Some(ty), .. }) = connectors.iter().find(|c| c.name == name)
             {
@@ -576,6 +581,7 @@ impl Reader<'_> {
                         | (VarType::Integer, "Integer")
                         | (VarType::Boolean, "Boolean")
                         | (VarType::String, "String")
+                        | (VarType::Binary, "Binary")
                         | (VarType::Enumeration(_), "Enumeration" | "Integer")
                 );
                 if !fits {

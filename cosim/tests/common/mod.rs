@@ -64,27 +64,25 @@ pub use test_support::TempDir as Scratch;
 /// The reference-shaped C test FMU `model` of fmi-import's test suite (`BouncingBall`,
 /// `Feedthrough`: `fmi-import/tests/c/reference/`), compiled and packed as `<dir>/<model>.fmu`.
 pub fn reference_fmu_archive(dir: &Path, model: &str) -> PathBuf {
-    use std::io::Write;
     let unpacked = dir.join(format!("{model}-unpacked"));
     let library = test_support::reference_fmu(model, &unpacked, fmi_import::PLATFORM);
-    let archive = dir.join(format!("{model}.fmu"));
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&archive).unwrap());
-    let options = zip::write::SimpleFileOptions::default();
-    let entry = library
-        .strip_prefix(&unpacked)
-        .unwrap()
-        .to_string_lossy()
-        .replace('\\', "/");
-    for (name, path) in [
-        (
-            "modelDescription.xml".to_owned(),
-            unpacked.join("modelDescription.xml"),
-        ),
-        (entry, library),
-    ] {
-        zip.start_file(name, options).unwrap();
-        zip.write_all(&std::fs::read(path).unwrap()).unwrap();
-    }
-    zip.finish().unwrap();
-    archive
+    pack(&unpacked, &library, &dir.join(format!("{model}.fmu")))
+}
+
+/// The FMI 3.0 face of the reference-shaped C test FMU `model`
+/// (`test_support::REFERENCE_MODELS3`), packed as `<dir>/<model>3.fmu`.
+pub fn reference_fmu3_archive(dir: &Path, model: &str) -> PathBuf {
+    let unpacked = dir.join(format!("{model}3-unpacked"));
+    let library = test_support::reference_fmu3(
+        model,
+        &unpacked,
+        (fmi_import::PLATFORM3, fmi_import::PLATFORM.1),
+    );
+    pack(&unpacked, &library, &dir.join(format!("{model}3.fmu")))
+}
+
+/// Zips the description and the library of an unpacked FMU into `archive`.
+fn pack(unpacked: &Path, library: &Path, archive: &Path) -> PathBuf {
+    test_support::pack_fmu(unpacked, library, archive);
+    archive.to_path_buf()
 }

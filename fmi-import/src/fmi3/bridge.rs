@@ -35,6 +35,8 @@ pub(crate) struct Bridge {
     terminated: Cell<bool>,
     /// The last values set of every Float64 array (an element set sends the whole array).
     arrays: RefCell<HashMap<u32, Vec<f64>>>,
+    /// The hexadecimal text of the Binary values fmi2GetString returned last.
+    texts: RefCell<Vec<CString>>,
 }
 
 impl Bridge {
@@ -216,6 +218,7 @@ pub(crate) unsafe fn instantiate(
         last_successful_time: Cell::new(0.0),
         terminated: Cell::new(false),
         arrays: RefCell::new(HashMap::new()),
+        texts: RefCell::new(Vec::new()),
     });
     let env = &*bridge as *const Bridge as *mut c_void;
     let instance = match (kind, me) {
@@ -473,22 +476,30 @@ unsafe extern "C" fn set_real(
             }) else {
                 return fmi2Error;
             };
-            if elements.iter().any(|e| e.access == Access::Float32) {
-                for (e, v) in elements.iter().zip(values) {
-                    if e.size != 1 {
-                        return b.refuse(
-                            "fmi2SetReal",
-                            "elements of Float32 arrays cannot be set one by one",
-                        );
-                    }
-                    let x = *v as f32;
-                    let status = (b.f.fmi3SetFloat32)(b.instance, &e.vr3, 1, &x, 1).into();
-                    if status > fmi2Warning {
-                        return status;
-                    }
+            // Float32 scalars one by one (fmi3SetFloat32), the Float64 elements together.
+            let (mut doubles, mut double_values) = (Vec::new(), Vec::new());
+            for (e, v) in elements.iter().zip(values) {
+                if e.access == Access::Float64 {
+                    doubles.push(*e);
+                    double_values.push(*v);
+                    continue;
                 }
+                if e.size != 1 {
+                    return b.refuse(
+                        "fmi2SetReal",
+                        "elements of Float32 arrays cannot be set one by one",
+                    );
+                }
+                let x = *v as f32;
+                let status = (b.f.fmi3SetFloat32)(b.instance, &e.vr3, 1, &x, 1).into();
+                if status > fmi2Warning {
+                    return status;
+                }
+            }
+            if doubles.is_empty() {
                 return OK;
             }
+            let (elements, values) = (doubles, double_values.as_slice());
             let (status, whole) = {
                 let arrays = b.arrays.borrow();
                 write(
@@ -707,6 +718,8 @@ unsafe extern "C" fn set_boolean(
     }
 }
 
+/// String and Binary elements (FMI 3.0 §2.2.6.1: fmi3GetString, fmi3GetBinary); a Binary
+/// value is returned as hexadecimal text the bridge keeps until the next call.
 unsafe extern "C" fn get_string(
     c: fmi2Component,
     vr: *const u32,
@@ -715,12 +728,36 @@ unsafe extern "C" fn get_string(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            let Ok(elements) = b.elements("fmi2GetString", slice(vr, n), |a| a == Access::String)
-            else {
+            let Ok(elements) = b.elements("fmi2GetString", slice(vr, n), |a| {
+                matches!(a, Access::String | Access::Binary)
+            }) else {
                 return fmi2Error;
             };
+            let mut texts = b.texts.borrow_mut();
+            texts.clear();
             let out = slice_mut(value, n);
             for (e, o) in elements.iter().zip(out.iter_mut()) {
+                if e.access == Access::Binary {
+                    let mut sizes = vec![0usize; e.size];
+                    let mut values = vec![std::ptr::null::<u8>(); e.size];
+                    let status: fmi2Status = (b.f.fmi3GetBinary)(
+                        b.instance,
+                        &e.vr3,
+                        1,
+                        sizes.as_mut_ptr(),
+                        values.as_mut_ptr(),
+                        e.size,
+                    )
+                    .into();
+                    if status > fmi2Warning {
+                        return status;
+                    }
+                    let bytes = slice(values[e.index], sizes[e.index]);
+                    let text = CString::new(super::flat::to_hex(bytes)).unwrap_or_default();
+                    *o = text.as_ptr();
+                    texts.push(text);
+                    continue;
+                }
                 let mut v = vec![std::ptr::null::<c_char>(); e.size];
                 let status =
                     (b.f.fmi3GetString)(b.instance, &e.vr3, 1, v.as_mut_ptr(), e.size).into();
@@ -734,6 +771,8 @@ unsafe extern "C" fn get_string(
     }
 }
 
+/// String and Binary scalars (fmi3SetString, fmi3SetBinary); a Binary value is given as
+/// hexadecimal text.
 unsafe extern "C" fn set_string(
     c: fmi2Component,
     vr: *const u32,
@@ -742,18 +781,67 @@ unsafe extern "C" fn set_string(
 ) -> fmi2Status {
     unsafe {
         with(c, |b| {
-            let Ok(elements) = b.elements("fmi2SetString", slice(vr, n), |a| a == Access::String)
-            else {
+            let Ok(elements) = b.elements("fmi2SetString", slice(vr, n), |a| {
+                matches!(a, Access::String | Access::Binary)
+            }) else {
                 return fmi2Error;
             };
             if elements.iter().any(|e| e.size != 1) {
                 return b.refuse(
                     "fmi2SetString",
-                    "elements of String arrays cannot be set one by one",
+                    "elements of String and Binary arrays cannot be set one by one",
                 );
             }
-            let vrs: Vec<u32> = elements.iter().map(|e| e.vr3).collect();
-            (b.f.fmi3SetString)(b.instance, vrs.as_ptr(), vrs.len(), value, n).into()
+            let values = slice(value, n);
+            let (mut strings, mut string_vrs) = (Vec::new(), Vec::new());
+            let (mut bytes, mut binary_vrs) = (Vec::new(), Vec::new());
+            for ((e, v), flat_vr) in elements.iter().zip(values).zip(slice(vr, n)) {
+                if e.access == Access::String {
+                    strings.push(*v);
+                    string_vrs.push(e.vr3);
+                    continue;
+                }
+                let text = if v.is_null() {
+                    None
+                } else {
+                    CStr::from_ptr(*v).to_str().ok()
+                };
+                let Some(b2) = text.and_then(super::flat::from_hex) else {
+                    return b.refuse(
+                        "fmi2SetString",
+                        &format!(
+                            "value reference {flat_vr} is a Binary variable: its value must be \
+                             hexadecimal digits, two per byte"
+                        ),
+                    );
+                };
+                bytes.push(b2);
+                binary_vrs.push(e.vr3);
+            }
+            if !strings.is_empty() {
+                let status: fmi2Status = (b.f.fmi3SetString)(
+                    b.instance,
+                    string_vrs.as_ptr(),
+                    string_vrs.len(),
+                    strings.as_ptr(),
+                    strings.len(),
+                )
+                .into();
+                if status > fmi2Warning || bytes.is_empty() {
+                    return status;
+                }
+            }
+            let sizes: Vec<usize> = bytes.iter().map(Vec::len).collect();
+            let pointers: Vec<*const u8> = bytes.iter().map(|v| v.as_ptr()).collect();
+            (b.f.fmi3SetBinary)(
+                b.instance,
+                binary_vrs.as_ptr(),
+                binary_vrs.len(),
+                sizes.as_ptr(),
+                pointers.as_ptr(),
+                pointers.len(),
+            )
+            .into()
         })
     }
 }

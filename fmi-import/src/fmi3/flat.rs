@@ -17,6 +17,38 @@ pub(crate) enum Access {
     Enumeration,
     Boolean,
     String,
+    /// A Binary variable, seen as a String of hexadecimal digits ([`BINARY_TYPE`]).
+    Binary,
+}
+
+/// The declared type of the String variables that stand for FMI 3.0 Binary variables in the
+/// flattened view: their values are the bytes in hexadecimal (two lowercase digits each), and
+/// the flattened description defines the type (a `<String>` SimpleType) so that FMI 2.0's rules
+/// hold.
+pub const BINARY_TYPE: &str = "fmi3Binary";
+
+/// Whether a variable of a (flattened) description stands for an FMI 3.0 Binary variable.
+pub fn is_binary(kind: &md::VariableKind) -> bool {
+    matches!(kind, md::VariableKind::String { declared_type: Some(t), .. } if t == BINARY_TYPE)
+}
+
+/// Two lowercase hexadecimal digits per byte.
+pub(crate) fn to_hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The bytes of hexadecimal text (digits of either case, an even number of them).
+pub(crate) fn from_hex(text: &str) -> Option<Vec<u8>> {
+    let text = text.as_bytes();
+    if !text.len().is_multiple_of(2) || !text.iter().all(u8::is_ascii_hexdigit) {
+        return None;
+    }
+    text.chunks(2)
+        .map(|pair| {
+            let digits = std::str::from_utf8(pair).ok()?;
+            u8::from_str_radix(digits, 16).ok()
+        })
+        .collect()
 }
 
 /// One element of an FMI 3.0 variable.
@@ -35,7 +67,7 @@ pub(crate) struct Element {
 pub(crate) struct Flat {
     pub(crate) description: md::ModelDescription,
     pub(crate) elements: Vec<Element>,
-    /// Variables left out (Binary, Clock), by name.
+    /// Variables left out (Clock), by name.
     pub(crate) omitted: Vec<String>,
     /// The elements' start values of every Float64 array (for partial sets).
     pub(crate) starts: std::collections::HashMap<u32, Vec<f64>>,
@@ -50,7 +82,8 @@ fn access(kind: &md3::VariableKind) -> Option<Access> {
         md3::VariableKind::Enumeration { .. } => Access::Enumeration,
         md3::VariableKind::Boolean { .. } => Access::Boolean,
         md3::VariableKind::String { .. } => Access::String,
-        md3::VariableKind::Binary { .. } | md3::VariableKind::Clock => return None,
+        md3::VariableKind::Binary { .. } => Access::Binary,
+        md3::VariableKind::Clock => return None,
     })
 }
 
@@ -118,7 +151,11 @@ fn kind2(v: &md3::Variable, k: usize, derivative: Option<u32>) -> md::VariableKi
             declared_type: None,
             start: start.get(k).cloned(),
         },
-        md3::VariableKind::Binary { .. } | md3::VariableKind::Clock => md::VariableKind::String {
+        md3::VariableKind::Binary { start } => md::VariableKind::String {
+            declared_type: Some(BINARY_TYPE.into()),
+            start: start.get(k).map(|bytes| to_hex(bytes)),
+        },
+        md3::VariableKind::Clock => md::VariableKind::String {
             declared_type: None,
             start: None,
         },
@@ -210,7 +247,7 @@ pub(crate) fn flatten(d3: &md3::ModelDescription) -> Result<Flat, String> {
                 }
                 None => None,
             };
-            // An unknown of a type left out (Binary, Clock) is not listed.
+            // An unknown of a type left out (Clock) is not listed.
             let Ok(r) = range(u.value_reference) else {
                 continue;
             };
@@ -227,6 +264,7 @@ pub(crate) fn flatten(d3: &md3::ModelDescription) -> Result<Flat, String> {
         }
         Ok(out)
     };
+    let has_binary = elements.iter().any(|e| e.access == Access::Binary);
     let s3 = &d3.model_structure;
     let event_indicators: usize = s3
         .event_indicators
@@ -298,6 +336,11 @@ pub(crate) fn flatten(d3: &md3::ModelDescription) -> Result<Flat, String> {
                     items: t.items.clone(),
                 },
             })
+            .chain(has_binary.then(|| md::SimpleType {
+                name: BINARY_TYPE.into(),
+                description: Some("FMI 3.0 Binary: the bytes in hexadecimal".into()),
+                kind: md::SimpleTypeKind::String,
+            }))
             .collect(),
         log_categories: d3.log_categories.clone(),
         default_experiment: d3.default_experiment.clone(),
@@ -326,5 +369,17 @@ mod tests {
         assert_eq!(element_name("A", &[2, 3], 4), "A[2,2]");
         assert_eq!(element_name("x", &[3], 2), "x[3]");
         assert_eq!(element_name("der(x)", &[3], 1), "der(x[2])");
+    }
+
+    #[test]
+    fn binary_values_are_hexadecimal_text_both_ways() {
+        assert_eq!(to_hex(&[0xff, 0x00, 0xa5]), "ff00a5");
+        assert_eq!(to_hex(&[]), "");
+        assert_eq!(from_hex("FF00a5"), Some(vec![0xff, 0x00, 0xa5]));
+        assert_eq!(from_hex(""), Some(vec![]));
+        assert_eq!(from_hex("abc"), None, "an odd number of digits");
+        assert_eq!(from_hex("0g"), None, "not a hexadecimal digit");
+        assert_eq!(from_hex("+1"), None, "a sign is not a digit");
+        assert_eq!(from_hex("é0"), None, "not ASCII");
     }
 }

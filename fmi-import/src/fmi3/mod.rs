@@ -6,14 +6,17 @@
 //! FMUs alike.
 //!
 //! Supported: Co-Simulation (without event mode) and Model Exchange; Float64, Float32, every
-//! integer type, Boolean, String and Enumeration variables, scalars and arrays of fixed size
-//! (or sized by a structural parameter's start); FMU states; directional derivatives.
-//! Binary and Clock variables are left out of the flattened view (listed in
+//! integer type, Boolean, String, Binary and Enumeration variables, scalars and arrays of
+//! fixed size (or sized by a structural parameter's start); FMU states; directional
+//! derivatives. A Binary variable is a String of hexadecimal digits in the flattened view
+//! (declared type [`BINARY_TYPE`]). Clock variables are left out of it (listed in
 //! [`flat::Flat::omitted`]); Scheduled Execution and clocks are not supported.
 #![allow(non_camel_case_types, non_snake_case)]
 
 pub(crate) mod bridge;
 pub(crate) mod flat;
+
+pub use flat::{is_binary, BINARY_TYPE};
 
 pub use fmi_sys::fmi3::*;
 
@@ -52,6 +55,8 @@ functions! {
     fmi3SetBoolean: SetU8,
     fmi3GetString: GetString,
     fmi3SetString: SetString,
+    fmi3GetBinary: GetBinary,
+    fmi3SetBinary: SetBinary,
     fmi3GetFMUState: StatePtr,
     fmi3SetFMUState: StateSet,
     fmi3FreeFMUState: StatePtr,

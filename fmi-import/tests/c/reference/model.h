@@ -8,6 +8,8 @@
  * supplies its GUID, the size of its data, its start values, get/set by value reference and
  * its step. Get/set return a ModelStatus; the base turns anything but MODEL_OK into a logged
  * fmi2Error naming the function and the value reference.
+ *
+ * fmu_base3.c implements the FMI 3.0 entry points over the same hooks (see "FMI 3.0" below).
  */
 #ifndef REFERENCE_MODEL_H
 #define REFERENCE_MODEL_H
@@ -59,5 +61,28 @@ void model_indicators(const void *m, double t, double z[]);
  * next time event (INFINITY: none); *terminate = 1 to end the simulation. */
 void model_event(void *m, double t, int *changed, double *next, int *terminate);
 #endif
+
+/*
+ * FMI 3.0 (fmu_base3.c). FMI 3.0 value references are unique across types, so an FMI 3.0
+ * description writes each variable's as SPACE * 1000 + the model's value reference, where
+ * the space names the FMI 3.0 type: Float64 and Float32 variables reach model_get/set_real,
+ * the integer types and Enumerations (Int64) model_get/set_integer (values outside int are
+ * refused), Boolean, String and Binary their own hooks. A Float64/Float32 array of n elements
+ * with model value reference v occupies v … v + n - 1 (model_real_elements(v) = n).
+ */
+enum {
+    SPACE_FLOAT64, SPACE_FLOAT32, SPACE_INT8, SPACE_UINT8, SPACE_INT16, SPACE_UINT16,
+    SPACE_INT32, SPACE_UINT32, SPACE_INT64, SPACE_UINT64, SPACE_BOOLEAN, SPACE_STRING,
+    SPACE_BINARY
+};
+#define SPACE_SIZE 1000u
+
+/* Elements of the Real variable at vr (1 for a scalar; the default). */
+size_t model_real_elements(unsigned vr);
+/* The bytes stay valid until the next call into the FMU. */
+ModelStatus model_get_binary(const void *m, unsigned vr, const unsigned char **value,
+                             size_t *size);
+ModelStatus model_set_binary(void *m, ModelPhase phase, unsigned vr, const unsigned char *value,
+                             size_t size);
 
 #endif

@@ -7,7 +7,8 @@
  * In Model Exchange the states are h and v, the indicator is h (1 while resting), and the
  * bounce is the discrete update at its zero.
  *
- * Real value references: 0 time, 1 h, 2 der(h), 3 v, 4 der(v), 5 g, 6 e, 7 v_min.
+ * Real value references: 0 time, 1 h, 2 der(h), 3 v, 4 der(v), 5 g, 6 e, 7 v_min, and for
+ * the FMI 3.0 description (whose event indicators are variables) 8 the indicator.
  * As in the Reference FMU, the model description lists the parameter g as a dependency of
  * der(v), which FMI 2.0 §2.2.8 does not allow (only inputs, states and time are Knowns).
  */
@@ -47,6 +48,7 @@ ModelStatus model_get_real(const void *m, double t, unsigned vr, double *value) 
     case 5: *value = d->g; return MODEL_OK;
     case 6: *value = d->e; return MODEL_OK;
     case 7: *value = d->v_min; return MODEL_OK;
+    case 8: *value = d->resting ? 1.0 : d->h; return MODEL_OK;
     default: return MODEL_UNKNOWN_VR;
     }
 }
@@ -74,7 +76,7 @@ ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value)
         if (!(value >= 0.0 && value <= 1.0)) return MODEL_BAD_VALUE;
         d->e = value;
         return MODEL_OK;
-    case 0: case 2: case 4: case 7: return MODEL_NOT_SETTABLE;
+    case 0: case 2: case 4: case 7: case 8: return MODEL_NOT_SETTABLE;
     default: return MODEL_UNKNOWN_VR;
     }
 }

@@ -14,6 +14,14 @@
  *   Boolean: 0 Boolean_parameter, 1 Boolean_input, 2 Boolean_output
  *   String:  0 String_parameter, 1 String_input, 2 String_output
  * Enumeration values are the items of the type Option: 1, 2, 3.
+ *
+ * For the FMI 3.0 description (modelDescription3.xml) also the types FMI 2.0 lacks, each an
+ * input passed through to its output:
+ *   Real:    7 Float32_continuous_input, 8 Float32_continuous_output
+ *   Integer: 7/8 Int8, 9/10 UInt8, 11/12 Int16, 13/14 UInt16, 15/16 UInt32, 17/18 Int64,
+ *            19/20 UInt64 (input/output)
+ *   Binary:  0 Binary_input, 1 Binary_output
+ *   Integer: 21 Binary_input_size, the bytes of Binary_input (output)
  */
 #include <math.h>
 #include <stdio.h>
@@ -24,12 +32,18 @@
 const char MODEL_GUID[] = "{37B954F1-CC86-4D8F-B97F-C7C36F6670D2}";
 
 #define TEXT 256
+/* The integer inputs of the FMI 3.0 types (Int8 … UInt64 but Int32). */
+#define WIDE 7
 
 typedef struct {
     double real_fixed, real_tunable, real_continuous, real_discrete;
     int int_parameter, int_input, counter, enum_parameter, enum_input;
     int bool_parameter, bool_input;
     char string_parameter[TEXT], string_input[TEXT];
+    double float32_input;
+    int wide_input[WIDE];
+    unsigned char binary_input[TEXT];
+    size_t binary_size;
 } Data;
 
 const size_t MODEL_DATA_SIZE = sizeof(Data);
@@ -42,6 +56,9 @@ void model_reset(void *m) {
     d->enum_parameter = 1;
     d->enum_input = 1;
     snprintf(d->string_parameter, TEXT, "%s", "Set me!");
+    static const unsigned char binary_start[] = {0xFF, 0x00, 0xA5};
+    memcpy(d->binary_input, binary_start, sizeof binary_start);
+    d->binary_size = sizeof binary_start;
 }
 
 ModelStatus model_get_real(const void *m, double t, unsigned vr, double *value) {
@@ -52,6 +69,7 @@ ModelStatus model_get_real(const void *m, double t, unsigned vr, double *value) 
     case 2: *value = d->real_tunable; return MODEL_OK;
     case 3: case 4: *value = d->real_continuous; return MODEL_OK;
     case 5: case 6: *value = d->real_discrete; return MODEL_OK;
+    case 7: case 8: *value = d->float32_input; return MODEL_OK;
     default: return MODEL_UNKNOWN_VR;
     }
 }
@@ -66,7 +84,8 @@ ModelStatus model_set_real(void *m, ModelPhase phase, unsigned vr, double value)
     case 2: d->real_tunable = value; return MODEL_OK;
     case 3: d->real_continuous = value; return MODEL_OK;
     case 5: d->real_discrete = value; return MODEL_OK;
-    case 0: case 4: case 6: return MODEL_NOT_SETTABLE;
+    case 7: d->float32_input = value; return MODEL_OK;
+    case 0: case 4: case 6: case 8: return MODEL_NOT_SETTABLE;
     default: return MODEL_UNKNOWN_VR;
     }
 }
@@ -79,7 +98,13 @@ ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
     case 3: *value = d->counter; return MODEL_OK;
     case 4: *value = d->enum_parameter; return MODEL_OK;
     case 5: case 6: *value = d->enum_input; return MODEL_OK;
-    default: return MODEL_UNKNOWN_VR;
+    case 21: *value = (int)d->binary_size; return MODEL_OK;
+    default:
+        if (vr >= 7 && vr < 7 + 2 * WIDE) {
+            *value = d->wide_input[(vr - 7) / 2];
+            return MODEL_OK;
+        }
+        return MODEL_UNKNOWN_VR;
     }
 }
 
@@ -102,8 +127,14 @@ ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value)
         if (!is_option(value)) return MODEL_BAD_VALUE;
         d->enum_input = value;
         return MODEL_OK;
-    case 2: case 3: case 6: return MODEL_NOT_SETTABLE;
-    default: return MODEL_UNKNOWN_VR;
+    case 2: case 3: case 6: case 21: return MODEL_NOT_SETTABLE;
+    default:
+        if (vr >= 7 && vr < 7 + 2 * WIDE) {
+            if ((vr - 7) % 2 == 1) return MODEL_NOT_SETTABLE;
+            d->wide_input[(vr - 7) / 2] = value;
+            return MODEL_OK;
+        }
+        return MODEL_UNKNOWN_VR;
     }
 }
 
@@ -155,6 +186,27 @@ ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char 
     case 2: return MODEL_NOT_SETTABLE;
     default: return MODEL_UNKNOWN_VR;
     }
+}
+
+ModelStatus model_get_binary(const void *m, unsigned vr, const unsigned char **value,
+                             size_t *size) {
+    const Data *d = m;
+    if (vr > 1) return MODEL_UNKNOWN_VR;
+    *value = d->binary_input;
+    *size = d->binary_size;
+    return MODEL_OK;
+}
+
+ModelStatus model_set_binary(void *m, ModelPhase phase, unsigned vr, const unsigned char *value,
+                             size_t size) {
+    Data *d = m;
+    (void)phase;
+    if (vr == 1) return MODEL_NOT_SETTABLE;
+    if (vr != 0) return MODEL_UNKNOWN_VR;
+    if (size > TEXT) return MODEL_BAD_VALUE;
+    if (size > 0) memcpy(d->binary_input, value, size);
+    d->binary_size = size;
+    return MODEL_OK;
 }
 
 /* Stair: counter steps by one at every full second crossed in (t, t + h]. */
