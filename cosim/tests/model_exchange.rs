@@ -11,15 +11,7 @@ use common::{reference_fmu_archive, require_fmus, scenario_path, Scratch};
 use cosim::{Progress, RunOptions, RunResult, Scenario};
 
 fn run(text: &str, dir: &Path, tolerance: Option<f64>) -> RunResult {
-    let path = dir.join("scenario.toml");
-    std::fs::write(&path, text).unwrap();
-    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let options = RunOptions {
-        progress: Progress::Never,
-        tolerance,
-        ..RunOptions::default()
-    };
-    scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
+    common::run_text(text, dir, tolerance)
 }
 
 /// One reference FMU as the only instance `m`, recording `record`.

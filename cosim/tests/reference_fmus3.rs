@@ -14,15 +14,7 @@ use common::{cosim_in, reference_fmu3_archive, reference_fmu_archive, text, Scra
 use cosim::{Progress, RunOptions, RunResult, Scenario};
 
 fn run(text: &str, dir: &Path, tolerance: Option<f64>) -> RunResult {
-    let path = dir.join("scenario.toml");
-    std::fs::write(&path, text).unwrap();
-    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let options = RunOptions {
-        progress: Progress::Never,
-        tolerance,
-        ..RunOptions::default()
-    };
-    scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
+    common::run_text(text, dir, tolerance)
 }
 
 /// The error of a scenario that fails to load or run.

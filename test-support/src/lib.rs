@@ -109,7 +109,8 @@ pub const REFERENCE_MODELS: [&str; 2] = ["BouncingBall", "Feedthrough"];
 /// (`modelDescription3.xml`, compiled with `fmu_base3.c`).
 pub const REFERENCE_MODELS3: [&str; 4] = ["BouncingBall", "Dahlquist", "Feedthrough", "StateSpace"];
 
-/// `fmi-import/tests/c/reference`: the shared `fmu_base.c` and one folder per model.
+/// `fmi-import/tests/c/reference`: the entry points of each version (`fmu_base.c`,
+/// `fmu_base3.c`), the hooks a model may leave out (`model_defaults.c`), one folder per model.
 pub fn reference_sources() -> PathBuf {
     repo()
         .join("fmi-import")
@@ -186,7 +187,11 @@ fn build_reference_fmu(
     let exchange = std::fs::read_to_string(&xml).is_ok_and(|x| x.contains("<ModelExchange"));
     let defines: &[&str] = if exchange { &["MODEL_EXCHANGE"] } else { &[] };
     compile_c_library(
-        &[sources.join(base), sources.join(model).join("model.c")],
+        &[
+            sources.join(base),
+            sources.join("model_defaults.c"),
+            sources.join(model).join("model.c"),
+        ],
         std::slice::from_ref(&sources),
         defines,
         &library,

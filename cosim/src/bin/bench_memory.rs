@@ -3,7 +3,9 @@
 //! continuous-time mode), as glibc's allocator counts them (`mallinfo2`: the FMU's library and
 //! the host share it), the mean over `-n` live instances; what `fmi2FreeInstance` gives back;
 //! and whether the heap stays flat over many instantiate–step–free cycles (the life of a study
-//! worker that makes a fresh instance per case).
+//! worker that makes a fresh instance per case). It runs itself again with glibc's per-thread
+//! cache off (`GLIBC_TUNABLES=glibc.malloc.tcache_count=0`), whose freed-but-cached blocks
+//! count as in use.
 //!
 //! `cargo run --release -p cosim --bin bench_memory -- [-n INSTANCES] [--cycles N]`
 
@@ -13,7 +15,26 @@ use std::path::Path;
 use fmi_import::ffi::{fmi2Component, fmi2OK, Functions};
 use fmi_import::{Callbacks, Fmu};
 
+/// The environment setting that turns glibc's per-thread cache off.
+const NO_TCACHE: &str = "glibc.malloc.tcache_count=0";
+
 fn main() -> std::process::ExitCode {
+    if std::env::var("GLIBC_TUNABLES").map_or(true, |v| !v.contains(NO_TCACHE)) {
+        let status = std::env::current_exe().and_then(|exe| {
+            std::process::Command::new(exe)
+                .args(std::env::args_os().skip(1))
+                .env("GLIBC_TUNABLES", NO_TCACHE)
+                .status()
+        });
+        return match status {
+            Ok(s) if s.success() => std::process::ExitCode::SUCCESS,
+            Ok(_) => std::process::ExitCode::from(1),
+            Err(e) => {
+                eprintln!("bench_memory: cannot run itself again: {e}");
+                std::process::ExitCode::from(1)
+            }
+        };
+    }
     match bench() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(message) => {

@@ -86,3 +86,17 @@ fn pack(unpacked: &Path, library: &Path, archive: &Path) -> PathBuf {
     test_support::pack_fmu(unpacked, library, archive);
     archive.to_path_buf()
 }
+
+/// Runs the scenario `text` (written as `<dir>/scenario.toml`) without progress, at the
+/// integrator `tolerance` of its Model Exchange FMUs; panics with the error.
+pub fn run_text(text: &str, dir: &Path, tolerance: Option<f64>) -> cosim::RunResult {
+    let path = dir.join("scenario.toml");
+    std::fs::write(&path, text).unwrap();
+    let scenario = cosim::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let options = cosim::RunOptions {
+        progress: cosim::Progress::Never,
+        tolerance,
+        ..cosim::RunOptions::default()
+    };
+    scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
+}

@@ -2,7 +2,7 @@
  * The FMI 2.0 co-simulation entry points of the reference-shaped test FMUs, written once;
  * each model folder supplies model.c (see model.h). Compiled at test time with one model:
  *
- *     cc -shared -fPIC -I ../../../test-support/c -I tests/c/reference tests/c/reference/fmu_base.c <Model>/model.c
+ *     cc -shared -fPIC -I ../../../test-support/c -I tests/c/reference tests/c/reference/fmu_base.c tests/c/reference/model_defaults.c <Model>/model.c
  *
  * Every entry point first checks that it may be called in the current state (one bit mask
  * per function, one guard), then its pointers; a refused call is a logged fmi2Error. An
@@ -120,43 +120,6 @@ static ModelPhase phase(const Inst *inst) {
     return inst->state & (STEP_COMPLETE | EVENT_MODE | CONTINUOUS_TIME) ? MODEL_STEPPING
                                                                          : MODEL_SETUP;
 }
-
-/* Defaults for what a model does not have (a model's own definition replaces them): no
- * variables of a type, and for Model Exchange no states, indicators or discrete update. */
-#define WEAK __attribute__((weak))
-WEAK ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-#ifdef MODEL_EXCHANGE
-WEAK void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
-WEAK void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
-WEAK void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
-WEAK void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-WEAK void model_event(void *m, double t, int *changed, double *next, int *terminate) {
-    (void)m, (void)t, (void)changed, (void)next, (void)terminate;
-}
-#endif
 
 const char *fmi2GetTypesPlatform(void) { return "default"; }
 const char *fmi2GetVersion(void) { return "2.0"; }

@@ -3,7 +3,7 @@
  * fmu_base.c (model.h; a model folder's modelDescription3.xml declares the FMI 3.0 face).
  * Compiled at test time with one model:
  *
- *     cc -shared -fPIC -DFMI3 -I ../../../test-support/c -I tests/c/reference tests/c/reference/fmu_base3.c <Model>/model.c
+ *     cc -shared -fPIC -I ../../../test-support/c -I tests/c/reference tests/c/reference/fmu_base3.c tests/c/reference/model_defaults.c <Model>/model.c
  *
  * Co-Simulation without event mode or early return, and (with -DMODEL_EXCHANGE) Model
  * Exchange, under the state machine of FMI 3.0 §3.2 and §4.2: every entry point first checks
@@ -128,56 +128,6 @@ static ModelPhase phase(const Inst *inst) {
     return inst->state & (EVENT_MODE | CONTINUOUS_TIME | STEP_MODE | TERMINATED) ? MODEL_STEPPING
                                                                                    : MODEL_SETUP;
 }
-
-/* Defaults for what a model does not have (a model's own definition replaces them). */
-#define WEAK __attribute__((weak))
-WEAK size_t model_real_elements(unsigned vr) {
-    (void)vr;
-    return 1;
-}
-WEAK ModelStatus model_get_integer(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_get_boolean(const void *m, unsigned vr, int *value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_get_string(const void *m, unsigned vr, const char **value) {
-    (void)m, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_get_binary(const void *m, unsigned vr, const unsigned char **value,
-                                  size_t *size) {
-    (void)m, (void)vr, (void)value, (void)size;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_integer(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_boolean(void *m, ModelPhase phase, unsigned vr, int value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_string(void *m, ModelPhase phase, unsigned vr, const char *value) {
-    (void)m, (void)phase, (void)vr, (void)value;
-    return MODEL_UNKNOWN_VR;
-}
-WEAK ModelStatus model_set_binary(void *m, ModelPhase phase, unsigned vr,
-                                  const unsigned char *value, size_t size) {
-    (void)m, (void)phase, (void)vr, (void)value, (void)size;
-    return MODEL_UNKNOWN_VR;
-}
-#ifdef MODEL_EXCHANGE
-WEAK void model_get_states(const void *m, double x[]) { (void)m, (void)x; }
-WEAK void model_set_states(void *m, const double x[]) { (void)m, (void)x; }
-WEAK void model_derivatives(const void *m, double t, double dx[]) { (void)m, (void)t, (void)dx; }
-WEAK void model_indicators(const void *m, double t, double z[]) { (void)m, (void)t, (void)z; }
-WEAK void model_event(void *m, double t, int *changed, double *next, int *terminate) {
-    (void)m, (void)t, (void)changed, (void)next, (void)terminate;
-}
-#endif
 
 /* ---- instances ------------------------------------------------------------------------ */
 
