@@ -16,25 +16,11 @@ fn run(text: &str, dir: &Path, tolerance: Option<f64>) -> RunResult {
 
 /// One reference FMU as the only instance `m`, recording `record`.
 fn single(model: &str, interface: &str, step: f64, stop: f64, record: &[&str]) -> String {
-    let outputs: Vec<String> = record.iter().map(|r| format!("\"m.{r}\"")).collect();
-    format!(
-        r#"format = 2
-[experiment]
-step = {step}
-stop = {stop}
-[[fmu]]
-name = "m"
-path = "{model}.fmu"
-interface = "{interface}"
-[record]
-outputs = [{}]
-"#,
-        outputs.join(", ")
-    )
+    common::single_fmu(&format!("{model}.fmu"), interface, step, stop, record)
 }
 
 fn column<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
-    r.recording.require(name).unwrap()
+    common::column(r, name)
 }
 
 #[test]

@@ -31,28 +31,7 @@ fn failure(text: &str, dir: &Path) -> String {
     }
 }
 
-/// One FMU `path` as the instance `m`, recording `record`.
-fn single(path: &str, interface: &str, step: f64, stop: f64, record: &[&str]) -> String {
-    let outputs: Vec<String> = record.iter().map(|r| format!("\"m.{r}\"")).collect();
-    format!(
-        r#"format = 2
-[experiment]
-step = {step}
-stop = {stop}
-[[fmu]]
-name = "m"
-path = "{path}"
-interface = "{interface}"
-[record]
-outputs = [{}]
-"#,
-        outputs.join(", ")
-    )
-}
-
-fn column<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
-    r.recording.require(name).unwrap()
-}
+use common::{column, single_fmu as single};
 
 /// The FMI 2.0 and FMI 3.0 faces of `model` give the same columns, to the bit, in both
 /// interfaces.

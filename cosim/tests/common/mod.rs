@@ -100,3 +100,28 @@ pub fn run_text(text: &str, dir: &Path, tolerance: Option<f64>) -> cosim::RunRes
     };
     scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// A scenario of the one FMU `path` as the instance `m` (`interface` "cs" or "me"), recording
+/// `record` (its variables' names).
+pub fn single_fmu(path: &str, interface: &str, step: f64, stop: f64, record: &[&str]) -> String {
+    let outputs: Vec<String> = record.iter().map(|r| format!("\"m.{r}\"")).collect();
+    format!(
+        r#"format = 2
+[experiment]
+step = {step}
+stop = {stop}
+[[fmu]]
+name = "m"
+path = "{path}"
+interface = "{interface}"
+[record]
+outputs = [{}]
+"#,
+        outputs.join(", ")
+    )
+}
+
+/// A recorded column by its name; panics when it is not recorded.
+pub fn column<'a>(r: &'a cosim::RunResult, name: &str) -> &'a [f64] {
+    r.recording.require(name).unwrap()
+}
