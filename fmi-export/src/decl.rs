@@ -190,6 +190,20 @@ impl Variable {
         self
     }
 
+    /// Bounds of an Integer; values outside them are refused by `fmi2SetInteger`.
+    pub const fn int_range(mut self, lo: i32, hi: i32) -> Self {
+        if let Kind::Integer {
+            ref mut min,
+            ref mut max,
+            ..
+        } = self.kind
+        {
+            *min = Some(lo);
+            *max = Some(hi);
+        }
+        self
+    }
+
     /// Start value of a Boolean.
     pub const fn start_bool(mut self, value: bool) -> Self {
         if let Kind::Boolean { ref mut start } = self.kind {
@@ -440,4 +454,41 @@ pub fn parameters(
             None => v,
         }
     })
+}
+
+/// The integrator parameters every FMU with its own integrator inside `fmi2DoStep` declares
+/// (the plants): one declaration of each, so both models describe them alike.
+pub mod integrator {
+    use super::{Causality::*, Variability::*, Variable};
+
+    /// `tolerance`: the relative tolerance of the error-controlled integrator.
+    pub const fn tolerance() -> Variable {
+        Variable::real("tolerance", Parameter, Fixed)
+            .start(1e-6)
+            .min(1e-12)
+            .max(1e-2)
+            .describe("Relative tolerance of the integrator inside fmi2DoStep")
+    }
+
+    /// `tolerance_in_use`: `tolerance`, or the master's when that is smaller.
+    pub const fn tolerance_in_use() -> Variable {
+        Variable::real("tolerance_in_use", CalculatedParameter, Fixed).describe(
+            "Relative tolerance of the integrator: tolerance, or fmi2SetupExperiment's tolerance when the master gives a smaller one",
+        )
+    }
+
+    /// `fixed_step_error`: how coarse the last `fmi2DoStep`'s fixed steps were.
+    pub const fn fixed_step_error() -> Variable {
+        Variable::real("fixed_step_error", Local, Discrete).describe(
+            "With fixed_steps > 0: the largest embedded error estimate of the last fmi2DoStep's steps in units of tolerance (the norm error control holds to 1; above 1 the steps are coarser than tolerance asks); 0 with error control",
+        )
+    }
+
+    /// `fixed_steps`: 0 for error control, else that many equal steps per `fmi2DoStep`.
+    pub const fn fixed_steps() -> Variable {
+        Variable::integer("fixed_steps", Parameter, Fixed)
+            .start_int(0)
+            .int_range(0, 10_000)
+            .describe("Bounded work for hardware-in-the-loop: 0 (default) integrates each fmi2DoStep with error control to tolerance; n > 0 takes exactly n equal linearly implicit steps per communication step, without error control")
+    }
 }

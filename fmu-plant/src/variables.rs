@@ -3,6 +3,7 @@
 //! explicit variables, declared from [`servo_physics::PlantParams`]'s table (the actuator's
 //! parameters, then the beam's).
 
+use fmi_export::decl::integrator;
 use fmi_export::{Causality::*, Variability::*, Variable};
 use servo_physics::{ParamSet, PlantParams};
 use std::sync::OnceLock;
@@ -113,12 +114,12 @@ fmi_export::variables! {
         I_HOLD = Variable::real("i_hold", CalculatedParameter, Fixed).unit("A").display_unit("mA")
             .describe("Current that holds the piston in static equilibrium at x_0"),
 
-        TOLERANCE_IN_USE = Variable::real("tolerance_in_use", CalculatedParameter, Fixed)
-            .describe("Relative tolerance of the integrator: tolerance, or fmi2SetupExperiment's tolerance when the master gives a smaller one"),
+        TOLERANCE_IN_USE = integrator::tolerance_in_use(),
+        FIXED_STEP_ERROR = integrator::fixed_step_error(),
 
         X_0 = length_param("x_0", 0.10, "Initial piston position (static equilibrium)"),
-        TOLERANCE = Variable::real("tolerance", Parameter, Fixed).start(1e-6).min(1e-12).max(1e-2)
-            .describe("Relative tolerance of the integrator inside fmi2DoStep"),
+        TOLERANCE = integrator::tolerance(),
+        FIXED_STEPS = integrator::fixed_steps(),
 
         // Model Exchange: the state derivatives, in the physics' state order (plant.md).
         DER_P_1 = derivative("der(p_1)", "p_1", "Pa/s", BAR_S, CHAMBER_KNOWNS),

@@ -343,7 +343,17 @@ impl Model for StewartPlatform {
             t_0: t,
         };
         let (mut time, mut x) = (t, self.x);
-        let result = self.solver.advance(&mut step, &mut time, &mut x, t + h);
+        // fixed_steps ≥ 0 by its declared range.
+        let fixed = u32::try_from(store.integer(V::FIXED_STEPS)).unwrap_or(0);
+        let result = self
+            .solver
+            .advance_or_fixed(&mut step, &mut time, &mut x, t + h, fixed);
+        let coarseness = if fixed > 0 {
+            self.solver.last_fixed_error()
+        } else {
+            0.0
+        };
+        store.set_real(V::FIXED_STEP_ERROR, coarseness);
         let ports = step.ports;
         if x.iter().all(|v| v.is_finite()) {
             PlatformPlant::normalise(&mut x);

@@ -3,6 +3,7 @@
 //! names `i_v[1]` … `i_v[6]`), then the physical parameters, declared from
 //! [`servo_physics::StewartParams`]'s table (the legs' actuator, then the platform).
 
+use fmi_export::decl::integrator;
 use fmi_export::{names6, Causality::*, Variability::*, Variable};
 use servo_physics::{ParamSet, StewartParams};
 use std::sync::OnceLock;
@@ -97,8 +98,8 @@ fmi_export::variables! {
             .describe("Height of the centre of mass above the base joint plane at home (every leg at mid-stroke)"),
         K_1 = Variable::real("K_1", CalculatedParameter, Fixed).unit("m3/(s.A.Pa0.5)")
             .describe("Valve gain Q_N/(i_N·sqrt(dp_N)) (eq. 5)"),
-        TOLERANCE_IN_USE = Variable::real("tolerance_in_use", CalculatedParameter, Fixed)
-            .describe("Relative tolerance of the integrator: tolerance, or fmi2SetupExperiment's tolerance when the master gives a smaller one"),
+        TOLERANCE_IN_USE = integrator::tolerance_in_use(),
+        FIXED_STEP_ERROR = integrator::fixed_step_error(),
 
         X_0 = pose_param("x_0", "m", "mm", "Initial surge (static equilibrium)"),
         Y_0 = pose_param("y_0", "m", "mm", "Initial sway"),
@@ -106,8 +107,8 @@ fmi_export::variables! {
         ROLL_0 = pose_param("roll_0", "rad", "deg", "Initial roll"),
         PITCH_0 = pose_param("pitch_0", "rad", "deg", "Initial pitch"),
         YAW_0 = pose_param("yaw_0", "rad", "deg", "Initial yaw"),
-        TOLERANCE = Variable::real("tolerance", Parameter, Fixed).start(1e-6).min(1e-12).max(1e-2)
-            .describe("Relative tolerance of the integrator inside fmi2DoStep"),
+        TOLERANCE = integrator::tolerance(),
+        FIXED_STEPS = integrator::fixed_steps(),
     }
 }
 

@@ -527,6 +527,8 @@ where
     settings: Settings,
     state: SolverState,
     stats: Stats,
+    /// The largest error estimate of the steps of the last [`RosenbrockOf::integrate_fixed`].
+    fixed_error: f64,
     solver: PhantomData<fn() -> L>,
 }
 
@@ -585,6 +587,7 @@ where
             settings,
             state: SolverState::default(),
             stats: Stats::default(),
+            fixed_error: 0.0,
             solver: PhantomData,
         }
     }
@@ -592,6 +595,13 @@ where
     /// Work counters since creation (or the last [`Rosenbrock::reset_stats`]).
     pub fn stats(&self) -> Stats {
         self.stats
+    }
+
+    /// The largest embedded error estimate, in units of the tolerances (the norm the error
+    /// control holds to 1), of the steps of the last [`RosenbrockOf::integrate_fixed`] call:
+    /// above 1, its fixed steps were coarser than the tolerances ask (0 before any call).
+    pub fn last_fixed_error(&self) -> f64 {
+        self.fixed_error
     }
 
     /// Zeroes the work counters.
@@ -663,6 +673,24 @@ where
         t_end: f64,
     ) -> Result<(), StepError> {
         self.run(sys, t, x, t_end, false)
+    }
+
+    /// Bounded work on request: [`RosenbrockOf::advance`] (error-controlled) when
+    /// `fixed_steps` is 0, else [`RosenbrockOf::integrate_fixed`] with that many equal steps
+    /// (one Jacobian, one factorisation and the stages each, whatever the solution does: the
+    /// cost of a call is known in advance).
+    pub fn advance_or_fixed<S: SystemOf<D>>(
+        &mut self,
+        sys: &mut S,
+        t: &mut f64,
+        x: &mut OVector<f64, D>,
+        t_end: f64,
+        fixed_steps: u32,
+    ) -> Result<(), StepError> {
+        match fixed_steps {
+            0 => self.advance(sys, t, x, t_end),
+            n => self.integrate_fixed(sys, t, x, t_end, n),
+        }
     }
 
     /// [`RosenbrockOf::advance`] that stops after the first accepted step: `*t` is then at
@@ -863,7 +891,8 @@ where
     }
 
     /// Integrates from `*t` to `t_end` in `n` equal steps *without* error control (for
-    /// convergence-order studies and verification). Fails if a step produces non-finite
+    /// bounded work per call, convergence-order studies and verification); the largest
+    /// embedded error estimate of its steps is kept ([`RosenbrockOf::last_fixed_error`]). Fails if a step produces non-finite
     /// values or a singular matrix; `*t`/`*x` then hold the last completed step.
     pub fn integrate_fixed<S: SystemOf<D>>(
         &mut self,
@@ -879,6 +908,7 @@ where
         }
         let tab = self.settings.method.tableau();
         let h = (t_end - t0) / f64::from(n);
+        self.fixed_error = 0.0;
         let mut pd = PointData::new(x.shape_generic().0);
         for k in 1..=n {
             self.stats.rhs_evals += 1;
@@ -891,8 +921,10 @@ where
                 return Err(StepError::StepTooSmall { t: *t, h });
             };
             match self.stages(sys, tab, *t, x, &pd, &f, h) {
-                Ok((x_new, _)) => {
+                Ok((x_new, err_vec)) => {
                     self.stats.steps += 1;
+                    let err = self.error_norm(x, &x_new, &err_vec);
+                    self.fixed_error = self.fixed_error.max(err);
                     *x = x_new;
                     *t = if k == n { t_end } else { t0 + f64::from(k) * h };
                     sys.accepted(*t, x);

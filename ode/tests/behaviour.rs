@@ -482,3 +482,51 @@ fn every_accepted_step_is_reported_once_with_its_end_point() {
     assert_eq!(fixed.points.len(), 7);
     assert_eq!(fixed.points[6], (t, x));
 }
+
+#[test]
+fn advance_or_fixed_bounds_the_work_per_call_and_reports_its_coarseness() {
+    let sys = || StiffOscillatory::plant_like();
+    let x0 = Vector3::new(1.0, 0.5, -0.3);
+    // 0: the error-controlled advance, to the bit.
+    let (mut a, mut b) = (plant_solver(), plant_solver());
+    let (mut ta, mut xa, mut tb, mut xb) = (0.0, x0, 0.0, x0);
+    for k in 1..=20 {
+        let t_end = 1e-3 * f64::from(k);
+        a.advance(&mut sys(), &mut ta, &mut xa, t_end).unwrap();
+        b.advance_or_fixed(&mut sys(), &mut tb, &mut xb, t_end, 0)
+            .unwrap();
+    }
+    assert_eq!((ta, xa), (tb, xb));
+    assert_eq!(b.last_fixed_error(), 0.0, "no fixed steps taken");
+    // n > 0: exactly n steps, one Jacobian and one factorisation each, per call, whatever
+    // the error control would have wanted; the coarseness is reported.
+    let mut s = plant_solver();
+    let (mut t, mut x) = (0.0, x0);
+    for k in 1..=20 {
+        let before = s.stats();
+        s.advance_or_fixed(&mut sys(), &mut t, &mut x, 1e-3 * f64::from(k), 3)
+            .unwrap();
+        let after = s.stats();
+        assert_eq!(after.steps - before.steps, 3);
+        assert_eq!(after.rejected, before.rejected);
+        assert_eq!(after.jacobians - before.jacobians, 3);
+        assert_eq!(after.lu - before.lu, 3);
+        assert!(s.last_fixed_error() > 0.0 && s.last_fixed_error().is_finite());
+    }
+    assert_eq!(t, 0.02);
+    // The fixed solution tracks the adaptive one the closer, the more steps. (The estimate
+    // need not fall with the step: a stiff transient's is largest where the steps resolve it.)
+    let coarse = |n: u32| {
+        let mut s = plant_solver();
+        let (mut t, mut x) = (0.0, x0);
+        s.advance_or_fixed(&mut sys(), &mut t, &mut x, 0.02, n)
+            .unwrap();
+        x
+    };
+    let (x_coarse, x_fine) = (coarse(50), coarse(400));
+    assert!((x_fine - xa).norm() < (x_coarse - xa).norm());
+    assert!(
+        (x_fine - xa).norm() < 1e-4 * xa.norm(),
+        "{x_fine} against {xa}"
+    );
+}

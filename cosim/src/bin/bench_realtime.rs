@@ -5,7 +5,10 @@
 //! archives in dist/: median, p99, p99.99 and the worst, with the times of the five worst
 //! steps (what a hardware-in-the-loop deadline has to hold).
 //!
-//! `cargo run --release -p cosim --bin bench_realtime -- [--stop SECONDS]`
+//! With `--fixed-steps N` the plants take N equal steps per communication step instead of
+//! error control (their `fixed_steps` parameter: bounded work for hardware-in-the-loop).
+//!
+//! `cargo run --release -p cosim --bin bench_realtime -- [--stop SECONDS] [--fixed-steps N]`
 
 use std::path::Path;
 use std::time::Duration;
@@ -34,6 +37,7 @@ fn micros(d: Duration) -> f64 {
 
 fn bench() -> Result<(), String> {
     let mut stop = 60.0;
+    let mut fixed_steps = 0;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -44,7 +48,17 @@ fn bench() -> Result<(), String> {
                     .filter(|v: &f64| *v > 0.0)
                     .ok_or("--stop needs a positive number of seconds")?
             }
-            other => return Err(format!("unknown argument {other:?} (--stop SECONDS)")),
+            "--fixed-steps" => {
+                fixed_steps = args
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .ok_or("--fixed-steps needs a count (0: error control)")?
+            }
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?} (--stop SECONDS, --fixed-steps N)"
+                ))
+            }
         }
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -52,6 +66,18 @@ fn bench() -> Result<(), String> {
         let path = root.join("scenarios").join(file);
         let mut scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
         scenario.experiment.stop = stop;
+        if fixed_steps > 0 {
+            let plant = scenario
+                .components
+                .iter_mut()
+                .find(|c| c.name == "plant")
+                .ok_or("the scenario has no instance \"plant\"")?;
+            plant.parameters.push(cosim::Parameter {
+                name: "fixed_steps".into(),
+                value: cosim::Value::Integer(fixed_steps),
+                at: cosim::Location { line: 0, column: 0 },
+            });
+        }
         let options = RunOptions {
             progress: Progress::Never,
             timing: Timing::PerStep,
@@ -63,8 +89,13 @@ fn bench() -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         let h = scenario.experiment.step;
         println!(
-            "{file}: {stop} s simulated at a {} ms step, {} communication steps, loop {:.3} s",
+            "{file}: {stop} s simulated at a {} ms step ({}), {} communication steps, loop {:.3} s",
             h * 1e3,
+            if fixed_steps > 0 {
+                format!("the plant's fixed_steps = {fixed_steps}")
+            } else {
+                "error control".to_owned()
+            },
             result.stats.steps,
             result.stats.simulation.as_secs_f64()
         );

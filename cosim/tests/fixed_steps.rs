@@ -1,0 +1,122 @@
+//! The plants' bounded-work option (`fixed_steps` = n: n equal linearly implicit steps per
+//! `fmi2DoStep`, no error control) on the shipped loops against their error-controlled runs
+//! (the stored references): Fig. 8 within `plant.md`'s accuracy bounds (1 µm, 0.01 bar) with 4
+//! steps per millisecond, the Stewart combined motion within 10 µm of pose with 4; the steps'
+//! coarseness (`fixed_step_error`) is reported, and 0 under error control.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use common::{repo, require_fmus, scenario_path};
+use cosim::{
+    Located, Location, Parameter, Progress, RunOptions, RunResult, Scenario, Table, Value, VarRef,
+};
+
+/// `scenarios/<name>` with the plant's `fixed_steps` set and its `fixed_step_error` recorded.
+fn run_with(name: &str, fixed_steps: i32) -> RunResult {
+    require_fmus();
+    let mut scenario = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
+    let plant = scenario
+        .components
+        .iter_mut()
+        .find(|c| c.name == "plant")
+        .unwrap();
+    plant.parameters.push(Parameter {
+        name: "fixed_steps".into(),
+        value: Value::Integer(fixed_steps),
+        at: Location { line: 0, column: 0 },
+    });
+    scenario.outputs.push(Located {
+        value: VarRef::new("plant", "fixed_step_error"),
+        at: Location { line: 0, column: 0 },
+    });
+    let options = RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    };
+    scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The largest difference of column `name` from the reference table's.
+fn worst(r: &RunResult, reference: &Table, name: &str) -> f64 {
+    let got = r.recording.require(name).unwrap();
+    let want = reference.column(name).unwrap();
+    assert_eq!(got.len(), want.len(), "{name}");
+    got.iter()
+        .zip(want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn fig8_with_four_fixed_steps_stays_within_the_plants_accuracy_bounds() {
+    let reference = Table::load_csv(&repo().join("scenarios/reference/fig8.csv")).unwrap();
+    let adaptive = run_with("fig8.toml", 0);
+    assert!(
+        adaptive
+            .recording
+            .require("plant.fixed_step_error")
+            .unwrap()
+            .iter()
+            .all(|e| *e == 0.0),
+        "error control reports no fixed-step coarseness"
+    );
+    assert_eq!(
+        worst(&adaptive, &reference, "x_p"),
+        0.0,
+        "fixed_steps = 0 is today's run"
+    );
+    let fixed = run_with("fig8.toml", 4);
+    let (x_p, p_1, p_2) = (
+        worst(&fixed, &reference, "x_p"),
+        worst(&fixed, &reference, "p_1"),
+        worst(&fixed, &reference, "p_2"),
+    );
+    assert!(x_p > 0.0, "a different integration");
+    assert!(
+        x_p < 1e-6 && p_1 < 1e3 && p_2 < 1e3,
+        "x_p {x_p:e} m, p {p_1:e} / {p_2:e} Pa"
+    );
+    let coarseness = fixed.recording.require("plant.fixed_step_error").unwrap();
+    assert!(coarseness[1..].iter().all(|e| *e > 0.0 && e.is_finite()));
+}
+
+#[test]
+fn the_stewart_loop_with_four_fixed_steps_follows_its_error_controlled_run() {
+    let reference =
+        Table::load_csv(&repo().join("scenarios/reference/stewart_combined.csv")).unwrap();
+    let fixed = run_with("stewart_combined.toml", 4);
+    for pose in ["x", "y", "z"] {
+        let w = worst(&fixed, &reference, pose);
+        assert!(w > 0.0 && w < 1e-5, "{pose}: {w:e} m");
+    }
+    for angle in ["roll", "pitch", "yaw"] {
+        let w = worst(&fixed, &reference, angle);
+        assert!(w < 1e-5, "{angle}: {w:e} rad");
+    }
+}
+
+#[test]
+fn fixed_steps_outside_its_range_is_refused_by_the_plant() {
+    require_fmus();
+    let mut scenario =
+        Scenario::load(&scenario_path("fig8.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let plant = scenario
+        .components
+        .iter_mut()
+        .find(|c| c.name == "plant")
+        .unwrap();
+    plant.parameters.push(Parameter {
+        name: "fixed_steps".into(),
+        value: Value::Integer(-1),
+        at: Location { line: 0, column: 0 },
+    });
+    let e = scenario
+        .run(&RunOptions {
+            progress: Progress::Never,
+            ..RunOptions::default()
+        })
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("fixed_steps") && e.contains("range"), "{e}");
+}
