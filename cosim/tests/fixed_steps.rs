@@ -2,7 +2,8 @@
 //! `fmi2DoStep`, no error control) on the shipped loops against their error-controlled runs
 //! (the stored references): Fig. 8 within `plant.md`'s accuracy bounds (1 µm, 0.01 bar) with 4
 //! steps per millisecond, the Stewart combined motion within 10 µm of pose with 4; the steps'
-//! coarseness (`fixed_step_error`) is reported, and 0 under error control.
+//! coarseness (`fixed_step_error`) is reported, and 0 under error control; the integrator's
+//! counters (`solver_steps` …) show the bounded work.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
@@ -12,7 +13,27 @@ use cosim::{
     Located, Location, Parameter, Progress, RunOptions, RunResult, Scenario, Table, Value, VarRef,
 };
 
-/// `scenarios/<name>` with the plant's `fixed_steps` set and its `fixed_step_error` recorded.
+/// The plants' integrator counters, in their order.
+const COUNTS: [&str; 4] = [
+    "solver_steps",
+    "solver_rejected",
+    "solver_jacobians",
+    "solver_factorisations",
+];
+
+/// The counters at the end of a run.
+fn counts(r: &RunResult) -> [f64; 4] {
+    COUNTS.map(|c| {
+        *r.recording
+            .require(&format!("plant.{c}"))
+            .unwrap()
+            .last()
+            .unwrap()
+    })
+}
+
+/// `scenarios/<name>` with the plant's `fixed_steps` set and its `fixed_step_error` and
+/// integrator counters recorded.
 fn run_with(name: &str, fixed_steps: i32) -> RunResult {
     require_fmus();
     let mut scenario = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
@@ -26,10 +47,12 @@ fn run_with(name: &str, fixed_steps: i32) -> RunResult {
         value: Value::Integer(fixed_steps),
         at: Location { line: 0, column: 0 },
     });
-    scenario.outputs.push(Located {
-        value: VarRef::new("plant", "fixed_step_error"),
-        at: Location { line: 0, column: 0 },
-    });
+    for variable in std::iter::once("fixed_step_error").chain(COUNTS) {
+        scenario.outputs.push(Located {
+            value: VarRef::new("plant", variable),
+            at: Location { line: 0, column: 0 },
+        });
+    }
     let options = RunOptions {
         progress: Progress::Never,
         ..RunOptions::default()
@@ -79,6 +102,17 @@ fn fig8_with_four_fixed_steps_stays_within_the_plants_accuracy_bounds() {
     );
     let coarseness = fixed.recording.require("plant.fixed_step_error").unwrap();
     assert!(coarseness[1..].iter().all(|e| *e > 0.0 && e.is_finite()));
+
+    // The work: exactly 4 steps, Jacobians and factorisations per doStep, nothing rejected;
+    // under error control one Jacobian per accepted step and a factorisation per attempt.
+    let do_steps = (fixed.recording.time().len() - 1) as f64;
+    assert_eq!(
+        counts(&fixed),
+        [4.0 * do_steps, 0.0, 4.0 * do_steps, 4.0 * do_steps]
+    );
+    let [steps, rejected, jacobians, lu] = counts(&adaptive);
+    assert!(steps >= do_steps, "{steps} steps for {do_steps} doSteps");
+    assert_eq!((jacobians, lu), (steps, steps + rejected));
 }
 
 #[test]

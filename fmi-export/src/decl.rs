@@ -484,6 +484,20 @@ pub mod integrator {
         )
     }
 
+    /// The integrator's work since initialisation, as of the last `fmi2DoStep`: `solver_steps`,
+    /// `solver_rejected`, `solver_jacobians`, `solver_factorisations` (in this order; Reals,
+    /// exact below 2^53).
+    pub const SOLVER_COUNTS: [Variable; 4] = [
+        count("solver_steps", "Accepted integrator steps since initialisation (as of the last fmi2DoStep; not rewound by fmi2SetFMUstate)"),
+        count("solver_rejected", "Rejected integrator step attempts since initialisation (as of the last fmi2DoStep)"),
+        count("solver_jacobians", "Jacobian evaluations of the integrator since initialisation (as of the last fmi2DoStep)"),
+        count("solver_factorisations", "Factorisations of the integrator's iteration matrix since initialisation (as of the last fmi2DoStep)"),
+    ];
+
+    const fn count(name: &'static str, text: &'static str) -> Variable {
+        Variable::real(name, Local, Discrete).describe(text)
+    }
+
     /// `fixed_steps`: 0 for error control, else that many equal steps per `fmi2DoStep`.
     pub const fn fixed_steps() -> Variable {
         Variable::integer("fixed_steps", Parameter, Fixed)

@@ -291,6 +291,9 @@ impl Model for HydraulicServo {
             0.0
         };
         store.set_real(V::FIXED_STEP_ERROR, coarseness);
+        for (k, n) in self.solver.stats().counts().into_iter().enumerate() {
+            store.set_real(V::SOLVER_STEPS as usize + k, n as f64);
+        }
         let ports = step.ports;
         if x.iter().all(|v| v.is_finite()) {
             self.x = x;

@@ -116,6 +116,10 @@ fmi_export::variables! {
 
         TOLERANCE_IN_USE = integrator::tolerance_in_use(),
         FIXED_STEP_ERROR = integrator::fixed_step_error(),
+        SOLVER_STEPS = integrator::SOLVER_COUNTS[0],
+        SOLVER_REJECTED = integrator::SOLVER_COUNTS[1],
+        SOLVER_JACOBIANS = integrator::SOLVER_COUNTS[2],
+        SOLVER_FACTORISATIONS = integrator::SOLVER_COUNTS[3],
 
         X_0 = length_param("x_0", 0.10, "Initial piston position (static equilibrium)"),
         TOLERANCE = integrator::tolerance(),

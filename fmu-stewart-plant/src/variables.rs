@@ -100,6 +100,10 @@ fmi_export::variables! {
             .describe("Valve gain Q_N/(i_N·sqrt(dp_N)) (eq. 5)"),
         TOLERANCE_IN_USE = integrator::tolerance_in_use(),
         FIXED_STEP_ERROR = integrator::fixed_step_error(),
+        SOLVER_STEPS = integrator::SOLVER_COUNTS[0],
+        SOLVER_REJECTED = integrator::SOLVER_COUNTS[1],
+        SOLVER_JACOBIANS = integrator::SOLVER_COUNTS[2],
+        SOLVER_FACTORISATIONS = integrator::SOLVER_COUNTS[3],
 
         X_0 = pose_param("x_0", "m", "mm", "Initial surge (static equilibrium)"),
         Y_0 = pose_param("y_0", "m", "mm", "Initial sway"),

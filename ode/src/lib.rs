@@ -286,6 +286,14 @@ pub struct Stats {
     pub lu: u64,
 }
 
+impl Stats {
+    /// Accepted steps, rejected attempts, Jacobians and factorisations, in this order (what an
+    /// FMU reports as its `solver_*` variables).
+    pub fn counts(&self) -> [u64; 4] {
+        [self.steps, self.rejected, self.jacobians, self.lu]
+    }
+}
+
 /// The Rosenbrock tableau (all: 6 stages, order 4(3), L-stable, stiffly accurate).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {

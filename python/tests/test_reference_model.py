@@ -50,7 +50,7 @@ def central_diff(f, x, h):
 # ------------------------------------------------------------------------------------------
 
 #: Parameters of the plant FMU that are settings of its integrator, not of the model.
-FMU_ONLY = {"tolerance"}
+FMU_ONLY = {"tolerance", "fixed_steps"}
 
 
 def test_defaults_match_the_parameter_table_of_plant_md():
@@ -63,6 +63,7 @@ def test_defaults_match_the_parameter_table_of_plant_md():
             f"{row.where}: {name} = {row.default}, the model has {value!r}"
         )
     assert table["tolerance"][0] == 1e-6
+    assert table["fixed_steps"][0] == 0
 
 
 def test_the_plant_md_check_can_fail():

@@ -118,7 +118,7 @@ def test_defaults_match_the_parameter_tables_of_stewart_md():
     legs = doc_tables.defaults(doc_tables.parameter_rows("plant.md"), doc_tables.ACTUATOR_GROUPS)
     assert not set(platform) & set(legs), set(platform) & set(legs)
     table = {**platform, **legs}
-    fmu_only = {"tolerance"}  # the FMU's integrator setting
+    fmu_only = {"tolerance", "fixed_steps"}  # the FMU's integrator settings
     assert set(table) - fmu_only == set(sr.DEFAULT_PARAMS), set(table) - fmu_only ^ set(
         sr.DEFAULT_PARAMS
     )
