@@ -32,9 +32,8 @@ fn counts(r: &RunResult) -> [f64; 4] {
     })
 }
 
-/// `scenarios/<name>` with the plant's `fixed_steps` set and its `fixed_step_error` and
-/// integrator counters recorded.
-fn run_with(name: &str, fixed_steps: i32) -> RunResult {
+/// `scenarios/<name>` with the plant's `fixed_steps` set.
+fn scenario_with(name: &str, fixed_steps: i32) -> Scenario {
     require_fmus();
     let mut scenario = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
     let plant = scenario
@@ -47,17 +46,26 @@ fn run_with(name: &str, fixed_steps: i32) -> RunResult {
         value: Value::Integer(fixed_steps),
         at: Location { line: 0, column: 0 },
     });
+    scenario
+}
+
+fn quiet() -> RunOptions {
+    RunOptions {
+        progress: Progress::Never,
+        ..RunOptions::default()
+    }
+}
+
+/// [`scenario_with`] run, the plant's `fixed_step_error` and integrator counters recorded.
+fn run_with(name: &str, fixed_steps: i32) -> RunResult {
+    let mut scenario = scenario_with(name, fixed_steps);
     for variable in std::iter::once("fixed_step_error").chain(COUNTS) {
         scenario.outputs.push(Located {
             value: VarRef::new("plant", variable),
             at: Location { line: 0, column: 0 },
         });
     }
-    let options = RunOptions {
-        progress: Progress::Never,
-        ..RunOptions::default()
-    };
-    scenario.run(&options).unwrap_or_else(|e| panic!("{e}"))
+    scenario.run(&quiet()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The largest difference of column `name` from the reference table's.
@@ -132,24 +140,8 @@ fn the_stewart_loop_with_four_fixed_steps_follows_its_error_controlled_run() {
 
 #[test]
 fn fixed_steps_outside_its_range_is_refused_by_the_plant() {
-    require_fmus();
-    let mut scenario =
-        Scenario::load(&scenario_path("fig8.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let plant = scenario
-        .components
-        .iter_mut()
-        .find(|c| c.name == "plant")
-        .unwrap();
-    plant.parameters.push(Parameter {
-        name: "fixed_steps".into(),
-        value: Value::Integer(-1),
-        at: Location { line: 0, column: 0 },
-    });
-    let e = scenario
-        .run(&RunOptions {
-            progress: Progress::Never,
-            ..RunOptions::default()
-        })
+    let e = scenario_with("fig8.toml", -1)
+        .run(&quiet())
         .expect_err("refused")
         .to_string();
     assert!(e.contains("fixed_steps") && e.contains("range"), "{e}");

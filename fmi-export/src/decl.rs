@@ -498,6 +498,26 @@ pub mod integrator {
         Variable::real(name, Local, Discrete).describe(text)
     }
 
+    /// `fixed_steps` as the integrator takes it (0 when unset; ≥ 0 by its declared range).
+    pub fn fixed_steps_of(store: &crate::store::Store, vr: impl Into<usize>) -> u32 {
+        u32::try_from(store.integer(vr)).unwrap_or(0)
+    }
+
+    /// Writes a `fmi2DoStep`'s work: `fixed_step_error` at `vr` (the coarseness of its fixed
+    /// steps, 0 under error control) and the four [`SOLVER_COUNTS`] right after it.
+    pub fn report_work(
+        store: &mut crate::store::Store,
+        vr: impl Into<usize>,
+        fixed_step_error: f64,
+        counts: [u64; 4],
+    ) {
+        let vr = vr.into();
+        store.set_real(vr, fixed_step_error);
+        for (k, n) in counts.into_iter().enumerate() {
+            store.set_real(vr + 1 + k, n as f64);
+        }
+    }
+
     /// `fixed_steps`: 0 for error control, else that many equal steps per `fmi2DoStep`.
     pub const fn fixed_steps() -> Variable {
         Variable::integer("fixed_steps", Parameter, Fixed)

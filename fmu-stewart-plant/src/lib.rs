@@ -14,6 +14,7 @@ pub mod states;
 pub mod variables;
 
 use fmi_export::bytes::{ByteReader, ByteWriter};
+use fmi_export::decl::integrator;
 use fmi_export::partials::{contract, key, AtPoint};
 use fmi_export::{
     Context, DefaultExperiment, DiscreteUpdate, Model, ModelInfo, OutputFailure, StepFailure, Store,
@@ -343,20 +344,12 @@ impl Model for StewartPlatform {
             t_0: t,
         };
         let (mut time, mut x) = (t, self.x);
-        // fixed_steps ≥ 0 by its declared range.
-        let fixed = u32::try_from(store.integer(V::FIXED_STEPS)).unwrap_or(0);
+        let fixed = integrator::fixed_steps_of(store, V::FIXED_STEPS);
         let result = self
             .solver
             .advance_or_fixed(&mut step, &mut time, &mut x, t + h, fixed);
-        let coarseness = if fixed > 0 {
-            self.solver.last_fixed_error()
-        } else {
-            0.0
-        };
-        store.set_real(V::FIXED_STEP_ERROR, coarseness);
-        for (k, n) in self.solver.stats().counts().into_iter().enumerate() {
-            store.set_real(V::SOLVER_STEPS as usize + k, n as f64);
-        }
+        let (coarseness, counts) = (self.solver.last_fixed_error(), self.solver.stats().counts());
+        integrator::report_work(store, V::FIXED_STEP_ERROR, coarseness, counts);
         let ports = step.ports;
         if x.iter().all(|v| v.is_finite()) {
             PlatformPlant::normalise(&mut x);

@@ -686,7 +686,8 @@ where
     /// Bounded work on request: [`RosenbrockOf::advance`] (error-controlled) when
     /// `fixed_steps` is 0, else [`RosenbrockOf::integrate_fixed`] with that many equal steps
     /// (one Jacobian, one factorisation and the stages each, whatever the solution does: the
-    /// cost of a call is known in advance).
+    /// cost of a call is known in advance). [`RosenbrockOf::last_fixed_error`] is then that
+    /// call's, and 0 after an error-controlled one.
     pub fn advance_or_fixed<S: SystemOf<D>>(
         &mut self,
         sys: &mut S,
@@ -696,7 +697,10 @@ where
         fixed_steps: u32,
     ) -> Result<(), StepError> {
         match fixed_steps {
-            0 => self.advance(sys, t, x, t_end),
+            0 => {
+                self.fixed_error = 0.0;
+                self.advance(sys, t, x, t_end)
+            }
             n => self.integrate_fixed(sys, t, x, t_end, n),
         }
     }

@@ -112,6 +112,12 @@ fn initialised(fmu: &Fmu) -> Result<Instance, String> {
     let inst = fmu
         .instantiate("bench", false, true)
         .map_err(|e| e.to_string())?;
+    initialise(&inst)?;
+    Ok(inst)
+}
+
+/// Setup, initialisation mode and out of it, with the default experiment's start.
+fn initialise(inst: &Instance) -> Result<(), String> {
     status(
         inst.setup_experiment(None, 0.0, None),
         "fmi2SetupExperiment",
@@ -123,8 +129,7 @@ fn initialised(fmu: &Fmu) -> Result<Instance, String> {
     status(
         inst.exit_initialization_mode(),
         "fmi2ExitInitializationMode",
-    )?;
-    Ok(inst)
+    )
 }
 
 fn real(inst: &Instance, vr: u32) -> Result<f64, String> {
@@ -231,18 +236,7 @@ fn plant_exchange(fmu: &Fmu) -> Result<(Instance, Vec<f64>), String> {
     let inst = fmu
         .instantiate_model_exchange("bench-me", false, false)
         .map_err(|e| e.to_string())?;
-    status(
-        inst.setup_experiment(None, 0.0, None),
-        "fmi2SetupExperiment",
-    )?;
-    status(
-        inst.enter_initialization_mode(),
-        "fmi2EnterInitializationMode",
-    )?;
-    status(
-        inst.exit_initialization_mode(),
-        "fmi2ExitInitializationMode",
-    )?;
+    initialise(&inst)?;
     ok(
         inst.new_discrete_states().map(|(s, _)| s),
         "fmi2NewDiscreteStates",
