@@ -12,9 +12,12 @@ use std::ffi::CString;
 use std::path::Path;
 use std::time::Instant;
 
-use fmi_import::ffi::{fmi2Component, fmi2OK};
+use fmi_import::ffi::fmi2Component;
 use fmi_import::fmi3::{fmi3Instance, Exchange3, Functions3};
 use fmi_import::{Callbacks, Fmu};
+
+#[path = "common/raw2.rs"]
+mod raw2;
 
 fn main() -> std::process::ExitCode {
     match bench() {
@@ -78,14 +81,7 @@ enum Inst {
     V3(Functions3, Exchange3, fmi3Instance),
 }
 
-fn ok(s: impl Into<fmi_import::ffi::fmi2Status>, what: &str) -> Result<(), String> {
-    let s = s.into();
-    if s == fmi2OK {
-        Ok(())
-    } else {
-        Err(format!("{what} returned {s:?}"))
-    }
-}
+use raw2::ok;
 
 impl Inst {
     fn new(faces: &Faces, v3: bool, me: bool) -> Result<Inst, String> {
@@ -153,48 +149,8 @@ impl Inst {
             let f = *faces.fmu2.raw();
             let x = *faces.fmu2.exchange_functions().map_err(|e| e.to_string())?;
             let cb = Box::new(Callbacks::new());
-            let guid = CString::new(faces.fmu2.model_description().guid.clone())
-                .map_err(|e| e.to_string())?;
-            let uri = CString::new(faces.fmu2.resource_uri()).map_err(|e| e.to_string())?;
-            // SAFETY: FMI 2.0 calls with valid strings and callbacks that outlive the instance.
-            unsafe {
-                let c = (f.fmi2Instantiate)(
-                    name.as_ptr(),
-                    i32::from(!me),
-                    guid.as_ptr(),
-                    uri.as_ptr(),
-                    cb.as_ptr(),
-                    0,
-                    0,
-                );
-                if c.is_null() {
-                    return Err("fmi2Instantiate failed".into());
-                }
-                ok(
-                    (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0),
-                    "fmi2SetupExperiment",
-                )?;
-                ok(
-                    (f.fmi2EnterInitializationMode)(c),
-                    "fmi2EnterInitializationMode",
-                )?;
-                ok(
-                    (f.fmi2ExitInitializationMode)(c),
-                    "fmi2ExitInitializationMode",
-                )?;
-                if me {
-                    let mut info = std::mem::zeroed();
-                    ok(
-                        (x.fmi2NewDiscreteStates)(c, &mut info),
-                        "fmi2NewDiscreteStates",
-                    )?;
-                    ok(
-                        (x.fmi2EnterContinuousTimeMode)(c),
-                        "fmi2EnterContinuousTimeMode",
-                    )?;
-                }
-                Ok(Inst::V2(f, x, c, cb))
-            }
+            let c = raw2::initialised(&faces.fmu2, &cb, &name, me)?;
+            Ok(Inst::V2(f, x, c, cb))
         }
     }
 

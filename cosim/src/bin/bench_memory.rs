@@ -9,11 +9,13 @@
 //!
 //! `cargo run --release -p cosim --bin bench_memory -- [-n INSTANCES] [--cycles N]`
 
-use std::ffi::CString;
 use std::path::Path;
 
-use fmi_import::ffi::{fmi2Component, fmi2OK, Functions};
+use fmi_import::ffi::fmi2Component;
 use fmi_import::{Callbacks, Fmu};
+
+#[path = "common/raw2.rs"]
+mod raw2;
 
 /// The environment setting that turns glibc's per-thread cache off.
 const NO_TCACHE: &str = "glibc.malloc.tcache_count=0";
@@ -78,8 +80,6 @@ fn heap_in_use() -> Option<usize> {
 /// An FMU in `dist/` opened for raw FMI 2.0 calls.
 struct Archive {
     fmu: Fmu,
-    guid: CString,
-    uri: CString,
     _dir: cosim::TempDir,
 }
 
@@ -87,71 +87,21 @@ impl Archive {
     fn open(path: &Path) -> Result<Archive, String> {
         let dir = cosim::TempDir::new("bench-memory").map_err(|e| e.to_string())?;
         let fmu = Fmu::open(path, dir.path()).map_err(|e| format!("{}: {e}", path.display()))?;
-        let guid = CString::new(fmu.model_description().guid.clone()).map_err(|e| e.to_string())?;
-        let uri = CString::new(fmu.resource_uri()).map_err(|e| e.to_string())?;
-        Ok(Archive {
-            fmu,
-            guid,
-            uri,
-            _dir: dir,
-        })
-    }
-}
-
-fn ok(status: fmi_import::ffi::fmi2Status, call: &str) -> Result<(), String> {
-    if status == fmi2OK {
-        Ok(())
-    } else {
-        Err(format!("{call} returned {status:?}"))
+        Ok(Archive { fmu, _dir: dir })
     }
 }
 
 /// One initialised instance: CS after a 1 ms step, ME in continuous-time mode.
 fn instance(a: &Archive, cb: &Callbacks, me: bool) -> Result<fmi2Component, String> {
-    let f: &Functions = a.fmu.raw();
-    let name = c"memory";
-    // SAFETY: FMI 2.0 calls with valid strings and callbacks that outlive the instance.
-    unsafe {
-        let c = (f.fmi2Instantiate)(
-            name.as_ptr(),
-            i32::from(!me),
-            a.guid.as_ptr(),
-            a.uri.as_ptr(),
-            cb.as_ptr(),
-            0,
-            0,
-        );
-        if c.is_null() {
-            return Err("fmi2Instantiate failed".into());
-        }
-        ok(
-            (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0),
-            "fmi2SetupExperiment",
+    let c = raw2::initialised(&a.fmu, cb, c"memory", me)?;
+    if !me {
+        // SAFETY: an initialised co-simulation instance of this library.
+        raw2::ok(
+            unsafe { (a.fmu.raw().fmi2DoStep)(c, 0.0, 1e-3, 1) },
+            "fmi2DoStep",
         )?;
-        ok(
-            (f.fmi2EnterInitializationMode)(c),
-            "fmi2EnterInitializationMode",
-        )?;
-        ok(
-            (f.fmi2ExitInitializationMode)(c),
-            "fmi2ExitInitializationMode",
-        )?;
-        if me {
-            let x = a.fmu.exchange_functions().map_err(|e| e.to_string())?;
-            let mut info = fmi_import::ffi::fmi2EventInfo::default();
-            ok(
-                (x.fmi2NewDiscreteStates)(c, &mut info),
-                "fmi2NewDiscreteStates",
-            )?;
-            ok(
-                (x.fmi2EnterContinuousTimeMode)(c),
-                "fmi2EnterContinuousTimeMode",
-            )?;
-        } else {
-            ok((f.fmi2DoStep)(c, 0.0, 1e-3, 1), "fmi2DoStep")?;
-        }
-        Ok(c)
     }
+    Ok(c)
 }
 
 fn free(a: &Archive, c: fmi2Component) {
