@@ -137,6 +137,9 @@ fmi_export::variables! {
     }
 }
 
+// integrator::report_work writes the four solver counters right after fixed_step_error.
+const _: () = assert!(V::SOLVER_FACTORISATIONS as usize == V::FIXED_STEP_ERROR as usize + 4);
+
 /// Value reference of the first physical parameter.
 pub const PARAM_BASE: usize = VARIABLES.len();
 

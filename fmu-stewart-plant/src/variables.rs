@@ -116,6 +116,9 @@ fmi_export::variables! {
     }
 }
 
+// integrator::report_work writes the four solver counters right after fixed_step_error.
+const _: () = assert!(V::SOLVER_FACTORISATIONS as usize == V::FIXED_STEP_ERROR as usize + 4);
+
 /// The six-element arrays, in table order after [`VARIABLES`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Array {
