@@ -733,6 +733,9 @@ unsafe extern "C" fn get_string(
             }) else {
                 return fmi2Error;
             };
+            if n > 0 && value.is_null() {
+                return b.refuse("fmi2GetString", "NULL value array");
+            }
             let mut texts = b.texts.borrow_mut();
             texts.clear();
             let out = slice_mut(value, n);
@@ -791,6 +794,9 @@ unsafe extern "C" fn set_string(
                     "fmi2SetString",
                     "elements of String and Binary arrays cannot be set one by one",
                 );
+            }
+            if n > 0 && value.is_null() {
+                return b.refuse("fmi2SetString", "NULL value array");
             }
             let values = slice(value, n);
             let (mut strings, mut string_vrs) = (Vec::new(), Vec::new());
