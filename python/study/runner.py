@@ -270,7 +270,12 @@ def _run_dask(study, batches, binary, spec, done, scheduler, n_workers, client) 
             )
             futures[f] = ids
         for f in as_completed(futures):
-            done(futures[f], f.result())
+            # Consumed results are released at once: the workers keep no batch's rows, so
+            # their memory stays flat however many cases a study has.
+            ids = futures.pop(f)
+            result = f.result()
+            f.release()
+            done(ids, result)
         return time.perf_counter() - began
     finally:
         for thing in own:

@@ -264,6 +264,43 @@ def test_a_killed_worker_loses_no_case(built, tmp_path):
     assert csv_bytes(tmp_path / "killed") == csv_bytes(tmp_path / "serial")
 
 
+def test_the_workers_keep_no_results_of_consumed_batches(built, tmp_path):
+    """A study's workers hold no batch's rows once the runner has them: their memory does not
+    grow with the cases (python/bench_study_memory.py measures it over 10,000)."""
+    from distributed import Client, LocalCluster
+
+    study = spec.load(write(tmp_path, SMALL.replace("samples = 3", "samples = 6")))
+    held = []
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+
+        def count(dask_worker):
+            return len(dask_worker.data)
+
+        o = runner.run(
+            study,
+            tmp_path / "out",
+            progress=False,
+            batch_size=1,
+            client=client,
+            on_batch=lambda _: held.append(sum(client.run(count).values())),
+        )
+        # The releases reach the workers asynchronously: wait for them, boundedly.
+        deadline = time.monotonic() + 10
+        while sum(client.run(count).values()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        left = sum(client.run(count).values())
+    assert o.ran == study.n_cases == 12 and len(held) == 12
+    # At the last batch every task had finished: only what was not yet released may remain
+    # (keeping every result, the workers held all 12).
+    assert held[-1] <= 2, held
+    assert left == 0, f"the workers still hold {left} results"
+
+
 def test_interrupted_study_resumes_to_the_same_table(built, tmp_path):
     text = SMALL.replace("samples = 3", "samples = 15")
     path = write(tmp_path, text)
