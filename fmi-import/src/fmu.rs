@@ -11,27 +11,8 @@ use crate::error::io_error;
 use crate::ffi::{ExchangeFunctions, Functions};
 use crate::{unpack, ImportError};
 
-/// The `binaries/<platform>` folder name and library suffix for this build target (§2.3).
-/// FMI 2.0's names (`linux64`, `win64`, ...) stand for x86 processors; for other platforms
-/// FMI 2.0.4/2.0.5 refer to the FMI 3.0 platform tuples, hence `aarch64-linux` and
-/// `aarch64-darwin`.
-pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
-    ("aarch64-linux", "so")
-} else if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
-    ("linux64", "so")
-} else if cfg!(target_os = "linux") {
-    ("linux32", "so")
-} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
-    ("aarch64-darwin", "dylib")
-} else if cfg!(all(target_os = "macos", target_pointer_width = "64")) {
-    ("darwin64", "dylib")
-} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
-    ("win64", "dll")
-} else if cfg!(target_os = "windows") {
-    ("win32", "dll")
-} else {
-    ("unsupported", "so")
-};
+pub use fmi_sys::fmi2::PLATFORM;
+pub use fmi_sys::fmi3::PLATFORM as PLATFORM3;
 
 /// What an [`Fmu`] and all its instances share. The library is dropped last, after every
 /// instance that uses its functions.
@@ -59,21 +40,6 @@ pub(crate) struct Fmi3 {
     /// `binaries/../resources/` as a native path (FMI 3.0 §2.3.1).
     pub(crate) resource_path: String,
 }
-
-/// FMI 3.0's platform tuple for this build target (FMI 3.0 §2.5.1.1).
-pub const PLATFORM3: &str = if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
-    "aarch64-linux"
-} else if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
-    "x86_64-linux"
-} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
-    "aarch64-darwin"
-} else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
-    "x86_64-darwin"
-} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
-    "x86_64-windows"
-} else {
-    "unsupported"
-};
 
 impl Shared {
     pub(crate) fn exchange_functions(&self) -> Result<&ExchangeFunctions, ImportError> {

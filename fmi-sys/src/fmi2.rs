@@ -138,54 +138,33 @@ pub type fmi2EnterInitializationModeTYPE = unsafe extern "C" fn(fmi2Component) -
 pub type fmi2ExitInitializationModeTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
 pub type fmi2TerminateTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
 pub type fmi2ResetTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-pub type fmi2GetRealTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Real,
-) -> fmi2Status;
-pub type fmi2GetIntegerTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Integer,
-) -> fmi2Status;
-pub type fmi2GetBooleanTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2GetStringTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2String,
-) -> fmi2Status;
-pub type fmi2SetRealTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Real,
-) -> fmi2Status;
-pub type fmi2SetIntegerTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Integer,
-) -> fmi2Status;
-pub type fmi2SetBooleanTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2SetStringTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2String,
-) -> fmi2Status;
+/// `fmi2Get{Type}TYPE` and `fmi2Set{Type}TYPE` (§2.1.7): a component, value references, their
+/// count and the values.
+macro_rules! getter_setter_types {
+    ($($get:ident, $set:ident: $t:ty;)*) => {
+        $(
+            pub type $get = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *mut $t,
+            ) -> fmi2Status;
+            pub type $set = unsafe extern "C" fn(
+                fmi2Component,
+                *const fmi2ValueReference,
+                usize,
+                *const $t,
+            ) -> fmi2Status;
+        )*
+    };
+}
+
+getter_setter_types! {
+    fmi2GetRealTYPE, fmi2SetRealTYPE: fmi2Real;
+    fmi2GetIntegerTYPE, fmi2SetIntegerTYPE: fmi2Integer;
+    fmi2GetBooleanTYPE, fmi2SetBooleanTYPE: fmi2Boolean;
+    fmi2GetStringTYPE, fmi2SetStringTYPE: fmi2String;
+}
 pub type fmi2GetFMUstateTYPE = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
 pub type fmi2SetFMUstateTYPE = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
 pub type fmi2FreeFMUstateTYPE =
@@ -261,3 +240,25 @@ pub type fmi2CompletedIntegratorStepTYPE = unsafe extern "C" fn(
 ) -> fmi2Status;
 pub type fmi2GetRealVectorTYPE =
     unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status;
+
+/// The `binaries/<platform>` folder name and library suffix for this build target (§2.3).
+/// FMI 2.0's names (`linux64`, `win64`, ...) stand for x86 processors; for other platforms
+/// FMI 2.0.4/2.0.5 refer to the FMI 3.0 platform tuples, hence `aarch64-linux` and
+/// `aarch64-darwin`.
+pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    ("aarch64-linux", "so")
+} else if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+    ("linux64", "so")
+} else if cfg!(target_os = "linux") {
+    ("linux32", "so")
+} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+    ("aarch64-darwin", "dylib")
+} else if cfg!(all(target_os = "macos", target_pointer_width = "64")) {
+    ("darwin64", "dylib")
+} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
+    ("win64", "dll")
+} else if cfg!(target_os = "windows") {
+    ("win32", "dll")
+} else {
+    ("unsupported", "so")
+};

@@ -207,3 +207,18 @@ pub type CompletedIntegratorStep = unsafe extern "C" fn(
 pub type SetTime = unsafe extern "C" fn(fmi3Instance, f64) -> fmi3Status;
 pub type SetVector = unsafe extern "C" fn(fmi3Instance, *const f64, usize) -> fmi3Status;
 pub type GetVector = unsafe extern "C" fn(fmi3Instance, *mut f64, usize) -> fmi3Status;
+
+/// FMI 3.0's platform tuple for this build target (FMI 3.0 §2.5.1.1): the `binaries/` folder.
+pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    "aarch64-linux"
+} else if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+    "x86_64-linux"
+} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+    "aarch64-darwin"
+} else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
+    "x86_64-darwin"
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    "x86_64-windows"
+} else {
+    "unsupported"
+};

@@ -57,7 +57,7 @@ def archives(tmp_path_factory) -> Path:
     subprocess.run(
         [
             *("cargo", "run", "--quiet", "--release", "-p", "test-support"),
-            *("--bin", "reference-fmu", "--", str(folder), "--fmi3", *CASES),
+            *("--bin", "reference-fmu", "--", str(folder), *CASES),
         ],
         cwd=REPO_ROOT,
         check=True,

@@ -101,12 +101,9 @@ pub fn compile_c_library(
     }
 }
 
-/// The reference-shaped C test FMUs of fmi-import's test suite, after the Modelica
-/// Association's Reference FMUs: one folder each under `fmi-import/tests/c/reference/`.
-pub const REFERENCE_MODELS: [&str; 2] = ["BouncingBall", "Feedthrough"];
-
-/// The models of [`REFERENCE_MODELS`]' folders that also have an FMI 3.0 description
-/// (`modelDescription3.xml`, compiled with `fmu_base3.c`).
+/// The reference-shaped C test FMUs of fmi-import's test suite (after the Modelica
+/// Association's Reference FMUs, one folder each under `fmi-import/tests/c/reference/`) that
+/// also have an FMI 3.0 description (`modelDescription3.xml`, compiled with `fmu_base3.c`).
 pub const REFERENCE_MODELS3: [&str; 4] = ["BouncingBall", "Dahlquist", "Feedthrough", "StateSpace"];
 
 /// `fmi-import/tests/c/reference`: the entry points of each version (`fmu_base.c`,
@@ -120,18 +117,43 @@ pub fn reference_sources() -> PathBuf {
 }
 
 /// Writes the unpacked FMI 2.0 FMU `model` (a folder of [`reference_sources`]) into `dir`:
-/// its `modelDescription.xml` and `binaries/<platform>/<model>.<extension>` compiled from
-/// `fmu_base.c` and the model's `model.c`. `platform` is the importer's
-/// `(folder, extension)`, e.g. `fmi_import::PLATFORM`. Returns the library path.
-pub fn reference_fmu(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf {
+/// its `modelDescription.xml` and `binaries/<platform>/<model>.<extension>` for this machine
+/// (`fmi_sys::fmi2::PLATFORM`), compiled from `fmu_base.c` and the model's `model.c`. Returns
+/// the library path.
+pub fn reference_fmu(model: &str, dir: &Path) -> PathBuf {
+    let platform = fmi_sys::fmi2::PLATFORM;
     build_reference_fmu(model, dir, platform, "modelDescription.xml", "fmu_base.c")
 }
 
 /// [`reference_fmu`] for the model's FMI 3.0 face (one of [`REFERENCE_MODELS3`]): its
 /// `modelDescription3.xml` as the archive's `modelDescription.xml`, the library compiled from
-/// `fmu_base3.c`; `platform` is an FMI 3.0 tuple, e.g. `(fmi_import::PLATFORM3, fmi_import::PLATFORM.1)`.
-pub fn reference_fmu3(model: &str, dir: &Path, platform: (&str, &str)) -> PathBuf {
+/// `fmu_base3.c` under the FMI 3.0 platform tuple (`fmi_sys::fmi3::PLATFORM`).
+pub fn reference_fmu3(model: &str, dir: &Path) -> PathBuf {
+    let platform = (fmi_sys::fmi3::PLATFORM, fmi_sys::fmi2::PLATFORM.1);
     build_reference_fmu(model, dir, platform, "modelDescription3.xml", "fmu_base3.c")
+}
+
+/// [`reference_fmu`] packed as `<dir>/<model>.fmu` (unpacked beside it). Returns the archive.
+pub fn reference_fmu_archive(dir: &Path, model: &str) -> PathBuf {
+    archive(dir, &format!("{model}.fmu"), |unpacked| {
+        reference_fmu(model, unpacked)
+    })
+}
+
+/// [`reference_fmu3`] packed as `<dir>/<model>3.fmu`. Returns the archive.
+pub fn reference_fmu3_archive(dir: &Path, model: &str) -> PathBuf {
+    archive(dir, &format!("{model}3.fmu"), |unpacked| {
+        reference_fmu3(model, unpacked)
+    })
+}
+
+/// `<dir>/<name>` packed from the FMU `build` writes into `<dir>/<name>-unpacked`.
+fn archive(dir: &Path, name: &str, build: impl FnOnce(&Path) -> PathBuf) -> PathBuf {
+    let unpacked = dir.join(format!("{name}-unpacked"));
+    let library = build(&unpacked);
+    let archive = dir.join(name);
+    pack_fmu(&unpacked, &library, &archive);
+    archive
 }
 
 /// Packs the unpacked FMU `unpacked` (its `modelDescription.xml` and `library`, a path

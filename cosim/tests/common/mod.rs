@@ -61,31 +61,12 @@ pub fn s(p: &Path) -> &str {
 /// A fresh folder for a test's files, removed on drop.
 pub use test_support::TempDir as Scratch;
 
-/// The reference-shaped C test FMU `model` of fmi-import's test suite (`BouncingBall`,
-/// `Feedthrough`: `fmi-import/tests/c/reference/`), compiled and packed as `<dir>/<model>.fmu`.
-pub fn reference_fmu_archive(dir: &Path, model: &str) -> PathBuf {
-    let unpacked = dir.join(format!("{model}-unpacked"));
-    let library = test_support::reference_fmu(model, &unpacked, fmi_import::PLATFORM);
-    pack(&unpacked, &library, &dir.join(format!("{model}.fmu")))
-}
+/// The reference-shaped C test FMU `model` of fmi-import's test suite
+/// (`fmi-import/tests/c/reference/`), compiled and packed as `<dir>/<model>.fmu`.
+pub use test_support::reference_fmu_archive;
 
-/// The FMI 3.0 face of the reference-shaped C test FMU `model`
-/// (`test_support::REFERENCE_MODELS3`), packed as `<dir>/<model>3.fmu`.
-pub fn reference_fmu3_archive(dir: &Path, model: &str) -> PathBuf {
-    let unpacked = dir.join(format!("{model}3-unpacked"));
-    let library = test_support::reference_fmu3(
-        model,
-        &unpacked,
-        (fmi_import::PLATFORM3, fmi_import::PLATFORM.1),
-    );
-    pack(&unpacked, &library, &dir.join(format!("{model}3.fmu")))
-}
-
-/// Zips the description and the library of an unpacked FMU into `archive`.
-fn pack(unpacked: &Path, library: &Path, archive: &Path) -> PathBuf {
-    test_support::pack_fmu(unpacked, library, archive);
-    archive.to_path_buf()
-}
+/// Its FMI 3.0 face (`test_support::REFERENCE_MODELS3`), packed as `<dir>/<model>3.fmu`.
+pub use test_support::reference_fmu3_archive;
 
 /// Runs the scenario `text` (written as `<dir>/scenario.toml`) without progress, at the
 /// integrator `tolerance` of its Model Exchange FMUs; panics with the error.

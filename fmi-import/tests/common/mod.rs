@@ -133,10 +133,10 @@ pub fn build_test_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
 /// The reference-shaped FMU `model` (`BouncingBall`, `Feedthrough`: `tests/c/reference/`)
 /// unpacked into `dir`. Returns the library path.
 pub fn build_reference_fmu(dir: &Path, model: &str) -> PathBuf {
-    test_support::reference_fmu(model, dir, fmi_import::PLATFORM)
+    test_support::reference_fmu(model, dir)
 }
 
 /// [`build_reference_fmu`] for the model's FMI 3.0 face.
 pub fn build_reference_fmu3(dir: &Path, model: &str) -> PathBuf {
-    test_support::reference_fmu3(model, dir, (fmi_import::PLATFORM3, fmi_import::PLATFORM.1))
+    test_support::reference_fmu3(model, dir)
 }
