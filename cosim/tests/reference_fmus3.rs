@@ -273,7 +273,7 @@ fn every_fmi3_type_passes_through_a_connection_binary_included() {
     let last = |name: &str| *column(&r, name).last().unwrap();
     let expected = [
         ("b.Float64_continuous_output", 2.5),
-        // Float32 on the way: 0.1 rounded to single precision.
+        // Float32 on the way: 0.1 rounded to single precision (1.4901161e-9 off 0.1).
         ("b.Float32_continuous_output", f64::from(0.1f32)),
         ("b.Int8_output", -5.0),
         ("b.UInt8_output", 200.0),
@@ -294,7 +294,6 @@ fn every_fmi3_type_passes_through_a_connection_binary_included() {
     for (name, value) in expected {
         assert_eq!(last(name), value, "{name}");
     }
-    assert_ne!(f64::from(0.1f32), 0.1, "the Float32 check can fail");
 }
 
 #[test]

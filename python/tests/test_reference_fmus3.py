@@ -66,7 +66,7 @@ def archives(tmp_path_factory) -> Path:
     return folder
 
 
-def cosim_run(folder: Path, model: str, interface: str) -> np.ndarray:
+def cosim_run(folder: Path, model: str, interface: str) -> dict[str, np.ndarray]:
     if not COSIM.is_file():
         pytest.fail(f"{COSIM} not found: build it with cargo build --release -p cosim")
     stop, step, outputs = CASES[model]

@@ -171,45 +171,45 @@ fn plant_open_loop(side: &Side) -> Result<Figure, String> {
     })
 }
 
-/// A shipped scenario on this side's archives over `stop` seconds: the loop's time and the
-/// plant's counters per simulated second.
-fn scenario_run(side: &Side, file: &str, stop: f64) -> Result<Figure, String> {
+/// A shipped scenario on this side's archives over `stop` seconds: the loop's time, and the
+/// counters of `plant` (the scenario's instance "plant") per simulated second from a second,
+/// untimed run that records them, when that FMU has them (a baseline's may not; the timed run
+/// records only the scenario's own columns on both sides).
+fn scenario_run(side: &Side, file: &str, stop: f64, plant: &Fmu) -> Result<Figure, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let load = || -> Result<Scenario, String> {
-        let mut s =
-            Scenario::load(&root.join("scenarios").join(file)).map_err(|e| e.to_string())?;
-        s.experiment.stop = stop;
-        for c in &mut s.components {
-            let name = c.fmu.file_name().ok_or("an FMU path without a file name")?;
-            c.fmu = side.dir.join(name);
-        }
-        Ok(s)
-    };
+    let mut scenario =
+        Scenario::load(&root.join("scenarios").join(file)).map_err(|e| e.to_string())?;
+    scenario.experiment.stop = stop;
+    for c in &mut scenario.components {
+        let name = c.fmu.file_name().ok_or("an FMU path without a file name")?;
+        c.fmu = side.dir.join(name);
+    }
     let options = RunOptions {
         progress: Progress::Never,
         ..RunOptions::default()
     };
-    // The counters when the plant has them (a baseline's archives may not).
-    let mut with_counts = load()?;
-    with_counts.outputs.extend(COUNTS.iter().map(|c| Located {
-        value: VarRef::new("plant", c),
-        at: Location { line: 0, column: 0 },
-    }));
-    let (result, counted) = match with_counts.run(&options) {
-        Ok(r) => (r, true),
-        Err(_) => (load()?.run(&options).map_err(|e| e.to_string())?, false),
+    let timed = scenario.run(&options).map_err(|e| e.to_string())?;
+    let counts = if COUNTS.iter().all(|c| plant.value_reference(c).is_ok()) {
+        scenario.outputs.extend(COUNTS.iter().map(|c| Located {
+            value: VarRef::new("plant", c),
+            at: Location { line: 0, column: 0 },
+        }));
+        let counted = scenario.run(&options).map_err(|e| e.to_string())?;
+        let last = |c: &str| -> Result<f64, String> {
+            let column = counted.recording.require(&format!("plant.{c}"));
+            let column = column.map_err(|e| e.to_string())?;
+            Ok(column.last().copied().unwrap_or(0.0) / stop)
+        };
+        let mut out = [0.0; 4];
+        for (o, c) in out.iter_mut().zip(COUNTS) {
+            *o = last(c)?;
+        }
+        Some(out)
+    } else {
+        None
     };
-    let counts = counted.then(|| {
-        COUNTS.map(|c| {
-            let column = result
-                .recording
-                .column(&format!("plant.{c}"))
-                .unwrap_or(&[]);
-            column.last().copied().unwrap_or(0.0) / stop
-        })
-    });
     Ok(Figure {
-        seconds: result.stats.simulation.as_secs_f64() / stop,
+        seconds: timed.stats.simulation.as_secs_f64() / stop,
         counts,
     })
 }
@@ -344,10 +344,10 @@ fn workloads() -> Vec<Workload> {
     vec![
         ("plant open loop (±4 mA, 1 s)", "ms/s", plant_open_loop),
         ("Fig. 8 loop (20 s)", "ms/s", |s| {
-            scenario_run(s, "fig8.toml", 20.0)
+            scenario_run(s, "fig8.toml", 20.0, &s.plant)
         }),
         ("Stewart showcase loop (10 s)", "ms/s", |s| {
-            scenario_run(s, "stewart_showcase.toml", 10.0)
+            scenario_run(s, "stewart_showcase.toml", 10.0, &s.platform)
         }),
         ("plant ME derivatives", "ns", derivatives),
         ("plant ME Jacobian (8×9)", "ns", jacobian),

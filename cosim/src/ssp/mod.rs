@@ -566,7 +566,7 @@ impl Reader<'_> {
                 // xs:hexBinary, passed on as the hexadecimal text a Binary variable takes.
                 "Binary" => {
                     let hex = raw.trim();
-                    if !hex.len().is_multiple_of(2) || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+                    if fmi_import::fmi3::from_hex(hex).is_none() {
                         return Err(invalid("an xs:hexBinary"));
                     }
                     Value::Enum(hex.to_owned())

@@ -16,7 +16,7 @@
 pub(crate) mod bridge;
 pub(crate) mod flat;
 
-pub use flat::{is_binary, BINARY_TYPE};
+pub use flat::{from_hex, is_binary, BINARY_TYPE};
 
 pub use fmi_sys::fmi3::*;
 
