@@ -11,6 +11,7 @@ stop times.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -225,19 +226,26 @@ def test_external_scheduler_and_a_worker_without_the_checkout(built, tmp_path):
                 p.kill()
 
 
-def test_a_killed_worker_loses_no_case(built, tmp_path):
+@contextlib.contextmanager
+def two_workers():
+    """A client of an embedded cluster of two single-threaded worker processes."""
     from distributed import Client, LocalCluster
 
-    text = SMALL.replace("samples = 3", "samples = 8").replace("stop = 0.2", "stop = 0.4")
-    study = spec.load(write(tmp_path, text))
-    runner.run(study, tmp_path / "serial", serial=True, progress=False)
-    killed = []
     with (
         LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
         Client(cluster) as client,
     ):
+        yield client
+
+
+def test_a_killed_worker_loses_no_case(built, tmp_path):
+    text = SMALL.replace("samples = 3", "samples = 8").replace("stop = 0.2", "stop = 0.4")
+    study = spec.load(write(tmp_path, text))
+    runner.run(study, tmp_path / "serial", serial=True, progress=False)
+    killed = []
+    with two_workers() as client:
 
         def kill_one(outcome):
             if killed:
@@ -267,16 +275,10 @@ def test_a_killed_worker_loses_no_case(built, tmp_path):
 def test_the_workers_keep_no_results_of_consumed_batches(built, tmp_path):
     """A study's workers hold no batch's rows once the runner has them: their memory does not
     grow with the cases (python/bench_study_memory.py measures it over 10,000)."""
-    from distributed import Client, LocalCluster
 
     study = spec.load(write(tmp_path, SMALL.replace("samples = 3", "samples = 6")))
     held = []
-    with (
-        LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with two_workers() as client:
 
         def count(dask_worker):
             return len(dask_worker.data)
