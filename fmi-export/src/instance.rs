@@ -82,8 +82,6 @@ pub struct Instance<M: Model> {
     /// The model before the step under way, to roll back to when it gives a non-finite Real
     /// (allocated once, then overwritten in place).
     spare_model: Option<M>,
-    /// The values before the computation under way (likewise).
-    spare_store: Option<Store>,
     /// The continuous states, derivatives and Knowns of the variable table.
     pub(crate) structure: Structure,
     /// In continuous-time mode: the store holds the states last set by
@@ -190,7 +188,6 @@ impl<M: Model> Instance<M> {
             states: HashSet::new(),
             string_buffer: Vec::new(),
             spare_model: None,
-            spare_store: None,
             structure: Structure::of(info),
             states_in_store: false,
             fmi3: false,
@@ -284,8 +281,8 @@ impl<M: Model> Instance<M> {
         fmi2Status::Error
     }
 
-    /// Copies the values, and with `model` the model, into the spare (in place after the
-    /// first time).
+    /// Starts the record to roll back to: the store's journal ([`Store::begin_journal`]) and,
+    /// with `model`, a copy of the model (in place after the first time).
     fn save_spare(&mut self, model: bool) {
         if model {
             match &mut self.spare_model {
@@ -293,10 +290,7 @@ impl<M: Model> Instance<M> {
                 None => self.spare_model = Some(self.model.clone()),
             }
         }
-        match &mut self.spare_store {
-            Some(s) => s.clone_from(&self.store),
-            None => self.spare_store = Some(self.store.clone()),
-        }
+        self.store.begin_journal();
     }
 
     /// Back to the values, and with `model` the model, of the last [`Instance::save_spare`].
@@ -306,14 +300,12 @@ impl<M: Model> Instance<M> {
                 std::mem::swap(&mut self.model, m);
             }
         }
-        if let Some(s) = &mut self.spare_store {
-            std::mem::swap(&mut self.store, s);
-        }
+        self.store.roll_back();
     }
 
-    /// Computes the outputs in place; when the model cannot, or a Real is then not finite,
-    /// rolls back to what was saved before (here, when `saved` is [`Saved::Nothing`]) and
-    /// returns why (`name = value`).
+    /// Computes the outputs in place; when the model cannot, or a Real it wrote is then not
+    /// finite, rolls back to what was saved before (here, when `saved` is [`Saved::Nothing`])
+    /// and returns why (`name = value`). Either way the record is closed.
     fn update_outputs_or_roll_back(
         &mut self,
         time: f64,
@@ -322,15 +314,28 @@ impl<M: Model> Instance<M> {
         if saved == Saved::Nothing {
             self.save_spare(false);
         }
-        let result =
-            self.model
-                .update_outputs(&mut self.store, time)
-                .and_then(|()| match non_finite::<M>(&self.store) {
-                    Some((name, x)) => Err(OutputFailure::Refused(format!("{name} = {x}"))),
-                    None => Ok(()),
-                });
-        if result.is_err() {
-            self.restore_spare(saved == Saved::ModelAndValues);
+        let result = self.model.update_outputs(&mut self.store, time);
+        self.finite_or_roll_back(result, saved)
+    }
+
+    /// `result`, or why a Real written since the record began is not finite; on failure
+    /// rolls back to the record ([`Instance::restore_spare`]). Either way the record is
+    /// closed.
+    fn finite_or_roll_back(
+        &mut self,
+        result: Result<(), OutputFailure>,
+        saved: Saved,
+    ) -> Result<(), OutputFailure> {
+        // Every Real of the store is finite outside a computation (sets, steps, initialization
+        // and restored states check it), so the values written since the record began are the
+        // ones to check.
+        let result = result.and_then(|()| match self.store.first_non_finite_written() {
+            Some(vr) => Err(OutputFailure::Refused(named::<M>(&self.store, vr))),
+            None => Ok(()),
+        });
+        match result {
+            Ok(()) => self.store.commit(),
+            Err(_) => self.restore_spare(saved == Saved::ModelAndValues),
         }
         result
     }
@@ -924,19 +929,26 @@ impl<M: Model> Instance<M> {
                 // fmi2SetRealInputDerivatives and deserialization refuse the others).
                 self.store.advance_slopes(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
-                if let Err(problem) = self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues)
-                {
+                let on_demand = self.model.outputs_on_demand();
+                let outputs = if on_demand {
+                    self.finite_or_roll_back(Ok(()), Saved::ModelAndValues)
+                } else {
+                    self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues)
+                };
+                if let Err(problem) = outputs {
                     self.phase = Phase::StepFailed;
                     self.last_successful_time = t;
                     let why = format!("the step to {} gives {problem}: the inputs or parameters are outside the range the model can compute (last successful time {t})", t + h);
                     return self.discard(F, &why);
                 }
-                self.dirty = false;
+                self.dirty = on_demand;
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 fmi2Status::OK
             }
             Err(failure) => {
+                // The step ends where the model stopped, with what it wrote.
+                self.store.commit();
                 self.time = failure.t_reached;
                 self.last_successful_time = failure.t_reached;
                 self.phase = Phase::StepFailed;
@@ -1163,6 +1175,12 @@ fn non_finite<M: Model>(store: &Store) -> Option<(&'static str, f64)> {
         M::info().variables.get(vr).map_or("?", |v| v.name),
         store.real(vr),
     ))
+}
+
+/// `name = value` of the Real at `vr`.
+fn named<M: Model>(store: &Store, vr: usize) -> String {
+    let name = M::info().variables.get(vr).map_or("?", |v| v.name);
+    format!("{name} = {}", store.real(vr))
 }
 
 /// Finite and within the declared min/max.

@@ -60,6 +60,15 @@ pub trait Model: Clone + Send + Sized + 'static {
         h: f64,
     ) -> Result<(), StepFailure>;
 
+    /// `true`: after a successful [`Model::do_step`] the outputs at `t + h` are computed when
+    /// first needed (a get, or a set in stepComplete), not at the end of the step. For a
+    /// model whose `do_step` has checked what could make them fail there, and whose
+    /// importer usually changes its inputs before reading its outputs. The default, `false`:
+    /// computed at the end of the step, which fails when they cannot be.
+    fn outputs_on_demand(&self) -> bool {
+        false
+    }
+
     /// Appends the model's own state (beyond the store) to a serialized FMU state.
     fn write_state(&self, w: &mut ByteWriter);
 

@@ -6,6 +6,11 @@ use crate::bytes::{ByteReader, ByteWriter};
 use crate::decl::{Kind, Variable};
 
 /// The values of one instance.
+///
+/// While a journal is open ([`Store::begin_journal`]) every write is recorded with the value
+/// it replaces, so that a computation that fails is undone ([`Store::roll_back`]) without a
+/// copy of the whole store, and the values it wrote are checked alone
+/// ([`Store::first_non_finite_written`]).
 #[derive(Debug)]
 pub struct Store {
     reals: Vec<f64>,
@@ -22,6 +27,27 @@ pub struct Store {
     /// model's values kept per point ([`crate::partials::AtPoint`]) can include it in their
     /// key (a restored FMU state brings back its own number with its own values).
     parameter_revision: u64,
+    /// The writes of the open journal, oldest first, each with the value it replaced.
+    journal: Vec<Undo>,
+    /// The String writes of the open journal (rare: kept apart so that the others are
+    /// plain values).
+    string_journal: Vec<(usize, String)>,
+    /// A journal is open.
+    journaling: bool,
+    /// Non-finite Reals written since the journal opened (0: none, the common case).
+    non_finite_writes: usize,
+    /// Slopes that are not zero.
+    nonzero_slopes: usize,
+}
+
+/// One journaled write: the slot and its value before.
+#[derive(Clone, Copy, Debug)]
+enum Undo {
+    Real(usize, f64),
+    Integer(usize, i32),
+    Boolean(usize, bool),
+    Slope(usize, f64),
+    Revision(u64),
 }
 
 /// The source of [`Store::parameter_revision`]'s numbers.
@@ -52,6 +78,11 @@ impl Clone for Store {
             slopes: self.slopes.clone(),
             strings_generation: self.strings_generation,
             parameter_revision: self.parameter_revision,
+            journal: Vec::new(),
+            string_journal: Vec::new(),
+            journaling: false,
+            non_finite_writes: 0,
+            nonzero_slopes: self.nonzero_slopes,
         }
     }
 
@@ -68,7 +99,9 @@ impl Clone for Store {
             self.strings_generation = source.strings_generation;
         }
         self.slopes.clone_from(&source.slopes);
+        self.nonzero_slopes = source.nonzero_slopes;
         self.parameter_revision = source.parameter_revision;
+        self.commit();
     }
 }
 
@@ -84,6 +117,11 @@ impl Store {
             slopes: vec![0.0; n],
             strings_generation: 0,
             parameter_revision: new_revision(),
+            journal: Vec::new(),
+            string_journal: Vec::new(),
+            journaling: false,
+            non_finite_writes: 0,
+            nonzero_slopes: 0,
         };
         for (vr, v) in variables.iter().enumerate() {
             match v.kind {
@@ -105,7 +143,51 @@ impl Store {
 
     /// Records that a parameter was set: the values get a new [`Store::parameter_revision`].
     pub fn parameters_changed(&mut self) {
+        self.record(|s| Undo::Revision(s.parameter_revision));
         self.parameter_revision = new_revision();
+    }
+
+    /// Opens a journal (dropping any open one): the writes from now on can be undone.
+    pub fn begin_journal(&mut self) {
+        self.commit();
+        self.journaling = true;
+    }
+
+    /// Keeps the journal's writes and closes it.
+    pub fn commit(&mut self) {
+        self.journal.clear();
+        self.string_journal.clear();
+        self.journaling = false;
+        self.non_finite_writes = 0;
+    }
+
+    /// Undoes the journal's writes, newest first, and closes it (nothing happens without
+    /// an open journal).
+    pub fn roll_back(&mut self) {
+        self.journaling = false;
+        self.non_finite_writes = 0;
+        while let Some(undo) = self.journal.pop() {
+            match undo {
+                Undo::Real(vr, x) => self.reals[vr] = x,
+                Undo::Integer(vr, x) => self.integers[vr] = x,
+                Undo::Boolean(vr, x) => self.booleans[vr] = x,
+                Undo::Slope(vr, x) => self.put_slope(vr, x),
+                Undo::Revision(r) => self.parameter_revision = r,
+            }
+        }
+        while let Some((vr, x)) = self.string_journal.pop() {
+            self.strings[vr] = x;
+            self.strings_generation += 1;
+        }
+    }
+
+    /// Adds `undo(self)` to the open journal, if any.
+    #[inline]
+    fn record(&mut self, undo: impl FnOnce(&Self) -> Undo) {
+        if self.journaling {
+            let entry = undo(self);
+            self.journal.push(entry);
+        }
     }
 
     /// The Real at `vr` (0 for a value reference that is not a Real).
@@ -115,8 +197,13 @@ impl Store {
 
     /// Sets the Real at `vr`.
     pub fn set_real(&mut self, vr: impl Into<usize>, value: f64) {
-        if let Some(slot) = self.reals.get_mut(vr.into()) {
-            *slot = value;
+        let vr = vr.into();
+        if let Some(&old) = self.reals.get(vr) {
+            if self.journaling {
+                self.journal.push(Undo::Real(vr, old));
+                self.non_finite_writes += usize::from(!value.is_finite());
+            }
+            self.reals[vr] = value;
         }
     }
 
@@ -127,8 +214,10 @@ impl Store {
 
     /// Sets the Integer or Enumeration at `vr`.
     pub fn set_integer(&mut self, vr: impl Into<usize>, value: i32) {
-        if let Some(slot) = self.integers.get_mut(vr.into()) {
-            *slot = value;
+        let vr = vr.into();
+        if let Some(&old) = self.integers.get(vr) {
+            self.record(|_| Undo::Integer(vr, old));
+            self.integers[vr] = value;
         }
     }
 
@@ -139,8 +228,10 @@ impl Store {
 
     /// Sets the Boolean at `vr`.
     pub fn set_boolean(&mut self, vr: impl Into<usize>, value: bool) {
-        if let Some(slot) = self.booleans.get_mut(vr.into()) {
-            *slot = value;
+        let vr = vr.into();
+        if let Some(&old) = self.booleans.get(vr) {
+            self.record(|_| Undo::Boolean(vr, old));
+            self.booleans[vr] = value;
         }
     }
 
@@ -155,6 +246,23 @@ impl Store {
         }
     }
 
+    /// The smallest value reference written since the open journal began whose Real is not
+    /// finite: [`Store::first_non_finite_real`] of a store whose Reals were all finite when
+    /// the journal began, at the cost of the writes alone.
+    pub fn first_non_finite_written(&self) -> Option<usize> {
+        if self.non_finite_writes == 0 {
+            return None;
+        }
+        // A non-finite value was written; a later write may have replaced it.
+        self.journal
+            .iter()
+            .filter_map(|undo| match *undo {
+                Undo::Real(vr, _) if !self.reals[vr].is_finite() => Some(vr),
+                _ => None,
+            })
+            .min()
+    }
+
     /// The String at `vr`.
     pub fn string(&self, vr: impl Into<usize>) -> &str {
         self.strings
@@ -165,8 +273,12 @@ impl Store {
 
     /// Sets the String at `vr`.
     pub fn set_string(&mut self, vr: impl Into<usize>, value: &str) {
-        if let Some(slot) = self.strings.get_mut(vr.into()) {
-            value.clone_into(slot);
+        let vr = vr.into();
+        if vr < self.strings.len() {
+            if self.journaling {
+                self.string_journal.push((vr, self.strings[vr].clone()));
+            }
+            value.clone_into(&mut self.strings[vr]);
             self.strings_generation += 1;
         }
     }
@@ -178,18 +290,32 @@ impl Store {
 
     /// Moves every Real with a slope along it by `h`: `x ← x + slope·h`.
     pub fn advance_slopes(&mut self, h: f64) {
-        for (x, slope) in self.reals.iter_mut().zip(&self.slopes) {
-            if *slope != 0.0 {
-                *x += slope * h;
+        if self.nonzero_slopes == 0 {
+            return;
+        }
+        for vr in 0..self.slopes.len() {
+            let slope = self.slopes[vr];
+            if slope != 0.0 {
+                self.set_real(vr, self.reals[vr] + slope * h);
             }
         }
     }
 
     /// Sets the slope of the Real input at `vr`.
     pub fn set_slope(&mut self, vr: impl Into<usize>, value: f64) {
-        if let Some(slot) = self.slopes.get_mut(vr.into()) {
-            *slot = value;
+        let vr = vr.into();
+        if let Some(&old) = self.slopes.get(vr) {
+            self.record(|_| Undo::Slope(vr, old));
+            self.put_slope(vr, value);
         }
+    }
+
+    /// Sets a slope, keeping the count of nonzero ones.
+    fn put_slope(&mut self, vr: usize, value: f64) {
+        let slot = &mut self.slopes[vr];
+        self.nonzero_slopes =
+            self.nonzero_slopes + usize::from(value != 0.0) - usize::from(*slot != 0.0);
+        *slot = value;
     }
 
     /// Appends every value to `w` (part of the serialized FMU state).
@@ -222,6 +348,108 @@ impl Store {
             out.strings[i] = r.str()?;
             out.slopes[i] = r.f64()?;
         }
+        out.nonzero_slopes = out.slopes.iter().filter(|s| **s != 0.0).count();
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::{Causality, Variability};
+
+    /// A store of two Reals (one with a start value), an Integer, a Boolean and a String.
+    fn store() -> Store {
+        let (c, v) = (Causality::Local, Variability::Continuous);
+        let (d, t) = (Causality::Parameter, Variability::Tunable);
+        Store::new(&[
+            Variable::real("a", c, v).start(1.5),
+            Variable::real("b", c, v),
+            Variable::integer("n", d, t).start_int(3),
+            Variable::boolean("on", d, t),
+            Variable::string("s", d, t),
+        ])
+    }
+
+    /// Every value and slope of `s`, for comparisons of whole stores.
+    fn values(s: &Store) -> (Vec<f64>, i32, bool, String, Vec<f64>, u64) {
+        let reals = (0..2usize).map(|vr| s.real(vr)).collect();
+        let slopes = (0..2usize).map(|vr| s.slope(vr)).collect();
+        let (n, on, text) = (s.integer(2usize), s.boolean(3usize), s.string(4usize).to_owned());
+        (reals, n, on, text, slopes, s.parameter_revision())
+    }
+
+    #[test]
+    fn a_rolled_back_journal_leaves_every_value_as_it_was() {
+        let mut s = store();
+        s.set_slope(0usize, 2.0);
+        let before = values(&s);
+        s.begin_journal();
+        s.set_real(0usize, 7.0);
+        s.set_real(0usize, 8.0); // a second write to the same slot
+        s.set_real(1usize, -1.0);
+        s.set_integer(2usize, 9);
+        s.set_boolean(3usize, true);
+        s.set_string(4usize, "changed");
+        s.set_slope(0usize, 0.0);
+        s.set_slope(1usize, 5.0);
+        s.parameters_changed();
+        s.advance_slopes(0.5);
+        assert_ne!(values(&s), before);
+        s.roll_back();
+        assert_eq!(values(&s), before);
+        // The restored slope still moves its value: the count of slopes came back too.
+        s.advance_slopes(0.25);
+        assert_eq!(s.real(0usize), 1.5 + 2.0 * 0.25);
+        assert_eq!(s.real(1usize), 0.0);
+    }
+
+    #[test]
+    fn a_committed_journal_keeps_the_writes_and_a_closed_one_records_nothing() {
+        let mut s = store();
+        s.begin_journal();
+        s.set_real(1usize, 4.0);
+        s.commit();
+        s.roll_back();
+        assert_eq!(s.real(1usize), 4.0);
+        s.set_real(1usize, 5.0);
+        s.roll_back();
+        assert_eq!(s.real(1usize), 5.0);
+    }
+
+    #[test]
+    fn the_non_finite_check_sees_what_was_written_and_is_still_there() {
+        let mut s = store();
+        s.begin_journal();
+        assert_eq!(s.first_non_finite_written(), None);
+        s.set_real(1usize, f64::NAN);
+        s.set_real(0usize, f64::INFINITY);
+        // The smallest value reference, as first_non_finite_real reports it.
+        assert_eq!(s.first_non_finite_written(), Some(0));
+        assert_eq!(s.first_non_finite_real(), Some(0));
+        s.set_real(0usize, 2.0);
+        assert_eq!(s.first_non_finite_written(), Some(1));
+        s.set_real(1usize, 3.0);
+        assert_eq!(s.first_non_finite_written(), None);
+        s.roll_back();
+        assert_eq!((s.real(0usize), s.real(1usize)), (1.5, 0.0));
+    }
+
+    #[test]
+    fn a_copy_has_no_journal_of_its_own() {
+        let mut s = store();
+        s.begin_journal();
+        s.set_real(0usize, f64::NAN);
+        let mut copy = s.clone();
+        assert_eq!(copy.first_non_finite_written(), None);
+        copy.roll_back();
+        assert!(copy.real(0usize).is_nan());
+        let mut into = store();
+        into.begin_journal();
+        into.set_real(1usize, 9.0);
+        into.clone_from(&s);
+        into.roll_back();
+        assert!(into.real(0usize).is_nan());
+        assert_eq!(into.real(1usize), 0.0);
     }
 }

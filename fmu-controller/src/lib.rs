@@ -125,6 +125,9 @@ pub struct JointSpaceController {
     linear: AtPoint<8, [[f64; 6]; 6]>,
     /// The law at the last point evaluated.
     evaluated: AtPoint<8, (Trajectory, LawOutput<1>)>,
+    /// The generator's joint reference at the last time asked for (the inputs set at a
+    /// communication point meet the reference the step to it checked).
+    generated: AtPoint<2, Trajectory>,
 }
 
 impl JointSpaceController {
@@ -137,8 +140,11 @@ impl JointSpaceController {
                 a: store.real(V::A_DES),
             });
         };
-        let task = evaluate_reference(profile, &reference_params(store), t);
-        to_joint(&self.law.mechanism, self.r_3, space(store), task)
+        let compute = || {
+            let task = evaluate_reference(profile, &reference_params(store), t);
+            to_joint(&self.law.mechanism, self.r_3, space(store), task)
+        };
+        self.generated.with(key(store, [t]), compute, |r| Ok(*r))
     }
 
     /// The law's arguments at time `t` with the inputs in `store`.
@@ -176,8 +182,8 @@ impl JointSpaceController {
 
     /// The key of the point at time `t`: time, z and the inputs ([`KNOWNS`]).
     fn point(&self, store: &Store, t: f64) -> [u64; 8] {
-        let inputs = KNOWNS[1..].iter().map(|&v| store.real(v));
-        key(store, [t, self.z].into_iter().chain(inputs))
+        let [_, a, b, c, d, e] = KNOWNS.map(|v| store.real(v));
+        key(store, [t, self.z, a, b, c, d, e])
     }
 
     /// The partial derivatives of [`UNKNOWNS`] with respect to [`KNOWNS`] at time `t`: the
@@ -249,6 +255,7 @@ impl Model for JointSpaceController {
             held: false,
             linear: AtPoint::default(),
             evaluated: AtPoint::default(),
+            generated: AtPoint::default(),
         }
     }
 
@@ -336,9 +343,33 @@ impl Model for JointSpaceController {
             out.force[0],
             out.i_v[0] * 1e3
         );
+        // The outputs at t + h follow on demand (`outputs_on_demand`): what can fail there is
+        // the reference, checked here before the step is taken.
+        let end = self.reference(store, t + h).and_then(|r| {
+            if [r.x, r.v, r.a].iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(format!(
+                    "the reference at t = {} is not finite: {r:?}",
+                    t + h
+                ))
+            }
+        });
+        end.map_err(|message| StepFailure {
+            t_reached: t,
+            message: format!("the step to {} has no outputs at its end: {message}", t + h),
+        })?;
         law_fmu::warn_saturation(ctx, &mut self.saturated, out.saturated(), t, detail);
         self.z = advance_integral(&SVector::<f64, 1>::new(self.z), &out.e, h)[0];
         Ok(())
+    }
+
+    /// The law at t + h is evaluated when it is first needed: a master sets the new
+    /// feedback before it reads i_v, so the end point's evaluation with the old feedback
+    /// would be wasted. `do_step` checks the reference at t + h; with it finite and the
+    /// inputs and z finite, the law's outputs are.
+    fn outputs_on_demand(&self) -> bool {
+        true
     }
 
     fn write_state(&self, w: &mut ByteWriter) {
@@ -364,6 +395,7 @@ impl Model for JointSpaceController {
             held,
             linear: AtPoint::default(),
             evaluated: AtPoint::default(),
+            generated: AtPoint::default(),
         })
     }
 

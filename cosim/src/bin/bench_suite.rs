@@ -14,6 +14,8 @@
 //! - the plants' integrator work per simulated second of the three runs (steps, rejected
 //!   steps, Jacobians, factorisations: their `solver_*` variables; "—" for archives without).
 //!
+//! Every instance logs as `cosim`'s do: logging on, the call trace (`logCalls`) off.
+//!
 //! `cargo run --release -p cosim --bin bench_suite -- [--baseline DIR] [-n PASSES]`
 
 use std::path::{Path, PathBuf};
@@ -107,11 +109,16 @@ fn step_status(inst: &Instance, s: Status) -> Result<(), String> {
     })
 }
 
-/// A co-simulation instance after initialisation.
+/// A co-simulation instance after initialisation, logging as `cosim` instantiates: on,
+/// with the call trace (`logCalls`, a message per call) off.
 fn initialised(fmu: &Fmu) -> Result<Instance, String> {
     let inst = fmu
         .instantiate("bench", false, true)
         .map_err(|e| e.to_string())?;
+    ok(
+        inst.set_debug_logging(false, &["logCalls"]),
+        "fmi2SetDebugLogging",
+    )?;
     initialise(&inst)?;
     Ok(inst)
 }
