@@ -702,8 +702,10 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    /// Stores checked values with `set`. In stepComplete the outputs follow at once, and values
-    /// that would make a Real non-finite are refused by name (the instance is left as before).
+    /// Stores checked values with `set`. In stepComplete the outputs follow at once (unless the
+    /// values are inputs of a model that computes them on demand: [`Model::inputs_on_demand`]),
+    /// and values that would make a Real non-finite are refused by name (the instance is left
+    /// as before).
     fn store_values<T: std::fmt::Display>(
         &mut self,
         function: &str,
@@ -722,7 +724,7 @@ impl<M: Model> Instance<M> {
                 store.parameters_changed();
             }
         };
-        if self.phase != Phase::StepComplete {
+        if self.phase != Phase::StepComplete || (!parameters && self.model.inputs_on_demand()) {
             set(&mut self.store);
             self.dirty = true;
             return fmi2Status::OK;

@@ -69,6 +69,16 @@ pub trait Model: Clone + Send + Sized + 'static {
         false
     }
 
+    /// `true`: a set of inputs in stepComplete stores them and the outputs follow when first
+    /// needed, as in the other states (parameters are computed at once whatever this
+    /// says). For a model whose outputs cannot fail for inputs that pass its checks
+    /// ([`Model::check_real`] and the declared bounds): a master sets the inputs before the
+    /// step, which does not need the outputs. The default, `false`: computed at once, and a
+    /// set that would make them fail is refused, the instance left as it was.
+    fn inputs_on_demand(&self) -> bool {
+        false
+    }
+
     /// Appends the model's own state (beyond the store) to a serialized FMU state.
     fn write_state(&self, w: &mut ByteWriter);
 

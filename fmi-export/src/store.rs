@@ -375,7 +375,11 @@ mod tests {
     fn values(s: &Store) -> (Vec<f64>, i32, bool, String, Vec<f64>, u64) {
         let reals = (0..2usize).map(|vr| s.real(vr)).collect();
         let slopes = (0..2usize).map(|vr| s.slope(vr)).collect();
-        let (n, on, text) = (s.integer(2usize), s.boolean(3usize), s.string(4usize).to_owned());
+        let (n, on, text) = (
+            s.integer(2usize),
+            s.boolean(3usize),
+            s.string(4usize).to_owned(),
+        );
         (reals, n, on, text, slopes, s.parameter_revision())
     }
 

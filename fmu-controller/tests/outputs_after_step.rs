@@ -52,8 +52,23 @@ fn outputs_read_after_a_step_are_those_at_its_end() {
         assert_eq!(read_at_once.get_real(&outputs, &mut y), fmi2Status::OK);
         assert_eq!(set_again.get_real(&outputs, &mut y_set), fmi2Status::OK);
         let x_ref = quintic(t + h);
-        assert!((y[0] - x_ref).abs() < 1e-12, "t = {}: x_ref {} against {x_ref}", t + h, y[0]);
-        assert!((y[1] - (x_ref - x_p)).abs() < 1e-12, "t = {}: e = {}", t + h, y[1]);
-        assert_eq!(y.map(f64::to_bits), y_set.map(f64::to_bits), "t = {}", t + h);
+        assert!(
+            (y[0] - x_ref).abs() < 1e-12,
+            "t = {}: x_ref {} against {x_ref}",
+            t + h,
+            y[0]
+        );
+        assert!(
+            (y[1] - (x_ref - x_p)).abs() < 1e-12,
+            "t = {}: e = {}",
+            t + h,
+            y[1]
+        );
+        assert_eq!(
+            y.map(f64::to_bits),
+            y_set.map(f64::to_bits),
+            "t = {}",
+            t + h
+        );
     }
 }

@@ -259,6 +259,14 @@ impl Model for HydraulicServo {
         Ok(())
     }
 
+    /// Any finite i_v gives outputs at any state a step reached: the valve clamps it to
+    /// ±i_N, the port solves converge (bracketed), and the flows and derivatives are finite
+    /// there (`tests/bad_inputs.rs` sets ±1e300 in stepComplete). The master's set of i_v before each step so costs no evaluation of
+    /// outputs that the step replaces.
+    fn inputs_on_demand(&self) -> bool {
+        true
+    }
+
     fn do_step(
         &mut self,
         store: &mut Store,

@@ -318,6 +318,13 @@ impl Model for StewartPlatform {
         Ok(())
     }
 
+    /// Any six finite currents give outputs at any state a step reached (each valve clamps
+    /// its current to ±i_N and its port solves converge), so the master's set of them before
+    /// each step costs no evaluation of outputs that the step replaces.
+    fn inputs_on_demand(&self) -> bool {
+        true
+    }
+
     fn do_step(
         &mut self,
         store: &mut Store,

@@ -1,0 +1,42 @@
+//! A set of i_v in stepComplete computes no outputs (`Model::inputs_on_demand`), yet every
+//! output read after it is the one at the current i_v: the port pressures and der(x), which
+//! depend on i_v directly, change with it and come back to the step's own values with it.
+
+use fmi_export::ffi::fmi2Status;
+use hydraulic_servo::variables::V;
+
+mod support;
+
+#[test]
+fn outputs_read_after_a_set_of_i_v_follow_it() {
+    let mut plant = support::initialised(None, None, &[]);
+    let mut i_hold = [0.0];
+    assert_eq!(
+        plant.get_real(&[V::I_HOLD as u32], &mut i_hold),
+        fmi2Status::OK
+    );
+    let (a, b) = (i_hold[0] + 2e-3, i_hold[0] - 3e-3);
+    let i_v = [V::I_V as u32];
+    let direct = [
+        V::P_P as u32,
+        V::P_R as u32,
+        V::DER_P_1 as u32,
+        V::DER_P_2 as u32,
+    ];
+    let read = |plant: &mut fmi_export::instance::Instance<_>| {
+        let mut y = [0.0; 4];
+        assert_eq!(plant.get_real(&direct, &mut y), fmi2Status::OK);
+        y.map(f64::to_bits)
+    };
+    assert_eq!(plant.set_real(&i_v, &[a]), fmi2Status::OK);
+    assert_eq!(plant.do_step(0.0, 1e-3), fmi2Status::OK);
+    // Computed at the step's end, with i_v = a.
+    let at_a = read(&mut plant);
+    assert_eq!(plant.set_real(&i_v, &[b]), fmi2Status::OK);
+    let at_b = read(&mut plant);
+    for (k, (x, y)) in at_a.iter().zip(&at_b).enumerate() {
+        assert_ne!(x, y, "output {k} did not follow i_v");
+    }
+    assert_eq!(plant.set_real(&i_v, &[a]), fmi2Status::OK);
+    assert_eq!(read(&mut plant), at_a);
+}
