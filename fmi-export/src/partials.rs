@@ -79,11 +79,16 @@ pub fn key<const N: usize>(store: &Store, values: impl IntoIterator<Item = f64>)
 }
 
 /// A value of type `T` at the point whose [`key`] has `N` words. A copy starts empty (what
-/// is kept is not part of a model's state, and a model is copied before every step).
+/// is kept is not part of a model's state, and a model is copied before every step). The
+/// value lives on the heap, allocated once and overwritten in place afterwards, so that a
+/// model holding a large one (a Jacobian) stays small to copy.
 #[derive(Debug)]
 pub struct AtPoint<const N: usize, T> {
-    cell: RefCell<Option<([u64; N], T)>>,
+    cell: RefCell<Option<Box<Kept<N, T>>>>,
 }
+
+/// A point's key and its value.
+type Kept<const N: usize, T> = ([u64; N], T);
 
 impl<const N: usize, T> Default for AtPoint<N, T> {
     fn default() -> Self {
@@ -114,14 +119,20 @@ impl<const N: usize, T> AtPoint<N, T> {
         let Ok(mut cell) = self.cell.try_borrow_mut() else {
             return read(&compute()?);
         };
-        if let Some((at, value)) = &*cell {
-            if *at == point {
-                return read(value);
+        if let Some(kept) = &*cell {
+            if kept.0 == point {
+                return read(&kept.1);
             }
         }
         let value = compute()?;
-        let (_, value) = cell.insert((point, value));
-        read(value)
+        let kept = match &mut *cell {
+            Some(kept) => {
+                **kept = (point, value);
+                kept
+            }
+            none => none.insert(Box::new((point, value))),
+        };
+        read(&kept.1)
     }
 }
 

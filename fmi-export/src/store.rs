@@ -7,10 +7,11 @@ use crate::decl::{Kind, Variable};
 
 /// The values of one instance.
 ///
-/// While a journal is open ([`Store::begin_journal`]) every write is recorded with the value
-/// it replaces, so that a computation that fails is undone ([`Store::roll_back`]) without a
-/// copy of the whole store, and the values it wrote are checked alone
-/// ([`Store::first_non_finite_written`]).
+/// While a journal is open ([`Store::begin_journal`]) a computation that fails can be undone
+/// ([`Store::roll_back`]) without a copy of the whole store: the Reals, which computations
+/// write many of, are copied when it opens; the writes of other values are recorded with the
+/// value they replace. Non-finite Reals written are counted, so that the common case, none,
+/// needs no scan ([`Store::first_non_finite_written`]).
 #[derive(Debug)]
 pub struct Store {
     reals: Vec<f64>,
@@ -27,7 +28,10 @@ pub struct Store {
     /// model's values kept per point ([`crate::partials::AtPoint`]) can include it in their
     /// key (a restored FMU state brings back its own number with its own values).
     parameter_revision: u64,
-    /// The writes of the open journal, oldest first, each with the value it replaced.
+    /// The Reals when the open journal began.
+    saved_reals: Vec<f64>,
+    /// The writes of the open journal other than Reals, oldest first, each with the value
+    /// it replaced.
     journal: Vec<Undo>,
     /// The String writes of the open journal (rare: kept apart so that the others are
     /// plain values).
@@ -43,7 +47,6 @@ pub struct Store {
 /// One journaled write: the slot and its value before.
 #[derive(Clone, Copy, Debug)]
 enum Undo {
-    Real(usize, f64),
     Integer(usize, i32),
     Boolean(usize, bool),
     Slope(usize, f64),
@@ -78,6 +81,7 @@ impl Clone for Store {
             slopes: self.slopes.clone(),
             strings_generation: self.strings_generation,
             parameter_revision: self.parameter_revision,
+            saved_reals: Vec::new(),
             journal: Vec::new(),
             string_journal: Vec::new(),
             journaling: false,
@@ -117,6 +121,7 @@ impl Store {
             slopes: vec![0.0; n],
             strings_generation: 0,
             parameter_revision: new_revision(),
+            saved_reals: Vec::new(),
             journal: Vec::new(),
             string_journal: Vec::new(),
             journaling: false,
@@ -150,6 +155,7 @@ impl Store {
     /// Opens a journal (dropping any open one): the writes from now on can be undone.
     pub fn begin_journal(&mut self) {
         self.commit();
+        self.saved_reals.clone_from(&self.reals);
         self.journaling = true;
     }
 
@@ -164,11 +170,14 @@ impl Store {
     /// Undoes the journal's writes, newest first, and closes it (nothing happens without
     /// an open journal).
     pub fn roll_back(&mut self) {
+        if !self.journaling {
+            return;
+        }
         self.journaling = false;
         self.non_finite_writes = 0;
+        std::mem::swap(&mut self.reals, &mut self.saved_reals);
         while let Some(undo) = self.journal.pop() {
             match undo {
-                Undo::Real(vr, x) => self.reals[vr] = x,
                 Undo::Integer(vr, x) => self.integers[vr] = x,
                 Undo::Boolean(vr, x) => self.booleans[vr] = x,
                 Undo::Slope(vr, x) => self.put_slope(vr, x),
@@ -198,12 +207,9 @@ impl Store {
     /// Sets the Real at `vr`.
     pub fn set_real(&mut self, vr: impl Into<usize>, value: f64) {
         let vr = vr.into();
-        if let Some(&old) = self.reals.get(vr) {
-            if self.journaling {
-                self.journal.push(Undo::Real(vr, old));
-                self.non_finite_writes += usize::from(!value.is_finite());
-            }
-            self.reals[vr] = value;
+        if let Some(slot) = self.reals.get_mut(vr) {
+            *slot = value;
+            self.non_finite_writes += usize::from(self.journaling && !value.is_finite());
         }
     }
 
@@ -253,14 +259,9 @@ impl Store {
         if self.non_finite_writes == 0 {
             return None;
         }
-        // A non-finite value was written; a later write may have replaced it.
-        self.journal
-            .iter()
-            .filter_map(|undo| match *undo {
-                Undo::Real(vr, _) if !self.reals[vr].is_finite() => Some(vr),
-                _ => None,
-            })
-            .min()
+        // A non-finite value was written (a later write may have replaced it); the others
+        // were finite when the journal began.
+        self.first_non_finite_real()
     }
 
     /// The String at `vr`.

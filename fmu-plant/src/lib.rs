@@ -231,16 +231,16 @@ impl Model for HydraulicServo {
         self.update_outputs(store, 0.0).map_err(|e| e.to_string())
     }
 
-    fn update_outputs(&self, store: &mut Store, time: f64) -> Result<(), OutputFailure> {
+    fn update_outputs(&self, store: &mut Store, _time: f64) -> Result<(), OutputFailure> {
         let x = &self.x;
         // On a copy of the warm start: reading the outputs must not change the trajectory
         // (fmu-plant/tests/accuracy.rs, reading_the_outputs_does_not_change_the_trajectory).
+        // The variables der(x), exactly what fmi2GetDerivatives returns (the same solve from
+        // the same start), and the port pressures that solve found.
         let mut ports = self.ports;
-        let (p_p, p_r) = self.plant.port_outputs(x, store.real(V::I_V), &mut ports);
-        // The variables der(x): exactly what fmi2GetDerivatives returns.
-        let mut dx = [0.0; N_STATES];
-        self.derivatives(store, time, &mut dx)?;
-        for (vr, d) in (V::DER_P_1 as usize..).zip(dx) {
+        let dx = self.plant.derivatives(x, store.real(V::I_V), &mut ports);
+        let (p_p, p_r) = (ports.p_p(), ports.p_r());
+        for (vr, d) in (V::DER_P_1 as usize..).zip(dx.iter().copied()) {
             store.set_real(vr, d);
         }
         let out = &self.at_x;
