@@ -21,6 +21,7 @@ pub mod logger;
 pub mod machine;
 pub mod model;
 pub mod partials;
+mod registry;
 pub mod store;
 pub mod units;
 

@@ -30,51 +30,15 @@ use crate::instance::{Instance, Interface, Snapshot};
 use crate::logger::Logger;
 use crate::machine::Call;
 use crate::model::Model;
+use crate::registry::Registry;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
 
 mod exchange;
 pub use exchange::*;
 
-/// Addresses of the live instances of every model in this library, sorted (a binary search
-/// per FMI call: a handful of instances, looked up on every call, where hashing each address
-/// cost more than the search).
-static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
-
-pub(crate) fn live_insert(registry: &Mutex<Vec<usize>>, p: usize) {
-    if let Ok(mut live) = registry.lock() {
-        if let Err(at) = live.binary_search(&p) {
-            live.insert(at, p);
-        }
-    }
-}
-
-/// Removes `p`; the list's memory is freed with its last instance, so a library unloaded
-/// without live instances leaves nothing allocated.
-pub(crate) fn live_remove(registry: &Mutex<Vec<usize>>, p: usize) -> bool {
-    let Ok(mut live) = registry.lock() else {
-        return false;
-    };
-    let removed = match live.binary_search(&p) {
-        Ok(at) => {
-            live.remove(at);
-            true
-        }
-        Err(_) => false,
-    };
-    if live.is_empty() {
-        *live = Vec::new();
-    }
-    removed
-}
-
-pub(crate) fn is_live(registry: &Mutex<Vec<usize>>, p: usize) -> bool {
-    registry
-        .lock()
-        .map(|live| live.binary_search(&p).is_ok())
-        .unwrap_or(false)
-}
+/// The live instances of every model in this library.
+static LIVE: Registry = Registry::new();
 
 /// Runs `f` on the instance behind `c`, or returns `fmi2Error` when `c` is not a live
 /// instance. A panic inside is caught, logged and turned into `fmi2Error`.
@@ -82,7 +46,7 @@ unsafe fn with<M: Model>(
     c: fmi2Component,
     f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
-    if c.is_null() || !is_live(&LIVE, c as usize) {
+    if c.is_null() || !LIVE.contains(c as usize) {
         return fmi2Status::Error;
     }
     // SAFETY: `c` is a live instance created by `instantiate::<M>` (checked above); the
@@ -235,7 +199,7 @@ pub unsafe fn instantiate<M: Model>(
         }
         let inst = Box::new(Instance::<M>::with_interface(logger, interface));
         let p = Box::into_raw(inst);
-        live_insert(&LIVE, p as usize);
+        LIVE.insert(p as usize);
         p as fmi2Component
     });
     made.unwrap_or(std::ptr::null_mut())
@@ -248,7 +212,7 @@ pub unsafe fn instantiate<M: Model>(
 /// The FMI 2.0 caller contract in the [module documentation](crate::entry#safety). A second
 /// free of `c` is refused like any pointer that is not live.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if c.is_null() || !live_remove(&LIVE, c as usize) {
+    if c.is_null() || !LIVE.remove(c as usize) {
         return;
     }
     let _ = catch_unwind(|| {

@@ -12,18 +12,18 @@
 use super::ffi::*;
 use super::instance::Instance3;
 use super::layout::{Layout, Type3};
-use crate::entry::{guarded, is_live, live_insert, live_remove, null, slice, slice_mut, string};
+use crate::entry::{guarded, null, slice, slice_mut, string};
 use crate::ffi::fmi2Status;
 use crate::instance::Interface;
 use crate::logger::{Callback, Logger};
 use crate::machine::Call;
 use crate::model::Model;
+use crate::registry::Registry;
 use std::ffi::{c_char, CStr};
 use std::panic::catch_unwind;
-use std::sync::Mutex;
 
-/// Addresses of the live FMI 3.0 instances, sorted (as `entry::LIVE` for FMI 2.0).
-static LIVE3: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+/// The live FMI 3.0 instances (as `entry::LIVE` for FMI 2.0).
+static LIVE3: Registry = Registry::new();
 
 pub const VERSION3: &CStr = c"3.0";
 
@@ -37,7 +37,7 @@ unsafe fn with3<M: Model>(
     function: &'static str,
     f: impl FnOnce(&mut Instance3<M>) -> fmi2Status,
 ) -> fmi3Status {
-    if c.is_null() || !is_live(&LIVE3, c as usize) {
+    if c.is_null() || !LIVE3.contains(c as usize) {
         return fmi3Status::Error;
     }
     // SAFETY: `c` is a live instance made by `instantiate::<M>` (checked above).
@@ -113,7 +113,7 @@ unsafe fn instance<M: Model>(
 
 fn register<M: Model>(inst: Instance3<M>) -> fmi3Instance {
     let p = Box::into_raw(Box::new(inst));
-    live_insert(&LIVE3, p as usize);
+    LIVE3.insert(p as usize);
     p as fmi3Instance
 }
 
@@ -239,7 +239,7 @@ pub unsafe fn instantiate_scheduled_execution<M: Model>(
 ///
 /// The FMI 3.0 caller contract ([module documentation](self)).
 pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
-    if c.is_null() || !live_remove(&LIVE3, c as usize) {
+    if c.is_null() || !LIVE3.remove(c as usize) {
         return;
     }
     let _ = catch_unwind(|| {
