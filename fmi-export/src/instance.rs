@@ -84,10 +84,14 @@ pub struct Instance<M: Model> {
     spare_model: Option<M>,
     /// The continuous states, derivatives and Knowns of the variable table.
     pub(crate) structure: Structure,
-    /// In continuous-time mode: the store holds the states last set by
-    /// `fmi2SetContinuousStates`, so reading them (and inputs, parameters) needs no
-    /// recomputation of the outputs ([`Structure::held`]).
+    /// The store holds the model's continuous states (in continuous-time mode those last set
+    /// by `fmi2SetContinuousStates`; in stepComplete those a step with outputs on demand
+    /// reached), so reading them (and inputs, parameters) needs no recomputation of the
+    /// outputs ([`Structure::held`]).
     pub(crate) states_in_store: bool,
+    /// The continuous states, read from the model after a step with outputs on demand
+    /// (allocated once).
+    state_buffer: Vec<f64>,
     /// Made by an FMI 3.0 front end: messages name FMI 3.0's states.
     pub(crate) fmi3: bool,
     /// The FMI function under way when a front end calls several methods for one function
@@ -190,6 +194,7 @@ impl<M: Model> Instance<M> {
             spare_model: None,
             structure: Structure::of(info),
             states_in_store: false,
+            state_buffer: Vec::new(),
             fmi3: false,
             calling: None,
         }
@@ -447,6 +452,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.refresh(F) {
             return s;
         }
+        self.states_in_store = false;
         self.phase = match self.interface {
             Interface::CoSimulation => Phase::StepComplete,
             // FMI 2.0 §3.2.3: initialization is left into event mode.
@@ -484,6 +490,7 @@ impl<M: Model> Instance<M> {
         };
         self.last_successful_time = 0.0;
         self.dirty = true;
+        self.states_in_store = false;
         fmi2Status::OK
     }
 
@@ -620,7 +627,7 @@ impl<M: Model> Instance<M> {
         values: &mut [T],
         read: impl Fn(&Store, usize) -> T,
     ) -> Status {
-        let held = self.phase == Phase::ContinuousTimeMode
+        let held = matches!(self.phase, Phase::ContinuousTimeMode | Phase::StepComplete)
             && self.states_in_store
             && vrs
                 .iter()
@@ -915,6 +922,7 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
+        self.states_in_store = false;
         self.save_spare(true);
         let result = {
             let ctx = Context {
@@ -933,6 +941,7 @@ impl<M: Model> Instance<M> {
                 // A step that leaves a Real non-finite failed: rolled back to t.
                 let on_demand = self.model.outputs_on_demand();
                 let outputs = if on_demand {
+                    self.store_states();
                     self.finite_or_roll_back(Ok(()), Saved::ModelAndValues)
                 } else {
                     self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues)
@@ -944,6 +953,7 @@ impl<M: Model> Instance<M> {
                     return self.discard(F, &why);
                 }
                 self.dirty = on_demand;
+                self.states_in_store = on_demand && M::info().model_exchange;
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 fmi2Status::OK
@@ -960,6 +970,20 @@ impl<M: Model> Instance<M> {
                 );
                 self.discard(F, &message)
             }
+        }
+    }
+
+    /// Writes the model's continuous states into their variables (for a model with Model
+    /// Exchange, whose [`Model::continuous_states`] gives them), so that after a step with
+    /// outputs on demand a get of states, inputs and parameters alone evaluates nothing.
+    fn store_states(&mut self) {
+        if !M::info().model_exchange {
+            return;
+        }
+        self.state_buffer.resize(self.structure.states.len(), 0.0);
+        self.model.continuous_states(&mut self.state_buffer);
+        for (&vr, &x) in self.structure.states.iter().zip(&self.state_buffer) {
+            self.store.set_real(vr, x);
         }
     }
 

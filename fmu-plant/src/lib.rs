@@ -267,6 +267,15 @@ impl Model for HydraulicServo {
         true
     }
 
+    /// The outputs at a step's end are computed when read: a master reads the states x_p
+    /// and v_p (in the store after the step, read without an evaluation), sets i_v, and
+    /// steps again. What could fail there cannot: the integrator accepted a finite state,
+    /// and at a finite state any finite current gives finite outputs (as for
+    /// [`Model::inputs_on_demand`]).
+    fn outputs_on_demand(&self) -> bool {
+        true
+    }
+
     fn do_step(
         &mut self,
         store: &mut Store,
