@@ -3,7 +3,9 @@
 //! of the Fig. 8 loop (scenarios/fig8.toml: the move, then the hold) and of the Stewart
 //! showcase (scenarios/stewart_showcase.toml: the sines), run by the Rust master on the
 //! archives in dist/: median, p99, p99.99 and the worst, with the times of the five worst
-//! steps (what a hardware-in-the-loop deadline has to hold).
+//! steps (what a hardware-in-the-loop deadline has to hold) and, for the plant, its
+//! integrator's steps and rejected steps within each (from its `solver_steps` and
+//! `solver_rejected`, recorded at every communication point outside the timed calls).
 //!
 //! With `--fixed-steps N` the plants take N equal steps per communication step instead of
 //! error control (their `fixed_steps` parameter: bounded work for hardware-in-the-loop).
@@ -30,6 +32,9 @@ fn quantile(sorted: &[Duration], q: f64) -> Duration {
     let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
     sorted[rank - 1]
 }
+
+/// The plant's integrator counters recorded beside the timing.
+const COUNTERS: [&str; 2] = ["solver_steps", "solver_rejected"];
 
 fn micros(d: Duration) -> f64 {
     d.as_secs_f64() * 1e6
@@ -78,6 +83,13 @@ fn bench() -> Result<(), String> {
                 at: cosim::Location { line: 0, column: 0 },
             });
         }
+        // The plant's counters at every communication point (read after the timed doStep).
+        for counter in COUNTERS {
+            scenario.outputs.push(cosim::Located {
+                value: cosim::VarRef::new("plant", counter),
+                at: cosim::Location { line: 0, column: 0 },
+            });
+        }
         let options = RunOptions {
             progress: Progress::Never,
             timing: Timing::PerStep,
@@ -99,6 +111,11 @@ fn bench() -> Result<(), String> {
             result.stats.steps,
             result.stats.simulation.as_secs_f64()
         );
+        let counters = COUNTERS.map(|c| result.recording.require(c));
+        let [Ok(steps), Ok(rejected)] = counters else {
+            return Err("the plant does not report solver_steps and solver_rejected".into());
+        };
+        let counters = [steps, rejected];
         for timing in &result.stats.per_slave {
             if timing.steps.is_empty() {
                 continue;
@@ -108,10 +125,21 @@ fn bench() -> Result<(), String> {
             let mut worst: Vec<(usize, Duration)> =
                 timing.steps.iter().copied().enumerate().collect();
             worst.sort_by_key(|w| std::cmp::Reverse(w.1));
+            let work = |k: usize| -> Option<String> {
+                if timing.slave != "plant" {
+                    return None;
+                }
+                let [steps, rejected] = counters.map(|c| c[k + 1] - c[k]);
+                Some(format!(" ({steps} steps, {rejected} rejected)"))
+            };
             let at: Vec<String> = worst
                 .iter()
                 .take(5)
-                .map(|(k, d)| format!("{:.1} µs at t = {:.3} s", micros(*d), *k as f64 * h))
+                .map(|&(k, d)| {
+                    let t = k as f64 * h;
+                    let work = work(k).unwrap_or_default();
+                    format!("{:.1} µs at t = {t:.3} s{work}", micros(d))
+                })
                 .collect();
             println!(
                 "  {:<10} fmi2DoStep median {:7.2} µs, p99 {:7.2} µs, p99.99 {:7.2} µs, max {:7.2} µs ({:.1}% of the step); worst: {}",
