@@ -4,32 +4,16 @@
 
 use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use joint_space_controller::variables::V;
 use joint_space_controller::JointSpaceController;
 
 test_support::install_counting_allocator!();
 use test_support::allocations_in;
 
+mod support;
+
 fn controller(reference: i32) -> Instance<JointSpaceController> {
-    let mut c = Instance::<JointSpaceController>::new(Logger::new(
-        None,
-        std::ptr::null_mut(),
-        "test",
-        false,
-    ));
-    assert_eq!(
-        c.set_integer(&[V::REFERENCE as u32], &[reference]),
-        fmi2Status::OK
-    );
-    assert_eq!(c.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(c.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(
-        c.set_real(&[V::X_P as u32, V::V_P as u32], &[0.10, 0.0]),
-        fmi2Status::OK
-    );
-    assert_eq!(c.exit_initialization_mode(), fmi2Status::OK);
-    c
+    support::running(reference, 0.10)
 }
 
 /// 100 cycles from t = 0.1 s (inside the quintic move, or the sine) with feedback that

@@ -4,28 +4,15 @@
 
 use fmi_export::ffi::fmi2Status;
 use fmi_export::instance::Instance;
-use fmi_export::logger::Logger;
 use joint_space_controller::variables::V;
 use joint_space_controller::JointSpaceController;
+
+mod support;
 
 /// A controller on the default quintic (0.10 → 0.20 m from t = 0.1 s over 0.5 s, joint
 /// space) with the piston held at `x_p`.
 fn controller(x_p: f64) -> Instance<JointSpaceController> {
-    let mut c = Instance::<JointSpaceController>::new(Logger::new(
-        None,
-        std::ptr::null_mut(),
-        "test",
-        false,
-    ));
-    assert_eq!(c.set_integer(&[V::REFERENCE as u32], &[4]), fmi2Status::OK);
-    assert_eq!(c.setup_experiment(None, 0.0, None), fmi2Status::OK);
-    assert_eq!(c.enter_initialization_mode(), fmi2Status::OK);
-    assert_eq!(
-        c.set_real(&[V::X_P as u32, V::V_P as u32], &[x_p, 0.0]),
-        fmi2Status::OK
-    );
-    assert_eq!(c.exit_initialization_mode(), fmi2Status::OK);
-    c
+    support::running(4, x_p)
 }
 
 /// The minimum-jerk move, independently: x(t) = x_0 + Δ·(10s³ − 15s⁴ + 6s⁵), s = (t − t_0)/T.

@@ -3,19 +3,27 @@
 //! depend on i_v directly, change with it and come back to the step's own values with it.
 
 use fmi_export::ffi::fmi2Status;
+use fmi_export::instance::Instance;
 use hydraulic_servo::variables::V;
+use hydraulic_servo::HydraulicServo;
 
 mod support;
 
-#[test]
-fn outputs_read_after_a_set_of_i_v_follow_it() {
+/// A plant at its initial equilibrium, and the current that holds it there.
+fn at_rest() -> (Instance<HydraulicServo>, f64) {
     let mut plant = support::initialised(None, None, &[]);
     let mut i_hold = [0.0];
     assert_eq!(
         plant.get_real(&[V::I_HOLD as u32], &mut i_hold),
         fmi2Status::OK
     );
-    let (a, b) = (i_hold[0] + 2e-3, i_hold[0] - 3e-3);
+    (plant, i_hold[0])
+}
+
+#[test]
+fn outputs_read_after_a_set_of_i_v_follow_it() {
+    let (mut plant, i_hold) = at_rest();
+    let (a, b) = (i_hold + 2e-3, i_hold - 3e-3);
     let i_v = [V::I_V as u32];
     let direct = [
         V::P_P as u32,
@@ -23,7 +31,7 @@ fn outputs_read_after_a_set_of_i_v_follow_it() {
         V::DER_P_1 as u32,
         V::DER_P_2 as u32,
     ];
-    let read = |plant: &mut fmi_export::instance::Instance<_>| {
+    let read = |plant: &mut Instance<HydraulicServo>| {
         let mut y = [0.0; 4];
         assert_eq!(plant.get_real(&direct, &mut y), fmi2Status::OK);
         y.map(f64::to_bits)
@@ -45,17 +53,12 @@ fn outputs_read_after_a_set_of_i_v_follow_it() {
 /// step's end all the same: the same bits as when read beside an output that needs one.
 #[test]
 fn states_read_alone_after_a_step_are_its_end() {
-    let mut plant = support::initialised(None, None, &[]);
-    let mut i_hold = [0.0];
-    assert_eq!(
-        plant.get_real(&[V::I_HOLD as u32], &mut i_hold),
-        fmi2Status::OK
-    );
+    let (mut plant, i_hold) = at_rest();
     let states = [V::X_P as u32, V::V_P as u32, V::P_1 as u32, V::P_2 as u32];
     let with_output = [states[0], states[1], states[2], states[3], V::F_P as u32];
     let mut moved = false;
     for k in 0..50 {
-        let i_v = i_hold[0] + if k % 10 < 5 { 4e-3 } else { -4e-3 };
+        let i_v = i_hold + if k % 10 < 5 { 4e-3 } else { -4e-3 };
         assert_eq!(plant.set_real(&[V::I_V as u32], &[i_v]), fmi2Status::OK);
         assert_eq!(plant.do_step(k as f64 * 1e-3, 1e-3), fmi2Status::OK);
         let (mut alone, mut beside) = ([0.0; 4], [0.0; 5]);
