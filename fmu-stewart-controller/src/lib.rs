@@ -443,9 +443,10 @@ impl Model for StewartController {
         Ok(())
     }
 
-    /// z ← z + e(t)·h with the errors of the outputs at t (forward Euler on the communication
+    /// z ← z + e(t)·h with the errors of the law at t (forward Euler on the communication
     /// grid); the estimate at t becomes the next warm start; a warning once per saturation
-    /// episode.
+    /// episode. The outputs at t + h follow on demand ([`Model::outputs_on_demand`]): what
+    /// could fail there, the reference at t + h, is checked first.
     fn do_step(
         &mut self,
         store: &mut Store,
@@ -453,26 +454,57 @@ impl Model for StewartController {
         t: f64,
         h: f64,
     ) -> Result<(), StepFailure> {
-        let e = Vector6::from_fn(|k, _| store.real(vr(Array::E, k)));
+        let failed = |message: String| StepFailure {
+            t_reached: t,
+            message,
+        };
+        let ev = self.evaluate(store, t).map_err(|f| failed(f.to_string()))?;
+        let e = ev.out.e;
         if !e.iter().all(|v| v.is_finite()) {
-            return Err(StepFailure {
-                t_reached: t,
-                message: format!("a leg error is not finite: {:?}", e.as_slice()),
-            });
+            return Err(failed(format!(
+                "a leg error is not finite: {:?}",
+                e.as_slice()
+            )));
         }
-        let d = ESTIMATE.map(|v| store.real(v));
+        let end = self
+            .law
+            .mechanism
+            .joint_trajectory(&task(store, t + h))
+            .map_err(|e| format!("the reference at t = {} s is out of reach: {e}", t + h))
+            .and_then(|r| {
+                let values = r.x.iter().chain(&r.v).chain(&r.a);
+                if values.clone().all(|v| v.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(format!("the reference at t = {} s is not finite", t + h))
+                }
+            });
+        end.map_err(|message| {
+            failed(format!(
+                "the step to {} has no outputs at its end: {message}",
+                t + h
+            ))
+        })?;
+        let d = ev.pose.displacement(self.law.mechanism.z_home);
         self.pose = Pose::from_displacement(&d, self.law.mechanism.z_home);
-        let saturated = store.boolean(V::SATURATED);
-        let i = Vector6::from_fn(|k, _| store.real(vr(Array::IV, k)) * 1e3);
+        let i = ev.out.i_v * 1e3;
         law_fmu::warn_saturation(
             ctx,
             &mut self.saturated,
-            saturated,
+            ev.out.saturated(),
             t,
             format_args!("a leg is saturated (i_v = {:.3?} mA)", i.as_slice()),
         );
         self.z += e * h;
         Ok(())
+    }
+
+    /// The law at t + h is evaluated when first needed: a master sets the new legs before it
+    /// reads the currents, so the end point's evaluation with the old legs would be wasted.
+    /// `do_step` checks the reference at t + h; the legs are those whose pose was found at
+    /// t, and with the reference, the legs and z finite the law's outputs are.
+    fn outputs_on_demand(&self) -> bool {
+        true
     }
 
     fn write_state(&self, w: &mut ByteWriter) {

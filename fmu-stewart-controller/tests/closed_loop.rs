@@ -1,7 +1,8 @@
 //! `StewartController` in an in-process closed loop with `StewartPlatform` (both as
 //! `Instance`s, coupled as a master couples them): no heap allocation in either's cycle once
 //! running, the pose estimate is the plant's pose, the integrals are the sums of the errors,
-//! and an FMU state restores the controller bit for bit.
+//! an FMU state restores the controller bit for bit, and the controller's outputs read after
+//! its step are those at the step's end.
 #![allow(clippy::unwrap_used)]
 
 use fmi_export::ffi::fmi2Status;
@@ -199,4 +200,31 @@ fn an_fmu_state_restores_the_controller_bit_for_bit() {
     let back = l.ctrl.deserialize(&bytes).unwrap();
     l.ctrl.restore(&back);
     assert_eq!(first, run(&mut l), "restored from its bytes");
+}
+
+/// After the controller's step its outputs are those at the step's end (computed when read,
+/// `Model::outputs_on_demand`): the same bits whether read at once or after the same legs are
+/// set again (a set computes them at once), through the move.
+#[test]
+fn outputs_read_after_a_step_are_those_at_its_end() {
+    let mut l = combined();
+    let outputs: Vec<u32> = [cv::Array::IV, cv::Array::E, cv::Array::XRef, cv::Array::Z]
+        .into_iter()
+        .flat_map(|a| arr(cv::vr, a))
+        .chain([cv::V::X_EST as u32, cv::V::Z_EST as u32])
+        .collect();
+    let (c_x_p, c_v_p) = (l.c_x_p, l.c_v_p);
+    let x_ref = arr(cv::vr, cv::Array::XRef);
+    let start = l.controller(&x_ref);
+    for n in 0..300 {
+        assert!(l.cycle(n));
+        let at_once = l.controller(&outputs);
+        let (x, v) = (l.controller(&c_x_p), l.controller(&c_v_p));
+        assert_eq!(l.ctrl.set_real(&c_x_p, &x), fmi2Status::OK);
+        assert_eq!(l.ctrl.set_real(&c_v_p, &v), fmi2Status::OK);
+        let after_set = l.controller(&outputs);
+        let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&at_once), bits(&after_set), "step {n}");
+    }
+    assert_ne!(l.controller(&x_ref), start, "the reference did not move");
 }
