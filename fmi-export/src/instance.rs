@@ -513,8 +513,8 @@ impl<M: Model> Instance<M> {
                 };
                 model.initialize(&mut store, &ctx, self.experiment.start_time)
             };
-            if let (Ok(()), Some((name, x))) = (&result, non_finite::<M>(&store)) {
-                let why = format!("the parameters give {name} = {x} at initialization: they are outside the range the model can compute");
+            if let (Ok(()), Some(what)) = (&result, non_finite::<M>(&store)) {
+                let why = format!("the parameters give {what} at initialization: they are outside the range the model can compute");
                 return Err(self.error(function, &why));
             }
             match result {
@@ -940,8 +940,9 @@ impl<M: Model> Instance<M> {
                 self.store.advance_slopes(h);
                 // A step that leaves a Real non-finite failed: rolled back to t.
                 let on_demand = self.model.outputs_on_demand();
+                let mut states_stored = false;
                 let outputs = if on_demand {
-                    self.store_states();
+                    states_stored = self.store_states();
                     self.finite_or_roll_back(Ok(()), Saved::ModelAndValues)
                 } else {
                     self.update_outputs_or_roll_back(t + h, Saved::ModelAndValues)
@@ -953,7 +954,7 @@ impl<M: Model> Instance<M> {
                     return self.discard(F, &why);
                 }
                 self.dirty = on_demand;
-                self.states_in_store = on_demand && M::info().model_exchange;
+                self.states_in_store = states_stored;
                 self.time = t + h;
                 self.last_successful_time = self.time;
                 fmi2Status::OK
@@ -976,15 +977,17 @@ impl<M: Model> Instance<M> {
     /// Writes the model's continuous states into their variables (for a model with Model
     /// Exchange, whose [`Model::continuous_states`] gives them), so that after a step with
     /// outputs on demand a get of states, inputs and parameters alone evaluates nothing.
-    fn store_states(&mut self) {
+    /// `false` for a model without them.
+    fn store_states(&mut self) -> bool {
         if !M::info().model_exchange {
-            return;
+            return false;
         }
         self.state_buffer.resize(self.structure.states.len(), 0.0);
         self.model.continuous_states(&mut self.state_buffer);
         for (&vr, &x) in self.structure.states.iter().zip(&self.state_buffer) {
             self.store.set_real(vr, x);
         }
+        true
     }
 
     /// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.
@@ -1133,9 +1136,9 @@ impl<M: Model> Instance<M> {
             return Err("the serialized state holds a non-finite time".into());
         }
         let store = self.store.read(&mut r)?;
-        if let Some((name, x)) = non_finite::<M>(&store) {
+        if let Some(what) = non_finite::<M>(&store) {
             return Err(format!(
-                "the serialized state holds {name} = {x}, which is not finite"
+                "the serialized state holds {what}, which is not finite"
             ));
         }
         if let Some(v) = Self::variables()
@@ -1194,13 +1197,11 @@ impl<M: Model> Instance<M> {
     }
 }
 
-/// The first Real of `store` that is not finite: its name and value.
-fn non_finite<M: Model>(store: &Store) -> Option<(&'static str, f64)> {
-    let vr = store.first_non_finite_real()?;
-    Some((
-        M::info().variables.get(vr).map_or("?", |v| v.name),
-        store.real(vr),
-    ))
+/// The first Real of `store` that is not finite, as `name = value`.
+fn non_finite<M: Model>(store: &Store) -> Option<String> {
+    store
+        .first_non_finite_real()
+        .map(|vr| named::<M>(store, vr))
 }
 
 /// `name = value` of the Real at `vr`.

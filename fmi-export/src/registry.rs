@@ -124,7 +124,8 @@ mod tests {
         static R: Registry = Registry::new();
         R.insert(32);
         assert!(R.contains(32));
-        std::thread::spawn(|| assert!(R.remove(32))).join().unwrap();
+        let removed = std::thread::spawn(|| R.remove(32)).join();
+        assert!(matches!(removed, Ok(true)));
         assert!(!R.contains(32));
     }
 }

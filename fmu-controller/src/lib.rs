@@ -345,20 +345,9 @@ impl Model for JointSpaceController {
         );
         // The outputs at t + h follow on demand (`outputs_on_demand`): what can fail there is
         // the reference, checked here before the step is taken.
-        let end = self.reference(store, t + h).and_then(|r| {
-            if [r.x, r.v, r.a].iter().all(|x| x.is_finite()) {
-                Ok(())
-            } else {
-                Err(format!(
-                    "the reference at t = {} is not finite: {r:?}",
-                    t + h
-                ))
-            }
-        });
-        end.map_err(|message| StepFailure {
-            t_reached: t,
-            message: format!("the step to {} has no outputs at its end: {message}", t + h),
-        })?;
+        let end = self.reference(store, t + h);
+        let finite = end.map(|r| [r.x, r.v, r.a].iter().all(|x| x.is_finite()));
+        law_fmu::reference_at_step_end(t, h, finite)?;
         law_fmu::warn_saturation(ctx, &mut self.saturated, out.saturated(), t, detail);
         self.z = advance_integral(&SVector::<f64, 1>::new(self.z), &out.e, h)[0];
         Ok(())

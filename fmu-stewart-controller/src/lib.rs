@@ -466,25 +466,11 @@ impl Model for StewartController {
                 e.as_slice()
             )));
         }
-        let end = self
-            .law
-            .mechanism
-            .joint_trajectory(&task(store, t + h))
-            .map_err(|e| format!("the reference at t = {} s is out of reach: {e}", t + h))
-            .and_then(|r| {
-                let values = r.x.iter().chain(&r.v).chain(&r.a);
-                if values.clone().all(|v| v.is_finite()) {
-                    Ok(())
-                } else {
-                    Err(format!("the reference at t = {} s is not finite", t + h))
-                }
-            });
-        end.map_err(|message| {
-            failed(format!(
-                "the step to {} has no outputs at its end: {message}",
-                t + h
-            ))
-        })?;
+        let end = self.law.mechanism.joint_trajectory(&task(store, t + h));
+        let finite = end
+            .map(|r| r.x.iter().chain(&r.v).chain(&r.a).all(|v| v.is_finite()))
+            .map_err(|e| format!("the reference at t = {} s is out of reach: {e}", t + h));
+        law_fmu::reference_at_step_end(t, h, finite)?;
         let d = ev.pose.displacement(self.law.mechanism.z_home);
         self.pose = Pose::from_displacement(&d, self.law.mechanism.z_home);
         let i = ev.out.i_v * 1e3;

@@ -3,7 +3,9 @@
 //! declarations of its tunable variables, the settings read from a store, the rules for
 //! them, and the saturation warning.
 
-use fmi_export::{Causality::*, Context, EnumerationType, Store, Variability::*, Variable};
+use fmi_export::{
+    Causality::*, Context, EnumerationType, StepFailure, Store, Variability::*, Variable,
+};
 use servo_physics::control::{FlowVelocity, Gains, LawSettings};
 use servo_physics::ParamSet;
 use std::f64::consts::PI;
@@ -141,6 +143,25 @@ impl LawVariables {
             None => Ok(()),
         }
     }
+}
+
+/// What a controller's `do_step` checks when its outputs at the step's end follow on demand
+/// (`Model::outputs_on_demand`): the reference at `t + h` exists (`finite` is not the reason it
+/// has none) and is finite; otherwise the step fails at `t`, naming why.
+pub fn reference_at_step_end(
+    t: f64,
+    h: f64,
+    finite: Result<bool, String>,
+) -> Result<(), StepFailure> {
+    let why = match finite {
+        Ok(true) => return Ok(()),
+        Ok(false) => format!("the reference at t = {} s is not finite", t + h),
+        Err(why) => why,
+    };
+    Err(StepFailure {
+        t_reached: t,
+        message: format!("the step to {} has no outputs at its end: {why}", t + h),
+    })
 }
 
 /// Logs a warning at the start of each saturation episode (`controller.md` "Control law":

@@ -8,9 +8,11 @@
 //! `solver_rejected`, recorded at every communication point outside the timed calls).
 //!
 //! With `--fixed-steps N` the plants take N equal steps per communication step instead of
-//! error control (their `fixed_steps` parameter: bounded work for hardware-in-the-loop).
+//! error control (their `fixed_steps` parameter: bounded work for hardware-in-the-loop). With
+//! `--dist DIR` the archives are DIR's (a baseline's, e.g. one `scripts/bench.sh` built); an
+//! archive whose plant has no `solver_*` counters is timed without them.
 //!
-//! `cargo run --release -p cosim --bin bench_realtime -- [--stop SECONDS] [--fixed-steps N]`
+//! `cargo run --release -p cosim --bin bench_realtime -- [--stop SECONDS] [--fixed-steps N] [--dist DIR]`
 
 use std::path::Path;
 use std::time::Duration;
@@ -36,6 +38,16 @@ fn quantile(sorted: &[Duration], q: f64) -> Duration {
 /// The plant's integrator counters recorded beside the timing.
 const COUNTERS: [&str; 2] = ["solver_steps", "solver_rejected"];
 
+/// Does the scenario's plant declare the counters?
+fn has_counters(scenario: &Scenario) -> Result<bool, String> {
+    let plant = scenario
+        .component("plant")
+        .ok_or("the scenario has no instance \"plant\"")?;
+    let tmp = cosim::TempDir::new("bench-realtime").map_err(|e| e.to_string())?;
+    let fmu = fmi_import::Fmu::open(&plant.fmu, tmp.path()).map_err(|e| e.to_string())?;
+    Ok(COUNTERS.iter().all(|c| fmu.value_reference(c).is_ok()))
+}
+
 fn micros(d: Duration) -> f64 {
     d.as_secs_f64() * 1e6
 }
@@ -43,6 +55,7 @@ fn micros(d: Duration) -> f64 {
 fn bench() -> Result<(), String> {
     let mut stop = 60.0;
     let mut fixed_steps = 0;
+    let mut dist = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -59,9 +72,10 @@ fn bench() -> Result<(), String> {
                     .and_then(|v| v.parse().ok())
                     .ok_or("--fixed-steps needs a count (0: error control)")?
             }
+            "--dist" => dist = Some(args.next().ok_or("--dist needs a folder")?),
             other => {
                 return Err(format!(
-                    "unknown argument {other:?} (--stop SECONDS, --fixed-steps N)"
+                    "unknown argument {other:?} (--stop SECONDS, --fixed-steps N, --dist DIR)"
                 ))
             }
         }
@@ -71,6 +85,12 @@ fn bench() -> Result<(), String> {
         let path = root.join("scenarios").join(file);
         let mut scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
         scenario.experiment.stop = stop;
+        if let Some(dir) = &dist {
+            for c in &mut scenario.components {
+                let name = c.fmu.file_name().ok_or("an FMU path without a file name")?;
+                c.fmu = Path::new(dir).join(name);
+            }
+        }
         if fixed_steps > 0 {
             let plant = scenario
                 .components
@@ -84,7 +104,8 @@ fn bench() -> Result<(), String> {
             });
         }
         // The plant's counters at every communication point (read after the timed doStep).
-        for counter in COUNTERS {
+        let counted = has_counters(&scenario)?;
+        for counter in COUNTERS.iter().filter(|_| counted) {
             scenario.outputs.push(cosim::Located {
                 value: cosim::VarRef::new("plant", counter),
                 at: cosim::Location { line: 0, column: 0 },
@@ -111,11 +132,7 @@ fn bench() -> Result<(), String> {
             result.stats.steps,
             result.stats.simulation.as_secs_f64()
         );
-        let counters = COUNTERS.map(|c| result.recording.require(c));
-        let [Ok(steps), Ok(rejected)] = counters else {
-            return Err("the plant does not report solver_steps and solver_rejected".into());
-        };
-        let counters = [steps, rejected];
+        let counters = COUNTERS.map(|c| result.recording.column(c));
         for timing in &result.stats.per_slave {
             if timing.steps.is_empty() {
                 continue;
@@ -126,10 +143,13 @@ fn bench() -> Result<(), String> {
                 timing.steps.iter().copied().enumerate().collect();
             worst.sort_by_key(|w| std::cmp::Reverse(w.1));
             let work = |k: usize| -> Option<String> {
+                let [Some(steps), Some(rejected)] = counters else {
+                    return None;
+                };
                 if timing.slave != "plant" {
                     return None;
                 }
-                let [steps, rejected] = counters.map(|c| c[k + 1] - c[k]);
+                let [steps, rejected] = [steps, rejected].map(|c| c[k + 1] - c[k]);
                 Some(format!(" ({steps} steps, {rejected} rejected)"))
             };
             let at: Vec<String> = worst
