@@ -7,10 +7,10 @@
 #
 # usage: scripts/build-fmus.sh [--all-platforms] [--native] [--strict] [--out DIR]
 #
-#   (default)        binaries/linux64 only, linked by zig against glibc 2.17 (cargo-zigbuild;
-#                    installs the pinned ziglang into .venv and cargo-zigbuild into .tools/
-#                    the first time). When they cannot be installed it says so and falls
-#                    back to the native build.
+#   (default)        binaries/linux64 only, linked by zig against glibc 2.17 (cargo-zigbuild
+#                    and ziglang, pinned PyPI packages that scripts/venv.sh installs into
+#                    .venv). When they cannot be installed it says so and falls back to the
+#                    native build.
 #   --all-platforms  also binaries/win64 (x86_64 Windows) and binaries/aarch64-linux (64-bit
 #                    ARM Linux, glibc 2.17), with the Debian cross toolchains that
 #                    scripts/install-cross.sh installs (apt-get, root). Without them it says

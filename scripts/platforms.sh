@@ -3,9 +3,9 @@
 # scripts/build-masters.sh (not run on its own). Each platform builds into its own cached
 # CARGO_TARGET_DIR under target/ (target/release stays the native build's):
 #
-#   linux64        x86_64 Linux, glibc 2.17 baseline: cargo-zigbuild (pinned, installed into
-#                  .tools/ by `cargo install --locked`) with zig from the pinned PyPI package
-#                  ziglang (python/requirements.txt, in .venv), rustup's toolchain;
+#   linux64        x86_64 Linux, glibc 2.17 baseline: cargo-zigbuild and zig from the pinned
+#                  PyPI packages cargo-zigbuild and ziglang (python/requirements.txt, in .venv),
+#                  rustup's toolchain;
 #                  target/cross-linux64. Fallback: rustup's toolchain and the system linker,
 #                  against this machine's glibc, in target/release.
 #   win64          x86_64 Windows: Debian's rustc-web/cargo-web 1.96 with rust-web-src
@@ -19,10 +19,9 @@
 : "${repo:?set repo before sourcing scripts/platforms.sh}"
 
 FMU_CRATES=(hydraulic-servo joint-space-controller stewart-platform stewart-controller)
-CARGO_ZIGBUILD_VERSION=0.25.0
+CARGO_ZIGBUILD_VERSION=0.24.1
 GLIBC_BASELINE=2.17
-TOOLS="$repo/.tools"
-CARGO_ZIGBUILD="$TOOLS/bin/cargo-zigbuild"
+CARGO_ZIGBUILD="$repo/.venv/bin/cargo-zigbuild"
 # Debian's rustc-web and cargo-web install /usr/bin/rustc and /usr/bin/cargo, which rustup's
 # proxies (~/.cargo/bin) shadow on PATH: they are called by their full paths.
 DEBIAN_RUSTC=/usr/bin/rustc
@@ -55,33 +54,26 @@ platform_out_dir() {
     echo "$(platform_target_dir "$1")/$(platform_triple "$1")/release"
 }
 
-# Zig and cargo-zigbuild: checks, and installs what is missing (ziglang through
-# scripts/venv.sh, cargo-zigbuild into .tools/). Returns 1 with the reason on stderr.
+# Zig and cargo-zigbuild: checks them, setting up .venv (scripts/venv.sh, which installs both
+# from python/requirements.txt) first. Returns 1 with the reason on stderr.
 zig_ready() {
     if [ "${SERVO_FMUS_NO_ZIG:-}" = 1 ]; then
         platform_say "SERVO_FMUS_NO_ZIG=1: not using zig"
         return 1
     fi
     if ! bash "$repo/scripts/venv.sh" >&2; then
-        platform_say "the Python environment (with the pinned ziglang) could not be set up"
+        platform_say "the Python environment (with the pinned ziglang and cargo-zigbuild) could not be set up"
         return 1
     fi
     if ! "$repo/.venv/bin/python" -m ziglang version >/dev/null 2>&1; then
         platform_say "zig does not run from .venv (python -m ziglang version failed)"
         return 1
     fi
-    if [ "$("$CARGO_ZIGBUILD" --version 2>/dev/null)" != "cargo-zigbuild $CARGO_ZIGBUILD_VERSION" ]; then
-        platform_say "installing cargo-zigbuild $CARGO_ZIGBUILD_VERSION into .tools/ (cargo install --locked; about 2 minutes, once)"
-        local log
-        log="$(mktemp)"
-        if ! cargo install --quiet --locked --force --version "$CARGO_ZIGBUILD_VERSION" \
-                --root "$TOOLS" cargo-zigbuild >"$log" 2>&1; then
-            tail -n 20 "$log" >&2
-            rm -f "$log"
-            platform_say "cargo install cargo-zigbuild@$CARGO_ZIGBUILD_VERSION failed"
-            return 1
-        fi
-        rm -f "$log"
+    local version
+    version="$("$CARGO_ZIGBUILD" --version 2>/dev/null || true)"
+    if [ "$version" != "cargo-zigbuild $CARGO_ZIGBUILD_VERSION" ]; then
+        platform_say "$CARGO_ZIGBUILD is '${version:-missing}', not cargo-zigbuild $CARGO_ZIGBUILD_VERSION (python/requirements.txt pins it)"
+        return 1
     fi
 }
 
