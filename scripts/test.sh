@@ -5,9 +5,7 @@
 # aarch64-linux), runs the Rust tests (units, whole-FMU tests through the C API, the foreign
 # binaries under Debian 11's glibc, Wine and qemu) and the fmpy harness (validate_fmu,
 # simulate_fmu, the independent scipy plant model, the package installed into a clean
-# environment) in the project's own virtual environment. The fmpy harness, which runs on one
-# core, runs beside the cross builds of the masters (its report is printed after the Rust
-# tests'); either failing fails the run.
+# environment) in the project's own virtual environment.
 #
 # On CI (CI=true) a toolchain that cannot be installed is an error; elsewhere the build
 # falls back (linux64 natively, no win64/aarch64-linux) and the platform tests say SKIPPED.
@@ -42,34 +40,14 @@ scripts/build-fmus.sh --all-platforms --out target/fmu-all "${strict[@]}"
 scripts/build-fmus.sh "${strict[@]}"
 scripts/build-fmus.sh --native --out target/fmu-native >/dev/null
 t1="$(stamp)"
-echo "== the Rust tests' build (host)"
-cargo test --quiet --release --workspace --no-run
-t2="$(stamp)"
-
-# The fmpy harness needs the archives and the host build only, and runs on one core: it runs
-# beside the cross builds of the masters (which keep both cores busy part of the time only)
-# and its report follows the Rust tests'.
-py_log="$(mktemp)"
-.venv/bin/python -m pytest -c python/pytest.ini python/tests >"$py_log" 2>&1 &
-py_pid=$!
-trap 'kill "$py_pid" 2>/dev/null || true; rm -f "$py_log"' EXIT
-
+cargo build --quiet --release -p cosim
 echo "== the master for every platform (glibc 2.17, Windows, aarch64)"
 scripts/build-masters.sh "${strict[@]}"
-t3="$(stamp)"
-echo "build: FMUs $((t1 - t_lint)) s, host tests $((t2 - t1)) s, masters $((t3 - t2)) s (the fmpy harness beside them)"
+t2="$(stamp)"
+echo "build: FMUs $((t1 - t0)) s, masters $((t2 - t1)) s"
 
 echo "== Rust tests"
-rust=0
-cargo test --release --workspace || rust=$?
-t4="$(stamp)"
+cargo test --release --workspace
 
 echo "== fmpy harness"
-py=0
-wait "$py_pid" || py=$?
-cat "$py_log"
-echo "Rust tests $((t4 - t3)) s; fmpy harness done $(($(stamp) - t2)) s after it started; all $(($(stamp) - t0)) s"
-if [ "$rust" != 0 ] || [ "$py" != 0 ]; then
-    echo "FAILED: Rust tests exit $rust, fmpy harness exit $py" >&2
-    exit 1
-fi
+.venv/bin/python -m pytest -c python/pytest.ini python/tests
