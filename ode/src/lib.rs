@@ -537,6 +537,8 @@ where
     stats: Stats,
     /// The largest error estimate of the steps of the last [`RosenbrockOf::integrate_fixed`].
     fixed_error: f64,
+    /// `tol` and `settings` are valid (checked when they are set, not at every call).
+    valid: bool,
     solver: PhantomData<fn() -> L>,
 }
 
@@ -590,12 +592,14 @@ where
 {
     /// A solver with the given tolerances and settings whose linear algebra is `L`.
     pub fn with_solver(tol: TolerancesOf<D>, settings: Settings) -> Self {
+        let valid = tol.valid() && settings_valid(&settings);
         Self {
             tol,
             settings,
             state: SolverState::default(),
             stats: Stats::default(),
             fixed_error: 0.0,
+            valid,
             solver: PhantomData,
         }
     }
@@ -638,9 +642,10 @@ where
         self.tol.clone()
     }
 
-    /// Replaces the tolerances (checked at the next `advance`).
+    /// Replaces the tolerances (invalid ones make the next `advance` refuse to run).
     pub fn set_tolerances(&mut self, tol: TolerancesOf<D>) {
         self.tol = tol;
+        self.valid = self.tol.valid() && settings_valid(&self.settings);
     }
 
     /// Current settings.
@@ -648,23 +653,10 @@ where
         self.settings
     }
 
-    /// Replaces the settings (checked at the next `advance`).
+    /// Replaces the settings (invalid ones make the next `advance` refuse to run).
     pub fn set_settings(&mut self, settings: Settings) {
         self.settings = settings;
-    }
-
-    fn settings_valid(&self) -> bool {
-        let s = &self.settings;
-        s.safety > 0.0
-            && s.safety <= 1.0
-            && s.fac_min > 0.0
-            && s.fac_min < 1.0
-            && s.fac_max > 1.0
-            && s.fac_max.is_finite()
-            && s.h_max > 0.0
-            && s.h_min >= 0.0
-            && s.h_min.is_finite()
-            && s.max_steps > 0
+        self.valid = self.tol.valid() && settings_valid(&self.settings);
     }
 
     /// Integrates from `*t` to `t_end` with error control. On `Ok`, `*t == t_end` exactly and
@@ -728,7 +720,7 @@ where
     ) -> Result<(), StepError> {
         let t0 = *t;
         let valid_interval = t0.is_finite() && t_end.is_finite() && t_end >= t0;
-        let valid = valid_interval && all_finite(x) && self.tol.valid() && self.settings_valid();
+        let valid = valid_interval && all_finite(x) && self.valid;
         if !valid {
             return Err(StepError::InvalidInput { t: t0 });
         }
@@ -1188,6 +1180,20 @@ where
         let [.., e] = u;
         Ok((x_new, e))
     }
+}
+
+/// The step-size controller's knobs are usable: positive bounds in order, a step budget.
+fn settings_valid(s: &Settings) -> bool {
+    s.safety > 0.0
+        && s.safety <= 1.0
+        && s.fac_min > 0.0
+        && s.fac_min < 1.0
+        && s.fac_max > 1.0
+        && s.fac_max.is_finite()
+        && s.h_max > 0.0
+        && s.h_min >= 0.0
+        && s.h_min.is_finite()
+        && s.max_steps > 0
 }
 
 /// `y ← y + a·x` over the slices (the same numbers as nalgebra's `axpy(a, x, 1)`, which runs
