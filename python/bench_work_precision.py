@@ -5,6 +5,11 @@ tolerance: the largest deviation of x_p, p_1 and p_2 over the grid, against the 
 integrator work (steps, rejected steps, from its solver_* variables) and the wall time of its
 fmi2DoStep calls (through fmpy: each call's Python overhead, about a microsecond, included).
 
+After each profile's table, its conditioning: the FMU at a tight tolerance from x_0 and from
+x_0 + 1 nm, the largest difference of x_p and of the pressures between the two runs. It says how
+far a global error of x_p of one nanometre, whatever its source, moves the pressures: no
+integrator does better than its global x_p error times that factor.
+
 The profiles: the Fig. 8 plant profile (the controller's i_v of the paper's closed loop,
 scenarios/reference/fig8.csv, with its 60 kg load), a saturated retract (-20 mA from 0.10 m
 into the end stop) and a ±15 mA 50 Hz bang-bang (the chambers drain to the air's few mbar
@@ -13,7 +18,7 @@ takes scipy about two minutes).
 
     .venv/bin/python python/bench_work_precision.py [--fmu dist/HydraulicServo.fmu]
         [--tolerances 1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10] [--reference-rtol 1e-10]
-        [--profiles fig8,retract,bang-bang]
+        [--profiles fig8,retract,bang-bang] [--conditioning-tolerance 1e-10]
 """
 
 from __future__ import annotations
@@ -91,6 +96,19 @@ def fmu_run(fmu: Path, u: np.ndarray, params: dict[str, float], tol: float) -> d
     return rec | {"seconds": seconds, "steps": counts[0], "rejected": counts[1]}
 
 
+def conditioning(fmu: Path, u: np.ndarray, params: dict[str, float], tol: float) -> str:
+    """How far x_0 + 1 nm moves x_p and the pressures over the profile, at tolerance `tol`."""
+    base = fmu_run(fmu, u, params, tol)
+    x_0 = params.get("x_0", 0.10)
+    moved = fmu_run(fmu, u, {**params, "x_0": x_0 + 1e-9}, tol)
+    dx = np.max(np.abs(moved["x_p"] - base["x_p"])) * 1e9
+    dp = max(np.max(np.abs(moved[k] - base[k])) for k in ("p_1", "p_2")) / 1e5
+    return (
+        f"conditioning (tolerance {tol:g}): x_0 + 1 nm moves x_p by up to {dx:.3g} nm "
+        f"and p_1, p_2 by up to {dp:.3g} bar"
+    )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -99,6 +117,12 @@ def main() -> int:
     ap.add_argument("--tolerances", default="1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10")
     ap.add_argument("--reference-rtol", type=float, default=1e-10)
     ap.add_argument("--profiles", default="fig8,retract,bang-bang")
+    ap.add_argument(
+        "--conditioning-tolerance",
+        type=float,
+        default=1e-10,
+        help="tolerance of the two runs from x_0 and x_0 + 1 nm (0: skip them)",
+    )
     args = ap.parse_args()
     tolerances = [float(x) for x in args.tolerances.split(",")]
     chosen = profiles()
@@ -123,6 +147,8 @@ def main() -> int:
                 f"{tol:>10g} {dx:>10.2e} {d1:>10.2e} {d2:>10.2e} "
                 f"{r['steps']:>7.0f} {r['rejected']:>8.0f} {r['seconds'] * 1e3:>10.2f}"
             )
+        if args.conditioning_tolerance > 0:
+            print(conditioning(args.fmu, u, params, args.conditioning_tolerance))
     return 0
 
 
