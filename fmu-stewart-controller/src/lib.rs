@@ -159,6 +159,9 @@ pub struct StewartController {
     linear: AtPoint<{ 2 + KNOWNS }, Partials>,
     /// The law at the last point evaluated.
     evaluated: AtPoint<{ 2 + KNOWNS }, Evaluation>,
+    /// The generator's task and joint references at the last time asked for (the legs set at
+    /// a communication point meet the reference the step to it checked).
+    generated: AtPoint<2, (TaskTrajectory, JointTrajectory<LEGS>)>,
 }
 
 /// The Knowns of the directional derivatives, in column order: z[k], x_p[k], v_p[k] (six
@@ -237,14 +240,32 @@ impl StewartController {
             .with(point, || self.evaluate_afresh(store, t), |e| Ok(*e))
     }
 
+    /// The task reference at time `t` and its joint-space image; out of reach is refused. A
+    /// generated one is kept by time (a step checks the one at its end, the next point's set
+    /// uses it).
+    fn reference(
+        &self,
+        store: &Store,
+        t: f64,
+    ) -> Result<(TaskTrajectory, JointTrajectory<LEGS>), String> {
+        let compute = || {
+            let task = task(store, t);
+            let joint = self
+                .law
+                .mechanism
+                .joint_trajectory(&task)
+                .map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
+            Ok((task, joint))
+        };
+        if profile(store).is_none() {
+            return compute();
+        }
+        self.generated.with(key(store, [t]), compute, |r| Ok(*r))
+    }
+
     /// [`StewartController::evaluate`] without the kept value.
     fn evaluate_afresh(&self, store: &Store, t: f64) -> Result<Evaluation, OutputFailure> {
-        let task = task(store, t);
-        let reference = self
-            .law
-            .mechanism
-            .joint_trajectory(&task)
-            .map_err(|e| format!("the reference at t = {t} s is out of reach: {e}"))?;
+        let (task, reference) = self.reference(store, t)?;
         let q = Vector6::from_fn(|k, _| store.real(vr(Array::XP, k)));
         let qd = Vector6::from_fn(|k, _| store.real(vr(Array::VP, k)));
         let mut pose = self.pose;
@@ -369,6 +390,7 @@ impl Model for StewartController {
             held: false,
             linear: AtPoint::default(),
             evaluated: AtPoint::default(),
+            generated: AtPoint::default(),
         }
     }
 
@@ -466,10 +488,9 @@ impl Model for StewartController {
                 e.as_slice()
             )));
         }
-        let end = self.law.mechanism.joint_trajectory(&task(store, t + h));
-        let finite = end
-            .map(|r| r.x.iter().chain(&r.v).chain(&r.a).all(|v| v.is_finite()))
-            .map_err(|e| format!("the reference at t = {} s is out of reach: {e}", t + h));
+        let finite = self
+            .reference(store, t + h)
+            .map(|(_, r)| r.x.iter().chain(&r.v).chain(&r.a).all(|v| v.is_finite()));
         law_fmu::reference_at_step_end(t, h, finite)?;
         let d = ev.pose.displacement(self.law.mechanism.z_home);
         self.pose = Pose::from_displacement(&d, self.law.mechanism.z_home);
@@ -523,6 +544,7 @@ impl Model for StewartController {
             held,
             linear: AtPoint::default(),
             evaluated: AtPoint::default(),
+            generated: AtPoint::default(),
         })
     }
 
