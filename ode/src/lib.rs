@@ -592,7 +592,7 @@ where
 {
     /// A solver with the given tolerances and settings whose linear algebra is `L`.
     pub fn with_solver(tol: TolerancesOf<D>, settings: Settings) -> Self {
-        let valid = tol.valid() && settings_valid(&settings);
+        let valid = usable(&tol, &settings);
         Self {
             tol,
             settings,
@@ -645,7 +645,7 @@ where
     /// Replaces the tolerances (invalid ones make the next `advance` refuse to run).
     pub fn set_tolerances(&mut self, tol: TolerancesOf<D>) {
         self.tol = tol;
-        self.valid = self.tol.valid() && settings_valid(&self.settings);
+        self.valid = usable(&self.tol, &self.settings);
     }
 
     /// Current settings.
@@ -656,7 +656,7 @@ where
     /// Replaces the settings (invalid ones make the next `advance` refuse to run).
     pub fn set_settings(&mut self, settings: Settings) {
         self.settings = settings;
-        self.valid = self.tol.valid() && settings_valid(&self.settings);
+        self.valid = usable(&self.tol, &self.settings);
     }
 
     /// Integrates from `*t` to `t_end` with error control. On `Ok`, `*t == t_end` exactly and
@@ -1182,9 +1182,15 @@ where
     }
 }
 
-/// The step-size controller's knobs are usable: positive bounds in order, a step budget.
-fn settings_valid(s: &Settings) -> bool {
-    s.safety > 0.0
+/// Tolerances and settings an integrator can run with ([`RosenbrockOf::advance`] refuses
+/// others): positive error scales, and the step-size controller's bounds in order with a step
+/// budget.
+fn usable<D: Dim>(tol: &TolerancesOf<D>, s: &Settings) -> bool
+where
+    DefaultAllocator: Allocator<D>,
+{
+    tol.valid()
+        && s.safety > 0.0
         && s.safety <= 1.0
         && s.fac_min > 0.0
         && s.fac_min < 1.0
