@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from fmpy import read_model_description
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -96,10 +97,17 @@ def fmu_run(fmu: Path, u: np.ndarray, params: dict[str, float], tol: float) -> d
     return rec | {"seconds": seconds, "steps": counts[0], "rejected": counts[1]}
 
 
-def conditioning(fmu: Path, u: np.ndarray, params: dict[str, float], tol: float) -> str:
-    """How far x_0 + 1 nm moves x_p and the pressures over the profile, at tolerance `tol`."""
-    base = fmu_run(fmu, u, params, tol)
-    x_0 = params.get("x_0", 0.10)
+def conditioning(
+    fmu: Path, u: np.ndarray, params: dict[str, float], tol: float, base: dict | None
+) -> str:
+    """How far x_0 + 1 nm moves x_p and the pressures over the profile, at tolerance `tol`;
+    `base` is the run from x_0 at `tol` when the table made it."""
+    base = base or fmu_run(fmu, u, params, tol)
+    if "x_0" in params:
+        x_0 = params["x_0"]
+    else:
+        variables = read_model_description(str(fmu)).modelVariables
+        x_0 = float(next(v.start for v in variables if v.name == "x_0"))
     moved = fmu_run(fmu, u, {**params, "x_0": x_0 + 1e-9}, tol)
     dx = np.max(np.abs(moved["x_p"] - base["x_p"])) * 1e9
     dp = max(np.max(np.abs(moved[k] - base[k])) for k in ("p_1", "p_2")) / 1e5
@@ -139,8 +147,9 @@ def main() -> int:
             f"{'tolerance':>10} {'x_p µm':>10} {'p_1 bar':>10} {'p_2 bar':>10} "
             f"{'steps':>7} {'rejected':>8} {'doStep ms':>10}"
         )
+        runs = {}
         for tol in tolerances:
-            r = fmu_run(args.fmu, u, params, tol)
+            r = runs[tol] = fmu_run(args.fmu, u, params, tol)
             dx = np.max(np.abs(r["x_p"] - ref["x_p"])) * 1e6
             d1, d2 = (np.max(np.abs(r[k] - ref[k])) / 1e5 for k in ("p_1", "p_2"))
             print(
@@ -148,7 +157,8 @@ def main() -> int:
                 f"{r['steps']:>7.0f} {r['rejected']:>8.0f} {r['seconds'] * 1e3:>10.2f}"
             )
         if args.conditioning_tolerance > 0:
-            print(conditioning(args.fmu, u, params, args.conditioning_tolerance))
+            tol = args.conditioning_tolerance
+            print(conditioning(args.fmu, u, params, tol, runs.get(tol)))
     return 0
 
 
